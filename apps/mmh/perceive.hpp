@@ -1,0 +1,30 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "mmh/common/camera_model.hpp"
+#include "mmh/perception/landmarks.hpp"
+
+namespace mmh::app {
+
+/// A camera file for one image: `camera:` intrinsics (see loadCameraConfig), `zoom` (optional,
+/// default the wide end) and `pose_in_base: {xyz, rpy_deg}`, the camera body (x forward, y left,
+/// z up) in the base frame; the optical frame follows from it.
+struct PosedCamera {
+  CameraIntrinsics intrinsics;
+  Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();  ///< optical frame in B
+};
+
+PosedCamera loadPosedCamera(const std::string& path);
+
+nlohmann::json detectionsJson(const std::vector<perception::Landmark>& landmarks);
+
+/// `mmh perceive`: landmark pipeline on one image file; writes detections.json and annotated.png
+/// into out_dir. Throws InputError for a missing or unreadable image or a bad file.
+nlohmann::json perceiveImage(const std::string& image_path, const std::string& camera_file,
+                             const std::string& perception_file, const std::string& out_dir);
+
+}  // namespace mmh::app

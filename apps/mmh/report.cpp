@@ -1,0 +1,225 @@
+#include "report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "mmh/common/error.hpp"
+
+namespace mmh::app {
+
+namespace fs = std::filesystem;
+
+void ensureDir(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) throw InputError(dir + ": cannot create output folder");
+}
+
+void writeFileAtomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw InputError(path + ": cannot write file");
+    out << text;
+    if (!out.flush()) throw InputError(path + ": write failed");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw InputError(path + ": cannot replace file: " + ec.message());
+}
+
+void writeImageAtomic(const std::string& path, const cv::Mat& image) {
+  std::vector<uchar> buf;
+  if (!cv::imencode(".png", image, buf)) throw InputError(path + ": cannot encode PNG");
+  writeFileAtomic(path, std::string(buf.begin(), buf.end()));
+}
+
+nlohmann::json summaryJson(const Scenario& sc, const MissionResult& r) {
+  nlohmann::json j;
+  j["scenario"] = sc.name;
+  j["scenario_file"] = sc.file;
+  j["seed"] = sc.sim.seed;
+  j["success"] = r.success;
+  j["outcome"] = r.outcome;
+  j["collisions"] = r.collisions;
+  j["collided_with"] = r.collided_with;
+  j["sim_time_s"] = r.sim_time_s;
+  j["wall_time_s"] = r.wall_time_s;
+  j["realtime_factor"] = r.wall_time_s > 0 ? r.sim_time_s / r.wall_time_s : 0.0;
+  j["frames"] = r.frames;
+  j["marks_seen"] = r.marks_seen;
+  j["rms_lateral_error_m"] = r.rms_lateral_error_m;
+  j["max_lateral_error_m"] = r.max_lateral_error_m;
+  j["settled_rms_lateral_error_m"] = r.settled_rms_lateral_error_m;
+  j["final_pose"] = {{"x", r.final_pose.x}, {"y", r.final_pose.y}, {"yaw", r.final_pose.yaw}};
+  j["goal_ring"] = sc.goal_ring;
+  j["stop"] = {{"designated_distance_m", sc.system.path.stop_distance_m},
+               {"distance_m", r.stop_distance_m},
+               {"error_m", r.stop_error_m},
+               {"lateral_offset_m", r.stop_lateral_offset_m}};
+  j["min_clearance_m"] = r.min_clearance_m;
+  return j;
+}
+
+std::string trajectoryCsv(const MissionResult& r) {
+  std::ostringstream os;
+  os << "t_s,x_true_m,y_true_m,yaw_true_rad,x_est_m,y_est_m,yaw_est_rad,v_mps,omega_radps,mode,"
+        "lateral_error_m,heading_error_rad,lateral_error_true_m\n";
+  char line[512];
+  for (const Sample& s : r.samples) {
+    std::snprintf(line, sizeof(line),
+                  "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s,%s,%s\n", s.t_s,
+                  s.X_WB_true.x, s.X_WB_true.y, s.X_WB_true.yaw, s.X_WB_est.x, s.X_WB_est.y,
+                  s.X_WB_est.yaw, s.v_mps, s.omega_radps, navigation::toString(s.mode),
+                  s.has_reference ? std::to_string(s.d_m).c_str() : "",
+                  s.has_reference ? std::to_string(s.theta_err_rad).c_str() : "",
+                  s.has_truth ? std::to_string(s.d_true_m).c_str() : "");
+    os << line;
+  }
+  return os.str();
+}
+
+namespace {
+
+struct Axes {
+  cv::Rect box;
+  double x0, x1, y0, y1;
+  cv::Point map(double x, double y) const {
+    return {box.x + static_cast<int>(std::lround((x - x0) / (x1 - x0) * box.width)),
+            box.y + box.height - static_cast<int>(std::lround((y - y0) / (y1 - y0) * box.height))};
+  }
+};
+
+void drawAxes(cv::Mat& img, const Axes& a, const std::string& title, const std::string& xl,
+              const std::string& yl, double xstep, double ystep) {
+  const cv::Scalar grid(225, 225, 225), ink(40, 40, 40);
+  for (double x = std::ceil(a.x0 / xstep) * xstep; x <= a.x1 + 1e-9; x += xstep) {
+    cv::line(img, a.map(x, a.y0), a.map(x, a.y1), grid, 1);
+    char t[32];
+    std::snprintf(t, sizeof(t), "%g", std::abs(x) < 1e-9 ? 0.0 : x);
+    cv::putText(img, t, a.map(x, a.y0) + cv::Point(-10, 16), cv::FONT_HERSHEY_SIMPLEX, 0.4, ink);
+  }
+  for (double y = std::ceil(a.y0 / ystep) * ystep; y <= a.y1 + 1e-9; y += ystep) {
+    cv::line(img, a.map(a.x0, y), a.map(a.x1, y), grid, 1);
+    char t[32];
+    std::snprintf(t, sizeof(t), "%g", std::abs(y) < 1e-9 ? 0.0 : y);
+    cv::putText(img, t, a.map(a.x0, y) + cv::Point(-38, 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, ink);
+  }
+  cv::rectangle(img, a.box, ink, 1);
+  cv::putText(img, title, cv::Point(a.box.x, a.box.y - 10), cv::FONT_HERSHEY_SIMPLEX, 0.55, ink, 1,
+              cv::LINE_AA);
+  cv::putText(img, xl, cv::Point(a.box.x + a.box.width / 2 - 20, a.box.y + a.box.height + 34),
+              cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, cv::LINE_AA);
+  cv::putText(img, yl, cv::Point(a.box.x - 50, a.box.y - 10 + a.box.height / 2),
+              cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, cv::LINE_AA);
+}
+
+void polyline(cv::Mat& img, const Axes& a, const std::vector<cv::Point2d>& pts, cv::Scalar c,
+              int thickness) {
+  std::vector<cv::Point> p;
+  for (const auto& q : pts) p.push_back(a.map(q.x, q.y));
+  if (p.size() >= 2) cv::polylines(img, std::vector<std::vector<cv::Point>>{p}, false, c, thickness, cv::LINE_AA);
+}
+
+}  // namespace
+
+cv::Mat trajectoryPlot(const Scenario& sc, const MissionResult& r) {
+  cv::Mat img(560, 1200, CV_8UC3, cv::Scalar(255, 255, 255));
+  // Left: the floor, equal scale on both axes.
+  double xmin = 1e9, xmax = -1e9, ymin = 1e9, ymax = -1e9;
+  auto grow = [&](double x, double y, double m) {
+    xmin = std::min(xmin, x - m);
+    xmax = std::max(xmax, x + m);
+    ymin = std::min(ymin, y - m);
+    ymax = std::max(ymax, y + m);
+  };
+  for (const auto& m : sc.world.marks) grow(m.X_WK.x, m.X_WK.y, m.boundingRadius() + 0.3);
+  for (const auto& s : r.samples) grow(s.X_WB_true.x, s.X_WB_true.y, 0.5);
+  const cv::Rect left(70, 40, 480, 460);
+  double span = std::max((xmax - xmin) / left.width, (ymax - ymin) / left.height);
+  const double cx = 0.5 * (xmin + xmax), cy = 0.5 * (ymin + ymax);
+  Axes a{left, cx - 0.5 * span * left.width, cx + 0.5 * span * left.width,
+         cy - 0.5 * span * left.height, cy + 0.5 * span * left.height};
+  const double step = span * left.width > 8 ? 2.0 : (span * left.width > 3 ? 1.0 : 0.5);
+  drawAxes(img, a, "path in the world frame (m)", "x_W [m]", "y_W", step, step);
+  for (const auto& m : sc.world.marks) {
+    const cv::Scalar orange(30, 120, 235);
+    if (m.shape == drivers::sim::FloorMark::Shape::kRing) {
+      const int ro = static_cast<int>(m.outer_radius_m / span), ri = static_cast<int>(m.inner_radius_m / span);
+      cv::circle(img, a.map(m.X_WK.x, m.X_WK.y), std::max(ro, 2), orange, std::max(1, ro - ri), cv::LINE_AA);
+    } else {
+      const Eigen::Vector2d d(std::cos(m.X_WK.yaw), std::sin(m.X_WK.yaw));
+      const Eigen::Vector2d p0 = Eigen::Vector2d(m.X_WK.x, m.X_WK.y) - 0.5 * m.length_m * d;
+      const Eigen::Vector2d p1 = p0 + m.length_m * d;
+      cv::line(img, a.map(p0.x(), p0.y()), a.map(p1.x(), p1.y()), orange,
+               std::max(2, static_cast<int>(m.width_m / span)), cv::LINE_AA);
+    }
+  }
+  for (const auto& s : sc.world.solids) {
+    cv::Scalar c(s.color[2], s.color[1], s.color[0]);
+    if (s.shape == drivers::sim::Solid::Shape::kCylinder) {
+      cv::circle(img, a.map(s.X_WS.x, s.X_WS.y), static_cast<int>(s.radius_m / span), c, cv::FILLED);
+    } else {
+      std::vector<cv::Point> poly;
+      for (int k = 0; k < 4; ++k) {
+        const double sx = (k == 0 || k == 3) ? -0.5 : 0.5, sy = k < 2 ? -0.5 : 0.5;
+        const Eigen::Vector2d p = s.X_WS.apply({sx * s.size_m.x(), sy * s.size_m.y()});
+        poly.push_back(a.map(p.x(), p.y()));
+      }
+      cv::fillConvexPoly(img, poly, c);
+    }
+  }
+  std::vector<cv::Point2d> truth, est;
+  for (const auto& s : r.samples) {
+    truth.emplace_back(s.X_WB_true.x, s.X_WB_true.y);
+    est.emplace_back(s.X_WB_est.x, s.X_WB_est.y);
+  }
+  polyline(img, a, est, cv::Scalar(160, 160, 255), 1);
+  polyline(img, a, truth, cv::Scalar(180, 60, 20), 2);
+  if (!truth.empty()) {
+    cv::circle(img, a.map(truth.front().x, truth.front().y), 5, cv::Scalar(0, 150, 0), cv::FILLED);
+    cv::circle(img, a.map(truth.back().x, truth.back().y), 5, cv::Scalar(0, 0, 200), cv::FILLED);
+  }
+  cv::putText(img, "true path (blue), odometry (pink), start (green), stop (red)",
+              cv::Point(left.x, left.y + left.height + 52), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+              cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+
+  // Right: heading and lateral error against time.
+  const double t1 = r.samples.empty() ? 1.0 : std::max(1.0, r.samples.back().t_s);
+  const double tstep = t1 > 60 ? 10.0 : (t1 > 20 ? 5.0 : 2.0);
+  double hmin = -10, hmax = 10;
+  for (const auto& s : r.samples) {
+    hmin = std::min(hmin, rad2deg(s.X_WB_true.yaw) - 10);
+    hmax = std::max(hmax, rad2deg(s.X_WB_true.yaw) + 10);
+  }
+  Axes h{cv::Rect(690, 40, 480, 200), 0.0, t1, hmin, hmax};
+  drawAxes(img, h, "heading (deg), true (blue) and odometry (pink)", "t [s]", "deg", tstep,
+           hmax - hmin > 120 ? 45.0 : 15.0);
+  std::vector<cv::Point2d> ht, he, dt, de;
+  double dmax = 0.05;
+  for (const auto& s : r.samples) {
+    ht.emplace_back(s.t_s, rad2deg(s.X_WB_true.yaw));
+    he.emplace_back(s.t_s, rad2deg(s.X_WB_est.yaw));
+    if (s.has_truth) {
+      dt.emplace_back(s.t_s, s.d_true_m);
+      dmax = std::max(dmax, std::abs(s.d_true_m));
+    }
+    if (s.has_reference) de.emplace_back(s.t_s, s.d_m);
+  }
+  polyline(img, h, he, cv::Scalar(160, 160, 255), 1);
+  polyline(img, h, ht, cv::Scalar(180, 60, 20), 2);
+  dmax = std::ceil(dmax * 20.0) / 20.0;
+  Axes d{cv::Rect(690, 300, 480, 200), 0.0, t1, -dmax, dmax};
+  drawAxes(img, d, "lateral error (m), truth (blue) and estimate (pink)", "t [s]", "m", tstep,
+           dmax > 0.2 ? 0.1 : 0.05);
+  polyline(img, d, de, cv::Scalar(160, 160, 255), 1);
+  polyline(img, d, dt, cv::Scalar(180, 60, 20), 2);
+  return img;
+}
+
+}  // namespace mmh::app

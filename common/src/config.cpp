@@ -1,0 +1,263 @@
+#include "mmh/common/config.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "mmh/common/geometry.hpp"
+
+namespace mmh {
+
+struct ConfigNode::Context {
+  std::string file;
+  // Key paths of every map node handed out, and the keys read from each.
+  std::map<std::string, std::set<std::string>> read;
+  std::map<std::string, YAML::Node> maps;
+};
+
+namespace {
+std::string formatNumber(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+}  // namespace
+
+ConfigNode ConfigNode::loadFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(path + ": cannot read file");
+  return loadString(ss.str(), path);
+}
+
+ConfigNode ConfigNode::loadString(const std::string& text, const std::string& name) {
+  auto ctx = std::make_shared<Context>();
+  ctx->file = name;
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(name + ":" + std::to_string(e.mark.line + 1) + ": invalid YAML: " + e.msg);
+  }
+  if (!root.IsMap()) throw InputError(name + ":1: top level must be a map of keys");
+  ctx->maps[""] = root;
+  return ConfigNode(root, ctx, "");
+}
+
+ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<Context> ctx, std::string path)
+    : node_(std::move(node)), ctx_(std::move(ctx)), path_(std::move(path)) {}
+
+const std::string& ConfigNode::file() const { return ctx_->file; }
+
+std::string ConfigNode::keyPath(const std::string& key) const {
+  return path_.empty() ? key : path_ + "." + key;
+}
+
+int ConfigNode::line(const YAML::Node& node) const { return node.Mark().line + 1; }
+
+void ConfigNode::fail(const std::string& key, const std::string& problem) const {
+  YAML::Node at = node_;
+  if (node_.IsMap() && node_[key]) at = node_[key];
+  throw InputError(ctx_->file + ":" + std::to_string(std::max(1, line(at))) + ": " + keyPath(key) +
+                   ": " + problem);
+}
+
+void ConfigNode::markRead(const std::string& key) const { ctx_->read[path_].insert(key); }
+
+bool ConfigNode::has(const std::string& key) const {
+  markRead(key);
+  return node_.IsMap() && node_[key] && !node_[key].IsNull();
+}
+
+std::vector<std::string> ConfigNode::keys() const {
+  std::vector<std::string> out;
+  for (auto it = node_.begin(); it != node_.end(); ++it) out.push_back(it->first.as<std::string>());
+  return out;
+}
+
+YAML::Node ConfigNode::required(const std::string& key) const {
+  markRead(key);
+  if (!node_.IsMap() || !node_[key] || node_[key].IsNull()) fail(key, "missing required key");
+  return node_[key];
+}
+
+ConfigNode ConfigNode::child(const std::string& key) const {
+  YAML::Node n = required(key);
+  if (!n.IsMap()) fail(key, "must be a map of keys");
+  const std::string p = keyPath(key);
+  ctx_->maps[p] = n;
+  ctx_->read[p];
+  return ConfigNode(n, ctx_, p);
+}
+
+std::vector<ConfigNode> ConfigNode::list(const std::string& key) const {
+  YAML::Node n = required(key);
+  if (!n.IsSequence()) fail(key, "must be a list");
+  std::vector<ConfigNode> out;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string p = keyPath(key) + "[" + std::to_string(i) + "]";
+    if (!n[i].IsMap()) {
+      throw InputError(ctx_->file + ":" + std::to_string(line(n[i])) + ": " + p +
+                       ": must be a map of keys");
+    }
+    ctx_->maps[p] = n[i];
+    ctx_->read[p];
+    out.push_back(ConfigNode(n[i], ctx_, p));
+  }
+  return out;
+}
+
+double ConfigNode::number(const std::string& key, double lo, double hi) const {
+  YAML::Node n = required(key);
+  double v = 0.0;
+  try {
+    if (!n.IsScalar()) throw YAML::Exception(n.Mark(), "not scalar");
+    v = n.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(key, "expected a number");
+  }
+  if (!std::isfinite(v)) fail(key, "must be a finite number");
+  if (v < lo || v > hi) {
+    fail(key, "must be in [" + formatNumber(lo) + ", " + formatNumber(hi) + "], got " +
+                  formatNumber(v));
+  }
+  return v;
+}
+
+double ConfigNode::numberOr(const std::string& key, double fallback, double lo, double hi) const {
+  return has(key) ? number(key, lo, hi) : fallback;
+}
+
+int ConfigNode::integer(const std::string& key, int lo, int hi) const {
+  YAML::Node n = required(key);
+  long long v = 0;
+  try {
+    if (!n.IsScalar()) throw YAML::Exception(n.Mark(), "not scalar");
+    v = n.as<long long>();
+  } catch (const YAML::Exception&) {
+    fail(key, "expected an integer");
+  }
+  if (v < lo || v > hi) {
+    fail(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+                  std::to_string(v));
+  }
+  return static_cast<int>(v);
+}
+
+int ConfigNode::integerOr(const std::string& key, int fallback, int lo, int hi) const {
+  return has(key) ? integer(key, lo, hi) : fallback;
+}
+
+bool ConfigNode::boolean(const std::string& key) const {
+  YAML::Node n = required(key);
+  try {
+    if (!n.IsScalar()) throw YAML::Exception(n.Mark(), "not scalar");
+    return n.as<bool>();
+  } catch (const YAML::Exception&) {
+    fail(key, "expected true or false");
+  }
+}
+
+bool ConfigNode::booleanOr(const std::string& key, bool fallback) const {
+  return has(key) ? boolean(key) : fallback;
+}
+
+std::string ConfigNode::string(const std::string& key) const {
+  YAML::Node n = required(key);
+  if (!n.IsScalar()) fail(key, "expected a string");
+  return n.as<std::string>();
+}
+
+std::string ConfigNode::stringOr(const std::string& key, const std::string& fallback) const {
+  return has(key) ? string(key) : fallback;
+}
+
+std::string ConfigNode::choice(const std::string& key,
+                               const std::vector<std::string>& options) const {
+  const std::string v = string(key);
+  for (const auto& o : options) {
+    if (o == v) return v;
+  }
+  std::string all;
+  for (const auto& o : options) all += (all.empty() ? "" : ", ") + o;
+  fail(key, "must be one of {" + all + "}, got '" + v + "'");
+}
+
+std::string ConfigNode::choiceOr(const std::string& key, const std::string& fallback,
+                                 const std::vector<std::string>& options) const {
+  return has(key) ? choice(key, options) : fallback;
+}
+
+std::vector<double> ConfigNode::numbers(const std::string& key, int size, double lo,
+                                        double hi) const {
+  YAML::Node n = required(key);
+  if (!n.IsSequence()) fail(key, "expected a list of numbers");
+  if (size >= 0 && static_cast<int>(n.size()) != size) {
+    fail(key, "expected " + std::to_string(size) + " numbers, got " + std::to_string(n.size()));
+  }
+  std::vector<double> out;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    double v = 0.0;
+    try {
+      v = n[i].as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key, "element " + std::to_string(i) + " is not a number");
+    }
+    if (!std::isfinite(v) || v < lo || v > hi) {
+      fail(key, "element " + std::to_string(i) + " must be in [" + formatNumber(lo) + ", " +
+                    formatNumber(hi) + "], got " + formatNumber(v));
+    }
+    out.push_back(v);
+  }
+  return out;
+}
+
+Eigen::Isometry3d ConfigNode::pose(const std::string& key) const {
+  const ConfigNode p = child(key);
+  const auto xyz = p.numbers("xyz", 3, -1e3, 1e3);
+  const auto rpy = p.numbers("rpy_deg", 3, -360.0, 360.0);
+  return makePose(Eigen::Vector3d(xyz[0], xyz[1], xyz[2]), deg2rad(rpy[0]), deg2rad(rpy[1]),
+                  deg2rad(rpy[2]));
+}
+
+Eigen::Isometry3d ConfigNode::poseOr(const std::string& key,
+                                     const Eigen::Isometry3d& fallback) const {
+  return has(key) ? pose(key) : fallback;
+}
+
+std::string ConfigNode::pathOf(const std::string& key) const {
+  std::filesystem::path p(string(key));
+  if (p.is_relative()) p = std::filesystem::path(ctx_->file).parent_path() / p;
+  return p.lexically_normal().string();
+}
+
+std::string ConfigNode::pathOr(const std::string& key, const std::string& fallback) const {
+  if (has(key)) return pathOf(key);
+  std::filesystem::path p(fallback);
+  if (p.is_relative()) p = std::filesystem::path(ctx_->file).parent_path() / p;
+  return p.lexically_normal().string();
+}
+
+void ConfigNode::finish() const {
+  const std::string prefix = path_;
+  for (const auto& [p, n] : ctx_->maps) {
+    const bool below = prefix.empty() || p == prefix || p.rfind(prefix + ".", 0) == 0 ||
+                       p.rfind(prefix + "[", 0) == 0;
+    if (!below) continue;
+    const auto& read = ctx_->read[p];
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      const std::string k = it->first.as<std::string>();
+      if (read.count(k) == 0) {
+        throw InputError(ctx_->file + ":" + std::to_string(it->first.Mark().line + 1) + ": " +
+                         (p.empty() ? k : p + "." + k) + ": unknown key");
+      }
+    }
+  }
+}
+
+}  // namespace mmh

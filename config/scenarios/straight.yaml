@@ -1,0 +1,33 @@
+# Straight run along eleven strip marks to station B's ring.
+# World frame W: x east, y north, z up; lengths in m, angles in deg.
+name: straight
+description: Straight path of strip marks, stop at the ring of station B
+seed: 1
+# System config files, relative to this file (these are the defaults):
+robot_file: ../robot.yaml
+camera_file: ../camera.yaml
+perception_file: ../perception.yaml
+navigation_file: ../navigation.yaml
+faults:
+  wheel_slip_sigma: 0.02   # relative wheel speed error per 5 ms physics step
+  camera_noise_sigma: 2.0
+start: {xy: [0.0, 0.0], yaw_deg: 0.0, arm_pose: navigate}
+task:
+  goal_ring: station_b        # stop with this ring 60 cm ahead of the front edge
+  max_time_s: 90
+world:
+  floor: {color_rgb: [128, 128, 124], texture_amplitude: 10, texture_cell_m: 0.02}
+  marks:
+    - {type: strip, xy: [1.000, 0.000], yaw_deg: 0.0, length_m: 0.30, width_m: 0.05}
+    - {type: strip, xy: [1.600, 0.000], yaw_deg: 0.0, length_m: 0.30, width_m: 0.05}
+    - {type: strip, xy: [2.200, 0.000], yaw_deg: 0.0, length_m: 0.30, width_m: 0.05}
+    - {type: strip, xy: [2.800, 0.000], yaw_deg: 0.0, length_m: 0.30, width_m: 0.05}
+    - {type: strip, xy: [3.400, 0.000], yaw_deg: 0.0, length_m: 0.30, width_m: 0.05}
+    - {type: strip, xy: [4.000, 0.000], yaw_deg: 0.0, length_m: 0.30, width_m: 0.05}
+    - {type: strip, xy: [4.600, 0.000], yaw_deg: 0.0, length_m: 0.30, width_m: 0.05}
+    - {type: strip, xy: [5.200, 0.000], yaw_deg: 0.0, length_m: 0.30, width_m: 0.05}
+    - {type: strip, xy: [5.800, 0.000], yaw_deg: 0.0, length_m: 0.30, width_m: 0.05}
+    - {type: strip, xy: [6.400, 0.000], yaw_deg: 0.0, length_m: 0.30, width_m: 0.05}
+    - {type: ring, name: station_b, xy: [7.400, 0.000], outer_radius_m: 0.12, inner_radius_m: 0.06}
+  stations:
+    - {name: station_b, xy: [8.300, 0.000], yaw_deg: 0.0, size_m: [0.50, 1.00, 0.90]}

@@ -1,0 +1,61 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mmh/common/config.hpp"
+
+namespace mmh::drivers {
+
+/// A serial arm as an orocos-kdl chain read from config, with joint limits, named poses and the
+/// nominal camera mounting X_EC (camera optical frame in the end-effector frame E).
+class ArmModel {
+ public:
+  /// Reads `mount` (arm base in B), `joints` (each: name, axis x|y|z, origin pose, limits_deg,
+  /// max_speed_deg_s), `flange` (E in the last joint's frame), `camera_mount` (X_EC), `named_poses`.
+  static ArmModel load(const ConfigNode& node);
+  /// An arm with no joints (placeholder until load()).
+  ArmModel();
+  ArmModel(const ArmModel&);
+  ArmModel& operator=(const ArmModel&);
+  ArmModel(ArmModel&&) noexcept;
+  ArmModel& operator=(ArmModel&&) noexcept;
+  ~ArmModel();
+
+  int dof() const;
+  /// X_BE for joint angles q (rad), by KDL's forward kinematics.
+  Eigen::Isometry3d forward(const Eigen::VectorXd& q) const;
+  /// X_BC = X_BE(q) * X_EC.
+  Eigen::Isometry3d cameraPose(const Eigen::VectorXd& q) const { return forward(q) * X_EC_; }
+  const Eigen::Isometry3d& X_EC() const { return X_EC_; }
+  /// Joint angles (rad) of a named pose; throws InputError for an unknown name.
+  Eigen::VectorXd namedPose(const std::string& name) const;
+  bool hasNamedPose(const std::string& name) const { return named_.count(name) > 0; }
+  const Eigen::VectorXd& lower() const { return lower_; }
+  const Eigen::VectorXd& upper() const { return upper_; }
+  const Eigen::VectorXd& maxSpeed() const { return max_speed_; }
+
+ private:
+  struct Chain;
+  std::unique_ptr<Chain> chain_;
+  Eigen::Isometry3d X_EC_ = Eigen::Isometry3d::Identity();
+  Eigen::VectorXd lower_, upper_, max_speed_;
+  std::map<std::string, Eigen::VectorXd> named_;
+};
+
+/// A position-controlled manipulator.
+class Manipulator {
+ public:
+  virtual ~Manipulator() = default;
+  virtual Eigen::VectorXd joints() const = 0;
+  /// Moves every joint towards q at up to its speed limit; q is clamped to the limits.
+  virtual void commandJoints(const Eigen::VectorXd& q) = 0;
+  /// True while the last command has not been reached.
+  virtual bool moving() const = 0;
+  virtual const ArmModel& model() const = 0;
+};
+
+}  // namespace mmh::drivers

@@ -1,0 +1,90 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "mmh/common/camera_model.hpp"
+#include "mmh/drivers/arm.hpp"
+#include "mmh/drivers/base.hpp"
+#include "mmh/drivers/camera.hpp"
+#include "mmh/drivers/sim/renderer.hpp"
+#include "mmh/drivers/sim/world.hpp"
+
+namespace mmh::drivers::sim {
+
+struct SimOptions {
+  uint64_t seed = 1;
+  double wheel_slip_sigma = 0.02;  ///< relative wheel speed error, per physics step
+  double physics_dt_s = 0.005;
+  /// True camera mounting = nominal X_EC * hand_eye_error: the controllers only know the nominal.
+  Eigen::Isometry3d hand_eye_error = Eigen::Isometry3d::Identity();
+};
+
+/// The built-in simulator: differential-drive base with wheel speed and acceleration limits and
+/// slip, kinematic arm, ray-cast camera on the end-effector, FCL ground-truth collisions.
+/// Time advances only through step(), so a run is deterministic for a seed.
+class Simulator {
+ public:
+  Simulator(World world, const BaseConfig& base, const ArmModel& arm, const CameraConfig& camera,
+            const SimOptions& options, const Pose2& X_WB0, const Eigen::VectorXd& q0);
+  ~Simulator();
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
+
+  Camera& camera();
+  MobileBase& base();
+  Manipulator& arm();
+
+  void step(double dt_s);
+  double time() const { return t_; }
+
+  // Ground truth, for reports and tests only: algorithms see the driver interfaces.
+  Pose2 X_WB() const { return X_WB_; }
+  /// The odometry frame O in the world: the start pose.
+  Pose2 X_WO() const { return X_WO_; }
+  Eigen::Isometry3d X_WC() const;
+  /// Number of contacts begun between the robot footprint and a solid.
+  int collisionCount() const { return collisions_; }
+  bool inCollision() const { return in_collision_; }
+  const std::vector<std::string>& collidedWith() const { return collided_with_; }
+  const World& world() const { return world_; }
+  /// Signed distance (m) from the robot footprint to the nearest solid, by FCL; large when none.
+  double clearance() const;
+
+ private:
+  class SimCamera;
+  class SimBase;
+  class SimArm;
+  struct Collision;
+  void stepBase(double dt);
+  void checkCollision();
+
+  World world_;
+  BaseConfig base_cfg_;
+  ArmModel arm_model_;
+  CameraConfig cam_cfg_;
+  SimOptions options_;
+  Renderer renderer_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> slip_{0.0, 1.0};
+
+  double t_ = 0.0;
+  Pose2 X_WB_, X_WO_, X_OB_;
+  double cmd_v_ = 0.0, cmd_w_ = 0.0;
+  double wheel_l_ = 0.0, wheel_r_ = 0.0;  // achieved wheel surface speeds, m/s
+  Eigen::VectorXd q_, q_target_;
+  uint64_t frames_ = 0;
+  int collisions_ = 0;
+  bool in_collision_ = false;
+  std::vector<std::string> collided_with_;
+
+  std::unique_ptr<SimCamera> camera_;
+  std::unique_ptr<SimBase> base_;
+  std::unique_ptr<SimArm> arm_;
+  std::unique_ptr<Collision> collision_;
+};
+
+}  // namespace mmh::drivers::sim

@@ -1,0 +1,56 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "mmh/common/config.hpp"
+#include "mmh/common/geometry.hpp"
+
+namespace mmh::drivers::sim {
+
+using Rgb = Eigen::Vector3d;  ///< 0..255 per channel
+
+/// A flat mark painted on the floor (frame K: centre, x along the strip).
+struct FloorMark {
+  enum class Shape { kStrip, kRing } shape = Shape::kStrip;
+  std::string name;
+  Pose2 X_WK;
+  double length_m = 0.40, width_m = 0.06;            ///< strip
+  double outer_radius_m = 0.15, inner_radius_m = 0.08;  ///< ring
+  Rgb color{235, 120, 30};
+  /// Radius of a circle around the centre that holds the whole mark.
+  double boundingRadius() const;
+  bool contains(const Eigen::Vector2d& p_W) const;
+};
+
+/// A solid on the floor: an upright box (frame at the bottom face's centre) or a vertical cylinder.
+struct Solid {
+  enum class Shape { kBox, kCylinder } shape = Shape::kBox;
+  std::string name;
+  Pose2 X_WS;
+  Eigen::Vector3d size_m{0.5, 0.5, 0.8};  ///< box: x, y, z extents
+  double radius_m = 0.2, height_m = 0.8;  ///< cylinder
+  Rgb color{40, 70, 160};
+  bool is_station = false;
+};
+
+struct Floor {
+  Rgb color{128, 128, 124};
+  double texture_amplitude = 10.0;  ///< +- grey levels of the static floor texture
+  double texture_cell_m = 0.02;
+};
+
+struct World {
+  Floor floor;
+  std::vector<FloorMark> marks;
+  std::vector<Solid> solids;  ///< obstacles and stations
+  Rgb wall_color{200, 200, 205};
+
+  const FloorMark* findMark(const std::string& name) const;
+};
+
+/// Reads `floor`, `marks` (type strip|ring), `obstacles` (type box|cylinder), `stations` (boxes).
+World loadWorld(const ConfigNode& node);
+
+}  // namespace mmh::drivers::sim

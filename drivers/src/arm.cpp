@@ -1,0 +1,116 @@
+#include "mmh/drivers/arm.hpp"
+
+#include <kdl/chain.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
+
+#include "mmh/common/geometry.hpp"
+
+namespace mmh::drivers {
+
+struct ArmModel::Chain {
+  KDL::Chain chain;
+};
+
+namespace {
+KDL::Frame toKdl(const Eigen::Isometry3d& X) {
+  KDL::Frame f;
+  for (int r = 0; r < 3; ++r) {
+    f.p(r) = X.translation()(r);
+    for (int c = 0; c < 3; ++c) f.M(r, c) = X.linear()(r, c);
+  }
+  return f;
+}
+Eigen::Isometry3d fromKdl(const KDL::Frame& f) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    X.translation()(r) = f.p(r);
+    for (int c = 0; c < 3; ++c) X.linear()(r, c) = f.M(r, c);
+  }
+  return X;
+}
+}  // namespace
+
+ArmModel::ArmModel() : chain_(std::make_unique<Chain>()) {}
+ArmModel::~ArmModel() = default;
+ArmModel::ArmModel(const ArmModel& o)
+    : chain_(std::make_unique<Chain>(*o.chain_)),
+      X_EC_(o.X_EC_),
+      lower_(o.lower_),
+      upper_(o.upper_),
+      max_speed_(o.max_speed_),
+      named_(o.named_) {}
+ArmModel& ArmModel::operator=(const ArmModel& o) {
+  if (this != &o) {
+    ArmModel copy(o);
+    *this = std::move(copy);
+  }
+  return *this;
+}
+ArmModel::ArmModel(ArmModel&&) noexcept = default;
+ArmModel& ArmModel::operator=(ArmModel&&) noexcept = default;
+
+ArmModel ArmModel::load(const ConfigNode& node) {
+  ArmModel m;
+  m.chain_->chain.addSegment(
+      KDL::Segment("mount", KDL::Joint(KDL::Joint::None), toKdl(node.pose("mount"))));
+  const auto joints = node.list("joints");
+  if (joints.empty()) node.fail("joints", "needs at least one joint");
+  const int n = static_cast<int>(joints.size());
+  m.lower_.resize(n);
+  m.upper_.resize(n);
+  m.max_speed_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const ConfigNode& j = joints[i];
+    const std::string name = j.string("name");
+    const std::string axis = j.choice("axis", {"x", "y", "z"});
+    const auto type = axis == "x"   ? KDL::Joint::RotX
+                      : axis == "y" ? KDL::Joint::RotY
+                                    : KDL::Joint::RotZ;
+    m.chain_->chain.addSegment(KDL::Segment(name + "_origin", KDL::Joint(KDL::Joint::None),
+                                            toKdl(j.pose("origin"))));
+    m.chain_->chain.addSegment(KDL::Segment(name, KDL::Joint(name, type)));
+    const auto lim = j.numbers("limits_deg", 2, -360.0, 360.0);
+    if (lim[1] <= lim[0]) j.fail("limits_deg", "upper limit must exceed lower limit");
+    m.lower_[i] = deg2rad(lim[0]);
+    m.upper_[i] = deg2rad(lim[1]);
+    m.max_speed_[i] = deg2rad(j.number("max_speed_deg_s", 0.1, 1000.0));
+  }
+  m.chain_->chain.addSegment(
+      KDL::Segment("flange", KDL::Joint(KDL::Joint::None), toKdl(node.pose("flange"))));
+  m.X_EC_ = node.pose("camera_mount");
+  const ConfigNode named = node.child("named_poses");
+  for (const char* pose_name : {"navigate"}) {
+    if (!named.has(pose_name)) named.fail(pose_name, "missing required named pose");
+  }
+  for (const std::string& key : named.keys()) {
+    const auto q = named.numbers(key, n, -360.0, 360.0);
+    Eigen::VectorXd v(n);
+    for (int i = 0; i < n; ++i) {
+      v[i] = deg2rad(q[i]);
+      if (v[i] < m.lower_[i] - 1e-9 || v[i] > m.upper_[i] + 1e-9) {
+        named.fail(key, "joint " + std::to_string(i + 1) + " outside its limits");
+      }
+    }
+    m.named_[key] = v;
+  }
+  return m;
+}
+
+int ArmModel::dof() const { return static_cast<int>(chain_->chain.getNrOfJoints()); }
+
+Eigen::Isometry3d ArmModel::forward(const Eigen::VectorXd& q) const {
+  KDL::ChainFkSolverPos_recursive fk(chain_->chain);
+  KDL::JntArray jq(chain_->chain.getNrOfJoints());
+  for (unsigned i = 0; i < jq.rows(); ++i) jq(i) = q[i];
+  KDL::Frame f;
+  fk.JntToCart(jq, f);
+  return fromKdl(f);
+}
+
+Eigen::VectorXd ArmModel::namedPose(const std::string& name) const {
+  const auto it = named_.find(name);
+  if (it == named_.end()) throw InputError("arm: unknown named pose '" + name + "'");
+  return it->second;
+}
+
+}  // namespace mmh::drivers

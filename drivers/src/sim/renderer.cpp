@@ -1,0 +1,275 @@
+#include "mmh/drivers/sim/renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/utility.hpp>
+#include <vector>
+
+namespace mmh::drivers::sim {
+
+namespace {
+
+inline uint64_t mix(uint64_t x) {  // splitmix64 finaliser
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// Approximately standard normal noise from 64 random bits: sum of four uniforms, variance 1.
+inline float gaussianish(uint64_t bits) {
+  float s = 0.0f;
+  for (int i = 0; i < 4; ++i) {
+    s += static_cast<float>((bits >> (16 * i)) & 0xffff) * (1.0f / 65535.0f);
+  }
+  return (s - 2.0f) * 1.7320508f;
+}
+
+struct MarkView {
+  float cx, cy, c, s;  // centre and rotation W->K
+  float a, b;          // strip half extents, or ring outer^2, inner^2
+  bool ring;
+  float r, g, bl;
+};
+
+struct SolidView {
+  const Solid* solid;
+  float cx, cy, c, s;
+};
+
+}  // namespace
+
+void Renderer::updateRays(const CameraIntrinsics& k) {
+  const bool same = rays_valid_ && k.width == rays_for_.width && k.height == rays_for_.height &&
+                    k.fx == rays_for_.fx && k.fy == rays_for_.fy && k.cx == rays_for_.cx &&
+                    k.cy == rays_for_.cy && k.distortion == rays_for_.distortion;
+  if (same) return;
+  rays_.create(k.height, k.width, CV_32FC2);
+  if (k.hasDistortion()) {
+    std::vector<cv::Point2f> px, out;
+    px.reserve(static_cast<std::size_t>(k.width) * k.height);
+    for (int v = 0; v < k.height; ++v) {
+      for (int u = 0; u < k.width; ++u) px.emplace_back(static_cast<float>(u), static_cast<float>(v));
+    }
+    const cv::Matx33d K(k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
+    cv::undistortPoints(px, out, K, std::vector<double>(k.distortion.begin(), k.distortion.end()));
+    std::copy(out.begin(), out.end(), rays_.ptr<cv::Point2f>(0));
+  } else {
+    for (int v = 0; v < k.height; ++v) {
+      auto* r = rays_.ptr<cv::Point2f>(v);
+      for (int u = 0; u < k.width; ++u) {
+        r[u] = cv::Point2f(static_cast<float>((u - k.cx) / k.fx), static_cast<float>((v - k.cy) / k.fy));
+      }
+    }
+  }
+  rays_for_ = k;
+  rays_valid_ = true;
+}
+
+void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, double noise_sigma,
+                      uint64_t seed, uint64_t frame_index, cv::Mat& bgr) {
+  updateRays(k);
+  bgr.create(k.height, k.width, CV_8UC3);
+  const Eigen::Matrix3f R = X_WC.linear().cast<float>();
+  const Eigen::Vector3f o = X_WC.translation().cast<float>();
+
+  // Cull marks to those near the floor footprint of the view (rays of the border pixels).
+  std::vector<MarkView> marks;
+  {
+    float xmin = 1e9f, xmax = -1e9f, ymin = 1e9f, ymax = -1e9f;
+    bool bounded = o.z() > 0.0f;
+    const int W = k.width, H = k.height;
+    for (int i = 0; i <= 16 && bounded; ++i) {
+      const int us[4] = {i * (W - 1) / 16, i * (W - 1) / 16, 0, W - 1};
+      const int vs[4] = {0, H - 1, i * (H - 1) / 16, i * (H - 1) / 16};
+      for (int j = 0; j < 4; ++j) {
+        const cv::Point2f n = rays_.at<cv::Point2f>(vs[j], us[j]);
+        const Eigen::Vector3f d = R * Eigen::Vector3f(n.x, n.y, 1.0f);
+        if (d.z() >= -1e-6f) {
+          bounded = false;
+          break;
+        }
+        const float t = -o.z() / d.z();
+        xmin = std::min(xmin, o.x() + t * d.x());
+        xmax = std::max(xmax, o.x() + t * d.x());
+        ymin = std::min(ymin, o.y() + t * d.y());
+        ymax = std::max(ymax, o.y() + t * d.y());
+      }
+    }
+    for (const FloorMark& m : world_.marks) {
+      const float r = static_cast<float>(m.boundingRadius());
+      const float mx = static_cast<float>(m.X_WK.x), my = static_cast<float>(m.X_WK.y);
+      if (bounded && (mx + r < xmin || mx - r > xmax || my + r < ymin || my - r > ymax)) continue;
+      MarkView mv;
+      mv.cx = mx;
+      mv.cy = my;
+      mv.c = static_cast<float>(std::cos(m.X_WK.yaw));
+      mv.s = static_cast<float>(std::sin(m.X_WK.yaw));
+      mv.ring = m.shape == FloorMark::Shape::kRing;
+      if (mv.ring) {
+        mv.a = static_cast<float>(m.outer_radius_m * m.outer_radius_m);
+        mv.b = static_cast<float>(m.inner_radius_m * m.inner_radius_m);
+      } else {
+        mv.a = static_cast<float>(0.5 * m.length_m);
+        mv.b = static_cast<float>(0.5 * m.width_m);
+      }
+      mv.r = static_cast<float>(m.color[0]);
+      mv.g = static_cast<float>(m.color[1]);
+      mv.bl = static_cast<float>(m.color[2]);
+      marks.push_back(mv);
+    }
+  }
+  std::vector<SolidView> solids;
+  for (const Solid& s : world_.solids) {
+    solids.push_back({&s, static_cast<float>(s.X_WS.x), static_cast<float>(s.X_WS.y),
+                      static_cast<float>(std::cos(s.X_WS.yaw)),
+                      static_cast<float>(std::sin(s.X_WS.yaw))});
+  }
+
+  const Eigen::Vector3f light = Eigen::Vector3f(0.3f, 0.2f, 0.93f).normalized();
+  const float floor_r = static_cast<float>(world_.floor.color[0]);
+  const float floor_g = static_cast<float>(world_.floor.color[1]);
+  const float floor_b = static_cast<float>(world_.floor.color[2]);
+  const float tex_amp = static_cast<float>(world_.floor.texture_amplitude);
+  const float inv_cell = static_cast<float>(1.0 / world_.floor.texture_cell_m);
+  const float sigma = static_cast<float>(noise_sigma);
+  const uint64_t frame_key = mix(seed ^ mix(frame_index + 0x51ed27ULL));
+  const float wall[3] = {static_cast<float>(world_.wall_color[0]),
+                         static_cast<float>(world_.wall_color[1]),
+                         static_cast<float>(world_.wall_color[2])};
+
+  cv::parallel_for_(cv::Range(0, k.height), [&](const cv::Range& rows) {
+    for (int v = rows.start; v < rows.end; ++v) {
+      const cv::Point2f* ray = rays_.ptr<cv::Point2f>(v);
+      uint8_t* out = bgr.ptr<uint8_t>(v);
+      for (int u = 0; u < k.width; ++u) {
+        const Eigen::Vector3f d = R * Eigen::Vector3f(ray[u].x, ray[u].y, 1.0f);
+        float t_best = std::numeric_limits<float>::infinity();
+        float col[3] = {wall[0], wall[1], wall[2]};
+        bool floor_hit = false;
+        if (d.z() < -1e-7f) {
+          t_best = -o.z() / d.z();
+          floor_hit = true;
+        }
+        for (const SolidView& sv : solids) {
+          const Solid& s = *sv.solid;
+          // Ray in the solid's frame (rotation about z only).
+          const float px = o.x() - sv.cx, py = o.y() - sv.cy;
+          const float lx = sv.c * px + sv.s * py, ly = -sv.s * px + sv.c * py, lz = o.z();
+          const float dx = sv.c * d.x() + sv.s * d.y(), dy = -sv.s * d.x() + sv.c * d.y(),
+                      dz = d.z();
+          float t_hit = std::numeric_limits<float>::infinity();
+          Eigen::Vector3f n_local(0, 0, 1);
+          if (s.shape == Solid::Shape::kBox) {
+            const float hx = static_cast<float>(0.5 * s.size_m.x());
+            const float hy = static_cast<float>(0.5 * s.size_m.y());
+            const float hz = static_cast<float>(s.size_m.z());
+            float t0 = 0.0f, t1 = t_best;
+            int axis = -1;
+            float sign = 1.0f;
+            const float lo[3] = {-hx, -hy, 0.0f}, hi[3] = {hx, hy, hz};
+            const float oo[3] = {lx, ly, lz}, dd[3] = {dx, dy, dz};
+            bool miss = false;
+            for (int a = 0; a < 3 && !miss; ++a) {
+              if (std::abs(dd[a]) < 1e-9f) {
+                if (oo[a] < lo[a] || oo[a] > hi[a]) miss = true;
+                continue;
+              }
+              float ta = (lo[a] - oo[a]) / dd[a], tb = (hi[a] - oo[a]) / dd[a];
+              float sg = -1.0f;
+              if (ta > tb) {
+                std::swap(ta, tb);
+                sg = 1.0f;
+              }
+              if (ta > t0) {
+                t0 = ta;
+                axis = a;
+                sign = sg;
+              }
+              t1 = std::min(t1, tb);
+              if (t0 > t1) miss = true;
+            }
+            if (!miss && axis >= 0 && t0 < t_best) {
+              t_hit = t0;
+              n_local = Eigen::Vector3f::Zero();
+              n_local[axis] = sign;
+            }
+          } else {
+            const float r = static_cast<float>(s.radius_m), h = static_cast<float>(s.height_m);
+            const float A = dx * dx + dy * dy, B = lx * dx + ly * dy, C = lx * lx + ly * ly - r * r;
+            const float disc = B * B - A * C;
+            if (A > 1e-12f && disc >= 0.0f) {
+              const float t = (-B - std::sqrt(disc)) / A;
+              const float z = lz + t * dz;
+              if (t > 0.0f && z >= 0.0f && z <= h) {
+                t_hit = t;
+                n_local = Eigen::Vector3f(lx + t * dx, ly + t * dy, 0.0f) / r;
+              }
+            }
+            if (std::abs(dz) > 1e-9f) {  // top cap
+              const float t = (h - lz) / dz;
+              const float x = lx + t * dx, y = ly + t * dy;
+              if (t > 0.0f && t < t_hit && x * x + y * y <= r * r) {
+                t_hit = t;
+                n_local = Eigen::Vector3f(0, 0, 1);
+              }
+            }
+          }
+          if (t_hit < t_best) {
+            t_best = t_hit;
+            floor_hit = false;
+            const Eigen::Vector3f n(sv.c * n_local.x() - sv.s * n_local.y(),
+                                    sv.s * n_local.x() + sv.c * n_local.y(), n_local.z());
+            const float shade = 0.55f + 0.45f * std::abs(n.dot(light));
+            col[0] = static_cast<float>(s.color[0]) * shade;
+            col[1] = static_cast<float>(s.color[1]) * shade;
+            col[2] = static_cast<float>(s.color[2]) * shade;
+          }
+        }
+        if (floor_hit) {
+          const float x = o.x() + t_best * d.x(), y = o.y() + t_best * d.y();
+          col[0] = floor_r;
+          col[1] = floor_g;
+          col[2] = floor_b;
+          bool on_mark = false;
+          for (const MarkView& m : marks) {
+            const float ex = x - m.cx, ey = y - m.cy;
+            bool in;
+            if (m.ring) {
+              const float r2 = ex * ex + ey * ey;
+              in = r2 <= m.a && r2 >= m.b;
+            } else {
+              const float kx = m.c * ex + m.s * ey, ky = -m.s * ex + m.c * ey;
+              in = std::abs(kx) <= m.a && std::abs(ky) <= m.b;
+            }
+            if (in) {
+              col[0] = m.r;
+              col[1] = m.g;
+              col[2] = m.bl;
+              on_mark = true;
+              break;
+            }
+          }
+          const auto cx = static_cast<int64_t>(std::floor(x * inv_cell));
+          const auto cy = static_cast<int64_t>(std::floor(y * inv_cell));
+          const uint64_t h = mix(static_cast<uint64_t>(cx) * 0x9E3779B1ULL ^
+                                 (static_cast<uint64_t>(cy) << 32));
+          const float tex = (static_cast<float>(h & 0xffff) * (2.0f / 65535.0f) - 1.0f) * tex_amp *
+                            (on_mark ? 0.4f : 1.0f);
+          for (float& c : col) c += tex;
+        }
+        const uint64_t bits = mix(frame_key ^ (static_cast<uint64_t>(v) * 0x1000193ULL + u));
+        const float n = sigma * gaussianish(bits);
+        // BGR order; one noise sample for intensity and a smaller one for colour.
+        const float nc = sigma * 0.5f * gaussianish(mix(bits));
+        out[3 * u + 0] = cv::saturate_cast<uint8_t>(col[2] + n - nc);
+        out[3 * u + 1] = cv::saturate_cast<uint8_t>(col[1] + n);
+        out[3 * u + 2] = cv::saturate_cast<uint8_t>(col[0] + n + nc);
+      }
+    }
+  });
+}
+
+}  // namespace mmh::drivers::sim

@@ -1,0 +1,201 @@
+#include "mmh/drivers/sim/simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
+
+namespace mmh::drivers::sim {
+
+class Simulator::SimCamera final : public Camera {
+ public:
+  explicit SimCamera(Simulator& s) : s_(s), zoom_(s.cam_cfg_.zoom_min) {}
+  bool grab(Frame& frame) override {
+    s_.renderer_.render(s_.X_WC(), intrinsics(), s_.cam_cfg_.noise_sigma, s_.options_.seed,
+                        s_.frames_++, frame.bgr);
+    frame.stamp_s = s_.t_;
+    frame.zoom = zoom_;
+    return true;
+  }
+  CameraIntrinsics intrinsics() const override { return s_.cam_cfg_.atZoom(zoom_); }
+  void setZoom(double z) override { zoom_ = std::clamp(z, s_.cam_cfg_.zoom_min, s_.cam_cfg_.zoom_max); }
+  double zoom() const override { return zoom_; }
+
+ private:
+  Simulator& s_;
+  double zoom_;
+};
+
+class Simulator::SimBase final : public MobileBase {
+ public:
+  explicit SimBase(Simulator& s) : s_(s) {}
+  void command(double v, double w) override {
+    s_.cmd_v_ = v;
+    s_.cmd_w_ = w;
+  }
+  Odometry odometry() const override {
+    Odometry o;
+    o.X_OB = s_.X_OB_;
+    o.v_mps = 0.5 * (s_.wheel_l_ + s_.wheel_r_);
+    o.omega_radps = (s_.wheel_r_ - s_.wheel_l_) / s_.base_cfg_.wheel_separation_m;
+    o.stamp_s = s_.t_;
+    return o;
+  }
+
+ private:
+  Simulator& s_;
+};
+
+class Simulator::SimArm final : public Manipulator {
+ public:
+  explicit SimArm(Simulator& s) : s_(s) {}
+  Eigen::VectorXd joints() const override { return s_.q_; }
+  void commandJoints(const Eigen::VectorXd& q) override {
+    s_.q_target_ = q.cwiseMax(s_.arm_model_.lower()).cwiseMin(s_.arm_model_.upper());
+  }
+  bool moving() const override { return (s_.q_target_ - s_.q_).cwiseAbs().maxCoeff() > 1e-6; }
+  const ArmModel& model() const override { return s_.arm_model_; }
+
+ private:
+  Simulator& s_;
+};
+
+struct Simulator::Collision {
+  std::shared_ptr<fcl::CollisionGeometryd> robot_geom;
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> solids;
+  std::vector<std::string> names;
+};
+
+Simulator::Simulator(World world, const BaseConfig& base, const ArmModel& arm,
+                     const CameraConfig& camera, const SimOptions& options, const Pose2& X_WB0,
+                     const Eigen::VectorXd& q0)
+    : world_(std::move(world)),
+      base_cfg_(base),
+      arm_model_(arm),
+      cam_cfg_(camera),
+      options_(options),
+      renderer_(world_),
+      rng_(options.seed),
+      X_WB_(X_WB0),
+      X_WO_(X_WB0),
+      q_(q0),
+      q_target_(q0),
+      camera_(std::make_unique<SimCamera>(*this)),
+      base_(std::make_unique<SimBase>(*this)),
+      arm_(std::make_unique<SimArm>(*this)),
+      collision_(std::make_unique<Collision>()) {
+  collision_->robot_geom =
+      std::make_shared<fcl::Boxd>(base_cfg_.length_m, base_cfg_.width_m, base_cfg_.height_m);
+  for (const Solid& s : world_.solids) {
+    std::shared_ptr<fcl::CollisionGeometryd> g;
+    double h = 0.0;
+    if (s.shape == Solid::Shape::kBox) {
+      g = std::make_shared<fcl::Boxd>(s.size_m.x(), s.size_m.y(), s.size_m.z());
+      h = s.size_m.z();
+    } else {
+      g = std::make_shared<fcl::Cylinderd>(s.radius_m, s.height_m);
+      h = s.height_m;
+    }
+    fcl::Transform3d X = fcl::Transform3d::Identity();
+    X.linear() = Eigen::AngleAxisd(s.X_WS.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    X.translation() = Eigen::Vector3d(s.X_WS.x, s.X_WS.y, 0.5 * h);  // FCL shapes are centred
+    collision_->solids.push_back(std::make_unique<fcl::CollisionObjectd>(g, X));
+    collision_->names.push_back(s.name.empty() ? (s.is_station ? "station" : "obstacle") : s.name);
+  }
+  checkCollision();
+}
+
+Simulator::~Simulator() = default;
+
+Camera& Simulator::camera() { return *camera_; }
+MobileBase& Simulator::base() { return *base_; }
+Manipulator& Simulator::arm() { return *arm_; }
+
+Eigen::Isometry3d Simulator::X_WC() const {
+  return X_WB_.to3d() * arm_model_.forward(q_) * arm_model_.X_EC() * options_.hand_eye_error;
+}
+
+void Simulator::stepBase(double dt) {
+  const double half = 0.5 * base_cfg_.wheel_separation_m;
+  double target_l = cmd_v_ - cmd_w_ * half;
+  double target_r = cmd_v_ + cmd_w_ * half;
+  // Saturate both wheels by the same factor so the commanded curvature is kept.
+  const double peak = std::max(std::abs(target_l), std::abs(target_r));
+  if (peak > base_cfg_.max_wheel_speed_mps) {
+    const double k = base_cfg_.max_wheel_speed_mps / peak;
+    target_l *= k;
+    target_r *= k;
+  }
+  const double dv = base_cfg_.max_wheel_accel_mps2 * dt;
+  wheel_l_ += std::clamp(target_l - wheel_l_, -dv, dv);
+  wheel_r_ += std::clamp(target_r - wheel_r_, -dv, dv);
+  // Encoders see the wheel speeds; the floor sees them with slip.
+  const auto integrate = [&](Pose2& X, double vl, double vr) {
+    const double v = 0.5 * (vl + vr), w = (vr - vl) / base_cfg_.wheel_separation_m;
+    const double mid = X.yaw + 0.5 * w * dt;
+    X.x += v * dt * std::cos(mid);
+    X.y += v * dt * std::sin(mid);
+    X.yaw = wrapAngle(X.yaw + w * dt);
+  };
+  integrate(X_OB_, wheel_l_, wheel_r_);
+  const double sl = 1.0 + options_.wheel_slip_sigma * slip_(rng_);
+  const double sr = 1.0 + options_.wheel_slip_sigma * slip_(rng_);
+  integrate(X_WB_, wheel_l_ * sl, wheel_r_ * sr);
+}
+
+void Simulator::step(double dt_s) {
+  double left = dt_s;
+  while (left > 1e-12) {
+    const double dt = std::min(options_.physics_dt_s, left);
+    stepBase(dt);
+    const Eigen::VectorXd dq_max = arm_model_.maxSpeed() * dt;
+    q_ += (q_target_ - q_).cwiseMax(-dq_max).cwiseMin(dq_max);
+    t_ += dt;
+    left -= dt;
+    checkCollision();
+  }
+}
+
+namespace {
+fcl::Transform3d robotTransform(const Pose2& X_WB, const BaseConfig& b) {
+  fcl::Transform3d X = fcl::Transform3d::Identity();
+  X.linear() = Eigen::AngleAxisd(X_WB.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X.translation() = Eigen::Vector3d(X_WB.x, X_WB.y, 0.5 * b.height_m) +
+                    X.linear() * Eigen::Vector3d(b.footprint_center_x_m, 0, 0);
+  return X;
+}
+}  // namespace
+
+void Simulator::checkCollision() {
+  const fcl::CollisionObjectd robot(collision_->robot_geom, robotTransform(X_WB_, base_cfg_));
+  bool now = false;
+  for (std::size_t i = 0; i < collision_->solids.size(); ++i) {
+    fcl::CollisionRequestd request;
+    fcl::CollisionResultd result;
+    fcl::collide(&robot, collision_->solids[i].get(), request, result);
+    if (result.isCollision()) {
+      now = true;
+      const std::string& n = collision_->names[i];
+      if (!in_collision_ &&
+          std::find(collided_with_.begin(), collided_with_.end(), n) == collided_with_.end()) {
+        collided_with_.push_back(n);
+      }
+    }
+  }
+  if (now && !in_collision_) ++collisions_;
+  in_collision_ = now;
+}
+
+double Simulator::clearance() const {
+  const fcl::CollisionObjectd robot(collision_->robot_geom, robotTransform(X_WB_, base_cfg_));
+  double best = 1e9;
+  for (const auto& s : collision_->solids) {
+    fcl::DistanceRequestd request;
+    fcl::DistanceResultd result;
+    fcl::distance(&robot, s.get(), request, result);
+    best = std::min(best, result.min_distance);
+  }
+  return best;
+}
+
+}  // namespace mmh::drivers::sim

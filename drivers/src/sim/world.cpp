@@ -1,0 +1,95 @@
+#include "mmh/drivers/sim/world.hpp"
+
+#include <cmath>
+
+namespace mmh::drivers::sim {
+
+double FloorMark::boundingRadius() const {
+  return shape == Shape::kRing ? outer_radius_m : 0.5 * std::hypot(length_m, width_m);
+}
+
+bool FloorMark::contains(const Eigen::Vector2d& p_W) const {
+  const Eigen::Vector2d p_K = X_WK.inverse().apply(p_W);
+  if (shape == Shape::kStrip) {
+    return std::abs(p_K.x()) <= 0.5 * length_m && std::abs(p_K.y()) <= 0.5 * width_m;
+  }
+  const double r2 = p_K.squaredNorm();
+  return r2 <= outer_radius_m * outer_radius_m && r2 >= inner_radius_m * inner_radius_m;
+}
+
+const FloorMark* World::findMark(const std::string& name) const {
+  for (const auto& m : marks) {
+    if (m.name == name) return &m;
+  }
+  return nullptr;
+}
+
+namespace {
+Rgb readColor(const ConfigNode& n, const std::string& key, const Rgb& fallback) {
+  if (!n.has(key)) return fallback;
+  const auto c = n.numbers(key, 3, 0.0, 255.0);
+  return {c[0], c[1], c[2]};
+}
+Pose2 readPose2(const ConfigNode& n) {
+  const auto xy = n.numbers("xy", 2, -1e4, 1e4);
+  return {xy[0], xy[1], deg2rad(n.numberOr("yaw_deg", 0.0, -360.0, 360.0))};
+}
+}  // namespace
+
+World loadWorld(const ConfigNode& node) {
+  World w;
+  if (node.has("floor")) {
+    const ConfigNode f = node.child("floor");
+    w.floor.color = readColor(f, "color_rgb", w.floor.color);
+    w.floor.texture_amplitude = f.numberOr("texture_amplitude", w.floor.texture_amplitude, 0, 100);
+    w.floor.texture_cell_m = f.numberOr("texture_cell_m", w.floor.texture_cell_m, 1e-3, 1.0);
+  }
+  w.wall_color = readColor(node, "wall_color_rgb", w.wall_color);
+  if (node.has("marks")) {
+    for (const ConfigNode& m : node.list("marks")) {
+      FloorMark k;
+      const std::string type = m.choice("type", {"strip", "ring"});
+      k.shape = type == "ring" ? FloorMark::Shape::kRing : FloorMark::Shape::kStrip;
+      k.name = m.stringOr("name", "");
+      k.X_WK = readPose2(m);
+      k.color = readColor(m, "color_rgb", k.color);
+      if (k.shape == FloorMark::Shape::kStrip) {
+        k.length_m = m.numberOr("length_m", k.length_m, 0.01, 10.0);
+        k.width_m = m.numberOr("width_m", k.width_m, 0.005, 10.0);
+      } else {
+        k.outer_radius_m = m.numberOr("outer_radius_m", k.outer_radius_m, 0.01, 5.0);
+        k.inner_radius_m = m.numberOr("inner_radius_m", k.inner_radius_m, 0.0, 5.0);
+        if (k.inner_radius_m >= k.outer_radius_m) {
+          m.fail("inner_radius_m", "must be smaller than outer_radius_m");
+        }
+      }
+      w.marks.push_back(k);
+    }
+  }
+  const auto readSolids = [&](const std::string& key, bool station) {
+    if (!node.has(key)) return;
+    for (const ConfigNode& s : node.list(key)) {
+      Solid o;
+      o.is_station = station;
+      const std::string type = station ? s.choiceOr("type", "box", {"box"})
+                                       : s.choice("type", {"box", "cylinder"});
+      o.shape = type == "cylinder" ? Solid::Shape::kCylinder : Solid::Shape::kBox;
+      o.name = s.stringOr("name", "");
+      o.X_WS = readPose2(s);
+      o.color = readColor(s, "color_rgb", station ? Rgb(90, 90, 100) : o.color);
+      if (o.shape == Solid::Shape::kBox) {
+        const auto sz = s.numbers("size_m", 3, 0.01, 100.0);
+        o.size_m = {sz[0], sz[1], sz[2]};
+      } else {
+        o.radius_m = s.number("radius_m", 0.01, 50.0);
+        o.height_m = s.number("height_m", 0.01, 50.0);
+      }
+      w.solids.push_back(o);
+    }
+  };
+  readSolids("obstacles", false);
+  readSolids("stations", true);
+  return w;
+}
+
+}  // namespace mmh::drivers::sim

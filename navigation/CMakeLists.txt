@@ -1,0 +1,3 @@
+mmh_module(navigation
+  SOURCES src/steering.cpp src/path_follower.cpp
+  PUBLIC_DEPS mmh::common Eigen3::Eigen)

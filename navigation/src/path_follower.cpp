@@ -1,0 +1,159 @@
+#include "mmh/navigation/path_follower.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mmh::navigation {
+
+std::string PathFollowerOptions::validate() const {
+  if (const auto e = steering.validate(); !e.empty()) return e;
+  if (creep_speed_mps > steering.v_max_mps) return "creep_speed_mps must not exceed v_max_mps";
+  return {};
+}
+
+PathFollowerOptions loadPathFollowerOptions(const ConfigNode& node, double front_edge_x_m) {
+  PathFollowerOptions o;
+  o.steering = loadSteeringOptions(node);
+  o.front_edge_x_m = front_edge_x_m;
+  o.stop_distance_m = node.number("stop_distance_m", 0.0, 5.0);
+  o.decel_mps2 = node.number("decel_mps2", 0.01, 10.0);
+  o.creep_speed_mps = node.number("creep_speed_mps", 0.001, 1.0);
+  o.merge_radius_m = node.number("merge_radius_m", 0.01, 2.0);
+  o.switch_lead_m = node.number("switch_lead_m", -1.0, 1.0);
+  o.search_speed_mps = node.number("search_speed_mps", 0.0, 2.0);
+  o.lost_distance_m = node.number("lost_distance_m", 0.1, 100.0);
+  if (const auto e = o.validate(); !e.empty()) node.fail("creep_speed_mps", e);
+  return o;
+}
+
+const char* toString(NavMode m) {
+  switch (m) {
+    case NavMode::kSearch: return "search";
+    case NavMode::kFollow: return "follow";
+    case NavMode::kApproach: return "approach";
+    case NavMode::kArrived: return "arrived";
+    case NavMode::kLost: return "lost";
+  }
+  return "?";
+}
+
+PathFollower::PathFollower(PathFollowerOptions options) : o_(std::move(options)) {}
+
+const PathRay* PathFollower::activeRay() const {
+  return active_ >= 0 ? &rays_[static_cast<std::size_t>(active_)] : nullptr;
+}
+
+void PathFollower::integrate(const Pose2& X_OB, const std::vector<MarkObservation>& marks) {
+  const Eigen::Vector2d p_OB(X_OB.x, X_OB.y);
+  const Eigen::Vector2d heading(std::cos(X_OB.yaw), std::sin(X_OB.yaw));
+  // Nearest first, so that marks seen together are remembered in path order.
+  std::vector<const MarkObservation*> sorted;
+  for (const auto& m : marks) sorted.push_back(&m);
+  std::sort(sorted.begin(), sorted.end(), [](const auto* a, const auto* b) {
+    return a->p_BK.squaredNorm() < b->p_BK.squaredNorm();
+  });
+  for (const MarkObservation* m : sorted) {
+    const Eigen::Vector2d p_OK = X_OB.apply(m->p_BK);
+    if (m->type == MarkObservation::Type::kRing) {
+      if (m->p_BK.x() <= 0.0) continue;
+      // The latest sighting is the closest and so the most accurate one.
+      ring_O_ = ring_O_ ? Eigen::Vector2d(0.5 * (*ring_O_ + p_OK)) : p_OK;
+      travelled_since_mark_m_ = 0.0;
+      continue;
+    }
+    travelled_since_mark_m_ = 0.0;
+    const double axis = X_OB.yaw + m->orientation_B_rad;
+    auto it = std::find_if(rays_.begin(), rays_.end(), [&](const PathRay& r) {
+      return (r.p_OK - p_OK).norm() < o_.merge_radius_m;
+    });
+    if (it != rays_.end()) {
+      // Same mark: running mean of position and direction (the sign kept from the first sighting).
+      const double a = wrapAngle(axis - it->theta_O_rad);
+      const double aligned = std::abs(a) > 0.5 * kPi ? axis + kPi : axis;
+      const int n = std::min(it->observations, 9);
+      const double w = 1.0 / (n + 1);
+      it->p_OK = (1.0 - w) * it->p_OK + w * p_OK;
+      it->theta_O_rad = wrapAngle(it->theta_O_rad + w * wrapAngle(aligned - it->theta_O_rad));
+      ++it->observations;
+      continue;
+    }
+    // New mark: the direction of travel is the end of the axis closest to the heading; when the
+    // axis is nearly across the heading, the end pointing away from the robot.
+    Eigen::Vector2d dir(std::cos(axis), std::sin(axis));
+    const double c = dir.dot(heading);
+    if (std::abs(c) < 0.26) {
+      if (dir.dot(p_OK - p_OB) < 0.0) dir = -dir;
+    } else if (c < 0.0) {
+      dir = -dir;
+    }
+    PathRay ray;
+    ray.p_OK = p_OK;
+    ray.theta_O_rad = std::atan2(dir.y(), dir.x());
+    ray.observations = 1;
+    rays_.push_back(ray);
+  }
+}
+
+NavCommand PathFollower::update(const Pose2& X_OB, const std::vector<MarkObservation>& marks) {
+  if (last_pose_) {
+    travelled_since_mark_m_ += std::hypot(X_OB.x - last_pose_->x, X_OB.y - last_pose_->y);
+  }
+  last_pose_ = X_OB;
+  NavCommand cmd;
+  if (mode_ == NavMode::kArrived || mode_ == NavMode::kLost) {
+    cmd.mode = mode_;
+    return cmd;
+  }
+  integrate(X_OB, marks);
+  const Eigen::Vector2d p_OB(X_OB.x, X_OB.y);
+  if (travelled_since_mark_m_ > o_.lost_distance_m) {
+    mode_ = NavMode::kLost;
+    cmd.mode = mode_;
+    return cmd;
+  }
+  if (rays_.empty()) {
+    mode_ = NavMode::kSearch;
+    cmd.mode = mode_;
+    cmd.v_mps = o_.search_speed_mps;
+    return cmd;
+  }
+  // Advance to the latest ray whose start the robot has reached.
+  if (active_ < 0) active_ = 0;
+  for (int i = static_cast<int>(rays_.size()) - 1; i > active_; --i) {
+    const PathRay& r = rays_[static_cast<std::size_t>(i)];
+    const Eigen::Vector2d L(std::cos(r.theta_O_rad), std::sin(r.theta_O_rad));
+    if ((p_OB - r.p_OK).dot(L) >= -o_.switch_lead_m) {
+      active_ = i;
+      break;
+    }
+  }
+  const PathRay& r = rays_[static_cast<std::size_t>(active_)];
+  const Eigen::Vector2d L(std::cos(r.theta_O_rad), std::sin(r.theta_O_rad));
+  const Eigen::Vector2d rel = p_OB - r.p_OK;
+  // Eq. (5): d = sign(theta_lr) |L x r|, positive left of the ray; theta_err = theta - theta_l.
+  cmd.has_reference = true;
+  cmd.d_m = L.x() * rel.y() - L.y() * rel.x();
+  cmd.theta_err_rad = wrapAngle(X_OB.yaw - r.theta_O_rad);
+  cmd.theta_steer_rad = steeringAngle(cmd.d_m, cmd.theta_err_rad, o_.steering);
+  cmd.v_mps = headingSpeed(cmd.theta_steer_rad, o_.steering);
+  cmd.omega_radps = turnRate(cmd.theta_steer_rad, o_.steering);
+  mode_ = NavMode::kFollow;
+  if (ring_O_) {
+    const Eigen::Vector2d heading(std::cos(X_OB.yaw), std::sin(X_OB.yaw));
+    const double ring_x_B = (*ring_O_ - p_OB).dot(heading);
+    cmd.stop_remaining_m = ring_x_B - o_.front_edge_x_m - o_.stop_distance_m;
+    mode_ = NavMode::kApproach;
+    if (cmd.stop_remaining_m <= 0.0) {
+      mode_ = NavMode::kArrived;
+      cmd.v_mps = 0.0;
+      cmd.omega_radps = 0.0;
+    } else {
+      const double v_brake = std::sqrt(2.0 * o_.decel_mps2 * cmd.stop_remaining_m);
+      cmd.v_mps = std::min(cmd.v_mps, std::max(v_brake, o_.creep_speed_mps));
+    }
+  }
+  cmd.mode = mode_;
+  return cmd;
+}
+
+}  // namespace mmh::navigation

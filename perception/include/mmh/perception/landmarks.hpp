@@ -1,0 +1,59 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "mmh/common/config.hpp"
+#include "mmh/perception/blobs.hpp"
+#include "mmh/perception/ground_projection.hpp"
+#include "mmh/perception/hsi.hpp"
+
+namespace mmh::perception {
+
+struct LandmarkOptions {
+  HsiBand band;                     ///< the orange of the marks
+  int morph_kernel_px = 3;          ///< opening then closing with a square kernel of this side
+  BlobOptions blobs;
+  double ring_roundness_min = 0.70;  ///< ring: round ...
+  int ring_holes = 1;                ///< ... with exactly one hole
+  double strip_aspect_min = 2.5;     ///< strip: elongated, no hole
+  double axis_offset_fraction = 0.25;  ///< §III.B offset along the axis, x the blob's length
+  bool reject_border_blobs = true;   ///< a blob cut by the image border has a biased CoG
+};
+
+LandmarkOptions loadLandmarkOptions(const ConfigNode& node);
+
+enum class LandmarkType { kRing, kStrip };
+const char* toString(LandmarkType t);
+
+struct Landmark {
+  LandmarkType type = LandmarkType::kStrip;
+  Blob blob;                   ///< image measurements
+  Eigen::Vector2d p_BK{0, 0};  ///< mark centre on the floor in the base frame, m
+  /// Strip only: the principal axis on the floor, angle from x_B (rad, in (-pi/2, pi/2]; a strip
+  /// has no front, so the direction is known modulo pi).
+  double orientation_B_rad = 0.0;
+};
+
+/// The landmark pipeline of §III.A: weighted average filter, HSI band, opening and closing,
+/// 8-connected labels, blob features, ring and strip recognition; then §III.B ground projection.
+/// Holds scratch images so that a frame allocates nothing once sizes settle.
+class LandmarkDetector {
+ public:
+  explicit LandmarkDetector(LandmarkOptions options);
+  std::vector<Landmark> detect(const cv::Mat& bgr, const GroundProjector& projector);
+  /// The binary mask after opening and closing of the last detect() call.
+  const cv::Mat& mask() const { return mask_; }
+  const LandmarkOptions& options() const { return options_; }
+
+ private:
+  LandmarkOptions options_;
+  cv::Mat kernel_, filtered_, mask_, scratch_, labels_;
+};
+
+/// Draws detections on a copy of `bgr`.
+cv::Mat annotate(const cv::Mat& bgr, const std::vector<Landmark>& landmarks);
+
+}  // namespace mmh::perception
