@@ -20,7 +20,8 @@ constexpr int kExitMissionFailed = 1;
 constexpr int kExitBadInput = 2;
 
 std::string defaultConfig(const std::string& name) {
-  // A checkout's config/ beside the working directory first, then the one the binary was built from.
+  // A checkout's config/ beside the working directory first, then the one the binary was built
+  // from.
   const std::string local = "config/" + name;
   if (std::filesystem::exists(local)) return local;
   return std::string(MMH_CONFIG_DIR) + "/" + name;
@@ -36,10 +37,11 @@ int runCommand(const std::string& scenario_file, const std::string& out_dir, boo
   opt.on_cycle = [&](const mmh::app::Sample& s, const mmh::app::MissionResult& r) {
     if (quiet || s.t_s < next_report) return;
     next_report = s.t_s + (tty ? 0.5 : 5.0);
-    std::fprintf(stderr, "%s[%6.1f s] %-8s x=%6.2f y=%6.2f yaw=%6.1f deg  v=%4.2f m/s  d=%+.3f m  marks=%d%s",
-                 tty ? "\r" : "", s.t_s, mmh::navigation::toString(s.mode), s.X_WB_true.x,
-                 s.X_WB_true.y, mmh::rad2deg(s.X_WB_true.yaw), s.v_mps, s.d_true_m,
-                 r.frames, tty ? "" : "\n");
+    std::fprintf(
+        stderr,
+        "%s[%6.1f s] %-8s x=%6.2f y=%6.2f yaw=%6.1f deg  v=%4.2f m/s  d=%+.3f m  marks=%d%s",
+        tty ? "\r" : "", s.t_s, mmh::navigation::toString(s.mode), s.X_WB_true.x, s.X_WB_true.y,
+        mmh::rad2deg(s.X_WB_true.yaw), s.v_mps, s.d_true_m, r.frames, tty ? "" : "\n");
   };
   if (frame_every > 0) {
     mmh::app::ensureDir(out_dir + "/frames");
@@ -50,7 +52,8 @@ int runCommand(const std::string& scenario_file, const std::string& out_dir, boo
       mmh::app::writeImageAtomic(out_dir + name, img);
     };
   }
-  if (!quiet) std::fprintf(stderr, "mmh: running %s (%s)\n", sc.name.c_str(), scenario_file.c_str());
+  if (!quiet)
+    std::fprintf(stderr, "mmh: running %s (%s)\n", sc.name.c_str(), scenario_file.c_str());
   const mmh::app::MissionResult r = mmh::app::runMission(sc, opt);
   if (!quiet && tty) std::fprintf(stderr, "\n");
   const auto summary = mmh::app::summaryJson(sc, r);
@@ -62,9 +65,10 @@ int runCommand(const std::string& scenario_file, const std::string& out_dir, boo
               r.wall_time_s, r.wall_time_s > 0 ? r.sim_time_s / r.wall_time_s : 0.0, r.frames);
   std::printf("  collisions %d, marks seen %d, lateral error rms %.1f mm (max %.1f mm)\n",
               r.collisions, r.marks_seen, 1e3 * r.rms_lateral_error_m, 1e3 * r.max_lateral_error_m);
-  std::printf("  stopped %.3f m before ring '%s' (designated %.2f m, error %+.1f mm, lateral %+.1f mm)\n",
-              r.stop_distance_m, sc.goal_ring.c_str(), sc.system.path.stop_distance_m,
-              1e3 * r.stop_error_m, 1e3 * r.stop_lateral_offset_m);
+  std::printf(
+      "  stopped %.3f m before ring '%s' (designated %.2f m, error %+.1f mm, lateral %+.1f mm)\n",
+      r.stop_distance_m, sc.goal_ring.c_str(), sc.system.path.stop_distance_m, 1e3 * r.stop_error_m,
+      1e3 * r.stop_lateral_offset_m);
   std::printf("  report: %s/summary.json, trajectory.csv, trajectory.png\n", out_dir.c_str());
   return r.success ? kExitOk : kExitMissionFailed;
 }
@@ -90,7 +94,8 @@ int main(int argc, char** argv) {
   std::string image, camera_file, perception_file = defaultConfig("perception.yaml"),
                                   perceive_out = "out/perceive";
   perceive->add_option("image", image, "Colour image (png, jpg, ...)")->required();
-  perceive->add_option("--camera", camera_file, "Camera file: intrinsics and pose in the base frame")
+  perceive
+      ->add_option("--camera", camera_file, "Camera file: intrinsics and pose in the base frame")
       ->required();
   perceive->add_option("--perception", perception_file, "Perception thresholds")
       ->capture_default_str();

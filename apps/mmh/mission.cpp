@@ -68,8 +68,9 @@ MissionResult runMission(const Scenario& sc, const MissionOptions& options) {
     std::vector<navigation::MarkObservation> obs;
     for (const auto& lm : landmarks) {
       navigation::MarkObservation o;
-      o.type = lm.type == perception::LandmarkType::kRing ? navigation::MarkObservation::Type::kRing
-                                                           : navigation::MarkObservation::Type::kStrip;
+      o.type = lm.type == perception::LandmarkType::kRing
+                   ? navigation::MarkObservation::Type::kRing
+                   : navigation::MarkObservation::Type::kStrip;
       o.p_BK = lm.p_BK;
       o.orientation_B_rad = lm.orientation_B_rad;
       obs.push_back(o);
@@ -137,8 +138,7 @@ MissionResult runMission(const Scenario& sc, const MissionOptions& options) {
   res.stop_lateral_offset_m = p_BR.y();
   if (res.collisions > 0) res.outcome = "collision";
   res.success = res.outcome == "arrived";
-  res.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
 }
 

@@ -29,7 +29,7 @@ struct MissionResult {
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
   int frames = 0;
-  int marks_seen = 0;  ///< distinct marks remembered (strips and the ring)
+  int marks_seen = 0;                ///< distinct marks remembered (strips and the ring)
   double rms_lateral_error_m = 0.0;  ///< ground truth, after the first mark was acquired
   double max_lateral_error_m = 0.0;
   double settled_rms_lateral_error_m = 0.0;  ///< the same after the first 2 m of travel

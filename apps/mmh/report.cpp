@@ -72,9 +72,8 @@ std::string trajectoryCsv(const MissionResult& r) {
         "lateral_error_m,heading_error_rad,lateral_error_true_m\n";
   char line[512];
   for (const Sample& s : r.samples) {
-    std::snprintf(line, sizeof(line),
-                  "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s,%s,%s\n", s.t_s,
-                  s.X_WB_true.x, s.X_WB_true.y, s.X_WB_true.yaw, s.X_WB_est.x, s.X_WB_est.y,
+    std::snprintf(line, sizeof(line), "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s,%s,%s\n",
+                  s.t_s, s.X_WB_true.x, s.X_WB_true.y, s.X_WB_true.yaw, s.X_WB_est.x, s.X_WB_est.y,
                   s.X_WB_est.yaw, s.v_mps, s.omega_radps, navigation::toString(s.mode),
                   s.has_reference ? std::to_string(s.d_m).c_str() : "",
                   s.has_reference ? std::to_string(s.theta_err_rad).c_str() : "",
@@ -123,7 +122,8 @@ void polyline(cv::Mat& img, const Axes& a, const std::vector<cv::Point2d>& pts, 
               int thickness) {
   std::vector<cv::Point> p;
   for (const auto& q : pts) p.push_back(a.map(q.x, q.y));
-  if (p.size() >= 2) cv::polylines(img, std::vector<std::vector<cv::Point>>{p}, false, c, thickness, cv::LINE_AA);
+  if (p.size() >= 2)
+    cv::polylines(img, std::vector<std::vector<cv::Point>>{p}, false, c, thickness, cv::LINE_AA);
 }
 
 }  // namespace
@@ -150,8 +150,10 @@ cv::Mat trajectoryPlot(const Scenario& sc, const MissionResult& r) {
   for (const auto& m : sc.world.marks) {
     const cv::Scalar orange(30, 120, 235);
     if (m.shape == drivers::sim::FloorMark::Shape::kRing) {
-      const int ro = static_cast<int>(m.outer_radius_m / span), ri = static_cast<int>(m.inner_radius_m / span);
-      cv::circle(img, a.map(m.X_WK.x, m.X_WK.y), std::max(ro, 2), orange, std::max(1, ro - ri), cv::LINE_AA);
+      const int ro = static_cast<int>(m.outer_radius_m / span),
+                ri = static_cast<int>(m.inner_radius_m / span);
+      cv::circle(img, a.map(m.X_WK.x, m.X_WK.y), std::max(ro, 2), orange, std::max(1, ro - ri),
+                 cv::LINE_AA);
     } else {
       const Eigen::Vector2d d(std::cos(m.X_WK.yaw), std::sin(m.X_WK.yaw));
       const Eigen::Vector2d p0 = Eigen::Vector2d(m.X_WK.x, m.X_WK.y) - 0.5 * m.length_m * d;
@@ -163,7 +165,8 @@ cv::Mat trajectoryPlot(const Scenario& sc, const MissionResult& r) {
   for (const auto& s : sc.world.solids) {
     cv::Scalar c(s.color[2], s.color[1], s.color[0]);
     if (s.shape == drivers::sim::Solid::Shape::kCylinder) {
-      cv::circle(img, a.map(s.X_WS.x, s.X_WS.y), static_cast<int>(s.radius_m / span), c, cv::FILLED);
+      cv::circle(img, a.map(s.X_WS.x, s.X_WS.y), static_cast<int>(s.radius_m / span), c,
+                 cv::FILLED);
     } else {
       std::vector<cv::Point> poly;
       for (int k = 0; k < 4; ++k) {

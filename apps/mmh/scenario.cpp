@@ -6,7 +6,9 @@ namespace mmh::app {
 
 namespace {
 
-drivers::ArmModel loadArm(const ConfigNode& root) { return drivers::ArmModel::load(root.child("arm")); }
+drivers::ArmModel loadArm(const ConfigNode& root) {
+  return drivers::ArmModel::load(root.child("arm"));
+}
 
 }  // namespace
 
@@ -22,8 +24,9 @@ perception::LandmarkOptions loadPerceptionFile(const std::string& path,
   const ConfigNode root = ConfigNode::loadFile(path);
   perception::LandmarkOptions o = perception::loadLandmarkOptions(root.child("landmarks"));
   const std::string m = root.choice("projection_model", {"exact", "paper"});
-  if (model) *model = m == "paper" ? perception::ProjectionModel::kPaper
-                                   : perception::ProjectionModel::kExact;
+  if (model)
+    *model =
+        m == "paper" ? perception::ProjectionModel::kPaper : perception::ProjectionModel::kExact;
   root.finish();
   return o;
 }
@@ -62,7 +65,8 @@ Scenario loadScenario(const std::string& path) {
   const auto xy = start.numbers("xy", 2, -1e4, 1e4);
   s.X_WB0 = {xy[0], xy[1], deg2rad(start.number("yaw_deg", -360.0, 360.0))};
   s.arm_pose = start.stringOr("arm_pose", s.arm_pose);
-  if (!s.system.arm.hasNamedPose(s.arm_pose)) start.fail("arm_pose", "no such named pose in " + robot_file);
+  if (!s.system.arm.hasNamedPose(s.arm_pose))
+    start.fail("arm_pose", "no such named pose in " + robot_file);
 
   const ConfigNode task = root.child("task");
   s.goal_ring = task.string("goal_ring");

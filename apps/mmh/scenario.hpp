@@ -33,7 +33,7 @@ struct Scenario {
   drivers::sim::SimOptions sim;
   Pose2 X_WB0;
   std::string arm_pose = "navigate";
-  std::string goal_ring;   ///< name of the ring mark the robot must stop at
+  std::string goal_ring;  ///< name of the ring mark the robot must stop at
   double max_time_s = 120.0;
 };
 

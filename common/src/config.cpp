@@ -45,7 +45,7 @@ ConfigNode ConfigNode::loadString(const std::string& text, const std::string& na
     throw InputError(name + ":" + std::to_string(e.mark.line + 1) + ": invalid YAML: " + e.msg);
   }
   if (!root.IsMap()) throw InputError(name + ":1: top level must be a map of keys");
-  ctx->maps[""] = root;
+  ctx->maps.emplace("", root);
   return ConfigNode(root, ctx, "");
 }
 
@@ -61,17 +61,19 @@ std::string ConfigNode::keyPath(const std::string& key) const {
 int ConfigNode::line(const YAML::Node& node) const { return node.Mark().line + 1; }
 
 void ConfigNode::fail(const std::string& key, const std::string& problem) const {
-  YAML::Node at = node_;
-  if (node_.IsMap() && node_[key]) at = node_[key];
-  throw InputError(ctx_->file + ":" + std::to_string(std::max(1, line(at))) + ": " + keyPath(key) +
-                   ": " + problem);
+  // yaml-cpp's Node::operator= writes through to the referenced node: never assign nodes here.
+  const YAML::Node& self = node_;
+  const int ln = (self.IsMap() && self[key]) ? line(self[key]) : line(self);
+  throw InputError(ctx_->file + ":" + std::to_string(std::max(1, ln)) + ": " + keyPath(key) + ": " +
+                   problem);
 }
 
 void ConfigNode::markRead(const std::string& key) const { ctx_->read[path_].insert(key); }
 
 bool ConfigNode::has(const std::string& key) const {
   markRead(key);
-  return node_.IsMap() && node_[key] && !node_[key].IsNull();
+  const YAML::Node& self = node_;
+  return self.IsMap() && self[key] && !self[key].IsNull();
 }
 
 std::vector<std::string> ConfigNode::keys() const {
@@ -82,15 +84,17 @@ std::vector<std::string> ConfigNode::keys() const {
 
 YAML::Node ConfigNode::required(const std::string& key) const {
   markRead(key);
-  if (!node_.IsMap() || !node_[key] || node_[key].IsNull()) fail(key, "missing required key");
-  return node_[key];
+  const YAML::Node& self = node_;
+  if (!self.IsMap() || !self[key] || self[key].IsNull()) fail(key, "missing required key");
+  return self[key];
 }
 
 ConfigNode ConfigNode::child(const std::string& key) const {
   YAML::Node n = required(key);
   if (!n.IsMap()) fail(key, "must be a map of keys");
   const std::string p = keyPath(key);
-  ctx_->maps[p] = n;
+  ctx_->maps.erase(p);
+  ctx_->maps.emplace(p, n);
   ctx_->read[p];
   return ConfigNode(n, ctx_, p);
 }
@@ -105,7 +109,8 @@ std::vector<ConfigNode> ConfigNode::list(const std::string& key) const {
       throw InputError(ctx_->file + ":" + std::to_string(line(n[i])) + ": " + p +
                        ": must be a map of keys");
     }
-    ctx_->maps[p] = n[i];
+    ctx_->maps.erase(p);
+    ctx_->maps.emplace(p, n[i]);
     ctx_->read[p];
     out.push_back(ConfigNode(n[i], ctx_, p));
   }
@@ -123,8 +128,8 @@ double ConfigNode::number(const std::string& key, double lo, double hi) const {
   }
   if (!std::isfinite(v)) fail(key, "must be a finite number");
   if (v < lo || v > hi) {
-    fail(key, "must be in [" + formatNumber(lo) + ", " + formatNumber(hi) + "], got " +
-                  formatNumber(v));
+    fail(key,
+         "must be in [" + formatNumber(lo) + ", " + formatNumber(hi) + "], got " + formatNumber(v));
   }
   return v;
 }

@@ -1,6 +1,6 @@
-#include <algorithm>
-
 #include "mmh/common/geometry.hpp"
+
+#include <algorithm>
 
 namespace mmh {
 

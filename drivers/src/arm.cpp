@@ -66,8 +66,8 @@ ArmModel ArmModel::load(const ConfigNode& node) {
     const auto type = axis == "x"   ? KDL::Joint::RotX
                       : axis == "y" ? KDL::Joint::RotY
                                     : KDL::Joint::RotZ;
-    m.chain_->chain.addSegment(KDL::Segment(name + "_origin", KDL::Joint(KDL::Joint::None),
-                                            toKdl(j.pose("origin"))));
+    m.chain_->chain.addSegment(
+        KDL::Segment(name + "_origin", KDL::Joint(KDL::Joint::None), toKdl(j.pose("origin"))));
     m.chain_->chain.addSegment(KDL::Segment(name, KDL::Joint(name, type)));
     const auto lim = j.numbers("limits_deg", 2, -360.0, 360.0);
     if (lim[1] <= lim[0]) j.fail("limits_deg", "upper limit must exceed lower limit");

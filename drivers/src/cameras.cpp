@@ -17,8 +17,8 @@ struct VideoCaptureCamera::Impl {
 VideoCaptureCamera::VideoCaptureCamera(const std::string& source, const CameraConfig& config)
     : impl_(std::make_unique<Impl>()), config_(config), zoom_(config.zoom_min) {
   const bool is_index = !source.empty() && std::all_of(source.begin(), source.end(), ::isdigit);
-  const bool ok = is_index ? impl_->capture.open(std::stoi(source))
-                           : impl_->capture.open(source, cv::CAP_ANY);
+  const bool ok =
+      is_index ? impl_->capture.open(std::stoi(source)) : impl_->capture.open(source, cv::CAP_ANY);
   if (!ok || !impl_->capture.isOpened()) {
     throw InputError(source + ": cannot open camera or video file");
   }

@@ -28,11 +28,16 @@ PathFollowerOptions loadPathFollowerOptions(const ConfigNode& node, double front
 
 const char* toString(NavMode m) {
   switch (m) {
-    case NavMode::kSearch: return "search";
-    case NavMode::kFollow: return "follow";
-    case NavMode::kApproach: return "approach";
-    case NavMode::kArrived: return "arrived";
-    case NavMode::kLost: return "lost";
+    case NavMode::kSearch:
+      return "search";
+    case NavMode::kFollow:
+      return "follow";
+    case NavMode::kApproach:
+      return "approach";
+    case NavMode::kArrived:
+      return "arrived";
+    case NavMode::kLost:
+      return "lost";
   }
   return "?";
 }
@@ -94,6 +99,26 @@ void PathFollower::integrate(const Pose2& X_OB, const std::vector<MarkObservatio
   }
 }
 
+bool PathFollower::shouldSwitch(int i, const Eigen::Vector2d& p_OB) const {
+  const PathRay& a = rays_[static_cast<std::size_t>(i)];
+  const PathRay& b = rays_[static_cast<std::size_t>(i + 1)];
+  const Eigen::Vector2d La(std::cos(a.theta_O_rad), std::sin(a.theta_O_rad));
+  const Eigen::Vector2d Lb(std::cos(b.theta_O_rad), std::sin(b.theta_O_rad));
+  const auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) {
+    return u.x() * v.y() - u.y() * v.x();
+  };
+  const double c = cross(La, Lb);
+  const Eigen::Vector2d ab = b.p_OK - a.p_OK;
+  if (std::abs(c) > 0.05) {
+    const double s = cross(ab, Lb) / c;  // a.p + s La lies on b's line
+    if (s > -0.5 && s < ab.norm() + 0.5) {
+      const Eigen::Vector2d X = a.p_OK + s * La;
+      return (p_OB - X).dot(La) >= -o_.switch_lead_m;
+    }
+  }
+  return (p_OB - b.p_OK).dot(Lb) >= -o_.switch_lead_m;
+}
+
 NavCommand PathFollower::update(const Pose2& X_OB, const std::vector<MarkObservation>& marks) {
   if (last_pose_) {
     travelled_since_mark_m_ += std::hypot(X_OB.x - last_pose_->x, X_OB.y - last_pose_->y);
@@ -117,16 +142,10 @@ NavCommand PathFollower::update(const Pose2& X_OB, const std::vector<MarkObserva
     cmd.v_mps = o_.search_speed_mps;
     return cmd;
   }
-  // Advance to the latest ray whose start the robot has reached.
+  // Hand over to the next ray where the two rays' lines cross (the bisector of a corner), or at
+  // the next mark's start when they are parallel.
   if (active_ < 0) active_ = 0;
-  for (int i = static_cast<int>(rays_.size()) - 1; i > active_; --i) {
-    const PathRay& r = rays_[static_cast<std::size_t>(i)];
-    const Eigen::Vector2d L(std::cos(r.theta_O_rad), std::sin(r.theta_O_rad));
-    if ((p_OB - r.p_OK).dot(L) >= -o_.switch_lead_m) {
-      active_ = i;
-      break;
-    }
-  }
+  while (active_ + 1 < static_cast<int>(rays_.size()) && shouldSwitch(active_, p_OB)) ++active_;
   const PathRay& r = rays_[static_cast<std::size_t>(active_)];
   const Eigen::Vector2d L(std::cos(r.theta_O_rad), std::sin(r.theta_O_rad));
   const Eigen::Vector2d rel = p_OB - r.p_OK;

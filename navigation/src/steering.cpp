@@ -29,8 +29,8 @@ SteeringOptions loadSteeringOptions(const ConfigNode& node) {
 double steeringAngle(double d_m, double theta_err_rad, const SteeringOptions& o) {
   const double sign = d_m > 0.0 ? 1.0 : (d_m < 0.0 ? -1.0 : 0.0);
   const double ratio = std::abs(d_m) / o.d_max_m;
-  const double lateral = ratio < 1.0 ? o.steer_max_rad * std::pow(ratio, o.steer_gamma)
-                                     : o.steer_max_rad;
+  const double lateral =
+      ratio < 1.0 ? o.steer_max_rad * std::pow(ratio, o.steer_gamma) : o.steer_max_rad;
   return -theta_err_rad - sign * lateral;
 }
 

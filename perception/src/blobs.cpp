@@ -8,6 +8,8 @@ namespace mmh::perception {
 
 namespace {
 
+constexpr double kPi = 3.14159265358979323846;
+
 struct Accumulator {
   int64_t n = 0;
   int64_t su = 0, sv = 0;
@@ -28,31 +30,31 @@ void measureShape(const cv::Mat& labels, int label, const BlobOptions& options, 
   // outside one.
   cv::Mat background = 255 - own;
   cv::Mat bg_labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(background, bg_labels, stats, centroids, 4, CV_32S);
+  const int n =
+      cv::connectedComponentsWithStats(background, bg_labels, stats, centroids, 4, CV_32S);
   const int outside = bg_labels.at<int>(0, 0);
   blob.holes = 0;
+  int hole_area = 0;
   for (int i = 1; i < n; ++i) {
-    if (i != outside && stats.at<int>(i, cv::CC_STAT_AREA) >= options.min_hole_area_px) {
-      ++blob.holes;
-    }
+    if (i == outside) continue;
+    hole_area += stats.at<int>(i, cv::CC_STAT_AREA);
+    if (stats.at<int>(i, cv::CC_STAT_AREA) >= options.min_hole_area_px) ++blob.holes;
   }
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(own, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE,
                    cv::Point(roi.x - 1, roi.y - 1));
   if (contours.empty()) return;
-  auto largest = std::max_element(contours.begin(), contours.end(), [](const auto& a, const auto& b) {
-    return a.size() < b.size();
-  });
+  auto largest = std::max_element(contours.begin(), contours.end(),
+                                  [](const auto& a, const auto& b) { return a.size() < b.size(); });
   blob.contour = std::move(*largest);
-  // Pixel-centre contours run half a pixel inside the region: measure the region by its pixel
-  // area plus holes, the perimeter by the contour.
-  const double perimeter = cv::arcLength(blob.contour, true);
-  const double filled_area = std::abs(cv::contourArea(blob.contour)) + 0.5 * perimeter + 1.0;
-  const double outer_perimeter = perimeter + 2.0 * 3.14159265358979323846 * 0.5;
-  blob.roundness =
-      outer_perimeter > 0.0 ? 4.0 * 3.14159265358979323846 * filled_area /
-                                  (outer_perimeter * outer_perimeter)
-                            : 0.0;
+  // Roundness 4 pi A / P^2 of the filled outline. The pixel staircase would inflate the perimeter
+  // (by about 5% on a circle): measure it on a polygon fitted within one pixel, and add the half
+  // pixel between the pixel-centre contour and the region's true edge (2 pi 0.5).
+  std::vector<cv::Point> poly;
+  cv::approxPolyDP(blob.contour, poly, 1.0, true);
+  const double perimeter = cv::arcLength(poly, true) + kPi;
+  const double filled_area = blob.area_px + hole_area;
+  blob.roundness = perimeter > 0.0 ? 4.0 * kPi * filled_area / (perimeter * perimeter) : 0.0;
 }
 
 }  // namespace

@@ -47,10 +47,11 @@ std::optional<Eigen::Vector2d> GroundProjector::paper(const cv::Point2d& px) con
   const double theta_v = std::atan(std::tan(0.5 * theta_y) * (2.0 * v_img / k_.height - 1.0));
   const double elev = theta_cp - theta_v;  // ray angle from the vertical
   if (elev >= 0.5 * 3.14159265358979323846 || E <= 0.0) return std::nullopt;
-  const double Y = E * std::tan(elev);                                                      // (2)
-  const double theta_u = std::atan(std::tan(0.5 * theta_x) * (2.0 * u_img / k_.width - 1.0));  // (3)
-  const double L = E / std::cos(theta_cp);                                                  // (3)
-  const double X = L * std::tan(theta_u);                                                   // (4)
+  const double Y = E * std::tan(elev);  // (2)
+  const double theta_u =
+      std::atan(std::tan(0.5 * theta_x) * (2.0 * u_img / k_.width - 1.0));  // (3)
+  const double L = E / std::cos(theta_cp);                                  // (3)
+  const double X = L * std::tan(theta_u);                                   // (4)
   // Y runs forward along the optical axis' floor direction, X to the image's right.
   Eigen::Vector2d fwd(z_B.x(), z_B.y());
   if (fwd.norm() < 1e-9) fwd = Eigen::Vector2d(-X_BC_.linear()(0, 1), -X_BC_.linear()(1, 1));

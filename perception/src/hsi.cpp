@@ -32,8 +32,8 @@ void bgrToHsi(const cv::Mat& bgr, cv::Mat& hsi32f) {
     auto* dst = hsi32f.ptr<cv::Vec3f>(v);
     for (int u = 0; u < bgr.cols; ++u) {
       const Hsi p = rgbToHsi(src[u][2], src[u][1], src[u][0]);
-      dst[u] = cv::Vec3f(static_cast<float>(p.h_deg), static_cast<float>(p.s),
-                         static_cast<float>(p.i));
+      dst[u] =
+          cv::Vec3f(static_cast<float>(p.h_deg), static_cast<float>(p.s), static_cast<float>(p.i));
     }
   }
 }
@@ -61,8 +61,8 @@ bool HsiBand::contains(const Hsi& p) const {
 }
 
 void weightedAverageFilter(const cv::Mat& src, cv::Mat& dst) {
-  // For ksize 3 OpenCV uses the fixed binomial kernel [1 2 1] / 4 in each direction, which is exactly
-  // the weighted average mask; it runs in fixed point with SIMD.
+  // For ksize 3 OpenCV uses the fixed binomial kernel [1 2 1] / 4 in each direction, which is
+  // exactly the weighted average mask; it runs in fixed point with SIMD.
   cv::GaussianBlur(src, dst, cv::Size(3, 3), 0.0, 0.0, cv::BORDER_REPLICATE);
 }
 

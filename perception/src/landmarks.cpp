@@ -75,8 +75,8 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr,
       // §III.B: the CoG and a point offset along the principal axis, both projected to the floor.
       const double offset = options_.axis_offset_fraction * blob.major_length_px;
       const cv::Point2d p0 = blob.cog_px;
-      const cv::Point2d p1 = p0 + offset * cv::Point2d(std::cos(blob.axis_angle_rad),
-                                                       std::sin(blob.axis_angle_rad));
+      const cv::Point2d p1 =
+          p0 + offset * cv::Point2d(std::cos(blob.axis_angle_rad), std::sin(blob.axis_angle_rad));
       const auto q0 = projector.pixelToGround(p0);
       const auto q1 = projector.pixelToGround(p1);
       if (!q0 || !q1) continue;

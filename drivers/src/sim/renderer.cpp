@@ -51,7 +51,8 @@ void Renderer::updateRays(const CameraIntrinsics& k) {
     std::vector<cv::Point2f> px, out;
     px.reserve(static_cast<std::size_t>(k.width) * k.height);
     for (int v = 0; v < k.height; ++v) {
-      for (int u = 0; u < k.width; ++u) px.emplace_back(static_cast<float>(u), static_cast<float>(v));
+      for (int u = 0; u < k.width; ++u)
+        px.emplace_back(static_cast<float>(u), static_cast<float>(v));
     }
     const cv::Matx33d K(k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
     cv::undistortPoints(px, out, K, std::vector<double>(k.distortion.begin(), k.distortion.end()));
@@ -60,7 +61,8 @@ void Renderer::updateRays(const CameraIntrinsics& k) {
     for (int v = 0; v < k.height; ++v) {
       auto* r = rays_.ptr<cv::Point2f>(v);
       for (int u = 0; u < k.width; ++u) {
-        r[u] = cv::Point2f(static_cast<float>((u - k.cx) / k.fx), static_cast<float>((v - k.cy) / k.fy));
+        r[u] = cv::Point2f(static_cast<float>((u - k.cx) / k.fx),
+                           static_cast<float>((v - k.cy) / k.fy));
       }
     }
   }
@@ -254,8 +256,8 @@ void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, 
           }
           const auto cx = static_cast<int64_t>(std::floor(x * inv_cell));
           const auto cy = static_cast<int64_t>(std::floor(y * inv_cell));
-          const uint64_t h = mix(static_cast<uint64_t>(cx) * 0x9E3779B1ULL ^
-                                 (static_cast<uint64_t>(cy) << 32));
+          const uint64_t h =
+              mix(static_cast<uint64_t>(cx) * 0x9E3779B1ULL ^ (static_cast<uint64_t>(cy) << 32));
           const float tex = (static_cast<float>(h & 0xffff) * (2.0f / 65535.0f) - 1.0f) * tex_amp *
                             (on_mark ? 0.4f : 1.0f);
           for (float& c : col) c += tex;

@@ -1,9 +1,10 @@
 #include "mmh/drivers/sim/simulator.hpp"
 
-#include <algorithm>
-#include <cmath>
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/distance.h>
+
+#include <algorithm>
+#include <cmath>
 
 namespace mmh::drivers::sim {
 
@@ -18,7 +19,9 @@ class Simulator::SimCamera final : public Camera {
     return true;
   }
   CameraIntrinsics intrinsics() const override { return s_.cam_cfg_.atZoom(zoom_); }
-  void setZoom(double z) override { zoom_ = std::clamp(z, s_.cam_cfg_.zoom_min, s_.cam_cfg_.zoom_max); }
+  void setZoom(double z) override {
+    zoom_ = std::clamp(z, s_.cam_cfg_.zoom_min, s_.cam_cfg_.zoom_max);
+  }
   double zoom() const override { return zoom_; }
 
  private:

@@ -71,8 +71,8 @@ World loadWorld(const ConfigNode& node) {
     for (const ConfigNode& s : node.list(key)) {
       Solid o;
       o.is_station = station;
-      const std::string type = station ? s.choiceOr("type", "box", {"box"})
-                                       : s.choice("type", {"box", "cylinder"});
+      const std::string type =
+          station ? s.choiceOr("type", "box", {"box"}) : s.choice("type", {"box", "cylinder"});
       o.shape = type == "cylinder" ? Solid::Shape::kCylinder : Solid::Shape::kBox;
       o.name = s.stringOr("name", "");
       o.X_WS = readPose2(s);

@@ -9,8 +9,8 @@ namespace mmh {
 
 /// Pinhole intrinsics of one image size and zoom, with OpenCV's distortion (k1, k2, p1, p2, k3).
 struct CameraIntrinsics {
-  int width = 640;   ///< px
-  int height = 480;  ///< px
+  int width = 640;                                ///< px
+  int height = 480;                               ///< px
   double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;  ///< px
   std::array<double, 5> distortion{0.0, 0.0, 0.0, 0.0, 0.0};
 

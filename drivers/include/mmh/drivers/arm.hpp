@@ -15,7 +15,8 @@ namespace mmh::drivers {
 class ArmModel {
  public:
   /// Reads `mount` (arm base in B), `joints` (each: name, axis x|y|z, origin pose, limits_deg,
-  /// max_speed_deg_s), `flange` (E in the last joint's frame), `camera_mount` (X_EC), `named_poses`.
+  /// max_speed_deg_s), `flange` (E in the last joint's frame), `camera_mount` (X_EC),
+  /// `named_poses`.
   static ArmModel load(const ConfigNode& node);
   /// An arm with no joints (placeholder until load()).
   ArmModel();

@@ -9,10 +9,10 @@ namespace mmh::drivers {
 /// drive wheels, x forward.
 struct BaseConfig {
   double wheel_separation_m = 0.50;
-  double length_m = 0.80;            ///< footprint along x
-  double width_m = 0.60;             ///< footprint along y
-  double height_m = 0.80;            ///< deck height
-  double footprint_center_x_m = 0.0; ///< footprint centre along x_B
+  double length_m = 0.80;             ///< footprint along x
+  double width_m = 0.60;              ///< footprint along y
+  double height_m = 0.80;             ///< deck height
+  double footprint_center_x_m = 0.0;  ///< footprint centre along x_B
   double max_wheel_speed_mps = 0.6;
   double max_wheel_accel_mps2 = 1.0;
 
@@ -23,8 +23,8 @@ struct BaseConfig {
 BaseConfig loadBaseConfig(const ConfigNode& node);
 
 struct Odometry {
-  Pose2 X_OB;             ///< pose of B in the odometry frame O
-  double v_mps = 0.0;     ///< measured forward speed
+  Pose2 X_OB;          ///< pose of B in the odometry frame O
+  double v_mps = 0.0;  ///< measured forward speed
   double omega_radps = 0.0;
   double stamp_s = 0.0;
 };

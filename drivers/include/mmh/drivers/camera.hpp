@@ -10,9 +10,9 @@
 namespace mmh::drivers {
 
 struct Frame {
-  cv::Mat bgr;          ///< CV_8UC3
-  double stamp_s = 0.0; ///< capture time
-  double zoom = 1.0;    ///< zoom factor the frame was taken at
+  cv::Mat bgr;           ///< CV_8UC3
+  double stamp_s = 0.0;  ///< capture time
+  double zoom = 1.0;     ///< zoom factor the frame was taken at
 };
 
 /// A colour camera with a zoom lens.

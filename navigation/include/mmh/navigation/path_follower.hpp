@@ -20,14 +20,14 @@ struct MarkObservation {
 
 struct PathFollowerOptions {
   SteeringOptions steering;
-  double stop_distance_m = 0.60;  ///< paper: ring centre 60 cm ahead of the front edge
-  double front_edge_x_m = 0.40;   ///< from B to the footprint's front edge (robot geometry)
-  double decel_mps2 = 0.25;       ///< braking towards the stop point
-  double creep_speed_mps = 0.02;  ///< slowest approach speed before the stop
-  double merge_radius_m = 0.20;   ///< observations this close are the same mark
-  double switch_lead_m = 0.05;    ///< take the next mark's ray this far before reaching it
-  double search_speed_mps = 0.10; ///< straight ahead until the first mark is seen
-  double lost_distance_m = 3.0;   ///< travelled without a mark in sight: give up
+  double stop_distance_m = 0.60;   ///< paper: ring centre 60 cm ahead of the front edge
+  double front_edge_x_m = 0.40;    ///< from B to the footprint's front edge (robot geometry)
+  double decel_mps2 = 0.25;        ///< braking towards the stop point
+  double creep_speed_mps = 0.02;   ///< slowest approach speed before the stop
+  double merge_radius_m = 0.20;    ///< observations this close are the same mark
+  double switch_lead_m = 0.05;     ///< take the next mark's ray this far before reaching it
+  double search_speed_mps = 0.10;  ///< straight ahead until the first mark is seen
+  double lost_distance_m = 3.0;    ///< travelled without a mark in sight: give up
 
   std::string validate() const;
 };
@@ -53,7 +53,8 @@ struct NavCommand {
   double d_m = 0.0;            ///< eq. (5) lateral error against the active ray
   double theta_err_rad = 0.0;  ///< eq. (5) heading error
   double theta_steer_rad = 0.0;
-  double stop_remaining_m = 0.0;  ///< distance still to go to the stop point (when the ring is known)
+  double stop_remaining_m =
+      0.0;  ///< distance still to go to the stop point (when the ring is known)
 };
 
 /// Path following along strip marks and the stop at the goal ring (§III.C, §V.B). Marks are kept in
@@ -72,6 +73,7 @@ class PathFollower {
 
  private:
   void integrate(const Pose2& X_OB, const std::vector<MarkObservation>& marks);
+  bool shouldSwitch(int i, const Eigen::Vector2d& p_OB) const;
   PathFollowerOptions o_;
   std::vector<PathRay> rays_;
   int active_ = -1;

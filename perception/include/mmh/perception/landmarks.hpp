@@ -13,14 +13,14 @@
 namespace mmh::perception {
 
 struct LandmarkOptions {
-  HsiBand band;                     ///< the orange of the marks
-  int morph_kernel_px = 3;          ///< opening then closing with a square kernel of this side
+  HsiBand band;             ///< the orange of the marks
+  int morph_kernel_px = 3;  ///< opening then closing with a square kernel of this side
   BlobOptions blobs;
-  double ring_roundness_min = 0.70;  ///< ring: round ...
-  int ring_holes = 1;                ///< ... with exactly one hole
-  double strip_aspect_min = 2.5;     ///< strip: elongated, no hole
+  double ring_roundness_min = 0.70;    ///< ring: round ...
+  int ring_holes = 1;                  ///< ... with exactly one hole
+  double strip_aspect_min = 2.5;       ///< strip: elongated, no hole
   double axis_offset_fraction = 0.25;  ///< §III.B offset along the axis, x the blob's length
-  bool reject_border_blobs = true;   ///< a blob cut by the image border has a biased CoG
+  bool reject_border_blobs = true;     ///< a blob cut by the image border has a biased CoG
 };
 
 LandmarkOptions loadLandmarkOptions(const ConfigNode& node);

@@ -16,7 +16,7 @@ struct FloorMark {
   enum class Shape { kStrip, kRing } shape = Shape::kStrip;
   std::string name;
   Pose2 X_WK;
-  double length_m = 0.40, width_m = 0.06;            ///< strip
+  double length_m = 0.40, width_m = 0.06;               ///< strip
   double outer_radius_m = 0.15, inner_radius_m = 0.08;  ///< ring
   Rgb color{235, 120, 30};
   /// Radius of a circle around the centre that holds the whole mark.

@@ -1,0 +1,84 @@
+#!/usr/bin/env bash
+# The mmh command's contract: exit 0 success, 1 mission failed, 2 bad input with one clear line.
+# Usage: cli_test.sh MMH_BINARY SOURCE_DIR
+set -u
+MMH=$1
+SRC=$2
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+pass=0
+fail=0
+
+expect() {  # expect NAME CODE PATTERN -- command...
+  local name=$1 code=$2 pattern=$3
+  shift 4
+  local out rc
+  out=$("$@" 2>&1)
+  rc=$?
+  if [ "$rc" -ne "$code" ]; then
+    echo "FAIL $name: exit $rc, expected $code; output: $out"
+    fail=$((fail + 1))
+  elif [ -n "$pattern" ] && ! grep -qE "$pattern" <<<"$out"; then
+    echo "FAIL $name: output does not match /$pattern/: $out"
+    fail=$((fail + 1))
+  else
+    echo "ok   $name"
+    pass=$((pass + 1))
+  fi
+}
+
+cp -r "$SRC/config" "$TMP/config"
+S="$TMP/config/scenarios"
+
+expect help 0 "run" -- "$MMH" --help
+expect run_help 0 "scenario" -- "$MMH" run --help
+expect perceive_help 0 "camera" -- "$MMH" perceive --help
+expect no_subcommand 2 "" -- "$MMH"
+expect missing_scenario 2 "nope.yaml: cannot open file" -- "$MMH" run "$TMP/nope.yaml" --out "$TMP/o"
+
+printf 'name: x\nworld: [1, 2\n' >"$S/malformed.yaml"
+expect malformed_yaml 2 "malformed.yaml:[0-9]+: invalid YAML" -- "$MMH" run "$S/malformed.yaml" --out "$TMP/o"
+
+sed 's/^seed: 1/seed: 1\nsede: 2/' "$S/straight.yaml" >"$S/unknown_key.yaml"
+expect unknown_key 2 "unknown_key.yaml:[0-9]+: sede: unknown key" -- "$MMH" run "$S/unknown_key.yaml" --out "$TMP/o"
+
+sed 's/max_time_s: 90/max_time_s: ninety/' "$S/straight.yaml" >"$S/wrong_type.yaml"
+expect wrong_type 2 "wrong_type.yaml:[0-9]+: task.max_time_s: expected a number" -- "$MMH" run "$S/wrong_type.yaml" --out "$TMP/o"
+
+sed 's/v_max_mps: 0.40 /v_max_mps: 40.0 /' "$TMP/config/navigation.yaml" >"$TMP/config/nav_bad.yaml"
+sed 's#navigation_file: ../navigation.yaml#navigation_file: ../nav_bad.yaml#' "$S/straight.yaml" >"$S/bad_nav.yaml"
+expect out_of_range 2 "nav_bad.yaml:[0-9]+: path_following.v_max_mps: must be in" -- "$MMH" run "$S/bad_nav.yaml" --out "$TMP/o"
+
+sed 's/goal_ring: station_b/goal_ring: station_z/' "$S/straight.yaml" >"$S/bad_goal.yaml"
+expect bad_goal 2 "task.goal_ring: no ring mark named 'station_z'" -- "$MMH" run "$S/bad_goal.yaml" --out "$TMP/o"
+[ ! -e "$TMP/o/summary.json" ] && { echo "ok   no_output_on_bad_input"; pass=$((pass + 1)); } || { echo "FAIL no_output_on_bad_input"; fail=$((fail + 1)); }
+
+# A real run, saving frames for perceive.
+expect run_straight 0 "SUCCESS" -- "$MMH" run "$S/straight.yaml" --out "$TMP/run" --quiet --save-frames 100
+for f in summary.json trajectory.csv trajectory.png; do
+  if [ -s "$TMP/run/$f" ]; then echo "ok   wrote_$f"; pass=$((pass + 1)); else echo "FAIL wrote_$f"; fail=$((fail + 1)); fi
+done
+if grep -q '"success": true' "$TMP/run/summary.json" && ! ls "$TMP/run" | grep -q '\.tmp$'; then
+  echo "ok   summary_success"; pass=$((pass + 1))
+else
+  echo "FAIL summary_success"; fail=$((fail + 1))
+fi
+
+FRAME=$(ls "$TMP"/run/frames/*.png | head -n 1)
+expect perceive_frame 0 "landmark" -- "$MMH" perceive "$FRAME" --camera "$TMP/config/perceive_camera.yaml" --perception "$TMP/config/perception.yaml" --out "$TMP/p"
+if grep -q '"type": "strip"' "$TMP/p/detections.json" && [ -s "$TMP/p/annotated.png" ]; then
+  echo "ok   perceive_outputs"; pass=$((pass + 1))
+else
+  echo "FAIL perceive_outputs"; fail=$((fail + 1))
+fi
+
+expect missing_image 2 "missing.png: missing, unreadable or not an image" -- "$MMH" perceive "$TMP/missing.png" --camera "$TMP/config/perceive_camera.yaml" --out "$TMP/p2"
+echo "not an image" >"$TMP/garbage.png"
+expect unreadable_image 2 "garbage.png: missing, unreadable or not an image" -- "$MMH" perceive "$TMP/garbage.png" --camera "$TMP/config/perceive_camera.yaml" --out "$TMP/p2"
+[ ! -e "$TMP/p2/detections.json" ] && { echo "ok   no_detections_on_bad_image"; pass=$((pass + 1)); } || { echo "FAIL no_detections_on_bad_image"; fail=$((fail + 1)); }
+
+sed 's/hfov_deg: 48.0/hfov_deg: 200.0/' "$TMP/config/perceive_camera.yaml" >"$TMP/config/cam_fov.yaml"
+expect impossible_fov 2 "cam_fov.yaml:[0-9]+: camera.hfov_deg: impossible field of view" -- "$MMH" perceive "$FRAME" --camera "$TMP/config/cam_fov.yaml" --out "$TMP/p3"
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]

@@ -1,0 +1,132 @@
+#include "mmh/drivers/sim/simulator.hpp"
+
+#include <gtest/gtest.h>
+
+#include "mmh/common/geometry.hpp"
+#include "scenario.hpp"
+
+namespace mmh::drivers::sim {
+namespace {
+
+struct Parts {
+  BaseConfig base;
+  ArmModel arm;
+  CameraConfig camera;
+  Parts() {
+    const auto robot = ConfigNode::loadFile(std::string(MMH_CONFIG_DIR) + "/robot.yaml");
+    base = loadBaseConfig(robot.child("base"));
+    arm = ArmModel::load(robot.child("arm"));
+    camera = app::loadCameraFile(std::string(MMH_CONFIG_DIR) + "/camera.yaml");
+  }
+  std::unique_ptr<Simulator> make(World w, double slip = 0.0, uint64_t seed = 1) {
+    SimOptions o;
+    o.seed = seed;
+    o.wheel_slip_sigma = slip;
+    return std::make_unique<Simulator>(std::move(w), base, arm, camera, o, Pose2{},
+                                       arm.namedPose("navigate"));
+  }
+};
+
+TEST(Simulator, DifferentialDriveDrivesACircle) {
+  Parts p;
+  auto sim = p.make(World{});
+  // v = 0.3 m/s, omega = 0.5 rad/s: a circle of radius v / omega = 0.6 m once the wheels are up
+  // to speed. Circumradius of three poses a third of a turn apart.
+  sim->base().command(0.3, 0.5);
+  sim->step(2.0);  // past the acceleration ramp
+  std::vector<Eigen::Vector2d> p3;
+  for (int i = 0; i < 3; ++i) {
+    p3.emplace_back(sim->X_WB().x, sim->X_WB().y);
+    sim->step(2.0 * kPi / 0.5 / 3.0);
+  }
+  const double a = (p3[1] - p3[0]).norm(), b = (p3[2] - p3[1]).norm(), c = (p3[0] - p3[2]).norm();
+  const Eigen::Vector2d u = p3[1] - p3[0], w = p3[2] - p3[0];
+  const double area2 = std::abs(u.x() * w.y() - u.y() * w.x());
+  EXPECT_NEAR(a * b * c / (2.0 * area2), 0.6, 1e-3);
+  EXPECT_NEAR(a, 0.6 * std::sqrt(3.0), 1e-3);  // an equilateral triangle inscribed
+  // Without slip the odometry is the truth.
+  EXPECT_NEAR(sim->base().odometry().X_OB.x, sim->X_WB().x, 1e-9);
+  EXPECT_NEAR(sim->base().odometry().omega_radps, 0.5, 1e-9);
+}
+
+TEST(Simulator, WheelSpeedLimitKeepsCurvature) {
+  Parts p;
+  auto sim = p.make(World{});
+  sim->base().command(2.0, 2.0);  // wheels would need 2.5 m/s: scaled to 0.6 m/s
+  sim->step(3.0);
+  const Odometry o = sim->base().odometry();
+  EXPECT_NEAR(o.v_mps + 0.5 * p.base.wheel_separation_m * o.omega_radps, p.base.max_wheel_speed_mps,
+              1e-9);
+  EXPECT_NEAR(o.v_mps / o.omega_radps, 1.0, 1e-9);  // curvature kept
+}
+
+TEST(Simulator, SlipMakesOdometryDriftDeterministically) {
+  Parts p;
+  auto a = p.make(World{}, 0.05, 9), b = p.make(World{}, 0.05, 9);
+  for (auto* s : {a.get(), b.get()}) {
+    s->base().command(0.4, 0.1);
+    s->step(10.0);
+  }
+  EXPECT_EQ(a->X_WB().x, b->X_WB().x);
+  EXPECT_EQ(a->X_WB().yaw, b->X_WB().yaw);
+  const Pose2 odo = a->base().odometry().X_OB;
+  EXPECT_GT(std::hypot(odo.x - a->X_WB().x, odo.y - a->X_WB().y), 1e-4);
+}
+
+TEST(Simulator, FclCollisionAndClearanceAgainstHandGeometry) {
+  Parts p;
+  World w;
+  Solid box;
+  box.shape = Solid::Shape::kBox;
+  box.name = "crate";
+  box.X_WS = {1.0, 0.0, 0.0};
+  box.size_m = {0.4, 0.4, 0.5};
+  w.solids.push_back(box);
+  auto sim = p.make(w);
+  // Front edge at x = 0.40, the crate's near face at x = 0.80.
+  EXPECT_NEAR(sim->clearance(), 0.40, 1e-6);
+  EXPECT_EQ(sim->collisionCount(), 0);
+  sim->base().command(0.3, 0.0);
+  sim->step(3.0);
+  EXPECT_TRUE(sim->inCollision());
+  EXPECT_EQ(sim->collisionCount(), 1);
+  ASSERT_EQ(sim->collidedWith().size(), 1u);
+  EXPECT_EQ(sim->collidedWith()[0], "crate");
+}
+
+TEST(Simulator, CameraSeesAMarkWhereTheModelSaysAndIsDeterministic) {
+  Parts p;
+  World w;
+  FloorMark m;
+  m.shape = FloorMark::Shape::kStrip;
+  m.X_WK = {1.5, 0.0, 0.0};
+  m.length_m = 0.3;
+  m.width_m = 0.1;
+  m.color = {240, 100, 20};
+  w.marks.push_back(m);
+  auto sim = p.make(w);
+  const Eigen::Isometry3d X_WC = sim->X_WC();
+  // Pixel of the strip centre, by hand: project (1.5, 0, 0) with the pinhole.
+  const Eigen::Vector3d p_C = X_WC.inverse() * Eigen::Vector3d(1.5, 0, 0);
+  const CameraIntrinsics k = p.camera.atZoom(1.0);
+  const int u = static_cast<int>(std::lround(k.fx * p_C.x() / p_C.z() + k.cx));
+  const int v = static_cast<int>(std::lround(k.fy * p_C.y() / p_C.z() + k.cy));
+  Frame f1, f2;
+  sim->camera().grab(f1);
+  const cv::Vec3b px = f1.bgr.at<cv::Vec3b>(v, u);
+  EXPECT_NEAR(px[2], 240, 12);
+  EXPECT_NEAR(px[1], 100, 12);
+  EXPECT_NEAR(px[0], 20, 12);
+  const cv::Vec3b floor = f1.bgr.at<cv::Vec3b>(10, 10);
+  EXPECT_NEAR(floor[1], 128, 20);
+  // Same seed and frame index: the same image. The next frame differs only by sensor noise.
+  auto sim2 = p.make(w);
+  sim2->camera().grab(f2);
+  EXPECT_EQ(cv::norm(f1.bgr, f2.bgr, cv::NORM_INF), 0.0);
+  sim2->camera().grab(f2);
+  EXPECT_GT(cv::norm(f1.bgr, f2.bgr, cv::NORM_INF), 0.0);
+  EXPECT_LT(cv::norm(f1.bgr, f2.bgr, cv::NORM_L1) / static_cast<double>(f1.bgr.total()), 15.0);
+}
+
+}  // namespace
+}  // namespace mmh::drivers::sim

@@ -1,0 +1,103 @@
+#include "mmh/perception/blobs.hpp"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "mmh/common/geometry.hpp"
+
+namespace mmh::perception {
+namespace {
+
+std::vector<Blob> blobsOf(const cv::Mat& mask) {
+  cv::Mat labels;
+  return extractBlobs(mask, BlobOptions{}, labels);
+}
+
+cv::Mat rotatedRect(double w, double h, double angle_deg) {
+  cv::Mat m(400, 400, CV_8UC1, cv::Scalar(0));
+  cv::RotatedRect r(cv::Point2f(200, 200), cv::Size2f(static_cast<float>(w), static_cast<float>(h)),
+                    static_cast<float>(angle_deg));
+  cv::Point2f pts[4];
+  r.points(pts);
+  std::vector<cv::Point> poly(pts, pts + 4);
+  cv::fillConvexPoly(m, poly, 255);
+  return m;
+}
+
+TEST(Blobs, RotatedRectangleAreaAxisAspect) {
+  const cv::Mat m = rotatedRect(160, 32, 30);
+  const auto blobs = blobsOf(m);
+  ASSERT_EQ(blobs.size(), 1u);
+  const Blob& b = blobs[0];
+  EXPECT_EQ(b.area_px, cv::countNonZero(m));
+  // Drawn pixels cover the rectangle plus about half a pixel all round.
+  EXPECT_NEAR(b.area_px, 160 * 32 + 0.5 * 2 * (160 + 32), 0.01 * 160 * 32);
+  EXPECT_NEAR(b.cog_px.x, 200, 0.5);
+  EXPECT_NEAR(b.cog_px.y, 200, 0.5);
+  // Image v points down, so an angle of +30 deg in OpenCV's drawing is +30 deg from +u towards +v.
+  EXPECT_NEAR(rad2deg(b.axis_angle_rad), 30.0, 0.5);
+  EXPECT_NEAR(b.aspect_ratio, 5.0, 0.2);
+  EXPECT_NEAR(b.major_length_px, 160, 3);
+  EXPECT_EQ(b.holes, 0);
+  // Roundness of a 5:1 rectangle: 4 pi 5 / 12^2 = 0.436.
+  EXPECT_NEAR(b.roundness, 4 * kPi * 5 / 144.0, 0.05);
+}
+
+TEST(Blobs, DiscSquareAndRingRoundnessAndHoles) {
+  cv::Mat disc(300, 300, CV_8UC1, cv::Scalar(0));
+  cv::circle(disc, {150, 150}, 60, 255, cv::FILLED);
+  auto b = blobsOf(disc);
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_NEAR(b[0].area_px, kPi * 60 * 60, 0.02 * kPi * 3600);
+  EXPECT_NEAR(b[0].roundness, 1.0, 0.04);
+  EXPECT_EQ(b[0].holes, 0);
+
+  cv::Mat square(300, 300, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(square, cv::Rect(100, 100, 80, 80), 255, cv::FILLED);
+  b = blobsOf(square);
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_EQ(b[0].area_px, 6400);
+  EXPECT_NEAR(b[0].roundness, kPi / 4, 0.03);
+  EXPECT_NEAR(b[0].aspect_ratio, 1.0, 1e-6);
+
+  cv::Mat ring(300, 300, CV_8UC1, cv::Scalar(0));
+  cv::circle(ring, {150, 150}, 60, 255, cv::FILLED);
+  cv::circle(ring, {150, 150}, 30, 0, cv::FILLED);
+  b = blobsOf(ring);
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_EQ(b[0].holes, 1);
+  EXPECT_NEAR(b[0].area_px, kPi * (3600 - 900), 0.03 * kPi * 2700);
+  EXPECT_GT(b[0].roundness, 0.9);
+}
+
+TEST(Blobs, CountsSeveralHolesAndIgnoresSpecks) {
+  cv::Mat m(200, 300, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(m, cv::Rect(20, 20, 260, 160), 255, cv::FILLED);
+  cv::circle(m, {80, 100}, 20, 0, cv::FILLED);
+  cv::circle(m, {150, 100}, 20, 0, cv::FILLED);
+  cv::circle(m, {220, 100}, 20, 0, cv::FILLED);
+  m.at<uint8_t>(40, 40) = 0;  // a one-pixel gap is noise, not a hole
+  const auto b = blobsOf(m);
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_EQ(b[0].holes, 3);
+}
+
+TEST(Blobs, EightConnectivityJoinsDiagonalNeighbours) {
+  cv::Mat m(100, 100, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(m, cv::Rect(10, 10, 10, 10), 255, cv::FILLED);
+  cv::rectangle(m, cv::Rect(20, 20, 10, 10), 255, cv::FILLED);  // touches only at a corner
+  cv::rectangle(m, cv::Rect(60, 60, 10, 10), 255, cv::FILLED);
+  const auto b = blobsOf(m);
+  ASSERT_EQ(b.size(), 2u);
+  EXPECT_EQ(b[0].area_px + b[1].area_px, 300);
+}
+
+TEST(Blobs, SmallRegionsAreDropped) {
+  cv::Mat m(100, 100, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(m, cv::Rect(10, 10, 5, 5), 255, cv::FILLED);
+  EXPECT_TRUE(blobsOf(m).empty());
+}
+
+}  // namespace
+}  // namespace mmh::perception

@@ -1,0 +1,71 @@
+// Closed-loop scenario tests: every shipped scenario, judged by the simulator's ground truth.
+#include "scenario.hpp"
+
+#include <gtest/gtest.h>
+
+#include "mission.hpp"
+
+namespace mmh::app {
+namespace {
+
+std::string scenarioPath(const std::string& name) {
+  return std::string(MMH_CONFIG_DIR) + "/scenarios/" + name + ".yaml";
+}
+
+class ShippedScenario : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ShippedScenario, ArrivesWithoutCollisionOnThePathAndStopsAtTheRing) {
+  const Scenario sc = loadScenario(scenarioPath(GetParam()));
+  const MissionResult r = runMission(sc);
+  EXPECT_TRUE(r.success) << r.outcome;
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_LE(std::abs(r.stop_error_m), 0.05);
+  EXPECT_LE(std::abs(r.stop_lateral_offset_m), 0.05);
+  // Lateral error from ground truth once the first mark is acquired. offset_start begins 0.2 m off
+  // the path, so its acquisition transient is judged separately (below) and its tracking after it.
+  if (GetParam() == "offset_start") {
+    EXPECT_LE(r.settled_rms_lateral_error_m, 0.03);
+  } else {
+    EXPECT_LE(r.rms_lateral_error_m, 0.03);
+  }
+  EXPECT_GT(r.marks_seen, 8);
+  RecordProperty("rms_lateral_error_m", std::to_string(r.rms_lateral_error_m));
+  RecordProperty("stop_error_m", std::to_string(r.stop_error_m));
+}
+
+INSTANTIATE_TEST_SUITE_P(All, ShippedScenario,
+                         ::testing::Values("straight", "turn90", "offset_start"));
+
+TEST(OffsetStart, ConvergesOntoThePathWithinTwoAndAHalfMetres) {
+  const MissionResult r = runMission(loadScenario(scenarioPath("offset_start")));
+  ASSERT_TRUE(r.success);
+  // From 0.2 m and 15 deg off: within 3 cm of the path after at most 2.5 m of travel.
+  double travelled = 0;
+  bool converged = false;
+  for (std::size_t i = 1; i < r.samples.size(); ++i) {
+    const auto& a = r.samples[i - 1].X_WB_true;
+    const auto& b = r.samples[i].X_WB_true;
+    travelled += std::hypot(b.x - a.x, b.y - a.y);
+    if (r.samples[i].has_truth && std::abs(r.samples[i].d_true_m) < 0.03) {
+      converged = true;
+      break;
+    }
+  }
+  EXPECT_TRUE(converged);
+  EXPECT_LT(travelled, 2.5);
+}
+
+TEST(Determinism, SameScenarioTwiceGivesTheSameRun) {
+  const Scenario sc = loadScenario(scenarioPath("straight"));
+  const MissionResult a = runMission(sc), b = runMission(sc);
+  ASSERT_EQ(a.samples.size(), b.samples.size());
+  EXPECT_EQ(a.final_pose.x, b.final_pose.x);
+  EXPECT_EQ(a.final_pose.y, b.final_pose.y);
+  EXPECT_EQ(a.final_pose.yaw, b.final_pose.yaw);
+  EXPECT_EQ(a.rms_lateral_error_m, b.rms_lateral_error_m);
+}
+
+TEST(Scenario, LoadingIsStrict) { EXPECT_THROW(loadScenario("/nonexistent.yaml"), InputError); }
+
+}  // namespace
+}  // namespace mmh::app
