@@ -94,15 +94,17 @@ void thresholdHsi(const cv::Mat& bgr, const HsiBand& band, cv::Mat& mask) {
     uint8_t* out = mask.ptr<uint8_t>(v);
     for (int u = 0; u < cols; ++u) {
       const int32_t B = px[3 * u], G = px[3 * u + 1], R = px[3 * u + 2];
-      const int32_t a = 2 * R - G - B;
-      const int32_t b = G - B;
       const int32_t sum = R + G + B;
       const int32_t mn = std::min(R, std::min(G, B));
+      // Most of a frame is grey floor: the saturation test alone rejects it.
+      if (3 * mn * 1024 >= sat_k * sum || sum < sum_lo || sum > sum_hi) {
+        out[u] = 0;
+        continue;
+      }
+      const int32_t a = 2 * R - G - B;
+      const int32_t b = G - B;
       const bool hue_in = (lo_b * b - lo_a * a >= 0) && (hi_a * a - hi_b * b >= 0);
-      const bool sat_ok = 3 * mn * 1024 < sat_k * sum;
-      const bool int_ok = sum >= sum_lo && sum <= sum_hi;
-      // A grey pixel has a = b = 0 and passes both hue tests; saturation rejects it.
-      out[u] = (sat_ok && int_ok) ? (hue_in ? in_val : out_val) : 0;
+      out[u] = hue_in ? in_val : out_val;
     }
   }
 }

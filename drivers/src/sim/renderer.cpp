@@ -18,13 +18,11 @@ inline uint64_t mix(uint64_t x) {  // splitmix64 finaliser
   return x ^ (x >> 31);
 }
 
-// Approximately standard normal noise from 64 random bits: sum of four uniforms, variance 1.
-inline float gaussianish(uint64_t bits) {
-  float s = 0.0f;
-  for (int i = 0; i < 4; ++i) {
-    s += static_cast<float>((bits >> (16 * i)) & 0xffff) * (1.0f / 65535.0f);
-  }
-  return (s - 2.0f) * 1.7320508f;
+// Zero-mean, unit-variance triangular noise from 32 random bits (sum of two uniforms).
+inline float triangular(uint64_t bits) {
+  const float a = static_cast<float>(bits & 0xffff) * (1.0f / 65535.0f);
+  const float b = static_cast<float>((bits >> 16) & 0xffff) * (1.0f / 65535.0f);
+  return (a + b - 1.0f) * 2.4494897f;
 }
 
 struct MarkView {
@@ -37,6 +35,7 @@ struct MarkView {
 struct SolidView {
   const Solid* solid;
   float cx, cy, c, s;
+  int u0, v0, u1, v1;  // image rectangle that holds the solid's projection
 };
 
 }  // namespace
@@ -79,6 +78,9 @@ void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, 
 
   // Cull marks to those near the floor footprint of the view (rays of the border pixels).
   std::vector<MarkView> marks;
+  std::vector<float> mark_radius;
+  bool footprint_bounded = false;
+  float fxmin = 0, fxmax = 0, fymin = 0, fymax = 0;
   {
     float xmin = 1e9f, xmax = -1e9f, ymin = 1e9f, ymax = -1e9f;
     bool bounded = o.z() > 0.0f;
@@ -121,13 +123,91 @@ void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, 
       mv.g = static_cast<float>(m.color[1]);
       mv.bl = static_cast<float>(m.color[2]);
       marks.push_back(mv);
+      mark_radius.push_back(r);
     }
+    footprint_bounded = bounded;
+    fxmin = xmin;
+    fxmax = xmax;
+    fymin = ymin;
+    fymax = ymax;
   }
+  // A uniform grid over the view's floor footprint: each floor pixel tests only the marks whose
+  // bounding circle overlaps its cell (usually none).
+  constexpr float kCell = 0.1f;
+  float gx0 = 0.0f, gy0 = 0.0f;
+  int gw = 0, gh = 0;
+  std::vector<int> cell_start, cell_marks;
+  if (!marks.empty() && footprint_bounded) {
+    gx0 = fxmin;
+    gy0 = fymin;
+    gw = std::max(1, static_cast<int>(std::ceil((fxmax - fxmin) / kCell)) + 1);
+    gh = std::max(1, static_cast<int>(std::ceil((fymax - fymin) / kCell)) + 1);
+    std::vector<std::vector<int>> cells(static_cast<std::size_t>(gw) * gh);
+    for (std::size_t i = 0; i < marks.size(); ++i) {
+      const float r = mark_radius[i];
+      const int c0 = std::max(0, static_cast<int>((marks[i].cx - r - gx0) / kCell));
+      const int c1 = std::min(gw - 1, static_cast<int>((marks[i].cx + r - gx0) / kCell));
+      const int r0 = std::max(0, static_cast<int>((marks[i].cy - r - gy0) / kCell));
+      const int r1 = std::min(gh - 1, static_cast<int>((marks[i].cy + r - gy0) / kCell));
+      for (int y = r0; y <= r1; ++y) {
+        for (int x = c0; x <= c1; ++x)
+          cells[static_cast<std::size_t>(y) * gw + x].push_back(static_cast<int>(i));
+      }
+    }
+    cell_start.reserve(cells.size() + 1);
+    for (const auto& c : cells) {
+      cell_start.push_back(static_cast<int>(cell_marks.size()));
+      cell_marks.insert(cell_marks.end(), c.begin(), c.end());
+    }
+    cell_start.push_back(static_cast<int>(cell_marks.size()));
+  }
+  const bool use_grid = !cell_start.empty();
+
+  // Cull solids to the image rectangle of their projected bounding box (all pixels when a corner
+  // is behind the camera; a margin for lens distortion).
   std::vector<SolidView> solids;
+  const Eigen::Isometry3d X_CW = X_WC.inverse();
   for (const Solid& s : world_.solids) {
-    solids.push_back({&s, static_cast<float>(s.X_WS.x), static_cast<float>(s.X_WS.y),
-                      static_cast<float>(std::cos(s.X_WS.yaw)),
-                      static_cast<float>(std::sin(s.X_WS.yaw))});
+    SolidView sv{&s,
+                 static_cast<float>(s.X_WS.x),
+                 static_cast<float>(s.X_WS.y),
+                 static_cast<float>(std::cos(s.X_WS.yaw)),
+                 static_cast<float>(std::sin(s.X_WS.yaw)),
+                 0,
+                 0,
+                 k.width - 1,
+                 k.height - 1};
+    const bool box = s.shape == Solid::Shape::kBox;
+    const double hx = box ? 0.5 * s.size_m.x() : s.radius_m;
+    const double hy = box ? 0.5 * s.size_m.y() : s.radius_m;
+    const double hz = box ? s.size_m.z() : s.height_m;
+    double umin = 1e18, umax = -1e18, vmin = 1e18, vmax = -1e18;
+    bool all_in_front = true;
+    for (int c = 0; c < 8 && all_in_front; ++c) {
+      const Eigen::Vector2d p_W = s.X_WS.apply({(c & 1) ? hx : -hx, (c & 2) ? hy : -hy});
+      const Eigen::Vector3d p_C = X_CW * Eigen::Vector3d(p_W.x(), p_W.y(), (c & 4) ? hz : 0.0);
+      if (p_C.z() < 1e-3) {
+        all_in_front = false;
+        break;
+      }
+      const double u = k.fx * p_C.x() / p_C.z() + k.cx, v = k.fy * p_C.y() / p_C.z() + k.cy;
+      umin = std::min(umin, u);
+      umax = std::max(umax, u);
+      vmin = std::min(vmin, v);
+      vmax = std::max(vmax, v);
+    }
+    if (all_in_front) {
+      const double margin = k.hasDistortion() ? 0.25 * k.width : 2.0;
+      if (umax + margin < 0 || vmax + margin < 0 || umin - margin > k.width - 1 ||
+          vmin - margin > k.height - 1) {
+        continue;  // entirely outside the image
+      }
+      sv.u0 = static_cast<int>(std::max(0.0, umin - margin));
+      sv.v0 = static_cast<int>(std::max(0.0, vmin - margin));
+      sv.u1 = static_cast<int>(std::min(k.width - 1.0, umax + margin));
+      sv.v1 = static_cast<int>(std::min(k.height - 1.0, vmax + margin));
+    }
+    solids.push_back(sv);
   }
 
   const Eigen::Vector3f light = Eigen::Vector3f(0.3f, 0.2f, 0.93f).normalized();
@@ -156,6 +236,7 @@ void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, 
           floor_hit = true;
         }
         for (const SolidView& sv : solids) {
+          if (u < sv.u0 || u > sv.u1 || v < sv.v0 || v > sv.v1) continue;
           const Solid& s = *sv.solid;
           // Ray in the solid's frame (rotation about z only).
           const float px = o.x() - sv.cx, py = o.y() - sv.cy;
@@ -236,7 +317,20 @@ void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, 
           col[1] = floor_g;
           col[2] = floor_b;
           bool on_mark = false;
-          for (const MarkView& m : marks) {
+          int first = 0, last = static_cast<int>(marks.size());
+          if (use_grid) {
+            const int gxi = static_cast<int>((x - gx0) * (1.0f / kCell));
+            const int gyi = static_cast<int>((y - gy0) * (1.0f / kCell));
+            if (gxi < 0 || gyi < 0 || gxi >= gw || gyi >= gh) {
+              first = last = 0;
+            } else {
+              const int cell = gyi * gw + gxi;
+              first = cell_start[cell];
+              last = cell_start[cell + 1];
+            }
+          }
+          for (int mi = first; mi < last; ++mi) {
+            const MarkView& m = marks[use_grid ? cell_marks[mi] : mi];
             const float ex = x - m.cx, ey = y - m.cy;
             bool in;
             if (m.ring) {
@@ -262,10 +356,11 @@ void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, 
                             (on_mark ? 0.4f : 1.0f);
           for (float& c : col) c += tex;
         }
+        // One 64-bit draw per pixel: two triangular samples (variance 1 after scaling), one for
+        // intensity and a smaller one for colour. BGR order.
         const uint64_t bits = mix(frame_key ^ (static_cast<uint64_t>(v) * 0x1000193ULL + u));
-        const float n = sigma * gaussianish(bits);
-        // BGR order; one noise sample for intensity and a smaller one for colour.
-        const float nc = sigma * 0.5f * gaussianish(mix(bits));
+        const float n = sigma * triangular(bits);
+        const float nc = sigma * 0.5f * triangular(bits >> 32);
         out[3 * u + 0] = cv::saturate_cast<uint8_t>(col[2] + n - nc);
         out[3 * u + 1] = cv::saturate_cast<uint8_t>(col[1] + n);
         out[3 * u + 2] = cv::saturate_cast<uint8_t>(col[0] + n + nc);

@@ -1,0 +1,151 @@
+// The landmark pipeline on a rendered 640x480 navigation frame, beside the stock OpenCV pipeline
+// (GaussianBlur 3x3, cvtColor HSV, inRange, open, close, connectedComponentsWithStats,
+// findContours) in the same run. Run with: ./build/perception_benchmark
+#include <benchmark/benchmark.h>
+
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "mmh/common/geometry.hpp"
+#include "mmh/drivers/sim/renderer.hpp"
+#include "mmh/perception/landmarks.hpp"
+#include "scenario.hpp"
+
+namespace {
+
+struct Fixture {
+  mmh::app::Scenario sc;
+  cv::Mat frame;
+  mmh::CameraIntrinsics k;
+  Eigen::Isometry3d X_BC;
+  Fixture() : sc(mmh::app::loadScenario(std::string(MMH_CONFIG_DIR) + "/scenarios/turn90.yaml")) {
+    // The view at the start of the turn: strips, the arc, floor texture and noise.
+    const mmh::Pose2 X_WB{2.2, 0.0, 0.0};
+    k = sc.system.camera.atZoom(1.0);
+    X_BC = sc.system.arm.cameraPose(sc.system.arm.namedPose("navigate"));
+    mmh::drivers::sim::Renderer r(sc.world);
+    r.render(X_WB.to3d() * X_BC, k, 2.0, 1, 0, frame);
+  }
+};
+
+Fixture& fixture() {
+  static Fixture f;
+  return f;
+}
+
+void BM_MmhLandmarkPipeline(benchmark::State& state) {
+  cv::setNumThreads(1);
+  Fixture& f = fixture();
+  mmh::perception::LandmarkDetector det(f.sc.system.landmarks);
+  const mmh::perception::GroundProjector proj(f.k, f.X_BC);
+  std::size_t n = 0;
+  for (auto _ : state) {
+    const auto lms = det.detect(f.frame, proj);
+    n = lms.size();
+    benchmark::DoNotOptimize(lms.data());
+  }
+  state.counters["landmarks"] = static_cast<double>(n);
+}
+BENCHMARK(BM_MmhLandmarkPipeline)->Unit(benchmark::kMillisecond);
+
+void BM_StockOpenCvPipeline(benchmark::State& state) {
+  cv::setNumThreads(1);
+  Fixture& f = fixture();
+  cv::Mat blur, hsv, mask, tmp, labels, stats, centroids;
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+  std::vector<std::vector<cv::Point>> contours;
+  int n = 0;
+  for (auto _ : state) {
+    cv::GaussianBlur(f.frame, blur, {3, 3}, 0);
+    cv::cvtColor(blur, hsv, cv::COLOR_BGR2HSV);
+    cv::inRange(hsv, cv::Scalar(3, 100, 25), cv::Scalar(22, 255, 255), mask);
+    cv::morphologyEx(mask, tmp, cv::MORPH_OPEN, kernel);
+    cv::morphologyEx(tmp, mask, cv::MORPH_CLOSE, kernel);
+    n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+    cv::findContours(mask, contours, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE);
+    benchmark::DoNotOptimize(contours.data());
+  }
+  state.counters["components"] = n - 1;
+}
+BENCHMARK(BM_StockOpenCvPipeline)->Unit(benchmark::kMillisecond);
+
+// The stages of ours, one by one.
+void BM_Stage_WeightedAverage(benchmark::State& state) {
+  cv::setNumThreads(1);
+  cv::Mat out;
+  for (auto _ : state) mmh::perception::weightedAverageFilter(fixture().frame, out);
+}
+BENCHMARK(BM_Stage_WeightedAverage)->Unit(benchmark::kMicrosecond);
+
+void BM_Stage_HsiThreshold(benchmark::State& state) {
+  cv::setNumThreads(1);
+  cv::Mat mask;
+  for (auto _ : state) {
+    mmh::perception::thresholdHsi(fixture().frame, fixture().sc.system.landmarks.band, mask);
+  }
+}
+BENCHMARK(BM_Stage_HsiThreshold)->Unit(benchmark::kMicrosecond);
+
+void BM_Stage_FloatHsiWithAcos(benchmark::State& state) {
+  cv::Mat hsi;
+  for (auto _ : state) mmh::perception::bgrToHsi(fixture().frame, hsi);
+}
+BENCHMARK(BM_Stage_FloatHsiWithAcos)->Unit(benchmark::kMicrosecond);
+
+void BM_Stage_StockCvtColorHsvInRange(benchmark::State& state) {
+  cv::setNumThreads(1);
+  cv::Mat hsv, mask;
+  for (auto _ : state) {
+    cv::cvtColor(fixture().frame, hsv, cv::COLOR_BGR2HSV);
+    cv::inRange(hsv, cv::Scalar(3, 100, 25), cv::Scalar(22, 255, 255), mask);
+  }
+}
+BENCHMARK(BM_Stage_StockCvtColorHsvInRange)->Unit(benchmark::kMicrosecond);
+
+void BM_Stage_OpenClose(benchmark::State& state) {
+  cv::setNumThreads(1);
+  cv::Mat mask, tmp;
+  mmh::perception::thresholdHsi(fixture().frame, fixture().sc.system.landmarks.band, mask);
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+  for (auto _ : state) {
+    cv::morphologyEx(mask, tmp, cv::MORPH_OPEN, kernel);
+    cv::morphologyEx(tmp, mask, cv::MORPH_CLOSE, kernel);
+  }
+}
+BENCHMARK(BM_Stage_OpenClose)->Unit(benchmark::kMicrosecond);
+
+void BM_Stage_LabelAndMeasure(benchmark::State& state) {
+  cv::setNumThreads(1);
+  cv::Mat mask, labels, tmp;
+  mmh::perception::thresholdHsi(fixture().frame, fixture().sc.system.landmarks.band, mask);
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+  cv::morphologyEx(mask, tmp, cv::MORPH_OPEN, kernel);
+  cv::morphologyEx(tmp, mask, cv::MORPH_CLOSE, kernel);
+  for (auto _ : state) {
+    auto blobs = mmh::perception::extractBlobs(mask, fixture().sc.system.landmarks.blobs, labels);
+    benchmark::DoNotOptimize(blobs.data());
+  }
+}
+BENCHMARK(BM_Stage_LabelAndMeasure)->Unit(benchmark::kMicrosecond);
+
+void BM_Stage_LabelOnly(benchmark::State& state) {
+  cv::setNumThreads(1);
+  cv::Mat mask, labels, tmp, stats, cents;
+  mmh::perception::thresholdHsi(fixture().frame, fixture().sc.system.landmarks.band, mask);
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+  cv::morphologyEx(mask, tmp, cv::MORPH_OPEN, kernel);
+  cv::morphologyEx(tmp, mask, cv::MORPH_CLOSE, kernel);
+  for (auto _ : state) {
+    cv::connectedComponentsWithStats(mask, labels, stats, cents, 8, CV_32S,
+                                     static_cast<int>(state.range(0)));
+  }
+}
+BENCHMARK(BM_Stage_LabelOnly)
+    ->Arg(cv::CCL_BBDT)
+    ->Arg(cv::CCL_SPAGHETTI)
+    ->Arg(cv::CCL_SAUF)
+    ->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
