@@ -6,12 +6,12 @@ path_following:
   v_max_mps: 0.40          # eq. (7) V_max
   v_min_mps: 0.05          # eq. (7) V_min
   speed_gamma: 2.0         # eq. (7) gamma
-  turn_gain_per_s: 1.5     # omega = gain * theta_steer
+  turn_gain_per_s: 2.0     # omega = gain * theta_steer
   omega_max_radps: 1.0
   stop_distance_m: 0.60    # §V.B: ring centre 60 cm ahead of the front edge
   decel_mps2: 0.25
   creep_speed_mps: 0.02
   merge_radius_m: 0.20
-  switch_lead_m: 0.05
+  switch_lead_m: 0.15      # take the next ray this far before the rays cross
   search_speed_mps: 0.10
   lost_distance_m: 3.0
