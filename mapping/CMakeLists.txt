@@ -1,0 +1,4 @@
+mmh_module(mapping
+  SOURCES src/obstacle_map.cpp
+  PUBLIC_DEPS mmh::common Eigen3::Eigen
+  PRIVATE_DEPS mmh_pcl mmh_octomap)
