@@ -12,7 +12,7 @@ endfunction()
 mmh_test(common_test common/config_test.cpp common/geometry_test.cpp)
 mmh_test(perception_test perception/hsi_test.cpp perception/blobs_test.cpp
          perception/ground_projection_test.cpp perception/landmarks_test.cpp)
-mmh_test(drivers_test drivers/arm_test.cpp drivers/simulator_test.cpp)
+mmh_test(drivers_test drivers/arm_test.cpp drivers/simulator_test.cpp drivers/cameras_test.cpp)
 mmh_test(navigation_test navigation/steering_test.cpp navigation/path_follower_test.cpp)
 mmh_test(scenario_test scenarios/scenario_test.cpp)
 

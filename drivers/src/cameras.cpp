@@ -17,6 +17,10 @@ struct VideoCaptureCamera::Impl {
 VideoCaptureCamera::VideoCaptureCamera(const std::string& source, const CameraConfig& config)
     : impl_(std::make_unique<Impl>()), config_(config), zoom_(config.zoom_min) {
   const bool is_index = !source.empty() && std::all_of(source.begin(), source.end(), ::isdigit);
+  std::error_code ec;
+  if (!is_index && !std::filesystem::is_regular_file(source, ec)) {
+    throw InputError(source + ": no such video file");
+  }
   const bool ok =
       is_index ? impl_->capture.open(std::stoi(source)) : impl_->capture.open(source, cv::CAP_ANY);
   if (!ok || !impl_->capture.isOpened()) {
