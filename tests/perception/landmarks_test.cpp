@@ -21,10 +21,11 @@ struct Rig {
     options = app::loadPerceptionFile(std::string(MMH_CONFIG_DIR) + "/perception.yaml", nullptr);
   }
   /// Renders the world (B = W) and runs the detector.
-  std::vector<Landmark> see(const drivers::sim::World& world, uint64_t seed = 1) {
+  /// Different `frame` values give different sensor noise.
+  std::vector<Landmark> see(const drivers::sim::World& world, uint64_t frame = 0) {
     drivers::sim::Renderer r(world);
     cv::Mat img;
-    r.render(X_BC, k, 2.0, seed, 0, img);
+    r.render(X_BC, k, 2.0, 1, frame, img);
     LandmarkDetector det(options);
     return det.detect(img, GroundProjector(k, X_BC));
   }
@@ -66,7 +67,7 @@ TEST(Landmarks, StripCentreWithin2cmAndOrientationWithin1Degree) {
         if (!inView(rig, m)) continue;
         drivers::sim::World w;
         w.marks.push_back(m);
-        const auto lms = rig.see(w, static_cast<uint64_t>(n + 1));
+        const auto lms = rig.see(w, static_cast<uint64_t>(n));
         ASSERT_EQ(lms.size(), 1u) << "ahead " << ahead << " yaw " << yaw << " lat " << lateral;
         const Landmark& lm = lms[0];
         EXPECT_EQ(lm.type, LandmarkType::kStrip);

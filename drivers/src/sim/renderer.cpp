@@ -3,8 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/utility.hpp>
+#include <random>
 #include <vector>
 
 namespace mmh::drivers::sim {
@@ -18,11 +22,10 @@ inline uint64_t mix(uint64_t x) {  // splitmix64 finaliser
   return x ^ (x >> 31);
 }
 
-// Zero-mean, unit-variance triangular noise from 32 random bits (sum of two uniforms).
-inline float triangular(uint64_t bits) {
-  const float a = static_cast<float>(bits & 0xffff) * (1.0f / 65535.0f);
-  const float b = static_cast<float>((bits >> 16) & 0xffff) * (1.0f / 65535.0f);
-  return (a + b - 1.0f) * 2.4494897f;
+// floor() without a libm call (the x86-64 baseline has no SSE4.1 round instruction).
+inline int64_t fastFloor(float x) {
+  const auto i = static_cast<int64_t>(x);
+  return i - (static_cast<float>(i) > x ? 1 : 0);
 }
 
 struct MarkView {
@@ -39,6 +42,34 @@ struct SolidView {
 };
 
 }  // namespace
+
+namespace {
+constexpr int kTextureSide = 256;             // floor texture tile, cells (5.12 m at 2 cm)
+constexpr std::size_t kNoisePairs = 1 << 19;  // more than one 640x480 frame
+}  // namespace
+
+/// The Gaussian table of a seed, shared by every renderer (and thread) that uses that seed.
+std::shared_ptr<const std::vector<float>> Renderer::noiseTable(uint64_t seed) {
+  static std::mutex mutex;
+  static std::map<uint64_t, std::shared_ptr<const std::vector<float>>> tables;
+  const std::lock_guard<std::mutex> lock(mutex);
+  auto& table = tables[seed];
+  if (!table) {
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<float> gauss(0.0f, 1.0f);
+    auto t = std::make_shared<std::vector<float>>(2 * kNoisePairs);
+    for (float& x : *t) x = gauss(rng);
+    table = std::move(t);
+  }
+  return table;
+}
+
+Renderer::Renderer(const World& world) : world_(world) {
+  texture_.resize(static_cast<std::size_t>(kTextureSide) * kTextureSide);
+  for (std::size_t i = 0; i < texture_.size(); ++i) {
+    texture_[i] = static_cast<float>(mix(i * 0x9E3779B1ULL) & 0xffff) * (2.0f / 65535.0f) - 1.0f;
+  }
+}
 
 void Renderer::updateRays(const CameraIntrinsics& k) {
   const bool same = rays_valid_ && k.width == rays_for_.width && k.height == rays_for_.height &&
@@ -72,6 +103,10 @@ void Renderer::updateRays(const CameraIntrinsics& k) {
 void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, double noise_sigma,
                       uint64_t seed, uint64_t frame_index, cv::Mat& bgr) {
   updateRays(k);
+  if (!noise_ || noise_seed_ != seed) {
+    noise_ = noiseTable(seed);
+    noise_seed_ = seed;
+  }
   bgr.create(k.height, k.width, CV_8UC3);
   const Eigen::Matrix3f R = X_WC.linear().cast<float>();
   const Eigen::Vector3f o = X_WC.translation().cast<float>();
@@ -217,7 +252,10 @@ void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, 
   const float tex_amp = static_cast<float>(world_.floor.texture_amplitude);
   const float inv_cell = static_cast<float>(1.0 / world_.floor.texture_cell_m);
   const float sigma = static_cast<float>(noise_sigma);
-  const uint64_t frame_key = mix(seed ^ mix(frame_index + 0x51ed27ULL));
+  const std::size_t noise_offset =
+      static_cast<std::size_t>(mix(seed ^ mix(frame_index + 0x51ed27ULL)) % kNoisePairs);
+  const float* noise = noise_->data();
+  const float* texture = texture_.data();
   const float wall[3] = {static_cast<float>(world_.wall_color[0]),
                          static_cast<float>(world_.wall_color[1]),
                          static_cast<float>(world_.wall_color[2])};
@@ -348,19 +386,16 @@ void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, 
               break;
             }
           }
-          const auto cx = static_cast<int64_t>(std::floor(x * inv_cell));
-          const auto cy = static_cast<int64_t>(std::floor(y * inv_cell));
-          const uint64_t h =
-              mix(static_cast<uint64_t>(cx) * 0x9E3779B1ULL ^ (static_cast<uint64_t>(cy) << 32));
-          const float tex = (static_cast<float>(h & 0xffff) * (2.0f / 65535.0f) - 1.0f) * tex_amp *
-                            (on_mark ? 0.4f : 1.0f);
+          const auto cx = static_cast<std::size_t>(fastFloor(x * inv_cell)) & (kTextureSide - 1);
+          const auto cy = static_cast<std::size_t>(fastFloor(y * inv_cell)) & (kTextureSide - 1);
+          const float tex = texture[cy * kTextureSide + cx] * tex_amp * (on_mark ? 0.4f : 1.0f);
           for (float& c : col) c += tex;
         }
-        // One 64-bit draw per pixel: two triangular samples (variance 1 after scaling), one for
-        // intensity and a smaller one for colour. BGR order.
-        const uint64_t bits = mix(frame_key ^ (static_cast<uint64_t>(v) * 0x1000193ULL + u));
-        const float n = sigma * triangular(bits);
-        const float nc = sigma * 0.5f * triangular(bits >> 32);
+        // Gaussian sensor noise: one sample for intensity, a smaller one for colour. BGR order.
+        const std::size_t ni =
+            2 * ((noise_offset + static_cast<std::size_t>(v) * k.width + u) % kNoisePairs);
+        const float n = sigma * noise[ni];
+        const float nc = sigma * 0.5f * noise[ni + 1];
         out[3 * u + 0] = cv::saturate_cast<uint8_t>(col[2] + n - nc);
         out[3 * u + 1] = cv::saturate_cast<uint8_t>(col[1] + n);
         out[3 * u + 2] = cv::saturate_cast<uint8_t>(col[0] + n + nc);
