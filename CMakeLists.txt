@@ -25,7 +25,6 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(spdlog REQUIRED)
 find_package(fcl REQUIRED)
 find_package(orocos_kdl REQUIRED)
 find_package(octomap REQUIRED)

@@ -140,6 +140,12 @@ cv::Mat trajectoryPlot(const Scenario& sc, const MissionResult& r) {
   };
   for (const auto& m : sc.world.marks) grow(m.X_WK.x, m.X_WK.y, m.boundingRadius() + 0.3);
   for (const auto& s : r.samples) grow(s.X_WB_true.x, s.X_WB_true.y, 0.5);
+  for (const auto& s : sc.world.solids) {
+    const double reach = s.shape == drivers::sim::Solid::Shape::kCylinder
+                             ? s.radius_m
+                             : 0.5 * std::hypot(s.size_m.x(), s.size_m.y());
+    grow(s.X_WS.x, s.X_WS.y, reach + 0.2);
+  }
   const cv::Rect left(70, 40, 480, 460);
   double span = std::max((xmax - xmin) / left.width, (ymax - ymin) / left.height);
   const double cx = 0.5 * (xmin + xmax), cy = 0.5 * (ymin + ymax);
@@ -182,8 +188,8 @@ cv::Mat trajectoryPlot(const Scenario& sc, const MissionResult& r) {
     truth.emplace_back(s.X_WB_true.x, s.X_WB_true.y);
     est.emplace_back(s.X_WB_est.x, s.X_WB_est.y);
   }
+  polyline(img, a, truth, cv::Scalar(180, 60, 20), 3);
   polyline(img, a, est, cv::Scalar(160, 160, 255), 1);
-  polyline(img, a, truth, cv::Scalar(180, 60, 20), 2);
   if (!truth.empty()) {
     cv::circle(img, a.map(truth.front().x, truth.front().y), 5, cv::Scalar(0, 150, 0), cv::FILLED);
     cv::circle(img, a.map(truth.back().x, truth.back().y), 5, cv::Scalar(0, 0, 200), cv::FILLED);
@@ -214,14 +220,14 @@ cv::Mat trajectoryPlot(const Scenario& sc, const MissionResult& r) {
     }
     if (s.has_reference) de.emplace_back(s.t_s, s.d_m);
   }
+  polyline(img, h, ht, cv::Scalar(180, 60, 20), 3);
   polyline(img, h, he, cv::Scalar(160, 160, 255), 1);
-  polyline(img, h, ht, cv::Scalar(180, 60, 20), 2);
   dmax = std::ceil(dmax * 20.0) / 20.0;
   Axes d{cv::Rect(690, 300, 480, 200), 0.0, t1, -dmax, dmax};
   drawAxes(img, d, "lateral error (m), truth (blue) and estimate (pink)", "t [s]", "m", tstep,
            dmax > 0.2 ? 0.1 : 0.05);
+  polyline(img, d, dt, cv::Scalar(180, 60, 20), 3);
   polyline(img, d, de, cv::Scalar(160, 160, 255), 1);
-  polyline(img, d, dt, cv::Scalar(180, 60, 20), 2);
   return img;
 }
 
