@@ -53,6 +53,11 @@ sed 's/goal_ring: station_b/goal_ring: station_z/' "$S/straight.yaml" >"$S/bad_g
 expect bad_goal 2 "task.goal_ring: no ring mark named 'station_z'" -- "$MMH" run "$S/bad_goal.yaml" --out "$TMP/o"
 [ ! -e "$TMP/o/summary.json" ] && { echo "ok   no_output_on_bad_input"; pass=$((pass + 1)); } || { echo "FAIL no_output_on_bad_input"; fail=$((fail + 1)); }
 
+# No strip marks to follow: the robot searches, gives up, and the command says the mission failed.
+grep -v "type: strip" "$S/straight.yaml" >"$S/no_marks.yaml"
+expect mission_failed 1 "FAILED \(lost\)" -- "$MMH" run "$S/no_marks.yaml" --out "$TMP/lost" --quiet
+if grep -q '"success": false' "$TMP/lost/summary.json"; then echo "ok   failed_summary"; pass=$((pass + 1)); else echo "FAIL failed_summary"; fail=$((fail + 1)); fi
+
 # A real run, saving frames for perceive.
 expect run_straight 0 "SUCCESS" -- "$MMH" run "$S/straight.yaml" --out "$TMP/run" --quiet --save-frames 100
 for f in summary.json trajectory.csv trajectory.png; do
