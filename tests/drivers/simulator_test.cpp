@@ -130,3 +130,62 @@ TEST(Simulator, CameraSeesAMarkWhereTheModelSaysAndIsDeterministic) {
 
 }  // namespace
 }  // namespace mmh::drivers::sim
+
+namespace mmh::drivers::sim {
+namespace {
+
+/// Pixel of a world point, by the pinhole model.
+cv::Point pixelOf(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k,
+                  const Eigen::Vector3d& p_W) {
+  const Eigen::Vector3d p_C = X_WC.inverse() * p_W;
+  return {static_cast<int>(std::lround(k.fx * p_C.x() / p_C.z() + k.cx)),
+          static_cast<int>(std::lround(k.fy * p_C.y() / p_C.z() + k.cy))};
+}
+
+TEST(Renderer, BoxesAndCylindersHideTheFloorBehindThem) {
+  Parts p;
+  World w;
+  Solid box;
+  box.shape = Solid::Shape::kBox;
+  box.X_WS = {1.3, -0.4, 0.3};
+  box.size_m = {0.3, 0.3, 0.4};
+  box.color = {20, 200, 40};
+  Solid cyl;
+  cyl.shape = Solid::Shape::kCylinder;
+  cyl.X_WS = {1.5, 0.4, 0.0};
+  cyl.radius_m = 0.15;
+  cyl.height_m = 0.6;
+  cyl.color = {30, 40, 220};
+  w.solids = {box, cyl};
+  // A mark on the floor right behind the box's top centre as the camera (0.398, 0, 1.785) sees it.
+  const Eigen::Vector3d top(1.3, -0.4, 0.4), cam(0.3979, 0.0, 1.785);
+  const Eigen::Vector3d behind_W = cam + (top - cam) * (cam.z() / (cam.z() - top.z()));
+  FloorMark hidden;
+  hidden.X_WK = {behind_W.x(), behind_W.y(), 0.0};
+  w.marks.push_back(hidden);
+  auto sim = p.make(w);
+  Frame f;
+  sim->camera().grab(f);
+  const CameraIntrinsics k = p.camera.atZoom(1.0);
+  const auto shadedAs = [&](const cv::Point& px, const Rgb& c) {
+    const cv::Vec3b got = f.bgr.at<cv::Vec3b>(px);
+    // Lambert shading scales the colour by 0.55 to 1.0; noise is a few grey levels.
+    for (int ch = 0; ch < 3; ++ch) {
+      const double want = c[2 - ch];
+      if (got[ch] < 0.55 * want - 10 || got[ch] > want + 10) return false;
+    }
+    return true;
+  };
+  // The box's top-face centre and the cylinder's side facing the camera.
+  const cv::Point top_px = pixelOf(sim->X_WC(), k, top);
+  EXPECT_TRUE(shadedAs(top_px, box.color));
+  EXPECT_TRUE(shadedAs(pixelOf(sim->X_WC(), k, {1.36, 0.4, 0.3}), cyl.color));
+  // The mark behind the box projects to the same pixel and does not show through.
+  const cv::Point behind = pixelOf(sim->X_WC(), k, behind_W);
+  EXPECT_LE(std::abs(behind.x - top_px.x) + std::abs(behind.y - top_px.y), 1);
+  EXPECT_FALSE(shadedAs(behind, hidden.color));
+  EXPECT_GT(sim->clearance(), 0.3);
+}
+
+}  // namespace
+}  // namespace mmh::drivers::sim

@@ -28,6 +28,63 @@ inline int64_t fastFloor(float x) {
   return i - (static_cast<float>(i) > x ? 1 : 0);
 }
 
+/// Ray o + t d (t > 0) against the box [-hx, hx] x [-hy, hy] x [0, hz] (slab test): the entry
+/// distance and the face normal when it enters before t_max.
+inline void rayBox(const Eigen::Vector3f& half, const Eigen::Vector3f& o, const Eigen::Vector3f& d,
+                   float t_max, float* t_hit, Eigen::Vector3f* normal) {
+  const float lo[3] = {-half.x(), -half.y(), 0.0f}, hi[3] = {half.x(), half.y(), half.z()};
+  float t0 = 0.0f, t1 = t_max, sign = 1.0f;
+  int axis = -1;
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(d[a]) < 1e-9f) {
+      if (o[a] < lo[a] || o[a] > hi[a]) return;
+      continue;
+    }
+    float ta = (lo[a] - o[a]) / d[a], tb = (hi[a] - o[a]) / d[a];
+    float sg = -1.0f;
+    if (ta > tb) {
+      std::swap(ta, tb);
+      sg = 1.0f;
+    }
+    if (ta > t0) {
+      t0 = ta;
+      axis = a;
+      sign = sg;
+    }
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return;
+  }
+  if (axis >= 0 && t0 < t_max) {
+    *t_hit = t0;
+    *normal = Eigen::Vector3f::Zero();
+    (*normal)[axis] = sign;
+  }
+}
+
+/// Ray against the vertical cylinder of radius r from z = 0 to h (side and top cap).
+inline void rayCylinder(float r, float h, const Eigen::Vector3f& o, const Eigen::Vector3f& d,
+                        float* t_hit, Eigen::Vector3f* normal) {
+  const float A = d.x() * d.x() + d.y() * d.y(), B = o.x() * d.x() + o.y() * d.y();
+  const float C = o.x() * o.x() + o.y() * o.y() - r * r;
+  const float disc = B * B - A * C;
+  if (A > 1e-12f && disc >= 0.0f) {
+    const float t = (-B - std::sqrt(disc)) / A;
+    const float z = o.z() + t * d.z();
+    if (t > 0.0f && z >= 0.0f && z <= h) {
+      *t_hit = t;
+      *normal = Eigen::Vector3f(o.x() + t * d.x(), o.y() + t * d.y(), 0.0f) / r;
+    }
+  }
+  if (std::abs(d.z()) > 1e-9f) {
+    const float t = (h - o.z()) / d.z();
+    const float x = o.x() + t * d.x(), y = o.y() + t * d.y();
+    if (t > 0.0f && t < *t_hit && x * x + y * y <= r * r) {
+      *t_hit = t;
+      *normal = Eigen::Vector3f(0, 0, 1);
+    }
+  }
+}
+
 struct MarkView {
   float cx, cy, c, s;  // centre and rotation W->K
   float a, b;          // strip half extents, or ring outer^2, inner^2
@@ -283,60 +340,15 @@ void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, 
                       dz = d.z();
           float t_hit = std::numeric_limits<float>::infinity();
           Eigen::Vector3f n_local(0, 0, 1);
+          const Eigen::Vector3f o_S(lx, ly, lz), d_S(dx, dy, dz);
           if (s.shape == Solid::Shape::kBox) {
-            const float hx = static_cast<float>(0.5 * s.size_m.x());
-            const float hy = static_cast<float>(0.5 * s.size_m.y());
-            const float hz = static_cast<float>(s.size_m.z());
-            float t0 = 0.0f, t1 = t_best;
-            int axis = -1;
-            float sign = 1.0f;
-            const float lo[3] = {-hx, -hy, 0.0f}, hi[3] = {hx, hy, hz};
-            const float oo[3] = {lx, ly, lz}, dd[3] = {dx, dy, dz};
-            bool miss = false;
-            for (int a = 0; a < 3 && !miss; ++a) {
-              if (std::abs(dd[a]) < 1e-9f) {
-                if (oo[a] < lo[a] || oo[a] > hi[a]) miss = true;
-                continue;
-              }
-              float ta = (lo[a] - oo[a]) / dd[a], tb = (hi[a] - oo[a]) / dd[a];
-              float sg = -1.0f;
-              if (ta > tb) {
-                std::swap(ta, tb);
-                sg = 1.0f;
-              }
-              if (ta > t0) {
-                t0 = ta;
-                axis = a;
-                sign = sg;
-              }
-              t1 = std::min(t1, tb);
-              if (t0 > t1) miss = true;
-            }
-            if (!miss && axis >= 0 && t0 < t_best) {
-              t_hit = t0;
-              n_local = Eigen::Vector3f::Zero();
-              n_local[axis] = sign;
-            }
+            const Eigen::Vector3f half(static_cast<float>(0.5 * s.size_m.x()),
+                                       static_cast<float>(0.5 * s.size_m.y()),
+                                       static_cast<float>(s.size_m.z()));
+            rayBox(half, o_S, d_S, t_best, &t_hit, &n_local);
           } else {
-            const float r = static_cast<float>(s.radius_m), h = static_cast<float>(s.height_m);
-            const float A = dx * dx + dy * dy, B = lx * dx + ly * dy, C = lx * lx + ly * ly - r * r;
-            const float disc = B * B - A * C;
-            if (A > 1e-12f && disc >= 0.0f) {
-              const float t = (-B - std::sqrt(disc)) / A;
-              const float z = lz + t * dz;
-              if (t > 0.0f && z >= 0.0f && z <= h) {
-                t_hit = t;
-                n_local = Eigen::Vector3f(lx + t * dx, ly + t * dy, 0.0f) / r;
-              }
-            }
-            if (std::abs(dz) > 1e-9f) {  // top cap
-              const float t = (h - lz) / dz;
-              const float x = lx + t * dx, y = ly + t * dy;
-              if (t > 0.0f && t < t_hit && x * x + y * y <= r * r) {
-                t_hit = t;
-                n_local = Eigen::Vector3f(0, 0, 1);
-              }
-            }
+            rayCylinder(static_cast<float>(s.radius_m), static_cast<float>(s.height_m), o_S, d_S,
+                        &t_hit, &n_local);
           }
           if (t_hit < t_best) {
             t_best = t_hit;
