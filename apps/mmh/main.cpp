@@ -1,4 +1,5 @@
-// The mmh command: run missions in the simulator, run the landmark pipeline on an image.
+// The mmh command: run missions in the simulator, run the landmark pipeline on an image, a
+// folder of images, a video file or a camera.
 // Exit codes: 0 success, 1 mission failed, 2 bad input.
 #include <unistd.h>
 
@@ -102,6 +103,26 @@ int main(int argc, char** argv) {
   perceive->add_option("--out", perceive_out, "Output folder for detections.json, annotated.png")
       ->capture_default_str();
 
+  auto* replay = app.add_subcommand(
+      "replay", "Detect marks in every frame of an image folder, a video file or a camera device");
+  std::string source, replay_camera, replay_perception = defaultConfig("perception.yaml"),
+                                     replay_out = "out/replay";
+  int max_frames = 0, annotate_every = 0;
+  replay->add_option("source", source, "Image folder, video file, or device index (0, 1, ...)")
+      ->required();
+  replay
+      ->add_option("--camera", replay_camera, "Camera file: intrinsics and pose in the base frame")
+      ->required();
+  replay->add_option("--perception", replay_perception, "Perception thresholds")
+      ->capture_default_str();
+  replay->add_option("--out", replay_out, "Output folder for detections.jsonl")
+      ->capture_default_str();
+  replay->add_option("--max-frames", max_frames, "Stop after N frames (0: until the source ends)")
+      ->check(CLI::NonNegativeNumber);
+  replay
+      ->add_option("--annotate-every", annotate_every, "Save every N-th frame annotated (0: none)")
+      ->check(CLI::NonNegativeNumber);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -119,6 +140,12 @@ int main(int argc, char** argv) {
       const auto out = mmh::app::perceiveImage(image, camera_file, perception_file, perceive_out);
       std::printf("%zu landmark(s); wrote %s/detections.json and annotated.png\n",
                   out["detections"].size(), perceive_out.c_str());
+      return kExitOk;
+    }
+    if (*replay) {
+      const int n = mmh::app::replaySource(source, replay_camera, replay_perception, replay_out,
+                                           max_frames, annotate_every);
+      std::printf("%d frame(s); wrote %s/detections.jsonl\n", n, replay_out.c_str());
       return kExitOk;
     }
   } catch (const mmh::InputError& e) {

@@ -1,8 +1,12 @@
 #include "perceive.hpp"
 
+#include <cstdio>
+#include <filesystem>
+#include <memory>
 #include <opencv2/imgcodecs.hpp>
 
 #include "mmh/common/geometry.hpp"
+#include "mmh/drivers/camera.hpp"
 #include "report.hpp"
 #include "scenario.hpp"
 
@@ -13,6 +17,8 @@ PosedCamera loadPosedCamera(const std::string& path) {
   const CameraConfig cfg = loadCameraConfig(root.child("camera"));
   const double zoom = root.numberOr("zoom", cfg.zoom_min, cfg.zoom_min, cfg.zoom_max);
   PosedCamera c;
+  c.config = cfg;
+  c.zoom = zoom;
   c.intrinsics = cfg.atZoom(zoom);
   c.X_BC = root.pose("pose_in_base") * opticalInBody();
   if (c.X_BC.translation().z() <= 0.0) root.fail("pose_in_base", "camera must be above the floor");
@@ -66,6 +72,50 @@ nlohmann::json perceiveImage(const std::string& image_path, const std::string& c
   writeImageAtomic(out_dir + "/annotated.png", perception::annotate(img, landmarks));
   writeFileAtomic(out_dir + "/detections.json", out.dump(2) + "\n");
   return out;
+}
+
+int replaySource(const std::string& source, const std::string& camera_file,
+                 const std::string& perception_file, const std::string& out_dir, int max_frames,
+                 int annotate_every) {
+  const PosedCamera cam = loadPosedCamera(camera_file);
+  perception::ProjectionModel model = perception::ProjectionModel::kExact;
+  const perception::LandmarkOptions options = loadPerceptionFile(perception_file, &model);
+  std::unique_ptr<drivers::Camera> camera;
+  std::error_code ec;
+  if (std::filesystem::is_directory(source, ec)) {
+    camera = std::make_unique<drivers::ReplayCamera>(source, cam.config);
+  } else {
+    camera = std::make_unique<drivers::VideoCaptureCamera>(source, cam.config);
+  }
+  camera->setZoom(cam.zoom);
+  ensureDir(out_dir);
+  perception::LandmarkDetector detector(options);
+  std::string lines;
+  drivers::Frame frame;
+  int n = 0;
+  while ((max_frames <= 0 || n < max_frames) && camera->grab(frame)) {
+    if (frame.bgr.cols != cam.intrinsics.width || frame.bgr.rows != cam.intrinsics.height) {
+      throw InputError(source + ": frame " + std::to_string(n) + " is " +
+                       std::to_string(frame.bgr.cols) + "x" + std::to_string(frame.bgr.rows) +
+                       " but " + camera_file + " says " + std::to_string(cam.intrinsics.width) +
+                       "x" + std::to_string(cam.intrinsics.height));
+    }
+    const perception::GroundProjector projector(camera->intrinsics(), cam.X_BC, model);
+    const auto landmarks = detector.detect(frame.bgr, projector);
+    nlohmann::json j;
+    j["frame"] = n;
+    j["stamp_s"] = frame.stamp_s;
+    j["detections"] = detectionsJson(landmarks);
+    lines += j.dump() + "\n";
+    if (annotate_every > 0 && n % annotate_every == 0) {
+      char name[64];
+      std::snprintf(name, sizeof(name), "/annotated_%05d.png", n);
+      writeImageAtomic(out_dir + name, perception::annotate(frame.bgr, landmarks));
+    }
+    ++n;
+  }
+  writeFileAtomic(out_dir + "/detections.jsonl", lines);
+  return n;
 }
 
 }  // namespace mmh::app

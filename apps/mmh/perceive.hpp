@@ -14,7 +14,9 @@ namespace mmh::app {
 /// default the wide end) and `pose_in_base: {xyz, rpy_deg}`, the camera body (x forward, y left,
 /// z up) in the base frame; the optical frame follows from it.
 struct PosedCamera {
-  CameraIntrinsics intrinsics;
+  CameraConfig config;
+  double zoom = 1.0;
+  CameraIntrinsics intrinsics;                             ///< config at zoom
   Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();  ///< optical frame in B
 };
 
@@ -26,5 +28,13 @@ nlohmann::json detectionsJson(const std::vector<perception::Landmark>& landmarks
 /// into out_dir. Throws InputError for a missing or unreadable image or a bad file.
 nlohmann::json perceiveImage(const std::string& image_path, const std::string& camera_file,
                              const std::string& perception_file, const std::string& out_dir);
+
+/// `mmh replay`: the landmark pipeline on every frame of a source: an image folder (replay
+/// camera), a video file or a camera device index (OpenCV VideoCapture). Writes
+/// `detections.jsonl` (one line per frame: frame, stamp_s, detections) and every
+/// `annotate_every`-th frame annotated as PNG. Returns the number of frames processed.
+int replaySource(const std::string& source, const std::string& camera_file,
+                 const std::string& perception_file, const std::string& out_dir, int max_frames,
+                 int annotate_every);
 
 }  // namespace mmh::app

@@ -82,6 +82,14 @@ echo "not an image" >"$TMP/garbage.png"
 expect unreadable_image 2 "garbage.png: missing, unreadable or not an image" -- "$MMH" perceive "$TMP/garbage.png" --camera "$TMP/config/perceive_camera.yaml" --out "$TMP/p2"
 [ ! -e "$TMP/p2/detections.json" ] && { echo "ok   no_detections_on_bad_image"; pass=$((pass + 1)); } || { echo "FAIL no_detections_on_bad_image"; fail=$((fail + 1)); }
 
+expect replay_folder 0 "5 frame" -- "$MMH" replay "$TMP/run/frames" --camera "$TMP/config/perceive_camera.yaml" --perception "$TMP/config/perception.yaml" --out "$TMP/r" --annotate-every 2
+if [ "$(wc -l <"$TMP/r/detections.jsonl")" -eq 5 ] && grep -q '"type":"strip"' "$TMP/r/detections.jsonl" && [ -s "$TMP/r/annotated_00002.png" ]; then
+  echo "ok   replay_outputs"; pass=$((pass + 1))
+else
+  echo "FAIL replay_outputs"; fail=$((fail + 1))
+fi
+expect replay_missing 2 "nope.avi: no such video file" -- "$MMH" replay "$TMP/nope.avi" --camera "$TMP/config/perceive_camera.yaml" --out "$TMP/r2"
+
 sed 's/hfov_deg: 48.0/hfov_deg: 200.0/' "$TMP/config/perceive_camera.yaml" >"$TMP/config/cam_fov.yaml"
 expect impossible_fov 2 "cam_fov.yaml:[0-9]+: camera.hfov_deg: impossible field of view" -- "$MMH" perceive "$FRAME" --camera "$TMP/config/cam_fov.yaml" --out "$TMP/p3"
 
