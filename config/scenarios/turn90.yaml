@@ -11,6 +11,8 @@ navigation_file: ../navigation.yaml
 faults:
   wheel_slip_sigma: 0.02   # relative wheel speed error per 5 ms physics step
   camera_noise_sigma: 2.0
+  # The true camera mounting differs from the nominal X_EC the software is told.
+  hand_eye_error: {xyz: [0.005, -0.003, 0.004], rpy_deg: [0.3, -0.4, 0.2]}
 start: {xy: [0.0, 0.0], yaw_deg: 0.0, arm_pose: navigate}
 task:
   goal_ring: station_b        # stop with this ring 60 cm ahead of the front edge
