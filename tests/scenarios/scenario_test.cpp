@@ -69,3 +69,39 @@ TEST(Scenario, LoadingIsStrict) { EXPECT_THROW(loadScenario("/nonexistent.yaml")
 
 }  // namespace
 }  // namespace mmh::app
+
+namespace mmh::app {
+namespace {
+
+class SeedSweep : public ::testing::TestWithParam<std::tuple<std::string, int>> {};
+
+TEST_P(SeedSweep, OtherSeedsOfNoiseAndSlipStillArriveAndStopAtTheRing) {
+  Scenario sc = loadScenario(scenarioPath(std::get<0>(GetParam())));
+  sc.sim.seed = static_cast<uint64_t>(std::get<1>(GetParam()));
+  const MissionResult r = runMission(sc);
+  EXPECT_TRUE(r.success) << r.outcome;
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_LE(std::abs(r.stop_error_m), 0.05);
+  EXPECT_LE(r.settled_rms_lateral_error_m, 0.03);
+}
+
+INSTANTIATE_TEST_SUITE_P(All, SeedSweep,
+                         ::testing::Combine(::testing::Values("straight", "turn90", "offset_start"),
+                                            ::testing::Values(101, 202)));
+
+TEST(ProjectionModel, ThePapersEquationsTrackTheTurnWorseThanTheExactModel) {
+  // Eq. (4) is exact only on the centre row: in the turn the marks are seen off-centre and the
+  // lateral positions it reports are wrong by centimetres, so the robot tracks the path worse.
+  Scenario sc = loadScenario(scenarioPath("turn90"));
+  const MissionResult exact = runMission(sc);
+  sc.system.projection = perception::ProjectionModel::kPaper;
+  const MissionResult paper = runMission(sc);
+  EXPECT_TRUE(exact.success);
+  EXPECT_LT(exact.rms_lateral_error_m, 0.8 * paper.rms_lateral_error_m);
+  EXPECT_LT(exact.max_lateral_error_m, paper.max_lateral_error_m);
+  RecordProperty("exact_rms_m", std::to_string(exact.rms_lateral_error_m));
+  RecordProperty("paper_rms_m", std::to_string(paper.rms_lateral_error_m));
+}
+
+}  // namespace
+}  // namespace mmh::app
