@@ -1,16 +1,6 @@
 #include "scenario.hpp"
 
-#include <optional>
-
 namespace mmh::app {
-
-namespace {
-
-drivers::ArmModel loadArm(const ConfigNode& root) {
-  return drivers::ArmModel::load(root.child("arm"));
-}
-
-}  // namespace
 
 CameraConfig loadCameraFile(const std::string& path) {
   const ConfigNode root = ConfigNode::loadFile(path);
@@ -43,14 +33,12 @@ Scenario loadScenario(const std::string& path) {
   const std::string perception_file = root.pathOr("perception_file", "../perception.yaml");
   const std::string navigation_file = root.pathOr("navigation_file", "../navigation.yaml");
 
-  std::optional<drivers::ArmModel> arm;
   {
     const ConfigNode robot = ConfigNode::loadFile(robot_file);
     s.system.base = drivers::loadBaseConfig(robot.child("base"));
-    arm.emplace(loadArm(robot));
+    s.system.arm = drivers::ArmModel::load(robot.child("arm"));
     robot.finish();
   }
-  s.system.arm = *arm;
   s.system.camera = loadCameraFile(camera_file);
   s.system.landmarks = loadPerceptionFile(perception_file, &s.system.projection);
   {

@@ -235,17 +235,20 @@ Eigen::Isometry3d ConfigNode::poseOr(const std::string& key,
   return has(key) ? pose(key) : fallback;
 }
 
-std::string ConfigNode::pathOf(const std::string& key) const {
-  std::filesystem::path p(string(key));
-  if (p.is_relative()) p = std::filesystem::path(ctx_->file).parent_path() / p;
+namespace {
+std::string resolveAgainst(const std::string& file, const std::string& path) {
+  std::filesystem::path p(path);
+  if (p.is_relative()) p = std::filesystem::path(file).parent_path() / p;
   return p.lexically_normal().string();
+}
+}  // namespace
+
+std::string ConfigNode::pathOf(const std::string& key) const {
+  return resolveAgainst(ctx_->file, string(key));
 }
 
 std::string ConfigNode::pathOr(const std::string& key, const std::string& fallback) const {
-  if (has(key)) return pathOf(key);
-  std::filesystem::path p(fallback);
-  if (p.is_relative()) p = std::filesystem::path(ctx_->file).parent_path() / p;
-  return p.lexically_normal().string();
+  return resolveAgainst(ctx_->file, has(key) ? string(key) : fallback);
 }
 
 void ConfigNode::finish() const {
