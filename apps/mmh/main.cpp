@@ -79,6 +79,7 @@ int runCommand(const std::string& scenario_file, const std::string& out_dir, boo
 int main(int argc, char** argv) {
   CLI::App app{"mmh: vision-guided mobile manipulator (simulator, perception, navigation)"};
   app.require_subcommand(1);
+  app.footer("Exit codes: 0 success, 1 mission failed, 2 bad input. Docs: README.md.");
 
   auto* run = app.add_subcommand("run", "Run a scenario's mission in the built-in simulator");
   std::string scenario, out_dir = "out";
