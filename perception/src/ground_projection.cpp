@@ -26,7 +26,32 @@ std::optional<Eigen::Vector2d> GroundProjector::pixelToGround(const cv::Point2d&
 }
 
 std::optional<Eigen::Vector2d> GroundProjector::exact(const cv::Point2d& px) const {
-  const Eigen::Vector2d n = undistort(px);
+  return exactNormalized(undistort(px));
+}
+
+bool GroundProjector::pixelsToGround(const std::vector<cv::Point>& px,
+                                     std::vector<Eigen::Vector2d>* out) const {
+  out->clear();
+  out->reserve(px.size());
+  if (model_ == ProjectionModel::kExact && k_.hasDistortion()) {
+    std::vector<cv::Point2d> in(px.begin(), px.end()), normalized;
+    cv::undistortPoints(in, normalized, K_, dist_);
+    for (const auto& n : normalized) {
+      const auto q = exactNormalized({n.x, n.y});
+      if (!q) return false;
+      out->push_back(*q);
+    }
+    return true;
+  }
+  for (const auto& p : px) {
+    const auto q = pixelToGround(cv::Point2d(p.x, p.y));
+    if (!q) return false;
+    out->push_back(*q);
+  }
+  return true;
+}
+
+std::optional<Eigen::Vector2d> GroundProjector::exactNormalized(const Eigen::Vector2d& n) const {
   const Eigen::Vector3d d_B = X_BC_.linear() * Eigen::Vector3d(n.x(), n.y(), 1.0);
   const Eigen::Vector3d o_B = X_BC_.translation();
   if (d_B.z() >= -1e-9 || o_B.z() <= 0.0) return std::nullopt;

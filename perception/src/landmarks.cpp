@@ -58,19 +58,8 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr,
     }
     // The centre on the floor: centroid of the outer contour projected onto the floor. Projecting
     // the image CoG instead is biased towards the near end by perspective.
-    std::vector<Eigen::Vector2d> floor_polygon;
-    floor_polygon.reserve(blob.contour.size());
-    bool visible = !blob.contour.empty();
-    for (const cv::Point& p : blob.contour) {
-      const auto q = projector.pixelToGround(cv::Point2d(p.x, p.y));
-      if (!q) {
-        visible = false;
-        break;
-      }
-      floor_polygon.push_back(*q);
-    }
-    if (!visible) continue;
-    lm.p_BK = polygonCentroid(floor_polygon);
+    if (blob.contour.empty() || !projector.pixelsToGround(blob.contour, &floor_polygon_)) continue;
+    lm.p_BK = polygonCentroid(floor_polygon_);
     if (lm.type == LandmarkType::kStrip) {
       // §III.B: the CoG and a point offset along the principal axis, both projected to the floor.
       const double offset = options_.axis_offset_fraction * blob.major_length_px;

@@ -105,3 +105,19 @@ TEST(ProjectionModel, ThePapersEquationsTrackTheTurnWorseThanTheExactModel) {
 
 }  // namespace
 }  // namespace mmh::app
+
+namespace mmh::app {
+namespace {
+
+TEST(LensDistortion, RenderedAndUndistortedConsistentlyInTheClosedLoop) {
+  // The renderer distorts with OpenCV's model, perception undistorts: the mission is unchanged.
+  Scenario sc = loadScenario(scenarioPath("turn90"));
+  sc.system.camera.wide.distortion = {-0.15, 0.04, 0.0005, -0.0008, 0.0};
+  const MissionResult r = runMission(sc);
+  EXPECT_TRUE(r.success) << r.outcome;
+  EXPECT_LE(r.rms_lateral_error_m, 0.03);
+  EXPECT_LE(std::abs(r.stop_error_m), 0.05);
+}
+
+}  // namespace
+}  // namespace mmh::app

@@ -23,6 +23,9 @@ class GroundProjector {
 
   /// p_BQ of the floor point Q seen at pixel (u, v); nullopt above the horizon.
   std::optional<Eigen::Vector2d> pixelToGround(const cv::Point2d& px) const;
+  /// The same for many pixels at once (one undistortion call); false when any is above the
+  /// horizon, `out` then holds nothing useful.
+  bool pixelsToGround(const std::vector<cv::Point>& px, std::vector<Eigen::Vector2d>* out) const;
   /// Pixel of a point given in B (distortion applied); nullopt behind the camera.
   std::optional<cv::Point2d> pointToPixel(const Eigen::Vector3d& p_BQ) const;
 
@@ -33,6 +36,7 @@ class GroundProjector {
  private:
   Eigen::Vector2d undistort(const cv::Point2d& px) const;  // normalized image coordinates
   std::optional<Eigen::Vector2d> exact(const cv::Point2d& px) const;
+  std::optional<Eigen::Vector2d> exactNormalized(const Eigen::Vector2d& n) const;
   std::optional<Eigen::Vector2d> paper(const cv::Point2d& px) const;
 
   CameraIntrinsics k_;

@@ -51,6 +51,7 @@ class LandmarkDetector {
  private:
   LandmarkOptions options_;
   cv::Mat kernel_, filtered_, mask_, scratch_, labels_;
+  std::vector<Eigen::Vector2d> floor_polygon_;
 };
 
 /// Draws detections on a copy of `bgr`.
