@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -16,7 +17,9 @@ struct VideoCaptureCamera::Impl {
 
 VideoCaptureCamera::VideoCaptureCamera(const std::string& source, const CameraConfig& config)
     : impl_(std::make_unique<Impl>()), config_(config), zoom_(config.zoom_min) {
-  const bool is_index = !source.empty() && std::all_of(source.begin(), source.end(), ::isdigit);
+  const bool is_index =
+      !source.empty() && std::all_of(source.begin(), source.end(),
+                                     [](unsigned char c) { return std::isdigit(c) != 0; });
   std::error_code ec;
   if (!is_index && !std::filesystem::is_regular_file(source, ec)) {
     throw InputError(source + ": no such video file");
@@ -62,7 +65,8 @@ ReplayCamera::ReplayCamera(const std::string& folder, const CameraConfig& config
   if (!fs::is_directory(folder, ec)) throw InputError(folder + ": not a folder");
   for (const auto& e : fs::directory_iterator(folder, ec)) {
     std::string ext = e.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp") {
       files_.push_back(e.path().string());
     }

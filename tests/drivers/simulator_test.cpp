@@ -27,6 +27,14 @@ struct Parts {
   }
 };
 
+/// Pixel of a world point, by the pinhole model.
+cv::Point pixelOf(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k,
+                  const Eigen::Vector3d& p_W) {
+  const Eigen::Vector3d p_C = X_WC.inverse() * p_W;
+  return {static_cast<int>(std::lround(k.fx * p_C.x() / p_C.z() + k.cx)),
+          static_cast<int>(std::lround(k.fy * p_C.y() / p_C.z() + k.cy))};
+}
+
 TEST(Simulator, DifferentialDriveDrivesACircle) {
   Parts p;
   auto sim = p.make(World{});
@@ -107,13 +115,10 @@ TEST(Simulator, CameraSeesAMarkWhereTheModelSaysAndIsDeterministic) {
   auto sim = p.make(w);
   const Eigen::Isometry3d X_WC = sim->X_WC();
   // Pixel of the strip centre, by hand: project (1.5, 0, 0) with the pinhole.
-  const Eigen::Vector3d p_C = X_WC.inverse() * Eigen::Vector3d(1.5, 0, 0);
-  const CameraIntrinsics k = p.camera.atZoom(1.0);
-  const int u = static_cast<int>(std::lround(k.fx * p_C.x() / p_C.z() + k.cx));
-  const int v = static_cast<int>(std::lround(k.fy * p_C.y() / p_C.z() + k.cy));
+  const cv::Point px_mark = pixelOf(X_WC, p.camera.atZoom(1.0), {1.5, 0, 0});
   Frame f1, f2;
   sim->camera().grab(f1);
-  const cv::Vec3b px = f1.bgr.at<cv::Vec3b>(v, u);
+  const cv::Vec3b px = f1.bgr.at<cv::Vec3b>(px_mark);
   EXPECT_NEAR(px[2], 240, 12);
   EXPECT_NEAR(px[1], 100, 12);
   EXPECT_NEAR(px[0], 20, 12);
@@ -133,14 +138,6 @@ TEST(Simulator, CameraSeesAMarkWhereTheModelSaysAndIsDeterministic) {
 
 namespace mmh::drivers::sim {
 namespace {
-
-/// Pixel of a world point, by the pinhole model.
-cv::Point pixelOf(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k,
-                  const Eigen::Vector3d& p_W) {
-  const Eigen::Vector3d p_C = X_WC.inverse() * p_W;
-  return {static_cast<int>(std::lround(k.fx * p_C.x() / p_C.z() + k.cx)),
-          static_cast<int>(std::lround(k.fy * p_C.y() / p_C.z() + k.cy))};
-}
 
 TEST(Renderer, BoxesAndCylindersHideTheFloorBehindThem) {
   Parts p;
