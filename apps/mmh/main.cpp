@@ -38,11 +38,12 @@ int runCommand(const std::string& scenario_file, const std::string& out_dir, boo
   opt.on_cycle = [&](const mmh::app::Sample& s, const mmh::app::MissionResult& r) {
     if (quiet || s.t_s < next_report) return;
     next_report = s.t_s + (tty ? 0.5 : 5.0);
-    std::fprintf(
-        stderr,
-        "%s[%6.1f s] %-8s x=%6.2f y=%6.2f yaw=%6.1f deg  v=%4.2f m/s  d=%+.3f m  marks=%d%s",
-        tty ? "\r" : "", s.t_s, mmh::navigation::toString(s.mode), s.X_WB_true.x, s.X_WB_true.y,
-        mmh::rad2deg(s.X_WB_true.yaw), s.v_mps, s.d_true_m, r.frames, tty ? "" : "\n");
+    std::fprintf(stderr,
+                 "%s[%6.1f s] %-8s x=%6.2f y=%6.2f yaw=%6.1f deg  v=%4.2f m/s  d=%+.3f m  in view "
+                 "%d  frame %d%s",
+                 tty ? "\r" : "", s.t_s, mmh::navigation::toString(s.mode), s.X_WB_true.x,
+                 s.X_WB_true.y, mmh::rad2deg(s.X_WB_true.yaw), s.v_mps, s.d_true_m, s.marks_in_view,
+                 r.frames, tty ? "" : "\n");
   };
   if (frame_every > 0) {
     mmh::app::ensureDir(out_dir + "/frames");
