@@ -18,6 +18,7 @@ task:
   goal_ring: station_b        # stop with this ring 60 cm ahead of the front edge
   max_time_s: 90
 world:
+  illumination: 0.7        # a dimmer hall than the other scenarios
   floor: {color_rgb: [128, 128, 124], texture_amplitude: 10, texture_cell_m: 0.02}
   marks:
     - {type: strip, xy: [1.000, 0.000], yaw_deg: 0.0, length_m: 0.30, width_m: 0.05}

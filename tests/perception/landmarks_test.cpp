@@ -120,6 +120,28 @@ TEST(Landmarks, RingByRoundnessAndOneHoleStripByAspectRatio) {
   EXPECT_EQ(strips, 1);
 }
 
+TEST(Landmarks, HsiBandHoldsFromDimToBrightLight) {
+  // Hue and saturation do not change with the light's strength: the same marks are found in a hall
+  // at 50% and at 130% of the configured light.
+  Rig rig;
+  for (const double light : {0.5, 0.75, 1.0, 1.3}) {
+    drivers::sim::World w;
+    w.illumination = light;
+    w.marks.push_back(strip(1.4, 0.1, 20.0));
+    FloorMark ring;
+    ring.shape = FloorMark::Shape::kRing;
+    ring.X_WK = {2.0, -0.3, 0.0};
+    w.marks.push_back(ring);
+    const auto lms = rig.see(w);
+    ASSERT_EQ(lms.size(), 2u) << "illumination " << light;
+    for (const auto& lm : lms) {
+      const Eigen::Vector2d truth =
+          lm.type == LandmarkType::kRing ? Eigen::Vector2d(2.0, -0.3) : Eigen::Vector2d(1.4, 0.1);
+      EXPECT_LT((lm.p_BK - truth).norm(), 0.02) << "illumination " << light;
+    }
+  }
+}
+
 TEST(Landmarks, GreyFloorAloneGivesNothing) {
   Rig rig;
   EXPECT_TRUE(rig.see(drivers::sim::World{}).empty());

@@ -312,6 +312,7 @@ void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, 
   const std::size_t noise_offset =
       static_cast<std::size_t>(mix(seed ^ mix(frame_index + 0x51ed27ULL)) % kNoisePairs);
   const float* noise = noise_->data();
+  const auto light_gain = static_cast<float>(world_.illumination);
   const float* texture = texture_.data();
   const float wall[3] = {static_cast<float>(world_.wall_color[0]),
                          static_cast<float>(world_.wall_color[1]),
@@ -408,9 +409,9 @@ void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, 
             2 * ((noise_offset + static_cast<std::size_t>(v) * k.width + u) % kNoisePairs);
         const float n = sigma * noise[ni];
         const float nc = sigma * 0.5f * noise[ni + 1];
-        out[3 * u + 0] = cv::saturate_cast<uint8_t>(col[2] + n - nc);
-        out[3 * u + 1] = cv::saturate_cast<uint8_t>(col[1] + n);
-        out[3 * u + 2] = cv::saturate_cast<uint8_t>(col[0] + n + nc);
+        out[3 * u + 0] = cv::saturate_cast<uint8_t>(light_gain * col[2] + n - nc);
+        out[3 * u + 1] = cv::saturate_cast<uint8_t>(light_gain * col[1] + n);
+        out[3 * u + 2] = cv::saturate_cast<uint8_t>(light_gain * col[0] + n + nc);
       }
     }
   });

@@ -45,6 +45,7 @@ World loadWorld(const ConfigNode& node) {
     w.floor.texture_cell_m = f.numberOr("texture_cell_m", w.floor.texture_cell_m, 1e-3, 1.0);
   }
   w.wall_color = readColor(node, "wall_color_rgb", w.wall_color);
+  w.illumination = node.numberOr("illumination", w.illumination, 0.05, 5.0);
   if (node.has("marks")) {
     for (const ConfigNode& m : node.list("marks")) {
       FloorMark k;

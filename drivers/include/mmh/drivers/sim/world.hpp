@@ -46,11 +46,14 @@ struct World {
   std::vector<FloorMark> marks;
   std::vector<Solid> solids;  ///< obstacles and stations
   Rgb wall_color{200, 200, 205};
+  /// Scales the light from every surface (1: as configured; 0.5: a dim hall; 1.3: bright light).
+  double illumination = 1.0;
 
   const FloorMark* findMark(const std::string& name) const;
 };
 
-/// Reads `floor`, `marks` (type strip|ring), `obstacles` (type box|cylinder), `stations` (boxes).
+/// Reads `floor`, `marks` (type strip|ring), `obstacles` (type box|cylinder), `stations` (boxes),
+/// `wall_color_rgb`, `illumination`.
 World loadWorld(const ConfigNode& node);
 
 }  // namespace mmh::drivers::sim
