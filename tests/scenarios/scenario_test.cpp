@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
+
 #include "mission.hpp"
 
 namespace mmh::app {
@@ -33,8 +36,21 @@ TEST_P(ShippedScenario, ArrivesWithoutCollisionOnThePathAndStopsAtTheRing) {
   RecordProperty("stop_error_m", std::to_string(r.stop_error_m));
 }
 
-INSTANTIATE_TEST_SUITE_P(All, ShippedScenario,
-                         ::testing::Values("straight", "turn90", "offset_start"));
+const std::vector<std::string> kShipped = {"straight", "turn90", "offset_start"};
+
+INSTANTIATE_TEST_SUITE_P(All, ShippedScenario, ::testing::ValuesIn(kShipped));
+
+TEST(ShippedScenarios, EveryScenarioFileIsUnderTest) {
+  std::vector<std::string> found;
+  for (const auto& e :
+       std::filesystem::directory_iterator(std::string(MMH_CONFIG_DIR) + "/scenarios")) {
+    if (e.path().extension() == ".yaml") found.push_back(e.path().stem().string());
+  }
+  std::sort(found.begin(), found.end());
+  std::vector<std::string> tested = kShipped;
+  std::sort(tested.begin(), tested.end());
+  EXPECT_EQ(found, tested);
+}
 
 TEST(OffsetStart, ConvergesOntoThePathWithinTwoAndAHalfMetres) {
   const MissionResult r = runMission(loadScenario(scenarioPath("offset_start")));
