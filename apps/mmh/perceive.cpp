@@ -70,6 +70,7 @@ nlohmann::json perceiveImage(const std::string& image_path, const std::string& c
   out["detections"] = detectionsJson(landmarks);
   ensureDir(out_dir);
   writeImageAtomic(out_dir + "/annotated.png", perception::annotate(img, landmarks));
+  writeImageAtomic(out_dir + "/mask.png", detector.mask());
   writeFileAtomic(out_dir + "/detections.json", out.dump(2) + "\n");
   return out;
 }

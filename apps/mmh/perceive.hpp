@@ -24,8 +24,9 @@ PosedCamera loadPosedCamera(const std::string& path);
 
 nlohmann::json detectionsJson(const std::vector<perception::Landmark>& landmarks);
 
-/// `mmh perceive`: landmark pipeline on one image file; writes detections.json and annotated.png
-/// into out_dir. Throws InputError for a missing or unreadable image or a bad file.
+/// `mmh perceive`: landmark pipeline on one image file; writes detections.json, annotated.png and
+/// mask.png (the binary mark mask after opening and closing) into out_dir. Throws InputError for a
+/// missing or unreadable image or a bad file.
 nlohmann::json perceiveImage(const std::string& image_path, const std::string& camera_file,
                              const std::string& perception_file, const std::string& out_dir);
 

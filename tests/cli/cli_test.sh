@@ -71,7 +71,7 @@ fi
 
 FRAME=$(ls "$TMP"/run/frames/*.png | head -n 1)
 expect perceive_frame 0 "landmark" -- "$MMH" perceive "$FRAME" --camera "$TMP/config/perceive_camera.yaml" --perception "$TMP/config/perception.yaml" --out "$TMP/p"
-if grep -q '"type": "strip"' "$TMP/p/detections.json" && [ -s "$TMP/p/annotated.png" ]; then
+if grep -q '"type": "strip"' "$TMP/p/detections.json" && [ -s "$TMP/p/annotated.png" ] && [ -s "$TMP/p/mask.png" ]; then
   echo "ok   perceive_outputs"; pass=$((pass + 1))
 else
   echo "FAIL perceive_outputs"; fail=$((fail + 1))

@@ -8,15 +8,6 @@ double FloorMark::boundingRadius() const {
   return shape == Shape::kRing ? outer_radius_m : 0.5 * std::hypot(length_m, width_m);
 }
 
-bool FloorMark::contains(const Eigen::Vector2d& p_W) const {
-  const Eigen::Vector2d p_K = X_WK.inverse().apply(p_W);
-  if (shape == Shape::kStrip) {
-    return std::abs(p_K.x()) <= 0.5 * length_m && std::abs(p_K.y()) <= 0.5 * width_m;
-  }
-  const double r2 = p_K.squaredNorm();
-  return r2 <= outer_radius_m * outer_radius_m && r2 >= inner_radius_m * inner_radius_m;
-}
-
 const FloorMark* World::findMark(const std::string& name) const {
   for (const auto& m : marks) {
     if (m.name == name) return &m;

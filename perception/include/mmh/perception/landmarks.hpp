@@ -46,7 +46,6 @@ class LandmarkDetector {
   std::vector<Landmark> detect(const cv::Mat& bgr, const GroundProjector& projector);
   /// The binary mask after opening and closing of the last detect() call.
   const cv::Mat& mask() const { return mask_; }
-  const LandmarkOptions& options() const { return options_; }
 
  private:
   LandmarkOptions options_;

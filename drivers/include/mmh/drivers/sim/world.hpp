@@ -21,7 +21,6 @@ struct FloorMark {
   Rgb color{235, 120, 30};
   /// Radius of a circle around the centre that holds the whole mark.
   double boundingRadius() const;
-  bool contains(const Eigen::Vector2d& p_W) const;
 };
 
 /// A solid on the floor: an upright box (frame at the bottom face's centre) or a vertical cylinder.
