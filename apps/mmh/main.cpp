@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -15,6 +17,9 @@
 #include "scenario.hpp"
 
 namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void onInterrupt(int) { g_stop.store(true); }
 
 constexpr int kExitOk = 0;
 constexpr int kExitMissionFailed = 1;
@@ -145,8 +150,10 @@ int main(int argc, char** argv) {
       return kExitOk;
     }
     if (*replay) {
+      // Ctrl-C ends a live replay cleanly: the frames so far are written.
+      std::signal(SIGINT, onInterrupt);
       const int n = mmh::app::replaySource(source, replay_camera, replay_perception, replay_out,
-                                           max_frames, annotate_every);
+                                           max_frames, annotate_every, &g_stop);
       std::printf("%d frame(s); wrote %s/detections.jsonl\n", n, replay_out.c_str());
       return kExitOk;
     }

@@ -77,7 +77,7 @@ nlohmann::json perceiveImage(const std::string& image_path, const std::string& c
 
 int replaySource(const std::string& source, const std::string& camera_file,
                  const std::string& perception_file, const std::string& out_dir, int max_frames,
-                 int annotate_every) {
+                 int annotate_every, const std::atomic<bool>* stop) {
   const PosedCamera cam = loadPosedCamera(camera_file);
   perception::ProjectionModel model = perception::ProjectionModel::kExact;
   const perception::LandmarkOptions options = loadPerceptionFile(perception_file, &model);
@@ -94,7 +94,7 @@ int replaySource(const std::string& source, const std::string& camera_file,
   std::string lines;
   drivers::Frame frame;
   int n = 0;
-  while ((max_frames <= 0 || n < max_frames) && camera->grab(frame)) {
+  while ((max_frames <= 0 || n < max_frames) && !(stop && stop->load()) && camera->grab(frame)) {
     if (frame.bgr.cols != cam.intrinsics.width || frame.bgr.rows != cam.intrinsics.height) {
       throw InputError(source + ": frame " + std::to_string(n) + " is " +
                        std::to_string(frame.bgr.cols) + "x" + std::to_string(frame.bgr.rows) +

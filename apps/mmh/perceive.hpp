@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <atomic>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -34,8 +35,10 @@ nlohmann::json perceiveImage(const std::string& image_path, const std::string& c
 /// camera), a video file or a camera device index (OpenCV VideoCapture). Writes
 /// `detections.jsonl` (one line per frame: frame, stamp_s, detections) and every
 /// `annotate_every`-th frame annotated as PNG. Returns the number of frames processed.
+/// Stops at the end of the source, after `max_frames` (> 0), or when `*stop` turns true (Ctrl-C on
+/// a live camera); what was processed is written in every case.
 int replaySource(const std::string& source, const std::string& camera_file,
                  const std::string& perception_file, const std::string& out_dir, int max_frames,
-                 int annotate_every);
+                 int annotate_every, const std::atomic<bool>* stop = nullptr);
 
 }  // namespace mmh::app
