@@ -61,7 +61,7 @@ void PathFollower::integrate(const Pose2& X_OB, const std::vector<MarkObservatio
     const Eigen::Vector2d p_OK = X_OB.apply(m->p_BK);
     if (m->type == MarkObservation::Type::kRing) {
       if (m->p_BK.x() <= 0.0) continue;
-      // The latest sighting is the closest and so the most accurate one.
+      // Weighted towards the latest sighting: the closest so far, and so the most accurate.
       ring_O_ = ring_O_ ? Eigen::Vector2d(0.5 * (*ring_O_ + p_OK)) : p_OK;
       travelled_since_mark_m_ = 0.0;
       continue;
@@ -72,7 +72,8 @@ void PathFollower::integrate(const Pose2& X_OB, const std::vector<MarkObservatio
       return (r.p_OK - p_OK).norm() < o_.merge_radius_m;
     });
     if (it != rays_.end()) {
-      // Same mark: running mean of position and direction (the sign kept from the first sighting).
+      // Same mark: running mean of position and direction over the last ~10 sightings (the sign
+      // of the direction kept from the first sighting).
       const double a = wrapAngle(axis - it->theta_O_rad);
       const double aligned = std::abs(a) > 0.5 * kPi ? axis + kPi : axis;
       const int n = std::min(it->observations, 9);
