@@ -98,32 +98,31 @@ int main(int argc, char** argv) {
   run->add_option("--save-frames", frame_every, "Save every N-th camera frame as PNG (0: none)")
       ->check(CLI::NonNegativeNumber);
 
-  auto* perceive = app.add_subcommand("perceive", "Detect ring and strip marks in one image");
-  std::string image, camera_file, perception_file = defaultConfig("perception.yaml"),
-                                  perceive_out = "out/perceive";
-  perceive->add_option("image", image, "Colour image (png, jpg, ...)")->required();
-  perceive
-      ->add_option("--camera", camera_file, "Camera file: intrinsics and pose in the base frame")
-      ->required();
-  perceive->add_option("--perception", perception_file, "Perception thresholds")
-      ->capture_default_str();
-  perceive->add_option("--out", perceive_out, "Output folder for detections.json, annotated.png")
-      ->capture_default_str();
-
-  auto* replay = app.add_subcommand(
-      "replay", "Detect marks in every frame of an image folder, a video file or a camera device");
-  std::string source, replay_camera, replay_perception = defaultConfig("perception.yaml"),
-                                     replay_out = "out/replay";
+  // perceive and replay share the camera, perception and output options.
+  struct PipelineArgs {
+    std::string input, camera, perception, out;
+  };
+  const auto addPipeline = [&](const char* name, const char* help, const char* input_help,
+                               const char* out_help, PipelineArgs& a) {
+    auto* sub = app.add_subcommand(name, help);
+    sub->add_option(name == std::string("perceive") ? "image" : "source", a.input, input_help)
+        ->required();
+    sub->add_option("--camera", a.camera, "Camera file: intrinsics and pose in the base frame")
+        ->required();
+    sub->add_option("--perception", a.perception, "Perception thresholds")->capture_default_str();
+    sub->add_option("--out", a.out, out_help)->capture_default_str();
+    return sub;
+  };
+  PipelineArgs pa{"", "", defaultConfig("perception.yaml"), "out/perceive"};
+  PipelineArgs ra{"", "", defaultConfig("perception.yaml"), "out/replay"};
+  auto* perceive = addPipeline("perceive", "Detect ring and strip marks in one image",
+                               "Colour image (png, jpg, ...)",
+                               "Output folder for detections.json, annotated.png, mask.png", pa);
+  auto* replay = addPipeline(
+      "replay", "Detect marks in every frame of an image folder, a video file or a camera device",
+      "Image folder, video file, or device index (0, 1, ...)", "Output folder for detections.jsonl",
+      ra);
   int max_frames = 0, annotate_every = 0;
-  replay->add_option("source", source, "Image folder, video file, or device index (0, 1, ...)")
-      ->required();
-  replay
-      ->add_option("--camera", replay_camera, "Camera file: intrinsics and pose in the base frame")
-      ->required();
-  replay->add_option("--perception", replay_perception, "Perception thresholds")
-      ->capture_default_str();
-  replay->add_option("--out", replay_out, "Output folder for detections.jsonl")
-      ->capture_default_str();
   replay->add_option("--max-frames", max_frames, "Stop after N frames (0: until the source ends)")
       ->check(CLI::NonNegativeNumber);
   replay
@@ -144,17 +143,17 @@ int main(int argc, char** argv) {
   try {
     if (*run) return runCommand(scenario, out_dir, quiet, frame_every);
     if (*perceive) {
-      const auto out = mmh::app::perceiveImage(image, camera_file, perception_file, perceive_out);
+      const auto out = mmh::app::perceiveImage(pa.input, pa.camera, pa.perception, pa.out);
       std::printf("%zu landmark(s); wrote %s/detections.json and annotated.png\n",
-                  out["detections"].size(), perceive_out.c_str());
+                  out["detections"].size(), pa.out.c_str());
       return kExitOk;
     }
     if (*replay) {
       // Ctrl-C ends a live replay cleanly: the frames so far are written.
       std::signal(SIGINT, onInterrupt);
-      const int n = mmh::app::replaySource(source, replay_camera, replay_perception, replay_out,
-                                           max_frames, annotate_every, &g_stop);
-      std::printf("%d frame(s); wrote %s/detections.jsonl\n", n, replay_out.c_str());
+      const int n = mmh::app::replaySource(ra.input, ra.camera, ra.perception, ra.out, max_frames,
+                                           annotate_every, &g_stop);
+      std::printf("%d frame(s); wrote %s/detections.jsonl\n", n, ra.out.c_str());
       return kExitOk;
     }
   } catch (const mmh::InputError& e) {
