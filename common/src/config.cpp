@@ -49,8 +49,8 @@ ConfigNode ConfigNode::loadString(const std::string& text, const std::string& na
   return ConfigNode(root, ctx, "");
 }
 
-ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<Context> ctx, std::string path)
-    : node_(std::move(node)), ctx_(std::move(ctx)), path_(std::move(path)) {}
+ConfigNode::ConfigNode(const YAML::Node& node, std::shared_ptr<Context> ctx, std::string path)
+    : node_(node), ctx_(std::move(ctx)), path_(std::move(path)) {}
 
 const std::string& ConfigNode::file() const { return ctx_->file; }
 
@@ -184,7 +184,7 @@ std::string ConfigNode::stringOr(const std::string& key, const std::string& fall
 
 std::string ConfigNode::choice(const std::string& key,
                                const std::vector<std::string>& options) const {
-  const std::string v = string(key);
+  std::string v = string(key);
   for (const auto& o : options) {
     if (o == v) return v;
   }

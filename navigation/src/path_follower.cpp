@@ -6,7 +6,7 @@
 namespace mmh::navigation {
 
 std::string PathFollowerOptions::validate() const {
-  if (const auto e = steering.validate(); !e.empty()) return e;
+  if (auto e = steering.validate(); !e.empty()) return e;
   if (creep_speed_mps > steering.v_max_mps) return "creep_speed_mps must not exceed v_max_mps";
   return {};
 }
@@ -42,7 +42,7 @@ const char* toString(NavMode m) {
   return "?";
 }
 
-PathFollower::PathFollower(PathFollowerOptions options) : o_(std::move(options)) {}
+PathFollower::PathFollower(const PathFollowerOptions& options) : o_(options) {}
 
 const PathRay* PathFollower::activeRay() const {
   return active_ >= 0 ? &rays_[static_cast<std::size_t>(active_)] : nullptr;
@@ -102,7 +102,7 @@ void PathFollower::integrate(const Pose2& X_OB, const std::vector<MarkObservatio
 
 bool PathFollower::shouldSwitch(int i, const Eigen::Vector2d& p_OB) const {
   const PathRay& a = rays_[static_cast<std::size_t>(i)];
-  const PathRay& b = rays_[static_cast<std::size_t>(i + 1)];
+  const PathRay& b = rays_[static_cast<std::size_t>(i) + 1];
   const Eigen::Vector2d La(std::cos(a.theta_O_rad), std::sin(a.theta_O_rad));
   const Eigen::Vector2d Lb(std::cos(b.theta_O_rad), std::sin(b.theta_O_rad));
   const auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) {

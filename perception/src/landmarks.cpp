@@ -28,7 +28,7 @@ LandmarkOptions loadLandmarkOptions(const ConfigNode& node) {
 
 const char* toString(LandmarkType t) { return t == LandmarkType::kRing ? "ring" : "strip"; }
 
-LandmarkDetector::LandmarkDetector(LandmarkOptions options) : options_(std::move(options)) {
+LandmarkDetector::LandmarkDetector(const LandmarkOptions& options) : options_(options) {
   kernel_ = cv::getStructuringElement(cv::MORPH_RECT,
                                       cv::Size(options_.morph_kernel_px, options_.morph_kernel_px));
 }

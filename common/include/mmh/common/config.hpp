@@ -61,7 +61,7 @@ class ConfigNode {
 
  private:
   struct Context;
-  ConfigNode(YAML::Node node, std::shared_ptr<Context> ctx, std::string path);
+  ConfigNode(const YAML::Node& node, std::shared_ptr<Context> ctx, std::string path);
   YAML::Node required(const std::string& key) const;
   void markRead(const std::string& key) const;
   int line(const YAML::Node& node) const;

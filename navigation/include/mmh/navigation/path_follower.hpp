@@ -61,7 +61,7 @@ struct NavCommand {
 /// the odometry frame, so the robot keeps following the last ray between sightings.
 class PathFollower {
  public:
-  explicit PathFollower(PathFollowerOptions options);
+  explicit PathFollower(const PathFollowerOptions& options);
 
   NavCommand update(const Pose2& X_OB, const std::vector<MarkObservation>& marks);
 

@@ -42,7 +42,7 @@ struct Landmark {
 /// Holds scratch images so that a frame allocates nothing once sizes settle.
 class LandmarkDetector {
  public:
-  explicit LandmarkDetector(LandmarkOptions options);
+  explicit LandmarkDetector(const LandmarkOptions& options);
   std::vector<Landmark> detect(const cv::Mat& bgr, const GroundProjector& projector);
   /// The binary mask after opening and closing of the last detect() call.
   const cv::Mat& mask() const { return mask_; }
