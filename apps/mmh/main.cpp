@@ -34,8 +34,9 @@ std::string defaultConfig(const std::string& name) {
 }
 
 int runCommand(const std::string& scenario_file, const std::string& out_dir, bool quiet,
-               int frame_every) {
-  const mmh::app::Scenario sc = mmh::app::loadScenario(scenario_file);
+               int frame_every, long long seed) {
+  mmh::app::Scenario sc = mmh::app::loadScenario(scenario_file);
+  if (seed >= 0) sc.sim.seed = static_cast<uint64_t>(seed);
   mmh::app::ensureDir(out_dir);
   const bool tty = isatty(fileno(stderr)) != 0;
   mmh::app::MissionOptions opt;
@@ -97,6 +98,9 @@ int main(int argc, char** argv) {
   run->add_flag("--quiet", quiet, "No progress display");
   run->add_option("--save-frames", frame_every, "Save every N-th camera frame as PNG (0: none)")
       ->check(CLI::NonNegativeNumber);
+  long long seed = -1;
+  run->add_option("--seed", seed, "Override the scenario's seed (noise and slip)")
+      ->check(CLI::NonNegativeNumber);
 
   // perceive and replay share the camera, perception and output options.
   struct PipelineArgs {
@@ -141,7 +145,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*run) return runCommand(scenario, out_dir, quiet, frame_every);
+    if (*run) return runCommand(scenario, out_dir, quiet, frame_every, seed);
     if (*perceive) {
       const auto out = mmh::app::perceiveImage(pa.input, pa.camera, pa.perception, pa.out);
       std::printf("%zu landmark(s); wrote %s/detections.json and annotated.png\n",
