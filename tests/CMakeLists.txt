@@ -15,6 +15,7 @@ mmh_test(perception_test perception/hsi_test.cpp perception/blobs_test.cpp
 mmh_test(drivers_test drivers/arm_test.cpp drivers/simulator_test.cpp drivers/cameras_test.cpp)
 mmh_test(navigation_test navigation/steering_test.cpp navigation/path_follower_test.cpp)
 mmh_test(scenario_test scenarios/scenario_test.cpp)
+mmh_test(app_test app/perceive_test.cpp)
 
 add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
                                     $<TARGET_FILE:mmh> ${PROJECT_SOURCE_DIR})
