@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 namespace mmh::app {
 
@@ -50,6 +51,9 @@ MissionResult runMission(const Scenario& sc, const MissionOptions& options) {
   res.min_clearance_m = sim.clearance();
   const double dt = 1.0 / sys.camera.frame_rate_hz;
   drivers::Frame frame;
+  std::optional<perception::GroundProjector> projector;
+  Eigen::VectorXd projector_q;
+  double projector_zoom = 0.0;
   double sum_sq = 0.0, sum_sq_settled = 0.0;
   int n_err = 0, n_settled = 0;
   double travelled_after_acq = 0.0;
@@ -61,10 +65,15 @@ MissionResult runMission(const Scenario& sc, const MissionOptions& options) {
     if (options.frame_every > 0 && options.on_frame && res.frames % options.frame_every == 0) {
       options.on_frame(res.frames, frame.bgr);
     }
-    // The camera pose from the arm's nominal kinematics: the controllers never see the truth.
-    const Eigen::Isometry3d X_BC = arm.model().cameraPose(arm.joints());
-    const perception::GroundProjector projector(camera.intrinsics(), X_BC, sys.projection);
-    const auto landmarks = detector.detect(frame.bgr, projector);
+    // The camera pose from the arm's nominal kinematics (the controllers never see the truth),
+    // recomputed only when the joints or the zoom changed.
+    const Eigen::VectorXd q = arm.joints();
+    if (!projector || q != projector_q || frame.zoom != projector_zoom) {
+      projector.emplace(camera.intrinsics(), arm.model().cameraPose(q), sys.projection);
+      projector_q = q;
+      projector_zoom = frame.zoom;
+    }
+    const auto landmarks = detector.detect(frame.bgr, *projector);
     std::vector<navigation::MarkObservation> obs;
     for (const auto& lm : landmarks) {
       navigation::MarkObservation o;
