@@ -72,6 +72,8 @@ add_subdirectory(drivers)
 add_subdirectory(mapping)
 add_subdirectory(navigation)
 add_subdirectory(manipulation)
+add_subdirectory(mission)
+add_subdirectory(sim)
 add_subdirectory(apps)
 
 if(MMH_BUILD_TESTS)

@@ -1,7 +1,6 @@
-add_library(mmh_app STATIC mmh/scenario.cpp mmh/mission.cpp mmh/report.cpp mmh/perceive.cpp)
+add_library(mmh_app STATIC mmh/report.cpp mmh/perceive.cpp)
 target_include_directories(mmh_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/mmh)
-target_link_libraries(mmh_app PUBLIC mmh::perception mmh::navigation mmh::drivers
-                                     nlohmann_json::nlohmann_json)
+target_link_libraries(mmh_app PUBLIC mmh::scenario nlohmann_json::nlohmann_json)
 mmh_warnings(mmh_app)
 
 add_executable(mmh mmh/main.cpp)

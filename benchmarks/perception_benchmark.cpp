@@ -7,23 +7,23 @@
 #include <opencv2/imgproc.hpp>
 
 #include "mmh/common/geometry.hpp"
-#include "mmh/drivers/sim/renderer.hpp"
 #include "mmh/perception/landmarks.hpp"
-#include "scenario.hpp"
+#include "mmh/sim/renderer.hpp"
+#include "mmh/sim/scenario.hpp"
 
 namespace {
 
 struct Fixture {
-  mmh::app::Scenario sc;
+  mmh::sim::Scenario sc;
   cv::Mat frame;
   mmh::CameraIntrinsics k;
   Eigen::Isometry3d X_BC;
-  Fixture() : sc(mmh::app::loadScenario(std::string(MMH_CONFIG_DIR) + "/scenarios/turn90.yaml")) {
+  Fixture() : sc(mmh::sim::loadScenario(std::string(MMH_CONFIG_DIR) + "/scenarios/turn90.yaml")) {
     // The view at the start of the turn: strips, the arc, floor texture and noise.
     const mmh::Pose2 X_WB{2.2, 0.0, 0.0};
-    k = sc.system.camera.atZoom(1.0);
-    X_BC = sc.system.arm.cameraPose(sc.system.arm.namedPose("navigate"));
-    mmh::drivers::sim::Renderer r(sc.world);
+    k = sc.robot.camera.atZoom(1.0);
+    X_BC = sc.robot.arm.cameraPose(sc.robot.arm.namedPose("navigate"));
+    mmh::sim::Renderer r(sc.world);
     r.render(X_WB.to3d() * X_BC, k, 2.0, 1, 0, frame);
   }
 };
@@ -36,7 +36,7 @@ Fixture& fixture() {
 void BM_MmhLandmarkPipeline(benchmark::State& state) {
   cv::setNumThreads(1);
   Fixture& f = fixture();
-  mmh::perception::LandmarkDetector det(f.sc.system.landmarks);
+  mmh::perception::LandmarkDetector det(f.sc.robot.perception.landmarks);
   const mmh::perception::GroundProjector proj(f.k, f.X_BC);
   std::size_t n = 0;
   for (auto _ : state) {
@@ -81,7 +81,8 @@ void BM_Stage_HsiThreshold(benchmark::State& state) {
   cv::setNumThreads(1);
   cv::Mat mask;
   for (auto _ : state) {
-    mmh::perception::thresholdHsi(fixture().frame, fixture().sc.system.landmarks.band, mask);
+    mmh::perception::thresholdHsi(fixture().frame, fixture().sc.robot.perception.landmarks.band,
+                                  mask);
   }
 }
 BENCHMARK(BM_Stage_HsiThreshold)->Unit(benchmark::kMicrosecond);
@@ -105,7 +106,8 @@ BENCHMARK(BM_Stage_StockCvtColorHsvInRange)->Unit(benchmark::kMicrosecond);
 void BM_Stage_OpenClose(benchmark::State& state) {
   cv::setNumThreads(1);
   cv::Mat mask, tmp;
-  mmh::perception::thresholdHsi(fixture().frame, fixture().sc.system.landmarks.band, mask);
+  mmh::perception::thresholdHsi(fixture().frame, fixture().sc.robot.perception.landmarks.band,
+                                mask);
   const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
   for (auto _ : state) {
     cv::morphologyEx(mask, tmp, cv::MORPH_OPEN, kernel);
@@ -117,12 +119,14 @@ BENCHMARK(BM_Stage_OpenClose)->Unit(benchmark::kMicrosecond);
 void BM_Stage_LabelAndMeasure(benchmark::State& state) {
   cv::setNumThreads(1);
   cv::Mat mask, labels, tmp;
-  mmh::perception::thresholdHsi(fixture().frame, fixture().sc.system.landmarks.band, mask);
+  mmh::perception::thresholdHsi(fixture().frame, fixture().sc.robot.perception.landmarks.band,
+                                mask);
   const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
   cv::morphologyEx(mask, tmp, cv::MORPH_OPEN, kernel);
   cv::morphologyEx(tmp, mask, cv::MORPH_CLOSE, kernel);
   for (auto _ : state) {
-    auto blobs = mmh::perception::extractBlobs(mask, fixture().sc.system.landmarks.blobs, labels);
+    auto blobs =
+        mmh::perception::extractBlobs(mask, fixture().sc.robot.perception.landmarks.blobs, labels);
     benchmark::DoNotOptimize(blobs.data());
   }
 }
@@ -131,7 +135,8 @@ BENCHMARK(BM_Stage_LabelAndMeasure)->Unit(benchmark::kMicrosecond);
 void BM_Stage_LabelOnly(benchmark::State& state) {
   cv::setNumThreads(1);
   cv::Mat mask, labels, tmp, stats, cents;
-  mmh::perception::thresholdHsi(fixture().frame, fixture().sc.system.landmarks.band, mask);
+  mmh::perception::thresholdHsi(fixture().frame, fixture().sc.robot.perception.landmarks.band,
+                                mask);
   const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
   cv::morphologyEx(mask, tmp, cv::MORPH_OPEN, kernel);
   cv::morphologyEx(tmp, mask, cv::MORPH_CLOSE, kernel);

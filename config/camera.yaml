@@ -6,4 +6,3 @@ camera:
   # distortion: [k1, k2, p1, p2, k3]   # OpenCV's model; none by default
   zoom_range: [1.0, 10.0]
   frame_rate_hz: 30
-  noise_sigma: 2.0        # simulator sensor noise, grey levels

@@ -1,4 +1,4 @@
-# Path following (§III.C, eqs. 5-7) and the stop at the station's ring.
+# Path following (§III.C, eqs. 5-7).
 path_following:
   d_max_m: 0.30            # eq. (6) d_max
   steer_max_deg: 40.0      # eq. (6) theta_steerMax
@@ -8,10 +8,14 @@ path_following:
   speed_gamma: 2.0         # eq. (7) gamma
   turn_gain_per_s: 2.0     # omega = gain * theta_steer
   omega_max_radps: 1.0
-  stop_distance_m: 0.60    # §V.B: ring centre 60 cm ahead of the front edge
+  merge_radius_m: 0.20     # sightings this close are the same mark
+  switch_lead_m: 0.15      # take the next ray this far before the rays cross
+  search_speed_mps: 0.10   # straight ahead until the first mark is seen
+  lost_distance_m: 3.0     # travelled without seeing a mark: stop, mission lost
+# The stop at the goal station's ring (§V.B). Rings of other stations are driven past.
+station_approach:
+  stop_distance_m: 0.60    # ring centre 60 cm ahead of the front edge
   decel_mps2: 0.25
   creep_speed_mps: 0.02
-  merge_radius_m: 0.20
-  switch_lead_m: 0.15      # take the next ray this far before the rays cross
-  search_speed_mps: 0.10
-  lost_distance_m: 3.0
+  ring_merge_radius_m: 0.30
+  min_sightings: 2         # a ring is identified by its size after this many sightings

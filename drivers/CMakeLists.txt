@@ -1,5 +1,4 @@
 mmh_module(drivers
   SOURCES src/arm.cpp src/base.cpp src/cameras.cpp
-          src/sim/world.cpp src/sim/renderer.cpp src/sim/simulator.cpp
   PUBLIC_DEPS mmh::common mmh_opencv Eigen3::Eigen
-  PRIVATE_DEPS mmh_kdl fcl)
+  PRIVATE_DEPS mmh_kdl)

@@ -1,26 +1,36 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Each test links the module it tests (plus, where a test needs rendered images as ground truth,
+# the simulator as a test helper); only the CLI and app tests link the app.
 function(mmh_test name)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE mmh_app GTest::gtest GTest::gtest_main)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE MMH_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
   mmh_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-mmh_test(common_test common/config_test.cpp common/geometry_test.cpp)
-mmh_test(perception_test perception/hsi_test.cpp perception/blobs_test.cpp
-         perception/ground_projection_test.cpp perception/landmarks_test.cpp)
-mmh_test(drivers_test drivers/arm_test.cpp drivers/simulator_test.cpp drivers/cameras_test.cpp)
-mmh_test(navigation_test navigation/steering_test.cpp navigation/path_follower_test.cpp)
-mmh_test(scenario_test scenarios/scenario_test.cpp)
-mmh_test(app_test app/perceive_test.cpp)
+mmh_test(common_test
+  SOURCES common/config_test.cpp common/geometry_test.cpp common/camera_model_test.cpp
+  LIBS mmh::common)
+mmh_test(perception_test
+  SOURCES perception/hsi_test.cpp perception/blobs_test.cpp perception/ground_projection_test.cpp
+          perception/landmarks_test.cpp
+  LIBS mmh::perception mmh::sim)
+mmh_test(drivers_test SOURCES drivers/arm_test.cpp drivers/cameras_test.cpp LIBS mmh::drivers)
+mmh_test(sim_test SOURCES sim/simulator_test.cpp sim/observer_test.cpp LIBS mmh::sim)
+mmh_test(navigation_test
+  SOURCES navigation/steering_test.cpp navigation/path_tracker_test.cpp
+          navigation/station_approach_test.cpp
+  LIBS mmh::navigation)
+mmh_test(mission_test SOURCES mission/robot_loop_test.cpp mission/config_defaults_test.cpp
+  LIBS mmh::mission)
+mmh_test(mapping_test SOURCES mapping/obstacle_map_test.cpp LIBS mmh::mapping mmh_pcl mmh_octomap)
+mmh_test(manipulation_test SOURCES manipulation/camera_motion_test.cpp LIBS mmh::manipulation mmh::common)
+mmh_test(scenario_test SOURCES scenarios/scenario_test.cpp LIBS mmh::scenario)
+mmh_test(app_test SOURCES app/perceive_test.cpp LIBS mmh_app mmh::sim)
 
 add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
                                     $<TARGET_FILE:mmh> ${PROJECT_SOURCE_DIR})
-
-mmh_test(mapping_test mapping/obstacle_map_test.cpp)
-target_link_libraries(mapping_test PRIVATE mmh::mapping mmh_pcl mmh_octomap)
-mmh_test(manipulation_test manipulation/camera_motion_test.cpp)
-target_link_libraries(manipulation_test PRIVATE mmh::manipulation)

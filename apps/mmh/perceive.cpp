@@ -6,9 +6,9 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "mmh/common/geometry.hpp"
+#include "mmh/common/io.hpp"
 #include "mmh/drivers/camera.hpp"
 #include "report.hpp"
-#include "scenario.hpp"
 
 namespace mmh::app {
 
@@ -51,8 +51,9 @@ nlohmann::json detectionsJson(const std::vector<perception::Landmark>& landmarks
 nlohmann::json perceiveImage(const std::string& image_path, const std::string& camera_file,
                              const std::string& perception_file, const std::string& out_dir) {
   const PosedCamera cam = loadPosedCamera(camera_file);
-  perception::ProjectionModel model = perception::ProjectionModel::kExact;
-  const perception::LandmarkOptions options = loadPerceptionFile(perception_file, &model);
+  const perception::PerceptionConfig pc = perception::loadPerceptionFile(perception_file);
+  const perception::LandmarkOptions& options = pc.landmarks;
+  const perception::ProjectionModel model = pc.projection;
   cv::Mat img = cv::imread(image_path, cv::IMREAD_COLOR);
   if (img.empty()) throw InputError(image_path + ": missing, unreadable or not an image");
   if (img.cols != cam.intrinsics.width || img.rows != cam.intrinsics.height) {
@@ -79,8 +80,9 @@ int replaySource(const std::string& source, const std::string& camera_file,
                  const std::string& perception_file, const std::string& out_dir, int max_frames,
                  int annotate_every, const std::atomic<bool>* stop) {
   const PosedCamera cam = loadPosedCamera(camera_file);
-  perception::ProjectionModel model = perception::ProjectionModel::kExact;
-  const perception::LandmarkOptions options = loadPerceptionFile(perception_file, &model);
+  const perception::PerceptionConfig pc = perception::loadPerceptionFile(perception_file);
+  const perception::LandmarkOptions& options = pc.landmarks;
+  const perception::ProjectionModel model = pc.projection;
   std::unique_ptr<drivers::Camera> camera;
   std::error_code ec;
   if (std::filesystem::is_directory(source, ec)) {

@@ -11,7 +11,8 @@
 
 namespace mmh::app {
 
-/// A camera file for one image: `camera:` intrinsics (see loadCameraConfig), `zoom` (optional,
+/// A camera file for one image: `camera:` intrinsics (see loadCameraConfig: inline, or a ROS
+/// camera_info YAML named by `camera_info:`), `zoom` (optional,
 /// default the wide end) and `pose_in_base: {xyz, rpy_deg}`, the camera body (x forward, y left,
 /// z up) in the base frame; the optical frame follows from it.
 struct PosedCamera {

@@ -14,32 +14,40 @@ namespace mmh::app {
 
 namespace fs = std::filesystem;
 
-void ensureDir(const std::string& dir) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) throw InputError(dir + ": cannot create output folder");
-}
-
-void writeFileAtomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw InputError(path + ": cannot write file");
-    out << text;
-    if (!out.flush()) throw InputError(path + ": write failed");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw InputError(path + ": cannot replace file: " + ec.message());
-}
-
 void writeImageAtomic(const std::string& path, const cv::Mat& image) {
   std::vector<uchar> buf;
   if (!cv::imencode(".png", image, buf)) throw InputError(path + ": cannot encode PNG");
   writeFileAtomic(path, std::string(buf.begin(), buf.end()));
 }
 
-nlohmann::json summaryJson(const Scenario& sc, const MissionResult& r) {
+namespace {
+
+nlohmann::json modeSwitchesJson(const sim::RunResult& r) {
+  nlohmann::json arr = nlohmann::json::array();
+  for (const auto& m : r.mode_switches) {
+    arr.push_back({{"t_s", m.t_s},
+                   {"from", mission::toString(m.from)},
+                   {"to", mission::toString(m.to)},
+                   {"cause", m.cause}});
+  }
+  return arr;
+}
+
+nlohmann::json ringsJson(const sim::RunResult& r) {
+  nlohmann::json arr = nlohmann::json::array();
+  for (const auto& ring : r.rings) {
+    arr.push_back(
+        {{"xy_m", {ring.p_WK.x(), ring.p_WK.y()}},
+         {"outer_radius_m", ring.outer_radius_m},
+         {"station", ring.station.empty() ? nlohmann::json() : nlohmann::json(ring.station)}});
+  }
+  return arr;
+}
+
+}  // namespace
+
+nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
+  const sim::Scores& m = r.scores;
   nlohmann::json j;
   j["scenario"] = sc.name;
   j["scenario_file"] = sc.file;
@@ -52,32 +60,37 @@ nlohmann::json summaryJson(const Scenario& sc, const MissionResult& r) {
   j["wall_time_s"] = r.wall_time_s;
   j["realtime_factor"] = r.wall_time_s > 0 ? r.sim_time_s / r.wall_time_s : 0.0;
   j["frames"] = r.frames;
+  j["frames_failed"] = r.frames_failed;
   j["marks_seen"] = r.marks_seen;
-  j["rms_lateral_error_m"] = r.rms_lateral_error_m;
-  j["max_lateral_error_m"] = r.max_lateral_error_m;
-  j["settled_rms_lateral_error_m"] = r.settled_rms_lateral_error_m;
+  j["rms_lateral_error_m"] = m.rms_lateral_error_m;
+  j["max_lateral_error_m"] = m.max_lateral_error_m;
+  j["settled_rms_lateral_error_m"] = m.settled_rms_lateral_error_m;
   j["final_pose"] = {{"x", r.final_pose.x}, {"y", r.final_pose.y}, {"yaw", r.final_pose.yaw}};
-  j["goal_ring"] = sc.goal_ring;
-  j["stop"] = {{"designated_distance_m", sc.system.path.stop_distance_m},
-               {"distance_m", r.stop_distance_m},
-               {"error_m", r.stop_error_m},
-               {"lateral_offset_m", r.stop_lateral_offset_m}};
-  j["min_clearance_m"] = r.min_clearance_m;
+  j["goal_station"] = sc.task.goal_station;
+  j["goal_ring"] = sc.task.goal_station;  // the station's ring carries its name in the world
+  j["stop"] = {{"designated_distance_m", sc.robot.navigation.approach.stop_distance_m},
+               {"distance_m", m.stop_distance_m},
+               {"error_m", m.stop_error_m},
+               {"lateral_offset_m", m.stop_lateral_offset_m}};
+  j["min_clearance_m"] = m.min_clearance_m;
+  j["rings_seen"] = ringsJson(r);
+  j["mode_switches"] = modeSwitchesJson(r);
   return j;
 }
 
-std::string trajectoryCsv(const MissionResult& r) {
+std::string trajectoryCsv(const sim::RunResult& r) {
   std::ostringstream os;
   os << "t_s,x_true_m,y_true_m,yaw_true_rad,x_est_m,y_est_m,yaw_est_rad,v_mps,omega_radps,mode,"
         "lateral_error_m,heading_error_rad,lateral_error_true_m\n";
   char line[512];
-  for (const Sample& s : r.samples) {
-    std::snprintf(line, sizeof(line), "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s,%s,%s\n",
-                  s.t_s, s.X_WB_true.x, s.X_WB_true.y, s.X_WB_true.yaw, s.X_WB_est.x, s.X_WB_est.y,
-                  s.X_WB_est.yaw, s.v_mps, s.omega_radps, navigation::toString(s.mode),
-                  s.has_reference ? std::to_string(s.d_m).c_str() : "",
-                  s.has_reference ? std::to_string(s.theta_err_rad).c_str() : "",
-                  s.has_truth ? std::to_string(s.d_true_m).c_str() : "");
+  for (const sim::RunSample& s : r.samples) {
+    const mission::CycleReport& c = s.cycle;
+    std::snprintf(line, sizeof(line),
+                  "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s,%s,%.4f\n", s.t_s,
+                  s.X_WB_true.x, s.X_WB_true.y, s.X_WB_true.yaw, s.X_WB_est.x, s.X_WB_est.y,
+                  s.X_WB_est.yaw, c.v_mps, c.omega_radps, mission::toString(c.mode),
+                  c.has_reference ? std::to_string(c.d_m).c_str() : "",
+                  c.has_reference ? std::to_string(c.theta_err_rad).c_str() : "", s.d_true_m);
     os << line;
   }
   return os.str();
@@ -126,11 +139,9 @@ void polyline(cv::Mat& img, const Axes& a, const std::vector<cv::Point2d>& pts, 
     cv::polylines(img, std::vector<std::vector<cv::Point>>{p}, false, c, thickness, cv::LINE_AA);
 }
 
-}  // namespace
-
-cv::Mat trajectoryPlot(const Scenario& sc, const MissionResult& r) {
-  cv::Mat img(560, 1200, CV_8UC3, cv::Scalar(255, 255, 255));
-  // Left: the floor, equal scale on both axes.
+/// Axes over the floor with equal scale on both axes, holding the marks, solids and the run.
+Axes floorAxes(const sim::Scenario& sc, const sim::RunResult& r, const cv::Rect& box,
+               double* span) {
   double xmin = 1e9, xmax = -1e9, ymin = 1e9, ymax = -1e9;
   auto grow = [&](double x, double y, double m) {
     xmin = std::min(xmin, x - m);
@@ -141,21 +152,21 @@ cv::Mat trajectoryPlot(const Scenario& sc, const MissionResult& r) {
   for (const auto& m : sc.world.marks) grow(m.X_WK.x, m.X_WK.y, m.boundingRadius() + 0.3);
   for (const auto& s : r.samples) grow(s.X_WB_true.x, s.X_WB_true.y, 0.5);
   for (const auto& s : sc.world.solids) {
-    const double reach = s.shape == drivers::sim::Solid::Shape::kCylinder
+    const double reach = s.shape == sim::Solid::Shape::kCylinder
                              ? s.radius_m
                              : 0.5 * std::hypot(s.size_m.x(), s.size_m.y());
     grow(s.X_WS.x, s.X_WS.y, reach + 0.2);
   }
-  const cv::Rect left(70, 40, 480, 460);
-  double span = std::max((xmax - xmin) / left.width, (ymax - ymin) / left.height);
+  *span = std::max((xmax - xmin) / box.width, (ymax - ymin) / box.height);
   const double cx = 0.5 * (xmin + xmax), cy = 0.5 * (ymin + ymax);
-  Axes a{left, cx - 0.5 * span * left.width, cx + 0.5 * span * left.width,
-         cy - 0.5 * span * left.height, cy + 0.5 * span * left.height};
-  const double step = span * left.width > 8 ? 2.0 : (span * left.width > 3 ? 1.0 : 0.5);
-  drawAxes(img, a, "path in the world frame (m)", "x_W [m]", "y_W", step, step);
-  for (const auto& m : sc.world.marks) {
-    const cv::Scalar orange(30, 120, 235);
-    if (m.shape == drivers::sim::FloorMark::Shape::kRing) {
+  return {box, cx - 0.5 * *span * box.width, cx + 0.5 * *span * box.width,
+          cy - 0.5 * *span * box.height, cy + 0.5 * *span * box.height};
+}
+
+void drawMarks(cv::Mat& img, const Axes& a, double span, const sim::World& world) {
+  const cv::Scalar orange(30, 120, 235);
+  for (const auto& m : world.marks) {
+    if (m.shape == sim::FloorMark::Shape::kRing) {
       const int ro = static_cast<int>(m.outer_radius_m / span),
                 ri = static_cast<int>(m.inner_radius_m / span);
       cv::circle(img, a.map(m.X_WK.x, m.X_WK.y), std::max(ro, 2), orange, std::max(1, ro - ri),
@@ -168,21 +179,34 @@ cv::Mat trajectoryPlot(const Scenario& sc, const MissionResult& r) {
                std::max(2, static_cast<int>(m.width_m / span)), cv::LINE_AA);
     }
   }
-  for (const auto& s : sc.world.solids) {
+}
+
+void drawSolids(cv::Mat& img, const Axes& a, double span, const sim::World& world) {
+  for (const auto& s : world.solids) {
     cv::Scalar c(s.color[2], s.color[1], s.color[0]);
-    if (s.shape == drivers::sim::Solid::Shape::kCylinder) {
+    if (s.shape == sim::Solid::Shape::kCylinder) {
       cv::circle(img, a.map(s.X_WS.x, s.X_WS.y), static_cast<int>(s.radius_m / span), c,
                  cv::FILLED);
-    } else {
-      std::vector<cv::Point> poly;
-      for (int k = 0; k < 4; ++k) {
-        const double sx = (k == 0 || k == 3) ? -0.5 : 0.5, sy = k < 2 ? -0.5 : 0.5;
-        const Eigen::Vector2d p = s.X_WS.apply({sx * s.size_m.x(), sy * s.size_m.y()});
-        poly.push_back(a.map(p.x(), p.y()));
-      }
-      cv::fillConvexPoly(img, poly, c);
+      continue;
     }
+    std::vector<cv::Point> poly;
+    for (int k = 0; k < 4; ++k) {
+      const double sx = (k == 0 || k == 3) ? -0.5 : 0.5, sy = k < 2 ? -0.5 : 0.5;
+      const Eigen::Vector2d p = s.X_WS.apply({sx * s.size_m.x(), sy * s.size_m.y()});
+      poly.push_back(a.map(p.x(), p.y()));
+    }
+    cv::fillConvexPoly(img, poly, c);
   }
+}
+
+void drawFloorPanel(cv::Mat& img, const sim::Scenario& sc, const sim::RunResult& r) {
+  const cv::Rect left(70, 40, 480, 460);
+  double span = 1.0;
+  const Axes a = floorAxes(sc, r, left, &span);
+  const double step = span * left.width > 8 ? 2.0 : (span * left.width > 3 ? 1.0 : 0.5);
+  drawAxes(img, a, "path in the world frame (m)", "x_W [m]", "y_W", step, step);
+  drawMarks(img, a, span, sc.world);
+  drawSolids(img, a, span, sc.world);
   std::vector<cv::Point2d> truth, est;
   for (const auto& s : r.samples) {
     truth.emplace_back(s.X_WB_true.x, s.X_WB_true.y);
@@ -197,37 +221,42 @@ cv::Mat trajectoryPlot(const Scenario& sc, const MissionResult& r) {
   cv::putText(img, "true path (blue), odometry (pink), start (green), stop (red)",
               cv::Point(left.x, left.y + left.height + 52), cv::FONT_HERSHEY_SIMPLEX, 0.4,
               cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+}
 
-  // Right: heading and lateral error against time.
+/// Heading and lateral error against time, as the paper's Fig. 8-9.
+void drawTimePanels(cv::Mat& img, const sim::RunResult& r) {
   const double t1 = r.samples.empty() ? 1.0 : std::max(1.0, r.samples.back().t_s);
   const double tstep = t1 > 60 ? 10.0 : (t1 > 20 ? 5.0 : 2.0);
-  double hmin = -10, hmax = 10;
+  double hmin = -10, hmax = 10, dmax = 0.05;
+  std::vector<cv::Point2d> ht, he, dt, de;
   for (const auto& s : r.samples) {
     hmin = std::min(hmin, rad2deg(s.X_WB_true.yaw) - 10);
     hmax = std::max(hmax, rad2deg(s.X_WB_true.yaw) + 10);
-  }
-  Axes h{cv::Rect(690, 40, 480, 200), 0.0, t1, hmin, hmax};
-  drawAxes(img, h, "heading (deg), true (blue) and odometry (pink)", "t [s]", "deg", tstep,
-           hmax - hmin > 120 ? 45.0 : 15.0);
-  std::vector<cv::Point2d> ht, he, dt, de;
-  double dmax = 0.05;
-  for (const auto& s : r.samples) {
     ht.emplace_back(s.t_s, rad2deg(s.X_WB_true.yaw));
     he.emplace_back(s.t_s, rad2deg(s.X_WB_est.yaw));
-    if (s.has_truth) {
-      dt.emplace_back(s.t_s, s.d_true_m);
-      dmax = std::max(dmax, std::abs(s.d_true_m));
-    }
-    if (s.has_reference) de.emplace_back(s.t_s, s.d_m);
+    dt.emplace_back(s.t_s, s.d_true_m);
+    dmax = std::max(dmax, std::abs(s.d_true_m));
+    if (s.cycle.has_reference) de.emplace_back(s.t_s, s.cycle.d_m);
   }
+  const Axes h{cv::Rect(690, 40, 480, 200), 0.0, t1, hmin, hmax};
+  drawAxes(img, h, "heading (deg), true (blue) and odometry (pink)", "t [s]", "deg", tstep,
+           hmax - hmin > 120 ? 45.0 : 15.0);
   polyline(img, h, ht, cv::Scalar(180, 60, 20), 3);
   polyline(img, h, he, cv::Scalar(160, 160, 255), 1);
   dmax = std::ceil(dmax * 20.0) / 20.0;
-  Axes d{cv::Rect(690, 300, 480, 200), 0.0, t1, -dmax, dmax};
-  drawAxes(img, d, "lateral error (m), truth (blue) and estimate (pink)", "t [s]", "m", tstep,
+  const Axes d{cv::Rect(690, 300, 480, 200), 0.0, t1, -dmax, dmax};
+  drawAxes(img, d, "lateral error (m), true path (blue) and estimate (pink)", "t [s]", "m", tstep,
            dmax > 0.2 ? 0.1 : 0.05);
   polyline(img, d, dt, cv::Scalar(180, 60, 20), 3);
   polyline(img, d, de, cv::Scalar(160, 160, 255), 1);
+}
+
+}  // namespace
+
+cv::Mat trajectoryPlot(const sim::Scenario& sc, const sim::RunResult& r) {
+  cv::Mat img(560, 1200, CV_8UC3, cv::Scalar(255, 255, 255));
+  drawFloorPanel(img, sc, r);
+  drawTimePanels(img, r);
   return img;
 }
 

@@ -13,7 +13,7 @@ faults:
   camera_noise_sigma: 2.0
 start: {xy: [0.0, 0.0], yaw_deg: 0.0, arm_pose: navigate}
 task:
-  goal_ring: station_b        # stop with this ring 60 cm ahead of the front edge
+  goal_station: station_b     # stop with its ring 60 cm ahead of the front edge (config/site.yaml)
   max_time_s: 90
 world:
   floor: {color_rgb: [128, 128, 124], texture_amplitude: 10, texture_cell_m: 0.02}

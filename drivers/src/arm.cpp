@@ -2,6 +2,8 @@
 
 #include <kdl/chain.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
+#include <stdexcept>
+#include <string>
 
 #include "mmh/common/geometry.hpp"
 
@@ -98,7 +100,16 @@ ArmModel ArmModel::load(const ConfigNode& node) {
 
 int ArmModel::dof() const { return static_cast<int>(chain_->chain.getNrOfJoints()); }
 
+void ArmModel::checkSize(const Eigen::VectorXd& q, const char* what) const {
+  if (q.size() != dof()) {
+    throw std::invalid_argument(std::string(what) + ": joint vector has " +
+                                std::to_string(q.size()) + " values, the arm has " +
+                                std::to_string(dof()) + " joints");
+  }
+}
+
 Eigen::Isometry3d ArmModel::forward(const Eigen::VectorXd& q) const {
+  checkSize(q, "ArmModel::forward");
   KDL::ChainFkSolverPos_recursive fk(chain_->chain);
   KDL::JntArray jq(chain_->chain.getNrOfJoints());
   for (unsigned i = 0; i < jq.rows(); ++i) jq(i) = q[i];
@@ -111,6 +122,15 @@ Eigen::VectorXd ArmModel::namedPose(const std::string& name) const {
   const auto it = named_.find(name);
   if (it == named_.end()) throw InputError("arm: unknown named pose '" + name + "'");
   return it->second;
+}
+
+RobotDescription loadRobotFile(const std::string& path) {
+  const ConfigNode root = ConfigNode::loadFile(path);
+  RobotDescription r;
+  r.base = loadBaseConfig(root.child("base"));
+  r.arm = ArmModel::load(root.child("arm"));
+  root.finish();
+  return r;
 }
 
 }  // namespace mmh::drivers

@@ -11,6 +11,7 @@
 #include <fstream>
 
 #include "mmh/common/error.hpp"
+#include "mmh/common/io.hpp"
 
 namespace mmh::mapping {
 
@@ -27,11 +28,11 @@ ObstacleMap::~ObstacleMap() = default;
 ObstacleMap::ObstacleMap(ObstacleMap&&) noexcept = default;
 ObstacleMap& ObstacleMap::operator=(ObstacleMap&&) noexcept = default;
 
-void ObstacleMap::insertGroundPoints(const std::vector<Eigen::Vector2d>& p_WQ,
-                                     const Eigen::Vector3d& p_WC) {
+void ObstacleMap::insertGroundPoints(const std::vector<Eigen::Vector2d>& p_OQ,
+                                     const Eigen::Vector3d& p_OC) {
   octomap::Pointcloud scan;
   const auto z = static_cast<float>(impl_->options.obstacle_height_m);
-  for (const auto& p : p_WQ) {
+  for (const auto& p : p_OQ) {
     const auto x = static_cast<float>(p.x()), y = static_cast<float>(p.y());
     impl_->cloud.push_back(pcl::PointXYZ(x, y, z));
     scan.push_back(x, y, z);
@@ -39,8 +40,8 @@ void ObstacleMap::insertGroundPoints(const std::vector<Eigen::Vector2d>& p_WQ,
   // discretize: one ray per end cell, much cheaper for dense ground points.
   impl_->tree.insertPointCloud(
       scan,
-      octomap::point3d(static_cast<float>(p_WC.x()), static_cast<float>(p_WC.y()),
-                       static_cast<float>(p_WC.z())),
+      octomap::point3d(static_cast<float>(p_OC.x()), static_cast<float>(p_OC.y()),
+                       static_cast<float>(p_OC.z())),
       -1.0, false, true);
   // FCL and queries on inner nodes need them up to date (lazy evaluation leaves the root free).
   impl_->tree.updateInnerOccupancy();
@@ -48,8 +49,8 @@ void ObstacleMap::insertGroundPoints(const std::vector<Eigen::Vector2d>& p_WQ,
 
 std::size_t ObstacleMap::cloudSize() const { return impl_->cloud.size(); }
 
-bool ObstacleMap::occupied(const Eigen::Vector3d& p_W) const {
-  const octomap::OcTreeNode* n = impl_->tree.search(p_W.x(), p_W.y(), p_W.z());
+bool ObstacleMap::occupied(const Eigen::Vector3d& p_O) const {
+  const octomap::OcTreeNode* n = impl_->tree.search(p_O.x(), p_O.y(), p_O.z());
   return n != nullptr && impl_->tree.isNodeOccupied(n);
 }
 
@@ -90,14 +91,6 @@ OccupancySlice ObstacleMap::slice() const {
   return s;
 }
 
-namespace {
-void commit(const std::string& tmp, const std::string& path) {
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw InputError(path + ": cannot write file: " + ec.message());
-}
-}  // namespace
-
 void ObstacleMap::writePcd(const std::string& path) const {
   const std::string tmp = path + ".tmp";
   if (impl_->cloud.empty()) throw InputError(path + ": cannot write PCD of an empty cloud");
@@ -108,13 +101,13 @@ void ObstacleMap::writePcd(const std::string& path) const {
     rc = -1;
   }
   if (rc != 0) throw InputError(path + ": cannot write PCD file");
-  commit(tmp, path);
+  replaceFile(tmp, path);
 }
 
 void ObstacleMap::writeBt(const std::string& path) const {
   const std::string tmp = path + ".tmp";
   if (!impl_->tree.writeBinaryConst(tmp)) throw InputError(path + ": cannot write OctoMap file");
-  commit(tmp, path);
+  replaceFile(tmp, path);
 }
 
 void ObstacleMap::writeSlice(const std::string& stem) const {
@@ -130,7 +123,7 @@ void ObstacleMap::writeSlice(const std::string& stem) const {
     }
     if (!out.flush()) throw InputError(pgm + ": write failed");
   }
-  commit(pgm + ".tmp", pgm);
+  replaceFile(pgm + ".tmp", pgm);
   {
     std::ofstream out(yaml + ".tmp");
     if (!out) throw InputError(yaml + ": cannot write file");
@@ -141,7 +134,7 @@ void ObstacleMap::writeSlice(const std::string& stem) const {
         << "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
     if (!out.flush()) throw InputError(yaml + ": write failed");
   }
-  commit(yaml + ".tmp", yaml);
+  replaceFile(yaml + ".tmp", yaml);
 }
 
 }  // namespace mmh::mapping

@@ -102,6 +102,17 @@ std::optional<cv::Point2d> GroundProjector::pointToPixel(const Eigen::Vector3d& 
   return cv::Point2d(k_.fx * x + k_.cx, k_.fy * y + k_.cy);
 }
 
+double polygonArea(const std::vector<Eigen::Vector2d>& polygon) {
+  double a2 = 0.0;
+  const std::size_t n = polygon.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d& p = polygon[i];
+    const Eigen::Vector2d& q = polygon[(i + 1) % n];
+    a2 += p.x() * q.y() - q.x() * p.y();
+  }
+  return 0.5 * std::abs(a2);
+}
+
 Eigen::Vector2d polygonCentroid(const std::vector<Eigen::Vector2d>& polygon) {
   double a2 = 0.0;
   Eigen::Vector2d c = Eigen::Vector2d::Zero();

@@ -26,6 +26,16 @@ LandmarkOptions loadLandmarkOptions(const ConfigNode& node) {
   return o;
 }
 
+PerceptionConfig loadPerceptionFile(const std::string& path) {
+  const ConfigNode root = ConfigNode::loadFile(path);
+  PerceptionConfig c;
+  c.landmarks = loadLandmarkOptions(root.child("landmarks"));
+  const std::string m = root.choice("projection_model", {"exact", "paper"});
+  c.projection = m == "paper" ? ProjectionModel::kPaper : ProjectionModel::kExact;
+  root.finish();
+  return c;
+}
+
 const char* toString(LandmarkType t) { return t == LandmarkType::kRing ? "ring" : "strip"; }
 
 LandmarkDetector::LandmarkDetector(const LandmarkOptions& options) : options_(options) {
@@ -60,6 +70,9 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr,
     // the image CoG instead is biased towards the near end by perspective.
     if (blob.contour.empty() || !projector.pixelsToGround(blob.contour, &floor_polygon_)) continue;
     lm.p_BK = polygonCentroid(floor_polygon_);
+    if (lm.type == LandmarkType::kRing) {
+      lm.outer_radius_m = std::sqrt(polygonArea(floor_polygon_) / kPi);
+    }
     if (lm.type == LandmarkType::kStrip) {
       // §III.B: the CoG and a point offset along the principal axis, both projected to the floor.
       const double offset = options_.axis_offset_fraction * blob.major_length_px;

@@ -9,8 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "mmh/common/geometry.hpp"
-#include "mmh/drivers/sim/renderer.hpp"
-#include "scenario.hpp"
+#include "mmh/sim/renderer.hpp"
 
 namespace mmh::app {
 namespace {
@@ -35,13 +34,13 @@ TEST(Perceive, CameraFileImageAndJsonAgreeWithGroundTruth) {
       {0.5, -30}, {0.5, 0}, {0.5, 25}, {1.0, -30}, {1.0, 0}, {1.0, 25},
       {1.5, -30}, {1.5, 0}, {1.5, 25}, {1.8, 90},  {1.8, 75}};
   for (const auto& [ahead, yaw_deg] : cases) {
-    drivers::sim::World w;
-    drivers::sim::FloorMark m;
+    sim::World w;
+    sim::FloorMark m;
     m.X_WK = {cam.X_BC.translation().x() + ahead, 0.05, deg2rad(yaw_deg)};
     m.length_m = 0.30;
     m.width_m = 0.05;
     w.marks.push_back(m);
-    drivers::sim::Renderer r(w);
+    sim::Renderer r(w);
     cv::Mat img;
     r.render(cam.X_BC, cam.intrinsics, 2.0, 3, 0, img);  // B = W
     const std::string png = (dir / "frame.png").string();

@@ -49,9 +49,13 @@ sed 's/v_max_mps: 0.40 /v_max_mps: 40.0 /' "$TMP/config/navigation.yaml" >"$TMP/
 sed 's#navigation_file: ../navigation.yaml#navigation_file: ../nav_bad.yaml#' "$S/straight.yaml" >"$S/bad_nav.yaml"
 expect out_of_range 2 "nav_bad.yaml:[0-9]+: path_following.v_max_mps: must be in" -- "$MMH" run "$S/bad_nav.yaml" --out "$TMP/o"
 
-sed 's/goal_ring: station_b/goal_ring: station_z/' "$S/straight.yaml" >"$S/bad_goal.yaml"
-expect bad_goal 2 "task.goal_ring: no ring mark named 'station_z'" -- "$MMH" run "$S/bad_goal.yaml" --out "$TMP/o"
+sed 's/goal_station: station_b/goal_station: station_z/' "$S/straight.yaml" >"$S/bad_goal.yaml"
+expect bad_goal 2 "straight.yaml|bad_goal.yaml:[0-9]+: task.goal_station: no station 'station_z' in the site" -- "$MMH" run "$S/bad_goal.yaml" --out "$TMP/o"
 [ ! -e "$TMP/o/summary.json" ] && { echo "ok   no_output_on_bad_input"; pass=$((pass + 1)); } || { echo "FAIL no_output_on_bad_input"; fail=$((fail + 1)); }
+
+sed 's/ring_outer_radius_m: 0.17/ring_outer_radius_m: 0.13/' "$TMP/config/site.yaml" >"$TMP/config/site_bad.yaml"
+sed 's#^seed: 1#seed: 1\nsite_file: ../site_bad.yaml#' "$S/straight.yaml" >"$S/bad_site.yaml"
+expect ambiguous_codes 2 "site_bad.yaml:[0-9]+: stations: rings of 'station_a' and 'station_b' are too close" -- "$MMH" run "$S/bad_site.yaml" --out "$TMP/o"
 
 # No strip marks to follow: the robot searches, gives up, and the command says the mission failed.
 grep -v "type: strip" "$S/straight.yaml" >"$S/no_marks.yaml"
@@ -92,6 +96,24 @@ expect replay_missing 2 "nope.avi: no such video file" -- "$MMH" replay "$TMP/no
 
 sed 's/hfov_deg: 48.0/hfov_deg: 200.0/' "$TMP/config/perceive_camera.yaml" >"$TMP/config/cam_fov.yaml"
 expect impossible_fov 2 "cam_fov.yaml:[0-9]+: camera.hfov_deg: impossible field of view" -- "$MMH" perceive "$FRAME" --camera "$TMP/config/cam_fov.yaml" --out "$TMP/p3"
+
+# The intrinsics from a ROS camera_info file (as camera_calibration writes it).
+cat >"$TMP/config/ost.yaml" <<'EOF2'
+image_width: 640
+image_height: 480
+camera_name: eye_in_hand
+camera_matrix: {rows: 3, cols: 3, data: [718.6, 0, 320, 0, 718.6, 240, 0, 0, 1]}
+distortion_model: plumb_bob
+distortion_coefficients: {rows: 1, cols: 5, data: [0, 0, 0, 0, 0]}
+rectification_matrix: {rows: 3, cols: 3, data: [1, 0, 0, 0, 1, 0, 0, 0, 1]}
+projection_matrix: {rows: 3, cols: 4, data: [718.6, 0, 320, 0, 0, 718.6, 240, 0, 0, 0, 1, 0]}
+EOF2
+printf 'camera:\n  camera_info: ost.yaml\npose_in_base: {xyz: [0.397897, 0.0, 1.785], rpy_deg: [0, 62, 0]}\n' >"$TMP/config/cam_ros.yaml"
+expect perceive_camera_info 0 "landmark" -- "$MMH" perceive "$FRAME" --camera "$TMP/config/cam_ros.yaml" --perception "$TMP/config/perception.yaml" --out "$TMP/p4"
+if grep -q '"type": "strip"' "$TMP/p4/detections.json"; then echo "ok   camera_info_detections"; pass=$((pass + 1)); else echo "FAIL camera_info_detections"; fail=$((fail + 1)); fi
+sed 's/plumb_bob/fisheye/' "$TMP/config/ost.yaml" >"$TMP/config/ost_bad.yaml"
+sed 's/ost.yaml/ost_bad.yaml/' "$TMP/config/cam_ros.yaml" >"$TMP/config/cam_ros_bad.yaml"
+expect camera_info_bad 2 "ost_bad.yaml:[0-9]+: distortion_model: must be plumb_bob" -- "$MMH" perceive "$FRAME" --camera "$TMP/config/cam_ros_bad.yaml" --out "$TMP/p5"
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -3,27 +3,26 @@
 #include <gtest/gtest.h>
 
 #include "mmh/common/geometry.hpp"
-#include "mmh/drivers/sim/renderer.hpp"
-#include "scenario.hpp"
+#include "mmh/sim/renderer.hpp"
 
 namespace mmh::perception {
 namespace {
 
-using drivers::sim::FloorMark;
+using sim::FloorMark;
 
 struct Rig {
   CameraIntrinsics k;
   Eigen::Isometry3d X_BC;
   LandmarkOptions options;
   Rig() {
-    k = app::loadCameraFile(std::string(MMH_CONFIG_DIR) + "/camera.yaml").atZoom(1.0);
+    k = loadCameraFile(std::string(MMH_CONFIG_DIR) + "/camera.yaml").atZoom(1.0);
     X_BC = makePose({0.3979, 0.0, 1.785}, 0, deg2rad(62), 0) * opticalInBody();
-    options = app::loadPerceptionFile(std::string(MMH_CONFIG_DIR) + "/perception.yaml", nullptr);
+    options = loadPerceptionFile(std::string(MMH_CONFIG_DIR) + "/perception.yaml").landmarks;
   }
   /// Renders the world (B = W) and runs the detector.
   /// Different `frame` values give different sensor noise.
-  std::vector<Landmark> see(const drivers::sim::World& world, uint64_t frame = 0) {
-    drivers::sim::Renderer r(world);
+  std::vector<Landmark> see(const sim::World& world, uint64_t frame = 0) {
+    sim::Renderer r(world);
     cv::Mat img;
     r.render(X_BC, k, 2.0, 1, frame, img);
     LandmarkDetector det(options);
@@ -65,7 +64,7 @@ TEST(Landmarks, StripCentreWithin2cmAndOrientationWithin1Degree) {
       for (double lateral : {-0.25, 0.0, 0.3}) {
         const FloorMark m = strip(rig.X_BC.translation().x() + ahead, lateral, yaw);
         if (!inView(rig, m)) continue;
-        drivers::sim::World w;
+        sim::World w;
         w.marks.push_back(m);
         const auto lms = rig.see(w, static_cast<uint64_t>(n));
         ASSERT_EQ(lms.size(), 1u) << "ahead " << ahead << " yaw " << yaw << " lat " << lateral;
@@ -89,7 +88,7 @@ TEST(Landmarks, StripCentreWithin2cmAndOrientationWithin1Degree) {
 
 TEST(Landmarks, RingByRoundnessAndOneHoleStripByAspectRatio) {
   Rig rig;
-  drivers::sim::World w;
+  sim::World w;
   FloorMark ring;
   ring.shape = FloorMark::Shape::kRing;
   ring.X_WK = {1.6, -0.2, 0.0};
@@ -125,7 +124,7 @@ TEST(Landmarks, HsiBandHoldsFromDimToBrightLight) {
   // at 50% and at 130% of the configured light.
   Rig rig;
   for (const double light : {0.5, 0.75, 1.0, 1.3}) {
-    drivers::sim::World w;
+    sim::World w;
     w.illumination = light;
     w.marks.push_back(strip(1.4, 0.1, 20.0));
     FloorMark ring;
@@ -144,7 +143,7 @@ TEST(Landmarks, HsiBandHoldsFromDimToBrightLight) {
 
 TEST(Landmarks, GreyFloorAloneGivesNothing) {
   Rig rig;
-  EXPECT_TRUE(rig.see(drivers::sim::World{}).empty());
+  EXPECT_TRUE(rig.see(sim::World{}).empty());
 }
 
 }  // namespace

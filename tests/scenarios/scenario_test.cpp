@@ -1,14 +1,15 @@
 // Closed-loop scenario tests: every shipped scenario, judged by the simulator's ground truth.
-#include "scenario.hpp"
+#include "mmh/sim/scenario.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 
-#include "mission.hpp"
+#include "mmh/sim/run.hpp"
 
-namespace mmh::app {
+namespace mmh::sim {
 namespace {
 
 std::string scenarioPath(const std::string& name) {
@@ -19,24 +20,24 @@ class ShippedScenario : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ShippedScenario, ArrivesWithoutCollisionOnThePathAndStopsAtTheRing) {
   const Scenario sc = loadScenario(scenarioPath(GetParam()));
-  const MissionResult r = runMission(sc);
+  const RunResult r = runScenario(sc);
   EXPECT_TRUE(r.success) << r.outcome;
   EXPECT_EQ(r.collisions, 0);
-  EXPECT_LE(std::abs(r.stop_error_m), 0.05);
-  EXPECT_LE(std::abs(r.stop_lateral_offset_m), 0.05);
-  // Lateral error from ground truth once the first mark is acquired. offset_start begins 0.2 m off
+  EXPECT_LE(std::abs(r.scores.stop_error_m), 0.05);
+  EXPECT_LE(std::abs(r.scores.stop_lateral_offset_m), 0.05);
+  // Lateral error of the true pose from the true path, every sample. offset_start begins 0.2 m off
   // the path, so its acquisition transient is judged separately (below) and its tracking after it.
   if (GetParam() == "offset_start") {
-    EXPECT_LE(r.settled_rms_lateral_error_m, 0.03);
+    EXPECT_LE(r.scores.settled_rms_lateral_error_m, 0.03);
   } else {
-    EXPECT_LE(r.rms_lateral_error_m, 0.03);
+    EXPECT_LE(r.scores.rms_lateral_error_m, 0.03);
   }
   EXPECT_GT(r.marks_seen, 8);
-  RecordProperty("rms_lateral_error_m", std::to_string(r.rms_lateral_error_m));
-  RecordProperty("stop_error_m", std::to_string(r.stop_error_m));
+  RecordProperty("rms_lateral_error_m", std::to_string(r.scores.rms_lateral_error_m));
+  RecordProperty("stop_error_m", std::to_string(r.scores.stop_error_m));
 }
 
-const std::vector<std::string> kShipped = {"straight", "turn90", "offset_start"};
+const std::vector<std::string> kShipped = {"straight", "turn90", "offset_start", "two_stations"};
 
 INSTANTIATE_TEST_SUITE_P(All, ShippedScenario, ::testing::ValuesIn(kShipped));
 
@@ -53,7 +54,7 @@ TEST(ShippedScenarios, EveryScenarioFileIsUnderTest) {
 }
 
 TEST(OffsetStart, ConvergesOntoThePathWithinTwoAndAHalfMetres) {
-  const MissionResult r = runMission(loadScenario(scenarioPath("offset_start")));
+  const RunResult r = runScenario(loadScenario(scenarioPath("offset_start")));
   ASSERT_TRUE(r.success);
   // From 0.2 m and 15 deg off: within 3 cm of the path after at most 2.5 m of travel.
   double travelled = 0;
@@ -62,7 +63,7 @@ TEST(OffsetStart, ConvergesOntoThePathWithinTwoAndAHalfMetres) {
     const auto& a = r.samples[i - 1].X_WB_true;
     const auto& b = r.samples[i].X_WB_true;
     travelled += std::hypot(b.x - a.x, b.y - a.y);
-    if (r.samples[i].has_truth && std::abs(r.samples[i].d_true_m) < 0.03) {
+    if (std::abs(r.samples[i].d_true_m) < 0.03) {
       converged = true;
       break;
     }
@@ -73,20 +74,72 @@ TEST(OffsetStart, ConvergesOntoThePathWithinTwoAndAHalfMetres) {
 
 TEST(Determinism, SameScenarioTwiceGivesTheSameRun) {
   const Scenario sc = loadScenario(scenarioPath("straight"));
-  const MissionResult a = runMission(sc), b = runMission(sc);
+  const RunResult a = runScenario(sc), b = runScenario(sc);
   ASSERT_EQ(a.samples.size(), b.samples.size());
   EXPECT_EQ(a.final_pose.x, b.final_pose.x);
   EXPECT_EQ(a.final_pose.y, b.final_pose.y);
   EXPECT_EQ(a.final_pose.yaw, b.final_pose.yaw);
-  EXPECT_EQ(a.rms_lateral_error_m, b.rms_lateral_error_m);
+  EXPECT_EQ(a.scores.rms_lateral_error_m, b.scores.rms_lateral_error_m);
 }
 
 TEST(Scenario, LoadingIsStrict) { EXPECT_THROW(loadScenario("/nonexistent.yaml"), InputError); }
 
-}  // namespace
-}  // namespace mmh::app
+TEST(TwoStations, PassesTheRingOfAnotherStationAndStopsAtTheNamedOne) {
+  const Scenario sc = loadScenario(scenarioPath("two_stations"));
+  const RunResult r = runScenario(sc);
+  ASSERT_TRUE(r.success) << r.outcome;
+  const FloorMark* a = sc.world.findMark("station_a");
+  const FloorMark* b = sc.world.findMark("station_b");
+  // Ground truth: the robot drove over station A's ring and stopped 60 cm before station B's.
+  EXPECT_GT(r.final_pose.x, a->X_WK.x + 1.0);
+  EXPECT_NEAR(b->X_WK.x - r.final_pose.x - sc.robot.base.frontEdgeX(), 0.60, 0.05);
+  // Both rings were seen and told apart by their size.
+  ASSERT_EQ(r.rings.size(), 2u);
+  EXPECT_EQ(r.rings[0].station, "station_a");
+  EXPECT_NEAR(r.rings[0].outer_radius_m, a->outer_radius_m, 0.01);
+  EXPECT_EQ(r.rings[1].station, "station_b");
+  EXPECT_NEAR(r.rings[1].outer_radius_m, b->outer_radius_m, 0.01);
+}
 
-namespace mmh::app {
+TEST(TwoStations, SentToTheFirstStationItStopsThere) {
+  Scenario sc = loadScenario(scenarioPath("two_stations"));
+  sc.task.goal_station = "station_a";
+  const RunResult r = runScenario(sc);
+  ASSERT_TRUE(r.success) << r.outcome;
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_LE(std::abs(r.scores.stop_error_m), 0.05);
+  EXPECT_LT(r.final_pose.x, sc.world.findMark("station_a")->X_WK.x);
+}
+
+TEST(Scenario, AGoalRingDrawnWithTheWrongCodeIsRefused) {
+  const std::string dir = ::testing::TempDir() + "/mmh_scenario_code";
+  std::filesystem::create_directories(dir);
+  for (const char* f : {"robot", "camera", "perception", "navigation", "site", "mission"}) {
+    std::filesystem::copy_file(std::string(MMH_CONFIG_DIR) + "/" + f + ".yaml",
+                               dir + "/" + f + ".yaml",
+                               std::filesystem::copy_options::overwrite_existing);
+  }
+  std::filesystem::create_directories(dir + "/scenarios");
+  std::ifstream in(scenarioPath("straight"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  text.replace(text.find("outer_radius_m: 0.12"), 20, "outer_radius_m: 0.17");
+  std::ofstream(dir + "/scenarios/wrong_code.yaml") << text;
+  try {
+    loadScenario(dir + "/scenarios/wrong_code.yaml");
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("task.goal_station: the world's ring 'station_b' has outer "
+                                   "radius 0.17"),
+        std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace mmh::sim
+
+namespace mmh::sim {
 namespace {
 
 class SeedSweep : public ::testing::TestWithParam<std::tuple<std::string, int>> {};
@@ -94,46 +147,33 @@ class SeedSweep : public ::testing::TestWithParam<std::tuple<std::string, int>> 
 TEST_P(SeedSweep, OtherSeedsOfNoiseAndSlipStillArriveAndStopAtTheRing) {
   Scenario sc = loadScenario(scenarioPath(std::get<0>(GetParam())));
   sc.sim.seed = static_cast<uint64_t>(std::get<1>(GetParam()));
-  const MissionResult r = runMission(sc);
+  const RunResult r = runScenario(sc);
   EXPECT_TRUE(r.success) << r.outcome;
   EXPECT_EQ(r.collisions, 0);
-  EXPECT_LE(std::abs(r.stop_error_m), 0.05);
-  EXPECT_LE(r.settled_rms_lateral_error_m, 0.03);
+  EXPECT_LE(std::abs(r.scores.stop_error_m), 0.05);
+  EXPECT_LE(r.scores.settled_rms_lateral_error_m, 0.03);
 }
 
 INSTANTIATE_TEST_SUITE_P(All, SeedSweep,
-                         ::testing::Combine(::testing::Values("straight", "turn90", "offset_start"),
+                         ::testing::Combine(::testing::Values("straight", "turn90", "offset_start",
+                                                              "two_stations"),
                                             ::testing::Values(101, 202)));
 
-TEST(ProjectionModel, ThePapersEquationsTrackTheTurnWorseThanTheExactModel) {
-  // Eq. (4) is exact only on the centre row: in the turn the marks are seen off-centre and the
-  // lateral positions it reports are wrong by centimetres, so the robot tracks the path worse.
-  Scenario sc = loadScenario(scenarioPath("turn90"));
-  const MissionResult exact = runMission(sc);
-  sc.system.projection = perception::ProjectionModel::kPaper;
-  const MissionResult paper = runMission(sc);
-  EXPECT_TRUE(exact.success);
-  EXPECT_LT(exact.rms_lateral_error_m, 0.8 * paper.rms_lateral_error_m);
-  EXPECT_LT(exact.max_lateral_error_m, paper.max_lateral_error_m);
-  RecordProperty("exact_rms_m", std::to_string(exact.rms_lateral_error_m));
-  RecordProperty("paper_rms_m", std::to_string(paper.rms_lateral_error_m));
-}
-
 }  // namespace
-}  // namespace mmh::app
+}  // namespace mmh::sim
 
-namespace mmh::app {
+namespace mmh::sim {
 namespace {
 
 TEST(LensDistortion, RenderedAndUndistortedConsistentlyInTheClosedLoop) {
   // The renderer distorts with OpenCV's model, perception undistorts: the mission is unchanged.
   Scenario sc = loadScenario(scenarioPath("turn90"));
-  sc.system.camera.wide.distortion = {-0.15, 0.04, 0.0005, -0.0008, 0.0};
-  const MissionResult r = runMission(sc);
+  sc.robot.camera.wide.distortion = {-0.15, 0.04, 0.0005, -0.0008, 0.0};
+  const RunResult r = runScenario(sc);
   EXPECT_TRUE(r.success) << r.outcome;
-  EXPECT_LE(r.rms_lateral_error_m, 0.03);
-  EXPECT_LE(std::abs(r.stop_error_m), 0.05);
+  EXPECT_LE(r.scores.rms_lateral_error_m, 0.03);
+  EXPECT_LE(std::abs(r.scores.stop_error_m), 0.05);
 }
 
 }  // namespace
-}  // namespace mmh::app
+}  // namespace mmh::sim

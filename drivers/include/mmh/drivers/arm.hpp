@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mmh/common/config.hpp"
+#include "mmh/drivers/base.hpp"
 
 namespace mmh::drivers {
 
@@ -27,7 +28,7 @@ class ArmModel {
   ~ArmModel();
 
   int dof() const;
-  /// X_BE for joint angles q (rad), by KDL's forward kinematics.
+  /// X_BE for joint angles q (rad), by KDL's forward kinematics; q must have dof() values.
   Eigen::Isometry3d forward(const Eigen::VectorXd& q) const;
   /// X_BC = X_BE(q) * X_EC.
   Eigen::Isometry3d cameraPose(const Eigen::VectorXd& q) const { return forward(q) * X_EC_; }
@@ -38,6 +39,8 @@ class ArmModel {
   const Eigen::VectorXd& lower() const { return lower_; }
   const Eigen::VectorXd& upper() const { return upper_; }
   const Eigen::VectorXd& maxSpeed() const { return max_speed_; }
+  /// Programming error (std::invalid_argument with both sizes) when q does not fit the arm.
+  void checkSize(const Eigen::VectorXd& q, const char* what) const;
 
  private:
   struct Chain;
@@ -47,16 +50,34 @@ class ArmModel {
   std::map<std::string, Eigen::VectorXd> named_;
 };
 
+/// Joint angles (rad) as measured at a time.
+struct JointState {
+  Eigen::VectorXd q;
+  double stamp_s = 0.0;
+};
+
 /// A position-controlled manipulator.
 class Manipulator {
  public:
   virtual ~Manipulator() = default;
-  virtual Eigen::VectorXd joints() const = 0;
-  /// Moves every joint towards q at up to its speed limit; q is clamped to the limits.
+  /// The latest measured joint angles and their time stamp (same clock as camera frames).
+  virtual JointState state() const = 0;
+  Eigen::VectorXd joints() const { return state().q; }
+  /// Moves every joint towards q at up to its speed limit; q is clamped to the limits. A q of the
+  /// wrong size is a programming error (std::invalid_argument).
   virtual void commandJoints(const Eigen::VectorXd& q) = 0;
   /// True while the last command has not been reached.
   virtual bool moving() const = 0;
   virtual const ArmModel& model() const = 0;
 };
+
+/// config/robot.yaml: the base (`base:`) and the arm (`arm:`).
+struct RobotDescription {
+  BaseConfig base;
+  ArmModel arm;
+};
+
+/// Reads a robot file; InputError names the file, line and key.
+RobotDescription loadRobotFile(const std::string& path);
 
 }  // namespace mmh::drivers

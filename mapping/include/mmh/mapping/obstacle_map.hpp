@@ -18,7 +18,7 @@ struct ObstacleMapOptions {
 /// -1 unknown, 0 free, 100 occupied.
 struct OccupancySlice {
   double resolution_m = 0.05;
-  double origin_x_m = 0.0, origin_y_m = 0.0;  ///< world position of the bottom-left cell's corner
+  double origin_x_m = 0.0, origin_y_m = 0.0;  ///< position in O of the bottom-left cell's corner
   int width = 0, height = 0;
   std::vector<int8_t> cells;  ///< row-major, row 0 at the top
   int8_t at(int col, int row_from_top) const { return cells[row_from_top * width + col]; }
@@ -33,13 +33,14 @@ class ObstacleMap {
   ObstacleMap(ObstacleMap&&) noexcept;
   ObstacleMap& operator=(ObstacleMap&&) noexcept;
 
-  /// Obstacle ground points p_WQ (m, world frame) seen from the camera at p_WC: the rays from the
-  /// camera to the points clear free space, their end cells become occupied.
-  void insertGroundPoints(const std::vector<Eigen::Vector2d>& p_WQ, const Eigen::Vector3d& p_WC);
+  /// Obstacle ground points p_OQ (m, odometry frame O: on board, the only frame there is) seen from
+  /// the camera at p_OC: the rays from the camera to the points clear free space, their end cells
+  /// become occupied.
+  void insertGroundPoints(const std::vector<Eigen::Vector2d>& p_OQ, const Eigen::Vector3d& p_OC);
 
   std::size_t cloudSize() const;
-  /// True when the leaf holding the world point is occupied (after updating inner nodes).
-  bool occupied(const Eigen::Vector3d& p_W) const;
+  /// True when the leaf holding the point (frame O) is occupied (after updating inner nodes).
+  bool occupied(const Eigen::Vector3d& p_O) const;
   OccupancySlice slice() const;
 
   /// Writers in the formats their ecosystems read; each writes through a temporary file and a

@@ -3,18 +3,19 @@
 #include <string>
 
 #include "mmh/common/config.hpp"
+#include "mmh/common/geometry.hpp"
 
 namespace mmh::navigation {
 
 /// Parameters of eqs. (6)-(7).
 struct SteeringOptions {
-  double d_max_m = 0.30;         ///< lateral error at which steering saturates
-  double steer_max_rad = 0.70;   ///< theta_steerMax
-  double steer_gamma = 1.0;      ///< gamma of eq. (6)
-  double v_max_mps = 0.40;       ///< V_max
-  double v_min_mps = 0.05;       ///< V_min: the robot never stalls
-  double speed_gamma = 2.0;      ///< gamma of eq. (7)
-  double turn_gain_per_s = 1.5;  ///< omega = gain * theta_steer
+  double d_max_m = 0.30;                 ///< lateral error at which steering saturates
+  double steer_max_rad = deg2rad(40.0);  ///< theta_steerMax
+  double steer_gamma = 1.0;              ///< gamma of eq. (6)
+  double v_max_mps = 0.40;               ///< V_max
+  double v_min_mps = 0.05;               ///< V_min: the robot never stalls
+  double speed_gamma = 2.0;              ///< gamma of eq. (7)
+  double turn_gain_per_s = 2.0;          ///< omega = gain * theta_steer
   double omega_max_radps = 1.0;
 
   std::string validate() const;

@@ -47,5 +47,7 @@ class GroundProjector {
 
 /// Centroid (shoelace) of a polygon on the floor; the vertices' mean when the area vanishes.
 Eigen::Vector2d polygonCentroid(const std::vector<Eigen::Vector2d>& polygon);
+/// Unsigned area (shoelace) of a simple polygon, m^2 for a polygon on the floor.
+double polygonArea(const std::vector<Eigen::Vector2d>& polygon);
 
 }  // namespace mmh::perception

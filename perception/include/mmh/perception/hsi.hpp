@@ -21,10 +21,10 @@ void bgrToHsi(const cv::Mat& bgr, cv::Mat& hsi32f);
 /// A colour class as a box in HSI: hue interval [hue_min_deg, hue_max_deg] read counter-clockwise,
 /// so 340..20 wraps through 0; saturation above `sat_min`; intensity within [int_min, int_max].
 struct HsiBand {
-  double hue_min_deg = 0.0;
+  double hue_min_deg = 5.0;  ///< defaults: the orange of the marks (config/perception.yaml)
   double hue_max_deg = 45.0;
-  double sat_min = 0.35;
-  double int_min = 0.08;
+  double sat_min = 0.40;
+  double int_min = 0.10;
   double int_max = 1.0;
 
   /// Empty when valid, else what is wrong.

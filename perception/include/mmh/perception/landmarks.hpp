@@ -25,6 +25,15 @@ struct LandmarkOptions {
 
 LandmarkOptions loadLandmarkOptions(const ConfigNode& node);
 
+/// What config/perception.yaml holds: the `landmarks` section and `projection_model`.
+struct PerceptionConfig {
+  LandmarkOptions landmarks;
+  ProjectionModel projection = ProjectionModel::kExact;
+};
+
+/// Reads a perception file; InputError names the file, line and key.
+PerceptionConfig loadPerceptionFile(const std::string& path);
+
 enum class LandmarkType { kRing, kStrip };
 const char* toString(LandmarkType t);
 
@@ -35,6 +44,9 @@ struct Landmark {
   /// Strip only: the principal axis on the floor, angle from x_B (rad, in (-pi/2, pi/2]; a strip
   /// has no front, so the direction is known modulo pi).
   double orientation_B_rad = 0.0;
+  /// Ring only: radius of the disc with the area of the outer outline projected on the floor, m.
+  /// Rings of different stations differ in size; this is how they are told apart.
+  double outer_radius_m = 0.0;
 };
 
 /// The landmark pipeline of §III.A: weighted average filter, HSI band, opening and closing,

@@ -1,8 +1,8 @@
-#include "mmh/drivers/sim/world.hpp"
+#include "mmh/sim/world.hpp"
 
 #include <cmath>
 
-namespace mmh::drivers::sim {
+namespace mmh::sim {
 
 double FloorMark::boundingRadius() const {
   return shape == Shape::kRing ? outer_radius_m : 0.5 * std::hypot(length_m, width_m);
@@ -84,4 +84,4 @@ World loadWorld(const ConfigNode& node) {
   return w;
 }
 
-}  // namespace mmh::drivers::sim
+}  // namespace mmh::sim

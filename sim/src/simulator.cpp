@@ -1,4 +1,4 @@
-#include "mmh/drivers/sim/simulator.hpp"
+#include "mmh/sim/simulator.hpp"
 
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/distance.h>
@@ -6,13 +6,13 @@
 #include <algorithm>
 #include <cmath>
 
-namespace mmh::drivers::sim {
+namespace mmh::sim {
 
-class Simulator::SimCamera final : public Camera {
+class Simulator::SimCamera final : public drivers::Camera {
  public:
   explicit SimCamera(Simulator& s) : s_(s), zoom_(s.cam_cfg_.zoom_min) {}
-  bool grab(Frame& frame) override {
-    s_.renderer_.render(s_.X_WC(), intrinsics(), s_.cam_cfg_.noise_sigma, s_.options_.seed,
+  bool grab(drivers::Frame& frame) override {
+    s_.renderer_.render(s_.X_WC(), intrinsics(), s_.options_.camera_noise_sigma, s_.options_.seed,
                         s_.frames_++, frame.bgr);
     frame.stamp_s = s_.t_;
     frame.zoom = zoom_;
@@ -29,15 +29,15 @@ class Simulator::SimCamera final : public Camera {
   double zoom_;
 };
 
-class Simulator::SimBase final : public MobileBase {
+class Simulator::SimBase final : public drivers::MobileBase {
  public:
   explicit SimBase(Simulator& s) : s_(s) {}
   void command(double v, double w) override {
     s_.cmd_v_ = v;
     s_.cmd_w_ = w;
   }
-  Odometry odometry() const override {
-    Odometry o;
+  drivers::Odometry odometry() const override {
+    drivers::Odometry o;
     o.X_OB = s_.X_OB_;
     o.v_mps = 0.5 * (s_.wheel_l_ + s_.wheel_r_);
     o.omega_radps = (s_.wheel_r_ - s_.wheel_l_) / s_.base_cfg_.wheel_separation_m;
@@ -49,15 +49,16 @@ class Simulator::SimBase final : public MobileBase {
   Simulator& s_;
 };
 
-class Simulator::SimArm final : public Manipulator {
+class Simulator::SimArm final : public drivers::Manipulator {
  public:
   explicit SimArm(Simulator& s) : s_(s) {}
-  Eigen::VectorXd joints() const override { return s_.q_; }
+  drivers::JointState state() const override { return {s_.q_, s_.t_}; }
   void commandJoints(const Eigen::VectorXd& q) override {
+    s_.arm_model_.checkSize(q, "Simulator arm: commandJoints");
     s_.q_target_ = q.cwiseMax(s_.arm_model_.lower()).cwiseMin(s_.arm_model_.upper());
   }
   bool moving() const override { return (s_.q_target_ - s_.q_).cwiseAbs().maxCoeff() > 1e-6; }
-  const ArmModel& model() const override { return s_.arm_model_; }
+  const drivers::ArmModel& model() const override { return s_.arm_model_; }
 
  private:
   Simulator& s_;
@@ -69,7 +70,7 @@ struct Simulator::Collision {
   std::vector<std::string> names;
 };
 
-Simulator::Simulator(World world, const BaseConfig& base, const ArmModel& arm,
+Simulator::Simulator(World world, const drivers::BaseConfig& base, const drivers::ArmModel& arm,
                      const CameraConfig& camera, const SimOptions& options, const Pose2& X_WB0,
                      const Eigen::VectorXd& q0)
     : world_(std::move(world)),
@@ -87,6 +88,7 @@ Simulator::Simulator(World world, const BaseConfig& base, const ArmModel& arm,
       base_(std::make_unique<SimBase>(*this)),
       arm_(std::make_unique<SimArm>(*this)),
       collision_(std::make_unique<Collision>()) {
+  arm_model_.checkSize(q0, "Simulator: q0");
   collision_->robot_geom =
       std::make_shared<fcl::Boxd>(base_cfg_.length_m, base_cfg_.width_m, base_cfg_.height_m);
   for (const Solid& s : world_.solids) {
@@ -105,14 +107,22 @@ Simulator::Simulator(World world, const BaseConfig& base, const ArmModel& arm,
     collision_->solids.push_back(std::make_unique<fcl::CollisionObjectd>(g, X));
     collision_->names.push_back(s.name.empty() ? (s.is_station ? "station" : "obstacle") : s.name);
   }
+  in_contact_.assign(collision_->solids.size(), false);
   checkCollision();
 }
 
 Simulator::~Simulator() = default;
 
-Camera& Simulator::camera() { return *camera_; }
-MobileBase& Simulator::base() { return *base_; }
-Manipulator& Simulator::arm() { return *arm_; }
+drivers::Camera& Simulator::camera() { return *camera_; }
+drivers::MobileBase& Simulator::base() { return *base_; }
+drivers::Manipulator& Simulator::arm() { return *arm_; }
+
+bool Simulator::inCollision() const {
+  for (const bool c : in_contact_) {
+    if (c) return true;
+  }
+  return false;
+}
 
 Eigen::Isometry3d Simulator::X_WC() const {
   return X_WB_.to3d() * arm_model_.forward(q_) * arm_model_.X_EC() * options_.hand_eye_error;
@@ -160,7 +170,7 @@ void Simulator::step(double dt_s) {
 }
 
 namespace {
-fcl::Transform3d robotTransform(const Pose2& X_WB, const BaseConfig& b) {
+fcl::Transform3d robotTransform(const Pose2& X_WB, const drivers::BaseConfig& b) {
   fcl::Transform3d X = fcl::Transform3d::Identity();
   X.linear() = Eigen::AngleAxisd(X_WB.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   X.translation() = Eigen::Vector3d(X_WB.x, X_WB.y, 0.5 * b.height_m) +
@@ -171,22 +181,20 @@ fcl::Transform3d robotTransform(const Pose2& X_WB, const BaseConfig& b) {
 
 void Simulator::checkCollision() {
   const fcl::CollisionObjectd robot(collision_->robot_geom, robotTransform(X_WB_, base_cfg_));
-  bool now = false;
   for (std::size_t i = 0; i < collision_->solids.size(); ++i) {
     fcl::CollisionRequestd request;
     fcl::CollisionResultd result;
     fcl::collide(&robot, collision_->solids[i].get(), request, result);
-    if (result.isCollision()) {
-      now = true;
+    const bool now = result.isCollision();
+    if (now && !in_contact_[i]) {
+      ++collisions_;
       const std::string& n = collision_->names[i];
-      if (!in_collision_ &&
-          std::find(collided_with_.begin(), collided_with_.end(), n) == collided_with_.end()) {
+      if (std::find(collided_with_.begin(), collided_with_.end(), n) == collided_with_.end()) {
         collided_with_.push_back(n);
       }
     }
+    in_contact_[i] = now;
   }
-  if (now && !in_collision_) ++collisions_;
-  in_collision_ = now;
 }
 
 double Simulator::clearance() const {
@@ -201,4 +209,4 @@ double Simulator::clearance() const {
   return best;
 }
 
-}  // namespace mmh::drivers::sim
+}  // namespace mmh::sim

@@ -7,9 +7,9 @@
 #include <vector>
 
 #include "mmh/common/camera_model.hpp"
-#include "mmh/drivers/sim/world.hpp"
+#include "mmh/sim/world.hpp"
 
-namespace mmh::drivers::sim {
+namespace mmh::sim {
 
 /// Ray-casts the camera's view of the world: one ray per pixel through the (distorted) pinhole,
 /// against the floor with its marks, boxes and cylinders. Deterministic: the static floor texture
@@ -37,4 +37,4 @@ class Renderer {
   static std::shared_ptr<const std::vector<float>> noiseTable(uint64_t seed);
 };
 
-}  // namespace mmh::drivers::sim
+}  // namespace mmh::sim

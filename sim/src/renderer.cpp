@@ -1,4 +1,4 @@
-#include "mmh/drivers/sim/renderer.hpp"
+#include "mmh/sim/renderer.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +11,7 @@
 #include <random>
 #include <vector>
 
-namespace mmh::drivers::sim {
+namespace mmh::sim {
 
 namespace {
 
@@ -417,4 +417,4 @@ void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, 
   });
 }
 
-}  // namespace mmh::drivers::sim
+}  // namespace mmh::sim

@@ -7,7 +7,7 @@
 #include "mmh/common/config.hpp"
 #include "mmh/common/geometry.hpp"
 
-namespace mmh::drivers::sim {
+namespace mmh::sim {
 
 using Rgb = Eigen::Vector3d;  ///< 0..255 per channel
 
@@ -55,4 +55,4 @@ struct World {
 /// `wall_color_rgb`, `illumination`.
 World loadWorld(const ConfigNode& node);
 
-}  // namespace mmh::drivers::sim
+}  // namespace mmh::sim

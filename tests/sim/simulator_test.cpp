@@ -1,22 +1,26 @@
-#include "mmh/drivers/sim/simulator.hpp"
+#include "mmh/sim/simulator.hpp"
 
 #include <gtest/gtest.h>
 
 #include "mmh/common/geometry.hpp"
-#include "scenario.hpp"
 
-namespace mmh::drivers::sim {
+namespace mmh::sim {
 namespace {
+
+using drivers::ArmModel;
+using drivers::BaseConfig;
+using drivers::Frame;
+using drivers::Odometry;
 
 struct Parts {
   BaseConfig base;
   ArmModel arm;
   CameraConfig camera;
   Parts() {
-    const auto robot = ConfigNode::loadFile(std::string(MMH_CONFIG_DIR) + "/robot.yaml");
-    base = loadBaseConfig(robot.child("base"));
-    arm = ArmModel::load(robot.child("arm"));
-    camera = app::loadCameraFile(std::string(MMH_CONFIG_DIR) + "/camera.yaml");
+    const auto robot = drivers::loadRobotFile(std::string(MMH_CONFIG_DIR) + "/robot.yaml");
+    base = robot.base;
+    arm = robot.arm;
+    camera = loadCameraFile(std::string(MMH_CONFIG_DIR) + "/camera.yaml");
   }
   std::unique_ptr<Simulator> make(World w, double slip = 0.0, uint64_t seed = 1) {
     SimOptions o;
@@ -102,6 +106,44 @@ TEST(Simulator, FclCollisionAndClearanceAgainstHandGeometry) {
   EXPECT_EQ(sim->collidedWith()[0], "crate");
 }
 
+TEST(Simulator, EverySolidTouchedIsRecordedAlsoWhileAlreadyInContact) {
+  Parts p;
+  World w;
+  Solid a, b;
+  a.name = "crate_a";
+  a.X_WS = {0.55, 0.0, 0.0};  // near face at x = 0.45: touching the front edge after 5 cm
+  a.size_m = {0.2, 0.2, 0.5};
+  b.name = "crate_b";
+  b.X_WS = {0.0, 0.42, 0.0};  // 2 cm left of the robot's left side, beside its rear half
+  b.size_m = {0.2, 0.2, 0.5};
+  w.solids = {a, b};
+  auto sim = p.make(w);
+  EXPECT_FALSE(sim->inCollision());
+  sim->base().command(0.2, 0.0);
+  sim->step(1.0);
+  ASSERT_TRUE(sim->inCollision());
+  ASSERT_EQ(sim->collidedWith().size(), 1u);
+  // Still pressing into crate_a, the robot turns right on the spot: its rear half swings left
+  // into crate_b.
+  sim->base().command(0.0, -0.6);
+  sim->step(1.5);
+  EXPECT_TRUE(sim->inCollision());
+  ASSERT_EQ(sim->collidedWith().size(), 2u);
+  EXPECT_EQ(sim->collidedWith()[0], "crate_a");
+  EXPECT_EQ(sim->collidedWith()[1], "crate_b");
+  EXPECT_EQ(sim->collisionCount(), 2);
+}
+
+TEST(Simulator, WrongJointVectorSizesAreProgrammingErrors) {
+  Parts p;
+  auto sim = p.make(World{});
+  EXPECT_THROW(sim->arm().commandJoints(Eigen::VectorXd::Zero(3)), std::invalid_argument);
+  EXPECT_THROW(p.arm.forward(Eigen::VectorXd::Zero(7)), std::invalid_argument);
+  SimOptions o;
+  EXPECT_THROW(Simulator(World{}, p.base, p.arm, p.camera, o, Pose2{}, Eigen::VectorXd::Zero(2)),
+               std::invalid_argument);
+}
+
 TEST(Simulator, CameraSeesAMarkWhereTheModelSaysAndIsDeterministic) {
   Parts p;
   World w;
@@ -134,9 +176,9 @@ TEST(Simulator, CameraSeesAMarkWhereTheModelSaysAndIsDeterministic) {
 }
 
 }  // namespace
-}  // namespace mmh::drivers::sim
+}  // namespace mmh::sim
 
-namespace mmh::drivers::sim {
+namespace mmh::sim {
 namespace {
 
 TEST(Renderer, BoxesAndCylindersHideTheFloorBehindThem) {
@@ -185,4 +227,4 @@ TEST(Renderer, BoxesAndCylindersHideTheFloorBehindThem) {
 }
 
 }  // namespace
-}  // namespace mmh::drivers::sim
+}  // namespace mmh::sim

@@ -10,14 +10,16 @@
 #include "mmh/drivers/arm.hpp"
 #include "mmh/drivers/base.hpp"
 #include "mmh/drivers/camera.hpp"
-#include "mmh/drivers/sim/renderer.hpp"
-#include "mmh/drivers/sim/world.hpp"
+#include "mmh/sim/renderer.hpp"
+#include "mmh/sim/world.hpp"
 
-namespace mmh::drivers::sim {
+namespace mmh::sim {
 
+/// The simulator's own settings and the faults it injects (the robot's software never sees them).
 struct SimOptions {
   uint64_t seed = 1;
-  double wheel_slip_sigma = 0.02;  ///< relative wheel speed error, per physics step
+  double wheel_slip_sigma = 0.02;   ///< relative wheel speed error, per physics step
+  double camera_noise_sigma = 2.0;  ///< sensor noise, grey levels
   double physics_dt_s = 0.005;
   /// True camera mounting = nominal X_EC * hand_eye_error: the controllers only know the nominal.
   Eigen::Isometry3d hand_eye_error = Eigen::Isometry3d::Identity();
@@ -28,15 +30,17 @@ struct SimOptions {
 /// Time advances only through step(), so a run is deterministic for a seed.
 class Simulator {
  public:
-  Simulator(World world, const BaseConfig& base, const ArmModel& arm, const CameraConfig& camera,
-            const SimOptions& options, const Pose2& X_WB0, const Eigen::VectorXd& q0);
+  /// q0 must fit the arm (std::invalid_argument otherwise).
+  Simulator(World world, const drivers::BaseConfig& base, const drivers::ArmModel& arm,
+            const CameraConfig& camera, const SimOptions& options, const Pose2& X_WB0,
+            const Eigen::VectorXd& q0);
   ~Simulator();
   Simulator(const Simulator&) = delete;
   Simulator& operator=(const Simulator&) = delete;
 
-  Camera& camera();
-  MobileBase& base();
-  Manipulator& arm();
+  drivers::Camera& camera();
+  drivers::MobileBase& base();
+  drivers::Manipulator& arm();
 
   void step(double dt_s);
   double time() const { return t_; }
@@ -46,9 +50,11 @@ class Simulator {
   /// The odometry frame O in the world: the start pose.
   Pose2 X_WO() const { return X_WO_; }
   Eigen::Isometry3d X_WC() const;
-  /// Number of contacts begun between the robot footprint and a solid.
+  /// Number of contacts begun between the robot footprint and a solid (each solid counts its own
+  /// contacts, also while the robot already touches another).
   int collisionCount() const { return collisions_; }
-  bool inCollision() const { return in_collision_; }
+  bool inCollision() const;
+  /// Names of the solids the robot has touched, in the order of first contact.
   const std::vector<std::string>& collidedWith() const { return collided_with_; }
   const World& world() const { return world_; }
   /// Signed distance (m) from the robot footprint to the nearest solid, by FCL; large when none.
@@ -63,8 +69,8 @@ class Simulator {
   void checkCollision();
 
   World world_;
-  BaseConfig base_cfg_;
-  ArmModel arm_model_;
+  drivers::BaseConfig base_cfg_;
+  drivers::ArmModel arm_model_;
   CameraConfig cam_cfg_;
   SimOptions options_;
   Renderer renderer_;
@@ -78,7 +84,7 @@ class Simulator {
   Eigen::VectorXd q_, q_target_;
   uint64_t frames_ = 0;
   int collisions_ = 0;
-  bool in_collision_ = false;
+  std::vector<bool> in_contact_;  ///< per solid
   std::vector<std::string> collided_with_;
 
   std::unique_ptr<SimCamera> camera_;
@@ -87,4 +93,4 @@ class Simulator {
   std::unique_ptr<Collision> collision_;
 };
 
-}  // namespace mmh::drivers::sim
+}  // namespace mmh::sim

@@ -1,0 +1,48 @@
+#pragma once
+
+#include <string>
+
+#include "mmh/common/camera_model.hpp"
+#include "mmh/drivers/arm.hpp"
+#include "mmh/drivers/base.hpp"
+#include "mmh/mission/supervisor.hpp"
+#include "mmh/navigation/navigation_config.hpp"
+#include "mmh/navigation/station_approach.hpp"
+#include "mmh/perception/landmarks.hpp"
+
+namespace mmh::mission {
+
+/// The system files a robot runs with; each module reads its own.
+struct RobotFiles {
+  std::string robot = "config/robot.yaml";            ///< base and arm (drivers)
+  std::string camera = "config/camera.yaml";          ///< camera intrinsics and zoom (common)
+  std::string perception = "config/perception.yaml";  ///< landmark thresholds (perception)
+  std::string navigation = "config/navigation.yaml";  ///< tracking and approach (navigation)
+  std::string site = "config/site.yaml";              ///< stations and their ring codes
+  std::string mission = "config/mission.yaml";        ///< the supervisor (mission)
+};
+
+/// Everything the onboard stack is configured with.
+struct RobotConfig {
+  drivers::BaseConfig base;
+  drivers::ArmModel arm;
+  CameraConfig camera;
+  perception::PerceptionConfig perception;
+  navigation::NavigationConfig navigation;
+  navigation::Site site;
+  SupervisorOptions supervisor;
+};
+
+/// Reads every file; InputError names the file, line and key of the first problem.
+RobotConfig loadRobotConfig(const RobotFiles& files);
+
+/// What the robot is asked to do.
+struct Task {
+  std::string goal_station;           ///< a station of the site
+  std::string arm_pose = "navigate";  ///< named arm pose for driving
+};
+
+/// Empty when the task fits the configuration, else what is wrong.
+std::string validateTask(const Task& task, const RobotConfig& config);
+
+}  // namespace mmh::mission

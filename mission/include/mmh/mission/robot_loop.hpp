@@ -1,0 +1,99 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "mmh/drivers/arm.hpp"
+#include "mmh/drivers/base.hpp"
+#include "mmh/drivers/camera.hpp"
+#include "mmh/mission/robot_config.hpp"
+#include "mmh/mission/supervisor.hpp"
+#include "mmh/navigation/path_tracker.hpp"
+#include "mmh/navigation/station_approach.hpp"
+#include "mmh/perception/ground_projection.hpp"
+#include "mmh/perception/landmarks.hpp"
+
+namespace mmh::mission {
+
+/// What one control cycle saw and did.
+struct CycleReport {
+  double t_s = 0.0;            ///< the base's clock (odometry stamp)
+  bool frame_ok = false;       ///< a frame was grabbed
+  bool frame_trusted = false;  ///< and perceived (the arm was still during its exposure)
+  Mode mode = Mode::kPrepare;
+  Pose2 X_OB;                             ///< odometry pose the decision used
+  double v_mps = 0.0, omega_radps = 0.0;  ///< the command sent to the base
+  bool has_reference = false;
+  double d_m = 0.0, theta_err_rad = 0.0;  ///< eq. (5) against the active ray, as estimated
+  double stop_remaining_m = 0.0;          ///< to the stop point, once the goal ring is known
+  int marks_in_view = 0;
+};
+
+/// Joint states polled every cycle, to read the arm as it was when a frame was exposed.
+class JointHistory {
+ public:
+  void add(const drivers::JointState& s);
+  /// Linear interpolation at t_s between the bracketing states (the nearest end outside them).
+  std::optional<Eigen::VectorXd> at(double t_s) const;
+
+ private:
+  std::deque<drivers::JointState> states_;
+};
+
+/// The onboard control loop: it sees only the driver interfaces, so the same code runs on the
+/// simulator's drivers and on a real camera, base and arm. Each cycle(): grab a frame (a failed
+/// grab is handled: the robot drives on odometry and remembered marks for max_blind_s, then stops
+/// until frames return, and fails after camera_timeout_s), read the joints at the frame's
+/// exposure time, perceive, let the supervisor decide the mode, command the base.
+class RobotLoop {
+ public:
+  /// The drivers must outlive the loop. `task` must pass validateTask (std::invalid_argument).
+  RobotLoop(const RobotConfig& config, const Task& task, drivers::Camera& camera,
+            drivers::MobileBase& base, drivers::Manipulator& arm);
+
+  const CycleReport& cycle();
+  Mode mode() const { return supervisor_.mode(); }
+  bool finished() const { return isTerminal(supervisor_.mode()); }
+  const std::vector<ModeSwitch>& modeSwitches() const { return supervisor_.log(); }
+  const navigation::PathTracker& tracker() const { return tracker_; }
+  const navigation::StationApproach& approach() const { return approach_; }
+  /// The last frame grabbed (valid after a cycle with frame_ok) and its landmarks.
+  const drivers::Frame& lastFrame() const { return frame_; }
+  const std::vector<perception::Landmark>& lastLandmarks() const { return landmarks_; }
+  int framesGrabbed() const { return frames_ok_; }
+  int framesFailed() const { return frames_failed_; }
+
+ private:
+  bool grabFrame(double now_s);
+  void perceive();
+  void decide(const drivers::Odometry& odom, bool camera_ok);
+  const perception::GroundProjector& projectorFor(const Eigen::VectorXd& q);
+
+  RobotConfig config_;
+  Task task_;
+  drivers::Camera& camera_;
+  drivers::MobileBase& base_;
+  drivers::Manipulator& arm_;
+  perception::LandmarkDetector detector_;
+  navigation::PathTracker tracker_;
+  navigation::StationApproach approach_;
+  Supervisor supervisor_;
+  JointHistory joints_;
+  Eigen::VectorXd q_drive_;
+
+  drivers::Frame frame_;
+  std::vector<perception::Landmark> landmarks_;
+  std::optional<perception::GroundProjector> projector_;
+  Eigen::VectorXd projector_q_;
+  double projector_zoom_ = 0.0;
+  std::optional<double> last_frame_s_;
+  bool started_ = false;
+  Mode resume_mode_ = Mode::kSearch;
+  int frames_ok_ = 0, frames_failed_ = 0;
+  CycleReport report_;
+};
+
+}  // namespace mmh::mission

@@ -1,0 +1,54 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "mmh/common/config.hpp"
+
+namespace mmh::mission {
+
+/// The robot's modes. Avoid, position, dock and manipulate join in later stages of the mission.
+enum class Mode {
+  kPrepare,      ///< the arm moves the camera to the driving pose; the base waits
+  kSearch,       ///< no path yet: straight ahead slowly until the first strip mark
+  kFollow,       ///< path tracking along the strip marks (eqs. 5-7)
+  kApproach,     ///< the goal station's ring is known: braking to the stop point
+  kCameraStall,  ///< no camera frame for too long: protective stop until frames return
+  kArrived,      ///< stopped at the goal station (terminal, success)
+  kLost,         ///< no mark for too long (terminal)
+  kCameraFault,  ///< no camera frame for the timeout (terminal)
+};
+
+const char* toString(Mode m);
+bool isTerminal(Mode m);
+
+struct ModeSwitch {
+  double t_s = 0.0;
+  Mode from = Mode::kPrepare;
+  Mode to = Mode::kPrepare;
+  std::string cause;
+};
+
+struct SupervisorOptions {
+  double max_blind_s = 0.30;      ///< drive on odometry and remembered marks this long
+  double camera_timeout_s = 3.0;  ///< then the mission fails
+
+  std::string validate() const;
+};
+
+SupervisorOptions loadSupervisorOptions(const ConfigNode& node);
+
+/// Owns the current mode and logs every switch with its cause.
+class Supervisor {
+ public:
+  Mode mode() const { return mode_; }
+  /// Switches (and logs) when `to` differs from the current mode; a terminal mode is final.
+  void request(Mode to, double t_s, const std::string& cause);
+  const std::vector<ModeSwitch>& log() const { return log_; }
+
+ private:
+  Mode mode_ = Mode::kPrepare;
+  std::vector<ModeSwitch> log_;
+};
+
+}  // namespace mmh::mission

@@ -1,0 +1,30 @@
+#include "mmh/mission/robot_config.hpp"
+
+namespace mmh::mission {
+
+RobotConfig loadRobotConfig(const RobotFiles& files) {
+  RobotConfig c;
+  drivers::RobotDescription robot = drivers::loadRobotFile(files.robot);
+  c.base = robot.base;
+  c.arm = std::move(robot.arm);
+  c.camera = loadCameraFile(files.camera);
+  c.perception = perception::loadPerceptionFile(files.perception);
+  c.navigation = navigation::loadNavigationFile(files.navigation, c.base.frontEdgeX());
+  c.site = navigation::loadSiteFile(files.site);
+  const ConfigNode mission = ConfigNode::loadFile(files.mission);
+  c.supervisor = loadSupervisorOptions(mission.child("supervisor"));
+  mission.finish();
+  return c;
+}
+
+std::string validateTask(const Task& task, const RobotConfig& config) {
+  if (!config.site.find(task.goal_station)) {
+    std::string names;
+    for (const auto& s : config.site.stations) names += (names.empty() ? "" : ", ") + s.name;
+    return "no station '" + task.goal_station + "' in the site (stations: " + names + ")";
+  }
+  if (!config.arm.hasNamedPose(task.arm_pose)) return "no named arm pose '" + task.arm_pose + "'";
+  return {};
+}
+
+}  // namespace mmh::mission

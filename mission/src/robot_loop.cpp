@@ -1,0 +1,195 @@
+#include "mmh/mission/robot_loop.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace mmh::mission {
+
+namespace {
+
+constexpr std::size_t kJointHistory = 64;
+constexpr double kStillRad = 1e-4;  ///< joints moved less than this during an exposure: still
+
+std::string format(const char* fmt, double a, double b = 0.0) {
+  char buf[160];
+  std::snprintf(buf, sizeof(buf), fmt, a, b);
+  return buf;
+}
+
+navigation::MarkObservation toObservation(const perception::Landmark& lm) {
+  navigation::MarkObservation o;
+  o.type = lm.type == perception::LandmarkType::kRing ? navigation::MarkObservation::Type::kRing
+                                                      : navigation::MarkObservation::Type::kStrip;
+  o.p_BK = lm.p_BK;
+  o.orientation_B_rad = lm.orientation_B_rad;
+  o.outer_radius_m = lm.outer_radius_m;
+  return o;
+}
+
+}  // namespace
+
+void JointHistory::add(const drivers::JointState& s) {
+  if (!states_.empty() && s.stamp_s <= states_.back().stamp_s) states_.pop_back();
+  states_.push_back(s);
+  while (states_.size() > kJointHistory) states_.pop_front();
+}
+
+std::optional<Eigen::VectorXd> JointHistory::at(double t_s) const {
+  if (states_.empty()) return std::nullopt;
+  if (t_s <= states_.front().stamp_s) return states_.front().q;
+  for (std::size_t i = 1; i < states_.size(); ++i) {
+    const auto& a = states_[i - 1];
+    const auto& b = states_[i];
+    if (t_s <= b.stamp_s) {
+      const double w = (t_s - a.stamp_s) / (b.stamp_s - a.stamp_s);
+      return Eigen::VectorXd((1.0 - w) * a.q + w * b.q);
+    }
+  }
+  return states_.back().q;
+}
+
+RobotLoop::RobotLoop(const RobotConfig& config, const Task& task, drivers::Camera& camera,
+                     drivers::MobileBase& base, drivers::Manipulator& arm)
+    : config_(config),
+      task_(task),
+      camera_(camera),
+      base_(base),
+      arm_(arm),
+      detector_(config.perception.landmarks),
+      tracker_(config.navigation.tracking),
+      approach_(config.navigation.approach, config.site,
+                config.site.find(task.goal_station) ? task.goal_station
+                                                    : config.site.stations.at(0).name) {
+  if (const std::string e = validateTask(task, config); !e.empty()) {
+    throw std::invalid_argument("RobotLoop: " + e);
+  }
+  q_drive_ = config_.arm.namedPose(task_.arm_pose);
+  config_.arm.checkSize(arm_.joints(), "RobotLoop: the arm driver's joints");
+}
+
+const perception::GroundProjector& RobotLoop::projectorFor(const Eigen::VectorXd& q) {
+  // The camera pose from the arm's nominal kinematics (the truth is never known), rebuilt only
+  // when the joints or the zoom changed.
+  if (!projector_ || q != projector_q_ || frame_.zoom != projector_zoom_) {
+    projector_.emplace(camera_.intrinsics(), config_.arm.cameraPose(q),
+                       config_.perception.projection);
+    projector_q_ = q;
+    projector_zoom_ = frame_.zoom;
+  }
+  return *projector_;
+}
+
+bool RobotLoop::grabFrame(double now_s) {
+  bool ok = false;
+  try {
+    ok = camera_.grab(frame_) && !frame_.bgr.empty() && frame_.bgr.type() == CV_8UC3;
+  } catch (const std::exception&) {
+    ok = false;  // a driver error is a missing frame; the supervisor decides what follows
+  }
+  if (ok) {
+    ++frames_ok_;
+    last_frame_s_ = frame_.stamp_s;
+  } else {
+    ++frames_failed_;
+    if (!last_frame_s_) last_frame_s_ = now_s;  // the blind time counts from the first try
+  }
+  return ok;
+}
+
+void RobotLoop::perceive() {
+  landmarks_.clear();
+  report_.frame_trusted = false;
+  const auto q_exposure = joints_.at(frame_.stamp_s);
+  if (!q_exposure || arm_.moving()) return;  // frames taken while the arm moves are blurred
+  if ((*q_exposure - arm_.joints()).cwiseAbs().maxCoeff() > kStillRad) return;
+  const auto& k = camera_.intrinsics();
+  if (frame_.bgr.cols != k.width || frame_.bgr.rows != k.height) return;
+  landmarks_ = detector_.detect(frame_.bgr, projectorFor(*q_exposure));
+  report_.frame_trusted = true;
+}
+
+void RobotLoop::decide(const drivers::Odometry& odom, bool camera_ok) {
+  const double t = odom.stamp_s;
+  const Pose2& X_OB = odom.X_OB;
+  if (supervisor_.mode() == Mode::kPrepare) {
+    if (arm_.moving()) return;
+    supervisor_.request(Mode::kSearch, t, "arm in the '" + task_.arm_pose + "' pose");
+  }
+  const double blind_s = t - last_frame_s_.value_or(t);
+  if (!camera_ok && blind_s > config_.supervisor.camera_timeout_s) {
+    supervisor_.request(Mode::kCameraFault, t, format("no camera frame for %.2f s", blind_s));
+    return;
+  }
+  if (!camera_ok && blind_s > config_.supervisor.max_blind_s) {
+    if (supervisor_.mode() != Mode::kCameraStall) resume_mode_ = supervisor_.mode();
+    supervisor_.request(Mode::kCameraStall, t,
+                        format("no camera frame for %.2f s: protective stop", blind_s));
+    return;
+  }
+  if (supervisor_.mode() == Mode::kCameraStall) {
+    supervisor_.request(resume_mode_, t, "camera frames again");
+  }
+  std::vector<navigation::MarkObservation> obs;
+  for (const auto& lm : landmarks_) obs.push_back(toObservation(lm));
+  const bool had_rays = tracker_.acquired();
+  const bool had_goal = approach_.goal() != nullptr;
+  tracker_.observe(X_OB, obs);
+  approach_.observe(X_OB, obs);
+  for (const auto& o : obs) {
+    if (o.type == navigation::MarkObservation::Type::kRing) tracker_.markSeen();
+  }
+  const navigation::TrackCommand track = tracker_.update(X_OB);
+  const navigation::ApproachCommand appr = approach_.update(X_OB, track.v_mps);
+  report_.has_reference = track.has_reference;
+  report_.d_m = track.d_m;
+  report_.theta_err_rad = track.theta_err_rad;
+  report_.stop_remaining_m = appr.stop_remaining_m;
+  if (track.status == navigation::TrackStatus::kLost) {
+    supervisor_.request(Mode::kLost, t,
+                        format("no mark seen for %.1f m", tracker_.travelledSinceMark()));
+    return;
+  }
+  if (appr.arrived) {
+    supervisor_.request(Mode::kArrived, t, "stop point of '" + task_.goal_station + "' reached");
+    return;
+  }
+  if (appr.goal_known) {
+    if (!had_goal) {
+      supervisor_.request(
+          Mode::kApproach, t,
+          "ring of '" + task_.goal_station +
+              format("' identified (outer radius %.3f m)", approach_.goal()->outer_radius_m));
+    }
+  } else if (track.status == navigation::TrackStatus::kTracking && !had_rays) {
+    supervisor_.request(Mode::kFollow, t, "first strip mark");
+  }
+  report_.v_mps = appr.goal_known ? appr.v_mps : track.v_mps;
+  report_.omega_radps = track.omega_radps;
+}
+
+const CycleReport& RobotLoop::cycle() {
+  const drivers::Odometry odom0 = base_.odometry();
+  if (!started_) {
+    started_ = true;
+    arm_.commandJoints(q_drive_);
+  }
+  report_ = CycleReport{};
+  report_.frame_ok = !finished() && grabFrame(odom0.stamp_s);
+  // Joints are read after the grab, so the history brackets the frame's exposure.
+  joints_.add(arm_.state());
+  if (report_.frame_ok) perceive();
+  const drivers::Odometry odom = base_.odometry();
+  if (!finished()) decide(odom, report_.frame_ok);
+  const bool drive = supervisor_.mode() == Mode::kSearch || supervisor_.mode() == Mode::kFollow ||
+                     supervisor_.mode() == Mode::kApproach;
+  if (!drive) report_.v_mps = report_.omega_radps = 0.0;
+  base_.command(report_.v_mps, report_.omega_radps);
+  report_.t_s = odom.stamp_s;
+  report_.mode = supervisor_.mode();
+  report_.X_OB = odom.X_OB;
+  report_.marks_in_view = static_cast<int>(landmarks_.size());
+  return report_;
+}
+
+}  // namespace mmh::mission

@@ -1,0 +1,59 @@
+#pragma once
+
+#include <functional>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "mmh/mission/robot_loop.hpp"
+#include "mmh/sim/observer.hpp"
+#include "mmh/sim/scenario.hpp"
+
+namespace mmh::sim {
+
+/// One control cycle of a run, for the CSV log and the plots.
+struct RunSample {
+  double t_s = 0.0;
+  Pose2 X_WB_true, X_WB_est;  ///< the estimate is odometry, placed in W by the start pose
+  mission::CycleReport cycle;
+  double d_true_m = 0.0;  ///< lateral error from the true path (observer)
+};
+
+/// A ring the robot remembered, placed in W, with the station its size identified.
+struct RingSeen {
+  Eigen::Vector2d p_WK{0, 0};
+  double outer_radius_m = 0.0;
+  std::string station;
+};
+
+struct RunResult {
+  bool success = false;
+  std::string outcome;  ///< "arrived", "lost", "timeout", "collision", "camera_fault"
+  int collisions = 0;
+  std::vector<std::string> collided_with;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  int frames = 0;
+  int frames_failed = 0;
+  int marks_seen = 0;  ///< distinct marks remembered (strips and rings)
+  Scores scores;
+  Pose2 final_pose;
+  std::vector<mission::ModeSwitch> mode_switches;
+  std::vector<RingSeen> rings;
+  std::vector<Eigen::Vector2d> strips_W;  ///< remembered strip centres, placed in W by X_WO
+  std::vector<RunSample> samples;
+};
+
+struct RunOptions {
+  /// Called after every control cycle (progress display).
+  std::function<void(const RunSample&, const RunResult&)> on_cycle;
+  /// Every N-th frame is handed to on_frame (0: never).
+  int frame_every = 0;
+  std::function<void(int, const cv::Mat&)> on_frame;
+};
+
+/// Runs the scenario in the simulator: builds the simulator, hands its drivers to the robot loop,
+/// steps time one frame per cycle, and scores the run with the ground-truth observer.
+RunResult runScenario(const Scenario& scenario, const RunOptions& options = {});
+
+}  // namespace mmh::sim

@@ -1,0 +1,92 @@
+#include "mmh/sim/observer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "mmh/common/error.hpp"
+
+namespace mmh::sim {
+
+TruePath::TruePath(const World& world, const std::string& goal_ring,
+                   const Eigen::Vector2d& p_W_start, double back_extension_m) {
+  std::vector<const FloorMark*> strips;
+  for (const auto& m : world.marks) {
+    if (m.shape == FloorMark::Shape::kStrip) strips.push_back(&m);
+  }
+  const FloorMark* ring = world.findMark(goal_ring);
+  if (!ring || ring->shape != FloorMark::Shape::kRing) {
+    throw InputError("world: no ring mark named '" + goal_ring + "'");
+  }
+  const auto centre = [](const FloorMark& m) { return Eigen::Vector2d(m.X_WK.x, m.X_WK.y); };
+  if (strips.empty()) {
+    const Eigen::Vector2d dir = (centre(*ring) - p_W_start).normalized();
+    p_W_ = {p_W_start - back_extension_m * dir, centre(*ring)};
+    return;
+  }
+  const Eigen::Vector2d first = centre(*strips.front());
+  const Eigen::Vector2d next = strips.size() > 1 ? centre(*strips[1]) : centre(*ring);
+  Eigen::Vector2d axis(std::cos(strips.front()->X_WK.yaw), std::sin(strips.front()->X_WK.yaw));
+  if (axis.dot(next - first) < 0.0) axis = -axis;
+  p_W_.push_back(first - back_extension_m * axis);
+  for (const FloorMark* m : strips) p_W_.push_back(centre(*m));
+  p_W_.push_back(centre(*ring));
+}
+
+double TruePath::signedDistance(const Eigen::Vector2d& p) const {
+  double best = std::numeric_limits<double>::infinity();
+  double sign = 1.0;
+  for (std::size_t i = 0; i + 1 < p_W_.size(); ++i) {
+    const Eigen::Vector2d a = p_W_[i], ab = p_W_[i + 1] - a;
+    const double len2 = ab.squaredNorm();
+    if (len2 < 1e-18) continue;
+    const double t = std::clamp((p - a).dot(ab) / len2, 0.0, 1.0);
+    const double d = (p - (a + t * ab)).norm();
+    if (d < best) {
+      best = d;
+      const Eigen::Vector2d ap = p - a;
+      sign = ab.x() * ap.y() - ab.y() * ap.x() >= 0.0 ? 1.0 : -1.0;
+    }
+  }
+  return sign * best;
+}
+
+Observer::Observer(const World& world, const std::string& goal_ring,
+                   const Eigen::Vector2d& p_W_start, const drivers::BaseConfig& base,
+                   double designated_stop_distance_m, double settle_distance_m)
+    : path_(world, goal_ring, p_W_start),
+      p_W_ring_(path_.points().back()),
+      base_(base),
+      designated_stop_m_(designated_stop_distance_m),
+      settle_m_(settle_distance_m) {}
+
+double Observer::record(const Pose2& X_WB) {
+  if (has_last_) travelled_m_ += std::hypot(X_WB.x - last_.x, X_WB.y - last_.y);
+  has_last_ = true;
+  last_ = X_WB;
+  const double d = path_.signedDistance({X_WB.x, X_WB.y});
+  sum_sq_ += d * d;
+  ++n_;
+  s_.max_lateral_error_m = std::max(s_.max_lateral_error_m, std::abs(d));
+  if (travelled_m_ > settle_m_) {
+    sum_sq_settled_ += d * d;
+    ++n_settled_;
+  }
+  return d;
+}
+
+void Observer::recordClearance(double clearance_m) {
+  s_.min_clearance_m = std::min(s_.min_clearance_m, clearance_m);
+}
+
+Scores Observer::finish(const Pose2& X_WB_final) {
+  s_.rms_lateral_error_m = n_ ? std::sqrt(sum_sq_ / n_) : 0.0;
+  s_.settled_rms_lateral_error_m = n_settled_ ? std::sqrt(sum_sq_settled_ / n_settled_) : 0.0;
+  const Eigen::Vector2d p_BR = X_WB_final.inverse().apply(p_W_ring_);
+  s_.stop_distance_m = p_BR.x() - base_.frontEdgeX();
+  s_.stop_error_m = s_.stop_distance_m - designated_stop_m_;
+  s_.stop_lateral_offset_m = p_BR.y();
+  return s_;
+}
+
+}  // namespace mmh::sim

@@ -1,0 +1,85 @@
+#include "mmh/sim/run.hpp"
+
+#include <chrono>
+
+namespace mmh::sim {
+
+namespace {
+
+constexpr int kClearanceEvery = 5;  ///< FCL distance every N-th cycle
+constexpr double kSettleS = 0.5;    ///< after the loop ends, let the base come to rest
+
+const char* outcomeOf(mission::Mode m) {
+  switch (m) {
+    case mission::Mode::kArrived:
+      return "arrived";
+    case mission::Mode::kLost:
+      return "lost";
+    case mission::Mode::kCameraFault:
+      return "camera_fault";
+    default:
+      return "timeout";
+  }
+}
+
+void collectMemory(const mission::RobotLoop& loop, const Pose2& X_WO, RunResult* r) {
+  r->marks_seen = static_cast<int>(loop.tracker().rays().size() + loop.approach().rings().size());
+  for (const auto& ray : loop.tracker().rays()) r->strips_W.push_back(X_WO.apply(ray.p_OK));
+  for (const auto& ring : loop.approach().rings()) {
+    r->rings.push_back({X_WO.apply(ring.p_OK), ring.outer_radius_m, ring.station});
+  }
+  r->mode_switches = loop.modeSwitches();
+}
+
+}  // namespace
+
+RunResult runScenario(const Scenario& sc, const RunOptions& options) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const mission::RobotConfig& robot = sc.robot;
+  Simulator sim(sc.world, robot.base, robot.arm, robot.camera, sc.sim, sc.X_WB0,
+                robot.arm.namedPose(sc.start_arm_pose));
+  mission::RobotLoop loop(robot, sc.task, sim.camera(), sim.base(), sim.arm());
+  Observer observer(sc.world, sc.task.goal_station, {sc.X_WB0.x, sc.X_WB0.y}, robot.base,
+                    robot.navigation.approach.stop_distance_m);
+  RunResult res;
+  observer.recordClearance(sim.clearance());
+  const double dt = 1.0 / robot.camera.frame_rate_hz;
+  int cycles = 0;
+  while (sim.time() < sc.max_time_s && !loop.finished()) {
+    RunSample s;
+    s.cycle = loop.cycle();
+    ++cycles;
+    if (s.cycle.frame_ok && options.frame_every > 0 && options.on_frame &&
+        loop.framesGrabbed() % options.frame_every == 0) {
+      options.on_frame(loop.framesGrabbed(), loop.lastFrame().bgr);
+    }
+    s.t_s = sim.time();
+    s.X_WB_true = sim.X_WB();
+    s.X_WB_est = sim.X_WO() * s.cycle.X_OB;
+    s.d_true_m = observer.record(s.X_WB_true);
+    res.samples.push_back(s);
+    res.frames = loop.framesGrabbed();
+    if (options.on_cycle) options.on_cycle(s, res);
+    if (loop.finished()) break;
+    sim.step(dt);
+    if (cycles % kClearanceEvery == 0) observer.recordClearance(sim.clearance());
+  }
+  sim.base().command(0.0, 0.0);
+  sim.step(kSettleS);
+  observer.recordClearance(sim.clearance());
+  res.outcome = outcomeOf(loop.mode());
+  res.collisions = sim.collisionCount();
+  res.collided_with = sim.collidedWith();
+  if (res.collisions > 0) res.outcome = "collision";
+  res.success = res.outcome == "arrived";
+  res.sim_time_s = sim.time();
+  res.final_pose = sim.X_WB();
+  res.frames = loop.framesGrabbed();
+  res.frames_failed = loop.framesFailed();
+  res.scores = observer.finish(res.final_pose);
+  collectMemory(loop, sim.X_WO(), &res);
+  res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return res;
+}
+
+}  // namespace mmh::sim

@@ -1,0 +1,71 @@
+#include "mmh/sim/scenario.hpp"
+
+#include <cmath>
+
+namespace mmh::sim {
+
+namespace {
+
+void loadFaults(const ConfigNode& root, SimOptions* sim) {
+  if (!root.has("faults")) return;
+  const ConfigNode f = root.child("faults");
+  sim->wheel_slip_sigma = f.numberOr("wheel_slip_sigma", sim->wheel_slip_sigma, 0.0, 0.5);
+  sim->camera_noise_sigma = f.numberOr("camera_noise_sigma", sim->camera_noise_sigma, 0.0, 100.0);
+  sim->hand_eye_error = f.poseOr("hand_eye_error", sim->hand_eye_error);
+}
+
+void loadTask(const ConfigNode& root, Scenario* s) {
+  const ConfigNode task = root.child("task");
+  s->task.goal_station = task.string("goal_station");
+  s->task.arm_pose = task.stringOr("arm_pose", s->task.arm_pose);
+  s->max_time_s = task.number("max_time_s", 1.0, 3600.0);
+  if (const std::string e = mission::validateTask(s->task, s->robot); !e.empty()) {
+    task.fail(e.rfind("no station", 0) == 0 ? "goal_station" : "arm_pose", e);
+  }
+  // The world must draw the goal station's ring with the station's code (its size).
+  const FloorMark* ring = s->world.findMark(s->task.goal_station);
+  if (!ring || ring->shape != FloorMark::Shape::kRing) {
+    task.fail("goal_station", "no ring mark named '" + s->task.goal_station + "' in world.marks");
+  }
+  const navigation::Station* st = s->robot.site.find(s->task.goal_station);
+  if (std::abs(ring->outer_radius_m - st->ring_outer_radius_m) >
+      s->robot.site.ring_code_tolerance_m) {
+    task.fail("goal_station", "the world's ring '" + ring->name + "' has outer radius " +
+                                  std::to_string(ring->outer_radius_m) + " m, but " +
+                                  s->files.site + " codes the station as " +
+                                  std::to_string(st->ring_outer_radius_m) + " m");
+  }
+}
+
+}  // namespace
+
+Scenario loadScenario(const std::string& path) {
+  const ConfigNode root = ConfigNode::loadFile(path);
+  Scenario s;
+  s.file = path;
+  s.name = root.string("name");
+  s.description = root.stringOr("description", "");
+  s.files.robot = root.pathOr("robot_file", "../robot.yaml");
+  s.files.camera = root.pathOr("camera_file", "../camera.yaml");
+  s.files.perception = root.pathOr("perception_file", "../perception.yaml");
+  s.files.navigation = root.pathOr("navigation_file", "../navigation.yaml");
+  s.files.site = root.pathOr("site_file", "../site.yaml");
+  s.files.mission = root.pathOr("mission_file", "../mission.yaml");
+  s.robot = mission::loadRobotConfig(s.files);
+  s.world = loadWorld(root.child("world"));
+
+  const ConfigNode start = root.child("start");
+  const auto xy = start.numbers("xy", 2, -1e4, 1e4);
+  s.X_WB0 = {xy[0], xy[1], deg2rad(start.number("yaw_deg", -360.0, 360.0))};
+  s.start_arm_pose = start.stringOr("arm_pose", s.start_arm_pose);
+  if (!s.robot.arm.hasNamedPose(s.start_arm_pose)) {
+    start.fail("arm_pose", "no such named pose in " + s.files.robot);
+  }
+  loadTask(root, &s);
+  s.sim.seed = static_cast<uint64_t>(root.integer("seed", 0, 2147483647));
+  loadFaults(root, &s.sim);
+  root.finish();
+  return s;
+}
+
+}  // namespace mmh::sim

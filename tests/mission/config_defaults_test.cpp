@@ -1,0 +1,83 @@
+// The option structs' inline defaults are the values the shipped config files hold, so a user who
+// builds options in code gets the same robot as one who loads config/.
+#include <gtest/gtest.h>
+
+#include "mmh/mission/robot_config.hpp"
+
+namespace mmh::mission {
+namespace {
+
+RobotConfig shipped() {
+  const std::string d = std::string(MMH_CONFIG_DIR) + "/";
+  RobotFiles f{d + "robot.yaml",      d + "camera.yaml", d + "perception.yaml",
+               d + "navigation.yaml", d + "site.yaml",   d + "mission.yaml"};
+  return loadRobotConfig(f);
+}
+
+TEST(ConfigDefaults, NavigationStructsMatchNavigationYaml) {
+  const RobotConfig c = shipped();
+  const navigation::SteeringOptions d, &y = c.navigation.tracking.steering;
+  EXPECT_DOUBLE_EQ(y.d_max_m, d.d_max_m);
+  EXPECT_DOUBLE_EQ(y.steer_max_rad, d.steer_max_rad);
+  EXPECT_DOUBLE_EQ(y.steer_gamma, d.steer_gamma);
+  EXPECT_DOUBLE_EQ(y.v_max_mps, d.v_max_mps);
+  EXPECT_DOUBLE_EQ(y.v_min_mps, d.v_min_mps);
+  EXPECT_DOUBLE_EQ(y.speed_gamma, d.speed_gamma);
+  EXPECT_DOUBLE_EQ(y.turn_gain_per_s, d.turn_gain_per_s);
+  EXPECT_DOUBLE_EQ(y.omega_max_radps, d.omega_max_radps);
+  const navigation::PathTrackerOptions t, &yt = c.navigation.tracking;
+  EXPECT_DOUBLE_EQ(yt.merge_radius_m, t.merge_radius_m);
+  EXPECT_DOUBLE_EQ(yt.switch_lead_m, t.switch_lead_m);
+  EXPECT_DOUBLE_EQ(yt.search_speed_mps, t.search_speed_mps);
+  EXPECT_DOUBLE_EQ(yt.lost_distance_m, t.lost_distance_m);
+  const navigation::StationApproachOptions a, &ya = c.navigation.approach;
+  EXPECT_DOUBLE_EQ(ya.stop_distance_m, a.stop_distance_m);
+  EXPECT_DOUBLE_EQ(ya.front_edge_x_m, a.front_edge_x_m);
+  EXPECT_DOUBLE_EQ(ya.decel_mps2, a.decel_mps2);
+  EXPECT_DOUBLE_EQ(ya.creep_speed_mps, a.creep_speed_mps);
+  EXPECT_DOUBLE_EQ(ya.ring_merge_radius_m, a.ring_merge_radius_m);
+  EXPECT_EQ(ya.min_sightings, a.min_sightings);
+  EXPECT_DOUBLE_EQ(c.site.ring_code_tolerance_m, navigation::Site{}.ring_code_tolerance_m);
+}
+
+TEST(ConfigDefaults, PerceptionStructsMatchPerceptionYaml) {
+  const RobotConfig c = shipped();
+  const perception::LandmarkOptions d, &y = c.perception.landmarks;
+  EXPECT_DOUBLE_EQ(y.band.hue_min_deg, d.band.hue_min_deg);
+  EXPECT_DOUBLE_EQ(y.band.hue_max_deg, d.band.hue_max_deg);
+  EXPECT_DOUBLE_EQ(y.band.sat_min, d.band.sat_min);
+  EXPECT_DOUBLE_EQ(y.band.int_min, d.band.int_min);
+  EXPECT_DOUBLE_EQ(y.band.int_max, d.band.int_max);
+  EXPECT_EQ(y.morph_kernel_px, d.morph_kernel_px);
+  EXPECT_EQ(y.blobs.min_area_px, d.blobs.min_area_px);
+  EXPECT_EQ(y.blobs.min_hole_area_px, d.blobs.min_hole_area_px);
+  EXPECT_DOUBLE_EQ(y.ring_roundness_min, d.ring_roundness_min);
+  EXPECT_DOUBLE_EQ(y.strip_aspect_min, d.strip_aspect_min);
+  EXPECT_DOUBLE_EQ(y.axis_offset_fraction, d.axis_offset_fraction);
+  EXPECT_EQ(y.reject_border_blobs, d.reject_border_blobs);
+  EXPECT_EQ(c.perception.projection, perception::PerceptionConfig{}.projection);
+}
+
+TEST(ConfigDefaults, RobotCameraAndSupervisorStructsMatchTheirYaml) {
+  const RobotConfig c = shipped();
+  const drivers::BaseConfig b;
+  EXPECT_DOUBLE_EQ(c.base.wheel_separation_m, b.wheel_separation_m);
+  EXPECT_DOUBLE_EQ(c.base.length_m, b.length_m);
+  EXPECT_DOUBLE_EQ(c.base.width_m, b.width_m);
+  EXPECT_DOUBLE_EQ(c.base.height_m, b.height_m);
+  EXPECT_DOUBLE_EQ(c.base.footprint_center_x_m, b.footprint_center_x_m);
+  EXPECT_DOUBLE_EQ(c.base.max_wheel_speed_mps, b.max_wheel_speed_mps);
+  EXPECT_DOUBLE_EQ(c.base.max_wheel_accel_mps2, b.max_wheel_accel_mps2);
+  const CameraConfig k;
+  EXPECT_DOUBLE_EQ(c.camera.zoom_min, k.zoom_min);
+  EXPECT_DOUBLE_EQ(c.camera.zoom_max, k.zoom_max);
+  EXPECT_DOUBLE_EQ(c.camera.frame_rate_hz, k.frame_rate_hz);
+  EXPECT_EQ(c.camera.wide.width, k.wide.width);
+  EXPECT_EQ(c.camera.wide.height, k.wide.height);
+  const SupervisorOptions s;
+  EXPECT_DOUBLE_EQ(c.supervisor.max_blind_s, s.max_blind_s);
+  EXPECT_DOUBLE_EQ(c.supervisor.camera_timeout_s, s.camera_timeout_s);
+}
+
+}  // namespace
+}  // namespace mmh::mission

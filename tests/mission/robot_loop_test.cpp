@@ -1,0 +1,235 @@
+// The robot loop against hand-written fake drivers: no simulator is linked, so this is the proof
+// that the loop runs on any camera, base and arm that implement the driver interfaces.
+#include "mmh/mission/robot_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "mmh/common/geometry.hpp"
+
+namespace mmh::mission {
+namespace {
+
+std::string cfg(const std::string& name) { return std::string(MMH_CONFIG_DIR) + "/" + name; }
+
+RobotConfig shippedConfig() {
+  RobotFiles f;
+  f.robot = cfg("robot.yaml");
+  f.camera = cfg("camera.yaml");
+  f.perception = cfg("perception.yaml");
+  f.navigation = cfg("navigation.yaml");
+  f.site = cfg("site.yaml");
+  f.mission = cfg("mission.yaml");
+  return loadRobotConfig(f);
+}
+
+/// A base that integrates the commanded (v, omega) exactly and keeps its own clock.
+class FakeBase final : public drivers::MobileBase {
+ public:
+  void command(double v, double w) override {
+    v_ = v;
+    w_ = w;
+    commands.emplace_back(v, w);
+  }
+  drivers::Odometry odometry() const override { return {X_OB, v_, w_, t_s}; }
+  void advance(double dt) {
+    X_OB = X_OB * Pose2{v_ * dt, 0.0, w_ * dt};
+    t_s += dt;
+  }
+  Pose2 X_OB;
+  double t_s = 0.0;
+  std::vector<std::pair<double, double>> commands;
+
+ private:
+  double v_ = 0.0, w_ = 0.0;
+};
+
+/// An arm that reaches a commanded pose when the test says so.
+class FakeArm final : public drivers::Manipulator {
+ public:
+  FakeArm(const drivers::ArmModel& m, Eigen::VectorXd q, const FakeBase& clock)
+      : model_(m), q_(std::move(q)), target_(q_), clock_(clock) {}
+  drivers::JointState state() const override { return {q_, clock_.t_s}; }
+  void commandJoints(const Eigen::VectorXd& q) override {
+    model_.checkSize(q, "FakeArm");
+    target_ = q;
+  }
+  bool moving() const override { return q_ != target_; }
+  const drivers::ArmModel& model() const override { return model_; }
+  void reach() { q_ = target_; }
+  const Eigen::VectorXd& target() const { return target_; }
+
+ private:
+  const drivers::ArmModel& model_;
+  Eigen::VectorXd q_, target_;
+  const FakeBase& clock_;
+};
+
+/// Draws one orange strip on a grey floor with OpenCV's projectPoints from the pose the fake base
+/// and arm are in; or fails (returns false, or throws) when told to.
+class FakeCamera final : public drivers::Camera {
+ public:
+  FakeCamera(const CameraConfig& c, const FakeBase& base, const FakeArm& arm)
+      : k_(c.atZoom(1.0)), base_(base), arm_(arm) {}
+  bool grab(drivers::Frame& f) override {
+    if (fail == Fail::kFalse) return false;
+    if (fail == Fail::kThrow) throw std::runtime_error("USB camera unplugged");
+    f.bgr.create(k_.height, k_.width, CV_8UC3);
+    f.bgr.setTo(cv::Scalar(124, 128, 128));
+    const Eigen::Isometry3d X_OC = base_.X_OB.to3d() * arm_.model().cameraPose(arm_.state().q);
+    const Eigen::Isometry3d X_CO = X_OC.inverse();
+    std::vector<cv::Point3d> corners;
+    for (const auto& [sx, sy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+      corners.emplace_back(strip_x + 0.15 * sx, strip_y + 0.025 * sy, 0.0);
+    }
+    cv::Mat R, rvec, tvec;
+    cv::eigen2cv(Eigen::Matrix3d(X_CO.linear()), R);
+    cv::Rodrigues(R, rvec);
+    cv::eigen2cv(Eigen::Vector3d(X_CO.translation()), tvec);
+    const cv::Matx33d K(k_.fx, 0, k_.cx, 0, k_.fy, k_.cy, 0, 0, 1);
+    std::vector<cv::Point2d> px;
+    cv::projectPoints(corners, rvec, tvec, K, cv::noArray(), px);
+    std::vector<cv::Point> poly;
+    for (const auto& p : px) poly.emplace_back(cvRound(p.x), cvRound(p.y));
+    cv::fillConvexPoly(f.bgr, poly, cv::Scalar(30, 120, 235));
+    f.stamp_s = base_.t_s;
+    f.zoom = 1.0;
+    return true;
+  }
+  CameraIntrinsics intrinsics() const override { return k_; }
+  void setZoom(double) override {}
+  double zoom() const override { return 1.0; }
+
+  enum class Fail { kNone, kFalse, kThrow } fail = Fail::kNone;
+  double strip_x = 1.0, strip_y = 0.10;  ///< strip along x_O, in O
+
+ private:
+  CameraIntrinsics k_;
+  const FakeBase& base_;
+  const FakeArm& arm_;
+};
+
+struct Rig {
+  RobotConfig config = shippedConfig();
+  FakeBase base;
+  FakeArm arm{config.arm, config.arm.namedPose("navigate"), base};
+  FakeCamera camera{config.camera, base, arm};
+  Task task{"station_b", "navigate"};
+  RobotLoop loop{config, task, camera, base, arm};
+  CycleReport step() {
+    CycleReport r = loop.cycle();
+    base.advance(1.0 / 30.0);
+    return r;
+  }
+};
+
+TEST(RobotLoop, SteersTowardsAStripMarkLeftOfTheRobot) {
+  Rig rig;
+  const CycleReport r = rig.step();
+  EXPECT_TRUE(r.frame_ok);
+  EXPECT_TRUE(r.frame_trusted);
+  EXPECT_EQ(r.marks_in_view, 1);
+  EXPECT_EQ(r.mode, Mode::kFollow);
+  ASSERT_TRUE(r.has_reference);
+  // The path is 10 cm to the left: the robot is right of it (d < 0) and turns left.
+  EXPECT_NEAR(r.d_m, -0.10, 0.01);
+  EXPECT_NEAR(r.theta_err_rad, 0.0, deg2rad(1.0));
+  ASSERT_EQ(rig.base.commands.size(), 1u);
+  EXPECT_GT(rig.base.commands[0].second, 0.0);
+  EXPECT_GE(rig.base.commands[0].first, rig.config.navigation.tracking.steering.v_min_mps);
+  EXPECT_LE(rig.base.commands[0].first, rig.config.navigation.tracking.steering.v_max_mps);
+  // Closed on the fakes for 4 s, the robot converges onto the strip's line.
+  for (int i = 0; i < 120; ++i) rig.step();
+  EXPECT_NEAR(rig.base.X_OB.y, 0.10, 0.02);
+  const auto& log = rig.loop.modeSwitches();
+  ASSERT_GE(log.size(), 2u);
+  EXPECT_EQ(log[0].to, Mode::kSearch);
+  EXPECT_EQ(log[1].to, Mode::kFollow);
+  EXPECT_EQ(log[1].cause, "first strip mark");
+}
+
+TEST(RobotLoop, AFailedGrabDrivesBlindBrieflyThenStopsThenResumes) {
+  Rig rig;
+  for (int i = 0; i < 5; ++i) rig.step();
+  rig.camera.fail = FakeCamera::Fail::kFalse;
+  // Within max_blind_s (0.3 s) the loop keeps following on odometry and the remembered ray.
+  CycleReport r = rig.step();
+  EXPECT_FALSE(r.frame_ok);
+  EXPECT_EQ(r.mode, Mode::kFollow);
+  EXPECT_GT(r.v_mps, 0.0);
+  for (int i = 0; i < 12; ++i) r = rig.step();  // 0.4 s without a frame
+  EXPECT_EQ(r.mode, Mode::kCameraStall);
+  EXPECT_EQ(rig.base.commands.back(), std::make_pair(0.0, 0.0));
+  EXPECT_NE(rig.loop.modeSwitches().back().cause.find("no camera frame"), std::string::npos);
+  // A driver that throws is a failed grab too, not a crash.
+  rig.camera.fail = FakeCamera::Fail::kThrow;
+  r = rig.step();
+  EXPECT_EQ(r.mode, Mode::kCameraStall);
+  rig.camera.fail = FakeCamera::Fail::kNone;
+  r = rig.step();
+  EXPECT_EQ(r.mode, Mode::kFollow);
+  EXPECT_EQ(rig.loop.modeSwitches().back().cause, "camera frames again");
+  EXPECT_GT(rig.base.commands.back().first, 0.0);
+  EXPECT_EQ(rig.loop.framesFailed(), 14);
+}
+
+TEST(RobotLoop, ACameraDeadForTheTimeoutEndsTheMissionStopped) {
+  Rig rig;
+  rig.step();
+  rig.camera.fail = FakeCamera::Fail::kFalse;
+  for (int i = 0; i < 30 * 4 && !rig.loop.finished(); ++i) rig.step();
+  EXPECT_TRUE(rig.loop.finished());
+  EXPECT_EQ(rig.loop.mode(), Mode::kCameraFault);
+  EXPECT_EQ(rig.base.commands.back(), std::make_pair(0.0, 0.0));
+  // A finished loop keeps the base stopped and grabs no more frames.
+  const int failed = rig.loop.framesFailed();
+  rig.step();
+  EXPECT_EQ(rig.loop.framesFailed(), failed);
+  EXPECT_EQ(rig.base.commands.back(), std::make_pair(0.0, 0.0));
+}
+
+TEST(RobotLoop, TheBaseWaitsWhileTheArmMovesTheCameraToTheDrivingPose) {
+  RobotConfig config = shippedConfig();
+  FakeBase base;
+  FakeArm arm(config.arm, config.arm.namedPose("home"), base);
+  FakeCamera camera(config.camera, base, arm);
+  RobotLoop loop(config, {"station_b", "navigate"}, camera, base, arm);
+  CycleReport r = loop.cycle();
+  EXPECT_EQ(r.mode, Mode::kPrepare);
+  EXPECT_FALSE(r.frame_trusted);  // frames taken while the arm moves are not used
+  EXPECT_EQ(arm.target(), config.arm.namedPose("navigate"));
+  EXPECT_EQ(base.commands.back(), std::make_pair(0.0, 0.0));
+  arm.reach();
+  r = loop.cycle();
+  EXPECT_EQ(r.mode, Mode::kFollow);
+  EXPECT_TRUE(r.frame_trusted);
+}
+
+TEST(RobotLoop, ATaskOutsideTheConfigurationIsRefused) {
+  RobotConfig config = shippedConfig();
+  FakeBase base;
+  FakeArm arm(config.arm, config.arm.namedPose("navigate"), base);
+  FakeCamera camera(config.camera, base, arm);
+  EXPECT_THROW(RobotLoop(config, {"station_z", "navigate"}, camera, base, arm),
+               std::invalid_argument);
+  EXPECT_THROW(RobotLoop(config, {"station_b", "dance"}, camera, base, arm), std::invalid_argument);
+  EXPECT_NE(validateTask({"station_z", "navigate"}, config).find("no station 'station_z'"),
+            std::string::npos);
+}
+
+TEST(JointHistory, InterpolatesAtTheExposureTime) {
+  JointHistory h;
+  h.add({Eigen::Vector2d(0.0, 1.0), 1.0});
+  h.add({Eigen::Vector2d(1.0, 3.0), 2.0});
+  EXPECT_TRUE(h.at(1.25)->isApprox(Eigen::Vector2d(0.25, 1.5)));
+  EXPECT_TRUE(h.at(0.0)->isApprox(Eigen::Vector2d(0.0, 1.0)));
+  EXPECT_TRUE(h.at(5.0)->isApprox(Eigen::Vector2d(1.0, 3.0)));
+  EXPECT_FALSE(JointHistory().at(0.0).has_value());
+}
+
+}  // namespace
+}  // namespace mmh::mission
