@@ -49,13 +49,27 @@ add_library(mmh_opencv INTERFACE)
 target_include_directories(mmh_opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(mmh_opencv INTERFACE ${OpenCV_LIBS})
 
+foreach(dep kdl octomap pcl opencv)
+  set_target_properties(mmh_${dep} PROPERTIES EXPORT_NAME dep_${dep})
+endforeach()
+set(MMH_INSTALL_TARGETS mmh_kdl mmh_octomap mmh_pcl mmh_opencv)
+
+# One library per module, exported as mmh::<name>; headers under <module>/include/mmh/<module>/.
+function(mmh_library target name)
+  add_library(mmh::${name} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                              $<INSTALL_INTERFACE:include>)
+  set_property(GLOBAL APPEND PROPERTY MMH_LIBRARIES ${target})
+  mmh_warnings(${target})
+endfunction()
+
 function(mmh_module name)
   cmake_parse_arguments(M "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(mmh_${name} ${M_SOURCES})
-  add_library(mmh::${name} ALIAS mmh_${name})
-  target_include_directories(mmh_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(mmh_${name} PUBLIC ${M_PUBLIC_DEPS} PRIVATE ${M_PRIVATE_DEPS})
-  mmh_warnings(mmh_${name})
+  mmh_library(mmh_${name} ${name})
+  install(DIRECTORY include/ DESTINATION include)
 endfunction()
 
 function(mmh_warnings target)
@@ -75,6 +89,23 @@ add_subdirectory(manipulation)
 add_subdirectory(mission)
 add_subdirectory(sim)
 add_subdirectory(apps)
+
+# cmake --install: headers, libraries, config/ and mmhConfig.cmake with the exported mmh:: targets.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+get_property(mmh_libraries GLOBAL PROPERTY MMH_LIBRARIES)
+install(TARGETS ${mmh_libraries} ${MMH_INSTALL_TARGETS} EXPORT mmhTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS mmh RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT mmhTargets NAMESPACE mmh:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mmh)
+configure_package_config_file(cmake/mmhConfig.cmake.in ${PROJECT_BINARY_DIR}/mmhConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mmh
+                              PATH_VARS CMAKE_INSTALL_DATADIR)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/mmhConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/mmhConfig.cmake ${PROJECT_BINARY_DIR}/mmhConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mmh)
+install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/mmh/config)
 
 if(MMH_BUILD_TESTS)
   enable_testing()

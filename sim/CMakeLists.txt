@@ -6,6 +6,5 @@ mmh_module(sim
   PRIVATE_DEPS fcl)
 # Scenario files and the closed-loop run: the simulator's drivers handed to the robot loop.
 add_library(mmh_scenario src/scenario.cpp src/run.cpp)
-add_library(mmh::scenario ALIAS mmh_scenario)
 target_link_libraries(mmh_scenario PUBLIC mmh::sim mmh::mission)
-mmh_warnings(mmh_scenario)
+mmh_library(mmh_scenario scenario)

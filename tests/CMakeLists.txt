@@ -34,3 +34,6 @@ mmh_test(app_test SOURCES app/perceive_test.cpp LIBS mmh_app mmh::sim)
 
 add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
                                     $<TARGET_FILE:mmh> ${PROJECT_SOURCE_DIR})
+
+add_test(NAME install_consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh
+                                       ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
