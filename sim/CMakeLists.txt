@@ -5,6 +5,6 @@ mmh_module(sim
   PUBLIC_DEPS mmh::common mmh::drivers mmh_opencv Eigen3::Eigen
   PRIVATE_DEPS fcl)
 # Scenario files and the closed-loop run: the simulator's drivers handed to the robot loop.
-add_library(mmh_scenario src/scenario.cpp src/run.cpp)
-target_link_libraries(mmh_scenario PUBLIC mmh::sim mmh::mission)
+add_library(mmh_scenario src/scenario.cpp src/run.cpp src/campaign.cpp)
+target_link_libraries(mmh_scenario PUBLIC mmh::sim mmh::mission PRIVATE Threads::Threads)
 mmh_library(mmh_scenario scenario)

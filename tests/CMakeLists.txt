@@ -29,7 +29,8 @@ mmh_test(mission_test SOURCES mission/robot_loop_test.cpp mission/config_default
   LIBS mmh::mission)
 mmh_test(mapping_test SOURCES mapping/obstacle_map_test.cpp LIBS mmh::mapping mmh_pcl mmh_octomap)
 mmh_test(manipulation_test SOURCES manipulation/camera_motion_test.cpp LIBS mmh::manipulation mmh::common)
-mmh_test(scenario_test SOURCES scenarios/scenario_test.cpp LIBS mmh::scenario)
+mmh_test(scenario_test SOURCES scenarios/scenario_test.cpp scenarios/campaign_test.cpp
+  LIBS mmh::scenario)
 mmh_test(app_test SOURCES app/perceive_test.cpp LIBS mmh_app mmh::sim)
 
 add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh

@@ -5,13 +5,17 @@
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <thread>
 
+#include "campaign_report.hpp"
 #include "mmh/common/error.hpp"
 #include "mmh/common/io.hpp"
+#include "mmh/sim/campaign.hpp"
 #include "mmh/sim/run.hpp"
 #include "mmh/sim/scenario.hpp"
 #include "perceive.hpp"
@@ -38,8 +42,17 @@ std::string defaultConfig(const std::string& name) {
 struct RunArgs {
   std::string scenario, out = "out";
   bool quiet = false;
+  bool varied = false;
   int frame_every = 0;
   long long seed = -1;
+};
+
+struct CampaignArgs {
+  std::vector<std::string> scenarios;
+  std::string out = "out/campaign";
+  int seeds = 20;
+  long long first_seed = 1;
+  int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 };
 
 /// perceive and replay share the camera, perception and output options.
@@ -73,9 +86,17 @@ void printReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
   std::printf("  report: %s/summary.json, trajectory.csv, trajectory.png\n", out_dir.c_str());
 }
 
+void writeRunReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
+                    const std::string& dir) {
+  mmh::writeFileAtomic(dir + "/trajectory.csv", mmh::app::trajectoryCsv(r));
+  mmh::app::writeImageAtomic(dir + "/trajectory.png", mmh::app::trajectoryPlot(sc, r));
+  mmh::writeFileAtomic(dir + "/summary.json", mmh::app::summaryJson(sc, r).dump(2) + "\n");
+}
+
 int runCommand(const RunArgs& a) {
   mmh::sim::Scenario sc = mmh::sim::loadScenario(a.scenario);
   if (a.seed >= 0) sc.sim.seed = static_cast<uint64_t>(a.seed);
+  if (a.varied) sc = mmh::sim::varied(sc, sc.sim.seed);
   mmh::ensureDir(a.out);
   const bool tty = isatty(fileno(stderr)) != 0;
   mmh::sim::RunOptions opt;
@@ -97,11 +118,76 @@ int runCommand(const RunArgs& a) {
   if (!a.quiet) std::fprintf(stderr, "mmh: running %s (%s)\n", sc.name.c_str(), a.scenario.c_str());
   const mmh::sim::RunResult r = mmh::sim::runScenario(sc, opt);
   if (!a.quiet && tty) std::fprintf(stderr, "\n");
-  mmh::writeFileAtomic(a.out + "/trajectory.csv", mmh::app::trajectoryCsv(r));
-  mmh::app::writeImageAtomic(a.out + "/trajectory.png", mmh::app::trajectoryPlot(sc, r));
-  mmh::writeFileAtomic(a.out + "/summary.json", mmh::app::summaryJson(sc, r).dump(2) + "\n");
+  writeRunReport(sc, r, a.out);
   printReport(sc, r, a.out);
   return r.success ? kExitOk : kExitMissionFailed;
+}
+
+void printCampaignProgress(int done, int total, int failed, double elapsed_s, bool tty) {
+  const int width = 30, filled = total ? width * done / total : width;
+  const double eta = done ? elapsed_s / done * (total - done) : 0.0;
+  std::fprintf(stderr, "%s[%s%s] %d/%d runs, %d failed, %.0f s elapsed, about %.0f s left%s",
+               tty ? "\r" : "", std::string(static_cast<std::size_t>(filled), '=').c_str(),
+               std::string(static_cast<std::size_t>(width - filled), ' ').c_str(), done, total,
+               failed, elapsed_s, eta, tty ? "" : "\n");
+}
+
+int campaignCommand(const CampaignArgs& a) {
+  std::vector<mmh::sim::Scenario> scenarios;
+  for (const auto& f : a.scenarios) scenarios.push_back(mmh::sim::loadScenario(f));
+  mmh::ensureDir(a.out);
+  std::error_code ec;
+  std::filesystem::remove_all(a.out + "/failed", ec);  // the last campaign's failures
+  const bool tty = isatty(fileno(stderr)) != 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  mmh::sim::CampaignOptions o;
+  o.seeds = a.seeds;
+  o.first_seed = static_cast<uint64_t>(a.first_seed);
+  o.jobs = a.jobs;
+  o.on_result = [&](const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r) {
+    if (r.success) return;
+    const std::string dir = a.out + "/failed/" + sc.name + "_seed" + std::to_string(sc.sim.seed);
+    mmh::ensureDir(dir);
+    writeRunReport(sc, r, dir);
+  };
+  double next = 0.0;
+  o.on_progress = [&](int done, int total, int failed) {
+    if (elapsed() < next && done < total) return;
+    next = elapsed() + (tty ? 0.5 : 10.0);
+    printCampaignProgress(done, total, failed, elapsed(), tty);
+  };
+  const auto runs = mmh::sim::runCampaign(scenarios, o);
+  if (tty) std::fprintf(stderr, "\n");
+  const auto stats = mmh::sim::summarize(runs);
+  const mmh::app::CampaignInfo info{a.seeds, o.first_seed, a.jobs, elapsed(), a.out};
+  const auto j = mmh::app::campaignJson(stats, info);
+  const std::string md = mmh::app::campaignMarkdown(stats, info);
+  mmh::writeFileAtomic(a.out + "/campaign.json", j.dump(2) + "\n");
+  mmh::writeFileAtomic(a.out + "/campaign.md", md);
+  std::printf("%s\n  report: %s/campaign.json, campaign.md\n", md.c_str(), a.out.c_str());
+  return j["success"].get<bool>() ? kExitOk : kExitMissionFailed;
+}
+
+CLI::App* addCampaign(CLI::App& app, CampaignArgs& a) {
+  auto* c = app.add_subcommand("campaign",
+                               "Run scenarios over many seeds; success rates and "
+                               "error percentiles");
+  c->add_option("scenarios", a.scenarios, "Scenario YAML files")->required();
+  c->add_option("--seeds", a.seeds, "Seeds per scenario")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  c->add_option("--first-seed", a.first_seed, "First seed")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c->add_option("--jobs", a.jobs, "Missions in parallel")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  c->add_option("--out", a.out, "Output folder for campaign.json, campaign.md, failed/")
+      ->capture_default_str();
+  return c;
 }
 
 CLI::App* addRun(CLI::App& app, RunArgs& a) {
@@ -114,6 +200,8 @@ CLI::App* addRun(CLI::App& app, RunArgs& a) {
       ->check(CLI::NonNegativeNumber);
   run->add_option("--seed", a.seed, "Override the scenario's seed (noise and slip)")
       ->check(CLI::NonNegativeNumber);
+  run->add_flag("--varied", a.varied,
+                "Draw the scenario's variations from the seed, as mmh campaign does");
   return run;
 }
 
@@ -150,10 +238,13 @@ int replayCommand(const PipelineArgs& a) {
 
 int main(int argc, char** argv) {
   CLI::App app{"mmh: vision-guided mobile manipulator (simulator, perception, navigation)"};
+  app.set_help_all_flag("--help-all", "Help for every subcommand");
   app.require_subcommand(1);
   app.footer("Exit codes: 0 success, 1 mission failed, 2 bad input. Docs: README.md.");
   RunArgs ra;
   auto* run = addRun(app, ra);
+  CampaignArgs ca;
+  auto* campaign = addCampaign(app, ca);
   PipelineArgs pa{"", "", defaultConfig("perception.yaml"), "out/perceive"};
   PipelineArgs la{"", "", defaultConfig("perception.yaml"), "out/replay"};
   auto* perceive = addPipeline(app, "perceive", "Detect ring and strip marks in one image",
@@ -177,6 +268,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run) return runCommand(ra);
+    if (*campaign) return campaignCommand(ca);
     if (*perceive) return perceiveCommand(pa);
     if (*replay) return replayCommand(la);
   } catch (const mmh::InputError& e) {

@@ -35,7 +35,69 @@ ConfigNode ConfigNode::loadFile(const std::string& path) {
   return loadString(ss.str(), path);
 }
 
+namespace {
+
+constexpr std::size_t kMaxFileBytes = 4u << 20;
+constexpr int kMaxFlowDepth = 64;     ///< [ and { nesting
+constexpr int kMaxBlockColumn = 256;  ///< indentation plus "- " prefixes of a line
+
+/// yaml-cpp parses nesting by recursion: a file nested thousands deep overflows the stack. Config
+/// files are shallow, so anything deep is refused before it reaches the parser.
+void checkNesting(const std::string& text, const std::string& name) {
+  if (text.size() > kMaxFileBytes) throw InputError(name + ":1: file larger than 4 MiB");
+  int depth = 0, line = 1, column = 0;
+  bool line_start = true, in_single = false, in_double = false, in_comment = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      column = 0;
+      line_start = true;
+      in_comment = false;
+      continue;
+    }
+    if (line_start) {
+      const bool dash = c == '-' && (i + 1 == text.size() || text[i + 1] == ' ');
+      if (c == ' ' || dash) {
+        if (++column > kMaxBlockColumn) {
+          throw InputError(name + ":" + std::to_string(line) + ": nested too deeply");
+        }
+        continue;
+      }
+      line_start = false;
+    }
+    if (in_comment) continue;
+    if (in_double) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_double = false;
+      continue;
+    }
+    if (in_single) {
+      if (c == '\'') in_single = false;
+      continue;
+    }
+    if (c == '#')
+      in_comment = true;
+    else if (c == '"')
+      in_double = true;
+    else if (c == '\'')
+      in_single = true;
+    else if (c == '[' || c == '{') {
+      if (++depth > kMaxFlowDepth) {
+        throw InputError(name + ":" + std::to_string(line) + ": nested too deeply");
+      }
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+}
+
+}  // namespace
+
 ConfigNode ConfigNode::loadString(const std::string& text, const std::string& name) {
+  checkNesting(text, name);
   auto ctx = std::make_shared<Context>();
   ctx->file = name;
   YAML::Node root;

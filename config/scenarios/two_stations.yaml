@@ -8,6 +8,15 @@ faults:
   wheel_slip_sigma: 0.02
   camera_noise_sigma: 2.0
   hand_eye_error: {xyz: [0.004, 0.002, -0.003], rpy_deg: [-0.2, 0.3, -0.3]}
+# mmh campaign (and mmh run --varied) draws these per seed.
+variations:
+  start_xy_m: 0.03         # +- each axis
+  start_yaw_deg: 2.0       # +-
+  illumination: [0.7, 1.2]
+  wheel_slip_sigma: [0.01, 0.04]
+  camera_noise_sigma: [1.5, 3.0]
+  hand_eye_xyz_m: 0.005    # +- each axis of the true camera mount's error
+  hand_eye_rpy_deg: 0.5    # +- each angle
 start: {xy: [0.0, 0.0], yaw_deg: 0.0, arm_pose: navigate}
 task:
   goal_station: station_b

@@ -157,109 +157,145 @@ void Renderer::updateRays(const CameraIntrinsics& k) {
   rays_valid_ = true;
 }
 
-void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, double noise_sigma,
-                      uint64_t seed, uint64_t frame_index, cv::Mat& bgr) {
-  updateRays(k);
-  if (!noise_ || noise_seed_ != seed) {
-    noise_ = noiseTable(seed);
-    noise_seed_ = seed;
-  }
-  bgr.create(k.height, k.width, CV_8UC3);
-  const Eigen::Matrix3f R = X_WC.linear().cast<float>();
-  const Eigen::Vector3f o = X_WC.translation().cast<float>();
+namespace {
 
-  // Cull marks to those near the floor footprint of the view (rays of the border pixels).
-  std::vector<MarkView> marks;
-  std::vector<float> mark_radius;
-  bool footprint_bounded = false;
-  float fxmin = 0, fxmax = 0, fymin = 0, fymax = 0;
-  {
-    float xmin = 1e9f, xmax = -1e9f, ymin = 1e9f, ymax = -1e9f;
-    bool bounded = o.z() > 0.0f;
-    const int W = k.width, H = k.height;
-    for (int i = 0; i <= 16 && bounded; ++i) {
-      const int us[4] = {i * (W - 1) / 16, i * (W - 1) / 16, 0, W - 1};
-      const int vs[4] = {0, H - 1, i * (H - 1) / 16, i * (H - 1) / 16};
-      for (int j = 0; j < 4; ++j) {
-        const cv::Point2f n = rays_.at<cv::Point2f>(vs[j], us[j]);
-        const Eigen::Vector3f d = R * Eigen::Vector3f(n.x, n.y, 1.0f);
-        if (d.z() >= -1e-6f) {
-          bounded = false;
-          break;
-        }
-        const float t = -o.z() / d.z();
-        xmin = std::min(xmin, o.x() + t * d.x());
-        xmax = std::max(xmax, o.x() + t * d.x());
-        ymin = std::min(ymin, o.y() + t * d.y());
-        ymax = std::max(ymax, o.y() + t * d.y());
-      }
+constexpr float kGridCell = 0.1f;  ///< m, cell of the mark lookup grid on the floor
+
+/// Axis-aligned bounds of the view's floor footprint (rays of the border pixels); unbounded when
+/// a border ray does not reach the floor.
+struct Footprint {
+  bool bounded = false;
+  float xmin = 0, xmax = 0, ymin = 0, ymax = 0;
+};
+
+Footprint viewFootprint(const cv::Mat& rays, const Eigen::Matrix3f& R, const Eigen::Vector3f& o) {
+  Footprint f;
+  float xmin = 1e9f, xmax = -1e9f, ymin = 1e9f, ymax = -1e9f;
+  if (o.z() <= 0.0f) return f;
+  const int W = rays.cols, H = rays.rows;
+  for (int i = 0; i <= 16; ++i) {
+    const int us[4] = {i * (W - 1) / 16, i * (W - 1) / 16, 0, W - 1};
+    const int vs[4] = {0, H - 1, i * (H - 1) / 16, i * (H - 1) / 16};
+    for (int j = 0; j < 4; ++j) {
+      const cv::Point2f n = rays.at<cv::Point2f>(vs[j], us[j]);
+      const Eigen::Vector3f d = R * Eigen::Vector3f(n.x, n.y, 1.0f);
+      if (d.z() >= -1e-6f) return f;
+      const float t = -o.z() / d.z();
+      xmin = std::min(xmin, o.x() + t * d.x());
+      xmax = std::max(xmax, o.x() + t * d.x());
+      ymin = std::min(ymin, o.y() + t * d.y());
+      ymax = std::max(ymax, o.y() + t * d.y());
     }
-    for (const FloorMark& m : world_.marks) {
+  }
+  return {true, xmin, xmax, ymin, ymax};
+}
+
+MarkView markView(const FloorMark& m) {
+  MarkView mv;
+  mv.cx = static_cast<float>(m.X_WK.x);
+  mv.cy = static_cast<float>(m.X_WK.y);
+  mv.c = static_cast<float>(std::cos(m.X_WK.yaw));
+  mv.s = static_cast<float>(std::sin(m.X_WK.yaw));
+  mv.ring = m.shape == FloorMark::Shape::kRing;
+  if (mv.ring) {
+    mv.a = static_cast<float>(m.outer_radius_m * m.outer_radius_m);
+    mv.b = static_cast<float>(m.inner_radius_m * m.inner_radius_m);
+  } else {
+    mv.a = static_cast<float>(0.5 * m.length_m);
+    mv.b = static_cast<float>(0.5 * m.width_m);
+  }
+  mv.r = static_cast<float>(m.color[0]);
+  mv.g = static_cast<float>(m.color[1]);
+  mv.bl = static_cast<float>(m.color[2]);
+  return mv;
+}
+
+/// The marks near the view, and a uniform grid over the footprint: each floor point tests only
+/// the marks whose bounding circle overlaps its cell (usually none).
+class MarkGrid {
+ public:
+  MarkGrid(const World& world, const Footprint& f) {
+    std::vector<float> radius;
+    for (const FloorMark& m : world.marks) {
       const float r = static_cast<float>(m.boundingRadius());
       const float mx = static_cast<float>(m.X_WK.x), my = static_cast<float>(m.X_WK.y);
-      if (bounded && (mx + r < xmin || mx - r > xmax || my + r < ymin || my - r > ymax)) continue;
-      MarkView mv;
-      mv.cx = mx;
-      mv.cy = my;
-      mv.c = static_cast<float>(std::cos(m.X_WK.yaw));
-      mv.s = static_cast<float>(std::sin(m.X_WK.yaw));
-      mv.ring = m.shape == FloorMark::Shape::kRing;
-      if (mv.ring) {
-        mv.a = static_cast<float>(m.outer_radius_m * m.outer_radius_m);
-        mv.b = static_cast<float>(m.inner_radius_m * m.inner_radius_m);
-      } else {
-        mv.a = static_cast<float>(0.5 * m.length_m);
-        mv.b = static_cast<float>(0.5 * m.width_m);
-      }
-      mv.r = static_cast<float>(m.color[0]);
-      mv.g = static_cast<float>(m.color[1]);
-      mv.bl = static_cast<float>(m.color[2]);
-      marks.push_back(mv);
-      mark_radius.push_back(r);
+      if (f.bounded && (mx + r < f.xmin || mx - r > f.xmax || my + r < f.ymin || my - r > f.ymax))
+        continue;
+      marks_.push_back(markView(m));
+      radius.push_back(r);
     }
-    footprint_bounded = bounded;
-    fxmin = xmin;
-    fxmax = xmax;
-    fymin = ymin;
-    fymax = ymax;
-  }
-  // A uniform grid over the view's floor footprint: each floor pixel tests only the marks whose
-  // bounding circle overlaps its cell (usually none).
-  constexpr float kCell = 0.1f;
-  float gx0 = 0.0f, gy0 = 0.0f;
-  int gw = 0, gh = 0;
-  std::vector<int> cell_start, cell_marks;
-  if (!marks.empty() && footprint_bounded) {
-    gx0 = fxmin;
-    gy0 = fymin;
-    gw = std::max(1, static_cast<int>(std::ceil((fxmax - fxmin) / kCell)) + 1);
-    gh = std::max(1, static_cast<int>(std::ceil((fymax - fymin) / kCell)) + 1);
-    std::vector<std::vector<int>> cells(static_cast<std::size_t>(gw) * gh);
-    for (std::size_t i = 0; i < marks.size(); ++i) {
-      const float r = mark_radius[i];
-      const int c0 = std::max(0, static_cast<int>((marks[i].cx - r - gx0) / kCell));
-      const int c1 = std::min(gw - 1, static_cast<int>((marks[i].cx + r - gx0) / kCell));
-      const int r0 = std::max(0, static_cast<int>((marks[i].cy - r - gy0) / kCell));
-      const int r1 = std::min(gh - 1, static_cast<int>((marks[i].cy + r - gy0) / kCell));
+    if (marks_.empty() || !f.bounded) return;
+    x0_ = f.xmin;
+    y0_ = f.ymin;
+    w_ = std::max(1, static_cast<int>(std::ceil((f.xmax - f.xmin) / kGridCell)) + 1);
+    h_ = std::max(1, static_cast<int>(std::ceil((f.ymax - f.ymin) / kGridCell)) + 1);
+    std::vector<std::vector<int>> cells(static_cast<std::size_t>(w_) * h_);
+    for (std::size_t i = 0; i < marks_.size(); ++i) {
+      const int c0 = std::max(0, static_cast<int>((marks_[i].cx - radius[i] - x0_) / kGridCell));
+      const int c1 =
+          std::min(w_ - 1, static_cast<int>((marks_[i].cx + radius[i] - x0_) / kGridCell));
+      const int r0 = std::max(0, static_cast<int>((marks_[i].cy - radius[i] - y0_) / kGridCell));
+      const int r1 =
+          std::min(h_ - 1, static_cast<int>((marks_[i].cy + radius[i] - y0_) / kGridCell));
       for (int y = r0; y <= r1; ++y) {
         for (int x = c0; x <= c1; ++x)
-          cells[static_cast<std::size_t>(y) * gw + x].push_back(static_cast<int>(i));
+          cells[static_cast<std::size_t>(y) * w_ + x].push_back(static_cast<int>(i));
       }
     }
-    cell_start.reserve(cells.size() + 1);
+    start_.reserve(cells.size() + 1);
     for (const auto& c : cells) {
-      cell_start.push_back(static_cast<int>(cell_marks.size()));
-      cell_marks.insert(cell_marks.end(), c.begin(), c.end());
+      start_.push_back(static_cast<int>(index_.size()));
+      index_.insert(index_.end(), c.begin(), c.end());
     }
-    cell_start.push_back(static_cast<int>(cell_marks.size()));
+    start_.push_back(static_cast<int>(index_.size()));
   }
-  const bool use_grid = !cell_start.empty();
 
-  // Cull solids to the image rectangle of their projected bounding box (all pixels when a corner
-  // is behind the camera; a margin for lens distortion).
+  /// The colour of the mark at floor point (x, y) into col; false when no mark is there.
+  bool shade(float x, float y, float col[3]) const {
+    int first = 0, last = static_cast<int>(marks_.size());
+    const bool grid = !start_.empty();
+    if (grid) {
+      const int gx = static_cast<int>((x - x0_) * (1.0f / kGridCell));
+      const int gy = static_cast<int>((y - y0_) * (1.0f / kGridCell));
+      if (gx < 0 || gy < 0 || gx >= w_ || gy >= h_) return false;
+      first = start_[gy * w_ + gx];
+      last = start_[gy * w_ + gx + 1];
+    }
+    for (int mi = first; mi < last; ++mi) {
+      const MarkView& m = marks_[grid ? index_[mi] : mi];
+      const float ex = x - m.cx, ey = y - m.cy;
+      bool in;
+      if (m.ring) {
+        const float r2 = ex * ex + ey * ey;
+        in = r2 <= m.a && r2 >= m.b;
+      } else {
+        const float kx = m.c * ex + m.s * ey, ky = -m.s * ex + m.c * ey;
+        in = std::abs(kx) <= m.a && std::abs(ky) <= m.b;
+      }
+      if (in) {
+        col[0] = m.r;
+        col[1] = m.g;
+        col[2] = m.bl;
+        return true;
+      }
+    }
+    return false;
+  }
+
+ private:
+  std::vector<MarkView> marks_;
+  float x0_ = 0, y0_ = 0;
+  int w_ = 0, h_ = 0;
+  std::vector<int> start_, index_;
+};
+
+/// Solids culled to the image rectangle of their projected bounding box (all pixels when a
+/// corner is behind the camera; a margin for lens distortion).
+std::vector<SolidView> cullSolids(const World& world, const Eigen::Isometry3d& X_WC,
+                                  const CameraIntrinsics& k) {
   std::vector<SolidView> solids;
   const Eigen::Isometry3d X_CW = X_WC.inverse();
-  for (const Solid& s : world_.solids) {
+  for (const Solid& s : world.solids) {
     SolidView sv{&s,
                  static_cast<float>(s.X_WS.x),
                  static_cast<float>(s.X_WS.y),
@@ -301,119 +337,118 @@ void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, 
     }
     solids.push_back(sv);
   }
+  return solids;
+}
 
-  const Eigen::Vector3f light = Eigen::Vector3f(0.3f, 0.2f, 0.93f).normalized();
-  const float floor_r = static_cast<float>(world_.floor.color[0]);
-  const float floor_g = static_cast<float>(world_.floor.color[1]);
-  const float floor_b = static_cast<float>(world_.floor.color[2]);
+const Eigen::Vector3f kLight = Eigen::Vector3f(0.3f, 0.2f, 0.93f).normalized();
+
+/// Ray o + t d against the culled solids seen at pixel (u, v): when one is nearer than *t_best,
+/// its Lambert-shaded colour goes into col and true is returned.
+bool traceSolids(const std::vector<SolidView>& solids, int u, int v, const Eigen::Vector3f& o,
+                 const Eigen::Vector3f& d, float* t_best, float col[3]) {
+  bool hit = false;
+  for (const SolidView& sv : solids) {
+    if (u < sv.u0 || u > sv.u1 || v < sv.v0 || v > sv.v1) continue;
+    const Solid& s = *sv.solid;
+    // Ray in the solid's frame (rotation about z only).
+    const float px = o.x() - sv.cx, py = o.y() - sv.cy;
+    const Eigen::Vector3f o_S(sv.c * px + sv.s * py, -sv.s * px + sv.c * py, o.z());
+    const Eigen::Vector3f d_S(sv.c * d.x() + sv.s * d.y(), -sv.s * d.x() + sv.c * d.y(), d.z());
+    float t_hit = std::numeric_limits<float>::infinity();
+    Eigen::Vector3f n_local(0, 0, 1);
+    if (s.shape == Solid::Shape::kBox) {
+      const Eigen::Vector3f half(static_cast<float>(0.5 * s.size_m.x()),
+                                 static_cast<float>(0.5 * s.size_m.y()),
+                                 static_cast<float>(s.size_m.z()));
+      rayBox(half, o_S, d_S, *t_best, &t_hit, &n_local);
+    } else {
+      rayCylinder(static_cast<float>(s.radius_m), static_cast<float>(s.height_m), o_S, d_S, &t_hit,
+                  &n_local);
+    }
+    if (t_hit < *t_best) {
+      *t_best = t_hit;
+      hit = true;
+      const Eigen::Vector3f n(sv.c * n_local.x() - sv.s * n_local.y(),
+                              sv.s * n_local.x() + sv.c * n_local.y(), n_local.z());
+      const float shade = 0.55f + 0.45f * std::abs(n.dot(kLight));
+      for (int i = 0; i < 3; ++i) col[i] = static_cast<float>(s.color[i]) * shade;
+    }
+  }
+  return hit;
+}
+
+}  // namespace
+
+/// What every pixel of one frame shares.
+struct Renderer::Frame {
+  Eigen::Matrix3f R;
+  Eigen::Vector3f o;
+  std::unique_ptr<MarkGrid> grid;
+  std::vector<SolidView> solids;
+  float sigma = 0.0f, light_gain = 1.0f;
+  std::size_t noise_offset = 0;
+};
+
+void Renderer::shadeRow(const Frame& f, int v, uint8_t* out) const {
+  const cv::Point2f* ray = rays_.ptr<cv::Point2f>(v);
+  const float floor_rgb[3] = {static_cast<float>(world_.floor.color[0]),
+                              static_cast<float>(world_.floor.color[1]),
+                              static_cast<float>(world_.floor.color[2])};
   const float tex_amp = static_cast<float>(world_.floor.texture_amplitude);
   const float inv_cell = static_cast<float>(1.0 / world_.floor.texture_cell_m);
-  const float sigma = static_cast<float>(noise_sigma);
-  const std::size_t noise_offset =
-      static_cast<std::size_t>(mix(seed ^ mix(frame_index + 0x51ed27ULL)) % kNoisePairs);
   const float* noise = noise_->data();
-  const auto light_gain = static_cast<float>(world_.illumination);
-  const float* texture = texture_.data();
-  const float wall[3] = {static_cast<float>(world_.wall_color[0]),
-                         static_cast<float>(world_.wall_color[1]),
-                         static_cast<float>(world_.wall_color[2])};
-
-  cv::parallel_for_(cv::Range(0, k.height), [&](const cv::Range& rows) {
-    for (int v = rows.start; v < rows.end; ++v) {
-      const cv::Point2f* ray = rays_.ptr<cv::Point2f>(v);
-      uint8_t* out = bgr.ptr<uint8_t>(v);
-      for (int u = 0; u < k.width; ++u) {
-        const Eigen::Vector3f d = R * Eigen::Vector3f(ray[u].x, ray[u].y, 1.0f);
-        float t_best = std::numeric_limits<float>::infinity();
-        float col[3] = {wall[0], wall[1], wall[2]};
-        bool floor_hit = false;
-        if (d.z() < -1e-7f) {
-          t_best = -o.z() / d.z();
-          floor_hit = true;
-        }
-        for (const SolidView& sv : solids) {
-          if (u < sv.u0 || u > sv.u1 || v < sv.v0 || v > sv.v1) continue;
-          const Solid& s = *sv.solid;
-          // Ray in the solid's frame (rotation about z only).
-          const float px = o.x() - sv.cx, py = o.y() - sv.cy;
-          const float lx = sv.c * px + sv.s * py, ly = -sv.s * px + sv.c * py, lz = o.z();
-          const float dx = sv.c * d.x() + sv.s * d.y(), dy = -sv.s * d.x() + sv.c * d.y(),
-                      dz = d.z();
-          float t_hit = std::numeric_limits<float>::infinity();
-          Eigen::Vector3f n_local(0, 0, 1);
-          const Eigen::Vector3f o_S(lx, ly, lz), d_S(dx, dy, dz);
-          if (s.shape == Solid::Shape::kBox) {
-            const Eigen::Vector3f half(static_cast<float>(0.5 * s.size_m.x()),
-                                       static_cast<float>(0.5 * s.size_m.y()),
-                                       static_cast<float>(s.size_m.z()));
-            rayBox(half, o_S, d_S, t_best, &t_hit, &n_local);
-          } else {
-            rayCylinder(static_cast<float>(s.radius_m), static_cast<float>(s.height_m), o_S, d_S,
-                        &t_hit, &n_local);
-          }
-          if (t_hit < t_best) {
-            t_best = t_hit;
-            floor_hit = false;
-            const Eigen::Vector3f n(sv.c * n_local.x() - sv.s * n_local.y(),
-                                    sv.s * n_local.x() + sv.c * n_local.y(), n_local.z());
-            const float shade = 0.55f + 0.45f * std::abs(n.dot(light));
-            col[0] = static_cast<float>(s.color[0]) * shade;
-            col[1] = static_cast<float>(s.color[1]) * shade;
-            col[2] = static_cast<float>(s.color[2]) * shade;
-          }
-        }
-        if (floor_hit) {
-          const float x = o.x() + t_best * d.x(), y = o.y() + t_best * d.y();
-          col[0] = floor_r;
-          col[1] = floor_g;
-          col[2] = floor_b;
-          bool on_mark = false;
-          int first = 0, last = static_cast<int>(marks.size());
-          if (use_grid) {
-            const int gxi = static_cast<int>((x - gx0) * (1.0f / kCell));
-            const int gyi = static_cast<int>((y - gy0) * (1.0f / kCell));
-            if (gxi < 0 || gyi < 0 || gxi >= gw || gyi >= gh) {
-              first = last = 0;
-            } else {
-              const int cell = gyi * gw + gxi;
-              first = cell_start[cell];
-              last = cell_start[cell + 1];
-            }
-          }
-          for (int mi = first; mi < last; ++mi) {
-            const MarkView& m = marks[use_grid ? cell_marks[mi] : mi];
-            const float ex = x - m.cx, ey = y - m.cy;
-            bool in;
-            if (m.ring) {
-              const float r2 = ex * ex + ey * ey;
-              in = r2 <= m.a && r2 >= m.b;
-            } else {
-              const float kx = m.c * ex + m.s * ey, ky = -m.s * ex + m.c * ey;
-              in = std::abs(kx) <= m.a && std::abs(ky) <= m.b;
-            }
-            if (in) {
-              col[0] = m.r;
-              col[1] = m.g;
-              col[2] = m.bl;
-              on_mark = true;
-              break;
-            }
-          }
-          const auto cx = static_cast<std::size_t>(fastFloor(x * inv_cell)) & (kTextureSide - 1);
-          const auto cy = static_cast<std::size_t>(fastFloor(y * inv_cell)) & (kTextureSide - 1);
-          const float tex = texture[cy * kTextureSide + cx] * tex_amp * (on_mark ? 0.4f : 1.0f);
-          for (float& c : col) c += tex;
-        }
-        // Gaussian sensor noise: one sample for intensity, a smaller one for colour. BGR order.
-        const std::size_t ni =
-            2 * ((noise_offset + static_cast<std::size_t>(v) * k.width + u) % kNoisePairs);
-        const float n = sigma * noise[ni];
-        const float nc = sigma * 0.5f * noise[ni + 1];
-        out[3 * u + 0] = cv::saturate_cast<uint8_t>(light_gain * col[2] + n - nc);
-        out[3 * u + 1] = cv::saturate_cast<uint8_t>(light_gain * col[1] + n);
-        out[3 * u + 2] = cv::saturate_cast<uint8_t>(light_gain * col[0] + n + nc);
-      }
+  const int width = rays_.cols;
+  for (int u = 0; u < width; ++u) {
+    const Eigen::Vector3f d = f.R * Eigen::Vector3f(ray[u].x, ray[u].y, 1.0f);
+    float t_best = std::numeric_limits<float>::infinity();
+    float col[3] = {static_cast<float>(world_.wall_color[0]),
+                    static_cast<float>(world_.wall_color[1]),
+                    static_cast<float>(world_.wall_color[2])};
+    bool floor_hit = false;
+    if (d.z() < -1e-7f) {
+      t_best = -f.o.z() / d.z();
+      floor_hit = true;
     }
+    if (traceSolids(f.solids, u, v, f.o, d, &t_best, col)) floor_hit = false;
+    if (floor_hit) {
+      const float x = f.o.x() + t_best * d.x(), y = f.o.y() + t_best * d.y();
+      std::copy(floor_rgb, floor_rgb + 3, col);
+      const bool on_mark = f.grid->shade(x, y, col);
+      const auto cx = static_cast<std::size_t>(fastFloor(x * inv_cell)) & (kTextureSide - 1);
+      const auto cy = static_cast<std::size_t>(fastFloor(y * inv_cell)) & (kTextureSide - 1);
+      const float tex = texture_[cy * kTextureSide + cx] * tex_amp * (on_mark ? 0.4f : 1.0f);
+      for (float& c : col) c += tex;
+    }
+    // Gaussian sensor noise: one sample for intensity, a smaller one for colour. BGR order.
+    const std::size_t ni =
+        2 * ((f.noise_offset + static_cast<std::size_t>(v) * width + u) % kNoisePairs);
+    const float n = f.sigma * noise[ni];
+    const float nc = f.sigma * 0.5f * noise[ni + 1];
+    out[3 * u + 0] = cv::saturate_cast<uint8_t>(f.light_gain * col[2] + n - nc);
+    out[3 * u + 1] = cv::saturate_cast<uint8_t>(f.light_gain * col[1] + n);
+    out[3 * u + 2] = cv::saturate_cast<uint8_t>(f.light_gain * col[0] + n + nc);
+  }
+}
+
+void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, double noise_sigma,
+                      uint64_t seed, uint64_t frame_index, cv::Mat& bgr) {
+  updateRays(k);
+  if (!noise_ || noise_seed_ != seed) {
+    noise_ = noiseTable(seed);
+    noise_seed_ = seed;
+  }
+  bgr.create(k.height, k.width, CV_8UC3);
+  Frame f;
+  f.R = X_WC.linear().cast<float>();
+  f.o = X_WC.translation().cast<float>();
+  f.grid = std::make_unique<MarkGrid>(world_, viewFootprint(rays_, f.R, f.o));
+  f.solids = cullSolids(world_, X_WC, k);
+  f.sigma = static_cast<float>(noise_sigma);
+  f.light_gain = static_cast<float>(world_.illumination);
+  f.noise_offset =
+      static_cast<std::size_t>(mix(seed ^ mix(frame_index + 0x51ed27ULL)) % kNoisePairs);
+  cv::parallel_for_(cv::Range(0, k.height), [&](const cv::Range& rows) {
+    for (int v = rows.start; v < rows.end; ++v) shadeRow(f, v, bgr.ptr<uint8_t>(v));
   });
 }
 

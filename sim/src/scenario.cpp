@@ -37,6 +37,27 @@ void loadTask(const ConfigNode& root, Scenario* s) {
   }
 }
 
+Range loadRange(const ConfigNode& n, const std::string& key, double lo, double hi) {
+  Range r;
+  if (!n.has(key)) return r;
+  const auto v = n.numbers(key, 2, lo, hi);
+  if (v[1] < v[0]) n.fail(key, "must be [low, high] with low <= high");
+  return {true, v[0], v[1]};
+}
+
+void loadVariations(const ConfigNode& root, Variations* v) {
+  if (!root.has("variations")) return;
+  const ConfigNode n = root.child("variations");
+  v->start_xy_m = n.numberOr("start_xy_m", 0.0, 0.0, 5.0);
+  v->start_yaw_deg = n.numberOr("start_yaw_deg", 0.0, 0.0, 90.0);
+  v->obstacle_xy_m = n.numberOr("obstacle_xy_m", 0.0, 0.0, 5.0);
+  v->illumination = loadRange(n, "illumination", 0.05, 5.0);
+  v->wheel_slip_sigma = loadRange(n, "wheel_slip_sigma", 0.0, 0.5);
+  v->camera_noise_sigma = loadRange(n, "camera_noise_sigma", 0.0, 100.0);
+  v->hand_eye_xyz_m = n.numberOr("hand_eye_xyz_m", 0.0, 0.0, 0.1);
+  v->hand_eye_rpy_deg = n.numberOr("hand_eye_rpy_deg", 0.0, 0.0, 10.0);
+}
+
 }  // namespace
 
 Scenario loadScenario(const std::string& path) {
@@ -64,6 +85,7 @@ Scenario loadScenario(const std::string& path) {
   loadTask(root, &s);
   s.sim.seed = static_cast<uint64_t>(root.integer("seed", 0, 2147483647));
   loadFaults(root, &s.sim);
+  loadVariations(root, &s.variations);
   root.finish();
   return s;
 }

@@ -1,6 +1,7 @@
 #include "mmh/common/camera_model.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>

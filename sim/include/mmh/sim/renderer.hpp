@@ -24,7 +24,9 @@ class Renderer {
               uint64_t seed, uint64_t frame_index, cv::Mat& bgr);
 
  private:
+  struct Frame;
   void updateRays(const CameraIntrinsics& k);
+  void shadeRow(const Frame& f, int v, uint8_t* out) const;
 
   const World& world_;
   CameraIntrinsics rays_for_;

@@ -9,6 +9,25 @@
 
 namespace mmh::sim {
 
+/// An optional [lo, hi] range a campaign draws a value from.
+struct Range {
+  bool set = false;
+  double lo = 0.0, hi = 0.0;
+};
+
+/// `variations:` of a scenario: what `mmh campaign` (and `mmh run --varied`) draws per seed.
+/// Jitters are half-ranges of a uniform draw; ranges replace the nominal value.
+struct Variations {
+  double start_xy_m = 0.0;     ///< each axis of the start position
+  double start_yaw_deg = 0.0;  ///< start heading
+  double obstacle_xy_m = 0.0;  ///< each axis of every obstacle (not the stations)
+  Range illumination;
+  Range wheel_slip_sigma;
+  Range camera_noise_sigma;
+  double hand_eye_xyz_m = 0.0;    ///< each axis of the true camera mount's error (replaces faults)
+  double hand_eye_rpy_deg = 0.0;  ///< each angle of it
+};
+
 /// A scenario: the robot's system files, the world, the task and the faults to inject.
 struct Scenario {
   std::string file;
@@ -22,6 +41,7 @@ struct Scenario {
   Pose2 X_WB0;
   std::string start_arm_pose = "navigate";
   double max_time_s = 120.0;
+  Variations variations;
 };
 
 /// Reads a scenario and the system files it names (paths relative to the scenario file, defaults

@@ -1,0 +1,108 @@
+#include "campaign_report.hpp"
+
+#include <cstdio>
+#include <sstream>
+
+namespace mmh::app {
+
+std::string rerunCommand(const std::string& scenario_file, uint64_t seed, const std::string& out) {
+  return "mmh run " + scenario_file + " --seed " + std::to_string(seed) + " --varied --out " + out;
+}
+
+namespace {
+
+std::string failedDir(const CampaignInfo& info, const std::string& name, uint64_t seed) {
+  return info.out_dir + "/failed/" + name + "_seed" + std::to_string(seed);
+}
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof(b), f, v);
+  return b;
+}
+
+}  // namespace
+
+nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats,
+                            const CampaignInfo& info) {
+  nlohmann::json j;
+  j["seeds"] = info.seeds;
+  j["first_seed"] = info.first_seed;
+  j["jobs"] = info.jobs;
+  j["wall_time_s"] = info.wall_time_s;
+  int runs = 0, failed = 0, collided = 0;
+  nlohmann::json arr = nlohmann::json::array();
+  for (const auto& s : stats) {
+    runs += s.runs;
+    failed += s.runs - s.successes;
+    collided += s.runs_with_collision;
+    nlohmann::json f = nlohmann::json::array();
+    for (uint64_t seed : s.failed_seeds) {
+      const std::string dir = failedDir(info, s.name, seed);
+      f.push_back({{"seed", seed}, {"report", dir}, {"rerun", rerunCommand(s.file, seed, dir)}});
+    }
+    arr.push_back(
+        {{"scenario", s.name},
+         {"file", s.file},
+         {"runs", s.runs},
+         {"successes", s.successes},
+         {"success_rate", s.runs ? static_cast<double>(s.successes) / s.runs : 0.0},
+         {"success_ci95", {s.success_ci.lo, s.success_ci.hi}},
+         {"outcomes", s.outcomes},
+         {"runs_with_collision", s.runs_with_collision},
+         {"collisions", s.collisions},
+         {"min_clearance_m", {{"p5", s.clearance_p5_m}, {"p50", s.clearance_p50_m}}},
+         {"rms_lateral_error_m",
+          {{"p50", s.lateral_rms_p50_m},
+           {"p95", s.lateral_rms_p95_m},
+           {"max", s.lateral_rms_max_m}}},
+         {"max_lateral_error_m", {{"p95", s.lateral_max_p95_m}}},
+         {"abs_stop_error_m",
+          {{"p50", s.stop_error_p50_m}, {"p95", s.stop_error_p95_m}, {"max", s.stop_error_max_m}}},
+         {"sim_time_s", {{"p50", s.sim_time_p50_s}}},
+         {"wall_time_s", s.wall_time_s},
+         {"failed_runs", f}});
+  }
+  j["scenarios"] = arr;
+  j["runs"] = runs;
+  j["failed"] = failed;
+  j["collided"] = collided;
+  j["success"] = failed == 0 && collided == 0;
+  return j;
+}
+
+std::string campaignMarkdown(const std::vector<sim::ScenarioStats>& stats,
+                             const CampaignInfo& info) {
+  std::ostringstream os;
+  os << "# mmh campaign: " << info.seeds << " seeds from " << info.first_seed << ", " << info.jobs
+     << " jobs, " << fmt("%.0f", info.wall_time_s) << " s wall\n\n"
+     << "| scenario | success (95% CI) | outcomes | collisions | clearance p5 | lateral rms "
+        "p50 / p95 | |stop error| p50 / p95 / max | wall |\n"
+     << "|---|---|---|---|---|---|---|---|\n";
+  for (const auto& s : stats) {
+    std::string outcomes;
+    for (const auto& [k, n] : s.outcomes) {
+      outcomes += (outcomes.empty() ? "" : ", ") + k + " " + std::to_string(n);
+    }
+    os << "| " << s.name << " | " << s.successes << "/" << s.runs << " ("
+       << fmt("%.1f", 100.0 * s.success_ci.lo) << "–" << fmt("%.1f", 100.0 * s.success_ci.hi)
+       << "%) | " << outcomes << " | " << s.collisions << " | " << fmt("%.2f m", s.clearance_p5_m)
+       << " | " << fmt("%.1f", 1e3 * s.lateral_rms_p50_m) << " / "
+       << fmt("%.1f mm", 1e3 * s.lateral_rms_p95_m) << " | "
+       << fmt("%.1f", 1e3 * s.stop_error_p50_m) << " / " << fmt("%.1f", 1e3 * s.stop_error_p95_m)
+       << " / " << fmt("%.1f mm", 1e3 * s.stop_error_max_m) << " | " << fmt("%.0f s", s.wall_time_s)
+       << " |\n";
+  }
+  bool any = false;
+  for (const auto& s : stats) {
+    for (uint64_t seed : s.failed_seeds) {
+      if (!any) os << "\nFailed runs (reports kept; each re-runs with its command):\n\n";
+      any = true;
+      const std::string dir = failedDir(info, s.name, seed);
+      os << "- `" << rerunCommand(s.file, seed, dir) << "`\n";
+    }
+  }
+  return os.str();
+}
+
+}  // namespace mmh::app

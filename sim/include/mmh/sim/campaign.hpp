@@ -1,0 +1,70 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "mmh/sim/run.hpp"
+#include "mmh/sim/scenario.hpp"
+
+namespace mmh::sim {
+
+/// The scenario copy a campaign runs for one seed: the seed, and every variation the scenario
+/// declares drawn from it (start pose, obstacles, illumination, slip, noise, hand-eye error).
+/// Deterministic: the same scenario and seed give the same copy.
+Scenario varied(const Scenario& scenario, uint64_t seed);
+
+/// A binomial proportion's 95% confidence interval (Wilson score), for k successes of n.
+struct Interval {
+  double lo = 0.0, hi = 1.0;
+};
+Interval wilson(int k, int n, double z = 1.959964);
+
+/// The p-th percentile (0..100) with linear interpolation between order statistics; 0 when empty.
+double percentile(std::vector<double> values, double p);
+
+struct CampaignRun {
+  std::string scenario;  ///< name
+  std::string file;
+  uint64_t seed = 0;
+  RunResult result;  ///< without its per-cycle samples (they are handed to on_result)
+};
+
+struct CampaignOptions {
+  int seeds = 20;
+  uint64_t first_seed = 1;
+  int jobs = 2;  ///< missions run in parallel
+  /// After each run (from the worker that ran it, one call at a time): the run's varied scenario
+  /// and its full result, e.g. to keep the reports of failed runs.
+  std::function<void(const Scenario&, const RunResult&)> on_result;
+  /// Progress: runs done, runs in all, runs failed so far.
+  std::function<void(int, int, int)> on_progress;
+};
+
+/// Runs every scenario over `seeds` seeds; the runs come back ordered by scenario, then seed.
+std::vector<CampaignRun> runCampaign(const std::vector<Scenario>& scenarios,
+                                     const CampaignOptions& options);
+
+/// What a campaign says about one scenario.
+struct ScenarioStats {
+  std::string name, file;
+  int runs = 0, successes = 0;
+  Interval success_ci;
+  std::map<std::string, int> outcomes;
+  int runs_with_collision = 0;
+  int collisions = 0;
+  /// Percentiles over the runs: p5/p50 of clearance; p50/p95/max of the others.
+  double clearance_p5_m = 0, clearance_p50_m = 0;
+  double lateral_rms_p50_m = 0, lateral_rms_p95_m = 0, lateral_rms_max_m = 0;
+  double lateral_max_p95_m = 0;
+  double stop_error_p50_m = 0, stop_error_p95_m = 0, stop_error_max_m = 0;  ///< |error|, arrived
+  double sim_time_p50_s = 0;
+  double wall_time_s = 0;  ///< summed over the runs
+  std::vector<uint64_t> failed_seeds;
+};
+
+std::vector<ScenarioStats> summarize(const std::vector<CampaignRun>& runs);
+
+}  // namespace mmh::sim

@@ -1,0 +1,157 @@
+#include "mmh/sim/campaign.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <opencv2/core/utility.hpp>
+#include <random>
+#include <thread>
+
+namespace mmh::sim {
+
+namespace {
+
+double jitter(std::mt19937_64& rng, double half_range) {
+  if (half_range <= 0.0) return 0.0;
+  return std::uniform_real_distribution<double>(-half_range, half_range)(rng);
+}
+
+double within(std::mt19937_64& rng, const Range& r, double nominal) {
+  if (!r.set) return nominal;
+  return std::uniform_real_distribution<double>(r.lo, r.hi)(rng);
+}
+
+}  // namespace
+
+Scenario varied(const Scenario& sc, uint64_t seed) {
+  Scenario v = sc;
+  v.sim.seed = seed;
+  // A stream of its own, so the variations do not shift the simulator's noise and slip.
+  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ULL ^ 0x7661726961746573ULL);
+  const Variations& var = sc.variations;
+  v.X_WB0.x += jitter(rng, var.start_xy_m);
+  v.X_WB0.y += jitter(rng, var.start_xy_m);
+  v.X_WB0.yaw += deg2rad(jitter(rng, var.start_yaw_deg));
+  for (Solid& s : v.world.solids) {
+    if (s.is_station) continue;
+    s.X_WS.x += jitter(rng, var.obstacle_xy_m);
+    s.X_WS.y += jitter(rng, var.obstacle_xy_m);
+  }
+  v.world.illumination = within(rng, var.illumination, v.world.illumination);
+  v.sim.wheel_slip_sigma = within(rng, var.wheel_slip_sigma, v.sim.wheel_slip_sigma);
+  v.sim.camera_noise_sigma = within(rng, var.camera_noise_sigma, v.sim.camera_noise_sigma);
+  if (var.hand_eye_xyz_m > 0.0 || var.hand_eye_rpy_deg > 0.0) {
+    const Eigen::Vector3d p(jitter(rng, var.hand_eye_xyz_m), jitter(rng, var.hand_eye_xyz_m),
+                            jitter(rng, var.hand_eye_xyz_m));
+    const double r = deg2rad(jitter(rng, var.hand_eye_rpy_deg));
+    const double pi = deg2rad(jitter(rng, var.hand_eye_rpy_deg));
+    const double y = deg2rad(jitter(rng, var.hand_eye_rpy_deg));
+    v.sim.hand_eye_error = makePose(p, r, pi, y);
+  }
+  return v;
+}
+
+Interval wilson(int k, int n, double z) {
+  if (n <= 0) return {0.0, 1.0};
+  const double p = static_cast<double>(k) / n, z2 = z * z;
+  const double denom = 1.0 + z2 / n;
+  const double centre = (p + z2 / (2.0 * n)) / denom;
+  const double half = z * std::sqrt(p * (1.0 - p) / n + z2 / (4.0 * n * n)) / denom;
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = std::clamp(p, 0.0, 100.0) / 100.0 * static_cast<double>(v.size() - 1);
+  const auto i = static_cast<std::size_t>(pos);
+  if (i + 1 >= v.size()) return v.back();
+  return v[i] + (pos - static_cast<double>(i)) * (v[i + 1] - v[i]);
+}
+
+std::vector<CampaignRun> runCampaign(const std::vector<Scenario>& scenarios,
+                                     const CampaignOptions& o) {
+  std::vector<CampaignRun> runs;
+  for (const Scenario& sc : scenarios) {
+    for (int i = 0; i < o.seeds; ++i) {
+      CampaignRun run;
+      run.scenario = sc.name;
+      run.file = sc.file;
+      run.seed = o.first_seed + static_cast<uint64_t>(i);
+      runs.push_back(std::move(run));
+    }
+  }
+  const int jobs = std::max(1, o.jobs);
+  // Parallel missions: each renders on one thread, so the jobs do not fight over the cores.
+  const int cv_threads = cv::getNumThreads();
+  if (jobs > 1) cv::setNumThreads(1);
+  std::atomic<std::size_t> next{0};
+  std::mutex mutex;
+  int done = 0, failed = 0;
+  const auto worker = [&] {
+    for (std::size_t i = next++; i < runs.size(); i = next++) {
+      const Scenario& sc = scenarios[i / static_cast<std::size_t>(o.seeds)];
+      const Scenario v = varied(sc, runs[i].seed);
+      RunResult r = runScenario(v);
+      const std::lock_guard<std::mutex> lock(mutex);
+      if (o.on_result) o.on_result(v, r);
+      r.samples.clear();
+      r.samples.shrink_to_fit();
+      ++done;
+      if (!r.success) ++failed;
+      runs[i].result = std::move(r);
+      if (o.on_progress) o.on_progress(done, static_cast<int>(runs.size()), failed);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 1; j < jobs; ++j) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  cv::setNumThreads(cv_threads);
+  return runs;
+}
+
+std::vector<ScenarioStats> summarize(const std::vector<CampaignRun>& runs) {
+  std::vector<ScenarioStats> out;
+  std::map<std::string, std::size_t> index;
+  std::map<std::string, std::vector<double>> clearance, rms, lat_max, stop, sim_t;
+  for (const CampaignRun& run : runs) {
+    auto [it, added] = index.emplace(run.scenario, out.size());
+    if (added) {
+      out.emplace_back();
+      out.back().name = run.scenario;
+      out.back().file = run.file;
+    }
+    ScenarioStats& s = out[it->second];
+    const RunResult& r = run.result;
+    ++s.runs;
+    if (r.success) ++s.successes;
+    if (!r.success) s.failed_seeds.push_back(run.seed);
+    ++s.outcomes[r.outcome];
+    if (r.collisions > 0) ++s.runs_with_collision;
+    s.collisions += r.collisions;
+    s.wall_time_s += r.wall_time_s;
+    clearance[run.scenario].push_back(r.scores.min_clearance_m);
+    rms[run.scenario].push_back(r.scores.rms_lateral_error_m);
+    lat_max[run.scenario].push_back(r.scores.max_lateral_error_m);
+    if (r.outcome == "arrived") stop[run.scenario].push_back(std::abs(r.scores.stop_error_m));
+    sim_t[run.scenario].push_back(r.sim_time_s);
+  }
+  for (ScenarioStats& s : out) {
+    s.success_ci = wilson(s.successes, s.runs);
+    s.clearance_p5_m = percentile(clearance[s.name], 5);
+    s.clearance_p50_m = percentile(clearance[s.name], 50);
+    s.lateral_rms_p50_m = percentile(rms[s.name], 50);
+    s.lateral_rms_p95_m = percentile(rms[s.name], 95);
+    s.lateral_rms_max_m = percentile(rms[s.name], 100);
+    s.lateral_max_p95_m = percentile(lat_max[s.name], 95);
+    s.stop_error_p50_m = percentile(stop[s.name], 50);
+    s.stop_error_p95_m = percentile(stop[s.name], 95);
+    s.stop_error_max_m = percentile(stop[s.name], 100);
+    s.sim_time_p50_s = percentile(sim_t[s.name], 50);
+  }
+  return out;
+}
+
+}  // namespace mmh::sim

@@ -1,0 +1,8 @@
+# The stations of the site. Each station's ring mark carries its code in its size: perception
+# measures the ring's outer radius on the floor, and the robot stops only at the ring of the
+# station its task names. Codes must lie more than two tolerances apart.
+ring_code_tolerance_m: 0.02
+stations:
+  - {name: station_a, ring_outer_radius_m: 0.17}
+  - {name: station_b, ring_outer_radius_m: 0.12}
+  - {name: station_c, ring_outer_radius_m: 0.22}

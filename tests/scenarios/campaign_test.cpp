@@ -1,0 +1,81 @@
+#include "mmh/sim/campaign.hpp"
+
+#include <gtest/gtest.h>
+
+namespace mmh::sim {
+namespace {
+
+std::string scenarioPath(const std::string& name) {
+  return std::string(MMH_CONFIG_DIR) + "/scenarios/" + name + ".yaml";
+}
+
+TEST(Campaign, WilsonIntervalAgainstHandValues) {
+  // p = 0.5, n = 10: centre 0.5, half-width 1.96 sqrt(0.025 + 1.96^2 / 400) / (1 + 1.96^2 / 10).
+  const Interval half = wilson(5, 10);
+  EXPECT_NEAR(half.lo, 0.2366, 1e-4);
+  EXPECT_NEAR(half.hi, 0.7634, 1e-4);
+  const Interval all = wilson(10, 10);  // the classic 10 of 10: [0.722, 1]
+  EXPECT_NEAR(all.lo, 0.7225, 1e-4);
+  EXPECT_DOUBLE_EQ(all.hi, 1.0);
+  const Interval many = wilson(200, 200);
+  EXPECT_NEAR(many.lo, 0.9812, 1e-4);
+}
+
+TEST(Campaign, PercentilesInterpolateBetweenOrderStatistics) {
+  EXPECT_DOUBLE_EQ(percentile({4, 1, 3, 2}, 50), 2.5);
+  EXPECT_DOUBLE_EQ(percentile({4, 1, 3, 2}, 25), 1.75);
+  EXPECT_DOUBLE_EQ(percentile({4, 1, 3, 2}, 100), 4.0);
+  EXPECT_DOUBLE_EQ(percentile({4, 1, 3, 2}, 0), 1.0);
+  EXPECT_DOUBLE_EQ(percentile({}, 50), 0.0);
+}
+
+TEST(Campaign, VariationsAreDrawnFromTheSeedWithinTheirRanges) {
+  const Scenario sc = loadScenario(scenarioPath("straight"));
+  const Variations& v = sc.variations;
+  ASSERT_GT(v.start_xy_m, 0.0);
+  bool differ = false;
+  for (uint64_t seed = 1; seed <= 50; ++seed) {
+    const Scenario a = varied(sc, seed), b = varied(sc, seed);
+    EXPECT_EQ(a.X_WB0.x, b.X_WB0.x);
+    EXPECT_EQ(a.world.illumination, b.world.illumination);
+    EXPECT_EQ(a.sim.seed, seed);
+    EXPECT_LE(std::abs(a.X_WB0.x - sc.X_WB0.x), v.start_xy_m);
+    EXPECT_LE(std::abs(rad2deg(a.X_WB0.yaw - sc.X_WB0.yaw)), v.start_yaw_deg + 1e-9);
+    EXPECT_GE(a.world.illumination, v.illumination.lo);
+    EXPECT_LE(a.world.illumination, v.illumination.hi);
+    EXPECT_GE(a.sim.wheel_slip_sigma, v.wheel_slip_sigma.lo);
+    EXPECT_LE(a.sim.wheel_slip_sigma, v.wheel_slip_sigma.hi);
+    EXPECT_LE(a.sim.hand_eye_error.translation().cwiseAbs().maxCoeff(), v.hand_eye_xyz_m);
+    differ = differ || a.X_WB0.y != varied(sc, seed + 1).X_WB0.y;
+  }
+  EXPECT_TRUE(differ);
+}
+
+TEST(Campaign, SameSeedsGiveTheSameTableWhateverTheNumberOfJobs) {
+  const std::vector<Scenario> scs = {loadScenario(scenarioPath("straight"))};
+  CampaignOptions o;
+  o.seeds = 3;
+  o.first_seed = 7;
+  o.jobs = 1;
+  const auto a = summarize(runCampaign(scs, o));
+  o.jobs = 2;
+  int progress = 0;
+  o.on_progress = [&](int done, int total, int) {
+    EXPECT_EQ(total, 3);
+    progress = done;
+  };
+  const auto b = summarize(runCampaign(scs, o));
+  EXPECT_EQ(progress, 3);
+  ASSERT_EQ(a.size(), 1u);
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_EQ(a[0].runs, 3);
+  EXPECT_EQ(a[0].successes, b[0].successes);
+  EXPECT_EQ(a[0].outcomes, b[0].outcomes);
+  EXPECT_EQ(a[0].lateral_rms_p95_m, b[0].lateral_rms_p95_m);
+  EXPECT_EQ(a[0].stop_error_max_m, b[0].stop_error_max_m);
+  EXPECT_EQ(a[0].clearance_p5_m, b[0].clearance_p5_m);
+  EXPECT_EQ(a[0].successes, 3);
+}
+
+}  // namespace
+}  // namespace mmh::sim
