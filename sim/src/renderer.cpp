@@ -87,10 +87,13 @@ inline void rayCylinder(float r, float h, const Eigen::Vector3f& o, const Eigen:
 
 struct MarkView {
   float cx, cy, c, s;  // centre and rotation W->K
-  float a, b;          // strip half extents, or ring outer^2, inner^2
+  float a, b;          // strip half extents, or ring outer^2, inner^2 (dirt: radius^2, 0)
   bool ring;
   float r, g, bl;
+  uint16_t id;  // surface id: 1 + mark index, kDirtId + dirt index
 };
+
+constexpr uint16_t kFloorId = 0, kDirtId = 10000, kSolidId = 20000, kWallId = 65535;
 
 struct SolidView {
   const Solid* solid;
@@ -121,7 +124,8 @@ std::shared_ptr<const std::vector<float>> Renderer::noiseTable(uint64_t seed) {
   return table;
 }
 
-Renderer::Renderer(const World& world) : world_(world) {
+Renderer::Renderer(const World& world, const RenderEffects& effects)
+    : world_(world), effects_(effects) {
   texture_.resize(static_cast<std::size_t>(kTextureSide) * kTextureSide);
   for (std::size_t i = 0; i < texture_.size(); ++i) {
     texture_[i] = static_cast<float>(mix(i * 0x9E3779B1ULL) & 0xffff) * (2.0f / 65535.0f) - 1.0f;
@@ -157,21 +161,38 @@ void Renderer::updateRays(const CameraIntrinsics& k) {
   rays_valid_ = true;
 }
 
+Renderer::~Renderer() = default;
+
 namespace {
 
 constexpr float kGridCell = 0.1f;  ///< m, cell of the mark lookup grid on the floor
+
+/// The floor plane n . p = c (tilted about the pivot below the robot) and ray hits on it.
+struct FloorPlane {
+  Eigen::Vector3f n{0, 0, 1};
+  float c = 0.0f;
+  /// Ray parameter of the hit, or a negative value when the ray does not go down onto it.
+  float hit(const Eigen::Vector3f& o, const Eigen::Vector3f& d) const {
+    const float den = n.dot(d);
+    if (den > -1e-7f) return -1.0f;
+    return (c - n.dot(o)) / den;
+  }
+};
 
 /// Axis-aligned bounds of the view's floor footprint (rays of the border pixels); unbounded when
 /// a border ray does not reach the floor.
 struct Footprint {
   bool bounded = false;
   float xmin = 0, xmax = 0, ymin = 0, ymax = 0;
+  bool overlaps(float x, float y, float r) const {
+    return !bounded || !(x + r < xmin || x - r > xmax || y + r < ymin || y - r > ymax);
+  }
 };
 
-Footprint viewFootprint(const cv::Mat& rays, const Eigen::Matrix3f& R, const Eigen::Vector3f& o) {
+Footprint viewFootprint(const cv::Mat& rays, const Eigen::Matrix3f& R, const Eigen::Vector3f& o,
+                        const FloorPlane& plane) {
   Footprint f;
   float xmin = 1e9f, xmax = -1e9f, ymin = 1e9f, ymax = -1e9f;
-  if (o.z() <= 0.0f) return f;
   const int W = rays.cols, H = rays.rows;
   for (int i = 0; i <= 16; ++i) {
     const int us[4] = {i * (W - 1) / 16, i * (W - 1) / 16, 0, W - 1};
@@ -179,18 +200,19 @@ Footprint viewFootprint(const cv::Mat& rays, const Eigen::Matrix3f& R, const Eig
     for (int j = 0; j < 4; ++j) {
       const cv::Point2f n = rays.at<cv::Point2f>(vs[j], us[j]);
       const Eigen::Vector3f d = R * Eigen::Vector3f(n.x, n.y, 1.0f);
-      if (d.z() >= -1e-6f) return f;
-      const float t = -o.z() / d.z();
+      const float t = plane.hit(o, d);
+      if (t <= 0.0f) return f;
       xmin = std::min(xmin, o.x() + t * d.x());
       xmax = std::max(xmax, o.x() + t * d.x());
       ymin = std::min(ymin, o.y() + t * d.y());
       ymax = std::max(ymax, o.y() + t * d.y());
     }
   }
-  return {true, xmin, xmax, ymin, ymax};
+  // A margin for the subsamples and the motion of a blurred frame.
+  return {true, xmin - 0.05f, xmax + 0.05f, ymin - 0.05f, ymax + 0.05f};
 }
 
-MarkView markView(const FloorMark& m) {
+MarkView markView(const FloorMark& m, uint16_t id) {
   MarkView mv;
   mv.cx = static_cast<float>(m.X_WK.x);
   mv.cy = static_cast<float>(m.X_WK.y);
@@ -207,21 +229,44 @@ MarkView markView(const FloorMark& m) {
   mv.r = static_cast<float>(m.color[0]);
   mv.g = static_cast<float>(m.color[1]);
   mv.bl = static_cast<float>(m.color[2]);
+  mv.id = id;
   return mv;
 }
 
-/// The marks near the view, and a uniform grid over the footprint: each floor point tests only
-/// the marks whose bounding circle overlaps its cell (usually none).
+MarkView dirtView(const Dirt& d, uint16_t id) {
+  MarkView mv{static_cast<float>(d.p_W.x()),
+              static_cast<float>(d.p_W.y()),
+              1.0f,
+              0.0f,
+              static_cast<float>(d.radius_m * d.radius_m),
+              0.0f,
+              true,
+              static_cast<float>(d.color[0]),
+              static_cast<float>(d.color[1]),
+              static_cast<float>(d.color[2]),
+              id};
+  return mv;
+}
+
+/// The marks and dirt near the view, and a uniform grid over the footprint: each floor point
+/// tests only the patches whose bounding circle overlaps its cell (usually none). Dirt is listed
+/// first, so it hides the marks below it.
 class MarkGrid {
  public:
   MarkGrid(const World& world, const Footprint& f) {
     std::vector<float> radius;
-    for (const FloorMark& m : world.marks) {
-      const float r = static_cast<float>(m.boundingRadius());
-      const float mx = static_cast<float>(m.X_WK.x), my = static_cast<float>(m.X_WK.y);
-      if (f.bounded && (mx + r < f.xmin || mx - r > f.xmax || my + r < f.ymin || my - r > f.ymax))
-        continue;
-      marks_.push_back(markView(m));
+    for (std::size_t i = 0; i < world.dirt.size(); ++i) {
+      const Dirt& d = world.dirt[i];
+      const auto r = static_cast<float>(d.radius_m);
+      if (!f.overlaps(static_cast<float>(d.p_W.x()), static_cast<float>(d.p_W.y()), r)) continue;
+      marks_.push_back(dirtView(d, static_cast<uint16_t>(kDirtId + i)));
+      radius.push_back(r);
+    }
+    for (std::size_t i = 0; i < world.marks.size(); ++i) {
+      const FloorMark& m = world.marks[i];
+      const auto r = static_cast<float>(m.boundingRadius());
+      if (!f.overlaps(static_cast<float>(m.X_WK.x), static_cast<float>(m.X_WK.y), r)) continue;
+      marks_.push_back(markView(m, static_cast<uint16_t>(1 + i)));
       radius.push_back(r);
     }
     if (marks_.empty() || !f.bounded) return;
@@ -250,14 +295,16 @@ class MarkGrid {
     start_.push_back(static_cast<int>(index_.size()));
   }
 
-  /// The colour of the mark at floor point (x, y) into col; false when no mark is there.
-  bool shade(float x, float y, float col[3]) const {
+  bool empty() const { return marks_.empty(); }
+
+  /// The colour of the patch at floor point (x, y) into col; its surface id, kFloorId for none.
+  uint16_t shade(float x, float y, float col[3]) const {
     int first = 0, last = static_cast<int>(marks_.size());
     const bool grid = !start_.empty();
     if (grid) {
       const int gx = static_cast<int>((x - x0_) * (1.0f / kGridCell));
       const int gy = static_cast<int>((y - y0_) * (1.0f / kGridCell));
-      if (gx < 0 || gy < 0 || gx >= w_ || gy >= h_) return false;
+      if (gx < 0 || gy < 0 || gx >= w_ || gy >= h_) return kFloorId;
       first = start_[gy * w_ + gx];
       last = start_[gy * w_ + gx + 1];
     }
@@ -276,10 +323,10 @@ class MarkGrid {
         col[0] = m.r;
         col[1] = m.g;
         col[2] = m.bl;
-        return true;
+        return m.id;
       }
     }
-    return false;
+    return kFloorId;
   }
 
  private:
@@ -343,11 +390,12 @@ std::vector<SolidView> cullSolids(const World& world, const Eigen::Isometry3d& X
 const Eigen::Vector3f kLight = Eigen::Vector3f(0.3f, 0.2f, 0.93f).normalized();
 
 /// Ray o + t d against the culled solids seen at pixel (u, v): when one is nearer than *t_best,
-/// its Lambert-shaded colour goes into col and true is returned.
-bool traceSolids(const std::vector<SolidView>& solids, int u, int v, const Eigen::Vector3f& o,
-                 const Eigen::Vector3f& d, float* t_best, float col[3]) {
-  bool hit = false;
-  for (const SolidView& sv : solids) {
+/// its Lambert-shaded colour goes into col and its surface id is returned (else kFloorId).
+uint16_t traceSolids(const std::vector<SolidView>& solids, int u, int v, const Eigen::Vector3f& o,
+                     const Eigen::Vector3f& d, float* t_best, float col[3]) {
+  uint16_t hit = kFloorId;
+  for (std::size_t i = 0; i < solids.size(); ++i) {
+    const SolidView& sv = solids[i];
     if (u < sv.u0 || u > sv.u1 || v < sv.v0 || v > sv.v1) continue;
     const Solid& s = *sv.solid;
     // Ray in the solid's frame (rotation about z only).
@@ -367,89 +415,343 @@ bool traceSolids(const std::vector<SolidView>& solids, int u, int v, const Eigen
     }
     if (t_hit < *t_best) {
       *t_best = t_hit;
-      hit = true;
+      hit = static_cast<uint16_t>(kSolidId + i);
       const Eigen::Vector3f n(sv.c * n_local.x() - sv.s * n_local.y(),
                               sv.s * n_local.x() + sv.c * n_local.y(), n_local.z());
       const float shade = 0.55f + 0.45f * std::abs(n.dot(kLight));
-      for (int i = 0; i < 3; ++i) col[i] = static_cast<float>(s.color[i]) * shade;
+      for (int ch = 0; ch < 3; ++ch) col[ch] = static_cast<float>(s.color[ch]) * shade;
     }
   }
   return hit;
 }
 
-}  // namespace
-
-/// What every pixel of one frame shares.
-struct Renderer::Frame {
-  Eigen::Matrix3f R;
-  Eigen::Vector3f o;
-  std::unique_ptr<MarkGrid> grid;
-  std::vector<SolidView> solids;
-  float sigma = 0.0f, light_gain = 1.0f;
-  std::size_t noise_offset = 0;
+/// A solid's footprint for contact shadows.
+struct ShadowCaster {
+  float cx, cy, c, s, hx, hy;  // box half extents; cylinder: hx = radius, hy < 0
+  float reach;                 // bounding radius of the shadow
 };
 
-void Renderer::shadeRow(const Frame& f, int v, uint8_t* out) const {
-  const cv::Point2f* ray = rays_.ptr<cv::Point2f>(v);
-  const float floor_rgb[3] = {static_cast<float>(world_.floor.color[0]),
-                              static_cast<float>(world_.floor.color[1]),
-                              static_cast<float>(world_.floor.color[2])};
-  const float tex_amp = static_cast<float>(world_.floor.texture_amplitude);
-  const float inv_cell = static_cast<float>(1.0 / world_.floor.texture_cell_m);
-  const float* noise = noise_->data();
-  const int width = rays_.cols;
-  for (int u = 0; u < width; ++u) {
-    const Eigen::Vector3f d = f.R * Eigen::Vector3f(ray[u].x, ray[u].y, 1.0f);
-    float t_best = std::numeric_limits<float>::infinity();
-    float col[3] = {static_cast<float>(world_.wall_color[0]),
-                    static_cast<float>(world_.wall_color[1]),
-                    static_cast<float>(world_.wall_color[2])};
-    bool floor_hit = false;
-    if (d.z() < -1e-7f) {
-      t_best = -f.o.z() / d.z();
-      floor_hit = true;
+/// Light left at floor point (x, y) by the contact shadows of the solids: 1 - depth exp(-d / L)
+/// of the nearest footprint distance d.
+float shadowFactor(const std::vector<ShadowCaster>& casters, float x, float y, float inv_len,
+                   float depth) {
+  float light = 1.0f;
+  for (const ShadowCaster& sc : casters) {
+    const float ex = x - sc.cx, ey = y - sc.cy;
+    if (ex * ex + ey * ey > sc.reach * sc.reach) continue;
+    float dist;
+    if (sc.hy < 0.0f) {
+      dist = std::max(0.0f, std::sqrt(ex * ex + ey * ey) - sc.hx);
+    } else {
+      const float lx = std::abs(sc.c * ex + sc.s * ey) - sc.hx;
+      const float ly = std::abs(-sc.s * ex + sc.c * ey) - sc.hy;
+      dist = std::hypot(std::max(lx, 0.0f), std::max(ly, 0.0f));
     }
-    if (traceSolids(f.solids, u, v, f.o, d, &t_best, col)) floor_hit = false;
-    if (floor_hit) {
-      const float x = f.o.x() + t_best * d.x(), y = f.o.y() + t_best * d.y();
-      std::copy(floor_rgb, floor_rgb + 3, col);
-      const bool on_mark = f.grid->shade(x, y, col);
-      const auto cx = static_cast<std::size_t>(fastFloor(x * inv_cell)) & (kTextureSide - 1);
-      const auto cy = static_cast<std::size_t>(fastFloor(y * inv_cell)) & (kTextureSide - 1);
-      const float tex = texture_[cy * kTextureSide + cx] * tex_amp * (on_mark ? 0.4f : 1.0f);
-      for (float& c : col) c += tex;
-    }
-    // Gaussian sensor noise: one sample for intensity, a smaller one for colour. BGR order.
-    const std::size_t ni =
-        2 * ((f.noise_offset + static_cast<std::size_t>(v) * width + u) % kNoisePairs);
-    const float n = f.sigma * noise[ni];
-    const float nc = f.sigma * 0.5f * noise[ni + 1];
-    out[3 * u + 0] = cv::saturate_cast<uint8_t>(f.light_gain * col[2] + n - nc);
-    out[3 * u + 1] = cv::saturate_cast<uint8_t>(f.light_gain * col[1] + n);
-    out[3 * u + 2] = cv::saturate_cast<uint8_t>(f.light_gain * col[0] + n + nc);
+    light = std::min(light, 1.0f - depth * std::exp(-dist * inv_len));
   }
+  return light;
+}
+
+}  // namespace
+
+/// What every pixel of one (sub-)frame shares.
+struct Renderer::Frame {
+  Eigen::Matrix3f R = Eigen::Matrix3f::Identity();
+  Eigen::Vector3f o = Eigen::Vector3f::Zero();
+  FloorPlane plane;
+  std::unique_ptr<MarkGrid> grid;
+  std::vector<SolidView> solids;
+  std::vector<ShadowCaster> shadows;
+  float gain = 1.0f, sigma = 0.0f;
+  float vignette = 0.0f, inv_r2 = 0.0f, cx = 0.0f, cy = 0.0f;
+  std::size_t noise_offset = 0;
+  float sub_weight = 1.0f;  ///< 1 / sub-frames
+  bool last = true;         ///< the last sub-frame writes the pixels
+
+  /// Colour (before gain) of the surface the ray d meets, and that surface's id.
+  uint16_t shade(const World& world, const float* texture, int u, int v, const Eigen::Vector3f& d,
+                 float col[3], const RenderEffects& fx) const;
+  /// Gain, vignetting and noise; writes one BGR pixel.
+  void expose(const float col[3], const float* noise, int u, int v, int width, uint8_t* px) const;
+};
+
+uint16_t Renderer::Frame::shade(const World& world, const float* texture, int u, int v,
+                                const Eigen::Vector3f& d, float col[3],
+                                const RenderEffects& fx) const {
+  float t_best = std::numeric_limits<float>::infinity();
+  for (int ch = 0; ch < 3; ++ch) col[ch] = static_cast<float>(world.wall_color[ch]);
+  const float t_floor = plane.hit(o, d);
+  if (t_floor > 0.0f) t_best = t_floor;
+  const uint16_t solid = traceSolids(solids, u, v, o, d, &t_best, col);
+  if (solid != kFloorId) return solid;
+  if (t_floor <= 0.0f) return kWallId;
+  const float x = o.x() + t_best * d.x(), y = o.y() + t_best * d.y();
+  for (int ch = 0; ch < 3; ++ch) col[ch] = static_cast<float>(world.floor.color[ch]);
+  const uint16_t id = grid->shade(x, y, col);
+  const float inv_cell = static_cast<float>(1.0 / world.floor.texture_cell_m);
+  const auto cx_t = static_cast<std::size_t>(fastFloor(x * inv_cell)) & (kTextureSide - 1);
+  const auto cy_t = static_cast<std::size_t>(fastFloor(y * inv_cell)) & (kTextureSide - 1);
+  const float tex = texture[cy_t * kTextureSide + cx_t] *
+                    static_cast<float>(world.floor.texture_amplitude) * (id ? 0.4f : 1.0f);
+  float light = 1.0f;
+  if (!shadows.empty()) {
+    light = shadowFactor(shadows, x, y, 1.0f / static_cast<float>(fx.shadow_length_m),
+                         static_cast<float>(fx.shadow_depth));
+  }
+  for (int ch = 0; ch < 3; ++ch) col[ch] = (col[ch] + tex) * light;
+  return id;
+}
+
+void Renderer::Frame::expose(const float col[3], const float* noise, int u, int v, int width,
+                             uint8_t* px) const {
+  float g = gain;
+  if (vignette > 0.0f) {
+    const float du = static_cast<float>(u) - cx, dv = static_cast<float>(v) - cy;
+    g *= 1.0f - vignette * (du * du + dv * dv) * inv_r2;
+  }
+  // Gaussian sensor noise: one sample for intensity, a smaller one for colour. BGR order.
+  const std::size_t ni =
+      2 * ((noise_offset + static_cast<std::size_t>(v) * width + u) % kNoisePairs);
+  const float n = sigma * noise[ni];
+  const float nc = sigma * 0.5f * noise[ni + 1];
+  px[0] = cv::saturate_cast<uint8_t>(g * col[2] + n - nc);
+  px[1] = cv::saturate_cast<uint8_t>(g * col[1] + n);
+  px[2] = cv::saturate_cast<uint8_t>(g * col[0] + n + nc);
+}
+
+void Renderer::shadeRow(const Frame& f, int v, uint8_t* out, float* acc, uint16_t* ids) const {
+  // The floor is a plane: per pixel only its ray, one division for the hit and a texture lookup.
+  // Marks, shadows and solids are then painted over the few pixels they cover.
+  const cv::Point2f* ray = rays_.ptr<cv::Point2f>(v);
+  const int W = rays_.cols;
+  thread_local std::vector<float> col_buf, tex_buf, t_buf, x_buf, y_buf;
+  col_buf.resize(3 * static_cast<std::size_t>(W));
+  for (auto* b : {&tex_buf, &t_buf, &x_buf, &y_buf}) b->resize(static_cast<std::size_t>(W));
+  float* col = col_buf.data();
+  float *tex = tex_buf.data(), *T = t_buf.data(), *X = x_buf.data(), *Y = y_buf.data();
+  const Floor& fl = world_.floor;
+  const float floor_rgb[3] = {static_cast<float>(fl.color[0]), static_cast<float>(fl.color[1]),
+                              static_cast<float>(fl.color[2])};
+  const float wall_rgb[3] = {static_cast<float>(world_.wall_color[0]),
+                             static_cast<float>(world_.wall_color[1]),
+                             static_cast<float>(world_.wall_color[2])};
+  const float amp = static_cast<float>(fl.texture_amplitude);
+  const float inv_cell = static_cast<float>(1.0 / fl.texture_cell_m);
+  const Eigen::Vector3f n = f.plane.n;
+  const float num = f.plane.c - n.dot(f.o);
+  const Eigen::Vector3f nR = f.R.transpose() * n;  // n . (R r) = (R^T n) . r
+  for (int u = 0; u < W; ++u) {
+    const float den = nR.x() * ray[u].x + nR.y() * ray[u].y + nR.z();
+    float* c = col + 3 * u;
+    if (den > -1e-7f || num / den <= 0.0f) {
+      T[u] = std::numeric_limits<float>::infinity();
+      std::copy(wall_rgb, wall_rgb + 3, c);
+      ids[u] = kWallId;
+      tex[u] = 0.0f;
+      continue;
+    }
+    const float t = num / den;
+    const Eigen::Vector3f d = f.R * Eigen::Vector3f(ray[u].x, ray[u].y, 1.0f);
+    const float x = f.o.x() + t * d.x(), y = f.o.y() + t * d.y();
+    T[u] = t;
+    X[u] = x;
+    Y[u] = y;
+    const auto cx = static_cast<std::size_t>(fastFloor(x * inv_cell)) & (kTextureSide - 1);
+    const auto cy = static_cast<std::size_t>(fastFloor(y * inv_cell)) & (kTextureSide - 1);
+    tex[u] = texture_[cy * kTextureSide + cx] * amp;
+    for (int ch = 0; ch < 3; ++ch) c[ch] = floor_rgb[ch] + tex[u];
+    ids[u] = kFloorId;
+  }
+  if (!f.grid->empty()) {
+    for (int u = 0; u < W; ++u) {
+      if (ids[u] != kFloorId) continue;
+      float* c = col + 3 * u;
+      const uint16_t id = f.grid->shade(X[u], Y[u], c);
+      if (id == kFloorId) continue;
+      ids[u] = id;
+      for (int ch = 0; ch < 3; ++ch) c[ch] += 0.4f * tex[u];
+    }
+  }
+  if (!f.shadows.empty()) {
+    const float inv_len = 1.0f / static_cast<float>(effects_.shadow_length_m);
+    const auto depth = static_cast<float>(effects_.shadow_depth);
+    for (int u = 0; u < W; ++u) {
+      if (ids[u] == kWallId) continue;
+      const float light = shadowFactor(f.shadows, X[u], Y[u], inv_len, depth);
+      for (int ch = 0; ch < 3; ++ch) col[3 * u + ch] *= light;
+    }
+  }
+  for (std::size_t i = 0; i < f.solids.size(); ++i) {
+    const SolidView& sv = f.solids[i];
+    if (v < sv.v0 || v > sv.v1) continue;
+    const std::vector<SolidView> one{sv};
+    for (int u = sv.u0; u <= sv.u1; ++u) {
+      const Eigen::Vector3f d = f.R * Eigen::Vector3f(ray[u].x, ray[u].y, 1.0f);
+      if (traceSolids(one, u, v, f.o, d, &T[u], col + 3 * u) != kFloorId) {
+        ids[u] = static_cast<uint16_t>(kSolidId + i);
+      }
+    }
+  }
+  const float* noise = noise_->data();
+  for (int u = 0; u < W; ++u) {
+    float* c = col + 3 * u;
+    if (acc) {  // a blurred frame: sum the sub-frames, expose the mean with the last one
+      float* a = acc + 3 * u;
+      for (int ch = 0; ch < 3; ++ch) a[ch] += f.sub_weight * c[ch];
+      if (!f.last) continue;
+      c = a;
+    }
+    f.expose(c, noise, u, v, W, out + 3 * u);
+  }
+}
+
+int Renderer::supersampleEdges(const Frame& f, cv::Mat& bgr) const {
+  const int s = effects_.supersampling, W = rays_.cols, H = rays_.rows;
+  const float inv_s = 1.0f / static_cast<float>(s);
+  const float* noise = noise_->data();
+  int count = 0;
+  for (int v = 0; v < H; ++v) {
+    const uint16_t* id = ids_.ptr<uint16_t>(v);
+    const uint16_t* up = ids_.ptr<uint16_t>(std::max(0, v - 1));
+    const uint16_t* down = ids_.ptr<uint16_t>(std::min(H - 1, v + 1));
+    for (int u = 0; u < W; ++u) {
+      const uint16_t c = id[u];
+      const bool edge =
+          c != up[u] || c != down[u] || (u > 0 && c != id[u - 1]) || (u + 1 < W && c != id[u + 1]);
+      if (!edge) continue;
+      ++count;
+      // Subsample rays: bilinear between the pixel rays (exact without distortion).
+      float sum[3] = {0, 0, 0}, col[3];
+      for (int j = 0; j < s; ++j) {
+        for (int i = 0; i < s; ++i) {
+          const float fu = static_cast<float>(u) + (static_cast<float>(i) + 0.5f) * inv_s - 0.5f;
+          const float fv = static_cast<float>(v) + (static_cast<float>(j) + 0.5f) * inv_s - 0.5f;
+          const int u0 = std::clamp(static_cast<int>(std::floor(fu)), 0, W - 2);
+          const int v0 = std::clamp(static_cast<int>(std::floor(fv)), 0, H - 2);
+          const float a = fu - static_cast<float>(u0), b = fv - static_cast<float>(v0);
+          const cv::Point2f r00 = rays_.at<cv::Point2f>(v0, u0),
+                            r10 = rays_.at<cv::Point2f>(v0, u0 + 1);
+          const cv::Point2f r01 = rays_.at<cv::Point2f>(v0 + 1, u0),
+                            r11 = rays_.at<cv::Point2f>(v0 + 1, u0 + 1);
+          const cv::Point2f r = (1 - b) * ((1 - a) * r00 + a * r10) + b * ((1 - a) * r01 + a * r11);
+          f.shade(world_, texture_.data(), u, v, f.R * Eigen::Vector3f(r.x, r.y, 1.0f), col,
+                  effects_);
+          for (int ch = 0; ch < 3; ++ch) sum[ch] += col[ch];
+        }
+      }
+      for (float& x : sum) x *= inv_s * inv_s;
+      f.expose(sum, noise, u, v, W, bgr.ptr<uint8_t>(v) + 3 * u);
+    }
+  }
+  return count;
+}
+
+void Renderer::prepare(const RenderRequest& r, const Eigen::Isometry3d& X_WC, Frame& f) const {
+  f.R = X_WC.linear().cast<float>();
+  f.o = X_WC.translation().cast<float>();
+  const Eigen::Vector3d n = Eigen::AngleAxisd(world_.floor.tilt_x_rad, Eigen::Vector3d::UnitX()) *
+                            Eigen::AngleAxisd(world_.floor.tilt_y_rad, Eigen::Vector3d::UnitY()) *
+                            Eigen::Vector3d::UnitZ();
+  f.plane.n = n.cast<float>();
+  f.plane.c = static_cast<float>(n.x() * r.p_W_pivot.x() + n.y() * r.p_W_pivot.y());
+  const Footprint fp = viewFootprint(rays_, f.R, f.o, f.plane);
+  f.grid = std::make_unique<MarkGrid>(world_, fp);
+  f.solids = cullSolids(world_, X_WC, r.k);
+  if (effects_.soft_shadows) {
+    const auto reach = static_cast<float>(6.0 * effects_.shadow_length_m);
+    for (const Solid& s : world_.solids) {
+      const bool box = s.shape == Solid::Shape::kBox;
+      const auto hx = static_cast<float>(box ? 0.5 * s.size_m.x() : s.radius_m);
+      const auto hy = static_cast<float>(box ? 0.5 * s.size_m.y() : -1.0);
+      const float bound = std::hypot(hx, std::max(hy, 0.0f)) + reach;
+      const auto sx = static_cast<float>(s.X_WS.x), sy = static_cast<float>(s.X_WS.y);
+      if (!fp.overlaps(sx, sy, bound)) continue;
+      f.shadows.push_back({sx, sy, static_cast<float>(std::cos(s.X_WS.yaw)),
+                           static_cast<float>(std::sin(s.X_WS.yaw)), hx, hy, bound});
+    }
+  }
+  f.gain = static_cast<float>(r.gain);
+  f.sigma = static_cast<float>(r.noise_sigma);
+  f.vignette = static_cast<float>(effects_.vignetting);
+  f.cx = static_cast<float>(r.k.cx);
+  f.cy = static_cast<float>(r.k.cy);
+  f.inv_r2 = 1.0f / static_cast<float>(r.k.cx * r.k.cx + r.k.cy * r.k.cy);
+  f.noise_offset =
+      static_cast<std::size_t>(mix(r.seed ^ mix(r.frame_index + 0x51ed27ULL)) % kNoisePairs);
+}
+
+int Renderer::subframesFor(const RenderRequest& r) const {
+  if (!r.X_WC_start || effects_.max_subframes <= 1) return 1;
+  // Image motion during the exposure: floor points of five pixels, seen from the start pose,
+  // projected from the end pose.
+  const Eigen::Isometry3d X_CsCe = r.X_WC_start->inverse() * r.X_WC;
+  const Eigen::Isometry3d X_CeCs = X_CsCe.inverse();
+  double shift = 0.0;
+  const double us[5] = {0.5, 0.1, 0.9, 0.1, 0.9}, vs[5] = {0.5, 0.1, 0.1, 0.9, 0.9};
+  for (int i = 0; i < 5; ++i) {
+    const cv::Point2f n = rays_.at<cv::Point2f>(static_cast<int>(vs[i] * (r.k.height - 1)),
+                                                static_cast<int>(us[i] * (r.k.width - 1)));
+    const Eigen::Vector3d d_W = r.X_WC_start->linear() * Eigen::Vector3d(n.x, n.y, 1.0);
+    const double depth = d_W.z() < -1e-6 ? -r.X_WC_start->translation().z() / d_W.z() : 10.0;
+    const Eigen::Vector3d p_Ce = X_CeCs * (depth * Eigen::Vector3d(n.x, n.y, 1.0));
+    if (p_Ce.z() < 1e-3) continue;
+    shift =
+        std::max(shift, r.k.fx * std::hypot(p_Ce.x() / p_Ce.z() - n.x, p_Ce.y() / p_Ce.z() - n.y));
+  }
+  return std::clamp(static_cast<int>(std::ceil(shift)), 1, effects_.max_subframes);
+}
+
+void Renderer::render(const RenderRequest& r, cv::Mat& bgr) {
+  updateRays(r.k);
+  if (!noise_ || noise_seed_ != r.seed) {
+    noise_ = noiseTable(r.seed);
+    noise_seed_ = r.seed;
+  }
+  bgr.create(r.k.height, r.k.width, CV_8UC3);
+  ids_.create(r.k.height, r.k.width, CV_16U);
+  const int n = subframesFor(r);
+  if (n > 1) acc_ = cv::Mat::zeros(r.k.height, r.k.width, CV_32FC3);
+  std::unique_ptr<Frame> last;
+  for (int j = 0; j < n; ++j) {
+    Eigen::Isometry3d X = r.X_WC;
+    if (n > 1) {  // sub-frames at the middles of n equal parts of the exposure
+      const double s = (j + 0.5) / n;
+      const Eigen::Quaterniond q0(r.X_WC_start->linear()), q1(r.X_WC.linear());
+      X.linear() = q0.slerp(s, q1).toRotationMatrix();
+      X.translation() = (1.0 - s) * r.X_WC_start->translation() + s * r.X_WC.translation();
+    }
+    last = std::make_unique<Frame>();
+    Frame& f = *last;
+    prepare(r, X, f);
+    f.sub_weight = 1.0f / static_cast<float>(n);
+    f.last = j + 1 == n;
+    cv::parallel_for_(cv::Range(0, r.k.height), [&](const cv::Range& rows) {
+      for (int v = rows.start; v < rows.end; ++v) {
+        shadeRow(f, v, bgr.ptr<uint8_t>(v), n > 1 ? acc_.ptr<float>(v) : nullptr,
+                 ids_.ptr<uint16_t>(v));
+      }
+    });
+  }
+  last_subframes_ = n;
+  // A blurred frame's edges are smooth already; a still's are re-cast with subsamples.
+  last_supersampled_ = n == 1 && effects_.supersampling > 1 ? supersampleEdges(*last, bgr) : 0;
 }
 
 void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, double noise_sigma,
                       uint64_t seed, uint64_t frame_index, cv::Mat& bgr) {
-  updateRays(k);
-  if (!noise_ || noise_seed_ != seed) {
-    noise_ = noiseTable(seed);
-    noise_seed_ = seed;
-  }
-  bgr.create(k.height, k.width, CV_8UC3);
-  Frame f;
-  f.R = X_WC.linear().cast<float>();
-  f.o = X_WC.translation().cast<float>();
-  f.grid = std::make_unique<MarkGrid>(world_, viewFootprint(rays_, f.R, f.o));
-  f.solids = cullSolids(world_, X_WC, k);
-  f.sigma = static_cast<float>(noise_sigma);
-  f.light_gain = static_cast<float>(world_.illumination);
-  f.noise_offset =
-      static_cast<std::size_t>(mix(seed ^ mix(frame_index + 0x51ed27ULL)) % kNoisePairs);
-  cv::parallel_for_(cv::Range(0, k.height), [&](const cv::Range& rows) {
-    for (int v = rows.start; v < rows.end; ++v) shadeRow(f, v, bgr.ptr<uint8_t>(v));
-  });
+  RenderRequest r;
+  r.X_WC = X_WC;
+  r.k = k;
+  r.gain = world_.illumination;
+  r.noise_sigma = noise_sigma;
+  r.seed = seed;
+  r.frame_index = frame_index;
+  r.p_W_pivot = X_WC.translation().head<2>();
+  const RenderEffects saved = effects_;
+  effects_ = RenderEffects{};
+  effects_.max_subframes = 1;
+  render(r, bgr);
+  effects_ = saved;
 }
 
 }  // namespace mmh::sim

@@ -11,13 +11,7 @@ namespace mmh::sim {
 class Simulator::SimCamera final : public drivers::Camera {
  public:
   explicit SimCamera(Simulator& s) : s_(s), zoom_(s.cam_cfg_.zoom_min) {}
-  bool grab(drivers::Frame& frame) override {
-    s_.renderer_.render(s_.X_WC(), intrinsics(), s_.options_.camera_noise_sigma, s_.options_.seed,
-                        s_.frames_++, frame.bgr);
-    frame.stamp_s = s_.t_;
-    frame.zoom = zoom_;
-    return true;
-  }
+  bool grab(drivers::Frame& frame) override { return s_.grabFrame(frame, zoom_); }
   CameraIntrinsics intrinsics() const override { return s_.cam_cfg_.atZoom(zoom_); }
   void setZoom(double z) override {
     zoom_ = std::clamp(z, s_.cam_cfg_.zoom_min, s_.cam_cfg_.zoom_max);
@@ -78,12 +72,16 @@ Simulator::Simulator(World world, const drivers::BaseConfig& base, const drivers
       arm_model_(arm),
       cam_cfg_(camera),
       options_(options),
-      renderer_(world_),
+      renderer_(world_, RenderEffects{options.sensor.supersampling, options.sensor.vignetting,
+                                      options.sensor.soft_shadows}),
       rng_(options.seed),
       X_WB_(X_WB0),
       X_WO_(X_WB0),
       q_(q0),
       q_target_(q0),
+      q_prev_(q0),
+      X_WB_prev_(X_WB0),
+      camera_rng_(options.seed ^ 0x63616d657261ULL),
       camera_(std::make_unique<SimCamera>(*this)),
       base_(std::make_unique<SimBase>(*this)),
       arm_(std::make_unique<SimArm>(*this)),
@@ -124,8 +122,63 @@ bool Simulator::inCollision() const {
   return false;
 }
 
-Eigen::Isometry3d Simulator::X_WC() const {
-  return X_WB_.to3d() * arm_model_.forward(q_) * arm_model_.X_EC() * options_.hand_eye_error;
+Eigen::Isometry3d Simulator::X_WC() const { return cameraPoseAt(0.0); }
+
+Eigen::Isometry3d Simulator::cameraPoseAt(double ago) const {
+  // Back along the last physics step's motion (the exposure is shorter than a frame).
+  Pose2 X_WB = X_WB_;
+  Eigen::VectorXd q = q_;
+  if (ago > 0.0 && step_dt_ > 0.0) {
+    const double w = ago / step_dt_;
+    const Pose2 step = X_WB_prev_.inverse() * X_WB_;
+    X_WB = X_WB_ * Pose2{-w * step.x, -w * step.y, -w * step.yaw};
+    q = q_ - w * (q_ - q_prev_);
+  }
+  return X_WB.to3d() * arm_model_.forward(q) * arm_model_.X_EC() * options_.hand_eye_error;
+}
+
+bool Simulator::grabFrame(drivers::Frame& frame, double zoom) {
+  const SensorOptions& so = options_.sensor;
+  const uint64_t index = frames_++;
+  for (const CameraStall& st : so.stalls) {
+    if (t_ >= st.at_s && t_ < st.at_s + st.duration_s) {
+      ++frames_dropped_;
+      return false;
+    }
+  }
+  if (so.frame_drop_rate > 0.0 &&
+      std::uniform_real_distribution<double>(0.0, 1.0)(camera_rng_) < so.frame_drop_rate) {
+    ++frames_dropped_;
+    return false;
+  }
+  RenderRequest r;
+  r.X_WC = X_WC();
+  if (so.exposure_s > 0.0) r.X_WC_start = cameraPoseAt(so.exposure_s);
+  r.k = cam_cfg_.atZoom(zoom);
+  r.gain = world_.illuminationAt(t_) * exposure_gain_;
+  r.noise_sigma = options_.camera_noise_sigma;
+  r.seed = options_.seed;
+  r.frame_index = index;
+  r.p_W_pivot = {X_WB_.x, X_WB_.y};
+  renderer_.render(r, frame.bgr);
+  frame.stamp_s = t_ - 0.5 * so.exposure_s;  // mid-exposure
+  frame.zoom = zoom;
+  if (so.auto_exposure_tau_s > 0.0) {
+    // First-order lag in log exposure towards the gain that gives the target mean intensity.
+    double sum = 0.0;
+    int n = 0;
+    for (int v = 4; v < frame.bgr.rows; v += 8) {
+      const uint8_t* row = frame.bgr.ptr<uint8_t>(v);
+      for (int u = 4; u < frame.bgr.cols; u += 8, ++n) sum += row[3 * u + 1];
+    }
+    const double mean = n ? sum / n / 255.0 : 0.5;
+    const double dt = 1.0 / cam_cfg_.frame_rate_hz;
+    const double want = exposure_gain_ * so.auto_exposure_target / std::max(mean, 0.02);
+    const double a = 1.0 - std::exp(-dt / so.auto_exposure_tau_s);
+    exposure_gain_ =
+        std::clamp(std::exp((1.0 - a) * std::log(exposure_gain_) + a * std::log(want)), 0.1, 10.0);
+  }
+  return true;
 }
 
 void Simulator::stepBase(double dt) {
@@ -160,6 +213,9 @@ void Simulator::step(double dt_s) {
   double left = dt_s;
   while (left > 1e-12) {
     const double dt = std::min(options_.physics_dt_s, left);
+    X_WB_prev_ = X_WB_;
+    q_prev_ = q_;
+    step_dt_ = dt;
     stepBase(dt);
     const Eigen::VectorXd dq_max = arm_model_.maxSpeed() * dt;
     q_ += (q_target_ - q_).cwiseMax(-dq_max).cwiseMin(dq_max);

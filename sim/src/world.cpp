@@ -27,6 +27,14 @@ Pose2 readPose2(const ConfigNode& n) {
 }
 }  // namespace
 
+double World::illuminationAt(double t_s) const {
+  double v = illumination;
+  for (const auto& s : light_steps) {
+    if (s.at_s <= t_s) v = s.illumination;
+  }
+  return v;
+}
+
 World loadWorld(const ConfigNode& node) {
   World w;
   if (node.has("floor")) {
@@ -34,6 +42,30 @@ World loadWorld(const ConfigNode& node) {
     w.floor.color = readColor(f, "color_rgb", w.floor.color);
     w.floor.texture_amplitude = f.numberOr("texture_amplitude", w.floor.texture_amplitude, 0, 100);
     w.floor.texture_cell_m = f.numberOr("texture_cell_m", w.floor.texture_cell_m, 1e-3, 1.0);
+    if (f.has("tilt_deg")) {
+      const auto t = f.numbers("tilt_deg", 2, -5.0, 5.0);
+      w.floor.tilt_x_rad = deg2rad(t[0]);
+      w.floor.tilt_y_rad = deg2rad(t[1]);
+    }
+  }
+  if (node.has("dirt")) {
+    for (const ConfigNode& d : node.list("dirt")) {
+      Dirt dirt;
+      const auto xy = d.numbers("xy", 2, -1e4, 1e4);
+      dirt.p_W = {xy[0], xy[1]};
+      dirt.radius_m = d.number("radius_m", 0.001, 5.0);
+      dirt.color = readColor(d, "color_rgb", dirt.color);
+      w.dirt.push_back(dirt);
+    }
+  }
+  if (node.has("light_steps")) {
+    double last = -1.0;
+    for (const ConfigNode& l : node.list("light_steps")) {
+      LightStep step{l.number("at_s", 0.0, 1e5), l.number("illumination", 0.05, 5.0)};
+      if (step.at_s < last) l.fail("at_s", "light steps must be in time order");
+      last = step.at_s;
+      w.light_steps.push_back(step);
+    }
   }
   w.wall_color = readColor(node, "wall_color_rgb", w.wall_color);
   w.illumination = node.numberOr("illumination", w.illumination, 0.05, 5.0);

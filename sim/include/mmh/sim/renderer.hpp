@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <vector>
 
 #include "mmh/common/camera_model.hpp"
@@ -11,31 +12,69 @@
 
 namespace mmh::sim {
 
+/// What the simulated camera does besides the pinhole (each off at its neutral value).
+struct RenderEffects {
+  int supersampling = 1;          ///< subsamples per pixel side at surface edges (1: off)
+  double vignetting = 0.0;        ///< relative light lost at the image corners (r^2 fall-off)
+  bool soft_shadows = false;      ///< contact shadows on the floor at the feet of solids
+  double shadow_length_m = 0.06;  ///< how far a contact shadow reaches (e-folding), m
+  double shadow_depth = 0.45;     ///< light lost at the foot of a solid
+  int max_subframes = 4;          ///< motion blur: at most this many renders per exposure
+};
+
+/// One frame to render.
+struct RenderRequest {
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  ///< optical frame at exposure end
+  /// The pose at the exposure's start: with it, the frame is the mean of sub-frames along the
+  /// motion (one per pixel of image motion, up to max_subframes). Without it, a still.
+  std::optional<Eigen::Isometry3d> X_WC_start;
+  CameraIntrinsics k;
+  double gain = 1.0;  ///< light times exposure on every surface
+  double noise_sigma = 0.0;
+  uint64_t seed = 1, frame_index = 0;
+  Eigen::Vector2d p_W_pivot{0, 0};  ///< the tilted floor pivots about this point (below the robot)
+};
+
 /// Ray-casts the camera's view of the world: one ray per pixel through the (distorted) pinhole,
-/// against the floor with its marks, boxes and cylinders. Deterministic: the static floor texture
-/// is a fixed tile of hashed cell values, the sensor noise a window of a Gaussian table drawn from
-/// the seed, placed by (seed, frame); nothing depends on thread scheduling.
+/// against the floor with its marks and dirt, boxes and cylinders; pixels on surface edges are
+/// re-cast with subsamples. Deterministic: the static floor texture is a fixed tile of hashed cell
+/// values, the sensor noise a window of a Gaussian table drawn from the seed, placed by (seed,
+/// frame); nothing depends on thread scheduling.
 class Renderer {
  public:
-  explicit Renderer(const World& world);
+  explicit Renderer(const World& world, const RenderEffects& effects = {});
+  ~Renderer();
 
-  /// Renders into `bgr` (CV_8UC3) from the camera optical frame's pose X_WC.
+  void render(const RenderRequest& request, cv::Mat& bgr);
+  /// The ideal camera: a still, no effects, gain = the world's illumination.
   void render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, double noise_sigma,
               uint64_t seed, uint64_t frame_index, cv::Mat& bgr);
+  /// Renders taken for the last frame (1 for a still, more for a blurred one).
+  int lastSubframes() const { return last_subframes_; }
+  /// Pixels re-cast with subsamples in the last frame.
+  int lastSupersampledPixels() const { return last_supersampled_; }
+  const RenderEffects& effects() const { return effects_; }
 
  private:
   struct Frame;
   void updateRays(const CameraIntrinsics& k);
-  void shadeRow(const Frame& f, int v, uint8_t* out) const;
+  void prepare(const RenderRequest& r, const Eigen::Isometry3d& X_WC, Frame& f) const;
+  void shadeRow(const Frame& f, int v, uint8_t* out, float* acc, uint16_t* ids) const;
+  int supersampleEdges(const Frame& f, cv::Mat& bgr) const;
+  int subframesFor(const RenderRequest& r) const;
 
   const World& world_;
+  RenderEffects effects_;
   CameraIntrinsics rays_for_;
   bool rays_valid_ = false;
   cv::Mat rays_;  ///< CV_32FC2: normalized undistorted coordinates (x, y) of each pixel
+  cv::Mat ids_;   ///< CV_16U: the surface each pixel sees (edges are where it changes)
+  cv::Mat acc_;   ///< CV_32FC3: the sum of the sub-frames of a blurred frame
   std::vector<float> texture_;  ///< kTextureSide^2 floor cell values in [-1, 1]
   /// Pairs (intensity, colour) of unit Gaussian samples for one seed.
   std::shared_ptr<const std::vector<float>> noise_;
   uint64_t noise_seed_ = 0;
+  int last_subframes_ = 1, last_supersampled_ = 0;
   static std::shared_ptr<const std::vector<float>> noiseTable(uint64_t seed);
 };
 

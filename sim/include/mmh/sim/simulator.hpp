@@ -15,6 +15,25 @@
 
 namespace mmh::sim {
 
+/// The camera stops delivering frames from `at_s` for `duration_s` (a USB reset, a driver hang).
+struct CameraStall {
+  double at_s = 0.0;
+  double duration_s = 0.0;
+};
+
+/// How the simulated camera behaves like a real one. The defaults are a real hall's camera; each
+/// effect is off at its neutral value (supersampling 1, exposure 0, ...).
+struct SensorOptions {
+  int supersampling = 2;               ///< subsamples per pixel side at surface edges
+  double exposure_s = 0.008;           ///< motion blur from the camera's own motion during it
+  double auto_exposure_tau_s = 0.3;    ///< the exposure follows a change of light with this lag
+  double auto_exposure_target = 0.45;  ///< mean image intensity it aims for (0..1)
+  double vignetting = 0.15;            ///< relative light lost at the image corners
+  bool soft_shadows = true;            ///< contact shadows at the feet of obstacles
+  double frame_drop_rate = 0.0;        ///< probability that a frame is lost
+  std::vector<CameraStall> stalls;
+};
+
 /// The simulator's own settings and the faults it injects (the robot's software never sees them).
 struct SimOptions {
   uint64_t seed = 1;
@@ -23,6 +42,7 @@ struct SimOptions {
   double physics_dt_s = 0.005;
   /// True camera mounting = nominal X_EC * hand_eye_error: the controllers only know the nominal.
   Eigen::Isometry3d hand_eye_error = Eigen::Isometry3d::Identity();
+  SensorOptions sensor;
 };
 
 /// The built-in simulator: differential-drive base with wheel speed and acceleration limits and
@@ -50,6 +70,9 @@ class Simulator {
   /// The odometry frame O in the world: the start pose.
   Pose2 X_WO() const { return X_WO_; }
   Eigen::Isometry3d X_WC() const;
+  /// Frames the camera lost (drops and stalls) and the exposure gain it runs at now.
+  int framesDropped() const { return frames_dropped_; }
+  double exposureGain() const { return exposure_gain_; }
   /// Number of contacts begun between the robot footprint and a solid (each solid counts its own
   /// contacts, also while the robot already touches another).
   int collisionCount() const { return collisions_; }
@@ -66,6 +89,8 @@ class Simulator {
   class SimArm;
   struct Collision;
   void stepBase(double dt);
+  bool grabFrame(drivers::Frame& frame, double zoom);
+  Eigen::Isometry3d cameraPoseAt(double seconds_ago) const;
   void checkCollision();
 
   World world_;
@@ -81,7 +106,12 @@ class Simulator {
   Pose2 X_WB_, X_WO_, X_OB_;
   double cmd_v_ = 0.0, cmd_w_ = 0.0;
   double wheel_l_ = 0.0, wheel_r_ = 0.0;  // achieved wheel surface speeds, m/s
-  Eigen::VectorXd q_, q_target_;
+  Eigen::VectorXd q_, q_target_, q_prev_;
+  Pose2 X_WB_prev_;  ///< one physics step ago: the camera's motion during the exposure
+  double step_dt_ = 0.0;
+  int frames_dropped_ = 0;
+  double exposure_gain_ = 1.0;
+  std::mt19937_64 camera_rng_;
   uint64_t frames_ = 0;
   int collisions_ = 0;
   std::vector<bool> in_contact_;  ///< per solid

@@ -38,6 +38,22 @@ struct Floor {
   Rgb color{128, 128, 124};
   double texture_amplitude = 10.0;  ///< +- grey levels of the static floor texture
   double texture_cell_m = 0.02;
+  /// The floor ahead slopes: the plane through the point below the robot is rotated by these
+  /// angles about x_W and y_W (rad; a real hall: up to 1 deg), while the robot stays level.
+  double tilt_x_rad = 0.0, tilt_y_rad = 0.0;
+};
+
+/// A patch of dirt on the floor (a disc drawn over the marks).
+struct Dirt {
+  Eigen::Vector2d p_W{0, 0};
+  double radius_m = 0.05;
+  Rgb color{95, 88, 80};
+};
+
+/// The hall's light changes to `illumination` at time `at_s` (a door opens, a lamp fails).
+struct LightStep {
+  double at_s = 0.0;
+  double illumination = 1.0;
 };
 
 struct World {
@@ -45,14 +61,19 @@ struct World {
   std::vector<FloorMark> marks;
   std::vector<Solid> solids;  ///< obstacles and stations
   Rgb wall_color{200, 200, 205};
+  std::vector<Dirt> dirt;
   /// Scales the light from every surface (1: as configured; 0.5: a dim hall; 1.3: bright light).
   double illumination = 1.0;
+  std::vector<LightStep> light_steps;  ///< in time order
 
   const FloorMark* findMark(const std::string& name) const;
+  /// The illumination at time t_s (after the light steps so far).
+  double illuminationAt(double t_s) const;
 };
 
-/// Reads `floor`, `marks` (type strip|ring), `obstacles` (type box|cylinder), `stations` (boxes),
-/// `wall_color_rgb`, `illumination`.
+/// Reads `floor` (with `tilt_deg: [about x, about y]`), `marks` (type strip|ring), `obstacles`
+/// (type box|cylinder), `stations` (boxes), `dirt`, `wall_color_rgb`, `illumination`,
+/// `light_steps`.
 World loadWorld(const ConfigNode& node);
 
 }  // namespace mmh::sim
