@@ -1,5 +1,6 @@
-// Simulator speed: one 640x480 ray-cast frame, and whole missions as a real-time factor.
-// Run with: ./build/sim_benchmark
+// Simulator speed: one 640x480 frame (the fast floor, the per-pixel ray cast it replaced, and the
+// realistic camera), and whole missions as a real-time factor.
+// Run with: ./build/benchmarks/sim_benchmark --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core/utility.hpp>
@@ -16,21 +17,54 @@ const mmh::sim::Scenario& turn90() {
   return sc;
 }
 
+/// The navigation view 2.2 m down the path, as a still (mode 0: the fast floor, 1: the per-pixel
+/// ray cast) or with the default camera effects while driving at 0.4 m/s (mode 2).
 void BM_RenderFrame(benchmark::State& state) {
   cv::setNumThreads(static_cast<int>(state.range(0)));
   const auto& sc = turn90();
-  mmh::sim::Renderer r(sc.world);
-  const Eigen::Isometry3d X_WC = mmh::Pose2{2.2, 0.0, 0.0}.to3d() *
-                                 sc.robot.arm.cameraPose(sc.robot.arm.namedPose("navigate"));
+  const int mode = static_cast<int>(state.range(1));
+  mmh::sim::RenderEffects fx;
+  fx.reference = mode == 1;
+  if (mode == 2) {
+    fx.supersampling = sc.sim.sensor.supersampling;
+    fx.vignetting = sc.sim.sensor.vignetting;
+    fx.soft_shadows = sc.sim.sensor.soft_shadows;
+  }
+  mmh::sim::Renderer r(sc.world, fx);
+  const Eigen::Isometry3d X_BC = sc.robot.arm.cameraPose(sc.robot.arm.namedPose("navigate"));
+  mmh::sim::RenderRequest req;
+  req.X_WC = mmh::Pose2{2.2, 0.0, 0.0}.to3d() * X_BC;
+  if (mode == 2) req.X_WC_start = mmh::Pose2{2.2 - 0.4 * 0.008, 0.0, 0.0}.to3d() * X_BC;
+  req.k = sc.robot.camera.atZoom(1.0);
+  req.noise_sigma = 2.0;
+  req.p_W_pivot = {2.2, 0.0};
   cv::Mat img;
-  uint64_t i = 0;
-  for (auto _ : state) r.render(X_WC, sc.robot.camera.atZoom(1.0), 2.0, 1, i++, img);
+  for (auto _ : state) {
+    r.render(req, img);
+    ++req.frame_index;
+  }
+  state.counters["subframes"] = r.lastSubframes();
   cv::setNumThreads(-1);
 }
-BENCHMARK(BM_RenderFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->ArgName("threads");
+BENCHMARK(BM_RenderFrame)
+    ->ArgsProduct({{1, 2}, {0, 1, 2}})
+    ->ArgNames({"threads", "fast0_raycast1_realistic2"})
+    ->Unit(benchmark::kMillisecond);
 
+/// turn90 as `mmh run` runs it (mode 0: the default realistic camera), with an ideal camera on
+/// the fast floor (1), and with the ideal camera on the per-pixel ray cast (2, the old renderer).
 void BM_Mission(benchmark::State& state) {
-  const auto& sc = turn90();
+  mmh::sim::Scenario sc = turn90();
+  const int mode = static_cast<int>(state.range(0));
+  if (mode >= 1) {
+    mmh::sim::SensorOptions& s = sc.sim.sensor;
+    s.supersampling = 1;
+    s.exposure_s = 0.0;
+    s.auto_exposure_tau_s = 0.0;
+    s.vignetting = 0.0;
+    s.soft_shadows = false;
+  }
+  sc.sim.reference_renderer = mode == 2;
   double sim = 0, wall = 0;
   for (auto _ : state) {
     const auto r = mmh::sim::runScenario(sc);
@@ -39,7 +73,13 @@ void BM_Mission(benchmark::State& state) {
   }
   state.counters["realtime_factor"] = sim / wall;
 }
-BENCHMARK(BM_Mission)->Unit(benchmark::kSecond)->Iterations(2);
+BENCHMARK(BM_Mission)
+    ->Arg(0)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("realistic0_ideal1_oldrenderer2")
+    ->Unit(benchmark::kSecond)
+    ->Iterations(2);
 
 }  // namespace
 

@@ -20,7 +20,8 @@ mmh_test(perception_test
           perception/landmarks_test.cpp
   LIBS mmh::perception mmh::sim)
 mmh_test(drivers_test SOURCES drivers/arm_test.cpp drivers/cameras_test.cpp LIBS mmh::drivers)
-mmh_test(sim_test SOURCES sim/simulator_test.cpp sim/observer_test.cpp LIBS mmh::sim)
+mmh_test(sim_test SOURCES sim/simulator_test.cpp sim/observer_test.cpp sim/renderer_test.cpp
+  LIBS mmh::sim)
 mmh_test(navigation_test
   SOURCES navigation/steering_test.cpp navigation/path_tracker_test.cpp
           navigation/station_approach_test.cpp

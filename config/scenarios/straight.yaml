@@ -20,6 +20,7 @@ variations:
   camera_noise_sigma: [1.5, 3.0]
   hand_eye_xyz_m: 0.005    # +- each axis of the true camera mount's error
   hand_eye_rpy_deg: 0.5    # +- each angle
+  frame_drop_rate: [0.0, 0.03]   # a camera that loses a frame now and then
 start: {xy: [0.0, 0.0], yaw_deg: 0.0, arm_pose: navigate}
 task:
   goal_station: station_b     # stop with its ring 60 cm ahead of the front edge (config/site.yaml)

@@ -13,6 +13,17 @@ faults:
   camera_noise_sigma: 2.0
   # The true camera mounting differs from the nominal X_EC the software is told.
   hand_eye_error: {xyz: [0.005, -0.003, 0.004], rpy_deg: [0.3, -0.4, 0.2]}
+# The simulated camera. These are the defaults, a real hall's camera; 1, 0 or false turns an
+# effect off.
+sensor:
+  supersampling: 2          # subsamples per pixel side at surface edges
+  exposure_s: 0.008         # motion blur from the camera's motion during the exposure
+  auto_exposure_tau_s: 0.3  # the exposure follows a change of light with this lag
+  auto_exposure_target: 0.45
+  vignetting: 0.15          # light lost at the image corners
+  soft_shadows: true        # contact shadows at the feet of obstacles
+  frame_drop_rate: 0.0      # probability that a frame is lost
+  # stalls: [{at_s: 8.0, duration_s: 1.5}]   # the camera delivers nothing for a while
 # mmh campaign (and mmh run --varied) draws these per seed.
 variations:
   start_xy_m: 0.03         # +- each axis
@@ -22,6 +33,7 @@ variations:
   camera_noise_sigma: [1.5, 3.0]
   hand_eye_xyz_m: 0.005    # +- each axis of the true camera mount's error
   hand_eye_rpy_deg: 0.5    # +- each angle
+  frame_drop_rate: [0.0, 0.03]   # a camera that loses a frame now and then
 start: {xy: [0.0, 0.0], yaw_deg: 0.0, arm_pose: navigate}
 task:
   goal_station: station_b     # stop with its ring 60 cm ahead of the front edge (config/site.yaml)

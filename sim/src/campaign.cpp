@@ -41,6 +41,7 @@ Scenario varied(const Scenario& sc, uint64_t seed) {
   v.world.illumination = within(rng, var.illumination, v.world.illumination);
   v.sim.wheel_slip_sigma = within(rng, var.wheel_slip_sigma, v.sim.wheel_slip_sigma);
   v.sim.camera_noise_sigma = within(rng, var.camera_noise_sigma, v.sim.camera_noise_sigma);
+  v.sim.sensor.frame_drop_rate = within(rng, var.frame_drop_rate, v.sim.sensor.frame_drop_rate);
   if (var.hand_eye_xyz_m > 0.0 || var.hand_eye_rpy_deg > 0.0) {
     const Eigen::Vector3d p(jitter(rng, var.hand_eye_xyz_m), jitter(rng, var.hand_eye_xyz_m),
                             jitter(rng, var.hand_eye_xyz_m));

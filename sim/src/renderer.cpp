@@ -106,6 +106,9 @@ struct SolidView {
 namespace {
 constexpr int kTextureSide = 256;             // floor texture tile, cells (5.12 m at 2 cm)
 constexpr std::size_t kNoisePairs = 1 << 19;  // more than one 640x480 frame
+/// Each block of the noise table runs a row (up to 8192 px) past kNoisePairs, repeating its
+/// start, so that a row's samples are always contiguous.
+constexpr std::size_t kNoiseStride = kNoisePairs + 8192;
 }  // namespace
 
 /// The Gaussian table of a seed, shared by every renderer (and thread) that uses that seed.
@@ -117,8 +120,12 @@ std::shared_ptr<const std::vector<float>> Renderer::noiseTable(uint64_t seed) {
   if (!table) {
     std::mt19937_64 rng(seed);
     std::normal_distribution<float> gauss(0.0f, 1.0f);
-    auto t = std::make_shared<std::vector<float>>(2 * kNoisePairs);
-    for (float& x : *t) x = gauss(rng);
+    auto t = std::make_shared<std::vector<float>>(2 * kNoiseStride);
+    for (std::size_t block = 0; block < 2; ++block) {
+      float* p = t->data() + block * kNoiseStride;
+      for (std::size_t i = 0; i < kNoisePairs; ++i) p[i] = gauss(rng);
+      std::copy(p, p + (kNoiseStride - kNoisePairs), p + kNoisePairs);
+    }
     table = std::move(t);
   }
   return table;
@@ -157,6 +164,10 @@ void Renderer::updateRays(const CameraIntrinsics& k) {
       }
     }
   }
+  std::vector<cv::Mat> planes;
+  cv::split(rays_, planes);
+  rays_x_ = planes[0];
+  rays_y_ = planes[1];
   rays_for_ = k;
   rays_valid_ = true;
 }
@@ -387,6 +398,58 @@ std::vector<SolidView> cullSolids(const World& world, const Eigen::Isometry3d& X
   return solids;
 }
 
+/// A mark or dirt patch and the image rectangle that holds it.
+struct MarkSpan {
+  MarkView mark;
+  int u0, v0, u1, v1;
+};
+
+/// The image rectangle of a floor disc (centre, radius) on the floor plane z = 0 near the view;
+/// false when it is outside the image. Corners behind the camera: the whole image.
+bool discRect(const Eigen::Isometry3d& X_CW, const CameraIntrinsics& k, double x, double y,
+              double r, double slope, int rect[4]) {
+  double umin = 1e18, umax = -1e18, vmin = 1e18, vmax = -1e18;
+  // The floor may be tilted: the disc's points lie within +-slope*distance of z = 0... bounded
+  // by a box of half-height `slope`.
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d p_W(x + ((c & 1) ? r : -r), y + ((c & 2) ? r : -r),
+                              (c & 4) ? slope : -slope);
+    const Eigen::Vector3d p_C = X_CW * p_W;
+    if (p_C.z() < 1e-3) {
+      rect[0] = 0;
+      rect[1] = 0;
+      rect[2] = k.width - 1;
+      rect[3] = k.height - 1;
+      return true;
+    }
+    const double u = k.fx * p_C.x() / p_C.z() + k.cx, v = k.fy * p_C.y() / p_C.z() + k.cy;
+    umin = std::min(umin, u);
+    umax = std::max(umax, u);
+    vmin = std::min(vmin, v);
+    vmax = std::max(vmax, v);
+  }
+  const double margin = k.hasDistortion() ? 0.25 * k.width : 2.0;
+  if (umax + margin < 0 || vmax + margin < 0 || umin - margin > k.width - 1 ||
+      vmin - margin > k.height - 1) {
+    return false;
+  }
+  rect[0] = static_cast<int>(std::max(0.0, umin - margin));
+  rect[1] = static_cast<int>(std::max(0.0, vmin - margin));
+  rect[2] = static_cast<int>(std::min(k.width - 1.0, umax + margin));
+  rect[3] = static_cast<int>(std::min(k.height - 1.0, vmax + margin));
+  return true;
+}
+
+bool insideMark(const MarkView& m, float x, float y) {
+  const float ex = x - m.cx, ey = y - m.cy;
+  if (m.ring) {
+    const float r2 = ex * ex + ey * ey;
+    return r2 <= m.a && r2 >= m.b;
+  }
+  const float kx = m.c * ex + m.s * ey, ky = -m.s * ex + m.c * ey;
+  return std::abs(kx) <= m.a && std::abs(ky) <= m.b;
+}
+
 const Eigen::Vector3f kLight = Eigen::Vector3f(0.3f, 0.2f, 0.93f).normalized();
 
 /// Ray o + t d against the culled solids seen at pixel (u, v): when one is nearer than *t_best,
@@ -427,16 +490,18 @@ uint16_t traceSolids(const std::vector<SolidView>& solids, int u, int v, const E
 
 /// A solid's footprint for contact shadows.
 struct ShadowCaster {
-  float cx, cy, c, s, hx, hy;  // box half extents; cylinder: hx = radius, hy < 0
-  float reach;                 // bounding radius of the shadow
+  float cx, cy, c, s, hx, hy;            // box half extents; cylinder: hx = radius, hy < 0
+  float reach;                           // bounding radius of the shadow
+  int u0 = 0, v0 = 0, u1 = -1, v1 = -1;  // image rectangle of that bound
 };
 
 /// Light left at floor point (x, y) by the contact shadows of the solids: 1 - depth exp(-d / L)
 /// of the nearest footprint distance d.
-float shadowFactor(const std::vector<ShadowCaster>& casters, float x, float y, float inv_len,
-                   float depth) {
+float shadowFactor(const ShadowCaster* first, const ShadowCaster* last, float x, float y,
+                   float inv_len, float depth) {
   float light = 1.0f;
-  for (const ShadowCaster& sc : casters) {
+  for (const ShadowCaster* it = first; it != last; ++it) {
+    const ShadowCaster& sc = *it;
     const float ex = x - sc.cx, ey = y - sc.cy;
     if (ex * ex + ey * ey > sc.reach * sc.reach) continue;
     float dist;
@@ -461,12 +526,11 @@ struct Renderer::Frame {
   FloorPlane plane;
   std::unique_ptr<MarkGrid> grid;
   std::vector<SolidView> solids;
+  std::vector<MarkSpan> spans;  ///< marks, then dirt, with the image rectangles they fall in
   std::vector<ShadowCaster> shadows;
   float gain = 1.0f, sigma = 0.0f;
   float vignette = 0.0f, inv_r2 = 0.0f, cx = 0.0f, cy = 0.0f;
   std::size_t noise_offset = 0;
-  float sub_weight = 1.0f;  ///< 1 / sub-frames
-  bool last = true;         ///< the last sub-frame writes the pixels
 
   /// Colour (before gain) of the surface the ray d meets, and that surface's id.
   uint16_t shade(const World& world, const float* texture, int u, int v, const Eigen::Vector3f& d,
@@ -495,7 +559,8 @@ uint16_t Renderer::Frame::shade(const World& world, const float* texture, int u,
                     static_cast<float>(world.floor.texture_amplitude) * (id ? 0.4f : 1.0f);
   float light = 1.0f;
   if (!shadows.empty()) {
-    light = shadowFactor(shadows, x, y, 1.0f / static_cast<float>(fx.shadow_length_m),
+    light = shadowFactor(shadows.data(), shadows.data() + shadows.size(), x, y,
+                         1.0f / static_cast<float>(fx.shadow_length_m),
                          static_cast<float>(fx.shadow_depth));
   }
   for (int ch = 0; ch < 3; ++ch) col[ch] = (col[ch] + tex) * light;
@@ -510,75 +575,113 @@ void Renderer::Frame::expose(const float col[3], const float* noise, int u, int 
     g *= 1.0f - vignette * (du * du + dv * dv) * inv_r2;
   }
   // Gaussian sensor noise: one sample for intensity, a smaller one for colour. BGR order.
-  const std::size_t ni =
-      2 * ((noise_offset + static_cast<std::size_t>(v) * width + u) % kNoisePairs);
+  const std::size_t ni = (noise_offset + static_cast<std::size_t>(v) * width + u) % kNoisePairs;
   const float n = sigma * noise[ni];
-  const float nc = sigma * 0.5f * noise[ni + 1];
+  const float nc = sigma * 0.5f * noise[kNoiseStride + ni];
   px[0] = cv::saturate_cast<uint8_t>(g * col[2] + n - nc);
   px[1] = cv::saturate_cast<uint8_t>(g * col[1] + n);
   px[2] = cv::saturate_cast<uint8_t>(g * col[0] + n + nc);
 }
 
-void Renderer::shadeRow(const Frame& f, int v, uint8_t* out, float* acc, uint16_t* ids) const {
-  // The floor is a plane: per pixel only its ray, one division for the hit and a texture lookup.
-  // Marks, shadows and solids are then painted over the few pixels they cover.
+void Renderer::shadeRow(const Frame& f, int v, float* col, uint16_t* ids) const {
+  // The floor is a plane: per pixel its ray's hit (one division) and a texture lookup, in loops
+  // the compiler vectorises. Marks, shadows and solids are then painted over the few pixels they
+  // cover.
+  const float* rx = rays_x_.ptr<float>(v);
+  const float* ry = rays_y_.ptr<float>(v);
   const cv::Point2f* ray = rays_.ptr<cv::Point2f>(v);
   const int W = rays_.cols;
-  thread_local std::vector<float> col_buf, tex_buf, t_buf, x_buf, y_buf;
-  col_buf.resize(3 * static_cast<std::size_t>(W));
-  for (auto* b : {&tex_buf, &t_buf, &x_buf, &y_buf}) b->resize(static_cast<std::size_t>(W));
-  float* col = col_buf.data();
-  float *tex = tex_buf.data(), *T = t_buf.data(), *X = x_buf.data(), *Y = y_buf.data();
+  thread_local std::vector<float> t_buf, x_buf, y_buf, tex_buf;
+  for (auto* b : {&t_buf, &x_buf, &y_buf, &tex_buf}) b->resize(static_cast<std::size_t>(W));
+  float *T = t_buf.data(), *X = x_buf.data(), *Y = y_buf.data(), *tex = tex_buf.data();
   const Floor& fl = world_.floor;
-  const float floor_rgb[3] = {static_cast<float>(fl.color[0]), static_cast<float>(fl.color[1]),
-                              static_cast<float>(fl.color[2])};
-  const float wall_rgb[3] = {static_cast<float>(world_.wall_color[0]),
-                             static_cast<float>(world_.wall_color[1]),
-                             static_cast<float>(world_.wall_color[2])};
   const float amp = static_cast<float>(fl.texture_amplitude);
   const float inv_cell = static_cast<float>(1.0 / fl.texture_cell_m);
   const Eigen::Vector3f n = f.plane.n;
   const float num = f.plane.c - n.dot(f.o);
   const Eigen::Vector3f nR = f.R.transpose() * n;  // n . (R r) = (R^T n) . r
+  const Eigen::Matrix3f& R = f.R;
+  const float ox = f.o.x(), oy = f.o.y();
+  // Locals and restrict pointers: the stores must not look as if they could change R or n.
+  const float a0 = nR.x(), a1 = nR.y(), a2 = nR.z();
+  const float r00 = R(0, 0), r01 = R(0, 1), r02 = R(0, 2), r10 = R(1, 0), r11 = R(1, 1),
+              r12 = R(1, 2);
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  {
+    float* __restrict Tr = T;
+    float* __restrict Xr = X;
+    float* __restrict Yr = Y;
+    const float* __restrict px = rx;
+    const float* __restrict py = ry;
+    for (int u = 0; u < W; ++u) {
+      const float den = a0 * px[u] + a1 * py[u] + a2;
+      const float t = num / den;
+      const bool hit = den < -1e-7f && t > 0.0f;
+      Tr[u] = hit ? t : kInf;
+      const float tt = hit ? t : 0.0f;
+      Xr[u] = ox + tt * (r00 * px[u] + r01 * py[u] + r02);
+      Yr[u] = oy + tt * (r10 * px[u] + r11 * py[u] + r12);
+    }
+  }
+  {
+    thread_local std::vector<int32_t> cell_buf;
+    cell_buf.resize(static_cast<std::size_t>(W));
+    int32_t* __restrict cell = cell_buf.data();
+    const float* __restrict Xr = X;
+    const float* __restrict Yr = Y;
+    for (int u = 0; u < W; ++u) {
+      const float sx = Xr[u] * inv_cell, sy = Yr[u] * inv_cell;
+      auto ix = static_cast<int32_t>(sx), iy = static_cast<int32_t>(sy);
+      ix -= static_cast<float>(ix) > sx ? 1 : 0;  // floor
+      iy -= static_cast<float>(iy) > sy ? 1 : 0;
+      cell[u] = (iy & (kTextureSide - 1)) * kTextureSide + (ix & (kTextureSide - 1));
+    }
+    const float* __restrict texture = texture_.data();
+    float* __restrict tr = tex;
+    for (int u = 0; u < W; ++u) tr[u] = texture[cell[u]] * amp;
+  }
+  const float fr = static_cast<float>(fl.color[0]), fg = static_cast<float>(fl.color[1]),
+              fb = static_cast<float>(fl.color[2]);
+  {
+    // Colour planes R, G, B of W each.
+    float* __restrict cr = col;
+    float* __restrict cg = col + W;
+    float* __restrict cb = col + 2 * W;
+    const float* __restrict tr = tex;
+    for (int u = 0; u < W; ++u) {
+      cr[u] = fr + tr[u];
+      cg[u] = fg + tr[u];
+      cb[u] = fb + tr[u];
+    }
+  }
+  for (int u = 0; u < W; ++u) ids[u] = T[u] < kInf ? kFloorId : kWallId;
   for (int u = 0; u < W; ++u) {
-    const float den = nR.x() * ray[u].x + nR.y() * ray[u].y + nR.z();
-    float* c = col + 3 * u;
-    if (den > -1e-7f || num / den <= 0.0f) {
-      T[u] = std::numeric_limits<float>::infinity();
-      std::copy(wall_rgb, wall_rgb + 3, c);
-      ids[u] = kWallId;
-      tex[u] = 0.0f;
-      continue;
-    }
-    const float t = num / den;
-    const Eigen::Vector3f d = f.R * Eigen::Vector3f(ray[u].x, ray[u].y, 1.0f);
-    const float x = f.o.x() + t * d.x(), y = f.o.y() + t * d.y();
-    T[u] = t;
-    X[u] = x;
-    Y[u] = y;
-    const auto cx = static_cast<std::size_t>(fastFloor(x * inv_cell)) & (kTextureSide - 1);
-    const auto cy = static_cast<std::size_t>(fastFloor(y * inv_cell)) & (kTextureSide - 1);
-    tex[u] = texture_[cy * kTextureSide + cx] * amp;
-    for (int ch = 0; ch < 3; ++ch) c[ch] = floor_rgb[ch] + tex[u];
-    ids[u] = kFloorId;
+    if (ids[u] != kWallId) continue;
+    for (int ch = 0; ch < 3; ++ch) col[ch * W + u] = static_cast<float>(world_.wall_color[ch]);
   }
-  if (!f.grid->empty()) {
-    for (int u = 0; u < W; ++u) {
-      if (ids[u] != kFloorId) continue;
-      float* c = col + 3 * u;
-      const uint16_t id = f.grid->shade(X[u], Y[u], c);
-      if (id == kFloorId) continue;
-      ids[u] = id;
-      for (int ch = 0; ch < 3; ++ch) c[ch] += 0.4f * tex[u];
+  // Marks, then dirt over them, only inside their image rectangles.
+  for (const MarkSpan& sp : f.spans) {
+    if (v < sp.v0 || v > sp.v1) continue;
+    const MarkView& m = sp.mark;
+    const bool dirt = m.id >= kDirtId;
+    for (int u = sp.u0; u <= sp.u1; ++u) {
+      if (ids[u] == kWallId || (!dirt && ids[u] != kFloorId)) continue;
+      if (!insideMark(m, X[u], Y[u])) continue;
+      ids[u] = m.id;
+      col[u] = m.r + 0.4f * tex[u];
+      col[W + u] = m.g + 0.4f * tex[u];
+      col[2 * W + u] = m.bl + 0.4f * tex[u];
     }
   }
-  if (!f.shadows.empty()) {
-    const float inv_len = 1.0f / static_cast<float>(effects_.shadow_length_m);
-    const auto depth = static_cast<float>(effects_.shadow_depth);
-    for (int u = 0; u < W; ++u) {
+  // Contact shadows, only inside the image rectangles of their reach.
+  const float inv_len = 1.0f / static_cast<float>(effects_.shadow_length_m);
+  const auto depth = static_cast<float>(effects_.shadow_depth);
+  for (const ShadowCaster& sc : f.shadows) {
+    if (v < sc.v0 || v > sc.v1) continue;
+    for (int u = sc.u0; u <= sc.u1; ++u) {
       if (ids[u] == kWallId) continue;
-      const float light = shadowFactor(f.shadows, X[u], Y[u], inv_len, depth);
-      for (int ch = 0; ch < 3; ++ch) col[3 * u + ch] *= light;
+      const float light = shadowFactor(&sc, &sc + 1, X[u], Y[u], inv_len, depth);
+      for (int ch = 0; ch < 3; ++ch) col[ch * W + u] *= light;
     }
   }
   for (std::size_t i = 0; i < f.solids.size(); ++i) {
@@ -586,22 +689,53 @@ void Renderer::shadeRow(const Frame& f, int v, uint8_t* out, float* acc, uint16_
     if (v < sv.v0 || v > sv.v1) continue;
     const std::vector<SolidView> one{sv};
     for (int u = sv.u0; u <= sv.u1; ++u) {
-      const Eigen::Vector3f d = f.R * Eigen::Vector3f(ray[u].x, ray[u].y, 1.0f);
-      if (traceSolids(one, u, v, f.o, d, &T[u], col + 3 * u) != kFloorId) {
+      const Eigen::Vector3f d = R * Eigen::Vector3f(ray[u].x, ray[u].y, 1.0f);
+      float c[3];
+      if (traceSolids(one, u, v, f.o, d, &T[u], c) != kFloorId) {
         ids[u] = static_cast<uint16_t>(kSolidId + i);
+        for (int ch = 0; ch < 3; ++ch) col[ch * W + u] = c[ch];
       }
     }
   }
+}
+
+void Renderer::exposeRow(const Frame& f, int v, const float* col, uint8_t* out) const {
+  const int W = rays_.cols;
+  const std::size_t base = (f.noise_offset + static_cast<std::size_t>(v) * W) % kNoisePairs;
   const float* noise = noise_->data();
+  const float gain = f.gain, vig = f.vignette * f.inv_r2, cx = f.cx;
+  const float dv = static_cast<float>(v) - f.cy, dv2 = dv * dv;
+  const float sigma = f.sigma, half_sigma = 0.5f * f.sigma;
+  using Row = Eigen::Array<float, Eigen::Dynamic, 1>;
+  using Map = Eigen::Map<const Row>;
+  thread_local Row du2, g, n, c, b, gg, r;
+  du2 = (Row::LinSpaced(W, 0.0f, static_cast<float>(W - 1)) - cx).square();
+  // Eigen's packet math: the row is exposed four pixels at a time.
+  const std::size_t start = base;  // the tables run W samples past kNoisePairs
+  g = gain * (1.0f - vig * (du2 + dv2));
+  n = sigma * Map(noise + start, W);
+  c = half_sigma * Map(noise + kNoiseStride + start, W);
+  b = (g * Map(col + 2 * W, W) + n - c).max(0.0f).min(255.0f) + 0.5f;
+  gg = (g * Map(col + W, W) + n).max(0.0f).min(255.0f) + 0.5f;
+  r = (g * Map(col, W) + n + c).max(0.0f).min(255.0f) + 0.5f;
+  const Eigen::Array<int, Eigen::Dynamic, 1> bi = b.cast<int>(), gi = gg.cast<int>(),
+                                             ri = r.cast<int>();
+  uint8_t* __restrict o = out;
   for (int u = 0; u < W; ++u) {
-    float* c = col + 3 * u;
-    if (acc) {  // a blurred frame: sum the sub-frames, expose the mean with the last one
-      float* a = acc + 3 * u;
-      for (int ch = 0; ch < 3; ++ch) a[ch] += f.sub_weight * c[ch];
-      if (!f.last) continue;
-      c = a;
-    }
-    f.expose(c, noise, u, v, W, out + 3 * u);
+    o[3 * u + 0] = static_cast<uint8_t>(bi[u]);
+    o[3 * u + 1] = static_cast<uint8_t>(gi[u]);
+    o[3 * u + 2] = static_cast<uint8_t>(ri[u]);
+  }
+}
+
+void Renderer::referenceRow(const Frame& f, int v, float* col, uint16_t* ids) const {
+  const cv::Point2f* ray = rays_.ptr<cv::Point2f>(v);
+  const int W = rays_.cols;
+  for (int u = 0; u < W; ++u) {
+    const Eigen::Vector3f d = f.R * Eigen::Vector3f(ray[u].x, ray[u].y, 1.0f);
+    float c[3];
+    ids[u] = f.shade(world_, texture_.data(), u, v, d, c, effects_);
+    for (int ch = 0; ch < 3; ++ch) col[ch * W + u] = c[ch];
   }
 }
 
@@ -657,6 +791,29 @@ void Renderer::prepare(const RenderRequest& r, const Eigen::Isometry3d& X_WC, Fr
   const Footprint fp = viewFootprint(rays_, f.R, f.o, f.plane);
   f.grid = std::make_unique<MarkGrid>(world_, fp);
   f.solids = cullSolids(world_, X_WC, r.k);
+  {
+    const Eigen::Isometry3d X_CW = X_WC.inverse();
+    // Tilted floor: a point at distance D from the pivot is at most D tan(tilt) off z = 0.
+    const double tilt =
+        std::tan(std::abs(world_.floor.tilt_x_rad) + std::abs(world_.floor.tilt_y_rad));
+    const auto add = [&](const MarkView& mv, double x, double y, double radius) {
+      const double slope = tilt * (std::hypot(x - r.p_W_pivot.x(), y - r.p_W_pivot.y()) + radius);
+      int rect[4];
+      if (!fp.overlaps(static_cast<float>(x), static_cast<float>(y), static_cast<float>(radius)) ||
+          !discRect(X_CW, r.k, x, y, radius, slope, rect)) {
+        return;
+      }
+      f.spans.push_back({mv, rect[0], rect[1], rect[2], rect[3]});
+    };
+    for (std::size_t i = 0; i < world_.marks.size(); ++i) {
+      const FloorMark& m = world_.marks[i];
+      add(markView(m, static_cast<uint16_t>(1 + i)), m.X_WK.x, m.X_WK.y, m.boundingRadius());
+    }
+    for (std::size_t i = 0; i < world_.dirt.size(); ++i) {
+      const Dirt& d = world_.dirt[i];
+      add(dirtView(d, static_cast<uint16_t>(kDirtId + i)), d.p_W.x(), d.p_W.y(), d.radius_m);
+    }
+  }
   if (effects_.soft_shadows) {
     const auto reach = static_cast<float>(6.0 * effects_.shadow_length_m);
     for (const Solid& s : world_.solids) {
@@ -666,8 +823,20 @@ void Renderer::prepare(const RenderRequest& r, const Eigen::Isometry3d& X_WC, Fr
       const float bound = std::hypot(hx, std::max(hy, 0.0f)) + reach;
       const auto sx = static_cast<float>(s.X_WS.x), sy = static_cast<float>(s.X_WS.y);
       if (!fp.overlaps(sx, sy, bound)) continue;
-      f.shadows.push_back({sx, sy, static_cast<float>(std::cos(s.X_WS.yaw)),
-                           static_cast<float>(std::sin(s.X_WS.yaw)), hx, hy, bound});
+      ShadowCaster sc{sx,
+                      sy,
+                      static_cast<float>(std::cos(s.X_WS.yaw)),
+                      static_cast<float>(std::sin(s.X_WS.yaw)),
+                      hx,
+                      hy,
+                      bound};
+      int rect[4];
+      if (!discRect(X_WC.inverse(), r.k, sx, sy, bound, 0.0, rect)) continue;
+      sc.u0 = rect[0];
+      sc.v0 = rect[1];
+      sc.u1 = rect[2];
+      sc.v1 = rect[3];
+      f.shadows.push_back(sc);
     }
   }
   f.gain = static_cast<float>(r.gain);
@@ -698,7 +867,7 @@ int Renderer::subframesFor(const RenderRequest& r) const {
     shift =
         std::max(shift, r.k.fx * std::hypot(p_Ce.x() / p_Ce.z() - n.x, p_Ce.y() / p_Ce.z() - n.y));
   }
-  return std::clamp(static_cast<int>(std::ceil(shift)), 1, effects_.max_subframes);
+  return std::clamp(static_cast<int>(std::ceil(shift - 0.01)), 1, effects_.max_subframes);
 }
 
 void Renderer::render(const RenderRequest& r, cv::Mat& bgr) {
@@ -710,8 +879,7 @@ void Renderer::render(const RenderRequest& r, cv::Mat& bgr) {
   bgr.create(r.k.height, r.k.width, CV_8UC3);
   ids_.create(r.k.height, r.k.width, CV_16U);
   const int n = subframesFor(r);
-  if (n > 1) acc_ = cv::Mat::zeros(r.k.height, r.k.width, CV_32FC3);
-  std::unique_ptr<Frame> last;
+  std::vector<std::unique_ptr<Frame>> frames;
   for (int j = 0; j < n; ++j) {
     Eigen::Isometry3d X = r.X_WC;
     if (n > 1) {  // sub-frames at the middles of n equal parts of the exposure
@@ -720,21 +888,33 @@ void Renderer::render(const RenderRequest& r, cv::Mat& bgr) {
       X.linear() = q0.slerp(s, q1).toRotationMatrix();
       X.translation() = (1.0 - s) * r.X_WC_start->translation() + s * r.X_WC.translation();
     }
-    last = std::make_unique<Frame>();
-    Frame& f = *last;
-    prepare(r, X, f);
-    f.sub_weight = 1.0f / static_cast<float>(n);
-    f.last = j + 1 == n;
-    cv::parallel_for_(cv::Range(0, r.k.height), [&](const cv::Range& rows) {
-      for (int v = rows.start; v < rows.end; ++v) {
-        shadeRow(f, v, bgr.ptr<uint8_t>(v), n > 1 ? acc_.ptr<float>(v) : nullptr,
-                 ids_.ptr<uint16_t>(v));
-      }
-    });
+    frames.push_back(std::make_unique<Frame>());
+    prepare(r, X, *frames.back());
   }
+  const int W = r.k.width;
+  cv::parallel_for_(cv::Range(0, r.k.height), [&](const cv::Range& rows) {
+    std::vector<float> col(3 * static_cast<std::size_t>(W)), sum;
+    if (n > 1) sum.resize(col.size());
+    for (int v = rows.start; v < rows.end; ++v) {
+      uint16_t* ids = ids_.ptr<uint16_t>(v);
+      if (n > 1) std::fill(sum.begin(), sum.end(), 0.0f);
+      for (const auto& f : frames) {
+        if (effects_.reference) {
+          referenceRow(*f, v, col.data(), ids);
+        } else {
+          shadeRow(*f, v, col.data(), ids);
+        }
+        if (n == 1) break;
+        const float w = 1.0f / static_cast<float>(n);
+        for (std::size_t i = 0; i < sum.size(); ++i) sum[i] += w * col[i];
+      }
+      exposeRow(*frames.back(), v, n > 1 ? sum.data() : col.data(), bgr.ptr<uint8_t>(v));
+    }
+  });
   last_subframes_ = n;
   // A blurred frame's edges are smooth already; a still's are re-cast with subsamples.
-  last_supersampled_ = n == 1 && effects_.supersampling > 1 ? supersampleEdges(*last, bgr) : 0;
+  last_supersampled_ =
+      n == 1 && effects_.supersampling > 1 ? supersampleEdges(*frames.back(), bgr) : 0;
 }
 
 void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, double noise_sigma,
@@ -750,6 +930,7 @@ void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, 
   const RenderEffects saved = effects_;
   effects_ = RenderEffects{};
   effects_.max_subframes = 1;
+  effects_.reference = saved.reference;
   render(r, bgr);
   effects_ = saved;
 }

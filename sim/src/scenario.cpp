@@ -14,6 +14,23 @@ void loadFaults(const ConfigNode& root, SimOptions* sim) {
   sim->hand_eye_error = f.poseOr("hand_eye_error", sim->hand_eye_error);
 }
 
+void loadSensor(const ConfigNode& root, SensorOptions* o) {
+  if (!root.has("sensor")) return;
+  const ConfigNode n = root.child("sensor");
+  o->supersampling = n.integerOr("supersampling", o->supersampling, 1, 8);
+  o->exposure_s = n.numberOr("exposure_s", o->exposure_s, 0.0, 0.1);
+  o->auto_exposure_tau_s = n.numberOr("auto_exposure_tau_s", o->auto_exposure_tau_s, 0.0, 60.0);
+  o->auto_exposure_target = n.numberOr("auto_exposure_target", o->auto_exposure_target, 0.05, 0.95);
+  o->vignetting = n.numberOr("vignetting", o->vignetting, 0.0, 0.9);
+  o->soft_shadows = n.booleanOr("soft_shadows", o->soft_shadows);
+  o->frame_drop_rate = n.numberOr("frame_drop_rate", o->frame_drop_rate, 0.0, 1.0);
+  if (n.has("stalls")) {
+    for (const ConfigNode& st : n.list("stalls")) {
+      o->stalls.push_back({st.number("at_s", 0.0, 1e5), st.number("duration_s", 0.0, 1e5)});
+    }
+  }
+}
+
 void loadTask(const ConfigNode& root, Scenario* s) {
   const ConfigNode task = root.child("task");
   s->task.goal_station = task.string("goal_station");
@@ -56,6 +73,7 @@ void loadVariations(const ConfigNode& root, Variations* v) {
   v->camera_noise_sigma = loadRange(n, "camera_noise_sigma", 0.0, 100.0);
   v->hand_eye_xyz_m = n.numberOr("hand_eye_xyz_m", 0.0, 0.0, 0.1);
   v->hand_eye_rpy_deg = n.numberOr("hand_eye_rpy_deg", 0.0, 0.0, 10.0);
+  v->frame_drop_rate = loadRange(n, "frame_drop_rate", 0.0, 1.0);
 }
 
 }  // namespace
@@ -85,6 +103,7 @@ Scenario loadScenario(const std::string& path) {
   loadTask(root, &s);
   s.sim.seed = static_cast<uint64_t>(root.integer("seed", 0, 2147483647));
   loadFaults(root, &s.sim);
+  loadSensor(root, &s.sim.sensor);
   loadVariations(root, &s.variations);
   root.finish();
   return s;

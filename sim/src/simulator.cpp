@@ -8,6 +8,17 @@
 
 namespace mmh::sim {
 
+namespace {
+RenderEffects effectsOf(const SimOptions& o) {
+  RenderEffects fx;
+  fx.supersampling = o.sensor.supersampling;
+  fx.vignetting = o.sensor.vignetting;
+  fx.soft_shadows = o.sensor.soft_shadows;
+  fx.reference = o.reference_renderer;
+  return fx;
+}
+}  // namespace
+
 class Simulator::SimCamera final : public drivers::Camera {
  public:
   explicit SimCamera(Simulator& s) : s_(s), zoom_(s.cam_cfg_.zoom_min) {}
@@ -72,8 +83,7 @@ Simulator::Simulator(World world, const drivers::BaseConfig& base, const drivers
       arm_model_(arm),
       cam_cfg_(camera),
       options_(options),
-      renderer_(world_, RenderEffects{options.sensor.supersampling, options.sensor.vignetting,
-                                      options.sensor.soft_shadows}),
+      renderer_(world_, effectsOf(options)),
       rng_(options.seed),
       X_WB_(X_WB0),
       X_WO_(X_WB0),

@@ -111,6 +111,31 @@ TEST(TwoStations, SentToTheFirstStationItStopsThere) {
   EXPECT_LT(r.final_pose.x, sc.world.findMark("station_a")->X_WK.x);
 }
 
+TEST(CameraStall, TriggersTheProtectiveStopThenTheMissionGoesOn) {
+  Scenario sc = loadScenario(scenarioPath("straight"));
+  sc.sim.sensor.stalls = {{6.0, 1.5}};
+  const RunResult r = runScenario(sc);
+  EXPECT_TRUE(r.success) << r.outcome;
+  bool stalled = false, resumed = false;
+  for (const auto& m : r.mode_switches) {
+    if (m.to == mission::Mode::kCameraStall) {
+      stalled = true;
+      EXPECT_NEAR(m.t_s, 6.0 + sc.robot.supervisor.max_blind_s, 0.05);
+      EXPECT_NE(m.cause.find("no camera frame"), std::string::npos);
+    }
+    if (stalled && m.from == mission::Mode::kCameraStall) resumed = true;
+  }
+  EXPECT_TRUE(stalled);
+  EXPECT_TRUE(resumed);
+  // Blind driving is bounded: from the stall's start plus max_blind_s, no speed is commanded
+  // until frames return, and the true base comes to rest.
+  for (const RunSample& s : r.samples) {
+    if (s.t_s > 6.0 + sc.robot.supervisor.max_blind_s + 0.04 && s.t_s < 7.45) {
+      EXPECT_EQ(s.cycle.v_mps, 0.0) << s.t_s;
+    }
+  }
+}
+
 TEST(Scenario, AGoalRingDrawnWithTheWrongCodeIsRefused) {
   const std::string dir = ::testing::TempDir() + "/mmh_scenario_code";
   std::filesystem::create_directories(dir);

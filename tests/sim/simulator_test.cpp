@@ -12,6 +12,17 @@ using drivers::BaseConfig;
 using drivers::Frame;
 using drivers::Odometry;
 
+/// A camera without effects (the tests below that need one turn it on).
+SensorOptions ideal() {
+  SensorOptions s;
+  s.supersampling = 1;
+  s.exposure_s = 0.0;
+  s.auto_exposure_tau_s = 0.0;
+  s.vignetting = 0.0;
+  s.soft_shadows = false;
+  return s;
+}
+
 struct Parts {
   BaseConfig base;
   ArmModel arm;
@@ -22,10 +33,12 @@ struct Parts {
     arm = robot.arm;
     camera = loadCameraFile(std::string(MMH_CONFIG_DIR) + "/camera.yaml");
   }
-  std::unique_ptr<Simulator> make(World w, double slip = 0.0, uint64_t seed = 1) {
+  std::unique_ptr<Simulator> make(World w, double slip = 0.0, uint64_t seed = 1,
+                                  const SensorOptions& sensor = ideal()) {
     SimOptions o;
     o.seed = seed;
     o.wheel_slip_sigma = slip;
+    o.sensor = sensor;
     return std::make_unique<Simulator>(std::move(w), base, arm, camera, o, Pose2{},
                                        arm.namedPose("navigate"));
   }
@@ -132,6 +145,64 @@ TEST(Simulator, EverySolidTouchedIsRecordedAlsoWhileAlreadyInContact) {
   EXPECT_EQ(sim->collidedWith()[0], "crate_a");
   EXPECT_EQ(sim->collidedWith()[1], "crate_b");
   EXPECT_EQ(sim->collisionCount(), 2);
+}
+
+double meanGreen(const cv::Mat& img) { return cv::mean(img)[1]; }
+
+TEST(Simulator, AutoExposureFollowsAStepOfLightWithItsLag) {
+  Parts p;
+  World w;
+  w.floor.texture_amplitude = 0.0;
+  w.light_steps = {{1.99, 1.6}};  // just before 2 s the hall gets 60% brighter
+  SensorOptions s = ideal();
+  s.auto_exposure_tau_s = 0.3;
+  auto sim = p.make(w, 0.0, 1, s);
+  Frame f;
+  const double dt = 1.0 / 30.0;
+  double before = 0.0;
+  while (sim->time() < 2.0 - 1e-9) {
+    ASSERT_TRUE(sim->camera().grab(f));
+    before = meanGreen(f.bgr);
+    sim->step(dt);
+  }
+  EXPECT_NEAR(before / 255.0, s.auto_exposure_target, 0.02);  // settled on its target
+  ASSERT_TRUE(sim->camera().grab(f));
+  const double jump = meanGreen(f.bgr);
+  EXPECT_NEAR(jump / before, 1.6, 0.05);  // the exposure has not reacted yet
+  // One time constant later the excess has fallen to about 1/e (in log exposure); after five,
+  // the image is back on target.
+  std::vector<double> means;
+  for (int i = 0; i < 45; ++i) {
+    sim->step(dt);
+    ASSERT_TRUE(sim->camera().grab(f));
+    means.push_back(meanGreen(f.bgr));
+  }
+  const double at_tau = means[8];  // 9 frames = 0.3 s
+  EXPECT_NEAR(std::log(at_tau / before) / std::log(1.6), std::exp(-1.0), 0.12);
+  EXPECT_NEAR(means.back() / before, 1.0, 0.03);
+}
+
+TEST(Simulator, DroppedFramesAreReportedAsDropped) {
+  Parts p;
+  SensorOptions s = ideal();
+  s.frame_drop_rate = 0.3;
+  s.stalls = {{4.98, 1.0}};  // between the frames at 4.97 s and 5.0 s
+  auto sim = p.make(World{}, 0.0, 3, s);
+  Frame f;
+  int failed = 0;
+  for (int i = 0; i < 150; ++i) {  // 0 .. 5 s
+    if (!sim->camera().grab(f)) ++failed;
+    sim->step(1.0 / 30.0);
+  }
+  EXPECT_EQ(sim->framesDropped(), failed);
+  EXPECT_NEAR(failed, 45, 18);  // binomial(150, 0.3): sd 5.6
+  // The stall: nothing at all for its second.
+  int during = 0;
+  for (int i = 0; i < 30; ++i) {
+    if (sim->camera().grab(f)) ++during;
+    sim->step(1.0 / 30.0);
+  }
+  EXPECT_EQ(during, 0);
 }
 
 TEST(Simulator, WrongJointVectorSizesAreProgrammingErrors) {

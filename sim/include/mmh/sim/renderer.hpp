@@ -20,6 +20,8 @@ struct RenderEffects {
   double shadow_length_m = 0.06;  ///< how far a contact shadow reaches (e-folding), m
   double shadow_depth = 0.45;     ///< light lost at the foot of a solid
   int max_subframes = 4;          ///< motion blur: at most this many renders per exposure
+  /// Ray-cast every pixel on its own (the slow reference the fast floor is tested against).
+  bool reference = false;
 };
 
 /// One frame to render.
@@ -42,6 +44,7 @@ struct RenderRequest {
 /// frame); nothing depends on thread scheduling.
 class Renderer {
  public:
+  /// `world` must outlive the renderer (it is read at every frame, not copied).
   explicit Renderer(const World& world, const RenderEffects& effects = {});
   ~Renderer();
 
@@ -59,7 +62,9 @@ class Renderer {
   struct Frame;
   void updateRays(const CameraIntrinsics& k);
   void prepare(const RenderRequest& r, const Eigen::Isometry3d& X_WC, Frame& f) const;
-  void shadeRow(const Frame& f, int v, uint8_t* out, float* acc, uint16_t* ids) const;
+  void shadeRow(const Frame& f, int v, float* col, uint16_t* ids) const;
+  void referenceRow(const Frame& f, int v, float* col, uint16_t* ids) const;
+  void exposeRow(const Frame& f, int v, const float* col, uint8_t* out) const;
   int supersampleEdges(const Frame& f, cv::Mat& bgr) const;
   int subframesFor(const RenderRequest& r) const;
 
@@ -67,11 +72,11 @@ class Renderer {
   RenderEffects effects_;
   CameraIntrinsics rays_for_;
   bool rays_valid_ = false;
-  cv::Mat rays_;  ///< CV_32FC2: normalized undistorted coordinates (x, y) of each pixel
-  cv::Mat ids_;   ///< CV_16U: the surface each pixel sees (edges are where it changes)
-  cv::Mat acc_;   ///< CV_32FC3: the sum of the sub-frames of a blurred frame
+  cv::Mat rays_;             ///< CV_32FC2: normalized undistorted coordinates (x, y) of each pixel
+  cv::Mat ids_;              ///< CV_16U: the surface each pixel sees (edges are where it changes)
+  cv::Mat rays_x_, rays_y_;  ///< the same as two planes, for loops the compiler vectorises
   std::vector<float> texture_;  ///< kTextureSide^2 floor cell values in [-1, 1]
-  /// Pairs (intensity, colour) of unit Gaussian samples for one seed.
+  /// Unit Gaussian samples for one seed: kNoisePairs for intensity, then as many for colour.
   std::shared_ptr<const std::vector<float>> noise_;
   uint64_t noise_seed_ = 0;
   int last_subframes_ = 1, last_supersampled_ = 0;

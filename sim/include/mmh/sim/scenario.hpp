@@ -26,6 +26,7 @@ struct Variations {
   Range camera_noise_sigma;
   double hand_eye_xyz_m = 0.0;    ///< each axis of the true camera mount's error (replaces faults)
   double hand_eye_rpy_deg = 0.0;  ///< each angle of it
+  Range frame_drop_rate;          ///< probability that the camera loses a frame
 };
 
 /// A scenario: the robot's system files, the world, the task and the faults to inject.

@@ -43,6 +43,7 @@ struct SimOptions {
   /// True camera mounting = nominal X_EC * hand_eye_error: the controllers only know the nominal.
   Eigen::Isometry3d hand_eye_error = Eigen::Isometry3d::Identity();
   SensorOptions sensor;
+  bool reference_renderer = false;  ///< ray-cast every pixel on its own (slow; for comparisons)
 };
 
 /// The built-in simulator: differential-drive base with wheel speed and acceleration limits and

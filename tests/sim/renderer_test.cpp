@@ -1,0 +1,205 @@
+// The renderer's camera effects, each against the value it should produce.
+#include "mmh/sim/renderer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "mmh/common/geometry.hpp"
+
+namespace mmh::sim {
+namespace {
+
+CameraIntrinsics pinhole() {
+  CameraIntrinsics k;
+  k.width = 320;
+  k.height = 240;
+  k.fx = k.fy = 400.0;
+  k.cx = 160.0;
+  k.cy = 120.0;
+  return k;
+}
+
+/// The optical frame 1.5 m above (x, y), looking straight down, image x along +x_W.
+Eigen::Isometry3d lookingDown(double x, double y, double h = 1.5) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  X.translation() = Eigen::Vector3d(x, y, h);
+  return X;
+}
+
+World flatWorld() {
+  World w;
+  w.floor.texture_amplitude = 0.0;
+  return w;
+}
+
+FloorMark strip(double x, double y, double yaw_deg, double length, double width) {
+  FloorMark m;
+  m.X_WK = {x, y, deg2rad(yaw_deg)};
+  m.length_m = length;
+  m.width_m = width;
+  return m;
+}
+
+RenderRequest still(const Eigen::Isometry3d& X_WC) {
+  RenderRequest r;
+  r.X_WC = X_WC;
+  r.k = pinhole();
+  r.p_W_pivot = X_WC.translation().head<2>();
+  return r;
+}
+
+/// 10%-90% rise of the red channel along image row v, in pixels.
+double edgeWidth(const cv::Mat& img, int v) {
+  const auto red = [&](int u) { return static_cast<double>(img.at<cv::Vec3b>(v, u)[2]); };
+  const double lo = red(0), hi = red(img.cols - 5);
+  int a = -1, b = -1;
+  for (int u = 0; u < img.cols; ++u) {
+    if (a < 0 && red(u) > lo + 0.1 * (hi - lo)) a = u;
+    if (b < 0 && red(u) > lo + 0.9 * (hi - lo)) b = u;
+  }
+  return b - a + 1;
+}
+
+TEST(Renderer, TheFastFloorMatchesThePerPixelRayCast) {
+  World w;  // textured floor, marks, dirt, a box with its shadow, a tilted floor
+  w.marks = {strip(1.2, 0.1, 30, 0.3, 0.05), strip(1.6, -0.3, 95, 0.3, 0.05)};
+  FloorMark ring;
+  ring.shape = FloorMark::Shape::kRing;
+  ring.X_WK = {1.9, 0.3, 0};
+  w.marks.push_back(ring);
+  w.dirt.push_back({{1.25, 0.12}, 0.03, {90, 80, 70}});
+  Solid box;
+  box.X_WS = {2.2, -0.5, 0.3};
+  box.size_m = {0.3, 0.3, 0.4};
+  w.solids.push_back(box);
+  w.floor.tilt_y_rad = deg2rad(0.8);
+  RenderEffects fx;
+  fx.soft_shadows = true;
+  Renderer fast(w, fx);
+  fx.reference = true;
+  Renderer reference(w, fx);
+  RenderRequest r = still(makePose({0.4, 0.0, 1.785}, 0, 0, 0) *
+                          makePose({0, 0, 0}, 0, deg2rad(62), 0) * opticalInBody());
+  r.k = pinhole();
+  cv::Mat a, b;
+  fast.render(r, a);
+  reference.render(r, b);
+  cv::Mat diff;
+  cv::absdiff(a, b, diff);
+  double max_diff = 0.0;
+  cv::minMaxLoc(diff.reshape(1), nullptr, &max_diff);
+  EXPECT_LE(max_diff, 1.0);  // float rounding only
+  EXPECT_GT(cv::countNonZero(cv::Mat(a.reshape(1) != 124)), 0);
+}
+
+TEST(Renderer, MotionBlurWidensAnEdgeByTheImageMotion) {
+  World w = flatWorld();
+  w.marks = {strip(0.3, 0.0, 0, 0.6, 0.8)};  // its left edge at x = 0: a vertical image edge
+  RenderEffects fx;
+  fx.max_subframes = 8;
+  Renderer r(w, fx);
+  RenderRequest req = still(lookingDown(0.0, 0.0));
+  cv::Mat sharp, blurred;
+  r.render(req, sharp);
+  EXPECT_EQ(r.lastSubframes(), 1);
+  // 6 px of image motion at 1.5 m and f = 400 px: 22.5 mm along x during the exposure.
+  req.X_WC_start = lookingDown(-0.0225, 0.0);
+  r.render(req, blurred);
+  EXPECT_EQ(r.lastSubframes(), 6);
+  EXPECT_LE(edgeWidth(sharp, 120), 2.0);
+  // A box blur of width 6 px rises from 10% to 90% over 0.8 * 6 = 4.8 px (sub-frames: 5 steps).
+  EXPECT_NEAR(edgeWidth(blurred, 120), 5.0, 1.0);
+}
+
+TEST(Renderer, SupersampledEdgePixelsTakeTheCoveredFraction) {
+  World w = flatWorld();
+  w.marks = {strip(0.0, 0.0, 20, 0.5, 0.1)};  // oblique edges
+  RenderEffects fx;
+  Renderer one(w, fx);
+  fx.supersampling = 4;
+  Renderer four(w, fx);
+  const RenderRequest req = still(lookingDown(0.0, 0.0));
+  cv::Mat a, b;
+  one.render(req, a);
+  four.render(req, b);
+  EXPECT_EQ(one.lastSupersampledPixels(), 0);
+  EXPECT_GT(four.lastSupersampledPixels(), 100);
+  const auto partial = [](const cv::Mat& img) {
+    int n = 0;
+    for (int v = 0; v < img.rows; ++v) {
+      for (int u = 0; u < img.cols; ++u) {
+        const int red = img.at<cv::Vec3b>(v, u)[2];
+        if (red > 140 && red < 225) ++n;  // between the floor's 128 and the mark's 235
+      }
+    }
+    return n;
+  };
+  EXPECT_EQ(partial(a), 0);    // aliased: every pixel is floor or mark
+  EXPECT_GT(partial(b), 100);  // antialiased edges
+}
+
+TEST(Renderer, VignettingDimsTheCornersByItsAmount) {
+  RenderEffects fx;
+  fx.vignetting = 0.2;
+  const World w = flatWorld();  // the renderer keeps a reference to its world
+  Renderer r(w, fx);
+  cv::Mat img;
+  r.render(still(lookingDown(0, 0)), img);
+  const double centre = img.at<cv::Vec3b>(120, 160)[1], corner = img.at<cv::Vec3b>(0, 0)[1];
+  EXPECT_NEAR(corner / centre, 0.8, 0.01);
+}
+
+TEST(Renderer, DirtHidesThePartOfAMarkItCovers) {
+  World w = flatWorld();
+  w.marks = {strip(0.0, 0.0, 0, 0.4, 0.1)};
+  w.dirt.push_back({{0.0, 0.0}, 0.03, {90, 85, 80}});
+  Renderer r(w);
+  cv::Mat img;
+  r.render(still(lookingDown(0, 0)), img);
+  const cv::Vec3b under = img.at<cv::Vec3b>(120, 160);        // the dirt's centre
+  const cv::Vec3b beside = img.at<cv::Vec3b>(120, 160 + 40);  // 15 cm along the strip
+  EXPECT_NEAR(under[2], 90, 2);
+  EXPECT_NEAR(beside[2], 235, 2);
+}
+
+TEST(Renderer, ContactShadowsDarkenTheFloorAtTheFootOfASolid) {
+  World w = flatWorld();
+  Solid box;
+  box.X_WS = {0.3, 0.0, 0.0};
+  box.size_m = {0.2, 0.2, 0.05};  // low, so that it hides little of the floor beside it
+  w.solids.push_back(box);
+  RenderEffects fx;
+  fx.soft_shadows = true;
+  Renderer r(w, fx);
+  cv::Mat img;
+  r.render(still(lookingDown(0, 0)), img);
+  // Floor 2 cm and 30 cm from the box's -x face (at x = 0.2 m): u = 160 + 400 x / 1.5.
+  const double near = img.at<cv::Vec3b>(120, 160 + static_cast<int>(400 * 0.18 / 1.5))[1];
+  const double far = img.at<cv::Vec3b>(120, 160 - static_cast<int>(400 * 0.10 / 1.5))[1];
+  EXPECT_NEAR(far, 128, 1);
+  EXPECT_NEAR(near / far, 1.0 - fx.shadow_depth * std::exp(-0.02 / fx.shadow_length_m), 0.03);
+}
+
+TEST(Renderer, ATiltedFloorShowsItsMarksWhereThePlaneIs) {
+  World w = flatWorld();
+  w.marks = {strip(0.0, 0.0, 0, 0.05, 0.05)};
+  const Eigen::Isometry3d X_WC = lookingDown(0.0, 0.0);
+  RenderRequest req = still(X_WC);
+  req.p_W_pivot = {-1.0, 0.0};  // the floor rises towards +x from 1 m behind the mark
+  cv::Mat flat, tilted;
+  Renderer(w).render(req, flat);
+  w.floor.tilt_y_rad = deg2rad(-1.0);  // rotation about y by -1 deg: z grows with x
+  Renderer(w).render(req, tilted);
+  const auto blobArea = [](const cv::Mat& img) {
+    cv::Mat m;
+    cv::inRange(img, cv::Scalar(0, 0, 200), cv::Scalar(100, 200, 255), m);
+    return cv::countNonZero(m);
+  };
+  // The mark is 1.75 cm nearer (1 m x tan 1 deg): it looks (1.5 / 1.4825)^2 = 2.4% larger.
+  EXPECT_NEAR(static_cast<double>(blobArea(tilted)) / blobArea(flat), 1.024, 0.03);
+}
+
+}  // namespace
+}  // namespace mmh::sim
