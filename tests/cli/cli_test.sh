@@ -63,7 +63,8 @@ expect mission_failed 1 "FAILED \(lost\)" -- "$MMH" run "$S/no_marks.yaml" --out
 if grep -q '"success": false' "$TMP/lost/summary.json"; then echo "ok   failed_summary"; pass=$((pass + 1)); else echo "FAIL failed_summary"; fail=$((fail + 1)); fi
 
 # A campaign: the failed runs' reports are kept, each with the command that re-runs it.
-expect campaign_failed 1 "0/2" -- "$MMH" campaign "$S/no_marks.yaml" --seeds 2 --jobs 2 --out "$TMP/camp"
+sed 's/max_time_s: 90/max_time_s: 2/' "$S/straight.yaml" >"$S/too_short.yaml"  # fails quickly: timeout
+expect campaign_failed 1 "0/2" -- "$MMH" campaign "$S/too_short.yaml" --seeds 2 --jobs 2 --out "$TMP/camp"
 if [ -s "$TMP/camp/campaign.json" ] && grep -q '"success": false' "$TMP/camp/campaign.json" &&
   [ -s "$TMP/camp/failed/straight_seed1/summary.json" ] &&
   grep -q -- "--seed 2 --varied --out $TMP/camp/failed/straight_seed2" "$TMP/camp/campaign.md"; then
@@ -71,7 +72,7 @@ if [ -s "$TMP/camp/campaign.json" ] && grep -q '"success": false' "$TMP/camp/cam
 else
   echo "FAIL campaign_failed_reports"; fail=$((fail + 1))
 fi
-expect rerun_failed 1 "FAILED \(lost\)" -- "$MMH" run "$S/no_marks.yaml" --seed 2 --varied --out "$TMP/rerun" --quiet
+expect rerun_failed 1 "FAILED \(timeout\)" -- "$MMH" run "$S/too_short.yaml" --seed 2 --varied --out "$TMP/rerun" --quiet
 expect campaign_bad_input 2 "nope.yaml: cannot open file" -- "$MMH" campaign "$S/straight.yaml" "$TMP/nope.yaml" --seeds 1 --out "$TMP/camp2"
 [ ! -e "$TMP/camp2/campaign.json" ] && { echo "ok   no_campaign_on_bad_input"; pass=$((pass + 1)); } || { echo "FAIL no_campaign_on_bad_input"; fail=$((fail + 1)); }
 
