@@ -49,21 +49,26 @@ std::optional<Eigen::VectorXd> JointHistory::at(double t_s) const {
   return states_.back().q;
 }
 
+namespace {
+/// The task, after validateTask: members built from it may rely on it.
+const Task& checkedTask(const Task& task, const RobotConfig& config) {
+  if (const std::string e = validateTask(task, config); !e.empty()) {
+    throw std::invalid_argument("RobotLoop: " + e);
+  }
+  return task;
+}
+}  // namespace
+
 RobotLoop::RobotLoop(const RobotConfig& config, const Task& task, drivers::Camera& camera,
                      drivers::MobileBase& base, drivers::Manipulator& arm)
     : config_(config),
-      task_(task),
+      task_(checkedTask(task, config)),
       camera_(camera),
       base_(base),
       arm_(arm),
       detector_(config.perception.landmarks),
       tracker_(config.navigation.tracking),
-      approach_(config.navigation.approach, config.site,
-                config.site.find(task.goal_station) ? task.goal_station
-                                                    : config.site.stations.at(0).name) {
-  if (const std::string e = validateTask(task, config); !e.empty()) {
-    throw std::invalid_argument("RobotLoop: " + e);
-  }
+      approach_(config.navigation.approach, config.site, task_.goal_station) {
   q_drive_ = config_.arm.namedPose(task_.arm_pose);
   config_.arm.checkSize(arm_.joints(), "RobotLoop: the arm driver's joints");
 }
