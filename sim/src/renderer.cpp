@@ -454,10 +454,12 @@ const Eigen::Vector3f kLight = Eigen::Vector3f(0.3f, 0.2f, 0.93f).normalized();
 
 /// Ray o + t d against the culled solids seen at pixel (u, v): when one is nearer than *t_best,
 /// its Lambert-shaded colour goes into col and its surface id is returned (else kFloorId).
-uint16_t traceSolids(const std::vector<SolidView>& solids, int u, int v, const Eigen::Vector3f& o,
-                     const Eigen::Vector3f& d, float* t_best, float col[3]) {
+/// `solids` holds `count` views; the id of the i-th is kSolidId + first_id + i.
+uint16_t traceSolids(const SolidView* solids, std::size_t count, std::size_t first_id, int u, int v,
+                     const Eigen::Vector3f& o, const Eigen::Vector3f& d, float* t_best,
+                     float col[3]) {
   uint16_t hit = kFloorId;
-  for (std::size_t i = 0; i < solids.size(); ++i) {
+  for (std::size_t i = 0; i < count; ++i) {
     const SolidView& sv = solids[i];
     if (u < sv.u0 || u > sv.u1 || v < sv.v0 || v > sv.v1) continue;
     const Solid& s = *sv.solid;
@@ -478,7 +480,7 @@ uint16_t traceSolids(const std::vector<SolidView>& solids, int u, int v, const E
     }
     if (t_hit < *t_best) {
       *t_best = t_hit;
-      hit = static_cast<uint16_t>(kSolidId + i);
+      hit = static_cast<uint16_t>(kSolidId + first_id + i);
       const Eigen::Vector3f n(sv.c * n_local.x() - sv.s * n_local.y(),
                               sv.s * n_local.x() + sv.c * n_local.y(), n_local.z());
       const float shade = 0.55f + 0.45f * std::abs(n.dot(kLight));
@@ -546,7 +548,7 @@ uint16_t Renderer::Frame::shade(const World& world, const float* texture, int u,
   for (int ch = 0; ch < 3; ++ch) col[ch] = static_cast<float>(world.wall_color[ch]);
   const float t_floor = plane.hit(o, d);
   if (t_floor > 0.0f) t_best = t_floor;
-  const uint16_t solid = traceSolids(solids, u, v, o, d, &t_best, col);
+  const uint16_t solid = traceSolids(solids.data(), solids.size(), 0, u, v, o, d, &t_best, col);
   if (solid != kFloorId) return solid;
   if (t_floor <= 0.0f) return kWallId;
   const float x = o.x() + t_best * d.x(), y = o.y() + t_best * d.y();
@@ -687,12 +689,12 @@ void Renderer::shadeRow(const Frame& f, int v, float* col, uint16_t* ids) const 
   for (std::size_t i = 0; i < f.solids.size(); ++i) {
     const SolidView& sv = f.solids[i];
     if (v < sv.v0 || v > sv.v1) continue;
-    const std::vector<SolidView> one{sv};
     for (int u = sv.u0; u <= sv.u1; ++u) {
       const Eigen::Vector3f d = R * Eigen::Vector3f(ray[u].x, ray[u].y, 1.0f);
       float c[3];
-      if (traceSolids(one, u, v, f.o, d, &T[u], c) != kFloorId) {
-        ids[u] = static_cast<uint16_t>(kSolidId + i);
+      const uint16_t id = traceSolids(&sv, 1, i, u, v, f.o, d, &T[u], c);
+      if (id != kFloorId) {
+        ids[u] = id;
         for (int ch = 0; ch < 3; ++ch) col[ch * W + u] = c[ch];
       }
     }
