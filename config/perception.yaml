@@ -14,3 +14,24 @@ landmarks:
   strip_aspect_min: 2.5
   axis_offset_fraction: 0.25   # offset along the principal axis, times the blob's length
   reject_border_blobs: true
+# Obstacle segmentation (§III.A, second half): the HSI background model of the floor, learnt from
+# the reference area the robot knows to be free, and obstacle feet on the floor.
+obstacles:
+  floor_model:
+    chroma_sat_min: 0.125     # a pixel has a valid hue only above this saturation
+    k_sigma: 3.0              # a floor pixel lies within k standard deviations on every channel
+    min_sigma_hue_deg: 4.0    # lower bounds of the classes' standard deviations
+    min_sigma_sat: 0.03
+    min_sigma_int: 0.025
+    min_class_fraction: 0.03  # smaller histogram peaks are not floor classes
+    max_classes: 4
+    adapt_rate: 0.2           # weight of a new frame's histogram when the model adapts
+  reference_area: {u: [0.05, 0.95], v: [0.80, 1.00]}   # fractions of the image: the floor just ahead
+  reference_step_px: 2
+  min_reference_px: 300
+  adapt_every_frames: 15
+  relearn_below: 0.5          # floor share of the reference area under which the model is relearnt
+  min_run_px: 4               # a foot is the lowest pixel of a vertical obstacle run this long
+  mark_margin_px: 2           # marks grown by this much are never obstacles
+  max_range_m: 4.0            # feet and free floor farther from the camera are not used
+  silhouette_angle_deg: 12.0  # an outline towards the nadir (vertical edges) is a silhouette, not a foot

@@ -51,6 +51,19 @@ bool GroundProjector::pixelsToGround(const std::vector<cv::Point>& px,
   return true;
 }
 
+void GroundProjector::pixelsToGroundEach(const std::vector<cv::Point2d>& px,
+                                         std::vector<std::optional<Eigen::Vector2d>>* out) const {
+  out->clear();
+  out->reserve(px.size());
+  if (model_ == ProjectionModel::kExact && k_.hasDistortion()) {
+    std::vector<cv::Point2d> normalized;
+    cv::undistortPoints(px, normalized, K_, dist_);
+    for (const auto& n : normalized) out->push_back(exactNormalized({n.x, n.y}));
+    return;
+  }
+  for (const auto& p : px) out->push_back(pixelToGround(p));
+}
+
 std::optional<Eigen::Vector2d> GroundProjector::exactNormalized(const Eigen::Vector2d& n) const {
   const Eigen::Vector3d d_B = X_BC_.linear() * Eigen::Vector3d(n.x(), n.y(), 1.0);
   const Eigen::Vector3d o_B = X_BC_.translation();

@@ -30,6 +30,7 @@ PerceptionConfig loadPerceptionFile(const std::string& path) {
   const ConfigNode root = ConfigNode::loadFile(path);
   PerceptionConfig c;
   c.landmarks = loadLandmarkOptions(root.child("landmarks"));
+  c.obstacles = loadObstacleOptions(root.child("obstacles"));
   const std::string m = root.choice("projection_model", {"exact", "paper"});
   c.projection = m == "paper" ? ProjectionModel::kPaper : ProjectionModel::kExact;
   root.finish();
@@ -52,10 +53,16 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr,
     cv::morphologyEx(scratch_, mask_, cv::MORPH_CLOSE, kernel_);
   }
   std::vector<Landmark> out;
+  mark_contours_.clear();
   for (Blob& blob : extractBlobs(mask_, options_.blobs, labels_)) {
     const cv::Rect& r = blob.bbox;
     if (options_.reject_border_blobs &&
         (r.x <= 0 || r.y <= 0 || r.x + r.width >= bgr.cols || r.y + r.height >= bgr.rows)) {
+      // Cut by the border: no landmark (its centre would be biased), but still a mark when what
+      // is left of it has a mark's shape, so never an obstacle.
+      const bool mark_like = blob.holes == options_.ring_holes ||
+                             (blob.holes == 0 && blob.aspect_ratio >= options_.strip_aspect_min);
+      if (mark_like) mark_contours_.push_back(blob.contour);
       continue;
     }
     Landmark lm;
@@ -88,10 +95,32 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr,
       if (a <= -0.5 * kPi) a += kPi;
       lm.orientation_B_rad = a;
     }
+    mark_contours_.push_back(blob.contour);
     lm.blob = std::move(blob);
     out.push_back(std::move(lm));
   }
   return out;
+}
+
+const cv::Mat& LandmarkDetector::markMask(int margin_px) {
+  marks_.create(mask_.size(), CV_8UC1);
+  marks_.setTo(0);
+  if (mark_contours_.empty()) return marks_;
+  cv::drawContours(marks_, mark_contours_, -1, cv::Scalar(255), cv::FILLED);
+  if (margin_px > 0) {
+    const cv::Mat k =
+        cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * margin_px + 1, 2 * margin_px + 1));
+    const cv::Rect image(0, 0, marks_.cols, marks_.rows);
+    for (const auto& c : mark_contours_) {
+      const cv::Rect roi = (cv::boundingRect(c) + cv::Size(4 * margin_px, 4 * margin_px) -
+                            cv::Point(2 * margin_px, 2 * margin_px)) &
+                           image;
+      cv::Mat grown;
+      cv::dilate(marks_(roi), grown, k);
+      grown.copyTo(marks_(roi));
+    }
+  }
+  return marks_;
 }
 
 cv::Mat annotate(const cv::Mat& bgr, const std::vector<Landmark>& landmarks) {

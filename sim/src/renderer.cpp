@@ -919,6 +919,22 @@ void Renderer::render(const RenderRequest& r, cv::Mat& bgr) {
       n == 1 && effects_.supersampling > 1 ? supersampleEdges(*frames.back(), bgr) : 0;
 }
 
+void Renderer::surfaces(cv::Mat& out) const {
+  out.create(ids_.size(), CV_8UC1);
+  for (int v = 0; v < ids_.rows; ++v) {
+    const uint16_t* id = ids_.ptr<uint16_t>(v);
+    uint8_t* o = out.ptr<uint8_t>(v);
+    for (int u = 0; u < ids_.cols; ++u) {
+      const uint16_t i = id[u];
+      o[u] = i == kFloorId   ? kFloor
+             : i == kWallId  ? kBeyond
+             : i >= kSolidId ? kSolid
+             : i >= kDirtId  ? kDirt
+                             : kMark;
+    }
+  }
+}
+
 void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, double noise_sigma,
                       uint64_t seed, uint64_t frame_index, cv::Mat& bgr) {
   RenderRequest r;

@@ -26,6 +26,9 @@ class GroundProjector {
   /// The same for many pixels at once (one undistortion call); false when any is above the
   /// horizon, `out` then holds nothing useful.
   bool pixelsToGround(const std::vector<cv::Point>& px, std::vector<Eigen::Vector2d>* out) const;
+  /// Each pixel's floor point, nullopt for those above the horizon (one undistortion call).
+  void pixelsToGroundEach(const std::vector<cv::Point2d>& px,
+                          std::vector<std::optional<Eigen::Vector2d>>* out) const;
   /// Pixel of a point given in B (distortion applied); nullopt behind the camera.
   std::optional<cv::Point2d> pointToPixel(const Eigen::Vector3d& p_BQ) const;
 

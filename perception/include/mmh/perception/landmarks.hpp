@@ -9,6 +9,7 @@
 #include "mmh/perception/blobs.hpp"
 #include "mmh/perception/ground_projection.hpp"
 #include "mmh/perception/hsi.hpp"
+#include "mmh/perception/obstacles.hpp"
 
 namespace mmh::perception {
 
@@ -25,9 +26,11 @@ struct LandmarkOptions {
 
 LandmarkOptions loadLandmarkOptions(const ConfigNode& node);
 
-/// What config/perception.yaml holds: the `landmarks` section and `projection_model`.
+/// What config/perception.yaml holds: the `landmarks` and `obstacles` sections and
+/// `projection_model`.
 struct PerceptionConfig {
   LandmarkOptions landmarks;
+  ObstacleOptions obstacles;
   ProjectionModel projection = ProjectionModel::kExact;
 };
 
@@ -58,10 +61,16 @@ class LandmarkDetector {
   std::vector<Landmark> detect(const cv::Mat& bgr, const GroundProjector& projector);
   /// The binary mask after opening and closing of the last detect() call.
   const cv::Mat& mask() const { return mask_; }
+  /// The weighted-average-filtered frame of the last detect() call.
+  const cv::Mat& filtered() const { return filtered_; }
+  /// 255 on the pixels of the last detect()'s marks, grown by margin_px: the accepted landmarks
+  /// and the mark-shaped blobs cut by the image border. These pixels are never obstacles.
+  const cv::Mat& markMask(int margin_px);
 
  private:
   LandmarkOptions options_;
-  cv::Mat kernel_, filtered_, mask_, scratch_, labels_;
+  cv::Mat kernel_, filtered_, mask_, scratch_, labels_, marks_;
+  std::vector<std::vector<cv::Point>> mark_contours_;  ///< outlines of the marks of the last frame
   std::vector<Eigen::Vector2d> floor_polygon_;
 };
 

@@ -58,6 +58,12 @@ class Renderer {
   int lastSupersampledPixels() const { return last_supersampled_; }
   const RenderEffects& effects() const { return effects_; }
 
+  /// What each pixel's centre saw in the last frame (its last sub-frame), the ground truth for
+  /// segmentation tests.
+  enum Surface : uint8_t { kFloor = 0, kMark = 1, kDirt = 2, kSolid = 3, kBeyond = 4 };
+  /// CV_8U image of Surface values.
+  void surfaces(cv::Mat& out) const;
+
  private:
   struct Frame;
   void updateRays(const CameraIntrinsics& k);

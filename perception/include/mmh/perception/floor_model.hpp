@@ -1,0 +1,97 @@
+#pragma once
+
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "mmh/common/config.hpp"
+#include "mmh/perception/hsi.hpp"
+
+namespace mmh::perception {
+
+/// One class of floor colour (§III.A): a Gaussian (mean, standard deviation) on each HSI channel.
+/// A chromatic class tests hue, saturation and intensity; an achromatic one (grey concrete, whose
+/// hue is noise) tests saturation and intensity only.
+struct FloorClass {
+  bool chromatic = false;
+  double hue_mean_deg = 0.0, hue_sigma_deg = 0.0;  ///< chromatic classes only
+  double sat_mean = 0.0, sat_sigma = 0.0;
+  double int_mean = 0.0, int_sigma = 0.0;
+  double weight = 0.0;  ///< share of the reference pixels in this class
+};
+
+struct FloorModelOptions {
+  /// A pixel has a valid hue only above this saturation; below it is classified by intensity.
+  double chroma_sat_min = 0.125;
+  /// A pixel belongs to a class when each tested channel lies within k_sigma standard deviations.
+  double k_sigma = 3.0;
+  /// Lower bounds of the standard deviations (sensor noise and the bins' quantisation).
+  double min_sigma_hue_deg = 4.0, min_sigma_sat = 0.03, min_sigma_int = 0.025;
+  /// Histogram peaks holding less than this share of the reference pixels are not floor classes.
+  double min_class_fraction = 0.03;
+  int max_classes = 4;
+  /// Weight of a new frame's histogram when the model adapts (0: never adapts).
+  double adapt_rate = 0.2;
+
+  /// Empty when valid, else what is wrong.
+  std::string validate() const;
+};
+
+/// The paper's HSI background model of the floor: a histogram of floor colour addressed by H, S
+/// and I bins, learnt from an image area known to be free; its peaks become floor classes, each a
+/// Gaussian per channel. The floor mask of a pixel is the AND of its binary hue, saturation and
+/// intensity tests against some class. The decision is tabulated over RGB quantised to 6 bits per
+/// channel (the table is rebuilt when the classes change), so classifying a pixel is one lookup.
+class FloorModel {
+ public:
+  static constexpr int kFileVersion = 1;
+  static constexpr int kHueBins = 64, kSatBins = 16, kIntBins = 64;
+
+  explicit FloorModel(const FloorModelOptions& options = {});
+
+  /// Replaces the model by the histogram of the pixels of `bgr` (CV_8UC3) inside `area` where
+  /// `exclude` (CV_8U, same size, or empty) is zero, every `step`-th pixel each way. Returns the
+  /// number of pixels used; with fewer than `min_pixels` the model is left unchanged.
+  int learn(const cv::Mat& bgr, const cv::Rect& area, const cv::Mat& exclude, int step = 1,
+            int min_pixels = 200);
+  /// Blends the histogram of the same pixels into the model with weight adapt_rate.
+  int adapt(const cv::Mat& bgr, const cv::Rect& area, const cv::Mat& exclude, int step = 1,
+            int min_pixels = 200);
+
+  bool empty() const { return classes_.empty(); }
+  const std::vector<FloorClass>& classes() const { return classes_; }
+  const FloorModelOptions& options() const { return options_; }
+  /// The class test on exact HSI values.
+  bool isFloor(const Hsi& p) const;
+  /// 64^3 bytes indexed by ((R >> 2) << 12) | ((G >> 2) << 6) | (B >> 2): 1 floor, 0 not.
+  const uint8_t* table() const { return table_.data(); }
+  bool isFloorBgr(const uint8_t* bgr) const {
+    return table_[(static_cast<unsigned>(bgr[2] >> 2) << 12) |
+                  (static_cast<unsigned>(bgr[1] >> 2) << 6) | (bgr[0] >> 2)] != 0;
+  }
+
+  /// Saves the classes as YAML (version, options, classes); atomic. InputError on failure.
+  void save(const std::string& path) const;
+  /// Reads a saved model; InputError (file, key, problem) for a bad file or another version.
+  static FloorModel load(const std::string& path);
+  /// A model made of given classes (its histogram is sampled from them).
+  static FloorModel fromClasses(const FloorModelOptions& options, std::vector<FloorClass> classes);
+
+ private:
+  int histogram(const cv::Mat& bgr, const cv::Rect& area, const cv::Mat& exclude, int step,
+                std::vector<float>& hist) const;
+  void extractClasses();
+  void rebuildTable();
+  void histogramFromClasses();
+
+  FloorModelOptions options_;
+  std::vector<float> hist_;  ///< kHueBins * kSatBins * kIntBins, normalised to sum 1
+  std::vector<float> scratch_;
+  std::vector<FloorClass> classes_;
+  std::vector<uint8_t> table_;
+};
+
+FloorModelOptions loadFloorModelOptions(const ConfigNode& node);
+
+}  // namespace mmh::perception

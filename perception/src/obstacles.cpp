@@ -1,0 +1,211 @@
+#include "mmh/perception/obstacles.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mmh::perception {
+
+cv::Rect ReferenceArea::rect(cv::Size image) const {
+  const int u0 = static_cast<int>(std::floor(u_min * image.width));
+  const int u1 = static_cast<int>(std::ceil(u_max * image.width));
+  const int v0 = static_cast<int>(std::floor(v_min * image.height));
+  const int v1 = static_cast<int>(std::ceil(v_max * image.height));
+  return cv::Rect(u0, v0, std::max(0, u1 - u0), std::max(0, v1 - v0)) &
+         cv::Rect(0, 0, image.width, image.height);
+}
+
+ObstacleOptions loadObstacleOptions(const ConfigNode& node) {
+  ObstacleOptions o;
+  o.floor = loadFloorModelOptions(node.child("floor_model"));
+  if (const std::string e = o.floor.validate(); !e.empty()) node.fail("floor_model", e);
+  const ConfigNode ref = node.child("reference_area");
+  const std::vector<double> u = ref.numbers("u", 2, 0.0, 1.0);
+  const std::vector<double> v = ref.numbers("v", 2, 0.0, 1.0);
+  if (u[0] >= u[1]) ref.fail("u", "needs [min, max] with min < max (fractions of the width)");
+  if (v[0] >= v[1]) ref.fail("v", "needs [min, max] with min < max (fractions of the height)");
+  o.reference = {u[0], u[1], v[0], v[1]};
+  o.reference_step_px = node.integer("reference_step_px", 1, 64);
+  o.min_reference_px = node.integer("min_reference_px", 1, 10000000);
+  o.adapt_every_frames = node.integer("adapt_every_frames", 0, 100000);
+  o.relearn_below = node.number("relearn_below", 0.0, 1.0);
+  o.min_run_px = node.integer("min_run_px", 1, 1000);
+  o.mark_margin_px = node.integer("mark_margin_px", 0, 50);
+  o.max_range_m = node.number("max_range_m", 0.1, 100.0);
+  o.silhouette_angle_deg = node.number("silhouette_angle_deg", 0.0, 89.0);
+  return o;
+}
+
+ObstacleDetector::ObstacleDetector(const ObstacleOptions& options)
+    : options_(options), model_(options.floor) {}
+
+int ObstacleDetector::learnFloor(const cv::Mat& bgr, const cv::Mat& marks) {
+  return model_.learn(bgr, options_.reference.rect(bgr.size()), marks, options_.reference_step_px,
+                      options_.min_reference_px);
+}
+
+void ObstacleDetector::segment(const cv::Mat& bgr, const cv::Mat& marks) {
+  const int W = bgr.cols, H = bgr.rows;
+  mask_.create(bgr.size(), CV_8UC1);
+  run_.assign(static_cast<std::size_t>(W), 0);
+  foot_.assign(static_cast<std::size_t>(W), -1);
+  const uint8_t* table = model_.table();
+  const int min_run = std::max(1, options_.min_run_px);
+  // Bottom-up, so that each column's first run of min_run obstacle pixels starts at its foot.
+  for (int v = H - 1; v >= 0; --v) {
+    const uint8_t* px = bgr.ptr<uint8_t>(v);
+    const uint8_t* mk = marks.empty() ? nullptr : marks.ptr<uint8_t>(v);
+    uint8_t* out = mask_.ptr<uint8_t>(v);
+    int* run = run_.data();
+    int* foot = foot_.data();
+    for (int u = 0; u < W; ++u) {
+      const uint8_t* p = px + 3 * u;
+      const unsigned cell = (static_cast<unsigned>(p[2] >> 2) << 12) |
+                            (static_cast<unsigned>(p[1] >> 2) << 6) | (p[0] >> 2);
+      const bool obstacle = table[cell] == 0 && !(mk && mk[u]);
+      out[u] = obstacle ? 255 : 0;
+      run[u] = obstacle ? run[u] + 1 : 0;
+      if (run[u] == min_run && foot[u] < 0) foot[u] = v + min_run - 1;
+    }
+  }
+}
+
+void ObstacleDetector::maintainModel(const cv::Mat& bgr, const cv::Mat& marks) {
+  const cv::Rect ref = options_.reference.rect(bgr.size());
+  int floor = 0, total = 0;
+  for (int v = ref.y; v < ref.y + ref.height; v += options_.reference_step_px) {
+    const uint8_t* m = mask_.ptr<uint8_t>(v);
+    const uint8_t* mk = marks.empty() ? nullptr : marks.ptr<uint8_t>(v);
+    for (int u = ref.x; u < ref.x + ref.width; u += options_.reference_step_px) {
+      if (mk && mk[u]) continue;
+      ++total;
+      floor += m[u] == 0;
+    }
+  }
+  reference_floor_share_ = total > 0 ? static_cast<double>(floor) / total : 0.0;
+  if (total > 0 && reference_floor_share_ < options_.relearn_below) {
+    // The floor no longer looks like the model (the light changed): start again from the area the
+    // robot knows to be free.
+    learnFloor(bgr, marks);
+    return;
+  }
+  if (options_.adapt_every_frames <= 0 || frames_ % options_.adapt_every_frames != 0) return;
+  // Adapt to what the model calls floor there, so that an obstacle entering the area is not
+  // learnt as floor.
+  if (marks.empty()) {
+    exclude_ = mask_;
+  } else {
+    cv::bitwise_or(mask_(ref), marks(ref), exclude_);
+    cv::Mat full = cv::Mat::zeros(bgr.size(), CV_8UC1);
+    exclude_.copyTo(full(ref));
+    exclude_ = full;
+  }
+  model_.adapt(bgr, ref, exclude_, options_.reference_step_px, options_.min_reference_px);
+}
+
+void ObstacleDetector::rejectSilhouettes(const GroundProjector& projector) {
+  const int W = static_cast<int>(foot_.size());
+  silhouette_.assign(foot_.size(), -1);
+  if (options_.silhouette_angle_deg <= 0.0 || W < 3) return;
+  // Vertical lines in the world meet at the nadir's vanishing point V = K R_CB (0, 0, -1).
+  const CameraIntrinsics& k = projector.intrinsics();
+  const Eigen::Vector3d d_C = projector.X_BC().linear().transpose() * Eigen::Vector3d(0, 0, -1);
+  const Eigen::Vector3d V(k.fx * d_C.x() + k.cx * d_C.z(), k.fy * d_C.y() + k.cy * d_C.z(),
+                          d_C.z());
+  const double sin_max = std::sin(options_.silhouette_angle_deg * 3.14159265358979323846 / 180.0);
+  // +1: the outline from column u to u + du runs towards the nadir; -1: it does not; 0: unknown
+  // (no outline there, or the image border).
+  const auto towardsNadir = [&](int u, int du) {
+    if (u + du < 0 || u + du >= W) return 0;
+    const int a = foot_[static_cast<std::size_t>(u)], b = foot_[static_cast<std::size_t>(u + du)];
+    if (a < 0 || b < 0) return 0;
+    const Eigen::Vector2d t(du, b - a);
+    const Eigen::Vector2d to_v(V.x() - u * V.z(), V.y() - a * V.z());
+    if (to_v.norm() < 1e-9) return 0;
+    const double cross = t.x() * to_v.y() - t.y() * to_v.x();
+    return std::abs(cross) <= sin_max * t.norm() * to_v.norm() ? 1 : -1;
+  };
+  // Outline tangents over a few columns: over one, a slanted outline is a staircase.
+  constexpr int kBaseline = 4;
+  for (int u = 0; u < W; ++u) {
+    if (foot_[static_cast<std::size_t>(u)] < 0) continue;
+    const int left = towardsNadir(u, -kBaseline), right = towardsNadir(u, kBaseline);
+    if (left >= 0 && right >= 0 && left + right > 0) {
+      silhouette_[static_cast<std::size_t>(u)] = foot_[static_cast<std::size_t>(u)];
+    }
+  }
+  for (int u = 0; u < W; ++u) {
+    if (silhouette_[static_cast<std::size_t>(u)] >= 0) foot_[static_cast<std::size_t>(u)] = -1;
+  }
+}
+
+void ObstacleDetector::project(const cv::Size& size, const GroundProjector& projector) {
+  const int W = size.width, H = size.height;
+  rejectSilhouettes(projector);
+  columns_.assign(static_cast<std::size_t>(W), ColumnFoot{});
+  px_.clear();
+  for (int u = 0; u < W; ++u) px_.emplace_back(u, H - 1);
+  for (int u = 0; u < W; ++u) {
+    const int f = foot_[static_cast<std::size_t>(u)];
+    const int sil = silhouette_[static_cast<std::size_t>(u)];
+    px_.emplace_back(u, f >= 0 ? f : (sil >= 0 ? std::min(H - 1, sil + 1) : 0));
+  }
+  projector.pixelsToGroundEach(px_, &ground_);
+  const Eigen::Vector2d p_BC = projector.X_BC().translation().head<2>();
+  const double R = options_.max_range_m;
+  for (int u = 0; u < W; ++u) {
+    ColumnFoot& c = columns_[static_cast<std::size_t>(u)];
+    c.u = u;
+    const auto& near = ground_[static_cast<std::size_t>(u)];
+    if (!near || (*near - p_BC).norm() > R) continue;  // the column shows no usable floor
+    c.has_floor = true;
+    c.p_B_near = *near;
+    int f = foot_[static_cast<std::size_t>(u)];
+    Eigen::Vector2d far = *near;
+    if (const auto& g = ground_[static_cast<std::size_t>(W + u)]) {
+      far = *g;
+    } else {
+      // The foot or the top pixel lies above the horizon: the floor is seen up to the highest
+      // pixel below it (the projection is monotonic along a column).
+      f = -1;
+      int lo = 0, hi = H - 1;  // hi projects, lo does not
+      while (hi - lo > 1) {
+        const int mid = (lo + hi) / 2;
+        (projector.pixelToGround(cv::Point2d(u, mid)) ? hi : lo) = mid;
+      }
+      if (const auto top = projector.pixelToGround(cv::Point2d(u, hi))) far = *top;
+    }
+    if ((far - p_BC).norm() > R) {
+      // Beyond the trusted range: free up to it, and the foot (too far to place) is dropped.
+      f = -1;
+      const Eigen::Vector2d d = far - *near, w = *near - p_BC;
+      const double a = d.squaredNorm(), b = 2.0 * w.dot(d), cc = w.squaredNorm() - R * R;
+      const double t =
+          a > 1e-12 ? (-b + std::sqrt(std::max(0.0, b * b - 4.0 * a * cc))) / (2.0 * a) : 0.0;
+      far = *near + std::clamp(t, 0.0, 1.0) * d;
+    }
+    c.foot_v = f;
+    c.silhouette_v = f < 0 ? silhouette_[static_cast<std::size_t>(u)] : -1;
+    c.p_B_far = far;
+  }
+}
+
+const std::vector<ColumnFoot>& ObstacleDetector::detect(const cv::Mat& bgr, const cv::Mat& marks,
+                                                        const GroundProjector& projector) {
+  CV_Assert(bgr.type() == CV_8UC3);
+  CV_Assert(marks.empty() || (marks.type() == CV_8UC1 && marks.size() == bgr.size()));
+  if (model_.empty()) learnFloor(bgr, marks);
+  if (model_.empty()) {
+    mask_ = cv::Mat::zeros(bgr.size(), CV_8UC1);
+    columns_.assign(static_cast<std::size_t>(bgr.cols), ColumnFoot{});
+    for (int u = 0; u < bgr.cols; ++u) columns_[static_cast<std::size_t>(u)].u = u;
+    reference_floor_share_ = 0.0;
+    return columns_;
+  }
+  segment(bgr, marks);
+  project(bgr.size(), projector);
+  ++frames_;
+  maintainModel(bgr, marks);
+  return columns_;
+}
+
+}  // namespace mmh::perception
