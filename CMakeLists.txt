@@ -43,7 +43,7 @@ find_package(orocos_kdl REQUIRED)
 find_package(octomap REQUIRED)
 # VTK (pulled in by PCL io) names MPI::MPI_C in its link interface.
 find_package(MPI QUIET COMPONENTS C)
-find_package(PCL 1.12 REQUIRED COMPONENTS common io)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io filters)
 find_package(Threads REQUIRED)
 
 # Third-party libraries that only export variables get wrapped in imported targets with SYSTEM
@@ -56,7 +56,7 @@ target_include_directories(mmh_octomap SYSTEM INTERFACE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(mmh_octomap INTERFACE ${OCTOMAP_LIBRARIES})
 add_library(mmh_pcl INTERFACE)
 target_include_directories(mmh_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
-target_link_libraries(mmh_pcl INTERFACE ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES})
+target_link_libraries(mmh_pcl INTERFACE ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES} ${PCL_FILTERS_LIBRARIES})
 target_compile_definitions(mmh_pcl INTERFACE ${PCL_DEFINITIONS})
 add_library(mmh_opencv INTERFACE)
 target_include_directories(mmh_opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})

@@ -1,94 +1,249 @@
 #include "mmh/mapping/obstacle_map.hpp"
 
 #include <octomap/OcTree.h>
+#include <pcl/console/print.h>
+#include <pcl/filters/voxel_grid.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "mmh/common/error.hpp"
 #include "mmh/common/io.hpp"
+#include "octree_slice.hpp"
 
 namespace mmh::mapping {
 
+std::string ObstacleMapOptions::validate() const {
+  if (frame_id.empty()) return "frame_id must not be empty";
+  if (!(resolution_m >= 0.005 && resolution_m <= 2.0)) return "resolution_m must be in [0.005, 2]";
+  if (!(prob_hit > 0.5 && prob_hit < 1.0)) return "prob_hit must be in (0.5, 1)";
+  if (!(prob_miss > 0.0 && prob_miss < 0.5)) return "prob_miss must be in (0, 0.5)";
+  if (!(clamp_min > 0.0 && clamp_min < 0.5 && clamp_max > 0.5 && clamp_max < 1.0)) {
+    return "clamping must be [min < 0.5, max > 0.5] within (0, 1)";
+  }
+  if (!(cloud_voxel_m > 0.0)) return "cloud_voxel_m must be > 0";
+  if (!(slice_z_min_m < slice_z_max_m)) return "slice_z_m needs min < max";
+  return {};
+}
+
+ObstacleMapOptions loadObstacleMapOptions(const ConfigNode& node) {
+  ObstacleMapOptions o;
+  o.frame_id = node.string("frame_id");
+  o.resolution_m = node.number("resolution_m", 0.005, 2.0);
+  o.prob_hit = node.number("prob_hit", 0.5001, 0.9999);
+  o.prob_miss = node.number("prob_miss", 0.0001, 0.4999);
+  const auto c = node.numbers("clamping", 2, 0.0001, 0.9999);
+  o.clamp_min = c[0];
+  o.clamp_max = c[1];
+  o.cloud_voxel_m = node.number("cloud_voxel_m", 0.001, 10.0);
+  const auto z = node.numbers("slice_z_m", 2, -100.0, 100.0);
+  o.slice_z_min_m = z[0];
+  o.slice_z_max_m = z[1];
+  if (const std::string e = o.validate(); !e.empty()) node.fail("resolution_m", e);
+  return o;
+}
+
+ObstacleMapOptions loadMappingFile(const std::string& path) {
+  const ConfigNode root = ConfigNode::loadFile(path);
+  const ObstacleMapOptions o = loadObstacleMapOptions(root.child("obstacle_map"));
+  root.finish();
+  return o;
+}
+
+int8_t OccupancySlice::atPoint(double x_m, double y_m) const {
+  const int col = static_cast<int>(std::floor((x_m - origin_x_m) / resolution_m));
+  const int row = static_cast<int>(std::floor((y_m - origin_y_m) / resolution_m));
+  if (col < 0 || row < 0 || col >= width || row >= height) return -1;
+  return at(col, height - 1 - row);
+}
+
+CellCounts countCells(const OccupancySlice& s) {
+  CellCounts c;
+  for (const int8_t v : s.cells) {
+    if (v == 100) {
+      ++c.occupied;
+    } else if (v == 0) {
+      ++c.free;
+    } else {
+      ++c.unknown;
+    }
+  }
+  return c;
+}
+
+namespace {
+
+constexpr int kKeyOffset = 32768;  // OctoMap's tree_max_val for 16 levels
+
+/// The first line of a file's text, then `comment`, then the rest.
+std::string withCommentAfterFirstLine(const std::string& text, const std::string& comment) {
+  const std::size_t eol = text.find('\n');
+  if (eol == std::string::npos) return text;
+  return text.substr(0, eol + 1) + comment + text.substr(eol + 1);
+}
+
+}  // namespace
+
 struct ObstacleMap::Impl {
-  ObstacleMapOptions options;
   pcl::PointCloud<pcl::PointXYZ> cloud;
+  std::size_t cloud_filtered_size = 0;
   octomap::OcTree tree;
-  explicit Impl(const ObstacleMapOptions& o) : options(o), tree(o.resolution_m) {}
+  uint16_t z_key;
+  double inv_res;
+  // One frame's cells: 0 untouched, 1 free, 2 occupied, over the frame's bounding box.
+  std::vector<uint8_t> scratch;
+  std::vector<octomap::OcTreeKey> changed;
+  std::vector<uint64_t> parents;
+
+  explicit Impl(const ObstacleMapOptions& o) : tree(o.resolution_m), inv_res(1.0 / o.resolution_m) {
+    tree.setProbHit(o.prob_hit);
+    tree.setProbMiss(o.prob_miss);
+    tree.setClampingThresMin(o.clamp_min);
+    tree.setClampingThresMax(o.clamp_max);
+    z_key = tree.coordToKey(0.5 * o.resolution_m);
+  }
+  int index(double x) const { return static_cast<int>(std::floor(x * inv_res)); }
+
+  /// Brings the inner nodes above the changed leaves up to date, deepest first, each once.
+  void updateInner() {
+    const unsigned depth = tree.getTreeDepth();
+    for (unsigned d = depth - 1; d >= 1; --d) {
+      const unsigned shift = depth - d;
+      parents.clear();
+      for (const auto& k : changed) {
+        parents.push_back((static_cast<uint64_t>(k[0] >> shift) << 32) |
+                          (static_cast<uint64_t>(k[1] >> shift) << 16) | (k[2] >> shift));
+      }
+      std::sort(parents.begin(), parents.end());
+      parents.erase(std::unique(parents.begin(), parents.end()), parents.end());
+      for (const uint64_t p : parents) {
+        const octomap::OcTreeKey key(static_cast<uint16_t>(((p >> 32) & 0xffff) << shift),
+                                     static_cast<uint16_t>(((p >> 16) & 0xffff) << shift),
+                                     static_cast<uint16_t>((p & 0xffff) << shift));
+        octomap::OcTreeNode* n = tree.search(key, d);
+        if (n && tree.nodeHasChildren(n)) n->updateOccupancyChildren();
+      }
+    }
+    if (octomap::OcTreeNode* root = tree.getRoot(); root && tree.nodeHasChildren(root)) {
+      root->updateOccupancyChildren();
+    }
+  }
 };
 
 ObstacleMap::ObstacleMap(const ObstacleMapOptions& options)
-    : impl_(std::make_unique<Impl>(options)) {}
+    : options_(options), impl_(std::make_unique<Impl>(options)) {}
 ObstacleMap::~ObstacleMap() = default;
 ObstacleMap::ObstacleMap(ObstacleMap&&) noexcept = default;
 ObstacleMap& ObstacleMap::operator=(ObstacleMap&&) noexcept = default;
 
-void ObstacleMap::insertGroundPoints(const std::vector<Eigen::Vector2d>& p_OQ,
-                                     const Eigen::Vector3d& p_OC) {
-  octomap::Pointcloud scan;
-  const auto z = static_cast<float>(impl_->options.obstacle_height_m);
-  for (const auto& p : p_OQ) {
-    const auto x = static_cast<float>(p.x()), y = static_cast<float>(p.y());
-    impl_->cloud.push_back(pcl::PointXYZ(x, y, z));
-    scan.push_back(x, y, z);
+void ObstacleMap::insertFloorRays(const std::vector<FloorRay>& rays) {
+  if (rays.empty()) return;
+  Impl& m = *impl_;
+  int i0 = INT32_MAX, j0 = INT32_MAX, i1 = INT32_MIN, j1 = INT32_MIN;
+  for (const FloorRay& r : rays) {
+    for (const Eigen::Vector2d& p : {r.from_O, r.to_O}) {
+      i0 = std::min(i0, m.index(p.x()));
+      i1 = std::max(i1, m.index(p.x()));
+      j0 = std::min(j0, m.index(p.y()));
+      j1 = std::max(j1, m.index(p.y()));
+    }
   }
-  // discretize: one ray per end cell, much cheaper for dense ground points.
-  impl_->tree.insertPointCloud(
-      scan,
-      octomap::point3d(static_cast<float>(p_OC.x()), static_cast<float>(p_OC.y()),
-                       static_cast<float>(p_OC.z())),
-      -1.0, false, true);
-  // FCL and queries on inner nodes need them up to date (lazy evaluation leaves the root free).
-  impl_->tree.updateInnerOccupancy();
+  const int lim = kKeyOffset - 1;
+  i0 = std::max(i0, -lim);
+  j0 = std::max(j0, -lim);
+  i1 = std::min(i1, lim);
+  j1 = std::min(j1, lim);
+  if (i0 > i1 || j0 > j1) return;
+  const int w = i1 - i0 + 1, h = j1 - j0 + 1;
+  m.scratch.assign(static_cast<std::size_t>(w) * h, 0);
+  const auto cell = [&](int i, int j) -> uint8_t& {
+    return m.scratch[static_cast<std::size_t>(j - j0) * w + (i - i0)];
+  };
+  const double r = options_.resolution_m;
+  for (const FloorRay& ray : rays) {
+    // Amanatides-Woo traversal of the cells the segment from -> to crosses, both ends included.
+    const Eigen::Vector2d a = ray.from_O, b = ray.to_O, d = b - a;
+    int i = m.index(a.x()), j = m.index(a.y());
+    const int ie = m.index(b.x()), je = m.index(b.y());
+    const int si = d.x() > 0 ? 1 : (d.x() < 0 ? -1 : 0);
+    const int sj = d.y() > 0 ? 1 : (d.y() < 0 ? -1 : 0);
+    const double inf = std::numeric_limits<double>::infinity();
+    double tx = si ? ((i + (si > 0)) * r - a.x()) / d.x() : inf;
+    double ty = sj ? ((j + (sj > 0)) * r - a.y()) / d.y() : inf;
+    const double dtx = si ? r / std::abs(d.x()) : inf, dty = sj ? r / std::abs(d.y()) : inf;
+    const int max_steps = std::abs(ie - i) + std::abs(je - j) + 2;
+    for (int step = 0; step < max_steps; ++step) {
+      if (i >= i0 && i <= i1 && j >= j0 && j <= j1 && cell(i, j) == 0) cell(i, j) = 1;
+      if (i == ie && j == je) break;
+      if (tx < ty) {
+        if (tx > 1.0) break;
+        i += si;
+        tx += dtx;
+      } else {
+        if (ty > 1.0) break;
+        j += sj;
+        ty += dty;
+      }
+    }
+    if (ray.hit && ie >= i0 && ie <= i1 && je >= j0 && je <= j1) cell(ie, je) = 2;
+  }
+  m.changed.clear();
+  for (int j = j0; j <= j1; ++j) {
+    for (int i = i0; i <= i1; ++i) {
+      const uint8_t s = cell(i, j);
+      if (s == 0) continue;
+      const octomap::OcTreeKey key(static_cast<uint16_t>(i + kKeyOffset),
+                                   static_cast<uint16_t>(j + kKeyOffset), m.z_key);
+      m.tree.updateNode(key, s == 2, true);  // lazy: inner nodes follow below, once each
+      m.changed.push_back(key);
+    }
+  }
+  m.updateInner();
+  for (const FloorRay& ray : rays) {
+    if (ray.hit) {
+      m.cloud.push_back(
+          pcl::PointXYZ(static_cast<float>(ray.to_O.x()), static_cast<float>(ray.to_O.y()), 0.0f));
+    }
+  }
+  if (m.cloud.size() >= 1024 && m.cloud.size() >= 2 * m.cloud_filtered_size) {
+    // Bounded: one point per voxel (their centroid) once the cloud has doubled.
+    pcl::VoxelGrid<pcl::PointXYZ> grid;
+    const auto leaf = static_cast<float>(options_.cloud_voxel_m);
+    grid.setLeafSize(leaf, leaf, leaf);
+    auto in = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>(std::move(m.cloud));
+    grid.setInputCloud(in);
+    pcl::PointCloud<pcl::PointXYZ> out;
+    grid.filter(out);
+    m.cloud = std::move(out);
+    m.cloud_filtered_size = m.cloud.size();
+  }
 }
 
 std::size_t ObstacleMap::cloudSize() const { return impl_->cloud.size(); }
+std::size_t ObstacleMap::leafCount() const { return impl_->tree.getNumLeafNodes(); }
 
-bool ObstacleMap::occupied(const Eigen::Vector3d& p_O) const {
-  const octomap::OcTreeNode* n = impl_->tree.search(p_O.x(), p_O.y(), p_O.z());
+bool ObstacleMap::occupied(double x_m, double y_m) const {
+  const octomap::OcTreeNode* n = impl_->tree.search(x_m, y_m, 0.5 * options_.resolution_m);
   return n != nullptr && impl_->tree.isNodeOccupied(n);
 }
 
+bool ObstacleMap::known(double x_m, double y_m) const {
+  return impl_->tree.search(x_m, y_m, 0.5 * options_.resolution_m) != nullptr;
+}
+
+float ObstacleMap::rootLogOdds() const {
+  const octomap::OcTreeNode* root = impl_->tree.getRoot();
+  return root ? root->getLogOdds() : 0.0f;
+}
+
 OccupancySlice ObstacleMap::slice() const {
-  OccupancySlice s;
-  s.resolution_m = impl_->options.resolution_m;
-  double x0, y0, z0, x1, y1, z1;
-  impl_->tree.getMetricMin(x0, y0, z0);
-  impl_->tree.getMetricMax(x1, y1, z1);
-  if (impl_->tree.size() == 0) return s;
-  const double r = s.resolution_m;
-  s.origin_x_m = std::floor(x0 / r) * r;
-  s.origin_y_m = std::floor(y0 / r) * r;
-  s.width = static_cast<int>(std::ceil((x1 - s.origin_x_m) / r));
-  s.height = static_cast<int>(std::ceil((y1 - s.origin_y_m) / r));
-  s.cells.assign(static_cast<std::size_t>(s.width) * s.height, -1);
-  for (auto it = impl_->tree.begin_leafs(); it != impl_->tree.end_leafs(); ++it) {
-    const double z = it.getZ();
-    if (z < impl_->options.slice_z_min_m || z > impl_->options.slice_z_max_m) continue;
-    // A leaf may be a coarser (pruned) node: paint every slice cell it covers.
-    const double half = 0.5 * it.getSize();
-    const int c0 = static_cast<int>(std::floor((it.getX() - half - s.origin_x_m) / r + 1e-6));
-    const int c1 = static_cast<int>(std::ceil((it.getX() + half - s.origin_x_m) / r - 1e-6));
-    const int r0 = static_cast<int>(std::floor((it.getY() - half - s.origin_y_m) / r + 1e-6));
-    const int r1 = static_cast<int>(std::ceil((it.getY() + half - s.origin_y_m) / r - 1e-6));
-    const bool occ = impl_->tree.isNodeOccupied(*it);
-    for (int row = std::max(0, r0); row < std::min(s.height, r1); ++row) {
-      for (int col = std::max(0, c0); col < std::min(s.width, c1); ++col) {
-        int8_t& cell = s.cells[static_cast<std::size_t>(s.height - 1 - row) * s.width + col];
-        if (occ) {
-          cell = 100;
-        } else if (cell != 100) {
-          cell = 0;
-        }
-      }
-    }
-  }
-  return s;
+  return sliceOfTree(impl_->tree, options_.slice_z_min_m, options_.slice_z_max_m);
 }
 
 void ObstacleMap::writePcd(const std::string& path) const {
@@ -100,41 +255,48 @@ void ObstacleMap::writePcd(const std::string& path) const {
   } catch (const pcl::IOException&) {
     rc = -1;
   }
-  if (rc != 0) throw InputError(path + ": cannot write PCD file");
-  replaceFile(tmp, path);
+  if (rc != 0) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw InputError(path + ": cannot write PCD file");
+  }
+  std::ifstream in(tmp, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  in.close();
+  std::error_code ec;
+  std::filesystem::remove(tmp, ec);
+  writeFileAtomic(path, withCommentAfterFirstLine(text, "# frame_id: " + options_.frame_id + "\n"));
 }
 
 void ObstacleMap::writeBt(const std::string& path) const {
-  const std::string tmp = path + ".tmp";
-  if (!impl_->tree.writeBinaryConst(tmp)) throw InputError(path + ": cannot write OctoMap file");
-  replaceFile(tmp, path);
+  std::ostringstream os;
+  if (!impl_->tree.writeBinaryConst(os)) throw InputError(path + ": cannot write OctoMap file");
+  writeFileAtomic(path,
+                  withCommentAfterFirstLine(os.str(), "# frame_id: " + options_.frame_id + "\n"));
+}
+
+void writeMapServer(const OccupancySlice& s, const std::string& stem, const std::string& frame_id) {
+  const std::string pgm = stem + ".pgm", yaml = stem + ".yaml";
+  std::string data = "P5\n" + std::to_string(s.width) + " " + std::to_string(s.height) + "\n255\n";
+  data.reserve(data.size() + s.cells.size());
+  for (const int8_t c : s.cells) {
+    // map_server, trinary mode: 0 (black) occupied, 254 free, 205 unknown.
+    data.push_back(static_cast<char>(c == 100 ? 0 : (c == 0 ? 254 : 205)));
+  }
+  writeFileAtomic(pgm, data);
+  std::ostringstream y;
+  y.precision(10);
+  y << "# ROS map_server map; frame_id: " << frame_id << "\n"
+    << "image: " << std::filesystem::path(pgm).filename().string() << "\n"
+    << "mode: trinary\n"
+    << "resolution: " << s.resolution_m << "\n"
+    << "origin: [" << s.origin_x_m << ", " << s.origin_y_m << ", 0.0]\n"
+    << "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  writeFileAtomic(yaml, y.str());
 }
 
 void ObstacleMap::writeSlice(const std::string& stem) const {
-  const OccupancySlice s = slice();
-  const std::string pgm = stem + ".pgm", yaml = stem + ".yaml";
-  {
-    std::ofstream out(pgm + ".tmp", std::ios::binary);
-    if (!out) throw InputError(pgm + ": cannot write file");
-    out << "P5\n" << s.width << " " << s.height << "\n255\n";
-    for (const int8_t c : s.cells) {
-      // map_server, trinary mode: 0 (black) occupied, 254 free, 205 unknown.
-      out.put(static_cast<char>(c == 100 ? 0 : (c == 0 ? 254 : 205)));
-    }
-    if (!out.flush()) throw InputError(pgm + ": write failed");
-  }
-  replaceFile(pgm + ".tmp", pgm);
-  {
-    std::ofstream out(yaml + ".tmp");
-    if (!out) throw InputError(yaml + ": cannot write file");
-    out << "image: " << std::filesystem::path(pgm).filename().string() << "\n"
-        << "mode: trinary\n"
-        << "resolution: " << s.resolution_m << "\n"
-        << "origin: [" << s.origin_x_m << ", " << s.origin_y_m << ", 0.0]\n"
-        << "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
-    if (!out.flush()) throw InputError(yaml + ": write failed");
-  }
-  replaceFile(yaml + ".tmp", yaml);
+  writeMapServer(slice(), stem, options_.frame_id);
 }
 
 }  // namespace mmh::mapping

@@ -14,6 +14,7 @@ RobotConfig loadRobotConfig(const RobotFiles& files) {
   const ConfigNode mission = ConfigNode::loadFile(files.mission);
   c.supervisor = loadSupervisorOptions(mission.child("supervisor"));
   mission.finish();
+  c.map = mapping::loadMappingFile(files.mapping);
   return c;
 }
 

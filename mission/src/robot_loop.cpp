@@ -67,6 +67,8 @@ RobotLoop::RobotLoop(const RobotConfig& config, const Task& task, drivers::Camer
       base_(base),
       arm_(arm),
       detector_(config.perception.landmarks),
+      obstacles_(config.perception.obstacles),
+      map_(config.map),
       tracker_(config.navigation.tracking),
       approach_(config.navigation.approach, config.site, task_.goal_station) {
   q_drive_ = config_.arm.namedPose(task_.arm_pose);
@@ -102,7 +104,7 @@ bool RobotLoop::grabFrame(double now_s) {
   return ok;
 }
 
-void RobotLoop::perceive() {
+void RobotLoop::perceive(const Pose2& X_OB) {
   landmarks_.clear();
   report_.frame_trusted = false;
   const auto q_exposure = joints_.at(frame_.stamp_s);
@@ -110,8 +112,21 @@ void RobotLoop::perceive() {
   if ((*q_exposure - arm_.joints()).cwiseAbs().maxCoeff() > kStillRad) return;
   const auto& k = camera_.intrinsics();
   if (frame_.bgr.cols != k.width || frame_.bgr.rows != k.height) return;
-  landmarks_ = detector_.detect(frame_.bgr, projectorFor(*q_exposure));
+  const perception::GroundProjector& projector = projectorFor(*q_exposure);
+  landmarks_ = detector_.detect(frame_.bgr, projector);
   report_.frame_trusted = true;
+  // Obstacles: every pixel that is neither floor nor mark; each column's foot and the free floor
+  // before it go into the map in O.
+  const auto& columns =
+      obstacles_.detect(detector_.filtered(),
+                        detector_.markMask(config_.perception.obstacles.mark_margin_px), projector);
+  rays_.clear();
+  for (const perception::ColumnFoot& c : columns) {
+    if (!c.has_floor) continue;
+    rays_.push_back({X_OB.apply(c.p_B_near), X_OB.apply(c.p_B_far), c.hasFoot()});
+    report_.feet_in_view += c.hasFoot();
+  }
+  map_.insertFloorRays(rays_);
 }
 
 void RobotLoop::decide(const drivers::Odometry& odom, bool camera_ok) {
@@ -183,7 +198,7 @@ const CycleReport& RobotLoop::cycle() {
   report_.frame_ok = !finished() && grabFrame(odom0.stamp_s);
   // Joints are read after the grab, so the history brackets the frame's exposure.
   joints_.add(arm_.state());
-  if (report_.frame_ok) perceive();
+  if (report_.frame_ok) perceive(odom0.X_OB);
   const drivers::Odometry odom = base_.odometry();
   if (!finished()) decide(odom, report_.frame_ok);
   const bool drive = supervisor_.mode() == Mode::kSearch || supervisor_.mode() == Mode::kFollow ||

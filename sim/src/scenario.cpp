@@ -90,6 +90,7 @@ Scenario loadScenario(const std::string& path) {
   s.files.navigation = root.pathOr("navigation_file", "../navigation.yaml");
   s.files.site = root.pathOr("site_file", "../site.yaml");
   s.files.mission = root.pathOr("mission_file", "../mission.yaml");
+  s.files.mapping = root.pathOr("mapping_file", "../mapping.yaml");
   s.robot = mission::loadRobotConfig(s.files);
   s.world = loadWorld(root.child("world"));
 

@@ -18,9 +18,15 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path g_dir;
-const char* const kTargets[] = {
-    "scenarios/straight.yaml", "robot.yaml", "camera.yaml",  "perception.yaml",
-    "navigation.yaml",         "site.yaml",  "mission.yaml", "ost.yaml"};
+const char* const kTargets[] = {"scenarios/straight.yaml",
+                                "robot.yaml",
+                                "camera.yaml",
+                                "perception.yaml",
+                                "navigation.yaml",
+                                "site.yaml",
+                                "mission.yaml",
+                                "ost.yaml",
+                                "mapping.yaml"};
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -4,99 +4,308 @@
 #include <octomap/OcTree.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
+#include <yaml-cpp/yaml.h>
 
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include "mmh/common/error.hpp"
+#include "mmh/mapping/map_file.hpp"
 
 namespace mmh::mapping {
 namespace {
 
-/// A 0.3 m square of obstacle floor points at x in [2.0, 2.3], y in [-0.15, 0.15], 1 cm apart,
-/// seen from a camera 1.785 m up at the origin.
-ObstacleMap squareMap(std::vector<Eigen::Vector2d>* pts = nullptr) {
-  std::vector<Eigen::Vector2d> p;
-  for (double x = 2.0; x <= 2.3 + 1e-9; x += 0.01) {
-    for (double y = -0.15; y <= 0.15 + 1e-9; y += 0.01) p.emplace_back(x, y);
+namespace fs = std::filesystem;
+
+fs::path tempDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+/// A fan of 200 rays from (x, y), spanning +-25 deg about `heading`, from 0.3 m to 2 m ahead; the
+/// rays whose end falls in the box [bx0, bx1] x [by0, by1] stop at its near side and hit.
+std::vector<FloorRay> fan(double x, double y, double heading, double bx0, double bx1, double by0,
+                          double by1) {
+  std::vector<FloorRay> rays;
+  for (int k = 0; k < 200; ++k) {
+    const double a = heading + (-25.0 + 50.0 * k / 199.0) * 3.14159265358979 / 180.0;
+    const Eigen::Vector2d d(std::cos(a), std::sin(a));
+    FloorRay r;
+    r.from_O = Eigen::Vector2d(x, y) + 0.3 * d;
+    r.to_O = Eigen::Vector2d(x, y) + 2.0 * d;
+    // March to the first point inside the box.
+    for (double t = 0.3; t <= 2.0; t += 0.002) {
+      const Eigen::Vector2d p = Eigen::Vector2d(x, y) + t * d;
+      if (p.x() >= bx0 && p.x() <= bx1 && p.y() >= by0 && p.y() <= by1) {
+        r.to_O = p;
+        r.hit = true;
+        break;
+      }
+    }
+    rays.push_back(r);
   }
+  return rays;
+}
+
+TEST(ObstacleMap, FeetOccupiedFloorFreeBeyondUnknown) {
   ObstacleMap map;
-  map.insertGroundPoints(p, {0, 0, 1.785});
-  if (pts) *pts = p;
-  return map;
-}
-
-TEST(ObstacleMap, EndCellsOccupiedRaysFree) {
-  std::vector<Eigen::Vector2d> pts;
-  const ObstacleMap map = squareMap(&pts);
-  EXPECT_EQ(map.cloudSize(), pts.size());
-  EXPECT_TRUE(map.occupied({2.12, 0.02, 0.05}));
-  EXPECT_FALSE(map.occupied({1.0, 0.0, 0.05}));   // never observed
-  EXPECT_FALSE(map.occupied({1.85, 0.0, 0.26}));  // on the rays: free
-  // The slice: occupied under the square, free under the rays, unknown elsewhere.
+  map.insertFloorRays(fan(0, 0, 0, 1.5, 1.8, -0.2, 0.2));
+  EXPECT_TRUE(map.occupied(1.51, 0.0));  // the box's near side
+  EXPECT_FALSE(map.occupied(1.0, 0.0));  // floor seen before it
+  EXPECT_TRUE(map.known(1.0, 0.0));
+  EXPECT_FALSE(map.known(1.7, 0.0));  // behind the foot: unknown
+  EXPECT_TRUE(map.known(1.9, 0.5));   // beside the box the floor is seen to 2 m
+  EXPECT_FALSE(map.known(0.1, 0.0));  // before the near edge of the view
+  EXPECT_GT(map.cloudSize(), 0u);
+  // Inner nodes are up to date: the root holds the maximum, an occupied child.
+  EXPECT_GT(map.rootLogOdds(), 0.0f);
   const OccupancySlice s = map.slice();
-  ASSERT_GT(s.width, 0);
-  const auto cell = [&](double x, double y) {
-    const int col = static_cast<int>(std::floor((x - s.origin_x_m) / s.resolution_m));
-    const int row = static_cast<int>(std::floor((y - s.origin_y_m) / s.resolution_m));
-    return s.at(col, s.height - 1 - row);
-  };
-  EXPECT_EQ(cell(2.12, 0.02), 100);
-  EXPECT_EQ(cell(1.87, 0.01), 0);
+  EXPECT_EQ(s.atPoint(1.51, 0.0), 100);
+  EXPECT_EQ(s.atPoint(1.0, 0.0), 0);
+  EXPECT_EQ(s.atPoint(1.7, 0.0), -1);
 }
 
-TEST(ObstacleMap, DumpsReadBackByPclOctomapAndAsMapServerFiles) {
-  const ObstacleMap map = squareMap();
-  const auto dir = std::filesystem::temp_directory_path() / "mmh_map_test";
-  std::filesystem::create_directories(dir);
-  map.writePcd((dir / "cloud.pcd").string());
-  map.writeBt((dir / "map.bt").string());
-  map.writeSlice((dir / "slice").string());
+TEST(ObstacleMap, ObstacleThatLeavesIsClearedByFreeFloor) {
+  ObstacleMap map;
+  map.insertFloorRays(fan(0, 0, 0, 1.5, 1.8, -0.2, 0.2));
+  for (int i = 0; i < 6; ++i) map.insertFloorRays(fan(0, 0, 0, 9, 9, 9, 9));  // the box is gone
+  EXPECT_FALSE(map.occupied(1.51, 0.0));
+  EXPECT_TRUE(map.known(1.51, 0.0));
+  EXPECT_LT(map.rootLogOdds(), 0.0f);
+}
 
-  pcl::PointCloud<pcl::PointXYZ> cloud;
-  ASSERT_EQ(pcl::io::loadPCDFile((dir / "cloud.pcd").string(), cloud), 0);
-  EXPECT_EQ(cloud.size(), map.cloudSize());
-  EXPECT_NEAR(cloud[0].x, 2.0, 1e-6);
-  EXPECT_NEAR(cloud[0].z, 0.05, 1e-6);
+// Brute force: every cell of the grid against every ray with a segment-box clip, log-odds summed
+// in float with OctoMap's clamping, cell by cell.
+struct BruteForce {
+  double res;
+  std::map<std::pair<int, int>, float> L;
+  float hit, miss, lo, hi;
+  explicit BruteForce(const ObstacleMapOptions& o)
+      : res(o.resolution_m),
+        hit(static_cast<float>(std::log(o.prob_hit / (1 - o.prob_hit)))),
+        miss(static_cast<float>(std::log(o.prob_miss / (1 - o.prob_miss)))),
+        lo(static_cast<float>(std::log(o.clamp_min / (1 - o.clamp_min)))),
+        hi(static_cast<float>(std::log(o.clamp_max / (1 - o.clamp_max)))) {}
+  static bool crosses(const FloorRay& r, double x0, double y0, double x1, double y1) {
+    double t0 = 0, t1 = 1;
+    const Eigen::Vector2d d = r.to_O - r.from_O;
+    const double p[4] = {-d.x(), d.x(), -d.y(), d.y()};
+    const double q[4] = {r.from_O.x() - x0, x1 - r.from_O.x(), r.from_O.y() - y0,
+                         y1 - r.from_O.y()};
+    for (int k = 0; k < 4; ++k) {
+      if (p[k] == 0) {
+        if (q[k] < 0) return false;
+        continue;
+      }
+      const double t = q[k] / p[k];
+      if (p[k] < 0) {
+        t0 = std::max(t0, t);
+      } else {
+        t1 = std::min(t1, t);
+      }
+      if (t0 > t1) return false;
+    }
+    return true;
+  }
+  void insert(const std::vector<FloorRay>& rays) {
+    int i0 = INT32_MAX, i1 = INT32_MIN, j0 = INT32_MAX, j1 = INT32_MIN;
+    for (const auto& r : rays) {
+      for (const auto& p : {r.from_O, r.to_O}) {
+        i0 = std::min(i0, static_cast<int>(std::floor(p.x() / res)));
+        i1 = std::max(i1, static_cast<int>(std::floor(p.x() / res)));
+        j0 = std::min(j0, static_cast<int>(std::floor(p.y() / res)));
+        j1 = std::max(j1, static_cast<int>(std::floor(p.y() / res)));
+      }
+    }
+    for (int i = i0; i <= i1; ++i) {
+      for (int j = j0; j <= j1; ++j) {
+        bool occ = false, seen = false;
+        for (const auto& r : rays) {
+          if (r.hit && static_cast<int>(std::floor(r.to_O.x() / res)) == i &&
+              static_cast<int>(std::floor(r.to_O.y() / res)) == j) {
+            occ = true;
+          }
+          seen = seen || crosses(r, i * res, j * res, (i + 1) * res, (j + 1) * res);
+        }
+        if (!occ && !seen) continue;
+        auto it = L.find({i, j});
+        float v = it == L.end() ? 0.0f : it->second;
+        v = std::clamp(v + (occ ? hit : miss), lo, hi);
+        L[{i, j}] = v;
+      }
+    }
+  }
+};
+
+TEST(ObstacleMap, SliceEqualsBruteForceRasterisationOfTheSameRays) {
+  ObstacleMapOptions o;
+  ObstacleMap map(o);
+  BruteForce bf(o);
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> jitter(-0.01, 0.01);
+  for (int f = 0; f < 12; ++f) {
+    // The robot drives past a box and a pillar, turning slightly.
+    const double x = 0.15 * f + jitter(rng), y = 0.02 * f + jitter(rng), h = 0.03 * f;
+    auto rays = fan(x, y, h, 1.4, 1.7, 0.3, 0.6);
+    const auto more = fan(x, y, h, 2.0, 2.2, -0.5, -0.2);
+    for (std::size_t k = 0; k < rays.size(); ++k) {
+      if (!rays[k].hit && more[k].hit) rays[k] = more[k];
+    }
+    map.insertFloorRays(rays);
+    bf.insert(rays);
+  }
+  const OccupancySlice s = map.slice();
+  long compared = 0, differ = 0;
+  for (const auto& [ij, v] : bf.L) {
+    const double cx = (ij.first + 0.5) * o.resolution_m, cy = (ij.second + 0.5) * o.resolution_m;
+    const int8_t want = v >= 0.0f ? 100 : 0;
+    ++compared;
+    differ += s.atPoint(cx, cy) != want;
+  }
+  const CellCounts c = countCells(s);
+  EXPECT_EQ(c.occupied + c.free, static_cast<long>(bf.L.size()));
+  EXPECT_GT(c.occupied, 10);
+  EXPECT_GT(compared, 500);
+  EXPECT_EQ(differ, 0) << differ << " of " << compared << " cells differ";
+}
+
+TEST(ObstacleMap, FeetCloudStaysBounded) {
+  ObstacleMap map;
+  for (int f = 0; f < 200; ++f) map.insertFloorRays(fan(0, 0, 0, 1.5, 1.8, -0.2, 0.2));
+  // 200 frames x ~100 hits on the same 0.4 m face: one point per 2 cm voxel, not 20000.
+  EXPECT_LT(map.cloudSize(), 2100u);
+}
+
+TEST(ObstacleMap, DumpsOpenWithTheEcosystemsReadersAndNameTheFrame) {
+  ObstacleMap map;
+  map.insertFloorRays(fan(0, 0, 0, 1.5, 1.8, -0.2, 0.2));
+  const fs::path dir = tempDir("mmh_map_dump_test");
+  map.writeBt((dir / "map.bt").string());
+  map.writePcd((dir / "map.pcd").string());
+  map.writeSlice((dir / "map").string());
+  const OccupancySlice s = map.slice();
+  const CellCounts want = countCells(s);
 
   octomap::OcTree tree(0.1);
   ASSERT_TRUE(tree.readBinary((dir / "map.bt").string()));
   EXPECT_DOUBLE_EQ(tree.getResolution(), 0.05);
-  const auto* n = tree.search(2.12, 0.02, 0.05);
-  ASSERT_NE(n, nullptr);
-  EXPECT_TRUE(tree.isNodeOccupied(n));
-
-  std::ifstream pgm(dir / "slice.pgm", std::ios::binary);
-  std::string magic;
-  int w = 0, h = 0, maxval = 0;
-  pgm >> magic >> w >> h >> maxval;
-  pgm.get();
-  EXPECT_EQ(magic, "P5");
-  const OccupancySlice s = map.slice();
-  EXPECT_EQ(w, s.width);
-  EXPECT_EQ(h, s.height);
-  std::vector<char> px(static_cast<std::size_t>(w) * h);
-  pgm.read(px.data(), static_cast<std::streamsize>(px.size()));
-  ASSERT_TRUE(pgm);
-  int black = 0;
-  for (std::size_t i = 0; i < px.size(); ++i) {
-    black += px[i] == 0;
-    EXPECT_EQ(px[i] == 0, s.cells[i] == 100);
+  long occ = 0, fr = 0;
+  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
+    (tree.isNodeOccupied(*it) ? occ : fr) += 1;
   }
-  // The 0.3 m square covers 6 x 6 to 7 x 7 cells of 5 cm.
-  EXPECT_GE(black, 36);
-  EXPECT_LE(black, 49);
-  std::ifstream yaml(dir / "slice.yaml");
-  const std::string text((std::istreambuf_iterator<char>(yaml)), std::istreambuf_iterator<char>());
-  EXPECT_NE(text.find("image: slice.pgm"), std::string::npos);
-  EXPECT_NE(text.find("resolution: 0.05"), std::string::npos);
-  std::filesystem::remove_all(dir);
+  EXPECT_EQ(occ, want.occupied);
+  EXPECT_EQ(fr, want.free);
+
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  ASSERT_EQ(pcl::io::loadPCDFile((dir / "map.pcd").string(), cloud), 0);
+  EXPECT_EQ(cloud.size(), map.cloudSize());
+
+  const YAML::Node y = YAML::LoadFile((dir / "map.yaml").string());
+  for (const char* k :
+       {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh"}) {
+    EXPECT_TRUE(y[k]) << k;
+  }
+  EXPECT_EQ(y["image"].as<std::string>(), "map.pgm");
+  EXPECT_DOUBLE_EQ(y["resolution"].as<double>(), 0.05);
+
+  for (const char* f : {"map.bt", "map.pcd", "map.yaml"}) {
+    const MapFile m = readMapFile((dir / f).string());
+    EXPECT_EQ(m.frame_id, "odom") << f;
+  }
+  const MapFile bt = readMapFile((dir / "map.bt").string());
+  const MapFile ms = readMapFile((dir / "map.pgm").string());
+  for (const MapFile* m : {&bt, &ms}) {
+    const CellCounts c = countCells(m->grid);
+    EXPECT_EQ(c.occupied, want.occupied) << m->format;
+    EXPECT_EQ(c.free, want.free) << m->format;
+    EXPECT_EQ(m->grid.width, s.width) << m->format;
+    EXPECT_NEAR(m->grid.origin_x_m, s.origin_x_m, 1e-9) << m->format;
+  }
+  EXPECT_EQ(readMapFile((dir / "map.pcd").string()).points, cloud.size());
+  fs::remove_all(dir);
 }
 
-TEST(ObstacleMap, UnwritableFolderIsAnInputError) {
-  const ObstacleMap map = squareMap();
-  EXPECT_THROW(map.writePcd("/nonexistent/dir/cloud.pcd"), InputError);
-  EXPECT_THROW(map.writeBt("/nonexistent/dir/map.bt"), InputError);
+TEST(ObstacleMap, SliceKeepsPrunedNodesThatReachIntoTheBand) {
+  // A stock OcTree with one free 8x8x8-leaf block whose pruned node is centred at z = 0.2 m: with
+  // a band of [0, 0.1] its centre lies above the band, yet it covers the band.
+  const fs::path dir = tempDir("mmh_map_prune_test");
+  octomap::OcTree tree(0.05);
+  for (int i = 0; i < 8; ++i) {
+    for (int j = 0; j < 8; ++j) {
+      for (int k = 0; k < 8; ++k)
+        tree.updateNode(0.025 + 0.05 * i, 0.025 + 0.05 * j, 0.025 + 0.05 * k, false);
+    }
+  }
+  tree.prune();
+  ASSERT_LT(tree.getNumLeafNodes(), 512u);
+  ASSERT_TRUE(tree.writeBinary((dir / "pruned.bt").string()));
+  MapReadOptions band;
+  band.z_min_m = 0.0;
+  band.z_max_m = 0.1;
+  const MapFile m = readMapFile((dir / "pruned.bt").string(), band);
+  const CellCounts c = countCells(m.grid);
+  EXPECT_EQ(c.free, 64);
+  EXPECT_EQ(c.unknown, 0);
+  fs::remove_all(dir);
+}
+
+void expectRefused(const std::string& path, const std::string& words) {
+  try {
+    readMapFile(path);
+    ADD_FAILURE() << path << " accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+  }
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+TEST(MapFile, TruncatedCorruptAndWrongFormatFilesAreRefused) {
+  ObstacleMap map;
+  map.insertFloorRays(fan(0, 0, 0, 1.5, 1.8, -0.2, 0.2));
+  const fs::path dir = tempDir("mmh_map_bad_test");
+  map.writeBt((dir / "map.bt").string());
+  map.writePcd((dir / "map.pcd").string());
+  map.writeSlice((dir / "map").string());
+  const std::string bt = slurp(dir / "map.bt"), pcd = slurp(dir / "map.pcd"),
+                    pgm = slurp(dir / "map.pgm");
+  // Every truncation of the .bt is refused, none crashes.
+  for (std::size_t n = 0; n < bt.size(); n += std::max<std::size_t>(1, bt.size() / 97)) {
+    const std::string p = (dir / ("cut" + std::to_string(n) + ".bt")).string();
+    std::ofstream(p, std::ios::binary) << bt.substr(0, n);
+    EXPECT_THROW(readMapFile(p), InputError) << n;
+  }
+  {
+    std::string bad = bt;
+    bad[bad.size() - 3] = '\xff';  // an inner node where the tree has none left
+    const std::string p = (dir / "flip.bt").string();
+    std::ofstream(p, std::ios::binary) << bad;
+    expectRefused(p, "OctoMap data");
+  }
+  const std::string cut_pcd = (dir / "cut.pcd").string();
+  std::ofstream(cut_pcd, std::ios::binary) << pcd.substr(0, pcd.size() - 7);
+  expectRefused(cut_pcd, "PCD");
+  const std::string junk = (dir / "junk.pcd").string();
+  std::ofstream(junk, std::ios::binary) << "hello";
+  expectRefused(junk, "not a PCD");
+  std::ofstream((dir / "map.pgm").string(), std::ios::binary) << pgm.substr(0, pgm.size() / 2);
+  EXPECT_THROW(readMapFile((dir / "map.yaml").string()), InputError);
+  expectRefused((dir / "map.pgm").string(), "truncated PGM");
+  const std::string txt = (dir / "map.txt").string();
+  std::ofstream(txt) << "x";
+  expectRefused(txt, "unknown map format");
+  expectRefused((dir / "missing.bt").string(), "no such map file");
+  const std::string notbt = (dir / "png.bt").string();
+  std::ofstream(notbt) << "\x89PNG....";
+  expectRefused(notbt, "not an OctoMap");
+  fs::remove_all(dir);
 }
 
 }  // namespace

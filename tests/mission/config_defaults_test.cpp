@@ -9,8 +9,8 @@ namespace {
 
 RobotConfig shipped() {
   const std::string d = std::string(MMH_CONFIG_DIR) + "/";
-  RobotFiles f{d + "robot.yaml",      d + "camera.yaml", d + "perception.yaml",
-               d + "navigation.yaml", d + "site.yaml",   d + "mission.yaml"};
+  RobotFiles f{d + "robot.yaml", d + "camera.yaml",  d + "perception.yaml", d + "navigation.yaml",
+               d + "site.yaml",  d + "mission.yaml", d + "mapping.yaml"};
   return loadRobotConfig(f);
 }
 
@@ -56,6 +56,41 @@ TEST(ConfigDefaults, PerceptionStructsMatchPerceptionYaml) {
   EXPECT_DOUBLE_EQ(y.axis_offset_fraction, d.axis_offset_fraction);
   EXPECT_EQ(y.reject_border_blobs, d.reject_border_blobs);
   EXPECT_EQ(c.perception.projection, perception::PerceptionConfig{}.projection);
+  const perception::ObstacleOptions od, &oy = c.perception.obstacles;
+  EXPECT_DOUBLE_EQ(oy.floor.chroma_sat_min, od.floor.chroma_sat_min);
+  EXPECT_DOUBLE_EQ(oy.floor.k_sigma, od.floor.k_sigma);
+  EXPECT_DOUBLE_EQ(oy.floor.min_sigma_hue_deg, od.floor.min_sigma_hue_deg);
+  EXPECT_DOUBLE_EQ(oy.floor.min_sigma_sat, od.floor.min_sigma_sat);
+  EXPECT_DOUBLE_EQ(oy.floor.min_sigma_int, od.floor.min_sigma_int);
+  EXPECT_DOUBLE_EQ(oy.floor.min_class_fraction, od.floor.min_class_fraction);
+  EXPECT_EQ(oy.floor.max_classes, od.floor.max_classes);
+  EXPECT_DOUBLE_EQ(oy.floor.adapt_rate, od.floor.adapt_rate);
+  EXPECT_DOUBLE_EQ(oy.reference.u_min, od.reference.u_min);
+  EXPECT_DOUBLE_EQ(oy.reference.u_max, od.reference.u_max);
+  EXPECT_DOUBLE_EQ(oy.reference.v_min, od.reference.v_min);
+  EXPECT_DOUBLE_EQ(oy.reference.v_max, od.reference.v_max);
+  EXPECT_EQ(oy.reference_step_px, od.reference_step_px);
+  EXPECT_EQ(oy.min_reference_px, od.min_reference_px);
+  EXPECT_EQ(oy.adapt_every_frames, od.adapt_every_frames);
+  EXPECT_DOUBLE_EQ(oy.relearn_below, od.relearn_below);
+  EXPECT_EQ(oy.min_run_px, od.min_run_px);
+  EXPECT_EQ(oy.mark_margin_px, od.mark_margin_px);
+  EXPECT_DOUBLE_EQ(oy.max_range_m, od.max_range_m);
+  EXPECT_DOUBLE_EQ(oy.silhouette_angle_deg, od.silhouette_angle_deg);
+}
+
+TEST(ConfigDefaults, MappingStructMatchesMappingYaml) {
+  const RobotConfig c = shipped();
+  const mapping::ObstacleMapOptions d, &y = c.map;
+  EXPECT_EQ(y.frame_id, d.frame_id);
+  EXPECT_DOUBLE_EQ(y.resolution_m, d.resolution_m);
+  EXPECT_DOUBLE_EQ(y.prob_hit, d.prob_hit);
+  EXPECT_DOUBLE_EQ(y.prob_miss, d.prob_miss);
+  EXPECT_DOUBLE_EQ(y.clamp_min, d.clamp_min);
+  EXPECT_DOUBLE_EQ(y.clamp_max, d.clamp_max);
+  EXPECT_DOUBLE_EQ(y.cloud_voxel_m, d.cloud_voxel_m);
+  EXPECT_DOUBLE_EQ(y.slice_z_min_m, d.slice_z_min_m);
+  EXPECT_DOUBLE_EQ(y.slice_z_max_m, d.slice_z_max_m);
 }
 
 TEST(ConfigDefaults, RobotCameraAndSupervisorStructsMatchTheirYaml) {

@@ -24,6 +24,7 @@ RobotConfig shippedConfig() {
   f.navigation = cfg("navigation.yaml");
   f.site = cfg("site.yaml");
   f.mission = cfg("mission.yaml");
+  f.mapping = cfg("mapping.yaml");
   return loadRobotConfig(f);
 }
 

@@ -5,6 +5,7 @@
 #include "mmh/common/camera_model.hpp"
 #include "mmh/drivers/arm.hpp"
 #include "mmh/drivers/base.hpp"
+#include "mmh/mapping/obstacle_map.hpp"
 #include "mmh/mission/supervisor.hpp"
 #include "mmh/navigation/navigation_config.hpp"
 #include "mmh/navigation/station_approach.hpp"
@@ -20,6 +21,7 @@ struct RobotFiles {
   std::string navigation = "config/navigation.yaml";  ///< tracking and approach (navigation)
   std::string site = "config/site.yaml";              ///< stations and their ring codes
   std::string mission = "config/mission.yaml";        ///< the supervisor (mission)
+  std::string mapping = "config/mapping.yaml";        ///< the obstacle map (mapping)
 };
 
 /// Everything the onboard stack is configured with.
@@ -31,6 +33,7 @@ struct RobotConfig {
   navigation::NavigationConfig navigation;
   navigation::Site site;
   SupervisorOptions supervisor;
+  mapping::ObstacleMapOptions map;
 };
 
 /// Reads every file; InputError names the file, line and key of the first problem.

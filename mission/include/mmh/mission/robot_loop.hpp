@@ -9,12 +9,14 @@
 #include "mmh/drivers/arm.hpp"
 #include "mmh/drivers/base.hpp"
 #include "mmh/drivers/camera.hpp"
+#include "mmh/mapping/obstacle_map.hpp"
 #include "mmh/mission/robot_config.hpp"
 #include "mmh/mission/supervisor.hpp"
 #include "mmh/navigation/path_tracker.hpp"
 #include "mmh/navigation/station_approach.hpp"
 #include "mmh/perception/ground_projection.hpp"
 #include "mmh/perception/landmarks.hpp"
+#include "mmh/perception/obstacles.hpp"
 
 namespace mmh::mission {
 
@@ -30,6 +32,7 @@ struct CycleReport {
   double d_m = 0.0, theta_err_rad = 0.0;  ///< eq. (5) against the active ray, as estimated
   double stop_remaining_m = 0.0;          ///< to the stop point, once the goal ring is known
   int marks_in_view = 0;
+  int feet_in_view = 0;  ///< image columns that showed an obstacle's foot
 };
 
 /// Joint states polled every cycle, to read the arm as it was when a frame was exposed.
@@ -63,12 +66,15 @@ class RobotLoop {
   /// The last frame grabbed (valid after a cycle with frame_ok) and its landmarks.
   const drivers::Frame& lastFrame() const { return frame_; }
   const std::vector<perception::Landmark>& lastLandmarks() const { return landmarks_; }
+  /// Obstacle feet and free floor seen so far, in the odometry frame O.
+  const mapping::ObstacleMap& map() const { return map_; }
+  const perception::ObstacleDetector& obstacles() const { return obstacles_; }
   int framesGrabbed() const { return frames_ok_; }
   int framesFailed() const { return frames_failed_; }
 
  private:
   bool grabFrame(double now_s);
-  void perceive();
+  void perceive(const Pose2& X_OB);
   void decide(const drivers::Odometry& odom, bool camera_ok);
   const perception::GroundProjector& projectorFor(const Eigen::VectorXd& q);
 
@@ -78,6 +84,9 @@ class RobotLoop {
   drivers::MobileBase& base_;
   drivers::Manipulator& arm_;
   perception::LandmarkDetector detector_;
+  perception::ObstacleDetector obstacles_;
+  mapping::ObstacleMap map_;
+  std::vector<mapping::FloorRay> rays_;
   navigation::PathTracker tracker_;
   navigation::StationApproach approach_;
   Supervisor supervisor_;

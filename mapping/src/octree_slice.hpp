@@ -1,0 +1,56 @@
+#pragma once
+// The 2D slice of any OcTree (internal to the mapping module).
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "mmh/mapping/obstacle_map.hpp"
+
+namespace mmh::mapping {
+
+/// The slice of any OcTree: every leaf whose height extent overlaps the band paints the cells it
+/// covers (a pruned leaf covers several); occupied wins over free.
+inline OccupancySlice sliceOfTree(const octomap::OcTree& tree, double z_min, double z_max) {
+  OccupancySlice s;
+  s.resolution_m = tree.getResolution();
+  if (tree.size() == 0) return s;
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
+    const double half = 0.5 * it.getSize(), z = it.getZ();
+    if (z + half <= z_min || z - half >= z_max) continue;
+    x0 = std::min(x0, it.getX() - half);
+    x1 = std::max(x1, it.getX() + half);
+    y0 = std::min(y0, it.getY() - half);
+    y1 = std::max(y1, it.getY() + half);
+  }
+  if (x0 > x1) return s;
+  const double r = s.resolution_m;
+  s.origin_x_m = std::floor(x0 / r + 1e-6) * r;
+  s.origin_y_m = std::floor(y0 / r + 1e-6) * r;
+  s.width = static_cast<int>(std::ceil((x1 - s.origin_x_m) / r - 1e-6));
+  s.height = static_cast<int>(std::ceil((y1 - s.origin_y_m) / r - 1e-6));
+  s.cells.assign(static_cast<std::size_t>(s.width) * s.height, -1);
+  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
+    const double half = 0.5 * it.getSize(), z = it.getZ();
+    if (z + half <= z_min || z - half >= z_max) continue;
+    const int c0 = static_cast<int>(std::floor((it.getX() - half - s.origin_x_m) / r + 1e-6));
+    const int c1 = static_cast<int>(std::ceil((it.getX() + half - s.origin_x_m) / r - 1e-6));
+    const int r0 = static_cast<int>(std::floor((it.getY() - half - s.origin_y_m) / r + 1e-6));
+    const int r1 = static_cast<int>(std::ceil((it.getY() + half - s.origin_y_m) / r - 1e-6));
+    const bool occ = tree.isNodeOccupied(*it);
+    for (int row = std::max(0, r0); row < std::min(s.height, r1); ++row) {
+      for (int col = std::max(0, c0); col < std::min(s.width, c1); ++col) {
+        int8_t& cell = s.cells[static_cast<std::size_t>(s.height - 1 - row) * s.width + col];
+        if (occ) {
+          cell = 100;
+        } else if (cell != 100) {
+          cell = 0;
+        }
+      }
+    }
+  }
+  return s;
+}
+
+}  // namespace mmh::mapping
