@@ -1,4 +1,4 @@
-add_library(mmh_app STATIC mmh/report.cpp mmh/perceive.cpp mmh/campaign_report.cpp)
+add_library(mmh_app STATIC mmh/report.cpp mmh/perceive.cpp mmh/campaign_report.cpp mmh/map_tool.cpp)
 target_include_directories(mmh_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/mmh)
 target_link_libraries(mmh_app PUBLIC mmh::scenario nlohmann_json::nlohmann_json)
 mmh_warnings(mmh_app)

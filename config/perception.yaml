@@ -14,6 +14,7 @@ landmarks:
   strip_aspect_min: 2.5
   axis_offset_fraction: 0.25   # offset along the principal axis, times the blob's length
   reject_border_blobs: true
+  max_mark_area_m2: 0.2        # a mark-coloured blob covering no more floor is part of a mark, never an obstacle
 # Obstacle segmentation (§III.A, second half): the HSI background model of the floor, learnt from
 # the reference area the robot knows to be free, and obstacle feet on the floor.
 obstacles:
@@ -26,7 +27,9 @@ obstacles:
     min_class_fraction: 0.03  # smaller histogram peaks are not floor classes
     max_classes: 4
     adapt_rate: 0.2           # weight of a new frame's histogram when the model adapts
-  reference_area: {u: [0.05, 0.95], v: [0.80, 1.00]}   # fractions of the image: the floor just ahead
+  # The floor just ahead, as fractions of the image; a floor class must also show in the core
+  # (the lane the robot drives onto), so that an object beside the lane is never learnt.
+  reference_area: {u: [0.05, 0.95], v: [0.80, 1.00], core_u: [0.30, 0.70]}
   reference_step_px: 2
   min_reference_px: 300
   adapt_every_frames: 15

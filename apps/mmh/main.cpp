@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "campaign_report.hpp"
+#include "map_tool.hpp"
 #include "mmh/common/error.hpp"
 #include "mmh/common/io.hpp"
 #include "mmh/sim/campaign.hpp"
@@ -44,7 +45,16 @@ struct RunArgs {
   bool quiet = false;
   bool varied = false;
   int frame_every = 0;
+  int map_every = 0;
   long long seed = -1;
+};
+
+/// mmh map info | render | diff.
+struct MapArgs {
+  std::string file, other, out, trajectory;
+  bool json = false;
+  int scale = 0;
+  double cloud_resolution_m = 0.05;
 };
 
 struct CampaignArgs {
@@ -57,7 +67,7 @@ struct CampaignArgs {
 
 /// perceive and replay share the camera, perception and output options.
 struct PipelineArgs {
-  std::string input, camera, perception, out;
+  std::string input, camera, perception, out, floor_model, save_floor_model;
   int max_frames = 0, annotate_every = 0;
 };
 
@@ -115,11 +125,30 @@ int runCommand(const RunArgs& a) {
       mmh::app::writeImageAtomic(a.out + name, img);
     };
   }
+  if (a.map_every > 0) {
+    mmh::ensureDir(a.out + "/maps");
+    opt.map_every = a.map_every;
+    opt.on_map = [&](int cycle, const mmh::mission::RobotLoop& loop) {
+      char stem[64];
+      std::snprintf(stem, sizeof(stem), "/maps/cycle_%05d", cycle);
+      mmh::app::writeMapDumps(loop.map(), a.out + stem);
+    };
+  }
+  std::vector<std::string> map_files;
+  opt.on_finish = [&](const mmh::mission::RobotLoop& loop) {
+    map_files = mmh::app::writeMapDumps(loop.map(), a.out + "/map");
+  };
   if (!a.quiet) std::fprintf(stderr, "mmh: running %s (%s)\n", sc.name.c_str(), a.scenario.c_str());
   const mmh::sim::RunResult r = mmh::sim::runScenario(sc, opt);
   if (!a.quiet && tty) std::fprintf(stderr, "\n");
   writeRunReport(sc, r, a.out);
   printReport(sc, r, a.out);
+  std::string names;
+  for (const auto& f : map_files) {
+    names += (names.empty() ? "" : ", ") + std::filesystem::path(f).filename().string();
+  }
+  std::printf("  map (frame %s): %ld occupied, %ld free cells; %s\n", sc.robot.map.frame_id.c_str(),
+              r.map_occupied_cells, r.map_free_cells, names.c_str());
   return r.success ? kExitOk : kExitMissionFailed;
 }
 
@@ -200,6 +229,9 @@ CLI::App* addRun(CLI::App& app, RunArgs& a) {
       ->check(CLI::NonNegativeNumber);
   run->add_option("--seed", a.seed, "Override the scenario's seed (noise and slip)")
       ->check(CLI::NonNegativeNumber);
+  run->add_option("--map-every", a.map_every,
+                  "Also dump the map every N control cycles into OUT/maps/ (0: only at the end)")
+      ->check(CLI::NonNegativeNumber);
   run->add_flag("--varied", a.varied,
                 "Draw the scenario's variations from the seed, as mmh campaign does");
   return run;
@@ -219,10 +251,91 @@ CLI::App* addPipeline(CLI::App& app, const std::string& name, const char* help,
 }
 
 int perceiveCommand(const PipelineArgs& a) {
-  const auto out = mmh::app::perceiveImage(a.input, a.camera, a.perception, a.out);
-  std::printf("%zu landmark(s); wrote %s/detections.json and annotated.png\n",
-              out["detections"].size(), a.out.c_str());
+  const auto out = mmh::app::perceiveImage(a.input, a.camera, a.perception, a.out, a.floor_model,
+                                           a.save_floor_model);
+  std::printf(
+      "%zu landmark(s), %d column(s) with an obstacle foot; wrote %s/detections.json, "
+      "annotated.png, mask.png, obstacles.json, obstacle_mask.png\n",
+      out["detections"].size(), out["columns_with_foot"].get<int>(), a.out.c_str());
   return kExitOk;
+}
+
+mmh::mapping::MapFile readMap(const std::string& path, const MapArgs& a) {
+  mmh::mapping::MapReadOptions o;
+  o.cloud_resolution_m = a.cloud_resolution_m;
+  return mmh::mapping::readMapFile(path, o);
+}
+
+int mapInfoCommand(const MapArgs& a) {
+  const auto m = readMap(a.file, a);
+  if (a.json) {
+    std::printf("%s\n", mmh::app::mapInfoJson(m).dump(2).c_str());
+  } else {
+    std::printf("%s", mmh::app::mapInfoText(m).c_str());
+  }
+  return kExitOk;
+}
+
+int mapRenderCommand(const MapArgs& a) {
+  const auto m = readMap(a.file, a);
+  std::vector<Eigen::Vector2d> path;
+  if (!a.trajectory.empty()) path = mmh::app::readOdometryPath(a.trajectory);
+  mmh::app::writeImageAtomic(
+      a.out, mmh::app::renderMap(m.grid, a.trajectory.empty() ? nullptr : &path, a.scale));
+  std::printf("wrote %s (%d x %d cells)\n", a.out.c_str(), m.grid.width, m.grid.height);
+  return kExitOk;
+}
+
+int mapDiffCommand(const MapArgs& a) {
+  const auto ma = readMap(a.file, a);
+  const auto mb = readMap(a.other, a);
+  const auto d = mmh::app::diffMaps(ma, mb);
+  if (!a.out.empty()) mmh::app::writeImageAtomic(a.out, mmh::app::renderDiff(d, a.scale));
+  if (a.json) {
+    std::printf("%s\n", mmh::app::mapDiffJson(d).dump(2).c_str());
+  } else {
+    std::printf(
+        "%ld of %ld cells changed: %ld free->occupied, %ld occupied->free, %ld unknown->free, "
+        "%ld unknown->occupied, %ld free->unknown, %ld occupied->unknown%s%s\n",
+        d.changed, d.compared, d.free_to_occupied, d.occupied_to_free, d.unknown_to_free,
+        d.unknown_to_occupied, d.free_to_unknown, d.occupied_to_unknown,
+        a.out.empty() ? "" : "; wrote ", a.out.c_str());
+  }
+  return kExitOk;
+}
+
+void addMap(CLI::App& app, MapArgs& a, CLI::App** info, CLI::App** render, CLI::App** diff) {
+  auto* map =
+      app.add_subcommand("map", "Inspect map dumps: OctoMap .bt, PCD .pcd, map_server .yaml/.pgm");
+  map->require_subcommand(1);
+  const auto common = [&](CLI::App* c) {
+    c->add_option("--cloud-resolution", a.cloud_resolution_m,
+                  "Cell size for a PCD cloud's points, m")
+        ->check(CLI::Range(0.001, 100.0))
+        ->capture_default_str();
+  };
+  *info = map->add_subcommand("info", "Format, frame, resolution, bounds, cell and point counts");
+  (*info)->add_option("file", a.file, "Map file")->required();
+  (*info)->add_flag("--json", a.json, "Print JSON");
+  common(*info);
+  *render = map->add_subcommand("render", "Top view PNG: free white, occupied black, unknown grey");
+  (*render)->add_option("file", a.file, "Map file")->required();
+  (*render)->add_option("--out", a.out, "PNG to write")->required();
+  (*render)->add_option("--trajectory", a.trajectory,
+                        "A run's trajectory.csv: its odometry path is drawn over the map");
+  (*render)
+      ->add_option("--scale", a.scale, "Pixels per cell (0: automatic)")
+      ->check(CLI::Range(0, 100));
+  common(*render);
+  *diff = map->add_subcommand("diff", "Cells that changed state from map A to map B");
+  (*diff)->add_option("a", a.file, "Map A")->required();
+  (*diff)->add_option("b", a.other, "Map B")->required();
+  (*diff)->add_option("--out", a.out, "PNG of the changes");
+  (*diff)->add_flag("--json", a.json, "Print JSON");
+  (*diff)
+      ->add_option("--scale", a.scale, "Pixels per cell (0: automatic)")
+      ->check(CLI::Range(0, 100));
+  common(*diff);
 }
 
 int replayCommand(const PipelineArgs& a) {
@@ -245,11 +358,15 @@ int main(int argc, char** argv) {
   auto* run = addRun(app, ra);
   CampaignArgs ca;
   auto* campaign = addCampaign(app, ca);
-  PipelineArgs pa{"", "", defaultConfig("perception.yaml"), "out/perceive"};
-  PipelineArgs la{"", "", defaultConfig("perception.yaml"), "out/replay"};
+  PipelineArgs pa{"", "", defaultConfig("perception.yaml"), "out/perceive", "", ""};
+  PipelineArgs la{"", "", defaultConfig("perception.yaml"), "out/replay", "", ""};
   auto* perceive = addPipeline(app, "perceive", "Detect ring and strip marks in one image",
                                "Colour image (png, jpg, ...)",
                                "Output folder for detections.json, annotated.png, mask.png", pa);
+  perceive->add_option("--floor-model", pa.floor_model,
+                       "Saved floor model (YAML) instead of learning it from the image");
+  perceive->add_option("--save-floor-model", pa.save_floor_model,
+                       "Write the floor model used to this YAML file");
   auto* replay = addPipeline(
       app, "replay", "Detect marks in every frame of an image folder, a video file or a camera",
       "Image folder, video file, or device index (0, 1, ...)", "Output folder for detections.jsonl",
@@ -260,6 +377,9 @@ int main(int argc, char** argv) {
       ->add_option("--annotate-every", la.annotate_every,
                    "Save every N-th frame annotated (0: none)")
       ->check(CLI::NonNegativeNumber);
+  MapArgs ma;
+  CLI::App *map_info = nullptr, *map_render = nullptr, *map_diff = nullptr;
+  addMap(app, ma, &map_info, &map_render, &map_diff);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -271,6 +391,9 @@ int main(int argc, char** argv) {
     if (*campaign) return campaignCommand(ca);
     if (*perceive) return perceiveCommand(pa);
     if (*replay) return replayCommand(la);
+    if (*map_info) return mapInfoCommand(ma);
+    if (*map_render) return mapRenderCommand(ma);
+    if (*map_diff) return mapDiffCommand(ma);
   } catch (const mmh::InputError& e) {
     std::fprintf(stderr, "mmh: error: %s\n", e.what());
     return kExitBadInput;

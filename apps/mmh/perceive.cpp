@@ -48,8 +48,28 @@ nlohmann::json detectionsJson(const std::vector<perception::Landmark>& landmarks
   return arr;
 }
 
+nlohmann::json floorModelJson(const perception::FloorModel& m) {
+  nlohmann::json classes = nlohmann::json::array();
+  for (const auto& c : m.classes()) {
+    nlohmann::json j = {{"chromatic", c.chromatic}, {"sat_mean", c.sat_mean},
+                        {"sat_sigma", c.sat_sigma}, {"int_mean", c.int_mean},
+                        {"int_sigma", c.int_sigma}, {"weight", c.weight}};
+    if (c.chromatic) {
+      j["hue_mean_deg"] = c.hue_mean_deg;
+      j["hue_sigma_deg"] = c.hue_sigma_deg;
+    }
+    classes.push_back(j);
+  }
+  return {{"version", perception::FloorModel::kFileVersion},
+          {"k_sigma", m.options().k_sigma},
+          {"chroma_sat_min", m.options().chroma_sat_min},
+          {"classes", classes}};
+}
+
 nlohmann::json perceiveImage(const std::string& image_path, const std::string& camera_file,
-                             const std::string& perception_file, const std::string& out_dir) {
+                             const std::string& perception_file, const std::string& out_dir,
+                             const std::string& floor_model_file,
+                             const std::string& save_floor_model) {
   const PosedCamera cam = loadPosedCamera(camera_file);
   const perception::PerceptionConfig pc = perception::loadPerceptionFile(perception_file);
   const perception::LandmarkOptions& options = pc.landmarks;
@@ -65,6 +85,49 @@ nlohmann::json perceiveImage(const std::string& image_path, const std::string& c
   const perception::GroundProjector projector(cam.intrinsics, cam.X_BC, model);
   perception::LandmarkDetector detector(options);
   const auto landmarks = detector.detect(img, projector);
+  // Obstacles: the floor model from a file or from the image's own reference area.
+  perception::ObstacleDetector obstacles(pc.obstacles);
+  const cv::Mat& marks = detector.markMask(pc.obstacles.mark_margin_px);
+  std::string model_source = "reference area";
+  if (!floor_model_file.empty()) {
+    obstacles.setFloorModel(perception::FloorModel::load(floor_model_file));
+    model_source = floor_model_file;
+  } else {
+    const cv::Rect ref = pc.obstacles.reference.rect(img.size());
+    const int used = obstacles.learnFloor(detector.filtered(), marks);
+    if (obstacles.floorModel().empty()) {
+      throw InputError(image_path + ": the floor reference area (" + std::to_string(ref.width) +
+                       "x" + std::to_string(ref.height) + " px at " + std::to_string(ref.x) + "," +
+                       std::to_string(ref.y) + ") holds " + std::to_string(used) +
+                       " usable floor pixels, fewer than obstacles.min_reference_px = " +
+                       std::to_string(pc.obstacles.min_reference_px) + " in " + perception_file +
+                       "; give a saved model with --floor-model");
+    }
+  }
+  const auto& columns = obstacles.detect(detector.filtered(), marks, projector);
+  nlohmann::json cols = nlohmann::json::array();
+  int feet = 0;
+  for (const auto& c : columns) {
+    nlohmann::json j;
+    j["u"] = c.u;
+    if (c.hasFoot()) {
+      ++feet;
+      j["foot_px"] = {c.u, c.foot_v};
+      j["ground_xy_m"] = {c.p_B_far.x(), c.p_B_far.y()};
+    } else {
+      j["foot_px"] = nullptr;
+      j["ground_xy_m"] = nullptr;
+    }
+    cols.push_back(j);
+  }
+  nlohmann::json obs;
+  obs["image"] = image_path;
+  obs["frame"] = "base";
+  obs["floor_model_source"] = model_source;
+  obs["floor_model"] = floorModelJson(obstacles.floorModel());
+  obs["obstacle_pixels"] = cv::countNonZero(obstacles.mask());
+  obs["columns_with_foot"] = feet;
+  obs["columns"] = cols;
   nlohmann::json out;
   out["image"] = image_path;
   out["camera_file"] = camera_file;
@@ -72,7 +135,11 @@ nlohmann::json perceiveImage(const std::string& image_path, const std::string& c
   ensureDir(out_dir);
   writeImageAtomic(out_dir + "/annotated.png", perception::annotate(img, landmarks));
   writeImageAtomic(out_dir + "/mask.png", detector.mask());
+  writeImageAtomic(out_dir + "/obstacle_mask.png", obstacles.mask());
+  writeFileAtomic(out_dir + "/obstacles.json", obs.dump(2) + "\n");
   writeFileAtomic(out_dir + "/detections.json", out.dump(2) + "\n");
+  if (!save_floor_model.empty()) obstacles.floorModel().save(save_floor_model);
+  out["columns_with_foot"] = feet;
   return out;
 }
 

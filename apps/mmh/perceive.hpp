@@ -29,8 +29,16 @@ nlohmann::json detectionsJson(const std::vector<perception::Landmark>& landmarks
 /// `mmh perceive`: landmark pipeline on one image file; writes detections.json, annotated.png and
 /// mask.png (the binary mark mask after opening and closing) into out_dir. Throws InputError for a
 /// missing or unreadable image or a bad file.
+/// Also obstacle_mask.png (255 on obstacle pixels) and obstacles.json (one entry per image column:
+/// foot pixel and its floor point in the base frame, or null; the floor model used). The floor
+/// model is learnt from the image's reference area unless `floor_model_file` names a saved one;
+/// `save_floor_model` writes the model used. An empty reference area is an InputError.
 nlohmann::json perceiveImage(const std::string& image_path, const std::string& camera_file,
-                             const std::string& perception_file, const std::string& out_dir);
+                             const std::string& perception_file, const std::string& out_dir,
+                             const std::string& floor_model_file = "",
+                             const std::string& save_floor_model = "");
+
+nlohmann::json floorModelJson(const perception::FloorModel& m);
 
 /// `mmh replay`: the landmark pipeline on every frame of a source: an image folder (replay
 /// camera), a video file or a camera device index (OpenCV VideoCapture). Writes

@@ -75,22 +75,28 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
   j["min_clearance_m"] = m.min_clearance_m;
   j["rings_seen"] = ringsJson(r);
   j["mode_switches"] = modeSwitchesJson(r);
+  j["map"] = {{"frame_id", sc.robot.map.frame_id},
+              {"resolution_m", sc.robot.map.resolution_m},
+              {"occupied_cells", r.map_occupied_cells},
+              {"free_cells", r.map_free_cells},
+              {"X_WO", {{"x", r.X_WO.x}, {"y", r.X_WO.y}, {"yaw", r.X_WO.yaw}}}};
   return j;
 }
 
 std::string trajectoryCsv(const sim::RunResult& r) {
   std::ostringstream os;
   os << "t_s,x_true_m,y_true_m,yaw_true_rad,x_est_m,y_est_m,yaw_est_rad,v_mps,omega_radps,mode,"
-        "lateral_error_m,heading_error_rad,lateral_error_true_m\n";
+        "lateral_error_m,heading_error_rad,lateral_error_true_m,x_odom_m,y_odom_m,yaw_odom_rad\n";
   char line[512];
   for (const sim::RunSample& s : r.samples) {
     const mission::CycleReport& c = s.cycle;
     std::snprintf(line, sizeof(line),
-                  "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s,%s,%.4f\n", s.t_s,
-                  s.X_WB_true.x, s.X_WB_true.y, s.X_WB_true.yaw, s.X_WB_est.x, s.X_WB_est.y,
+                  "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s,%s,%.4f,%.4f,%.4f,%.4f\n",
+                  s.t_s, s.X_WB_true.x, s.X_WB_true.y, s.X_WB_true.yaw, s.X_WB_est.x, s.X_WB_est.y,
                   s.X_WB_est.yaw, c.v_mps, c.omega_radps, mission::toString(c.mode),
                   c.has_reference ? std::to_string(c.d_m).c_str() : "",
-                  c.has_reference ? std::to_string(c.theta_err_rad).c_str() : "", s.d_true_m);
+                  c.has_reference ? std::to_string(c.theta_err_rad).c_str() : "", s.d_true_m,
+                  c.X_OB.x, c.X_OB.y, c.X_OB.yaw);
     os << line;
   }
   return os.str();

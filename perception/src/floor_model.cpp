@@ -159,9 +159,16 @@ int FloorModel::histogram(const cv::Mat& bgr, const cv::Rect& area, const cv::Ma
 }
 
 int FloorModel::learn(const cv::Mat& bgr, const cv::Rect& area, const cv::Mat& exclude, int step,
-                      int min_pixels) {
+                      int min_pixels, const cv::Rect& core) {
   const int n = histogram(bgr, area, exclude, step, scratch_);
   if (n < std::max(1, min_pixels)) return n;
+  const cv::Rect c = core & area;
+  if (c.area() > 0) {
+    if (histogram(bgr, c, exclude, step, scratch_core_) == 0) return 0;  // no surely-free floor
+    core_.swap(scratch_core_);
+  } else {
+    core_.clear();
+  }
   hist_.swap(scratch_);
   extractClasses();
   rebuildTable();
@@ -169,11 +176,18 @@ int FloorModel::learn(const cv::Mat& bgr, const cv::Rect& area, const cv::Mat& e
 }
 
 int FloorModel::adapt(const cv::Mat& bgr, const cv::Rect& area, const cv::Mat& exclude, int step,
-                      int min_pixels) {
-  if (empty()) return learn(bgr, area, exclude, step, min_pixels);
+                      int min_pixels, const cv::Rect& core) {
+  if (empty()) return learn(bgr, area, exclude, step, min_pixels, core);
   const int n = histogram(bgr, area, exclude, step, scratch_);
   if (n < std::max(1, min_pixels) || options_.adapt_rate <= 0.0) return n;
   const auto a = static_cast<float>(options_.adapt_rate);
+  const cv::Rect c = core & area;
+  if (c.area() > 0 && histogram(bgr, c, exclude, step, scratch_core_) > 0) {
+    if (core_.size() != scratch_core_.size()) core_ = scratch_core_;
+    for (std::size_t k = 0; k < core_.size(); ++k) {
+      core_[k] = (1.0f - a) * core_[k] + a * scratch_core_[k];
+    }
+  }
   for (std::size_t k = 0; k < hist_.size(); ++k) hist_[k] = (1.0f - a) * hist_[k] + a * scratch_[k];
   extractClasses();
   rebuildTable();
@@ -200,6 +214,7 @@ void FloorModel::extractClasses() {
     }
   }
   std::vector<FloorClass> found;
+  std::vector<double> core_mass;  // share of the core's pixels in each class, parallel to found
   if (total <= 0.0) {
     classes_.clear();
     return;
@@ -211,9 +226,11 @@ void FloorModel::extractClasses() {
   };
   for (const auto& run : runsOf(achrom, gap, false)) {
     Moments I, S;
+    double in_core = 0.0;
     for (const int ib : run) {
       for (int hb = 0; hb < kHueBins; ++hb) {
         for (int sb = 0; sb < s_split; ++sb) {
+          if (!core_.empty()) in_core += core_[bin(hb, sb, ib)];
           const double w = hist_[bin(hb, sb, ib)];
           if (w <= 0.0) continue;
           I.add((ib + 0.5) / kIntBins, w);
@@ -229,15 +246,18 @@ void FloorModel::extractClasses() {
     c.sat_sigma = S.sigma();
     c.weight = I.w / total;
     found.push_back(c);
+    core_mass.push_back(in_core);
   }
   for (const auto& run : runsOf(chrom, gap, true)) {
     Moments H, I, S;
+    double in_core = 0.0;
     const int first = run.front();
     for (const int hb : run) {
       // Unwrapped hue: bins after the run's first bin, counted on from it.
       const int k = (hb - first + kHueBins) % kHueBins;
       for (int sb = s_split; sb < kSatBins; ++sb) {
         for (int ib = 0; ib < kIntBins; ++ib) {
+          if (!core_.empty()) in_core += core_[bin(hb, sb, ib)];
           const double w = hist_[bin(hb, sb, ib)];
           if (w <= 0.0) continue;
           H.add((first + k + 0.5) * kHueBinDeg, w);
@@ -256,6 +276,14 @@ void FloorModel::extractClasses() {
     c.int_sigma = I.sigma();
     c.weight = H.w / total;
     found.push_back(c);
+    core_mass.push_back(in_core);
+  }
+  if (!core_.empty()) {
+    std::vector<FloorClass> kept;
+    for (std::size_t k = 0; k < found.size(); ++k) {
+      if (core_mass[k] >= options_.min_class_fraction) kept.push_back(found[k]);
+    }
+    found.swap(kept);
   }
   found.erase(
       std::remove_if(found.begin(), found.end(),

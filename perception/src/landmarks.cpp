@@ -23,6 +23,7 @@ LandmarkOptions loadLandmarkOptions(const ConfigNode& node) {
   o.strip_aspect_min = node.number("strip_aspect_min", 1.0, 100.0);
   o.axis_offset_fraction = node.number("axis_offset_fraction", 0.01, 0.5);
   o.reject_border_blobs = node.boolean("reject_border_blobs");
+  o.max_mark_area_m2 = node.number("max_mark_area_m2", 0.0, 100.0);
   return o;
 }
 
@@ -54,15 +55,20 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr,
   }
   std::vector<Landmark> out;
   mark_contours_.clear();
+  // A blob that is no landmark is still part of a mark (never an obstacle) when it covers no more
+  // floor than a mark does; a larger one (an orange box) is an obstacle.
+  const auto keepAsMark = [&](const Blob& b) {
+    if (b.contour.empty()) return;
+    if (!projector.pixelsToGround(b.contour, &floor_polygon_) ||
+        polygonArea(floor_polygon_) > options_.max_mark_area_m2) {
+      mark_contours_.push_back(b.contour);
+    }
+  };
   for (Blob& blob : extractBlobs(mask_, options_.blobs, labels_)) {
     const cv::Rect& r = blob.bbox;
     if (options_.reject_border_blobs &&
         (r.x <= 0 || r.y <= 0 || r.x + r.width >= bgr.cols || r.y + r.height >= bgr.rows)) {
-      // Cut by the border: no landmark (its centre would be biased), but still a mark when what
-      // is left of it has a mark's shape, so never an obstacle.
-      const bool mark_like = blob.holes == options_.ring_holes ||
-                             (blob.holes == 0 && blob.aspect_ratio >= options_.strip_aspect_min);
-      if (mark_like) mark_contours_.push_back(blob.contour);
+      keepAsMark(blob);  // cut by the border: its centre would be biased
       continue;
     }
     Landmark lm;
@@ -71,6 +77,7 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr,
     } else if (blob.holes == 0 && blob.aspect_ratio >= options_.strip_aspect_min) {
       lm.type = LandmarkType::kStrip;
     } else {
+      keepAsMark(blob);
       continue;
     }
     // The centre on the floor: centroid of the outer contour projected onto the floor. Projecting
@@ -95,7 +102,6 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr,
       if (a <= -0.5 * kPi) a += kPi;
       lm.orientation_B_rad = a;
     }
-    mark_contours_.push_back(blob.contour);
     lm.blob = std::move(blob);
     out.push_back(std::move(lm));
   }
@@ -103,22 +109,17 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr,
 }
 
 const cv::Mat& LandmarkDetector::markMask(int margin_px) {
-  marks_.create(mask_.size(), CV_8UC1);
-  marks_.setTo(0);
-  if (mark_contours_.empty()) return marks_;
-  cv::drawContours(marks_, mark_contours_, -1, cv::Scalar(255), cv::FILLED);
+  // Every mark-coloured pixel but those of the large blobs, grown by the margin.
+  mask_.copyTo(scratch_);
+  if (!mark_contours_.empty()) {
+    cv::drawContours(scratch_, mark_contours_, -1, cv::Scalar(0), cv::FILLED);
+  }
   if (margin_px > 0) {
     const cv::Mat k =
         cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * margin_px + 1, 2 * margin_px + 1));
-    const cv::Rect image(0, 0, marks_.cols, marks_.rows);
-    for (const auto& c : mark_contours_) {
-      const cv::Rect roi = (cv::boundingRect(c) + cv::Size(4 * margin_px, 4 * margin_px) -
-                            cv::Point(2 * margin_px, 2 * margin_px)) &
-                           image;
-      cv::Mat grown;
-      cv::dilate(marks_(roi), grown, k);
-      grown.copyTo(marks_(roi));
-    }
+    cv::dilate(scratch_, marks_, k);
+  } else {
+    scratch_.copyTo(marks_);
   }
   return marks_;
 }

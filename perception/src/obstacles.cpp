@@ -14,6 +14,13 @@ cv::Rect ReferenceArea::rect(cv::Size image) const {
          cv::Rect(0, 0, image.width, image.height);
 }
 
+cv::Rect ReferenceArea::core(cv::Size image) const {
+  const cv::Rect r = rect(image);
+  const int u0 = static_cast<int>(std::floor(core_u_min * image.width));
+  const int u1 = static_cast<int>(std::ceil(core_u_max * image.width));
+  return cv::Rect(u0, r.y, std::max(0, u1 - u0), r.height) & r;
+}
+
 ObstacleOptions loadObstacleOptions(const ConfigNode& node) {
   ObstacleOptions o;
   o.floor = loadFloorModelOptions(node.child("floor_model"));
@@ -23,7 +30,11 @@ ObstacleOptions loadObstacleOptions(const ConfigNode& node) {
   const std::vector<double> v = ref.numbers("v", 2, 0.0, 1.0);
   if (u[0] >= u[1]) ref.fail("u", "needs [min, max] with min < max (fractions of the width)");
   if (v[0] >= v[1]) ref.fail("v", "needs [min, max] with min < max (fractions of the height)");
-  o.reference = {u[0], u[1], v[0], v[1]};
+  const std::vector<double> cu = ref.numbers("core_u", 2, 0.0, 1.0);
+  if (cu[0] >= cu[1] || cu[0] < u[0] || cu[1] > u[1]) {
+    ref.fail("core_u", "needs [min, max] with min < max inside u");
+  }
+  o.reference = {u[0], u[1], v[0], v[1], cu[0], cu[1]};
   o.reference_step_px = node.integer("reference_step_px", 1, 64);
   o.min_reference_px = node.integer("min_reference_px", 1, 10000000);
   o.adapt_every_frames = node.integer("adapt_every_frames", 0, 100000);
@@ -40,7 +51,7 @@ ObstacleDetector::ObstacleDetector(const ObstacleOptions& options)
 
 int ObstacleDetector::learnFloor(const cv::Mat& bgr, const cv::Mat& marks) {
   return model_.learn(bgr, options_.reference.rect(bgr.size()), marks, options_.reference_step_px,
-                      options_.min_reference_px);
+                      options_.min_reference_px, options_.reference.core(bgr.size()));
 }
 
 void ObstacleDetector::segment(const cv::Mat& bgr, const cv::Mat& marks) {
@@ -99,7 +110,8 @@ void ObstacleDetector::maintainModel(const cv::Mat& bgr, const cv::Mat& marks) {
     exclude_.copyTo(full(ref));
     exclude_ = full;
   }
-  model_.adapt(bgr, ref, exclude_, options_.reference_step_px, options_.min_reference_px);
+  model_.adapt(bgr, ref, exclude_, options_.reference_step_px, options_.min_reference_px,
+               options_.reference.core(bgr.size()));
 }
 
 void ObstacleDetector::rejectSilhouettes(const GroundProjector& projector) {

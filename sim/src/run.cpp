@@ -60,6 +60,9 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
     res.samples.push_back(s);
     res.frames = loop.framesGrabbed();
     if (options.on_cycle) options.on_cycle(s, res);
+    if (options.map_every > 0 && options.on_map && cycles % options.map_every == 0) {
+      options.on_map(cycles, loop);
+    }
     if (loop.finished()) break;
     sim.step(dt);
     if (cycles % kClearanceEvery == 0) observer.recordClearance(sim.clearance());
@@ -78,6 +81,11 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   res.frames_failed = loop.framesFailed();
   res.scores = observer.finish(res.final_pose);
   collectMemory(loop, sim.X_WO(), &res);
+  res.X_WO = sim.X_WO();
+  const mapping::CellCounts cells = mapping::countCells(loop.map().slice());
+  res.map_occupied_cells = cells.occupied;
+  res.map_free_cells = cells.free;
+  if (options.on_finish) options.on_finish(loop);
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
 }

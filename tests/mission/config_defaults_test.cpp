@@ -69,6 +69,8 @@ TEST(ConfigDefaults, PerceptionStructsMatchPerceptionYaml) {
   EXPECT_DOUBLE_EQ(oy.reference.u_max, od.reference.u_max);
   EXPECT_DOUBLE_EQ(oy.reference.v_min, od.reference.v_min);
   EXPECT_DOUBLE_EQ(oy.reference.v_max, od.reference.v_max);
+  EXPECT_DOUBLE_EQ(oy.reference.core_u_min, od.reference.core_u_min);
+  EXPECT_DOUBLE_EQ(oy.reference.core_u_max, od.reference.core_u_max);
   EXPECT_EQ(oy.reference_step_px, od.reference_step_px);
   EXPECT_EQ(oy.min_reference_px, od.min_reference_px);
   EXPECT_EQ(oy.adapt_every_frames, od.adapt_every_frames);

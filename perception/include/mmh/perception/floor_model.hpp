@@ -52,12 +52,16 @@ class FloorModel {
 
   /// Replaces the model by the histogram of the pixels of `bgr` (CV_8UC3) inside `area` where
   /// `exclude` (CV_8U, same size, or empty) is zero, every `step`-th pixel each way. Returns the
-  /// number of pixels used; with fewer than `min_pixels` the model is left unchanged.
+  /// number of pixels used; with fewer than `min_pixels` the model is left unchanged. With a
+  /// `core` (a part of the area that is surely floor, such as the robot's own lane), a peak is a
+  /// floor class only when it also holds min_class_fraction of the core's pixels: an object at the
+  /// side of the area is not learnt as floor, while the area's width still spans the floor's
+  /// light fall-off across the image.
   int learn(const cv::Mat& bgr, const cv::Rect& area, const cv::Mat& exclude, int step = 1,
-            int min_pixels = 200);
+            int min_pixels = 200, const cv::Rect& core = cv::Rect());
   /// Blends the histogram of the same pixels into the model with weight adapt_rate.
   int adapt(const cv::Mat& bgr, const cv::Rect& area, const cv::Mat& exclude, int step = 1,
-            int min_pixels = 200);
+            int min_pixels = 200, const cv::Rect& core = cv::Rect());
 
   bool empty() const { return classes_.empty(); }
   const std::vector<FloorClass>& classes() const { return classes_; }
@@ -87,7 +91,8 @@ class FloorModel {
 
   FloorModelOptions options_;
   std::vector<float> hist_;  ///< kHueBins * kSatBins * kIntBins, normalised to sum 1
-  std::vector<float> scratch_;
+  std::vector<float> core_;  ///< the same for the core of the area (empty: no core)
+  std::vector<float> scratch_, scratch_core_;
   std::vector<FloorClass> classes_;
   std::vector<uint8_t> table_;
 };

@@ -22,6 +22,10 @@ struct LandmarkOptions {
   double strip_aspect_min = 2.5;       ///< strip: elongated, no hole
   double axis_offset_fraction = 0.25;  ///< §III.B offset along the axis, x the blob's length
   bool reject_border_blobs = true;     ///< a blob cut by the image border has a biased CoG
+  /// A mark-coloured blob that is no landmark (cut by the border, or of another shape) but covers
+  /// at most this much floor is still part of a mark, so never an obstacle; larger ones (an orange
+  /// box) are obstacles.
+  double max_mark_area_m2 = 0.2;
 };
 
 LandmarkOptions loadLandmarkOptions(const ConfigNode& node);
@@ -63,14 +67,16 @@ class LandmarkDetector {
   const cv::Mat& mask() const { return mask_; }
   /// The weighted-average-filtered frame of the last detect() call.
   const cv::Mat& filtered() const { return filtered_; }
-  /// 255 on the pixels of the last detect()'s marks, grown by margin_px: the accepted landmarks
-  /// and the mark-shaped blobs cut by the image border. These pixels are never obstacles.
+  /// 255 on the pixels of the last detect()'s marks, grown by margin_px: every mark-coloured pixel
+  /// except those of blobs that cover more floor than max_mark_area_m2 (or reach above the
+  /// horizon). These pixels are never obstacles.
   const cv::Mat& markMask(int margin_px);
 
  private:
   LandmarkOptions options_;
   cv::Mat kernel_, filtered_, mask_, scratch_, labels_, marks_;
-  std::vector<std::vector<cv::Point>> mark_contours_;  ///< outlines of the marks of the last frame
+  /// Outlines of the last frame's mark-coloured blobs too large to be marks (obstacles).
+  std::vector<std::vector<cv::Point>> mark_contours_;
   std::vector<Eigen::Vector2d> floor_polygon_;
 };
 

@@ -16,7 +16,10 @@ namespace mmh::perception {
 struct ReferenceArea {
   double u_min = 0.05, u_max = 0.95;
   double v_min = 0.80, v_max = 1.00;
+  /// The lane the robot drives onto, within the area: a floor class must show there too.
+  double core_u_min = 0.30, core_u_max = 0.70;
   cv::Rect rect(cv::Size image) const;
+  cv::Rect core(cv::Size image) const;
 };
 
 struct ObstacleOptions {

@@ -38,6 +38,8 @@ struct RunResult {
   int marks_seen = 0;  ///< distinct marks remembered (strips and rings)
   Scores scores;
   Pose2 final_pose;
+  Pose2 X_WO;  ///< where the odometry frame (the map's frame) lies in W
+  long map_occupied_cells = 0, map_free_cells = 0;  ///< the obstacle map's slice at the end
   std::vector<mission::ModeSwitch> mode_switches;
   std::vector<RingSeen> rings;
   std::vector<Eigen::Vector2d> strips_W;  ///< remembered strip centres, placed in W by X_WO
@@ -50,6 +52,11 @@ struct RunOptions {
   /// Every N-th frame is handed to on_frame (0: never).
   int frame_every = 0;
   std::function<void(int, const cv::Mat&)> on_frame;
+  /// Every N-th control cycle the loop is handed to on_map (0: never), e.g. to dump its map.
+  int map_every = 0;
+  std::function<void(int, const mission::RobotLoop&)> on_map;
+  /// Called once when the run ends, with the loop as it finished (the final map).
+  std::function<void(const mission::RobotLoop&)> on_finish;
 };
 
 /// Runs the scenario in the simulator: builds the simulator, hands its drivers to the robot loop,
