@@ -8,6 +8,7 @@
 #include <pcl/point_types.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -98,8 +99,6 @@ struct ObstacleMap::Impl {
   double inv_res;
   // One frame's cells: 0 untouched, 1 free, 2 occupied, over the frame's bounding box.
   std::vector<uint8_t> scratch;
-  std::vector<octomap::OcTreeKey> changed;
-  std::vector<uint64_t> parents;
 
   explicit Impl(const ObstacleMapOptions& o) : tree(o.resolution_m), inv_res(1.0 / o.resolution_m) {
     tree.setProbHit(o.prob_hit);
@@ -110,28 +109,67 @@ struct ObstacleMap::Impl {
   }
   int index(double x) const { return static_cast<int>(std::floor(x * inv_res)); }
 
-  /// Brings the inner nodes above the changed leaves up to date, deepest first, each once.
-  void updateInner() {
-    const unsigned depth = tree.getTreeDepth();
-    for (unsigned d = depth - 1; d >= 1; --d) {
-      const unsigned shift = depth - d;
-      parents.clear();
-      for (const auto& k : changed) {
-        parents.push_back((static_cast<uint64_t>(k[0] >> shift) << 32) |
-                          (static_cast<uint64_t>(k[1] >> shift) << 16) | (k[2] >> shift));
+  // The path from the root to the last leaf visited: consecutive cells share most of it.
+  static constexpr int kDepth = 16;
+  std::array<octomap::OcTreeNode*, kDepth + 1> path{};
+  std::array<uint64_t, kDepth + 1> prefix{};
+  int path_valid = 0;
+  // The inner nodes above this frame's leaves, per depth.
+  std::array<std::vector<octomap::OcTreeNode*>, kDepth> touched;
+
+  static uint64_t prefixOf(const octomap::OcTreeKey& k, int d) {
+    const int s = kDepth - d;
+    return (static_cast<uint64_t>(k[0] >> s) << 32) | (static_cast<uint64_t>(k[1] >> s) << 16) |
+           static_cast<uint64_t>(k[2] >> s);
+  }
+
+  /// The leaf of `key`, created (or expanded from a pruned node) as needed, descending from the
+  /// deepest node the last call shares with it; its ancestors are noted for updateInner().
+  octomap::OcTreeNode* leaf(const octomap::OcTreeKey& key) {
+    if (!tree.getRoot()) {
+      tree.updateNode(key, 0.0f, true);  // creates the root and the path, log-odds unchanged
+      path_valid = 0;
+    }
+    if (path[0] != tree.getRoot()) path_valid = 0;
+    path[0] = tree.getRoot();
+    int d = 0;
+    while (d < path_valid && prefix[static_cast<std::size_t>(d + 1)] == prefixOf(key, d + 1)) ++d;
+    octomap::OcTreeNode* node = path[static_cast<std::size_t>(d)];
+    bool created = false;
+    for (; d < kDepth; ++d) {
+      const unsigned pos = octomap::computeChildIdx(key, kDepth - 1 - d);
+      if (!tree.nodeChildExists(node, pos)) {
+        if (!created && !tree.nodeHasChildren(node)) {
+          tree.expandNode(node);  // a pruned node: its children take its value
+        } else {
+          tree.createNodeChild(node, pos);
+          created = true;
+        }
       }
-      std::sort(parents.begin(), parents.end());
-      parents.erase(std::unique(parents.begin(), parents.end()), parents.end());
-      for (const uint64_t p : parents) {
-        const octomap::OcTreeKey key(static_cast<uint16_t>(((p >> 32) & 0xffff) << shift),
-                                     static_cast<uint16_t>(((p >> 16) & 0xffff) << shift),
-                                     static_cast<uint16_t>((p & 0xffff) << shift));
-        octomap::OcTreeNode* n = tree.search(key, d);
-        if (n && tree.nodeHasChildren(n)) n->updateOccupancyChildren();
+      node = tree.getNodeChild(node, pos);
+      path[static_cast<std::size_t>(d + 1)] = node;
+      prefix[static_cast<std::size_t>(d + 1)] = prefixOf(key, d + 1);
+    }
+    path_valid = kDepth;
+    for (int k = 0; k < kDepth; ++k) {
+      auto& t = touched[static_cast<std::size_t>(k)];
+      if (t.empty() || t.back() != path[static_cast<std::size_t>(k)]) {
+        t.push_back(path[static_cast<std::size_t>(k)]);
       }
     }
-    if (octomap::OcTreeNode* root = tree.getRoot(); root && tree.nodeHasChildren(root)) {
-      root->updateOccupancyChildren();
+    return node;
+  }
+
+  /// Brings the inner nodes above the changed leaves up to date, deepest first, each once.
+  void updateInner() {
+    for (int d = kDepth - 1; d >= 0; --d) {
+      auto& t = touched[static_cast<std::size_t>(d)];
+      std::sort(t.begin(), t.end());
+      t.erase(std::unique(t.begin(), t.end()), t.end());
+      for (octomap::OcTreeNode* n : t) {
+        if (tree.nodeHasChildren(n)) n->updateOccupancyChildren();
+      }
+      t.clear();
     }
   }
 };
@@ -154,22 +192,38 @@ void ObstacleMap::insertFloorRays(const std::vector<FloorRay>& rays) {
       j1 = std::max(j1, m.index(p.y()));
     }
   }
-  const int lim = kKeyOffset - 1;
-  i0 = std::max(i0, -lim);
-  j0 = std::max(j0, -lim);
-  i1 = std::min(i1, lim);
-  j1 = std::min(j1, lim);
-  if (i0 > i1 || j0 > j1) return;
+  // Rays that leave the tree's extent (+-1.6 km at 5 cm) are dropped.
+  const int lim = kKeyOffset - 2;
+  if (i0 < -lim || j0 < -lim || i1 > lim || j1 > lim) {
+    std::vector<FloorRay> inside;
+    for (const FloorRay& r : rays) {
+      bool ok = true;
+      for (const Eigen::Vector2d& p : {r.from_O, r.to_O}) {
+        ok = ok && std::abs(m.index(p.x())) <= lim && std::abs(m.index(p.y())) <= lim;
+      }
+      if (ok) inside.push_back(r);
+    }
+    if (inside.size() == rays.size()) return;  // (cannot happen: the bounds said otherwise)
+    insertFloorRays(inside);
+    return;
+  }
+  // One cell of padding: a traversal that rounding ends one cell off stays inside.
+  --i0;
+  --j0;
+  ++i1;
+  ++j1;
   const int w = i1 - i0 + 1, h = j1 - j0 + 1;
   m.scratch.assign(static_cast<std::size_t>(w) * h, 0);
   const auto cell = [&](int i, int j) -> uint8_t& {
     return m.scratch[static_cast<std::size_t>(j - j0) * w + (i - i0)];
   };
+  constexpr uint8_t kFree = 1, kHit = 2;
   const double r = options_.resolution_m;
   for (const FloorRay& ray : rays) {
-    // Amanatides-Woo traversal of the cells the segment from -> to crosses, both ends included.
+    // Amanatides-Woo traversal of the cells the segment from -> to crosses, both ends included:
+    // |di| + |dj| steps, each to the neighbour whose boundary the segment meets first.
     const Eigen::Vector2d a = ray.from_O, b = ray.to_O, d = b - a;
-    int i = m.index(a.x()), j = m.index(a.y());
+    const int i = m.index(a.x()), j = m.index(a.y());
     const int ie = m.index(b.x()), je = m.index(b.y());
     const int si = d.x() > 0 ? 1 : (d.x() < 0 ? -1 : 0);
     const int sj = d.y() > 0 ? 1 : (d.y() < 0 ? -1 : 0);
@@ -177,31 +231,33 @@ void ObstacleMap::insertFloorRays(const std::vector<FloorRay>& rays) {
     double tx = si ? ((i + (si > 0)) * r - a.x()) / d.x() : inf;
     double ty = sj ? ((j + (sj > 0)) * r - a.y()) / d.y() : inf;
     const double dtx = si ? r / std::abs(d.x()) : inf, dty = sj ? r / std::abs(d.y()) : inf;
-    const int max_steps = std::abs(ie - i) + std::abs(je - j) + 2;
-    for (int step = 0; step < max_steps; ++step) {
-      if (i >= i0 && i <= i1 && j >= j0 && j <= j1 && cell(i, j) == 0) cell(i, j) = 1;
-      if (i == ie && j == je) break;
+    uint8_t* p = &cell(i, j);
+    const std::ptrdiff_t step_i = si, step_j = static_cast<std::ptrdiff_t>(sj) * w;
+    const int n = std::abs(ie - i) + std::abs(je - j);
+    *p |= kFree;
+    for (int k = 0; k < n; ++k) {
       if (tx < ty) {
-        if (tx > 1.0) break;
-        i += si;
+        p += step_i;
         tx += dtx;
       } else {
-        if (ty > 1.0) break;
-        j += sj;
+        p += step_j;
         ty += dty;
       }
+      *p |= kFree;
     }
-    if (ray.hit && ie >= i0 && ie <= i1 && je >= j0 && je <= j1) cell(ie, je) = 2;
+    if (ray.hit) cell(ie, je) |= kHit;
   }
-  m.changed.clear();
+  const float hit = m.tree.getProbHitLog(), miss = m.tree.getProbMissLog();
   for (int j = j0; j <= j1; ++j) {
     for (int i = i0; i <= i1; ++i) {
       const uint8_t s = cell(i, j);
       if (s == 0) continue;
+      const bool occupied = (s & kHit) != 0;
       const octomap::OcTreeKey key(static_cast<uint16_t>(i + kKeyOffset),
                                    static_cast<uint16_t>(j + kKeyOffset), m.z_key);
-      m.tree.updateNode(key, s == 2, true);  // lazy: inner nodes follow below, once each
-      m.changed.push_back(key);
+      // As OccupancyOcTreeBase::updateNode: the log-odds update with clamping; inner nodes
+      // follow below, once each.
+      m.tree.updateNodeLogOdds(m.leaf(key), occupied ? hit : miss);
     }
   }
   m.updateInner();

@@ -13,7 +13,10 @@ namespace mmh::perception {
 
 namespace {
 
-constexpr int kCells = 64 * 64 * 64;  // RGB quantised to 6 bits per channel
+constexpr int kCells = FloorModel::kTableCells;
+constexpr int kB = FloorModel::kTableBits;
+constexpr int kMaskB = (1 << kB) - 1;
+constexpr double kStep = 256.0 / (1 << kB);
 constexpr int kBins = FloorModel::kHueBins * FloorModel::kSatBins * FloorModel::kIntBins;
 constexpr double kHueBinDeg = 360.0 / FloorModel::kHueBins;
 
@@ -24,8 +27,9 @@ struct CellHsi {
   std::vector<uint16_t> bin;
   CellHsi() : h(kCells), s(kCells), i(kCells), bin(kCells) {
     for (int c = 0; c < kCells; ++c) {
-      const double r = ((c >> 12) & 63) * 4 + 1.5, g = ((c >> 6) & 63) * 4 + 1.5,
-                   b = (c & 63) * 4 + 1.5;
+      const double r = ((c >> (2 * kB)) & kMaskB) * kStep + 0.5 * (kStep - 1),
+                   g = ((c >> kB) & kMaskB) * kStep + 0.5 * (kStep - 1),
+                   b = (c & kMaskB) * kStep + 0.5 * (kStep - 1);
       const Hsi p = rgbToHsi(r, g, b);
       h[c] = static_cast<float>(p.h_deg);
       s[c] = static_cast<float>(p.s);
@@ -45,9 +49,7 @@ const CellHsi& cellHsi() {
   return table;
 }
 
-inline int cellOf(const uint8_t* bgr) {
-  return ((bgr[2] >> 2) << 12) | ((bgr[1] >> 2) << 6) | (bgr[0] >> 2);
-}
+inline unsigned cellOf(const uint8_t* bgr) { return FloorModel::cellOf(bgr); }
 
 double hueDistance(double a_deg, double b_deg) {
   const double d = std::fmod(std::abs(a_deg - b_deg), 360.0);

@@ -57,27 +57,31 @@ int ObstacleDetector::learnFloor(const cv::Mat& bgr, const cv::Mat& marks) {
 void ObstacleDetector::segment(const cv::Mat& bgr, const cv::Mat& marks) {
   const int W = bgr.cols, H = bgr.rows;
   mask_.create(bgr.size(), CV_8UC1);
+  CV_Assert(H < 32000);
   run_.assign(static_cast<std::size_t>(W), 0);
-  foot_.assign(static_cast<std::size_t>(W), -1);
+  foot_row_.assign(static_cast<std::size_t>(W), -1);
   const uint8_t* table = model_.table();
   const int min_run = std::max(1, options_.min_run_px);
   // Bottom-up, so that each column's first run of min_run obstacle pixels starts at its foot.
+  static const uint8_t kNoMarks[1] = {0};
   for (int v = H - 1; v >= 0; --v) {
     const uint8_t* px = bgr.ptr<uint8_t>(v);
-    const uint8_t* mk = marks.empty() ? nullptr : marks.ptr<uint8_t>(v);
+    const uint8_t* mk = marks.empty() ? kNoMarks : marks.ptr<uint8_t>(v);
+    const int mk_step = marks.empty() ? 0 : 1;
     uint8_t* out = mask_.ptr<uint8_t>(v);
-    int* run = run_.data();
-    int* foot = foot_.data();
+    int16_t* run = run_.data();
+    int16_t* foot = foot_row_.data();
+    const auto at = static_cast<int16_t>(v + min_run - 1);
+    const auto min_run16 = static_cast<int16_t>(std::min(min_run, 32000));
     for (int u = 0; u < W; ++u) {
-      const uint8_t* p = px + 3 * u;
-      const unsigned cell = (static_cast<unsigned>(p[2] >> 2) << 12) |
-                            (static_cast<unsigned>(p[1] >> 2) << 6) | (p[0] >> 2);
-      const bool obstacle = table[cell] == 0 && !(mk && mk[u]);
+      const bool obstacle = (table[FloorModel::cellOf(px + 3 * u)] | mk[u * mk_step]) == 0;
       out[u] = obstacle ? 255 : 0;
-      run[u] = obstacle ? run[u] + 1 : 0;
-      if (run[u] == min_run && foot[u] < 0) foot[u] = v + min_run - 1;
+      const auto r = static_cast<int16_t>(obstacle ? run[u] + 1 : 0);
+      run[u] = std::min(r, min_run16);
+      foot[u] = (r == min_run16 && foot[u] < 0) ? at : foot[u];
     }
   }
+  foot_.assign(foot_row_.begin(), foot_row_.end());
 }
 
 void ObstacleDetector::maintainModel(const cv::Mat& bgr, const cv::Mat& marks) {

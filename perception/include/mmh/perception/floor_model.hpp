@@ -41,7 +41,7 @@ struct FloorModelOptions {
 /// The paper's HSI background model of the floor: a histogram of floor colour addressed by H, S
 /// and I bins, learnt from an image area known to be free; its peaks become floor classes, each a
 /// Gaussian per channel. The floor mask of a pixel is the AND of its binary hue, saturation and
-/// intensity tests against some class. The decision is tabulated over RGB quantised to 6 bits per
+/// intensity tests against some class. The decision is tabulated over RGB quantised to 5 bits per
 /// channel (the table is rebuilt when the classes change), so classifying a pixel is one lookup.
 class FloorModel {
  public:
@@ -68,12 +68,18 @@ class FloorModel {
   const FloorModelOptions& options() const { return options_; }
   /// The class test on exact HSI values.
   bool isFloor(const Hsi& p) const;
-  /// 64^3 bytes indexed by ((R >> 2) << 12) | ((G >> 2) << 6) | (B >> 2): 1 floor, 0 not.
-  const uint8_t* table() const { return table_.data(); }
-  bool isFloorBgr(const uint8_t* bgr) const {
-    return table_[(static_cast<unsigned>(bgr[2] >> 2) << 12) |
-                  (static_cast<unsigned>(bgr[1] >> 2) << 6) | (bgr[0] >> 2)] != 0;
+  /// The decision table's RGB quantisation: kTableBits per channel.
+  static constexpr int kTableBits = 5;
+  static constexpr int kTableCells = 1 << (3 * kTableBits);
+  /// The table cell of a BGR pixel.
+  static unsigned cellOf(const uint8_t* bgr) {
+    constexpr int s = 8 - kTableBits;
+    return (static_cast<unsigned>(bgr[2] >> s) << (2 * kTableBits)) |
+           (static_cast<unsigned>(bgr[1] >> s) << kTableBits) | static_cast<unsigned>(bgr[0] >> s);
   }
+  /// kTableCells bytes indexed by cellOf(): 1 floor, 0 not.
+  const uint8_t* table() const { return table_.data(); }
+  bool isFloorBgr(const uint8_t* bgr) const { return table_[cellOf(bgr)] != 0; }
 
   /// Saves the classes as YAML (version, options, classes); atomic. InputError on failure.
   void save(const std::string& path) const;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -94,7 +95,8 @@ class ObstacleDetector {
   ObstacleOptions options_;
   FloorModel model_;
   cv::Mat mask_, exclude_;
-  std::vector<int> run_, foot_, silhouette_;
+  std::vector<int16_t> run_, foot_row_;  ///< per column, while segmenting (rows fit 16 bits)
+  std::vector<int> foot_, silhouette_;
   std::vector<ColumnFoot> columns_;
   std::vector<cv::Point2d> px_;
   std::vector<std::optional<Eigen::Vector2d>> ground_;
