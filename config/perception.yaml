@@ -27,13 +27,15 @@ obstacles:
     min_class_fraction: 0.03  # smaller histogram peaks are not floor classes
     max_classes: 4
     adapt_rate: 0.2           # weight of a new frame's histogram when the model adapts
+    light_tolerance: 0.05     # the intensity band grows by this share of the mean (vignetting, exposure)
   # The floor just ahead, as fractions of the image; a floor class must also show in the core
   # (the lane the robot drives onto), so that an object beside the lane is never learnt.
   reference_area: {u: [0.05, 0.95], v: [0.80, 1.00], core_u: [0.30, 0.70]}
   reference_step_px: 2
   min_reference_px: 300
   adapt_every_frames: 15
-  relearn_below: 0.5          # floor share of the reference area under which the model is relearnt
+  relearn_below: 0.5          # floor share of the lane under which the model is relearnt
+  adapt_below: 0.98           # floor share of the lane under which the model adapts at once
   min_run_px: 4               # a foot is the lowest pixel of a vertical obstacle run this long
   mark_margin_px: 2           # marks grown by this much are never obstacles
   max_range_m: 4.0            # feet and free floor farther from the camera are not used

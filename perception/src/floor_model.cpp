@@ -116,6 +116,8 @@ std::string FloorModelOptions::validate() const {
   }
   if (max_classes < 1) return "max_classes must be >= 1";
   if (!(adapt_rate >= 0.0 && adapt_rate <= 1.0)) return "adapt_rate must be in [0, 1]";
+  if (!(light_tolerance >= 0.0 && light_tolerance < 1.0))
+    return "light_tolerance must be in [0, 1)";
   return {};
 }
 
@@ -129,6 +131,7 @@ FloorModelOptions loadFloorModelOptions(const ConfigNode& node) {
   o.min_class_fraction = node.number("min_class_fraction", 0.001, 0.999);
   o.max_classes = node.integer("max_classes", 1, 16);
   o.adapt_rate = node.number("adapt_rate", 0.0, 1.0);
+  o.light_tolerance = node.number("light_tolerance", 0.0, 0.999);
   return o;
 }
 
@@ -303,7 +306,8 @@ bool FloorModel::isFloor(const Hsi& p) const {
   const double k = options_.k_sigma;
   for (const FloorClass& c : classes_) {
     const double ts = k * std::max(c.sat_sigma, options_.min_sigma_sat);
-    const double ti = k * std::max(c.int_sigma, options_.min_sigma_int);
+    const double ti =
+        k * std::max(c.int_sigma, options_.min_sigma_int) + options_.light_tolerance * c.int_mean;
     if (std::abs(p.s - c.sat_mean) > ts || std::abs(p.i - c.int_mean) > ti) continue;
     if (c.chromatic) {
       if (p.s < options_.chroma_sat_min) continue;  // no valid hue
@@ -324,7 +328,8 @@ void FloorModel::rebuildTable() {
     // The AND of the class's binary hue, saturation and intensity tests, for every RGB cell.
     const float sm = static_cast<float>(c.sat_mean), im = static_cast<float>(c.int_mean);
     const float ts = k * static_cast<float>(std::max(c.sat_sigma, options_.min_sigma_sat));
-    const float ti = k * static_cast<float>(std::max(c.int_sigma, options_.min_sigma_int));
+    const float ti = k * static_cast<float>(std::max(c.int_sigma, options_.min_sigma_int)) +
+                     static_cast<float>(options_.light_tolerance * c.int_mean);
     const float* S = t.s.data();
     const float* I = t.i.data();
     const float* H = t.h.data();
@@ -408,6 +413,7 @@ void FloorModel::save(const std::string& path) const {
      << "  min_class_fraction: " << options_.min_class_fraction << "\n"
      << "  max_classes: " << options_.max_classes << "\n"
      << "  adapt_rate: " << options_.adapt_rate << "\n"
+     << "  light_tolerance: " << options_.light_tolerance << "\n"
      << "classes:\n";
   for (const FloorClass& c : classes_) {
     os << "  - {chromatic: " << (c.chromatic ? "true" : "false")

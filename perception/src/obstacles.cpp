@@ -39,6 +39,7 @@ ObstacleOptions loadObstacleOptions(const ConfigNode& node) {
   o.min_reference_px = node.integer("min_reference_px", 1, 10000000);
   o.adapt_every_frames = node.integer("adapt_every_frames", 0, 100000);
   o.relearn_below = node.number("relearn_below", 0.0, 1.0);
+  o.adapt_below = node.number("adapt_below", 0.0, 1.0);
   o.min_run_px = node.integer("min_run_px", 1, 1000);
   o.mark_margin_px = node.integer("mark_margin_px", 0, 50);
   o.max_range_m = node.number("max_range_m", 0.1, 100.0);
@@ -86,11 +87,13 @@ void ObstacleDetector::segment(const cv::Mat& bgr, const cv::Mat& marks) {
 
 void ObstacleDetector::maintainModel(const cv::Mat& bgr, const cv::Mat& marks) {
   const cv::Rect ref = options_.reference.rect(bgr.size());
+  const cv::Rect core = options_.reference.core(bgr.size());
+  // How much of the lane just ahead (surely floor) the model calls floor.
   int floor = 0, total = 0;
-  for (int v = ref.y; v < ref.y + ref.height; v += options_.reference_step_px) {
+  for (int v = core.y; v < core.y + core.height; v += options_.reference_step_px) {
     const uint8_t* m = mask_.ptr<uint8_t>(v);
     const uint8_t* mk = marks.empty() ? nullptr : marks.ptr<uint8_t>(v);
-    for (int u = ref.x; u < ref.x + ref.width; u += options_.reference_step_px) {
+    for (int u = core.x; u < core.x + core.width; u += options_.reference_step_px) {
       if (mk && mk[u]) continue;
       ++total;
       floor += m[u] == 0;
@@ -103,19 +106,16 @@ void ObstacleDetector::maintainModel(const cv::Mat& bgr, const cv::Mat& marks) {
     learnFloor(bgr, marks);
     return;
   }
-  if (options_.adapt_every_frames <= 0 || frames_ % options_.adapt_every_frames != 0) return;
-  // Adapt to what the model calls floor there, so that an obstacle entering the area is not
-  // learnt as floor.
-  if (marks.empty()) {
-    exclude_ = mask_;
-  } else {
-    cv::bitwise_or(mask_(ref), marks(ref), exclude_);
-    cv::Mat full = cv::Mat::zeros(bgr.size(), CV_8UC1);
-    exclude_.copyTo(full(ref));
-    exclude_ = full;
-  }
-  model_.adapt(bgr, ref, exclude_, options_.reference_step_px, options_.min_reference_px,
-               options_.reference.core(bgr.size()));
+  const bool drifting = total > 0 && reference_floor_share_ < options_.adapt_below;
+  const bool due = options_.adapt_every_frames > 0 && frames_ % options_.adapt_every_frames == 0;
+  if (!drifting && !due) return;
+  // Adapt to the lane as it looks now (the camera's exposure follows the scene), and beside it
+  // only to what the model calls floor, so that an obstacle there is not learnt as floor.
+  exclude_ = cv::Mat::zeros(bgr.size(), CV_8UC1);
+  mask_(ref).copyTo(exclude_(ref));
+  exclude_(core).setTo(0);
+  if (!marks.empty()) cv::bitwise_or(exclude_(ref), marks(ref), exclude_(ref));
+  model_.adapt(bgr, ref, exclude_, options_.reference_step_px, options_.min_reference_px, core);
 }
 
 void ObstacleDetector::rejectSilhouettes(const GroundProjector& projector) {

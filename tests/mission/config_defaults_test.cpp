@@ -65,6 +65,7 @@ TEST(ConfigDefaults, PerceptionStructsMatchPerceptionYaml) {
   EXPECT_DOUBLE_EQ(oy.floor.min_class_fraction, od.floor.min_class_fraction);
   EXPECT_EQ(oy.floor.max_classes, od.floor.max_classes);
   EXPECT_DOUBLE_EQ(oy.floor.adapt_rate, od.floor.adapt_rate);
+  EXPECT_DOUBLE_EQ(oy.floor.light_tolerance, od.floor.light_tolerance);
   EXPECT_DOUBLE_EQ(oy.reference.u_min, od.reference.u_min);
   EXPECT_DOUBLE_EQ(oy.reference.u_max, od.reference.u_max);
   EXPECT_DOUBLE_EQ(oy.reference.v_min, od.reference.v_min);
@@ -75,6 +76,7 @@ TEST(ConfigDefaults, PerceptionStructsMatchPerceptionYaml) {
   EXPECT_EQ(oy.min_reference_px, od.min_reference_px);
   EXPECT_EQ(oy.adapt_every_frames, od.adapt_every_frames);
   EXPECT_DOUBLE_EQ(oy.relearn_below, od.relearn_below);
+  EXPECT_DOUBLE_EQ(oy.adapt_below, od.adapt_below);
   EXPECT_EQ(oy.min_run_px, od.min_run_px);
   EXPECT_EQ(oy.mark_margin_px, od.mark_margin_px);
   EXPECT_DOUBLE_EQ(oy.max_range_m, od.max_range_m);

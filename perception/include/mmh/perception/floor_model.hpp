@@ -33,6 +33,10 @@ struct FloorModelOptions {
   int max_classes = 4;
   /// Weight of a new frame's histogram when the model adapts (0: never adapts).
   double adapt_rate = 0.2;
+  /// The floor's light varies across the image and between adaptations (vignetting, lamps, the
+  /// camera's exposure following the scene): the intensity band is widened by this share of the
+  /// class's mean intensity on each side.
+  double light_tolerance = 0.05;
 
   /// Empty when valid, else what is wrong.
   std::string validate() const;

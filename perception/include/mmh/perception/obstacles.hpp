@@ -32,6 +32,9 @@ struct ObstacleOptions {
   /// When less than this share of the reference area is floor under the model (the hall's light
   /// changed), the model is learnt again from scratch.
   double relearn_below = 0.5;
+  /// When less than this share of the lane is floor (the exposure drifts), the model adapts at
+  /// once instead of waiting for its turn.
+  double adapt_below = 0.98;
   int min_run_px = 4;        ///< a foot is the lowest pixel of a vertical obstacle run this long
   int mark_margin_px = 2;    ///< marks grown by this much are never obstacles (edge pixels)
   double max_range_m = 4.0;  ///< feet and free floor farther from the camera are not used

@@ -1,0 +1,113 @@
+// The obstacle map after a run past obstacles, judged by the simulator's ground truth: the solids'
+// footprints (in W, placed into the map's frame O by the simulator's X_WO).
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdio>
+
+#include "mmh/mapping/obstacle_map.hpp"
+#include "mmh/sim/run.hpp"
+#include "mmh/sim/scenario.hpp"
+
+namespace mmh::sim {
+namespace {
+
+/// Distance from p to the footprint of s (0 inside), floor plane, W.
+double toFootprint(const Solid& s, const Eigen::Vector2d& p_W) {
+  const Eigen::Vector2d q = s.X_WS.inverse().apply(p_W);
+  if (s.shape == Solid::Shape::kCylinder) return std::max(0.0, q.norm() - s.radius_m);
+  const double dx = std::abs(q.x()) - 0.5 * s.size_m.x(), dy = std::abs(q.y()) - 0.5 * s.size_m.y();
+  return std::hypot(std::max(dx, 0.0), std::max(dy, 0.0));
+}
+
+/// Points every 1 cm along the footprint's outline whose outward normal faces the path (y = 0):
+/// the side the camera saw.
+std::vector<Eigen::Vector2d> seenOutline(const Solid& s) {
+  std::vector<Eigen::Vector2d> out;
+  const auto keep = [&](const Eigen::Vector2d& p, const Eigen::Vector2d& n) {
+    if (n.dot(Eigen::Vector2d(p.x(), 0.0) - p) > 0.3 * std::abs(p.y())) out.push_back(p);
+  };
+  if (s.shape == Solid::Shape::kCylinder) {
+    for (int k = 0; k < 628; ++k) {
+      const double a = k / 100.0;
+      const Eigen::Vector2d n(std::cos(a), std::sin(a));
+      keep(Eigen::Vector2d(s.X_WS.x, s.X_WS.y) + s.radius_m * n, n);
+    }
+    return out;
+  }
+  const double hx = 0.5 * s.size_m.x(), hy = 0.5 * s.size_m.y();
+  const Eigen::Vector2d c[4] = {{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}};
+  for (int e = 0; e < 4; ++e) {
+    const Eigen::Vector2d a = c[e], b = c[(e + 1) % 4];
+    const Eigen::Vector2d n_local = Eigen::Vector2d((b - a).y(), -(b - a).x()).normalized();
+    const Eigen::Vector2d n = Eigen::Rotation2Dd(s.X_WS.yaw) * n_local;
+    const int steps = static_cast<int>((b - a).norm() / 0.01);
+    for (int k = 0; k <= steps; ++k) keep(s.X_WS.apply(a + (b - a) * k / steps), n);
+  }
+  return out;
+}
+
+TEST(ObstacleMapInRun, FootOutlinesOccupiedAndSeenFloorFree) {
+  const Scenario sc =
+      loadScenario(std::string(MMH_CONFIG_DIR) + "/scenarios/obstacles_beside.yaml");
+  mapping::OccupancySlice s;
+  RunOptions o;
+  o.on_finish = [&](const mission::RobotLoop& loop) { s = loop.map().slice(); };
+  const RunResult r = runScenario(sc, o);
+  ASSERT_TRUE(r.success) << r.outcome;
+  EXPECT_EQ(r.collisions, 0);
+  ASSERT_GT(s.width, 0);
+  const Pose2 X_OW = r.X_WO.inverse();
+  const double res = s.resolution_m;
+  // An occupied cell within one cell of p (W).
+  const auto occupiedNear = [&](const Eigen::Vector2d& p_W) {
+    const Eigen::Vector2d p = X_OW.apply(p_W);
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        if (s.atPoint(p.x() + dx * res, p.y() + dy * res) == 100) return true;
+      }
+    }
+    return false;
+  };
+  for (const Solid& so : sc.world.solids) {
+    if (so.is_station) continue;
+    const auto outline = seenOutline(so);
+    ASSERT_FALSE(outline.empty()) << so.name;
+    int hit = 0;
+    for (const auto& p : outline) hit += occupiedNear(p);
+    const double share = static_cast<double>(hit) / static_cast<double>(outline.size());
+    std::printf("%s: %.1f%% of the seen outline occupied (%zu points)\n", so.name.c_str(),
+                100 * share, outline.size());
+    EXPECT_GE(share, 0.9) << so.name;
+  }
+  // Every cell: occupied ones lie at a solid (contact shadows and the 5 cm cells allow 15 cm);
+  // the lane the robot drove (|y| <= 0.3 m, 1 to 7 m) was seen and is free.
+  long occ = 0, occ_far = 0, lane = 0, lane_free = 0;
+  const Pose2& X_WO = r.X_WO;
+  for (int row = 0; row < s.height; ++row) {
+    for (int col = 0; col < s.width; ++col) {
+      const Eigen::Vector2d c_O(s.origin_x_m + (col + 0.5) * res,
+                                s.origin_y_m + (s.height - 1 - row + 0.5) * res);
+      const Eigen::Vector2d c_W = X_WO.apply(c_O);
+      double d = 1e9;
+      for (const Solid& so : sc.world.solids) d = std::min(d, toFootprint(so, c_W));
+      const int8_t v = s.at(col, row);
+      if (v == 100) {
+        ++occ;
+        occ_far += d > 0.15;
+      }
+      if (std::abs(c_W.y()) <= 0.3 && c_W.x() >= 1.0 && c_W.x() <= 7.0) {
+        ++lane;
+        lane_free += v == 0;
+      }
+    }
+  }
+  std::printf("occupied cells %ld, %ld farther than 15 cm from a solid; lane %ld cells, %ld free\n",
+              occ, occ_far, lane, lane_free);
+  EXPECT_LE(static_cast<double>(occ_far), 0.05 * static_cast<double>(occ));
+  EXPECT_GE(static_cast<double>(lane_free), 0.99 * static_cast<double>(lane));
+}
+
+}  // namespace
+}  // namespace mmh::sim
