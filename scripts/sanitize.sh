@@ -21,7 +21,7 @@ ctest --test-dir "$BUILD_DIR" --output-on-failure -j 2 -E install_consumer
 # OpenCV reads its decoder size limit once, at load time: a header claiming a huge image is then
 # refused instead of allocated.
 export OPENCV_IO_MAX_IMAGE_PIXELS=16777216
-for f in fuzz_config fuzz_perceive; do
+for f in fuzz_config fuzz_perceive fuzz_map; do
   work=$(mktemp -d)
   echo "mmh: fuzzing $f for ${FUZZ_SECONDS} s"
   "$BUILD_DIR/tests/fuzz/$f" -max_total_time="$FUZZ_SECONDS" -rss_limit_mb=4096 -malloc_limit_mb=4096 -timeout=20 \

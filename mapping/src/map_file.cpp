@@ -1,14 +1,17 @@
 #include "mmh/mapping/map_file.hpp"
 
+#include <fcntl.h>
 #include <octomap/OcTree.h>
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/console/print.h>
 #include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -153,10 +156,21 @@ MapFile readBt(const std::string& path, double z_min, double z_max) {
   }
   octomap::OcTree tree(res);
   std::istringstream is(data);
-  // The library reports its progress on std::cerr; the structure was checked above.
+  // The library reports its progress on stderr (std::cerr and fprintf); the structure was
+  // checked above, so its messages carry nothing for the user.
   std::ostringstream quiet;
   std::streambuf* cerr_buf = std::cerr.rdbuf(quiet.rdbuf());
+  std::fflush(stderr);
+  const int saved = dup(STDERR_FILENO);
+  const int null_fd = open("/dev/null", O_WRONLY);
+  if (saved >= 0 && null_fd >= 0) dup2(null_fd, STDERR_FILENO);
   const bool ok = static_cast<bool>(tree.readBinary(is));
+  std::fflush(stderr);
+  if (saved >= 0) {
+    dup2(saved, STDERR_FILENO);
+    close(saved);
+  }
+  if (null_fd >= 0) close(null_fd);
   std::cerr.rdbuf(cerr_buf);
   if (!ok) throw InputError(path + ": OctoMap could not read the file");
   m.tree_nodes = tree.size();

@@ -129,5 +129,58 @@ sed 's/plumb_bob/fisheye/' "$TMP/config/ost.yaml" >"$TMP/config/ost_bad.yaml"
 sed 's/ost.yaml/ost_bad.yaml/' "$TMP/config/cam_ros.yaml" >"$TMP/config/cam_ros_bad.yaml"
 expect camera_info_bad 2 "ost_bad.yaml:[0-9]+: distortion_model: must be plumb_bob" -- "$MMH" perceive "$FRAME" --camera "$TMP/config/cam_ros_bad.yaml" --out "$TMP/p5"
 
+# The obstacle map: written by run, read by mmh map in all three formats.
+check() {  # check NAME -- test...
+  local name=$1
+  shift 2
+  if "$@"; then echo "ok   $name"; pass=$((pass + 1)); else echo "FAIL $name"; fail=$((fail + 1)); fi
+}
+expect run_obstacles 0 "map \(frame odom\): [0-9]+ occupied" -- "$MMH" run "$S/obstacles_beside.yaml" --out "$TMP/ob" --quiet --map-every 200
+for f in map.bt map.pcd map.pgm map.yaml maps/cycle_00200.bt maps/cycle_00400.yaml; do
+  check "wrote_$f" -- test -s "$TMP/ob/$f"
+done
+check no_tmp_files -- bash -c "! ls '$TMP/ob' '$TMP/ob/maps' | grep -q '\.tmp\$'"
+for f in map.bt map.pcd map.yaml map.pgm; do
+  expect "map_info_$f" 0 "frame +odom" -- "$MMH" map info "$TMP/ob/$f"
+done
+expect map_info_json 0 '"occupied": [1-9]' -- "$MMH" map info "$TMP/ob/map.bt" --json
+# The .bt and the map_server files hold the same slice.
+check map_info_formats_agree -- bash -c "[ \"\$('$MMH' map info '$TMP/ob/map.bt' | grep cells)\" = \"\$('$MMH' map info '$TMP/ob/map.yaml' | grep cells)\" ]"
+expect map_render 0 "wrote" -- "$MMH" map render "$TMP/ob/map.bt" --out "$TMP/ob/top.png" --trajectory "$TMP/ob/trajectory.csv"
+check map_render_png -- test -s "$TMP/ob/top.png"
+expect map_diff 0 "cells changed: [0-9]+ free->occupied" -- "$MMH" map diff "$TMP/ob/maps/cycle_00200.bt" "$TMP/ob/map.bt" --out "$TMP/ob/diff.png"
+check map_diff_png -- test -s "$TMP/ob/diff.png"
+expect map_diff_same 0 "^0 of [0-9]+ cells changed" -- "$MMH" map diff "$TMP/ob/map.bt" "$TMP/ob/map.yaml"
+head -c 300 "$TMP/ob/map.bt" >"$TMP/cut.bt"
+expect map_truncated_bt 2 "cut.bt: truncated OctoMap data" -- "$MMH" map info "$TMP/cut.bt"
+head -c 200 "$TMP/ob/map.pcd" >"$TMP/cut.pcd"
+expect map_truncated_pcd 2 "cut.pcd: corrupt or truncated PCD" -- "$MMH" map info "$TMP/cut.pcd"
+echo "garbage" >"$TMP/garbage.bt"
+expect map_corrupt_bt 2 "garbage.bt: not an OctoMap binary file" -- "$MMH" map info "$TMP/garbage.bt"
+mkdir -p "$TMP/msv" && cp "$TMP/ob/map.yaml" "$TMP/msv/" && head -c 100 "$TMP/ob/map.pgm" >"$TMP/msv/map.pgm"
+expect map_truncated_pgm 2 "map.pgm: truncated PGM image" -- "$MMH" map info "$TMP/msv/map.yaml"
+cp "$TMP/ob/map.pgm" "$TMP/msv/map.pgm" && sed 's/^resolution:.*$/resolution: fine/' "$TMP/ob/map.yaml" >"$TMP/msv/map.yaml"
+expect map_bad_yaml 2 "map.yaml:[0-9]+: resolution: expected a number" -- "$MMH" map info "$TMP/msv/map.yaml"
+expect map_wrong_format 2 "trajectory.csv: unknown map format" -- "$MMH" map info "$TMP/ob/trajectory.csv"
+expect map_missing 2 "nope.bt: no such map file" -- "$MMH" map info "$TMP/nope.bt"
+cp "$TMP/ob/top.png" "$TMP/keep.png"
+expect map_render_bad_input 2 "cut.bt: truncated" -- "$MMH" map render "$TMP/cut.bt" --out "$TMP/keep.png"
+check render_keeps_old_png -- cmp -s "$TMP/ob/top.png" "$TMP/keep.png"
+expect map_diff_bad_grid 2 "resolution .* differs" -- "$MMH" map diff "$TMP/ob/map.bt" "$TMP/ob/map.pcd" --cloud-resolution 0.1
+
+# Obstacles in perceive: the mask, the per-column feet, the floor model; a saved model read back.
+expect run_obstacle_frames 0 "SUCCESS" -- "$MMH" run "$S/obstacles_beside.yaml" --out "$TMP/obf" --quiet --save-frames 90
+OBF=$(ls "$TMP"/obf/frames/*.png | sed -n 2p)
+expect perceive_obstacles 0 "column\(s\) with an obstacle foot" -- "$MMH" perceive "$OBF" --camera "$TMP/config/perceive_camera.yaml" --out "$TMP/po" --save-floor-model "$TMP/floor.yaml"
+check perceive_obstacle_files -- bash -c "[ -s '$TMP/po/obstacle_mask.png' ] && grep -q '\"foot_px\": \[' '$TMP/po/obstacles.json' && grep -q '\"floor_model\"' '$TMP/po/obstacles.json' && [ -s '$TMP/floor.yaml' ]"
+expect perceive_floor_model 0 "obstacle foot" -- "$MMH" perceive "$OBF" --camera "$TMP/config/perceive_camera.yaml" --out "$TMP/po2" --floor-model "$TMP/floor.yaml"
+check perceive_floor_model_source -- grep -q "floor.yaml" "$TMP/po2/obstacles.json"
+sed 's/^version: 1/version: 9/' "$TMP/floor.yaml" >"$TMP/floor_v9.yaml"
+expect floor_model_version 2 "floor_v9.yaml:[0-9]+: version: floor model version 9 is not supported" -- "$MMH" perceive "$OBF" --camera "$TMP/config/perceive_camera.yaml" --out "$TMP/po3" --floor-model "$TMP/floor_v9.yaml"
+# A reference area too small to hold a floor to learn from.
+sed 's/reference_area: {u: \[0.05, 0.95\], v: \[0.80, 1.00\], core_u: \[0.30, 0.70\]}/reference_area: {u: [0.50, 0.51], v: [0.99, 1.00], core_u: [0.50, 0.51]}/' "$TMP/config/perception.yaml" >"$TMP/config/perception_tiny_ref.yaml"
+expect empty_reference_area 2 "the floor reference area .* holds [0-9]+ usable floor pixels, fewer than obstacles.min_reference_px" -- "$MMH" perceive "$OBF" --camera "$TMP/config/perceive_camera.yaml" --perception "$TMP/config/perception_tiny_ref.yaml" --out "$TMP/po4"
+check no_outputs_on_empty_reference -- test ! -e "$TMP/po4/obstacles.json"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -10,3 +10,4 @@ endfunction()
 
 mmh_fuzzer(fuzz_config mmh::scenario)
 mmh_fuzzer(fuzz_perceive mmh_app)
+mmh_fuzzer(fuzz_map mmh::mapping)
