@@ -49,8 +49,6 @@ const CellHsi& cellHsi() {
   return table;
 }
 
-inline unsigned cellOf(const uint8_t* bgr) { return FloorModel::cellOf(bgr); }
-
 double hueDistance(double a_deg, double b_deg) {
   const double d = std::fmod(std::abs(a_deg - b_deg), 360.0);
   return std::min(d, 360.0 - d);
