@@ -14,6 +14,17 @@ landmarks:
   strip_aspect_min: 2.5
   axis_offset_fraction: 0.25   # offset along the principal axis, times the blob's length
   reject_border_blobs: true
+  # A candidate is a mark only when its size on the floor fits the site's mark geometry
+  # (config/site.yaml marks:, the rings' codes): this is what rejects orange-ish things that are
+  # no marks (cardboard, wood, skin, a yellow wall).
+  validation:
+    strip_length_tolerance: 0.35    # relative to marks.strip_length_m
+    strip_width_tolerance: 0.6      # relative to marks.strip_width_m
+    ring_radius_tolerance_m: 0.03   # from the nearest station code
+    ring_inner_ratio_tolerance: 0.15
+    max_range_m: 3.0                # farther from the camera: not trusted
+    surround_intensity_sigma_max: 0.08   # the band 2-5 px around a mark must be a uniform floor
+    surround_chroma_sigma_max: 0.085
   max_mark_area_m2: 0.2        # a mark-coloured blob covering no more floor is part of a mark, never an obstacle
 # Obstacle segmentation (§III.A, second half): the HSI background model of the floor, learnt from
 # the reference area the robot knows to be free, and obstacle feet on the floor.

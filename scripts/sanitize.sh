@@ -4,7 +4,7 @@
 #   FUZZ_SECONDS=600 bash scripts/sanitize.sh   # a longer fuzzing run
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/install_deps.sh  # clang and its sanitizer and fuzzer runtimes
+bash scripts/install_deps.sh --tests  # clang, its sanitizer and fuzzer runtimes, the test data
 BUILD_DIR=${MMH_ASAN_BUILD_DIR:-build-asan}
 FUZZ_SECONDS=${FUZZ_SECONDS:-30}
 if [ ! -f "$BUILD_DIR/build.ninja" ]; then

@@ -67,7 +67,7 @@ struct CampaignArgs {
 
 /// perceive and replay share the camera, perception and output options.
 struct PipelineArgs {
-  std::string input, camera, perception, out, floor_model, save_floor_model;
+  std::string input, camera, perception, out, floor_model, save_floor_model, site;
   int max_frames = 0, annotate_every = 0;
 };
 
@@ -246,13 +246,15 @@ CLI::App* addPipeline(CLI::App& app, const std::string& name, const char* help,
          "Camera file: intrinsics (inline or a ROS camera_info) and pose in the base frame")
       ->required();
   sub->add_option("--perception", a.perception, "Perception thresholds")->capture_default_str();
+  sub->add_option("--site", a.site, "Site file: the marks' geometry and the stations' ring codes")
+      ->capture_default_str();
   sub->add_option("--out", a.out, out_help)->capture_default_str();
   return sub;
 }
 
 int perceiveCommand(const PipelineArgs& a) {
   const auto out = mmh::app::perceiveImage(a.input, a.camera, a.perception, a.out, a.floor_model,
-                                           a.save_floor_model);
+                                           a.save_floor_model, a.site);
   std::printf(
       "%zu landmark(s), %d column(s) with an obstacle foot; wrote %s/detections.json, "
       "annotated.png, mask.png, obstacles.json, obstacle_mask.png\n",
@@ -342,7 +344,7 @@ int replayCommand(const PipelineArgs& a) {
   // Ctrl-C ends a live replay cleanly: the frames so far are written.
   std::signal(SIGINT, onInterrupt);
   const int n = mmh::app::replaySource(a.input, a.camera, a.perception, a.out, a.max_frames,
-                                       a.annotate_every, &g_stop);
+                                       a.annotate_every, &g_stop, a.site);
   std::printf("%d frame(s); wrote %s/detections.jsonl\n", n, a.out.c_str());
   return kExitOk;
 }
@@ -358,8 +360,10 @@ int main(int argc, char** argv) {
   auto* run = addRun(app, ra);
   CampaignArgs ca;
   auto* campaign = addCampaign(app, ca);
-  PipelineArgs pa{"", "", defaultConfig("perception.yaml"), "out/perceive", "", ""};
-  PipelineArgs la{"", "", defaultConfig("perception.yaml"), "out/replay", "", ""};
+  PipelineArgs pa{"", "", defaultConfig("perception.yaml"), "out/perceive",
+                  "", "", defaultConfig("site.yaml")};
+  PipelineArgs la{"", "", defaultConfig("perception.yaml"), "out/replay",
+                  "", "", defaultConfig("site.yaml")};
   auto* perceive = addPipeline(app, "perceive", "Detect ring and strip marks in one image",
                                "Colour image (png, jpg, ...)",
                                "Output folder for detections.json, annotated.png, mask.png", pa);

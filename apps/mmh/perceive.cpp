@@ -8,6 +8,8 @@
 #include "mmh/common/geometry.hpp"
 #include "mmh/common/io.hpp"
 #include "mmh/drivers/camera.hpp"
+#include "mmh/mission/robot_config.hpp"
+#include "mmh/navigation/station_approach.hpp"
 #include "report.hpp"
 
 namespace mmh::app {
@@ -26,6 +28,44 @@ PosedCamera loadPosedCamera(const std::string& path) {
   return c;
 }
 
+perception::PerceptionConfig loadPerceptionWithSite(const std::string& perception_file,
+                                                    const std::string& site_file) {
+  perception::PerceptionConfig pc = perception::loadPerceptionFile(perception_file);
+  if (!site_file.empty()) {
+    pc.landmarks.geometry = mission::markGeometryOf(navigation::loadSiteFile(site_file));
+  }
+  return pc;
+}
+
+nlohmann::json rejectedJson(const std::vector<perception::RejectedCandidate>& rejected) {
+  nlohmann::json arr = nlohmann::json::array();
+  for (const auto& c : rejected) {
+    nlohmann::json j;
+    j["reason"] = c.reason;
+    j["pixel_cog"] = {c.blob.cog_px.x, c.blob.cog_px.y};
+    j["area_px"] = c.blob.area_px;
+    j["holes"] = c.blob.holes;
+    j["aspect_ratio"] = c.blob.aspect_ratio;
+    j["roundness"] = c.blob.roundness;
+    if (c.reason == "surround") {
+      j["surround_intensity_sigma"] = c.surround_intensity_sigma;
+      j["surround_chroma_sigma"] = c.surround_chroma_sigma;
+    }
+    if (c.reason == "size" || c.reason == "range" || c.reason == "surround") {
+      j["ground_xy_m"] = {c.p_BK.x(), c.p_BK.y()};
+      if (c.blob.holes == 0) {
+        j["length_m"] = c.length_m;
+        j["width_m"] = c.width_m;
+      } else {
+        j["outer_radius_m"] = c.outer_radius_m;
+        j["inner_radius_m"] = c.inner_radius_m;
+      }
+    }
+    arr.push_back(j);
+  }
+  return arr;
+}
+
 nlohmann::json detectionsJson(const std::vector<perception::Landmark>& landmarks) {
   nlohmann::json arr = nlohmann::json::array();
   for (const auto& lm : landmarks) {
@@ -35,8 +75,12 @@ nlohmann::json detectionsJson(const std::vector<perception::Landmark>& landmarks
     j["ground_xy_m"] = {lm.p_BK.x(), lm.p_BK.y()};
     if (lm.type == perception::LandmarkType::kStrip) {
       j["orientation_rad"] = lm.orientation_B_rad;
+      j["length_m"] = lm.length_m;
+      j["width_m"] = lm.width_m;
     } else {
       j["orientation_rad"] = nullptr;
+      j["outer_radius_m"] = lm.outer_radius_m;
+      j["inner_radius_m"] = lm.inner_radius_m;
     }
     j["area_px"] = lm.blob.area_px;
     j["roundness"] = lm.blob.roundness;
@@ -69,9 +113,9 @@ nlohmann::json floorModelJson(const perception::FloorModel& m) {
 nlohmann::json perceiveImage(const std::string& image_path, const std::string& camera_file,
                              const std::string& perception_file, const std::string& out_dir,
                              const std::string& floor_model_file,
-                             const std::string& save_floor_model) {
+                             const std::string& save_floor_model, const std::string& site_file) {
   const PosedCamera cam = loadPosedCamera(camera_file);
-  const perception::PerceptionConfig pc = perception::loadPerceptionFile(perception_file);
+  const perception::PerceptionConfig pc = loadPerceptionWithSite(perception_file, site_file);
   const perception::LandmarkOptions& options = pc.landmarks;
   const perception::ProjectionModel model = pc.projection;
   cv::Mat img = cv::imread(image_path, cv::IMREAD_COLOR);
@@ -132,8 +176,10 @@ nlohmann::json perceiveImage(const std::string& image_path, const std::string& c
   out["image"] = image_path;
   out["camera_file"] = camera_file;
   out["detections"] = detectionsJson(landmarks);
+  out["rejected"] = rejectedJson(detector.rejected());
   ensureDir(out_dir);
-  writeImageAtomic(out_dir + "/annotated.png", perception::annotate(img, landmarks));
+  writeImageAtomic(out_dir + "/annotated.png",
+                   perception::annotate(img, landmarks, detector.rejected()));
   writeImageAtomic(out_dir + "/mask.png", detector.mask());
   writeImageAtomic(out_dir + "/obstacle_mask.png", obstacles.mask());
   writeFileAtomic(out_dir + "/obstacles.json", obs.dump(2) + "\n");
@@ -145,9 +191,9 @@ nlohmann::json perceiveImage(const std::string& image_path, const std::string& c
 
 int replaySource(const std::string& source, const std::string& camera_file,
                  const std::string& perception_file, const std::string& out_dir, int max_frames,
-                 int annotate_every, const std::atomic<bool>* stop) {
+                 int annotate_every, const std::atomic<bool>* stop, const std::string& site_file) {
   const PosedCamera cam = loadPosedCamera(camera_file);
-  const perception::PerceptionConfig pc = perception::loadPerceptionFile(perception_file);
+  const perception::PerceptionConfig pc = loadPerceptionWithSite(perception_file, site_file);
   const perception::LandmarkOptions& options = pc.landmarks;
   const perception::ProjectionModel model = pc.projection;
   std::unique_ptr<drivers::Camera> camera;
@@ -176,11 +222,13 @@ int replaySource(const std::string& source, const std::string& camera_file,
     j["frame"] = n;
     j["stamp_s"] = frame.stamp_s;
     j["detections"] = detectionsJson(landmarks);
+    j["rejected"] = rejectedJson(detector.rejected());
     lines += j.dump() + "\n";
     if (annotate_every > 0 && n % annotate_every == 0) {
       char name[64];
       std::snprintf(name, sizeof(name), "/annotated_%05d.png", n);
-      writeImageAtomic(out_dir + name, perception::annotate(frame.bgr, landmarks));
+      writeImageAtomic(out_dir + name,
+                       perception::annotate(frame.bgr, landmarks, detector.rejected()));
     }
     ++n;
   }

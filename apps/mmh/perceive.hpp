@@ -36,7 +36,11 @@ nlohmann::json detectionsJson(const std::vector<perception::Landmark>& landmarks
 nlohmann::json perceiveImage(const std::string& image_path, const std::string& camera_file,
                              const std::string& perception_file, const std::string& out_dir,
                              const std::string& floor_model_file = "",
-                             const std::string& save_floor_model = "");
+                             const std::string& save_floor_model = "",
+                             const std::string& site_file = "");
+
+/// The rejected mark candidates, each with its reason and its measures on the floor.
+nlohmann::json rejectedJson(const std::vector<perception::RejectedCandidate>& rejected);
 
 nlohmann::json floorModelJson(const perception::FloorModel& m);
 
@@ -48,6 +52,12 @@ nlohmann::json floorModelJson(const perception::FloorModel& m);
 /// a live camera); what was processed is written in every case.
 int replaySource(const std::string& source, const std::string& camera_file,
                  const std::string& perception_file, const std::string& out_dir, int max_frames,
-                 int annotate_every, const std::atomic<bool>* stop = nullptr);
+                 int annotate_every, const std::atomic<bool>* stop = nullptr,
+                 const std::string& site_file = "");
+
+/// The perception file's options with the mark geometry of a site file (the shipped geometry when
+/// `site_file` is empty).
+perception::PerceptionConfig loadPerceptionWithSite(const std::string& perception_file,
+                                                    const std::string& site_file);
 
 }  // namespace mmh::app

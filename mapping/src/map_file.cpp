@@ -156,22 +156,11 @@ MapFile readBt(const std::string& path, double z_min, double z_max) {
   }
   octomap::OcTree tree(res);
   std::istringstream is(data);
-  // The library reports its progress on stderr (std::cerr and fprintf); the structure was
-  // checked above, so its messages carry nothing for the user.
-  std::ostringstream quiet;
-  std::streambuf* cerr_buf = std::cerr.rdbuf(quiet.rdbuf());
-  std::fflush(stderr);
-  const int saved = dup(STDERR_FILENO);
-  const int null_fd = open("/dev/null", O_WRONLY);
-  if (saved >= 0 && null_fd >= 0) dup2(null_fd, STDERR_FILENO);
-  const bool ok = static_cast<bool>(tree.readBinary(is));
-  std::fflush(stderr);
-  if (saved >= 0) {
-    dup2(saved, STDERR_FILENO);
-    close(saved);
+  bool ok = false;
+  {
+    const QuietStderr quiet;  // the structure was checked above: its messages say nothing new
+    ok = static_cast<bool>(tree.readBinary(is));
   }
-  if (null_fd >= 0) close(null_fd);
-  std::cerr.rdbuf(cerr_buf);
   if (!ok) throw InputError(path + ": OctoMap could not read the file");
   m.tree_nodes = tree.size();
   m.grid = sliceOfTree(tree, z_min, z_max);

@@ -326,7 +326,12 @@ void ObstacleMap::writePcd(const std::string& path) const {
 
 void ObstacleMap::writeBt(const std::string& path) const {
   std::ostringstream os;
-  if (!impl_->tree.writeBinaryConst(os)) throw InputError(path + ": cannot write OctoMap file");
+  bool ok = false;
+  {
+    const QuietStderr quiet;
+    ok = impl_->tree.writeBinaryConst(os);
+  }
+  if (!ok) throw InputError(path + ": cannot write OctoMap file");
   writeFileAtomic(path,
                   withCommentAfterFirstLine(os.str(), "# frame_id: " + options_.frame_id + "\n"));
 }

@@ -1,13 +1,46 @@
 #pragma once
 // The 2D slice of any OcTree (internal to the mapping module).
+#include <fcntl.h>
 #include <octomap/OcTree.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
 
 #include "mmh/mapping/obstacle_map.hpp"
 
 namespace mmh::mapping {
+
+/// While alive, stderr (std::cerr and fprintf) goes nowhere: OctoMap's library reports its
+/// progress there ("Reading binary octree type OcTree", " done.").
+class QuietStderr {
+ public:
+  QuietStderr() : cerr_buf_(std::cerr.rdbuf(sink_.rdbuf())) {
+    std::fflush(stderr);
+    saved_ = dup(STDERR_FILENO);
+    null_ = open("/dev/null", O_WRONLY);
+    if (saved_ >= 0 && null_ >= 0) dup2(null_, STDERR_FILENO);
+  }
+  ~QuietStderr() {
+    std::fflush(stderr);
+    if (saved_ >= 0) {
+      dup2(saved_, STDERR_FILENO);
+      close(saved_);
+    }
+    if (null_ >= 0) close(null_);
+    std::cerr.rdbuf(cerr_buf_);
+  }
+  QuietStderr(const QuietStderr&) = delete;
+  QuietStderr& operator=(const QuietStderr&) = delete;
+
+ private:
+  std::ostringstream sink_;
+  std::streambuf* cerr_buf_;
+  int saved_ = -1, null_ = -1;
+};
 
 /// The slice of any OcTree: every leaf whose height extent overlaps the band paints the cells it
 /// covers (a pruned leaf covers several); occupied wins over free.

@@ -11,11 +11,22 @@ RobotConfig loadRobotConfig(const RobotFiles& files) {
   c.perception = perception::loadPerceptionFile(files.perception);
   c.navigation = navigation::loadNavigationFile(files.navigation, c.base.frontEdgeX());
   c.site = navigation::loadSiteFile(files.site);
+  c.perception.landmarks.geometry = markGeometryOf(c.site);
   const ConfigNode mission = ConfigNode::loadFile(files.mission);
   c.supervisor = loadSupervisorOptions(mission.child("supervisor"));
   mission.finish();
   c.map = mapping::loadMappingFile(files.mapping);
   return c;
+}
+
+perception::MarkGeometry markGeometryOf(const navigation::Site& site) {
+  perception::MarkGeometry g;
+  g.strip_length_m = site.strip_length_m;
+  g.strip_width_m = site.strip_width_m;
+  g.ring_inner_ratio = site.ring_inner_ratio;
+  g.ring_outer_radii_m.clear();
+  for (const auto& s : site.stations) g.ring_outer_radii_m.push_back(s.ring_outer_radius_m);
+  return g;
 }
 
 std::string validateTask(const Task& task, const RobotConfig& config) {

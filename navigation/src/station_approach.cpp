@@ -45,6 +45,13 @@ Site loadSiteFile(const std::string& path) {
   const ConfigNode root = ConfigNode::loadFile(path);
   Site site;
   site.ring_code_tolerance_m = root.number("ring_code_tolerance_m", 0.001, 0.5);
+  const ConfigNode marks = root.child("marks");
+  site.strip_length_m = marks.number("strip_length_m", 0.02, 10.0);
+  site.strip_width_m = marks.number("strip_width_m", 0.005, 10.0);
+  if (site.strip_width_m >= site.strip_length_m) {
+    marks.fail("strip_width_m", "a strip must be longer than it is wide");
+  }
+  site.ring_inner_ratio = marks.number("ring_inner_ratio", 0.05, 0.95);
   for (const ConfigNode& n : root.list("stations")) {
     Station s;
     s.name = n.string("name");

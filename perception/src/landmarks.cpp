@@ -1,5 +1,7 @@
 #include "mmh/perception/landmarks.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -24,6 +26,14 @@ LandmarkOptions loadLandmarkOptions(const ConfigNode& node) {
   o.axis_offset_fraction = node.number("axis_offset_fraction", 0.01, 0.5);
   o.reject_border_blobs = node.boolean("reject_border_blobs");
   o.max_mark_area_m2 = node.number("max_mark_area_m2", 0.0, 100.0);
+  const ConfigNode v = node.child("validation");
+  o.validation.strip_length_tolerance = v.number("strip_length_tolerance", 0.0, 10.0);
+  o.validation.strip_width_tolerance = v.number("strip_width_tolerance", 0.0, 10.0);
+  o.validation.ring_radius_tolerance_m = v.number("ring_radius_tolerance_m", 0.0, 1.0);
+  o.validation.ring_inner_ratio_tolerance = v.number("ring_inner_ratio_tolerance", 0.0, 1.0);
+  o.validation.max_range_m = v.number("max_range_m", 0.1, 100.0);
+  o.validation.surround_intensity_sigma_max = v.number("surround_intensity_sigma_max", 0.0, 1.0);
+  o.validation.surround_chroma_sigma_max = v.number("surround_chroma_sigma_max", 0.0, 1.0);
   return o;
 }
 
@@ -55,20 +65,28 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr,
   }
   std::vector<Landmark> out;
   mark_contours_.clear();
-  // A blob that is no landmark is still part of a mark (never an obstacle) when it covers no more
-  // floor than a mark does; a larger one (an orange box) is an obstacle.
-  const auto keepAsMark = [&](const Blob& b) {
-    if (b.contour.empty()) return;
-    if (!projector.pixelsToGround(b.contour, &floor_polygon_) ||
+  rejected_.clear();
+  const MarkGeometry& g = options_.geometry;
+  const MarkValidation& val = options_.validation;
+  const Eigen::Vector2d p_BC = projector.X_BC().translation().head<2>();
+  // A rejected blob is still part of a mark (never an obstacle) when it covers no more floor than
+  // a mark does; a larger one (an orange box) is an obstacle.
+  const auto reject = [&](Blob& b, const char* reason, bool on_floor, RejectedCandidate c) {
+    const bool projected = on_floor || projector.pixelsToGround(b.contour, &floor_polygon_);
+    if (b.contour.empty() || !projected ||
         polygonArea(floor_polygon_) > options_.max_mark_area_m2) {
       mark_contours_.push_back(b.contour);
     }
+    c.reason = reason;
+    c.on_floor = projected;
+    c.blob = std::move(b);
+    rejected_.push_back(std::move(c));
   };
   for (Blob& blob : extractBlobs(mask_, options_.blobs, labels_)) {
     const cv::Rect& r = blob.bbox;
     if (options_.reject_border_blobs &&
         (r.x <= 0 || r.y <= 0 || r.x + r.width >= bgr.cols || r.y + r.height >= bgr.rows)) {
-      keepAsMark(blob);  // cut by the border: its centre would be biased
+      reject(blob, "border", false, {});  // its centre would be biased
       continue;
     }
     Landmark lm;
@@ -77,15 +95,59 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr,
     } else if (blob.holes == 0 && blob.aspect_ratio >= options_.strip_aspect_min) {
       lm.type = LandmarkType::kStrip;
     } else {
-      keepAsMark(blob);
+      reject(blob, "shape", false, {});
       continue;
     }
     // The centre on the floor: centroid of the outer contour projected onto the floor. Projecting
     // the image CoG instead is biased towards the near end by perspective.
-    if (blob.contour.empty() || !projector.pixelsToGround(blob.contour, &floor_polygon_)) continue;
+    if (blob.contour.empty() || !projector.pixelsToGround(blob.contour, &floor_polygon_)) {
+      reject(blob, "horizon", false, {});
+      continue;
+    }
+    RejectedCandidate measured;
     lm.p_BK = polygonCentroid(floor_polygon_);
+    measured.p_BK = lm.p_BK;
+    if ((lm.p_BK - p_BC).norm() > val.max_range_m) {
+      reject(blob, "range", true, measured);
+      continue;
+    }
+    // The size on the floor must be a mark's.
     if (lm.type == LandmarkType::kRing) {
       lm.outer_radius_m = std::sqrt(polygonArea(floor_polygon_) / kPi);
+      // The hole's share of the outline's area is kept by the projection (locally affine).
+      const double outline_px = cv::contourArea(blob.contour);
+      const double hole = outline_px > 0 ? std::max(0.0, 1.0 - blob.area_px / outline_px) : 0.0;
+      lm.inner_radius_m = lm.outer_radius_m * std::sqrt(hole);
+      measured.outer_radius_m = lm.outer_radius_m;
+      measured.inner_radius_m = lm.inner_radius_m;
+      double code_error = 1e9;
+      for (const double code : g.ring_outer_radii_m) {
+        code_error = std::min(code_error, std::abs(lm.outer_radius_m - code));
+      }
+      const double ratio = lm.outer_radius_m > 0 ? lm.inner_radius_m / lm.outer_radius_m : 0.0;
+      if (code_error > val.ring_radius_tolerance_m ||
+          std::abs(ratio - g.ring_inner_ratio) > val.ring_inner_ratio_tolerance) {
+        reject(blob, "size", true, measured);
+        continue;
+      }
+    } else {
+      const Eigen::Vector2d lw = polygonLengthWidth(floor_polygon_);
+      lm.length_m = lw.x();
+      lm.width_m = lw.y();
+      measured.length_m = lm.length_m;
+      measured.width_m = lm.width_m;
+      if (std::abs(lm.length_m / g.strip_length_m - 1.0) > val.strip_length_tolerance ||
+          std::abs(lm.width_m / g.strip_width_m - 1.0) > val.strip_width_tolerance) {
+        reject(blob, "size", true, measured);
+        continue;
+      }
+    }
+    const Eigen::Vector2d sur = surround(blob);
+    measured.surround_intensity_sigma = sur.x();
+    measured.surround_chroma_sigma = sur.y();
+    if (sur.x() > val.surround_intensity_sigma_max || sur.y() > val.surround_chroma_sigma_max) {
+      reject(blob, "surround", true, measured);
+      continue;
     }
     if (lm.type == LandmarkType::kStrip) {
       // §III.B: the CoG and a point offset along the principal axis, both projected to the floor.
@@ -95,7 +157,10 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr,
           p0 + offset * cv::Point2d(std::cos(blob.axis_angle_rad), std::sin(blob.axis_angle_rad));
       const auto q0 = projector.pixelToGround(p0);
       const auto q1 = projector.pixelToGround(p1);
-      if (!q0 || !q1) continue;
+      if (!q0 || !q1) {
+        reject(blob, "horizon", true, measured);
+        continue;
+      }
       const Eigen::Vector2d d = *q1 - *q0;
       double a = std::atan2(d.y(), d.x());
       if (a > 0.5 * kPi) a -= kPi;
@@ -106,6 +171,70 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr,
     out.push_back(std::move(lm));
   }
   return out;
+}
+
+Eigen::Vector2d LandmarkDetector::surround(const Blob& blob) {
+  constexpr int kIn = 2, kOut = 5;  // the band: 2 to 5 px outside the outline
+  const cv::Rect image(0, 0, filtered_.cols, filtered_.rows);
+  const cv::Rect roi = (blob.bbox + cv::Size(2 * kOut, 2 * kOut) - cv::Point(kOut, kOut)) & image;
+  blob_mask_ = cv::Mat::zeros(roi.size(), CV_8UC1);
+  std::vector<std::vector<cv::Point>> c{blob.contour};
+  cv::drawContours(blob_mask_, c, 0, cv::Scalar(255), cv::FILLED, cv::LINE_8, cv::noArray(), 0,
+                   -roi.tl());
+  cv::dilate(blob_mask_, band_inner_,
+             cv::getStructuringElement(cv::MORPH_RECT, {2 * kIn + 1, 2 * kIn + 1}));
+  cv::dilate(blob_mask_, band_outer_,
+             cv::getStructuringElement(cv::MORPH_RECT, {2 * kOut + 1, 2 * kOut + 1}));
+  // Intensity per angular sector about the centroid, its measure the third largest over the
+  // sectors, so that a shadow's edge across the mark (which splits two sectors) does not count;
+  // chromaticity over the whole band, since a shadow keeps it.
+  constexpr int kSectors = 8;
+  struct Acc {
+    double n = 0, si = 0, sii = 0, sr = 0, srr = 0, sg = 0, sgg = 0;
+  };
+  std::array<Acc, kSectors> acc{};
+  const double cx = blob.cog_px.x - roi.x, cy = blob.cog_px.y - roi.y;
+  for (int y = 0; y < roi.height; ++y) {
+    const uint8_t* in = band_inner_.ptr<uint8_t>(y);
+    const uint8_t* out = band_outer_.ptr<uint8_t>(y);
+    const uint8_t* px = filtered_.ptr<uint8_t>(roi.y + y) + 3 * roi.x;
+    for (int x = 0; x < roi.width; ++x) {
+      if (!out[x] || in[x]) continue;
+      const double b = px[3 * x], g = px[3 * x + 1], r = px[3 * x + 2];
+      const double sum = std::max(1.0, r + g + b);
+      const double i = (r + g + b) / 765.0, cr = r / sum, cg = g / sum;
+      const double ang = std::atan2(y - cy, x - cx) + kPi;
+      Acc& a = acc[static_cast<std::size_t>(
+          std::min(kSectors - 1, static_cast<int>(ang / (2 * kPi) * kSectors)))];
+      a.n += 1;
+      a.si += i;
+      a.sii += i * i;
+      a.sr += cr;
+      a.srr += cr * cr;
+      a.sg += cg;
+      a.sgg += cg * cg;
+    }
+  }
+  std::vector<double> si;
+  Acc all;
+  const auto sd = [](double n, double s1, double s2) {
+    return std::sqrt(std::max(0.0, s2 / n - (s1 / n) * (s1 / n)));
+  };
+  for (const Acc& a : acc) {
+    all.n += a.n;
+    all.sr += a.sr;
+    all.srr += a.srr;
+    all.sg += a.sg;
+    all.sgg += a.sgg;
+    if (a.n >= 4) si.push_back(sd(a.n, a.si, a.sii));
+  }
+  if (si.empty()) return {0.0, 0.0};
+  const double chroma = std::hypot(sd(all.n, all.sr, all.srr), sd(all.n, all.sg, all.sgg));
+  const auto thirdLargest = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() >= 3 ? v.size() - 3 : 0];
+  };
+  return {thirdLargest(si), chroma};
 }
 
 const cv::Mat& LandmarkDetector::markMask(int margin_px) {
@@ -124,8 +253,15 @@ const cv::Mat& LandmarkDetector::markMask(int margin_px) {
   return marks_;
 }
 
-cv::Mat annotate(const cv::Mat& bgr, const std::vector<Landmark>& landmarks) {
+cv::Mat annotate(const cv::Mat& bgr, const std::vector<Landmark>& landmarks,
+                 const std::vector<RejectedCandidate>& rejected) {
   cv::Mat out = bgr.clone();
+  for (const RejectedCandidate& c : rejected) {
+    std::vector<std::vector<cv::Point>> outline{c.blob.contour};
+    cv::polylines(out, outline, true, cv::Scalar(160, 160, 160), 1);
+    cv::putText(out, "rejected: " + c.reason, c.blob.cog_px + cv::Point2d(6, 12),
+                cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(200, 200, 200), 1, cv::LINE_AA);
+  }
   for (const Landmark& lm : landmarks) {
     const cv::Scalar colour =
         lm.type == LandmarkType::kRing ? cv::Scalar(255, 0, 255) : cv::Scalar(255, 255, 0);

@@ -92,7 +92,21 @@ Scenario loadScenario(const std::string& path) {
   s.files.mission = root.pathOr("mission_file", "../mission.yaml");
   s.files.mapping = root.pathOr("mapping_file", "../mapping.yaml");
   s.robot = mission::loadRobotConfig(s.files);
-  s.world = loadWorld(root.child("world"));
+  const navigation::Site& site = s.robot.site;
+  s.world = loadWorld(root.child("world"),
+                      {site.strip_length_m, site.strip_width_m, site.ring_inner_ratio});
+  // The world draws the site's marks: a strip of another size is a configuration error.
+  for (const FloorMark& m : s.world.marks) {
+    if (m.shape != FloorMark::Shape::kStrip) continue;
+    if (std::abs(m.length_m - site.strip_length_m) > 1e-3 ||
+        std::abs(m.width_m - site.strip_width_m) > 1e-3) {
+      root.child("world").fail(
+          "marks", "a strip of " + std::to_string(m.length_m) + " x " + std::to_string(m.width_m) +
+                       " m, but " + s.files.site + " (marks.strip_length_m, strip_width_m) says " +
+                       std::to_string(site.strip_length_m) + " x " +
+                       std::to_string(site.strip_width_m) + " m; perception would reject it");
+    }
+  }
 
   const ConfigNode start = root.child("start");
   const auto xy = start.numbers("xy", 2, -1e4, 1e4);

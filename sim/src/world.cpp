@@ -35,7 +35,7 @@ double World::illuminationAt(double t_s) const {
   return v;
 }
 
-World loadWorld(const ConfigNode& node) {
+World loadWorld(const ConfigNode& node, const MarkDefaults& defaults) {
   World w;
   if (node.has("floor")) {
     const ConfigNode f = node.child("floor");
@@ -78,11 +78,12 @@ World loadWorld(const ConfigNode& node) {
       k.X_WK = readPose2(m);
       k.color = readColor(m, "color_rgb", k.color);
       if (k.shape == FloorMark::Shape::kStrip) {
-        k.length_m = m.numberOr("length_m", k.length_m, 0.01, 10.0);
-        k.width_m = m.numberOr("width_m", k.width_m, 0.005, 10.0);
+        k.length_m = m.numberOr("length_m", defaults.strip_length_m, 0.01, 10.0);
+        k.width_m = m.numberOr("width_m", defaults.strip_width_m, 0.005, 10.0);
       } else {
         k.outer_radius_m = m.numberOr("outer_radius_m", k.outer_radius_m, 0.01, 5.0);
-        k.inner_radius_m = m.numberOr("inner_radius_m", k.inner_radius_m, 0.0, 5.0);
+        k.inner_radius_m =
+            m.numberOr("inner_radius_m", defaults.ring_inner_ratio * k.outer_radius_m, 0.0, 5.0);
         if (k.inner_radius_m >= k.outer_radius_m) {
           m.fail("inner_radius_m", "must be smaller than outer_radius_m");
         }

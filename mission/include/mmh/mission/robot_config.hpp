@@ -36,8 +36,12 @@ struct RobotConfig {
   mapping::ObstacleMapOptions map;
 };
 
-/// Reads every file; InputError names the file, line and key of the first problem.
+/// Reads every file; InputError names the file, line and key of the first problem. The landmark
+/// options take their mark geometry from the site.
 RobotConfig loadRobotConfig(const RobotFiles& files);
+
+/// The marks' geometry perception checks candidates against: the site's strips and ring codes.
+perception::MarkGeometry markGeometryOf(const navigation::Site& site);
 
 /// What the robot is asked to do.
 struct Task {

@@ -21,6 +21,9 @@ struct Station {
 struct Site {
   double ring_code_tolerance_m = 0.02;  ///< a ring matches a code within this
   std::vector<Station> stations;
+  /// The marks' geometry on the floor (the one place the scenarios and perception read it).
+  double strip_length_m = 0.30, strip_width_m = 0.05;
+  double ring_inner_ratio = 0.5;  ///< a ring's inner radius / its outer radius
 
   const Station* find(const std::string& name) const;
   /// The station whose code matches a measured ring radius; nullptr when none does.

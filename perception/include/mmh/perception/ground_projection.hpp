@@ -52,5 +52,8 @@ class GroundProjector {
 Eigen::Vector2d polygonCentroid(const std::vector<Eigen::Vector2d>& polygon);
 /// Unsigned area (shoelace) of a simple polygon, m^2 for a polygon on the floor.
 double polygonArea(const std::vector<Eigen::Vector2d>& polygon);
+/// Length and width of a simple polygon as a rectangle with the same area moments: sqrt(12
+/// lambda) of the two eigenvalues of its central second moments per area (exact for a rectangle).
+Eigen::Vector2d polygonLengthWidth(const std::vector<Eigen::Vector2d>& polygon);
 
 }  // namespace mmh::perception

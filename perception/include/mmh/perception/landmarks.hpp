@@ -13,6 +13,29 @@
 
 namespace mmh::perception {
 
+/// The marks' true geometry on the floor (from the site file: one place for the scenarios and
+/// perception).
+struct MarkGeometry {
+  double strip_length_m = 0.30, strip_width_m = 0.05;
+  std::vector<double> ring_outer_radii_m{0.12, 0.17, 0.22};  ///< one per station code
+  double ring_inner_ratio = 0.5;                             ///< inner / outer radius
+};
+
+/// How far a candidate's size on the floor may be from the geometry and still be a mark.
+struct MarkValidation {
+  double strip_length_tolerance = 0.35;   ///< relative: blur, dirt and a cut end shorten a strip
+  double strip_width_tolerance = 0.6;     ///< relative: a 5 cm width is a few pixels far away
+  double ring_radius_tolerance_m = 0.03;  ///< outer radius from the nearest station code
+  double ring_inner_ratio_tolerance = 0.15;
+  double max_range_m = 3.0;  ///< candidates farther from the camera's foot are not trusted
+  /// A mark lies on a floor: the band around it (2 to 5 px out) must be uniform. Intensity: the
+  /// standard deviation in each of 8 sectors about the centroid, the third largest at most this
+  /// (a shadow's edge across the mark splits two sectors); chromaticity (r, g = R/sum, G/sum),
+  /// which a shadow keeps: its standard deviation over the band at most this.
+  double surround_intensity_sigma_max = 0.08;
+  double surround_chroma_sigma_max = 0.085;
+};
+
 struct LandmarkOptions {
   HsiBand band;             ///< the orange of the marks
   int morph_kernel_px = 3;  ///< opening then closing with a square kernel of this side
@@ -26,6 +49,8 @@ struct LandmarkOptions {
   /// at most this much floor is still part of a mark, so never an obstacle; larger ones (an orange
   /// box) are obstacles.
   double max_mark_area_m2 = 0.2;
+  MarkValidation validation;
+  MarkGeometry geometry;  ///< set from the site (not in perception.yaml)
 };
 
 LandmarkOptions loadLandmarkOptions(const ConfigNode& node);
@@ -54,6 +79,21 @@ struct Landmark {
   /// Ring only: radius of the disc with the area of the outer outline projected on the floor, m.
   /// Rings of different stations differ in size; this is how they are told apart.
   double outer_radius_m = 0.0;
+  double inner_radius_m = 0.0;           ///< ring only: from the hole's share of the outline's area
+  double length_m = 0.0, width_m = 0.0;  ///< strip only: measured on the floor
+};
+
+/// A mark-coloured blob that was not accepted, and why: "border" (cut by the image border),
+/// "shape" (neither ring nor strip), "horizon" (reaches above it), "range" (too far to trust),
+/// "size" (its size on the floor is no mark's), "surround" (what lies around it is no floor).
+struct RejectedCandidate {
+  Blob blob;
+  std::string reason;
+  bool on_floor = false;  ///< the outline projected onto the floor (the measures below are valid)
+  Eigen::Vector2d p_BK{0, 0};
+  double length_m = 0.0, width_m = 0.0;               ///< as a strip
+  double outer_radius_m = 0.0, inner_radius_m = 0.0;  ///< as a ring
+  double surround_intensity_sigma = 0.0, surround_chroma_sigma = 0.0;
 };
 
 /// The landmark pipeline of §III.A: weighted average filter, HSI band, opening and closing,
@@ -63,6 +103,8 @@ class LandmarkDetector {
  public:
   explicit LandmarkDetector(const LandmarkOptions& options);
   std::vector<Landmark> detect(const cv::Mat& bgr, const GroundProjector& projector);
+  /// The candidates the last detect() rejected, with the reason.
+  const std::vector<RejectedCandidate>& rejected() const { return rejected_; }
   /// The binary mask after opening and closing of the last detect() call.
   const cv::Mat& mask() const { return mask_; }
   /// The weighted-average-filtered frame of the last detect() call.
@@ -78,9 +120,14 @@ class LandmarkDetector {
   /// Outlines of the last frame's mark-coloured blobs too large to be marks (obstacles).
   std::vector<std::vector<cv::Point>> mark_contours_;
   std::vector<Eigen::Vector2d> floor_polygon_;
+  std::vector<RejectedCandidate> rejected_;
+  cv::Mat blob_mask_, band_inner_, band_outer_;
+  /// Standard deviations of intensity and chromaticity in the band around the blob (filtered_).
+  Eigen::Vector2d surround(const Blob& blob);
 };
 
-/// Draws detections on a copy of `bgr`.
-cv::Mat annotate(const cv::Mat& bgr, const std::vector<Landmark>& landmarks);
+/// Draws detections on a copy of `bgr` (and the rejected candidates in grey, with their reason).
+cv::Mat annotate(const cv::Mat& bgr, const std::vector<Landmark>& landmarks,
+                 const std::vector<RejectedCandidate>& rejected = {});
 
 }  // namespace mmh::perception

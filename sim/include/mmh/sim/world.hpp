@@ -74,6 +74,11 @@ struct World {
 /// Reads `floor` (with `tilt_deg: [about x, about y]`), `marks` (type strip|ring), `obstacles`
 /// (type box|cylinder), `stations` (boxes), `dirt`, `wall_color_rgb`, `illumination`,
 /// `light_steps`.
-World loadWorld(const ConfigNode& node);
+/// Strips and rings whose size the world file leaves out take these (the site's mark geometry).
+struct MarkDefaults {
+  double strip_length_m = 0.30, strip_width_m = 0.05;
+  double ring_inner_ratio = 0.5;  ///< inner radius / outer radius
+};
+World loadWorld(const ConfigNode& node, const MarkDefaults& defaults = {});
 
 }  // namespace mmh::sim

@@ -1,0 +1,202 @@
+// Marks under what a real camera does to them (exposure from 50% to 160% with clipping, Gaussian
+// and motion blur, JPEG, vignetting, half the image in shadow) are still found where they are;
+// orange-brown and yellow objects standing beside them never become marks.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "mmh/common/geometry.hpp"
+#include "mmh/perception/landmarks.hpp"
+#include "mmh/sim/renderer.hpp"
+
+namespace mmh::perception {
+namespace {
+
+using sim::FloorMark;
+using sim::Solid;
+
+struct Rig {
+  CameraIntrinsics k;
+  Eigen::Isometry3d X_BC;
+  LandmarkOptions options;
+  Rig() {
+    k = loadCameraFile(std::string(MMH_CONFIG_DIR) + "/camera.yaml").atZoom(1.0);
+    X_BC = makePose({0.3979, 0.0, 1.785}, 0, deg2rad(62), 0) * opticalInBody();
+    options = loadPerceptionFile(std::string(MMH_CONFIG_DIR) + "/perception.yaml").landmarks;
+  }
+};
+
+FloorMark strip(double x, double y, double yaw_deg) {
+  FloorMark m;
+  m.shape = FloorMark::Shape::kStrip;
+  m.X_WK = {x, y, deg2rad(yaw_deg)};
+  m.length_m = 0.30;
+  m.width_m = 0.05;
+  return m;
+}
+
+FloorMark ring(double x, double y, double outer) {
+  FloorMark m;
+  m.shape = FloorMark::Shape::kRing;
+  m.X_WK = {x, y, 0.0};
+  m.outer_radius_m = outer;
+  m.inner_radius_m = 0.5 * outer;
+  return m;
+}
+
+Solid box(double x, double y, double yaw_deg, Eigen::Vector3d size, sim::Rgb color) {
+  Solid s;
+  s.X_WS = {x, y, deg2rad(yaw_deg)};
+  s.size_m = size;
+  s.color = color;
+  return s;
+}
+
+Solid cylinder(double x, double y, double r, double h, sim::Rgb color) {
+  Solid s;
+  s.shape = Solid::Shape::kCylinder;
+  s.X_WS = {x, y, 0.0};
+  s.radius_m = r;
+  s.height_m = h;
+  s.color = color;
+  return s;
+}
+
+/// Scenes of marks (0.8 to 1.9 m ahead, several angles) with orange-brown and yellow objects
+/// standing among them.
+std::vector<sim::World> scenes() {
+  const sim::Rgb cardboard{190, 105, 45}, brown{150, 80, 35}, yellow{215, 185, 35};
+  std::vector<sim::World> out;
+  sim::World a;
+  a.marks = {strip(1.25, -0.15, 0), strip(1.80, 0.10, 30), ring(2.05, -0.35, 0.12),
+             strip(1.50, 0.40, -45)};
+  a.solids = {box(1.55, -0.55, 10, {0.30, 0.30, 0.35}, cardboard),
+              cylinder(2.10, 0.45, 0.08, 0.5, yellow)};
+  out.push_back(a);
+  sim::World b;
+  b.marks = {strip(1.20, 0.20, 90), strip(1.65, -0.30, 15), ring(1.95, 0.25, 0.17),
+             strip(2.20, -0.05, -20)};
+  b.solids = {box(1.40, -0.05, 0, {0.30, 0.06, 0.25}, brown),
+              box(2.00, -0.55, 30, {0.25, 0.25, 0.50}, yellow)};
+  out.push_back(b);
+  sim::World c;
+  c.marks = {strip(1.15, 0.0, 0), strip(1.60, 0.0, 0), ring(2.10, 0.0, 0.22),
+             strip(1.45, -0.45, 60)};
+  c.solids = {cylinder(1.55, 0.45, 0.10, 0.45, cardboard),
+              box(1.95, 0.50, -10, {0.32, 0.05, 0.30}, yellow)};
+  out.push_back(c);
+  return out;
+}
+
+/// What a real camera does to a frame.
+struct Degradation {
+  std::string name;
+  std::function<void(cv::Mat&)> apply;
+};
+
+std::vector<Degradation> degradations() {
+  std::vector<Degradation> d;
+  for (const double e : {0.5, 0.7, 1.0, 1.3, 1.6}) {
+    d.push_back({"exposure " + std::to_string(static_cast<int>(e * 100)) + "%",
+                 [e](cv::Mat& img) { img.convertTo(img, -1, e); }});  // clipped at 255
+  }
+  d.push_back({"gaussian blur 1.5 px",
+               [](cv::Mat& img) { cv::GaussianBlur(img, img, cv::Size(0, 0), 1.5); }});
+  d.push_back({"motion blur 9 px", [](cv::Mat& img) {
+                 const cv::Mat kernel = cv::Mat::ones(1, 9, CV_32F) / 9.0f;
+                 cv::filter2D(img, img, -1, kernel);
+               }});
+  d.push_back({"jpeg 40", [](cv::Mat& img) {
+                 std::vector<uchar> buf;
+                 cv::imencode(".jpg", img, buf, {cv::IMWRITE_JPEG_QUALITY, 40});
+                 img = cv::imdecode(buf, cv::IMREAD_COLOR);
+               }});
+  d.push_back({"vignetting 0.3", [](cv::Mat& img) {
+                 const double cx = 0.5 * img.cols, cy = 0.5 * img.rows;
+                 const double r2max = cx * cx + cy * cy;
+                 for (int v = 0; v < img.rows; ++v) {
+                   for (int u = 0; u < img.cols; ++u) {
+                     const double f =
+                         1.0 - 0.3 * ((u - cx) * (u - cx) + (v - cy) * (v - cy)) / r2max;
+                     cv::Vec3b& p = img.at<cv::Vec3b>(v, u);
+                     for (int c = 0; c < 3; ++c) p[c] = cv::saturate_cast<uchar>(p[c] * f);
+                   }
+                 }
+               }});
+  d.push_back({"half in shadow", [](cv::Mat& img) {
+                 cv::Mat left = img(cv::Rect(0, 0, img.cols / 2, img.rows));
+                 left.convertTo(left, -1, 0.5);
+               }});
+  return d;
+}
+
+bool inView(const Rig& rig, const FloorMark& m) {
+  const GroundProjector proj(rig.k, rig.X_BC);
+  const double r = m.boundingRadius() + 0.03;
+  for (const double a : {0.0, 1.57, 3.14, 4.71}) {
+    const auto px =
+        proj.pointToPixel({m.X_WK.x + r * std::cos(a), m.X_WK.y + r * std::sin(a), 0.0});
+    if (!px || px->x < 4 || px->y < 4 || px->x > rig.k.width - 5 || px->y > rig.k.height - 5) {
+      return false;
+    }
+  }
+  return true;
+}
+
+TEST(MarkRobustness, FoundUnderExposureBlurJpegVignettingAndShadowNeverOnObjects) {
+  Rig rig;
+  const GroundProjector proj(rig.k, rig.X_BC);
+  int marks = 0, found = 0, false_marks = 0;
+  double worst_pos = 0, worst_ang = 0;
+  uint64_t frame = 0;
+  for (const sim::World& w : scenes()) {
+    sim::Renderer r(w);
+    cv::Mat base;
+    r.render(rig.X_BC, rig.k, 2.0, 7, frame++, base);
+    for (const Degradation& d : degradations()) {
+      cv::Mat img = base.clone();
+      d.apply(img);
+      LandmarkDetector det(rig.options);
+      const auto lms = det.detect(img, proj);
+      std::vector<bool> used(lms.size(), false);
+      for (const FloorMark& m : w.marks) {
+        if (!inView(rig, m)) continue;
+        ++marks;
+        const LandmarkType want =
+            m.shape == FloorMark::Shape::kRing ? LandmarkType::kRing : LandmarkType::kStrip;
+        bool ok = false;
+        for (std::size_t i = 0; i < lms.size() && !ok; ++i) {
+          const double pos = (lms[i].p_BK - Eigen::Vector2d(m.X_WK.x, m.X_WK.y)).norm();
+          if (lms[i].type != want || pos > 0.02) continue;
+          double ang = 0.0;
+          if (want == LandmarkType::kStrip) {
+            ang = std::abs(wrapAngle(lms[i].orientation_B_rad - m.X_WK.yaw));
+            ang = rad2deg(std::min(ang, kPi - ang));
+            if (ang > 1.0) continue;
+          }
+          ok = true;
+          used[i] = true;
+          worst_pos = std::max(worst_pos, pos);
+          worst_ang = std::max(worst_ang, ang);
+        }
+        found += ok;
+        EXPECT_TRUE(ok) << d.name << ": " << toString(want) << " at (" << m.X_WK.x << ", "
+                        << m.X_WK.y << ") not found within 2 cm / 1 deg";
+      }
+      for (std::size_t i = 0; i < lms.size(); ++i) {
+        if (used[i]) continue;
+        ++false_marks;
+        ADD_FAILURE() << d.name << ": a " << toString(lms[i].type) << " at "
+                      << lms[i].p_BK.transpose() << " where no mark lies";
+      }
+    }
+  }
+  std::printf("%d of %d marks found (worst %.1f mm, %.2f deg), %d false marks\n", found, marks,
+              1e3 * worst_pos, worst_ang, false_marks);
+  EXPECT_GE(marks, 90);
+}
+
+}  // namespace
+}  // namespace mmh::perception
