@@ -48,6 +48,19 @@ void BM_MmhLandmarkPipeline(benchmark::State& state) {
 }
 BENCHMARK(BM_MmhLandmarkPipeline)->Unit(benchmark::kMillisecond);
 
+/// The same without the validation of candidates (size on the floor, range, surround): what the
+/// validation costs, in the same run.
+void BM_MmhLandmarkPipelineWithoutValidation(benchmark::State& state) {
+  cv::setNumThreads(1);
+  Fixture& f = fixture();
+  auto options = f.sc.robot.perception.landmarks;
+  options.validation.enabled = false;
+  mmh::perception::LandmarkDetector det(options);
+  const mmh::perception::GroundProjector proj(f.k, f.X_BC);
+  for (auto _ : state) benchmark::DoNotOptimize(det.detect(f.frame, proj).data());
+}
+BENCHMARK(BM_MmhLandmarkPipelineWithoutValidation)->Unit(benchmark::kMillisecond);
+
 void BM_StockOpenCvPipeline(benchmark::State& state) {
   cv::setNumThreads(1);
   Fixture& f = fixture();

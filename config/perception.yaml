@@ -18,6 +18,7 @@ landmarks:
   # (config/site.yaml marks:, the rings' codes): this is what rejects orange-ish things that are
   # no marks (cardboard, wood, skin, a yellow wall).
   validation:
+    enabled: true                   # false: every ring- or strip-shaped blob is a mark (the paper)
     strip_length_tolerance: 0.35    # relative to marks.strip_length_m
     strip_width_tolerance: 0.6      # relative to marks.strip_width_m
     ring_radius_tolerance_m: 0.03   # from the nearest station code

@@ -27,6 +27,7 @@ LandmarkOptions loadLandmarkOptions(const ConfigNode& node) {
   o.reject_border_blobs = node.boolean("reject_border_blobs");
   o.max_mark_area_m2 = node.number("max_mark_area_m2", 0.0, 100.0);
   const ConfigNode v = node.child("validation");
+  o.validation.enabled = v.boolean("enabled");
   o.validation.strip_length_tolerance = v.number("strip_length_tolerance", 0.0, 10.0);
   o.validation.strip_width_tolerance = v.number("strip_width_tolerance", 0.0, 10.0);
   o.validation.ring_radius_tolerance_m = v.number("ring_radius_tolerance_m", 0.0, 1.0);
@@ -107,7 +108,7 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr,
     RejectedCandidate measured;
     lm.p_BK = polygonCentroid(floor_polygon_);
     measured.p_BK = lm.p_BK;
-    if ((lm.p_BK - p_BC).norm() > val.max_range_m) {
+    if (val.enabled && (lm.p_BK - p_BC).norm() > val.max_range_m) {
       reject(blob, "range", true, measured);
       continue;
     }
@@ -125,8 +126,8 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr,
         code_error = std::min(code_error, std::abs(lm.outer_radius_m - code));
       }
       const double ratio = lm.outer_radius_m > 0 ? lm.inner_radius_m / lm.outer_radius_m : 0.0;
-      if (code_error > val.ring_radius_tolerance_m ||
-          std::abs(ratio - g.ring_inner_ratio) > val.ring_inner_ratio_tolerance) {
+      if (val.enabled && (code_error > val.ring_radius_tolerance_m ||
+                          std::abs(ratio - g.ring_inner_ratio) > val.ring_inner_ratio_tolerance)) {
         reject(blob, "size", true, measured);
         continue;
       }
@@ -136,13 +137,14 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr,
       lm.width_m = lw.y();
       measured.length_m = lm.length_m;
       measured.width_m = lm.width_m;
-      if (std::abs(lm.length_m / g.strip_length_m - 1.0) > val.strip_length_tolerance ||
-          std::abs(lm.width_m / g.strip_width_m - 1.0) > val.strip_width_tolerance) {
+      if (val.enabled &&
+          (std::abs(lm.length_m / g.strip_length_m - 1.0) > val.strip_length_tolerance ||
+           std::abs(lm.width_m / g.strip_width_m - 1.0) > val.strip_width_tolerance)) {
         reject(blob, "size", true, measured);
         continue;
       }
     }
-    const Eigen::Vector2d sur = surround(blob);
+    const Eigen::Vector2d sur = val.enabled ? surround(blob) : Eigen::Vector2d::Zero();
     measured.surround_intensity_sigma = sur.x();
     measured.surround_chroma_sigma = sur.y();
     if (sur.x() > val.surround_intensity_sigma_max || sur.y() > val.surround_chroma_sigma_max) {
@@ -203,9 +205,11 @@ Eigen::Vector2d LandmarkDetector::surround(const Blob& blob) {
       const double b = px[3 * x], g = px[3 * x + 1], r = px[3 * x + 2];
       const double sum = std::max(1.0, r + g + b);
       const double i = (r + g + b) / 765.0, cr = r / sum, cg = g / sum;
-      const double ang = std::atan2(y - cy, x - cx) + kPi;
-      Acc& a = acc[static_cast<std::size_t>(
-          std::min(kSectors - 1, static_cast<int>(ang / (2 * kPi) * kSectors)))];
+      // The octant of (dx, dy), without trigonometry.
+      const double dx = x - cx, dy = y - cy;
+      const int octant =
+          (dy < 0 ? 4 : 0) + (dx < 0 ? 2 : 0) + (std::abs(dx) < std::abs(dy) ? 1 : 0);
+      Acc& a = acc[static_cast<std::size_t>(octant)];
       a.n += 1;
       a.si += i;
       a.sii += i * i;

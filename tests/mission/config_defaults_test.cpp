@@ -55,6 +55,22 @@ TEST(ConfigDefaults, PerceptionStructsMatchPerceptionYaml) {
   EXPECT_DOUBLE_EQ(y.strip_aspect_min, d.strip_aspect_min);
   EXPECT_DOUBLE_EQ(y.axis_offset_fraction, d.axis_offset_fraction);
   EXPECT_EQ(y.reject_border_blobs, d.reject_border_blobs);
+  EXPECT_DOUBLE_EQ(y.max_mark_area_m2, d.max_mark_area_m2);
+  EXPECT_EQ(y.validation.enabled, d.validation.enabled);
+  EXPECT_DOUBLE_EQ(y.validation.strip_length_tolerance, d.validation.strip_length_tolerance);
+  EXPECT_DOUBLE_EQ(y.validation.strip_width_tolerance, d.validation.strip_width_tolerance);
+  EXPECT_DOUBLE_EQ(y.validation.ring_radius_tolerance_m, d.validation.ring_radius_tolerance_m);
+  EXPECT_DOUBLE_EQ(y.validation.ring_inner_ratio_tolerance,
+                   d.validation.ring_inner_ratio_tolerance);
+  EXPECT_DOUBLE_EQ(y.validation.max_range_m, d.validation.max_range_m);
+  EXPECT_DOUBLE_EQ(y.validation.surround_intensity_sigma_max,
+                   d.validation.surround_intensity_sigma_max);
+  EXPECT_DOUBLE_EQ(y.validation.surround_chroma_sigma_max, d.validation.surround_chroma_sigma_max);
+  const perception::MarkGeometry g, &gy = y.geometry;
+  EXPECT_DOUBLE_EQ(gy.strip_length_m, g.strip_length_m);
+  EXPECT_DOUBLE_EQ(gy.strip_width_m, g.strip_width_m);
+  EXPECT_DOUBLE_EQ(gy.ring_inner_ratio, g.ring_inner_ratio);
+  EXPECT_EQ(gy.ring_outer_radii_m.size(), 3u);
   EXPECT_EQ(c.perception.projection, perception::PerceptionConfig{}.projection);
   const perception::ObstacleOptions od, &oy = c.perception.obstacles;
   EXPECT_DOUBLE_EQ(oy.floor.chroma_sat_min, od.floor.chroma_sat_min);

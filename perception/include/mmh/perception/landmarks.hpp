@@ -23,6 +23,8 @@ struct MarkGeometry {
 
 /// How far a candidate's size on the floor may be from the geometry and still be a mark.
 struct MarkValidation {
+  bool enabled =
+      true;  ///< off: every ring- or strip-shaped blob is a mark (the paper's recogniser)
   double strip_length_tolerance = 0.35;   ///< relative: blur, dirt and a cut end shorten a strip
   double strip_width_tolerance = 0.6;     ///< relative: a 5 cm width is a few pixels far away
   double ring_radius_tolerance_m = 0.03;  ///< outer radius from the nearest station code
