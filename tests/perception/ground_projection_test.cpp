@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 // OpenCV's Eigen bridge needs Eigen first.
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
@@ -122,6 +123,32 @@ TEST(GroundProjection, PolygonCentroid) {
   EXPECT_TRUE(polygonCentroid(tri).isApprox(Eigen::Vector2d(1, 1)));
   const std::vector<Eigen::Vector2d> rect{{1, 1}, {1, 2}, {5, 2}, {5, 1}};  // clockwise
   EXPECT_TRUE(polygonCentroid(rect).isApprox(Eigen::Vector2d(3, 1.5)));
+}
+
+TEST(GroundProjection, PolygonLengthWidthOfRectanglesAndADisc) {
+  // A 0.30 x 0.05 m strip, rotated by 35 deg and moved far from the origin, both orientations.
+  const double c = std::cos(0.61), s = std::sin(0.61);
+  std::vector<Eigen::Vector2d> strip;
+  for (const auto& p : {Eigen::Vector2d(-0.15, -0.025), Eigen::Vector2d(0.15, -0.025),
+                        Eigen::Vector2d(0.15, 0.025), Eigen::Vector2d(-0.15, 0.025)}) {
+    strip.emplace_back(12.0 + c * p.x() - s * p.y(), -7.0 + s * p.x() + c * p.y());
+  }
+  Eigen::Vector2d lw = polygonLengthWidth(strip);
+  EXPECT_NEAR(lw.x(), 0.30, 1e-9);
+  EXPECT_NEAR(lw.y(), 0.05, 1e-9);
+  std::reverse(strip.begin(), strip.end());
+  lw = polygonLengthWidth(strip);
+  EXPECT_NEAR(lw.x(), 0.30, 1e-9);
+  EXPECT_NEAR(lw.y(), 0.05, 1e-9);
+  // A disc of radius r: second moment r^2 / 4 per area, so sqrt(12 r^2 / 4) = sqrt(3) r each way.
+  std::vector<Eigen::Vector2d> disc;
+  for (int k = 0; k < 2000; ++k) {
+    disc.emplace_back(0.1 * std::cos(k * 2 * kPi / 2000), 0.1 * std::sin(k * 2 * kPi / 2000));
+  }
+  lw = polygonLengthWidth(disc);
+  EXPECT_NEAR(lw.x(), std::sqrt(3.0) * 0.1, 1e-5);
+  EXPECT_NEAR(lw.y(), std::sqrt(3.0) * 0.1, 1e-5);
+  EXPECT_EQ(polygonLengthWidth({{0, 0}, {1, 1}}), Eigen::Vector2d(0, 0));
 }
 
 }  // namespace
