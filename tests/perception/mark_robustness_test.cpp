@@ -198,5 +198,44 @@ TEST(MarkRobustness, FoundUnderExposureBlurJpegVignettingAndShadowNeverOnObjects
   EXPECT_GE(marks, 90);
 }
 
+TEST(MarkValidation, MarksOfAnotherSizeAreRejectedWithTheReasonAndTheirMeasures) {
+  Rig rig;
+  const GroundProjector proj(rig.k, rig.X_BC);
+  sim::World w;
+  FloorMark long_strip = strip(1.30, -0.40, 10);
+  long_strip.length_m = 0.60;  // twice the site's strips
+  FloorMark wide_strip = strip(1.70, 0.30, -20);
+  wide_strip.width_m = 0.09;  // +80%
+  w.marks = {long_strip, wide_strip, ring(1.95, -0.10, 0.07), strip(1.25, 0.25, 0)};
+  sim::Renderer r(w);
+  cv::Mat img;
+  r.render(rig.X_BC, rig.k, 2.0, 3, 0, img);
+  LandmarkDetector det(rig.options);
+  const auto lms = det.detect(img, proj);
+  // Only the true strip is a mark, with its size on the floor measured.
+  ASSERT_EQ(lms.size(), 1u);
+  EXPECT_NEAR(lms[0].p_BK.x(), 1.25, 0.02);
+  EXPECT_NEAR(lms[0].length_m, 0.30, 0.03);
+  EXPECT_NEAR(lms[0].width_m, 0.05, 0.01);
+  int size_rejects = 0;
+  for (const auto& c : det.rejected()) {
+    if (c.reason != "size") continue;
+    ++size_rejects;
+    if (c.blob.holes == 1) {
+      EXPECT_NEAR(c.outer_radius_m, 0.07, 0.01);  // no station has a 0.07 m ring
+    } else if (std::abs(c.p_BK.x() - 1.30) < 0.05) {
+      EXPECT_NEAR(c.length_m, 0.60, 0.04);
+    } else {
+      EXPECT_NEAR(c.width_m, 0.09, 0.015);
+    }
+  }
+  EXPECT_EQ(size_rejects, 3);
+  // The paper's recogniser (validation off) takes all four.
+  LandmarkOptions off = rig.options;
+  off.validation.enabled = false;
+  LandmarkDetector paper(off);
+  EXPECT_EQ(paper.detect(img, proj).size(), 4u);
+}
+
 }  // namespace
 }  // namespace mmh::perception
