@@ -10,6 +10,7 @@
 #include "mmh/common/geometry.hpp"
 #include "mmh/perception/landmarks.hpp"
 #include "mmh/sim/renderer.hpp"
+#include "scene_helpers.hpp"
 
 namespace mmh::perception {
 namespace {
@@ -17,52 +18,14 @@ namespace {
 using sim::FloorMark;
 using sim::Solid;
 
-struct Rig {
-  CameraIntrinsics k;
-  Eigen::Isometry3d X_BC;
-  LandmarkOptions options;
-  Rig() {
-    k = loadCameraFile(std::string(MMH_CONFIG_DIR) + "/camera.yaml").atZoom(1.0);
-    X_BC = makePose({0.3979, 0.0, 1.785}, 0, deg2rad(62), 0) * opticalInBody();
-    options = loadPerceptionFile(std::string(MMH_CONFIG_DIR) + "/perception.yaml").landmarks;
-  }
+/// The navigation rig with the shipped landmark options.
+struct Rig : test::NavigationRig {
+  LandmarkOptions options = pc.landmarks;
 };
-
-FloorMark strip(double x, double y, double yaw_deg) {
-  FloorMark m;
-  m.shape = FloorMark::Shape::kStrip;
-  m.X_WK = {x, y, deg2rad(yaw_deg)};
-  m.length_m = 0.30;
-  m.width_m = 0.05;
-  return m;
-}
-
-FloorMark ring(double x, double y, double outer) {
-  FloorMark m;
-  m.shape = FloorMark::Shape::kRing;
-  m.X_WK = {x, y, 0.0};
-  m.outer_radius_m = outer;
-  m.inner_radius_m = 0.5 * outer;
-  return m;
-}
-
-Solid box(double x, double y, double yaw_deg, Eigen::Vector3d size, sim::Rgb color) {
-  Solid s;
-  s.X_WS = {x, y, deg2rad(yaw_deg)};
-  s.size_m = size;
-  s.color = color;
-  return s;
-}
-
-Solid cylinder(double x, double y, double r, double h, sim::Rgb color) {
-  Solid s;
-  s.shape = Solid::Shape::kCylinder;
-  s.X_WS = {x, y, 0.0};
-  s.radius_m = r;
-  s.height_m = h;
-  s.color = color;
-  return s;
-}
+using test::box;
+using test::cylinder;
+using test::ring;
+using test::strip;
 
 /// Scenes of marks (0.8 to 1.9 m ahead, several angles) with orange-brown and yellow objects
 /// standing among them.

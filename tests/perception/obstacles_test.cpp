@@ -16,6 +16,7 @@
 #include "mmh/common/geometry.hpp"
 #include "mmh/perception/landmarks.hpp"
 #include "mmh/sim/renderer.hpp"
+#include "scene_helpers.hpp"
 
 namespace mmh::perception {
 namespace {
@@ -149,53 +150,11 @@ TEST(FloorModel, SavesAndLoadsAndRefusesAnotherVersion) {
 // ---------------------------------------------------------------------------------------------
 // Scenes
 
-struct Rig {
-  CameraIntrinsics k;
-  Eigen::Isometry3d X_BC;
-  PerceptionConfig pc;
-  Rig() {
-    k = loadCameraFile(std::string(MMH_CONFIG_DIR) + "/camera.yaml").atZoom(1.0);
-    X_BC = makePose({0.3979, 0.0, 1.785}, 0, deg2rad(62), 0) * opticalInBody();
-    pc = loadPerceptionFile(std::string(MMH_CONFIG_DIR) + "/perception.yaml");
-  }
-};
-
-Solid box(double x, double y, double yaw_deg, Eigen::Vector3d size, sim::Rgb color) {
-  Solid s;
-  s.shape = Solid::Shape::kBox;
-  s.X_WS = {x, y, deg2rad(yaw_deg)};
-  s.size_m = size;
-  s.color = color;
-  return s;
-}
-
-Solid cylinder(double x, double y, double r, double h, sim::Rgb color) {
-  Solid s;
-  s.shape = Solid::Shape::kCylinder;
-  s.X_WS = {x, y, 0.0};
-  s.radius_m = r;
-  s.height_m = h;
-  s.color = color;
-  return s;
-}
-
-FloorMark strip(double x, double y, double yaw_deg) {
-  FloorMark m;
-  m.shape = FloorMark::Shape::kStrip;
-  m.X_WK = {x, y, deg2rad(yaw_deg)};
-  m.length_m = 0.30;
-  m.width_m = 0.05;
-  return m;
-}
-
-FloorMark ring(double x, double y) {
-  FloorMark m;
-  m.shape = FloorMark::Shape::kRing;
-  m.X_WK = {x, y, 0.0};
-  m.outer_radius_m = 0.12;
-  m.inner_radius_m = 0.06;
-  return m;
-}
+using Rig = test::NavigationRig;
+using test::box;
+using test::cylinder;
+using test::ring;
+using test::strip;
 
 /// Scenes of boxes and cylinders in the colours of a hall (grey-ish, dark, light, coloured) beyond
 /// the reference strip, with marks on the floor between them.
@@ -212,7 +171,7 @@ std::vector<sim::World> scenes() {
   sim::World b;
   b.solids = {box(1.30, 0.35, -20, {0.25, 0.25, 0.35}, light),
               cylinder(1.70, -0.35, 0.15, 0.8, brown), box(2.10, 0.45, 0, {0.3, 0.3, 0.6}, yellow)};
-  b.marks = {strip(1.20, -0.05, 5.0), ring(1.75, 0.05)};
+  b.marks = {strip(1.20, -0.05, 5.0), ring(1.75, 0.05, 0.12)};
   out.push_back(b);
   sim::World c;
   c.solids = {box(1.35, -0.05, 45, {0.22, 0.22, 0.3}, green), cylinder(1.80, 0.50, 0.1, 0.5, red),
