@@ -57,6 +57,9 @@ sed 's/ring_outer_radius_m: 0.17/ring_outer_radius_m: 0.13/' "$TMP/config/site.y
 sed 's#^seed: 1#seed: 1\nsite_file: ../site_bad.yaml#' "$S/straight.yaml" >"$S/bad_site.yaml"
 expect ambiguous_codes 2 "site_bad.yaml:[0-9]+: stations: rings of 'station_a' and 'station_b' are too close" -- "$MMH" run "$S/bad_site.yaml" --out "$TMP/o"
 
+sed 's/length_m: 0.30, width_m: 0.05}/length_m: 0.40, width_m: 0.05}/' "$S/straight.yaml" >"$S/long_strips.yaml"
+expect strip_size_mismatch 2 "long_strips.yaml:[0-9]+: world.marks: a strip of 0.400000 x 0.050000 m, but .*site.yaml \(marks.strip_length_m, strip_width_m\) says 0.300000 x 0.050000 m" -- "$MMH" run "$S/long_strips.yaml" --out "$TMP/o"
+
 # No strip marks to follow: the robot searches, gives up, and the command says the mission failed.
 grep -v "type: strip" "$S/straight.yaml" >"$S/no_marks.yaml"
 expect mission_failed 1 "FAILED \(lost\)" -- "$MMH" run "$S/no_marks.yaml" --out "$TMP/lost" --quiet
@@ -89,7 +92,8 @@ fi
 
 FRAME=$(ls "$TMP"/run/frames/*.png | head -n 1)
 expect perceive_frame 0 "landmark" -- "$MMH" perceive "$FRAME" --camera "$TMP/config/perceive_camera.yaml" --perception "$TMP/config/perception.yaml" --out "$TMP/p"
-if grep -q '"type": "strip"' "$TMP/p/detections.json" && [ -s "$TMP/p/annotated.png" ] && [ -s "$TMP/p/mask.png" ]; then
+if grep -q '"type": "strip"' "$TMP/p/detections.json" && grep -q '"length_m"' "$TMP/p/detections.json" &&
+  grep -q '"rejected"' "$TMP/p/detections.json" && [ -s "$TMP/p/annotated.png" ] && [ -s "$TMP/p/mask.png" ]; then
   echo "ok   perceive_outputs"; pass=$((pass + 1))
 else
   echo "FAIL perceive_outputs"; fail=$((fail + 1))
@@ -135,7 +139,7 @@ check() {  # check NAME -- test...
   shift 2
   if "$@"; then echo "ok   $name"; pass=$((pass + 1)); else echo "FAIL $name"; fail=$((fail + 1)); fi
 }
-expect run_obstacles 0 "map \(frame odom\): [0-9]+ occupied" -- "$MMH" run "$S/obstacles_beside.yaml" --out "$TMP/ob" --quiet --map-every 200
+expect run_obstacles 0 "map \(frame odom\): [0-9]+ occupied" -- "$MMH" run "$S/obstacles_beside.yaml" --out "$TMP/ob" --quiet --map-every 200 --save-frames 90
 for f in map.bt map.pcd map.pgm map.yaml maps/cycle_00200.bt maps/cycle_00400.yaml; do
   check "wrote_$f" -- test -s "$TMP/ob/$f"
 done
@@ -169,8 +173,7 @@ check render_keeps_old_png -- cmp -s "$TMP/ob/top.png" "$TMP/keep.png"
 expect map_diff_bad_grid 2 "resolution .* differs" -- "$MMH" map diff "$TMP/ob/map.bt" "$TMP/ob/map.pcd" --cloud-resolution 0.1
 
 # Obstacles in perceive: the mask, the per-column feet, the floor model; a saved model read back.
-expect run_obstacle_frames 0 "SUCCESS" -- "$MMH" run "$S/obstacles_beside.yaml" --out "$TMP/obf" --quiet --save-frames 90
-OBF=$(ls "$TMP"/obf/frames/*.png | sed -n 2p)
+OBF=$(ls "$TMP"/ob/frames/*.png | sed -n 2p)
 expect perceive_obstacles 0 "column\(s\) with an obstacle foot" -- "$MMH" perceive "$OBF" --camera "$TMP/config/perceive_camera.yaml" --out "$TMP/po" --save-floor-model "$TMP/floor.yaml"
 check perceive_obstacle_files -- bash -c "[ -s '$TMP/po/obstacle_mask.png' ] && grep -q '\"foot_px\": \[' '$TMP/po/obstacles.json' && grep -q '\"floor_model\"' '$TMP/po/obstacles.json' && [ -s '$TMP/floor.yaml' ]"
 expect perceive_floor_model 0 "obstacle foot" -- "$MMH" perceive "$OBF" --camera "$TMP/config/perceive_camera.yaml" --out "$TMP/po2" --floor-model "$TMP/floor.yaml"
