@@ -5,6 +5,7 @@
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/console/print.h>
 #include <pcl/conversions.h>
+#include <pcl/io/lzf.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 #include <unistd.h>
@@ -12,9 +13,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
@@ -167,29 +171,222 @@ MapFile readBt(const std::string& path, double z_min, double z_max) {
   return m;
 }
 
+/// Checks a PCD header (up to DATA) for what PCL's reader takes on trust: FIELDS, SIZE, TYPE
+/// and COUNT of one length, sizes of 1, 2, 4 or 8 bytes, WIDTH x HEIGHT = POINTS, x and y among
+/// the fields, and for binary data all the points' bytes present.
+struct PcdLayout {
+  std::string kind;  ///< ascii, binary, binary_compressed
+  std::vector<std::string> names, types;
+  std::vector<long long> sizes, counts;
+  long long points = 0, point_bytes = 0;
+  std::size_t data_pos = 0;
+};
+
+PcdLayout checkPcdHeader(const std::string& path, const std::string& data) {
+  std::size_t pos = 0;
+  std::map<std::string, std::vector<std::string>> h;
+  std::string kind;
+  while (pos < data.size() && kind.empty()) {
+    std::size_t eol = data.find('\n', pos);
+    if (eol == std::string::npos) eol = data.size();
+    const std::string line = data.substr(pos, eol - pos);
+    pos = eol + 1;
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::string key, v;
+    ls >> key;
+    std::vector<std::string> values;
+    while (ls >> v) values.push_back(v);
+    if (key == "DATA") {
+      kind = values.empty() ? "?" : values[0];
+    } else if (key == "VERSION" || key == "FIELDS" || key == "SIZE" || key == "TYPE" ||
+               key == "COUNT" || key == "WIDTH" || key == "HEIGHT" || key == "VIEWPOINT" ||
+               key == "POINTS") {
+      if (h.count(key)) {
+        throw InputError(path + ": corrupt PCD header (" + key + " twice)");
+      }
+      h[key] = values;
+    } else {
+      throw InputError(path + ": corrupt PCD header (unknown line '" + line.substr(0, 32) + "')");
+    }
+  }
+  const auto fail = [&](const std::string& what) {
+    throw InputError(path + ": corrupt PCD header (" + what + ")");
+  };
+  if (!h.count("VERSION") || h["VERSION"].size() != 1 ||
+      (h["VERSION"][0] != "0.7" && h["VERSION"][0] != ".7")) {
+    fail("VERSION must be 0.7");
+  }
+  if (h.count("VIEWPOINT") && h["VIEWPOINT"].size() != 7) fail("VIEWPOINT needs 7 numbers");
+  if (kind.empty()) fail("no DATA line");
+  if (kind != "ascii" && kind != "binary" && kind != "binary_compressed") fail("DATA " + kind);
+  for (const char* k : {"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "POINTS"}) {
+    if (h.find(k) == h.end() || h[k].empty()) fail(std::string("no ") + k);
+  }
+  const std::size_t n = h["FIELDS"].size();
+  if (h["SIZE"].size() != n || h["TYPE"].size() != n ||
+      (h.count("COUNT") && h["COUNT"].size() != n)) {
+    fail("FIELDS, SIZE, TYPE and COUNT differ in length");
+  }
+  const auto number = [&](const std::string& t, const char* what) {
+    if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos) {
+      fail(what);
+    }
+    return std::stoll(t);
+  };
+  PcdLayout L;
+  L.kind = kind;
+  L.names = h["FIELDS"];
+  L.types = h["TYPE"];
+  L.data_pos = pos;
+  long long point_bytes = 0;
+  bool x = false, y = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const long long size = number(h["SIZE"][i], "SIZE");
+    const long long count = h.count("COUNT") ? number(h["COUNT"][i], "COUNT") : 1;
+    L.sizes.push_back(size);
+    L.counts.push_back(count);
+    if (size != 1 && size != 2 && size != 4 && size != 8) fail("SIZE " + h["SIZE"][i]);
+    if (h["TYPE"][i] != "I" && h["TYPE"][i] != "U" && h["TYPE"][i] != "F") fail("TYPE");
+    if (count < 1 || count > 1000000) fail("COUNT");
+    point_bytes += size * count;
+    x = x || h["FIELDS"][i] == "x";
+    y = y || h["FIELDS"][i] == "y";
+  }
+  if (!x || !y) throw InputError(path + ": PCD file has no x and y fields");
+  const long long w = number(h["WIDTH"][0], "WIDTH"), ht = number(h["HEIGHT"][0], "HEIGHT");
+  const long long points = number(h["POINTS"][0], "POINTS");
+  if (w * ht != points) fail("WIDTH x HEIGHT is not POINTS");
+  const long long left = static_cast<long long>(data.size()) - static_cast<long long>(pos);
+  if (kind == "binary" && left < points * point_bytes) {
+    throw InputError(path + ": truncated PCD file (" + std::to_string(std::max(0LL, left)) +
+                     " of " + std::to_string(points * point_bytes) + " data bytes)");
+  }
+  if (kind == "binary_compressed") {
+    if (left < 8) throw InputError(path + ": truncated PCD file (no compressed sizes)");
+    uint32_t compressed = 0, raw = 0;
+    std::memcpy(&compressed, data.data() + pos, 4);
+    std::memcpy(&raw, data.data() + pos + 4, 4);
+    if (static_cast<long long>(compressed) > left - 8 ||
+        static_cast<long long>(raw) != points * point_bytes) {
+      fail("compressed sizes do not fit the file or the points");
+    }
+  }
+  L.points = points;
+  L.point_bytes = point_bytes;
+  return L;
+}
+
+double valueAt(const char* p, const std::string& type, long long size) {
+  if (type == "F") {
+    if (size == 4) {
+      float f;
+      std::memcpy(&f, p, 4);
+      return f;
+    }
+    if (size == 8) {
+      double d;
+      std::memcpy(&d, p, 8);
+      return d;
+    }
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  int64_t v = 0;
+  uint64_t u = 0;
+  std::memcpy(&u, p, static_cast<std::size_t>(size));
+  if (type == "I") {
+    const int shift = 64 - 8 * static_cast<int>(size);
+    v = static_cast<int64_t>(u << shift) >> shift;  // sign-extend
+    return static_cast<double>(v);
+  }
+  return static_cast<double>(u);
+}
+
+/// The x and y of every point, from the data PCL's writer lays out (PCD v0.7): ascii, binary
+/// (points one after another), binary_compressed (LZF, fields one after another).
+std::vector<Eigen::Vector2d> readPcdPoints(const std::string& path, const std::string& data,
+                                           const PcdLayout& L) {
+  std::size_t ix = 0, iy = 0;
+  long long ox = 0, oy = 0, off = 0, first = 0;  // byte offsets in a point; column of x, y
+  long long col = 0, cx = 0, cy = 0;
+  for (std::size_t i = 0; i < L.names.size(); ++i) {
+    if (L.names[i] == "x") {
+      ix = i;
+      ox = off;
+      cx = col;
+    }
+    if (L.names[i] == "y") {
+      iy = i;
+      oy = off;
+      cy = col;
+    }
+    off += L.sizes[i] * L.counts[i];
+    col += L.counts[i];
+  }
+  (void)first;
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(static_cast<std::size_t>(std::min<long long>(L.points, 10000000)));
+  if (L.kind == "ascii") {
+    std::istringstream is(data.substr(L.data_pos));
+    std::string line;
+    long long n = 0;
+    while (n < L.points && std::getline(is, line)) {
+      if (line.empty()) continue;
+      std::istringstream ls(line);
+      std::vector<double> v;
+      double d;
+      while (static_cast<long long>(v.size()) < col && ls >> d) v.push_back(d);
+      if (static_cast<long long>(v.size()) != col) {
+        throw InputError(path + ": corrupt PCD data (point " + std::to_string(n) + ")");
+      }
+      out.emplace_back(v[static_cast<std::size_t>(cx)], v[static_cast<std::size_t>(cy)]);
+      ++n;
+    }
+    if (n != L.points) throw InputError(path + ": truncated PCD file (ascii points missing)");
+    return out;
+  }
+  const char* base = data.data() + L.data_pos;
+  std::string raw;
+  if (L.kind == "binary_compressed") {
+    uint32_t compressed = 0, size = 0;
+    std::memcpy(&compressed, base, 4);
+    std::memcpy(&size, base + 4, 4);
+    raw.resize(size);
+    if (size > 0 && pcl::lzfDecompress(base + 8, compressed, raw.data(), size) != size) {
+      throw InputError(path + ": corrupt PCD data (LZF)");
+    }
+    // Fields one after another: field i's values start after all points of the fields before.
+    long long fx = 0, fy = 0, acc = 0;
+    for (std::size_t i = 0; i < L.names.size(); ++i) {
+      if (i == ix) fx = acc;
+      if (i == iy) fy = acc;
+      acc += L.sizes[i] * L.counts[i] * L.points;
+    }
+    for (long long k = 0; k < L.points; ++k) {
+      out.emplace_back(
+          valueAt(raw.data() + fx + k * L.sizes[ix] * L.counts[ix], L.types[ix], L.sizes[ix]),
+          valueAt(raw.data() + fy + k * L.sizes[iy] * L.counts[iy], L.types[iy], L.sizes[iy]));
+    }
+    return out;
+  }
+  for (long long k = 0; k < L.points; ++k) {
+    const char* p = base + k * L.point_bytes;
+    out.emplace_back(valueAt(p + ox, L.types[ix], L.sizes[ix]),
+                     valueAt(p + oy, L.types[iy], L.sizes[iy]));
+  }
+  return out;
+}
+
 MapFile readPcd(const std::string& path, double res) {
   const std::string data = readAll(path);
   if (data.rfind("# .PCD", 0) != 0 && data.rfind("VERSION", 0) != 0 &&
       data.rfind("FIELDS", 0) != 0 && data.rfind('#', 0) != 0) {
     throw InputError(path + ": not a PCD file");
   }
-  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  pcl::PCLPointCloud2 blob;
-  int rc = -1;
-  try {
-    rc = pcl::io::loadPCDFile(path, blob);
-  } catch (const std::exception&) {
-    rc = -1;
-  }
-  if (rc < 0) throw InputError(path + ": corrupt or truncated PCD file (PCL cannot read it)");
-  bool x = false, y = false;
-  for (const auto& f : blob.fields) {
-    x = x || f.name == "x";
-    y = y || f.name == "y";
-  }
-  if (!x || !y) throw InputError(path + ": PCD file has no x and y fields");
-  pcl::PointCloud<pcl::PointXYZ> cloud;
-  pcl::fromPCLPointCloud2(blob, cloud);
+  // PCL's reader trusts the header and the data (a fuzzed file makes it crash), so the header is
+  // checked first and the points are read from the layout it describes.
+  const PcdLayout layout = checkPcdHeader(path, data);
+  const std::vector<Eigen::Vector2d> cloud = readPcdPoints(path, data, layout);
   MapFile m;
   m.path = path;
   m.format = "pcd";
@@ -200,12 +397,12 @@ MapFile readPcd(const std::string& path, double res) {
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
   std::size_t finite = 0;
   for (const auto& p : cloud) {
-    if (!std::isfinite(p.x) || !std::isfinite(p.y)) continue;
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y())) continue;
     ++finite;
-    x0 = std::min(x0, static_cast<double>(p.x));
-    x1 = std::max(x1, static_cast<double>(p.x));
-    y0 = std::min(y0, static_cast<double>(p.y));
-    y1 = std::max(y1, static_cast<double>(p.y));
+    x0 = std::min(x0, p.x());
+    x1 = std::max(x1, p.x());
+    y0 = std::min(y0, p.y());
+    y1 = std::max(y1, p.y());
   }
   if (finite > 0) {
     if (x1 - x0 > 1e5 * res || y1 - y0 > 1e5 * res) {
@@ -217,11 +414,11 @@ MapFile readPcd(const std::string& path, double res) {
     s.height = static_cast<int>(std::floor((y1 - s.origin_y_m) / res)) + 1;
     s.cells.assign(static_cast<std::size_t>(s.width) * s.height, -1);
     for (const auto& p : cloud) {
-      if (!std::isfinite(p.x) || !std::isfinite(p.y)) continue;
+      if (!std::isfinite(p.x()) || !std::isfinite(p.y())) continue;
       const int col =
-          std::clamp(static_cast<int>(std::floor((p.x - s.origin_x_m) / res)), 0, s.width - 1);
+          std::clamp(static_cast<int>(std::floor((p.x() - s.origin_x_m) / res)), 0, s.width - 1);
       const int row =
-          std::clamp(static_cast<int>(std::floor((p.y - s.origin_y_m) / res)), 0, s.height - 1);
+          std::clamp(static_cast<int>(std::floor((p.y() - s.origin_y_m) / res)), 0, s.height - 1);
       s.cells[static_cast<std::size_t>(s.height - 1 - row) * s.width + col] = 100;
     }
   }

@@ -158,7 +158,7 @@ expect map_diff_same 0 "^0 of [0-9]+ cells changed" -- "$MMH" map diff "$TMP/ob/
 head -c 300 "$TMP/ob/map.bt" >"$TMP/cut.bt"
 expect map_truncated_bt 2 "cut.bt: truncated OctoMap data" -- "$MMH" map info "$TMP/cut.bt"
 head -c 200 "$TMP/ob/map.pcd" >"$TMP/cut.pcd"
-expect map_truncated_pcd 2 "cut.pcd: corrupt or truncated PCD" -- "$MMH" map info "$TMP/cut.pcd"
+expect map_truncated_pcd 2 "cut.pcd: (corrupt|truncated) (PCD|or truncated PCD)" -- "$MMH" map info "$TMP/cut.pcd"
 echo "garbage" >"$TMP/garbage.bt"
 expect map_corrupt_bt 2 "garbage.bt: not an OctoMap binary file" -- "$MMH" map info "$TMP/garbage.bt"
 mkdir -p "$TMP/msv" && cp "$TMP/ob/map.yaml" "$TMP/msv/" && head -c 100 "$TMP/ob/map.pgm" >"$TMP/msv/map.pgm"

@@ -37,8 +37,8 @@ TEST_P(ShippedScenario, ArrivesWithoutCollisionOnThePathAndStopsAtTheRing) {
   RecordProperty("stop_error_m", std::to_string(r.scores.stop_error_m));
 }
 
-const std::vector<std::string> kShipped = {"straight", "turn90", "offset_start", "two_stations",
-                                           "obstacles_beside"};
+const std::vector<std::string> kShipped = {"straight",     "turn90",           "offset_start",
+                                           "two_stations", "obstacles_beside", "obstacles_light"};
 
 INSTANTIATE_TEST_SUITE_P(All, ShippedScenario, ::testing::ValuesIn(kShipped));
 
