@@ -307,7 +307,7 @@ double valueAt(const char* p, const std::string& type, long long size) {
 std::vector<Eigen::Vector2d> readPcdPoints(const std::string& path, const std::string& data,
                                            const PcdLayout& L) {
   std::size_t ix = 0, iy = 0;
-  long long ox = 0, oy = 0, off = 0, first = 0;  // byte offsets in a point; column of x, y
+  long long ox = 0, oy = 0, off = 0;  // byte offsets of x and y in a point
   long long col = 0, cx = 0, cy = 0;
   for (std::size_t i = 0; i < L.names.size(); ++i) {
     if (L.names[i] == "x") {
@@ -323,7 +323,6 @@ std::vector<Eigen::Vector2d> readPcdPoints(const std::string& path, const std::s
     off += L.sizes[i] * L.counts[i];
     col += L.counts[i];
   }
-  (void)first;
   std::vector<Eigen::Vector2d> out;
   out.reserve(static_cast<std::size_t>(std::min<long long>(L.points, 10000000)));
   if (L.kind == "ascii") {

@@ -129,8 +129,12 @@ TEST(FloorModel, SavesAndLoadsAndRefusesAnotherVersion) {
   EXPECT_NEAR(back.classes()[0].hue_mean_deg, m.classes()[0].hue_mean_deg, 1e-6);
   EXPECT_NEAR(back.classes()[0].int_sigma, m.classes()[0].int_sigma, 1e-6);
   EXPECT_TRUE(back.isFloor(rgbToHsi(62, 138, 82)));
-  // A loaded model adapts from its own classes, not from nothing.
-  EXPECT_EQ(back.classes()[0].chromatic, true);
+  // A loaded model adapts from its own classes, not from nothing: one adaptation to a grey floor
+  // (weight 0.2) keeps the green one.
+  FloorModel adapted = back;
+  adapted.adapt(noisyImage({100, 100}, {120, 120, 120}, 1.0, 4), cv::Rect(0, 0, 100, 100), {});
+  EXPECT_TRUE(adapted.isFloor(rgbToHsi(62, 138, 82)));
+  EXPECT_TRUE(adapted.isFloor(rgbToHsi(120, 120, 120)));
 
   std::ifstream in(path);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
