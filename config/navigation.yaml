@@ -1,5 +1,13 @@
 # Path following (§III.C, eqs. 5-7).
 path_following:
+  # curve: eqs. 5-7 against the closest point of one smooth curve through the remembered marks
+  # (cubic Hermite, the marks' directions as tangents), its curvature fed forward;
+  # rays: the paper's model, each mark's ray in turn.
+  path_model: curve
+  lookahead_m: 0.05        # the curvature fed forward is the curve's this far ahead
+  lateral_accel_max_mps2: 0.12   # v^2 * curvature at most this: slow into tight curves
+  curve_decel_mps2: 0.25         # braking towards a tighter stretch ahead
+  curve_preview_m: 0.6           # how far ahead the curvature is looked at
   d_max_m: 0.30            # eq. (6) d_max
   steer_max_deg: 40.0      # eq. (6) theta_steerMax
   steer_gamma: 1.0         # eq. (6) gamma

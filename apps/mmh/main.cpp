@@ -41,7 +41,7 @@ std::string defaultConfig(const std::string& name) {
 }
 
 struct RunArgs {
-  std::string scenario, out = "out";
+  std::string scenario, out = "out", navigation;
   bool quiet = false;
   bool varied = false;
   int frame_every = 0;
@@ -58,7 +58,7 @@ struct MapArgs {
 };
 
 struct CampaignArgs {
-  std::vector<std::string> scenarios;
+  std::vector<std::string> scenarios, navigation;
   std::string out = "out/campaign";
   int seeds = 20;
   long long first_seed = 1;
@@ -86,8 +86,12 @@ void printReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
   std::printf("%s: %s (%s) in %.1f s simulated, %.2f s wall (%.0fx real time), %d frames\n",
               sc.name.c_str(), r.success ? "SUCCESS" : "FAILED", r.outcome.c_str(), r.sim_time_s,
               r.wall_time_s, r.wall_time_s > 0 ? r.sim_time_s / r.wall_time_s : 0.0, r.frames);
-  std::printf("  collisions %d, marks seen %d, lateral error rms %.1f mm (max %.1f mm)\n",
-              r.collisions, r.marks_seen, 1e3 * m.rms_lateral_error_m, 1e3 * m.max_lateral_error_m);
+  std::printf(
+      "  collisions %d, marks seen %d (%d strips unseen), lateral error rms %.1f mm (max %.1f mm), "
+      "after the first metre rms %.1f mm (max %.1f mm)\n",
+      r.collisions, r.marks_seen, r.strips_unseen, 1e3 * m.rms_lateral_error_m,
+      1e3 * m.max_lateral_error_m, 1e3 * m.rms_lateral_error_after_1m_m,
+      1e3 * m.max_lateral_error_after_1m_m);
   std::printf(
       "  stopped %.3f m before the ring of '%s' (designated %.2f m, error %+.1f mm, lateral "
       "%+.1f mm)\n",
@@ -107,6 +111,7 @@ int runCommand(const RunArgs& a) {
   mmh::sim::Scenario sc = mmh::sim::loadScenario(a.scenario);
   if (a.seed >= 0) sc.sim.seed = static_cast<uint64_t>(a.seed);
   if (a.varied) sc = mmh::sim::varied(sc, sc.sim.seed);
+  if (!a.navigation.empty()) sc = mmh::sim::withNavigationFile(sc, a.navigation);
   mmh::ensureDir(a.out);
   const bool tty = isatty(fileno(stderr)) != 0;
   mmh::sim::RunOptions opt;
@@ -163,7 +168,15 @@ void printCampaignProgress(int done, int total, int failed, double elapsed_s, bo
 
 int campaignCommand(const CampaignArgs& a) {
   std::vector<mmh::sim::Scenario> scenarios;
-  for (const auto& f : a.scenarios) scenarios.push_back(mmh::sim::loadScenario(f));
+  for (const auto& f : a.scenarios) {
+    const mmh::sim::Scenario sc = mmh::sim::loadScenario(f);
+    if (a.navigation.empty()) scenarios.push_back(sc);
+    // Each scenario under each navigation file, named after it: the table compares them.
+    for (const auto& nav : a.navigation) {
+      scenarios.push_back(mmh::sim::withNavigationFile(sc, nav));
+      scenarios.back().name += " [" + std::filesystem::path(nav).stem().string() + "]";
+    }
+  }
   mmh::ensureDir(a.out);
   std::error_code ec;
   std::filesystem::remove_all(a.out + "/failed", ec);  // the last campaign's failures
@@ -216,6 +229,10 @@ CLI::App* addCampaign(CLI::App& app, CampaignArgs& a) {
       ->capture_default_str();
   c->add_option("--out", a.out, "Output folder for campaign.json, campaign.md, failed/")
       ->capture_default_str();
+  c->add_option("--navigation", a.navigation,
+                "Run each scenario with this navigation file instead of its own (repeatable: "
+                "one table row per file)")
+      ->check(CLI::ExistingFile);
   return c;
 }
 
@@ -232,6 +249,9 @@ CLI::App* addRun(CLI::App& app, RunArgs& a) {
   run->add_option("--map-every", a.map_every,
                   "Also dump the map every N control cycles into OUT/maps/ (0: only at the end)")
       ->check(CLI::NonNegativeNumber);
+  run->add_option("--navigation", a.navigation,
+                  "Navigation file to use instead of the scenario's (path model, gaze, speeds)")
+      ->check(CLI::ExistingFile);
   run->add_flag("--varied", a.varied,
                 "Draw the scenario's variations from the seed, as mmh campaign does");
   return run;

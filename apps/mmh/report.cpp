@@ -65,6 +65,9 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
   j["rms_lateral_error_m"] = m.rms_lateral_error_m;
   j["max_lateral_error_m"] = m.max_lateral_error_m;
   j["settled_rms_lateral_error_m"] = m.settled_rms_lateral_error_m;
+  j["rms_lateral_error_after_1m_m"] = m.rms_lateral_error_after_1m_m;
+  j["max_lateral_error_after_1m_m"] = m.max_lateral_error_after_1m_m;
+  j["strips_unseen"] = r.strips_unseen;
   j["final_pose"] = {{"x", r.final_pose.x}, {"y", r.final_pose.y}, {"yaw", r.final_pose.yaw}};
   j["goal_station"] = sc.task.goal_station;
   j["goal_ring"] = sc.task.goal_station;  // the station's ring carries its name in the world

@@ -2,14 +2,45 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace mmh::navigation {
+
+namespace {
+constexpr double kBackExtensionM = 5.0;   ///< the curve's line behind the first mark
+constexpr double kAheadExtensionM = 4.0;  ///< and ahead along the last one
+constexpr double kProjectionWindowM = 0.5;
+constexpr double kSightingFade = 0.9;
+}  // namespace
+
+double lateralAccelSpeed(double curvature_per_m, double lateral_accel_mps2) {
+  const double k = std::abs(curvature_per_m);
+  if (k < 1e-9) return std::numeric_limits<double>::infinity();
+  return std::sqrt(lateral_accel_mps2 / k);
+}
+
+double curveSpeedCap(const PathCurve& curve, double s_m, const CurveSpeedOptions& o) {
+  double cap = std::numeric_limits<double>::infinity();
+  constexpr double kStepM = 0.02;
+  for (double ds = 0.0; ds <= o.preview_m + 1e-9; ds += kStepM) {
+    const double v = lateralAccelSpeed(curve.at(s_m + ds).curvature_per_m, o.lateral_accel_mps2);
+    if (std::isinf(v)) continue;
+    cap = std::min(cap, std::sqrt(v * v + 2.0 * o.decel_mps2 * ds));
+  }
+  return cap;
+}
 
 std::string PathTrackerOptions::validate() const { return steering.validate(); }
 
 PathTrackerOptions loadPathTrackerOptions(const ConfigNode& node) {
   PathTrackerOptions o;
   o.steering = loadSteeringOptions(node);
+  o.model =
+      node.choice("path_model", {"curve", "rays"}) == "rays" ? PathModel::kRays : PathModel::kCurve;
+  o.lookahead_m = node.number("lookahead_m", 0.0, 2.0);
+  o.curve_speed.lateral_accel_mps2 = node.number("lateral_accel_max_mps2", 0.01, 10.0);
+  o.curve_speed.decel_mps2 = node.number("curve_decel_mps2", 0.01, 10.0);
+  o.curve_speed.preview_m = node.number("curve_preview_m", 0.0, 5.0);
   o.merge_radius_m = node.number("merge_radius_m", 0.01, 2.0);
   o.switch_lead_m = node.number("switch_lead_m", -1.0, 1.0);
   o.search_speed_mps = node.number("search_speed_mps", 0.0, 2.0);
@@ -42,16 +73,22 @@ void PathTracker::addStrip(const Pose2& X_OB, const MarkObservation& m) {
   auto it = std::find_if(rays_.begin(), rays_.end(), [&](const PathRay& r) {
     return (r.p_OK - p_OK).norm() < o_.merge_radius_m;
   });
+  // A sighting's weight falls with the square of its range: a camera pose error (the hand-eye
+  // error the software is not told) moves a floor point by about range x angle, so near
+  // sightings are the better ones. Older sightings fade (x0.9 each) as odometry drifts.
+  const double range = std::max(m.p_BK.norm(), 0.5);
+  const double w_new = 1.0 / (range * range);
   if (it != rays_.end()) {
-    // Same mark: running mean of position and direction over the last ~10 sightings (the sign of
-    // the direction kept from the first sighting).
+    // Same mark: weighted running mean of position and direction (the sign of the direction
+    // kept from the first sighting).
     const double a = wrapAngle(axis - it->theta_O_rad);
     const double aligned = std::abs(a) > 0.5 * kPi ? axis + kPi : axis;
-    const int n = std::min(it->observations, 9);
-    const double w = 1.0 / (n + 1);
+    it->weight = kSightingFade * it->weight + w_new;
+    const double w = w_new / it->weight;
     it->p_OK = (1.0 - w) * it->p_OK + w * p_OK;
     it->theta_O_rad = wrapAngle(it->theta_O_rad + w * wrapAngle(aligned - it->theta_O_rad));
     ++it->observations;
+    curve_stale_ = true;
     return;
   }
   // New mark: the direction of travel is the end of the axis closest to the heading; when the
@@ -68,7 +105,33 @@ void PathTracker::addStrip(const Pose2& X_OB, const MarkObservation& m) {
   ray.p_OK = p_OK;
   ray.theta_O_rad = std::atan2(dir.y(), dir.x());
   ray.observations = 1;
-  rays_.push_back(ray);
+  ray.weight = w_new;
+  insertRay(ray);
+}
+
+void PathTracker::insertRay(const PathRay& ray) {
+  // Marks are mostly seen in path order, but a mark further along can show up first (a wide view
+  // of a bend): the new mark goes where it lengthens the path through the centres least.
+  curve_stale_ = true;
+  if (rays_.empty()) {
+    rays_.push_back(ray);
+    return;
+  }
+  const auto dist = [&](std::size_t i) { return (rays_[i].p_OK - ray.p_OK).norm(); };
+  std::size_t best = rays_.size();  // after the last
+  double best_cost = dist(rays_.size() - 1);
+  for (std::size_t i = 0; i + 1 < rays_.size(); ++i) {
+    const double cost = dist(i) + dist(i + 1) - (rays_[i + 1].p_OK - rays_[i].p_OK).norm();
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = i + 1;
+    }
+  }
+  // Before the first only when it lies behind the first mark's direction.
+  const Eigen::Vector2d L0(std::cos(rays_[0].theta_O_rad), std::sin(rays_[0].theta_O_rad));
+  if ((ray.p_OK - rays_[0].p_OK).dot(L0) < 0.0 && dist(0) < best_cost) best = 0;
+  rays_.insert(rays_.begin() + static_cast<std::ptrdiff_t>(best), ray);
+  if (active_ >= static_cast<int>(best)) ++active_;
 }
 
 bool PathTracker::shouldSwitch(int i, const Eigen::Vector2d& p_OB) const {
@@ -107,6 +170,18 @@ TrackCommand PathTracker::update(const Pose2& X_OB) {
     cmd.v_mps = o_.search_speed_mps;
     return cmd;
   }
+  cmd.status = TrackStatus::kTracking;
+  cmd.has_reference = true;
+  cmd.speed_cap_mps = std::numeric_limits<double>::infinity();
+  if (o_.model == PathModel::kRays) {
+    followRays(X_OB, &cmd);
+  } else {
+    followCurve(X_OB, &cmd);
+  }
+  return cmd;
+}
+
+void PathTracker::followRays(const Pose2& X_OB, TrackCommand* cmd) {
   // Hand over to the next ray where the two rays' lines cross (the bisector of a corner), or at
   // the next mark's start when they are parallel.
   const Eigen::Vector2d p_OB(X_OB.x, X_OB.y);
@@ -116,14 +191,43 @@ TrackCommand PathTracker::update(const Pose2& X_OB) {
   const Eigen::Vector2d L(std::cos(r.theta_O_rad), std::sin(r.theta_O_rad));
   const Eigen::Vector2d rel = p_OB - r.p_OK;
   // Eq. (5): d = sign(theta_lr) |L x r|, positive left of the ray; theta_err = theta - theta_l.
-  cmd.status = TrackStatus::kTracking;
-  cmd.has_reference = true;
-  cmd.d_m = L.x() * rel.y() - L.y() * rel.x();
-  cmd.theta_err_rad = wrapAngle(X_OB.yaw - r.theta_O_rad);
-  cmd.theta_steer_rad = steeringAngle(cmd.d_m, cmd.theta_err_rad, o_.steering);
-  cmd.v_mps = headingSpeed(cmd.theta_steer_rad, o_.steering);
-  cmd.omega_radps = turnRate(cmd.theta_steer_rad, o_.steering);
-  return cmd;
+  cmd->d_m = L.x() * rel.y() - L.y() * rel.x();
+  cmd->theta_err_rad = wrapAngle(X_OB.yaw - r.theta_O_rad);
+  cmd->theta_steer_rad = steeringAngle(cmd->d_m, cmd->theta_err_rad, o_.steering);
+  cmd->v_mps = headingSpeed(cmd->theta_steer_rad, o_.steering);
+  cmd->omega_radps = turnRate(cmd->theta_steer_rad, o_.steering);
+}
+
+void PathTracker::followCurve(const Pose2& X_OB, TrackCommand* cmd) {
+  const Eigen::Vector2d p_OB(X_OB.x, X_OB.y);
+  if (curve_stale_) {
+    std::vector<PathKnot> knots;
+    for (const PathRay& r : rays_) knots.push_back({r.p_OK, r.theta_O_rad});
+    curve_ = PathCurve(knots, kBackExtensionM, kAheadExtensionM);
+    curve_stale_ = false;
+    // The new curve's arc lengths differ from the old one's: find the previous closest point
+    // again (it lies on the new curve too, up to the marks' update).
+    s_hint_ = last_foot_O_ ? curve_.project(*last_foot_O_).at.s_m : -1.0;
+  }
+  const CurveProjection proj = curve_.project(p_OB, s_hint_, kProjectionWindowM);
+  s_hint_ = proj.at.s_m;
+  last_foot_O_ = proj.at.p;
+  // Eqs. (5)-(6) on the curve's tangent and offset at the closest point.
+  cmd->s_m = proj.at.s_m;
+  cmd->d_m = proj.d_m;
+  cmd->theta_err_rad = wrapAngle(X_OB.yaw - proj.at.theta_rad);
+  cmd->theta_steer_rad = steeringAngle(cmd->d_m, cmd->theta_err_rad, o_.steering);
+  // Eq. (7), capped on curves; the curve's turn rate fed forward (zero on a line, where this is
+  // the paper's law unchanged).
+  cmd->speed_cap_mps = curveSpeedCap(curve_, proj.at.s_m, o_.curve_speed);
+  const double v =
+      std::max(o_.steering.v_min_mps,
+               std::min(headingSpeed(cmd->theta_steer_rad, o_.steering), cmd->speed_cap_mps));
+  cmd->curvature_per_m = curve_.at(proj.at.s_m + o_.lookahead_m).curvature_per_m;
+  cmd->v_mps = v;
+  cmd->omega_radps =
+      std::clamp(turnRate(cmd->theta_steer_rad, o_.steering) + v * cmd->curvature_per_m,
+                 -o_.steering.omega_max_radps, o_.steering.omega_max_radps);
 }
 
 }  // namespace mmh::navigation

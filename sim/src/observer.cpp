@@ -19,6 +19,14 @@ TruePath::TruePath(const World& world, const std::string& goal_ring,
     throw InputError("world: no ring mark named '" + goal_ring + "'");
   }
   const auto centre = [](const FloorMark& m) { return Eigen::Vector2d(m.X_WK.x, m.X_WK.y); };
+  if (!world.path.empty()) {
+    // The curve the marks were laid along, extended back along its start.
+    const Pose2& s0 = world.path.samples.front();
+    p_W_.push_back(
+        {s0.x - back_extension_m * std::cos(s0.yaw), s0.y - back_extension_m * std::sin(s0.yaw)});
+    for (const Pose2& X : world.path.samples) p_W_.push_back({X.x, X.y});
+    return;
+  }
   if (strips.empty()) {
     const Eigen::Vector2d dir = (centre(*ring) - p_W_start).normalized();
     p_W_ = {p_W_start - back_extension_m * dir, centre(*ring)};
@@ -55,7 +63,7 @@ Observer::Observer(const World& world, const std::string& goal_ring,
                    const Eigen::Vector2d& p_W_start, const drivers::BaseConfig& base,
                    double designated_stop_distance_m, double settle_distance_m)
     : path_(world, goal_ring, p_W_start),
-      p_W_ring_(path_.points().back()),
+      p_W_ring_(world.findMark(goal_ring)->X_WK.x, world.findMark(goal_ring)->X_WK.y),
       base_(base),
       designated_stop_m_(designated_stop_distance_m),
       settle_m_(settle_distance_m) {}
@@ -68,6 +76,11 @@ double Observer::record(const Pose2& X_WB) {
   sum_sq_ += d * d;
   ++n_;
   s_.max_lateral_error_m = std::max(s_.max_lateral_error_m, std::abs(d));
+  if (travelled_m_ > 1.0) {
+    sum_sq_1m_ += d * d;
+    ++n_1m_;
+    s_.max_lateral_error_after_1m_m = std::max(s_.max_lateral_error_after_1m_m, std::abs(d));
+  }
   if (travelled_m_ > settle_m_) {
     sum_sq_settled_ += d * d;
     ++n_settled_;
@@ -82,6 +95,7 @@ void Observer::recordClearance(double clearance_m) {
 Scores Observer::finish(const Pose2& X_WB_final) {
   s_.rms_lateral_error_m = n_ ? std::sqrt(sum_sq_ / n_) : 0.0;
   s_.settled_rms_lateral_error_m = n_settled_ ? std::sqrt(sum_sq_settled_ / n_settled_) : 0.0;
+  s_.rms_lateral_error_after_1m_m = n_1m_ ? std::sqrt(sum_sq_1m_ / n_1m_) : 0.0;
   const Eigen::Vector2d p_BR = X_WB_final.inverse().apply(p_W_ring_);
   s_.stop_distance_m = p_BR.x() - base_.frontEdgeX();
   s_.stop_error_m = s_.stop_distance_m - designated_stop_m_;

@@ -31,6 +31,19 @@ void collectMemory(const mission::RobotLoop& loop, const Pose2& X_WO, RunResult*
   r->mode_switches = loop.modeSwitches();
 }
 
+int unseenStrips(const World& world, const std::vector<Eigen::Vector2d>& strips_W) {
+  constexpr double kMatchM = 0.15;
+  int n = 0;
+  for (const FloorMark& m : world.marks) {
+    if (m.shape != FloorMark::Shape::kStrip) continue;
+    const Eigen::Vector2d p(m.X_WK.x, m.X_WK.y);
+    bool seen = false;
+    for (const auto& q : strips_W) seen = seen || (q - p).norm() < kMatchM;
+    n += !seen;
+  }
+  return n;
+}
+
 }  // namespace
 
 RunResult runScenario(const Scenario& sc, const RunOptions& options) {
@@ -81,6 +94,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   res.frames_failed = loop.framesFailed();
   res.scores = observer.finish(res.final_pose);
   collectMemory(loop, sim.X_WO(), &res);
+  res.strips_unseen = unseenStrips(sc.world, res.strips_W);
   res.X_WO = sim.X_WO();
   const mapping::CellCounts cells = mapping::countCells(loop.map().slice());
   res.map_occupied_cells = cells.occupied;

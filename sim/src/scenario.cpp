@@ -124,4 +124,11 @@ Scenario loadScenario(const std::string& path) {
   return s;
 }
 
+Scenario withNavigationFile(const Scenario& scenario, const std::string& path) {
+  Scenario s = scenario;
+  s.files.navigation = path;
+  s.robot.navigation = navigation::loadNavigationFile(path, s.robot.base.frontEdgeX());
+  return s;
+}
+
 }  // namespace mmh::sim

@@ -1,5 +1,6 @@
 #include "mmh/sim/world.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace mmh::sim {
@@ -25,7 +26,101 @@ Pose2 readPose2(const ConfigNode& n) {
   const auto xy = n.numbers("xy", 2, -1e4, 1e4);
   return {xy[0], xy[1], deg2rad(n.numberOr("yaw_deg", 0.0, -360.0, 360.0))};
 }
+/// Lines and arcs from a start pose, integrated exactly per sample.
+DesignatedPath readPathSegments(const ConfigNode& path) {
+  DesignatedPath dp;
+  Pose2 X = readPose2(path.child("start"));
+  dp.samples.push_back(X);
+  dp.s_m.push_back(0.0);
+  for (const ConfigNode& seg : path.list("segments")) {
+    double len = 0.0, curvature = 0.0;
+    if (seg.has("line_m")) {
+      len = seg.number("line_m", 1e-3, 1e3);
+    } else {
+      const double angle = deg2rad(seg.number("arc_deg", -720.0, 720.0));
+      const double radius = seg.number("radius_m", 0.05, 1e3);
+      len = std::abs(angle) * radius;
+      curvature = (angle >= 0.0 ? 1.0 : -1.0) / radius;
+    }
+    const int n = std::max(1, static_cast<int>(std::lround(len / dp.sample_m)));
+    const double ds = len / n;
+    for (int i = 0; i < n; ++i) {
+      const double dyaw = curvature * ds;
+      if (std::abs(dyaw) < 1e-12) {
+        X = {X.x + ds * std::cos(X.yaw), X.y + ds * std::sin(X.yaw), X.yaw};
+      } else {
+        const double r = 1.0 / curvature;
+        X = {X.x + r * (std::sin(X.yaw + dyaw) - std::sin(X.yaw)),
+             X.y - r * (std::cos(X.yaw + dyaw) - std::cos(X.yaw)), X.yaw + dyaw};
+      }
+      dp.samples.push_back(X);
+      dp.s_m.push_back(dp.s_m.back() + ds);
+    }
+  }
+  return dp;
+}
+
+/// `world.path`: the curve, and the strips, ring and station laid along it.
+void readPath(const ConfigNode& path, const MarkDefaults& defaults, World* w) {
+  w->path = readPathSegments(path);
+  const double length = w->path.length();
+  const auto atChecked = [&](const ConfigNode& n, const std::string& key) {
+    const double s = n.number(key, 0.0, 1e4);
+    if (s > length + 1e-9) {
+      n.fail(key, "lies beyond the path's end (" + std::to_string(length) + " m)");
+    }
+    return w->path.at(s);
+  };
+  if (path.has("strips")) {
+    const ConfigNode st = path.child("strips");
+    const double from = st.number("from_m", 0.0, 1e4);
+    const double spacing = st.number("spacing_m", 0.05, 100.0);
+    const double to = st.numberOr("to_m", length, 0.0, 1e4);
+    if (to > length + 1e-9) st.fail("to_m", "lies beyond the path's end");
+    for (double s = from; s <= to + 1e-9; s += spacing) {
+      FloorMark k;
+      k.X_WK = w->path.at(s);
+      k.length_m = defaults.strip_length_m;
+      k.width_m = defaults.strip_width_m;
+      w->marks.push_back(k);
+    }
+  }
+  if (path.has("ring")) {
+    const ConfigNode r = path.child("ring");
+    FloorMark k;
+    k.shape = FloorMark::Shape::kRing;
+    k.name = r.string("name");
+    k.X_WK = atChecked(r, "at_m");
+    k.outer_radius_m = r.number("outer_radius_m", 0.01, 5.0);
+    k.inner_radius_m = defaults.ring_inner_ratio * k.outer_radius_m;
+    w->marks.push_back(k);
+  }
+  if (path.has("station")) {
+    const ConfigNode st = path.child("station");
+    Solid o;
+    o.is_station = true;
+    o.name = st.string("name");
+    o.X_WS = atChecked(st, "at_m");
+    o.color = Rgb(90, 90, 100);
+    const auto sz = st.numbers("size_m", 3, 0.01, 100.0);
+    o.size_m = {sz[0], sz[1], sz[2]};
+    w->solids.push_back(o);
+  }
+}
 }  // namespace
+
+Pose2 DesignatedPath::at(double s) const {
+  if (samples.empty()) return {};
+  const auto it = std::upper_bound(s_m.begin(), s_m.end(), s);
+  if (it == s_m.begin()) return samples.front();
+  if (it == s_m.end()) return samples.back();
+  const std::size_t i = static_cast<std::size_t>(it - s_m.begin()) - 1;
+  const double w = (s - s_m[i]) / (s_m[i + 1] - s_m[i]);
+  const Pose2& a = samples[i];
+  const Pose2& b = samples[i + 1];
+  return {a.x + w * (b.x - a.x), a.y + w * (b.y - a.y),
+          wrapAngle(a.yaw + w * wrapAngle(b.yaw - a.yaw))};
+}
 
 double World::illuminationAt(double t_s) const {
   double v = illumination;
@@ -114,6 +209,7 @@ World loadWorld(const ConfigNode& node, const MarkDefaults& defaults) {
   };
   readSolids("obstacles", false);
   readSolids("stations", true);
+  if (node.has("path")) readPath(node.child("path"), defaults, &w);
   return w;
 }
 

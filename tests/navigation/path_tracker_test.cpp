@@ -7,9 +7,17 @@
 namespace mmh::navigation {
 namespace {
 
+/// The paper's ray model (most tests here are about it); curveOpts() for the curve.
 PathTrackerOptions opts() {
   PathTrackerOptions o;
+  o.model = PathModel::kRays;
   o.switch_lead_m = 0.0;
+  return o;
+}
+
+PathTrackerOptions curveOpts() {
+  PathTrackerOptions o;
+  o.model = PathModel::kCurve;
   return o;
 }
 
@@ -61,12 +69,60 @@ TEST(PathTracker, RepeatedSightingsMergeAndCornersSwitchAtTheRaysCrossing) {
   f.observe(X, {stripSeenFrom(X, {0.81, 0.0}, 0.0)});
   ASSERT_EQ(f.rays().size(), 2u);
   EXPECT_EQ(f.rays()[0].observations, 2);
-  EXPECT_NEAR(f.rays()[0].p_OK.x(), 0.805, 1e-9);
+  // Weighted by 1 / range^2, the older sighting faded by 0.9.
+  const double w1 = 0.9 / (0.8 * 0.8), w2 = 1.0 / (0.81 * 0.81);
+  EXPECT_NEAR(f.rays()[0].p_OK.x(), (w1 * 0.8 + w2 * 0.81) / (w1 + w2), 1e-9);
   f.update({1.45, 0, 0});
   EXPECT_EQ(f.activeRay(), &f.rays()[0]);
   const auto cmd = f.update({1.51, 0, 0});
   EXPECT_EQ(f.activeRay(), &f.rays()[1]);
   EXPECT_NEAR(cmd.theta_err_rad, deg2rad(-45), 1e-9);
+}
+
+TEST(PathTracker, NearSightingsOutweighFarOnes) {
+  PathTracker f(opts());
+  const Pose2 X{0, 0, 0};
+  f.observe(X, {stripSeenFrom(X, {2.0, 0.02}, 0.0)});                     // far: 2 cm off
+  f.observe({1.0, 0, 0}, {stripSeenFrom({1.0, 0, 0}, {2.0, 0.0}, 0.0)});  // near: exact
+  const double w_far = 0.9 / 4.0, w_near = 1.0;
+  EXPECT_NEAR(f.rays()[0].p_OK.y(), 0.02 * w_far / (w_far + w_near), 1e-6);
+}
+
+TEST(PathTracker, AMarkSeenLateGoesBetweenTheMarksItLiesBetween) {
+  PathTracker f(opts());
+  const Pose2 X{0, 0, 0};
+  f.observe(X, {stripSeenFrom(X, {1.0, 0.0}, 0.0)});
+  f.observe(X, {stripSeenFrom(X, {2.2, 0.0}, 0.0)});
+  f.observe(X, {stripSeenFrom(X, {1.6, 0.0}, 0.0)});
+  ASSERT_EQ(f.rays().size(), 3u);
+  EXPECT_NEAR(f.rays()[1].p_OK.x(), 1.6, 1e-9);
+  EXPECT_NEAR(f.rays()[2].p_OK.x(), 2.2, 1e-9);
+}
+
+TEST(PathTracker, OnACurveTheOffsetIsFromTheCurveAndItsTurnRateIsFedForward) {
+  // Marks on a left arc of radius 1 m about (0, 1), seen from the start.
+  PathTracker f(curveOpts());
+  const Pose2 X0{0, 0, 0};
+  std::vector<MarkObservation> seen;
+  for (int i = 0; i < 4; ++i) {
+    const double a = 0.4 * i;
+    seen.push_back(stripSeenFrom(X0, {std::sin(a), 1.0 - std::cos(a)}, a));
+  }
+  f.observe(X0, seen);
+  ASSERT_EQ(f.rays().size(), 4u);
+  // On the arc, 2 cm outside it (right of the path), heading along the tangent.
+  const double a = 0.6, r = 1.02;
+  const TrackCommand cmd = f.update({r * std::sin(a), 1.0 - r * std::cos(a), a});
+  ASSERT_EQ(cmd.status, TrackStatus::kTracking);
+  EXPECT_NEAR(cmd.d_m, -0.02, 1e-3);
+  EXPECT_NEAR(cmd.theta_err_rad, 0.0, 0.01);
+  EXPECT_NEAR(cmd.curvature_per_m, 1.0, 0.03);
+  // The speed is capped by the lateral acceleration, the turn is v / R plus the correction.
+  const auto& o = curveOpts();
+  EXPECT_NEAR(cmd.v_mps, std::sqrt(o.curve_speed.lateral_accel_mps2), 0.02);
+  const double correction = turnRate(cmd.theta_steer_rad, o.steering);
+  EXPECT_GT(correction, 0.0);  // right of the path: turn left
+  EXPECT_NEAR(cmd.omega_radps, correction + cmd.v_mps * cmd.curvature_per_m, 1e-9);
 }
 
 TEST(PathTracker, SearchesThenGivesUpWhenNoMarkIsSeen) {

@@ -42,6 +42,41 @@ const std::vector<std::string> kShipped = {"straight",     "turn90",           "
 
 INSTANTIATE_TEST_SUITE_P(All, ShippedScenario, ::testing::ValuesIn(kShipped));
 
+/// The curve scenarios: marks laid along a designated curve (`world.path`), graded against it.
+const std::vector<std::string> kCurves = {"curve_s", "curve_s_tight", "curve_left_r08",
+                                          "curve_right_r15", "curve_bend45"};
+
+class CurveScenario : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(CurveScenario, FollowsTheDesignatedCurveWithinACentimetreAndSeesEveryMark) {
+  const Scenario sc = loadScenario(scenarioPath(GetParam()));
+  ASSERT_FALSE(sc.world.path.empty());
+  const RunResult r = runScenario(sc);
+  EXPECT_TRUE(r.success) << r.outcome;
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_EQ(r.strips_unseen, 0);
+  // The true base origin's distance from the designated curve, after the first metre.
+  EXPECT_LE(r.scores.rms_lateral_error_after_1m_m, 0.010);
+  EXPECT_LE(r.scores.max_lateral_error_after_1m_m, 0.030);
+  EXPECT_LE(std::abs(r.scores.stop_error_m), 0.05);
+  RecordProperty("rms_after_1m_m", std::to_string(r.scores.rms_lateral_error_after_1m_m));
+  RecordProperty("max_after_1m_m", std::to_string(r.scores.max_lateral_error_after_1m_m));
+}
+
+INSTANTIATE_TEST_SUITE_P(All, CurveScenario, ::testing::ValuesIn(kCurves));
+
+TEST(CurveScenarios, ThePapersRaysAndAFixedCameraCutTheSCurveWhereTheCurveDoesNot) {
+  const Scenario sc = loadScenario(scenarioPath("curve_s"));
+  const RunResult curve = runScenario(sc);
+  const RunResult rays =
+      runScenario(withNavigationFile(sc, std::string(MMH_CONFIG_DIR) + "/navigation_paper.yaml"));
+  EXPECT_EQ(rays.collisions, 0);
+  // Following each mark's ray means following chords: several times the curve's error.
+  EXPECT_GT(rays.scores.rms_lateral_error_after_1m_m,
+            2.0 * curve.scores.rms_lateral_error_after_1m_m);
+  EXPECT_GT(rays.scores.max_lateral_error_after_1m_m, 0.03);
+}
+
 TEST(ShippedScenarios, EveryScenarioFileIsUnderTest) {
   std::vector<std::string> found;
   for (const auto& e :
@@ -50,6 +85,7 @@ TEST(ShippedScenarios, EveryScenarioFileIsUnderTest) {
   }
   std::sort(found.begin(), found.end());
   std::vector<std::string> tested = kShipped;
+  tested.insert(tested.end(), kCurves.begin(), kCurves.end());
   std::sort(tested.begin(), tested.end());
   EXPECT_EQ(found, tested);
 }

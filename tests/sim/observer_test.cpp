@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "mmh/common/config.hpp"
 #include "mmh/common/error.hpp"
 #include "mmh/common/geometry.hpp"
 
@@ -44,6 +45,63 @@ TEST(TruePath, WithoutStripsItIsTheLineFromTheStartToTheRing) {
   w.marks = {w.marks.back()};
   const TruePath p(w, "goal", {2.0, 0.0});
   EXPECT_NEAR(p.signedDistance({2.1, 1.0}), -0.1, 1e-12);
+}
+
+TEST(TruePath, AStatedPathIsTheCurveTheMarksWereLaidAlong) {
+  // A line, a 90 deg left arc of radius 1 m, a line; strips every 0.5 m, the ring at its end.
+  const ConfigNode n = ConfigNode::loadString(R"(
+path:
+  start: {xy: [1.0, 2.0], yaw_deg: 0.0}
+  segments: [{line_m: 1.0}, {arc_deg: 90, radius_m: 1.0}, {line_m: 1.0}]
+  strips: {from_m: 0.5, spacing_m: 0.5, to_m: 3.0}
+  ring: {name: goal, at_m: 3.5, outer_radius_m: 0.12}
+  station: {name: goal, at_m: 3.57, size_m: [0.5, 1.0, 0.9]}
+)",
+                                              "world.yaml");
+  const World w = loadWorld(n);
+  n.finish();
+  ASSERT_FALSE(w.path.empty());
+  const double len = 2.0 + kPi / 2;
+  EXPECT_NEAR(w.path.length(), len, 1e-9);
+  // The arc's end by hand: centre (2, 3), end (3, 3) heading +y; the path's end (3, 4).
+  const Pose2 end = w.path.at(len);
+  EXPECT_NEAR(end.x, 3.0, 1e-9);
+  EXPECT_NEAR(end.y, 4.0, 1e-9);
+  EXPECT_NEAR(end.yaw, kPi / 2, 1e-9);
+  const Pose2 mid = w.path.at(1.0 + kPi / 4);
+  EXPECT_NEAR(mid.x, 2.0 + std::sqrt(0.5), 1e-6);
+  EXPECT_NEAR(mid.y, 3.0 - std::sqrt(0.5), 1e-6);
+  EXPECT_NEAR(mid.yaw, kPi / 4, 1e-6);
+  // Seven strips (0.5 .. 3.0 m), each on the path along its tangent, then the ring.
+  ASSERT_EQ(w.marks.size(), 7u);
+  EXPECT_NEAR(w.marks[2].X_WK.x, 2.0 + std::sin(0.5), 1e-6);
+  EXPECT_NEAR(w.marks[2].X_WK.yaw, 0.5, 1e-6);
+  ASSERT_NE(w.findMark("goal"), nullptr);
+  EXPECT_EQ(w.solids.size(), 1u);
+  // Graded against the curve, not the chords: a point on the arc is at 0 even between strips.
+  const TruePath p(w, "goal", {1.0, 2.0});
+  EXPECT_NEAR(p.signedDistance({mid.x, mid.y}), 0.0, 1e-5);
+  EXPECT_NEAR(p.signedDistance({2.0 + 1.1 * std::sqrt(0.5), 3.0 - 1.1 * std::sqrt(0.5)}), -0.1,
+              1e-5);
+  EXPECT_NEAR(p.signedDistance({-2.0, 2.05}), 0.05, 1e-9);  // on the backward extension
+}
+
+TEST(TruePath, AStatedPathRefusesMarksBeyondItsEnd) {
+  const ConfigNode n = ConfigNode::loadString(R"(
+path:
+  start: {xy: [0, 0]}
+  segments: [{line_m: 1.0}]
+  ring: {name: goal, at_m: 1.5, outer_radius_m: 0.12}
+)",
+                                              "world.yaml");
+  try {
+    loadWorld(n);
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("path.ring.at_m: lies beyond the path's end"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Observer, ScoresEverySampleAndTheStopFromTruth) {

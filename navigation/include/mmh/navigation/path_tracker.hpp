@@ -8,12 +8,38 @@
 #include "mmh/common/config.hpp"
 #include "mmh/common/geometry.hpp"
 #include "mmh/navigation/marks.hpp"
+#include "mmh/navigation/path_curve.hpp"
 #include "mmh/navigation/steering.hpp"
 
 namespace mmh::navigation {
 
+/// What eqs. (5)-(7) take their reference from.
+enum class PathModel {
+  kCurve,  ///< the closest point of one smooth curve through every remembered mark
+  kRays,   ///< the paper's model (§III.C): each mark's ray in turn
+};
+
+/// The speed cap on curves: the lateral acceleration v^2 |kappa| stays below a limit, and the
+/// robot brakes into a curve it sees ahead.
+struct CurveSpeedOptions {
+  double lateral_accel_mps2 = 0.12;  ///< v^2 |kappa| at most this
+  double decel_mps2 = 0.25;          ///< braking towards a tighter stretch ahead
+  double preview_m = 0.6;            ///< how far ahead the curvature is looked at
+};
+
+/// The speed at which the lateral acceleration on a curvature reaches the limit (infinite on a
+/// line).
+double lateralAccelSpeed(double curvature_per_m, double lateral_accel_mps2);
+
+/// The cap at arc length s of `curve`: the lowest sqrt(v_k(s')^2 + 2 decel (s' - s)) over the
+/// preview, v_k from lateralAccelSpeed (infinite when the preview is straight).
+double curveSpeedCap(const PathCurve& curve, double s_m, const CurveSpeedOptions& o);
+
 struct PathTrackerOptions {
   SteeringOptions steering;
+  PathModel model = PathModel::kCurve;
+  CurveSpeedOptions curve_speed;
+  double lookahead_m = 0.05;       ///< the curvature fed forward is the curve's this far ahead
   double merge_radius_m = 0.20;    ///< observations this close are the same mark
   double switch_lead_m = 0.15;     ///< take the next mark's ray this far before the rays cross
   double search_speed_mps = 0.10;  ///< straight ahead until the first mark is seen
@@ -30,6 +56,7 @@ struct PathRay {
   Eigen::Vector2d p_OK{0, 0};
   double theta_O_rad = 0.0;  ///< direction of travel along the mark
   int observations = 0;
+  double weight = 0.0;  ///< the sightings' summed weight, fading with each new sighting
 };
 
 enum class TrackStatus {
@@ -46,6 +73,9 @@ struct TrackCommand {
   double d_m = 0.0;            ///< eq. (5) lateral error against the active ray
   double theta_err_rad = 0.0;  ///< eq. (5) heading error
   double theta_steer_rad = 0.0;
+  double curvature_per_m = 0.0;  ///< of the reference, fed forward as v * kappa (curve model)
+  double s_m = 0.0;              ///< arc length of the closest point (curve model)
+  double speed_cap_mps = 0.0;    ///< the curvature cap (infinite on a line)
 };
 
 /// Path tracking along strip marks (§III.C, eqs. 5-7). Marks are kept in the odometry frame O, so
@@ -61,7 +91,10 @@ class PathTracker {
   /// Steering and speed at X_OB; also advances the travelled distance.
   TrackCommand update(const Pose2& X_OB);
 
+  /// The remembered marks in path order.
   const std::vector<PathRay>& rays() const { return rays_; }
+  /// The curve through them (curve model; empty before the first mark or with the ray model).
+  const PathCurve& curve() const { return curve_; }
   /// The ray followed now; nullptr before the first mark.
   const PathRay* activeRay() const;
   bool acquired() const { return !rays_.empty(); }
@@ -71,8 +104,15 @@ class PathTracker {
  private:
   void addStrip(const Pose2& X_OB, const MarkObservation& m);
   bool shouldSwitch(int i, const Eigen::Vector2d& p_OB) const;
+  void insertRay(const PathRay& ray);
+  void followRays(const Pose2& X_OB, TrackCommand* cmd);
+  void followCurve(const Pose2& X_OB, TrackCommand* cmd);
   PathTrackerOptions o_;
   std::vector<PathRay> rays_;
+  PathCurve curve_;
+  bool curve_stale_ = true;
+  std::optional<Eigen::Vector2d> last_foot_O_;  ///< the previous closest point, to find it again
+  double s_hint_ = -1.0;
   int active_ = -1;
   double travelled_since_mark_m_ = 0.0;
   std::optional<Pose2> last_pose_;

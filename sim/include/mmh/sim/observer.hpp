@@ -10,9 +10,10 @@
 
 namespace mmh::sim {
 
-/// The designated path in W: the polyline through the strip marks' centres in their order in the
-/// scenario, extended back from the first mark along its axis, ending at the goal ring's centre.
-/// A world without strips has the line from the start through the ring as its path.
+/// The designated path in W: the world's `path` when it states one (the curve the marks were laid
+/// along), else the polyline through the strip marks' centres in their order in the scenario,
+/// ending at the goal ring's centre; either extended back along its start. A world with neither
+/// has the line from the start through the ring as its path.
 class TruePath {
  public:
   /// Throws InputError when the world has no ring named `goal_ring`.
@@ -30,11 +31,13 @@ class TruePath {
 struct Scores {
   double rms_lateral_error_m = 0.0;  ///< every sample, from the start
   double max_lateral_error_m = 0.0;
-  double settled_rms_lateral_error_m = 0.0;  ///< samples after the first 2 m of travel
-  double stop_distance_m = 0.0;              ///< front edge to the goal ring centre, along x_B
-  double stop_error_m = 0.0;                 ///< stop_distance_m minus the designated distance
-  double stop_lateral_offset_m = 0.0;        ///< goal ring centre's offset from the robot's x axis
-  double min_clearance_m = 1e9;              ///< FCL distance of the footprint to the nearest solid
+  double settled_rms_lateral_error_m = 0.0;   ///< samples after the first 2 m of travel
+  double rms_lateral_error_after_1m_m = 0.0;  ///< samples after the first metre (curve scores)
+  double max_lateral_error_after_1m_m = 0.0;
+  double stop_distance_m = 0.0;        ///< front edge to the goal ring centre, along x_B
+  double stop_error_m = 0.0;           ///< stop_distance_m minus the designated distance
+  double stop_lateral_offset_m = 0.0;  ///< goal ring centre's offset from the robot's x axis
+  double min_clearance_m = 1e9;        ///< FCL distance of the footprint to the nearest solid
 };
 
 /// Scores a run from the simulator's ground truth: the true path, the true pose, FCL clearance.
@@ -56,8 +59,8 @@ class Observer {
   drivers::BaseConfig base_;
   double designated_stop_m_, settle_m_;
   Scores s_;
-  double sum_sq_ = 0.0, sum_sq_settled_ = 0.0, travelled_m_ = 0.0;
-  int n_ = 0, n_settled_ = 0;
+  double sum_sq_ = 0.0, sum_sq_settled_ = 0.0, sum_sq_1m_ = 0.0, travelled_m_ = 0.0;
+  int n_ = 0, n_settled_ = 0, n_1m_ = 0;
   bool has_last_ = false;
   Pose2 last_;
 };

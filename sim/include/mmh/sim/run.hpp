@@ -35,7 +35,8 @@ struct RunResult {
   double wall_time_s = 0.0;
   int frames = 0;
   int frames_failed = 0;
-  int marks_seen = 0;  ///< distinct marks remembered (strips and rings)
+  int marks_seen = 0;     ///< distinct marks remembered (strips and rings)
+  int strips_unseen = 0;  ///< strips of the world no remembered strip lies within 0.15 m of
   Scores scores;
   Pose2 final_pose;
   Pose2 X_WO;  ///< where the odometry frame (the map's frame) lies in W

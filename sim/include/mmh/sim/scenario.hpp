@@ -51,4 +51,8 @@ struct Scenario {
 /// the station's code. Throws InputError naming file, line and key for anything wrong.
 Scenario loadScenario(const std::string& path);
 
+/// The scenario with another navigation file (path model, gaze, speeds) in place of its own, e.g.
+/// to compare the paper's ray following with the curve; InputError as loadScenario.
+Scenario withNavigationFile(const Scenario& scenario, const std::string& path);
+
 }  // namespace mmh::sim

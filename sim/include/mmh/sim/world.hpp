@@ -56,8 +56,21 @@ struct LightStep {
   double illumination = 1.0;
 };
 
+/// The curve a scenario's marks were laid along (`world.path`): lines and circular arcs from a
+/// start pose, sampled about every 5 mm. The ground truth paths are graded against.
+struct DesignatedPath {
+  std::vector<Pose2> samples;  ///< position and tangent
+  std::vector<double> s_m;     ///< each sample's arc length
+  double sample_m = 0.005;
+  bool empty() const { return samples.empty(); }
+  double length() const { return s_m.empty() ? 0.0 : s_m.back(); }
+  /// Pose on the path at arc length s (clamped to the path).
+  Pose2 at(double s_m) const;
+};
+
 struct World {
   Floor floor;
+  DesignatedPath path;  ///< empty unless the world states one
   std::vector<FloorMark> marks;
   std::vector<Solid> solids;  ///< obstacles and stations
   Rgb wall_color{200, 200, 205};
@@ -73,7 +86,9 @@ struct World {
 
 /// Reads `floor` (with `tilt_deg: [about x, about y]`), `marks` (type strip|ring), `obstacles`
 /// (type box|cylinder), `stations` (boxes), `dirt`, `wall_color_rgb`, `illumination`,
-/// `light_steps`.
+/// `light_steps`, and `path`: `start {xy, yaw_deg}`, `segments` (each `{line_m}` or `{arc_deg,
+/// radius_m}`, positive angles turn left), `strips {from_m, spacing_m, to_m}` laid along it,
+/// `ring {name, at_m, outer_radius_m}` and `station {name, at_m, size_m}` on it.
 /// Strips and rings whose size the world file leaves out take these (the site's mark geometry).
 struct MarkDefaults {
   double strip_length_m = 0.30, strip_width_m = 0.05;

@@ -1,0 +1,31 @@
+# The paper's navigation (§III.C): each mark's ray in turn, the camera fixed in the driving
+# pose. For comparison with config/navigation.yaml: mmh campaign ... --navigation FILE.
+# Path following (§III.C, eqs. 5-7).
+path_following:
+  # curve: eqs. 5-7 against the closest point of one smooth curve through the remembered marks
+  # (cubic Hermite, the marks' directions as tangents), its curvature fed forward;
+  # rays: the paper's model, each mark's ray in turn.
+  path_model: rays
+  lookahead_m: 0.05        # the curvature fed forward is the curve's this far ahead
+  lateral_accel_max_mps2: 0.12   # v^2 * curvature at most this: slow into tight curves
+  curve_decel_mps2: 0.25         # braking towards a tighter stretch ahead
+  curve_preview_m: 0.6           # how far ahead the curvature is looked at
+  d_max_m: 0.30            # eq. (6) d_max
+  steer_max_deg: 40.0      # eq. (6) theta_steerMax
+  steer_gamma: 1.0         # eq. (6) gamma
+  v_max_mps: 0.40          # eq. (7) V_max
+  v_min_mps: 0.05          # eq. (7) V_min
+  speed_gamma: 2.0         # eq. (7) gamma
+  turn_gain_per_s: 2.0     # omega = gain * theta_steer
+  omega_max_radps: 1.0
+  merge_radius_m: 0.20     # sightings this close are the same mark
+  switch_lead_m: 0.15      # take the next ray this far before the rays cross
+  search_speed_mps: 0.10   # straight ahead until the first mark is seen
+  lost_distance_m: 3.0     # travelled without seeing a mark: stop, mission lost
+# The stop at the goal station's ring (§V.B). Rings of other stations are driven past.
+station_approach:
+  stop_distance_m: 0.60    # ring centre 60 cm ahead of the front edge
+  decel_mps2: 0.25
+  creep_speed_mps: 0.02
+  ring_merge_radius_m: 0.30
+  min_sightings: 2         # a ring is identified by its size after this many sightings

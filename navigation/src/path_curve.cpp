@@ -1,0 +1,152 @@
+#include "mmh/navigation/path_curve.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "mmh/common/geometry.hpp"
+
+namespace mmh::navigation {
+
+namespace {
+
+constexpr int kStepsPerSegment = 400;  ///< parameter steps to measure a segment's arc length
+
+Eigen::Vector2d dir(double theta) { return {std::cos(theta), std::sin(theta)}; }
+
+double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+/// Appends a line from p along theta of length len (without its first point).
+void appendLine(std::vector<CurvePoint>* out, const Eigen::Vector2d& p, double theta, double len,
+                double step) {
+  const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
+  const double s0 = out->empty() ? 0.0 : out->back().s_m;
+  for (int i = 1; i <= n; ++i) {
+    const double t = len * i / n;
+    out->push_back({s0 + t, p + t * dir(theta), theta, 0.0});
+  }
+}
+
+/// Appends the cubic Bezier a -> b (without its first point), measured by chords of the
+/// parameter steps.
+void appendSegment(std::vector<CurvePoint>* out, const PathKnot& a, const PathKnot& b) {
+  const double chord = (b.p - a.p).norm();
+  const double h = arcHandle(chord, wrapAngle(b.theta_rad - a.theta_rad));
+  const Eigen::Vector2d P0 = a.p, P1 = a.p + h * dir(a.theta_rad), P2 = b.p - h * dir(b.theta_rad),
+                        P3 = b.p;
+  Eigen::Vector2d last = P0;
+  double s = out->empty() ? 0.0 : out->back().s_m;
+  for (int i = 1; i <= kStepsPerSegment; ++i) {
+    const double u = static_cast<double>(i) / kStepsPerSegment, w = 1.0 - u;
+    const Eigen::Vector2d p =
+        w * w * w * P0 + 3 * w * w * u * P1 + 3 * w * u * u * P2 + u * u * u * P3;
+    const Eigen::Vector2d d1 =
+        3 * w * w * (P1 - P0) + 6 * w * u * (P2 - P1) + 3 * u * u * (P3 - P2);
+    const Eigen::Vector2d d2 = 6 * w * (P2 - 2 * P1 + P0) + 6 * u * (P3 - 2 * P2 + P1);
+    const double speed = d1.norm();
+    s += (p - last).norm();
+    last = p;
+    const double theta = speed > 1e-12 ? std::atan2(d1.y(), d1.x()) : b.theta_rad;
+    const double kappa = speed > 1e-12 ? cross(d1, d2) / (speed * speed * speed) : 0.0;
+    out->push_back({s, p, theta, kappa});
+  }
+}
+
+double lerpAngle(double a, double b, double w) { return wrapAngle(a + w * wrapAngle(b - a)); }
+
+CurvePoint lerp(const CurvePoint& a, const CurvePoint& b, double s) {
+  const double span = b.s_m - a.s_m;
+  const double w = span > 1e-12 ? std::clamp((s - a.s_m) / span, 0.0, 1.0) : 0.0;
+  return {a.s_m + w * span, a.p + w * (b.p - a.p), lerpAngle(a.theta_rad, b.theta_rad, w),
+          a.curvature_per_m + w * (b.curvature_per_m - a.curvature_per_m)};
+}
+
+}  // namespace
+
+double arcHandle(double chord_m, double turn_rad) {
+  const double half = std::sin(0.5 * turn_rad);
+  if (std::abs(turn_rad) < 1e-6 || std::abs(half) < 1e-9) return chord_m / 3.0;
+  const double radius = chord_m / (2.0 * half);
+  return std::abs(4.0 / 3.0 * std::tan(0.25 * turn_rad) * radius);
+}
+
+PathCurve::PathCurve(const std::vector<PathKnot>& knots, double back_m, double ahead_m,
+                     double sample_m)
+    : ds_(sample_m) {
+  if (knots.empty()) return;
+  std::vector<CurvePoint> dense;
+  const PathKnot& first = knots.front();
+  dense.push_back({0.0, first.p - back_m * dir(first.theta_rad), first.theta_rad, 0.0});
+  appendLine(&dense, dense.front().p, first.theta_rad, back_m, sample_m);
+  s_first_knot_ = dense.back().s_m;
+  const PathKnot* prev = &first;
+  for (std::size_t i = 1; i < knots.size(); ++i) {
+    if ((knots[i].p - prev->p).norm() < 1e-6) continue;
+    appendSegment(&dense, *prev, knots[i]);
+    prev = &knots[i];
+  }
+  s_last_knot_ = dense.back().s_m;
+  appendLine(&dense, prev->p, prev->theta_rad, ahead_m, sample_m);
+  // Resampled at equal arc length steps.
+  const double total = dense.back().s_m;
+  const int n = std::max(1, static_cast<int>(std::ceil(total / sample_m)));
+  ds_ = total / n;
+  samples_.reserve(static_cast<std::size_t>(n) + 1);
+  std::size_t j = 0;
+  for (int i = 0; i <= n; ++i) {
+    const double s = i * ds_;
+    while (j + 2 < dense.size() && dense[j + 1].s_m < s) ++j;
+    samples_.push_back(lerp(dense[j], dense[j + 1], s));
+  }
+}
+
+std::size_t PathCurve::indexAt(double s_m) const {
+  const double i = std::floor(std::clamp(s_m, 0.0, length()) / ds_);
+  return std::min(static_cast<std::size_t>(i), samples_.size() - 1);
+}
+
+CurvePoint PathCurve::at(double s_m) const {
+  if (samples_.empty()) return {};
+  const std::size_t i = indexAt(s_m);
+  if (i + 1 >= samples_.size()) return samples_.back();
+  return lerp(samples_[i], samples_[i + 1], s_m);
+}
+
+CurveProjection PathCurve::project(const Eigen::Vector2d& p, double s_hint, double window_m) const {
+  CurveProjection out;
+  if (samples_.empty()) return out;
+  std::size_t lo = 0, hi = samples_.size() - 1;
+  if (s_hint >= 0.0) {
+    lo = indexAt(s_hint - window_m);
+    hi = indexAt(s_hint + window_m);
+  }
+  double best = std::numeric_limits<double>::infinity();
+  // The closest point on the polyline of the samples (chords of 1 cm: within 0.1 mm of the curve
+  // for radii above 0.1 m).
+  for (std::size_t i = lo; i < hi; ++i) {
+    const Eigen::Vector2d a = samples_[i].p, ab = samples_[i + 1].p - a;
+    const double len2 = ab.squaredNorm();
+    const double t = len2 > 1e-18 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    const double d2 = (p - (a + t * ab)).squaredNorm();
+    if (d2 < best) {
+      best = d2;
+      out.at = lerp(samples_[i], samples_[i + 1], samples_[i].s_m + t * ds_);
+    }
+  }
+  if (lo == hi) out.at = samples_[lo];
+  out.d_m = cross(dir(out.at.theta_rad), p - out.at.p);
+  return out;
+}
+
+double PathCurve::maxCurvature(double s0_m, double s1_m) const {
+  if (samples_.empty()) return 0.0;
+  double k = 0.0;
+  for (std::size_t i = indexAt(s0_m); i <= indexAt(s1_m); ++i) {
+    k = std::max(k, std::abs(samples_[i].curvature_per_m));
+  }
+  return k;
+}
+
+}  // namespace mmh::navigation

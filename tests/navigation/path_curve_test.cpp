@@ -1,0 +1,110 @@
+#include "mmh/navigation/path_curve.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "mmh/common/geometry.hpp"
+#include "mmh/navigation/path_tracker.hpp"
+
+namespace mmh::navigation {
+namespace {
+
+/// Knots every `spacing_m` of arc length on a circle of radius r about (0, r) (a left turn from
+/// the origin heading +x), over `angle_rad`.
+std::vector<PathKnot> arcKnots(double r, double spacing_m, double angle_rad) {
+  std::vector<PathKnot> k;
+  for (double s = 0.0; s <= r * angle_rad + 1e-9; s += spacing_m) {
+    const double a = s / r;
+    k.push_back({{r * std::sin(a), r - r * std::cos(a)}, a});
+  }
+  return k;
+}
+
+TEST(PathCurve, ArcHandleIsAThirdOfTheChordOnALineAndTheCircleApproximationOnAQuarter) {
+  EXPECT_NEAR(arcHandle(0.9, 0.0), 0.3, 1e-12);
+  // The classic quarter circle: handle 0.5523 R for R = 1 (chord sqrt 2).
+  EXPECT_NEAR(arcHandle(std::sqrt(2.0), kPi / 2), 4.0 / 3.0 * (std::sqrt(2.0) - 1.0), 1e-12);
+  EXPECT_NEAR(arcHandle(std::sqrt(2.0), -kPi / 2), arcHandle(std::sqrt(2.0), kPi / 2), 1e-12);
+}
+
+TEST(PathCurve, MarksOnAnArcSixtyCentimetresApartGiveTheArcWithinTwoMillimetres) {
+  for (const double r : {0.8, 1.0, 1.5}) {
+    const auto knots = arcKnots(r, 0.6, kPi);
+    const PathCurve c(knots, 1.0, 1.0);
+    double worst = 0.0;
+    // (The curvature steps between the lines' and the arc's at the end knots.)
+    for (double s = c.firstKnotS() + 0.01; s <= c.lastKnotS() - 0.01; s += 0.005) {
+      const CurvePoint p = c.at(s);
+      worst = std::max(worst, std::abs((p.p - Eigen::Vector2d(0.0, r)).norm() - r));
+      // Between the knots the curvature is the circle's (within 2%) and turns left.
+      EXPECT_NEAR(p.curvature_per_m, 1.0 / r, 0.02 / r) << "r " << r << " s " << s;
+    }
+    EXPECT_LE(worst, 0.002) << "radius " << r;
+    EXPECT_LE(worst, 3e-4 * r) << "radius " << r;  // the Bezier circle's own error
+  }
+}
+
+TEST(PathCurve, MarksOnALineGiveTheLineAndItsStraightExtensions) {
+  std::vector<PathKnot> k;
+  for (int i = 0; i < 4; ++i) k.push_back({{1.0 + 0.6 * i, 0.5}, 0.0});
+  const PathCurve c(k, 2.0, 3.0);
+  EXPECT_NEAR(c.firstKnotS(), 2.0, 0.011);
+  EXPECT_NEAR(c.length(), 2.0 + 1.8 + 3.0, 1e-6);
+  for (double s = 0.0; s <= c.length(); s += 0.05) {
+    const CurvePoint p = c.at(s);
+    EXPECT_NEAR(p.p.y(), 0.5, 1e-9);
+    EXPECT_NEAR(p.p.x(), -1.0 + s, 1e-6);
+    EXPECT_NEAR(p.curvature_per_m, 0.0, 1e-9);
+  }
+  // The offset of a point: positive left, as eq. (5).
+  const CurveProjection left = c.project({2.0, 0.8});
+  EXPECT_NEAR(left.d_m, 0.3, 1e-9);
+  EXPECT_NEAR(left.at.p.x(), 2.0, 1e-6);
+  EXPECT_NEAR(c.project({2.0, 0.2}).d_m, -0.3, 1e-9);
+  // Beyond the last mark: the line ahead along its direction.
+  EXPECT_NEAR(c.project({5.5, 0.45}).d_m, -0.05, 1e-9);
+}
+
+TEST(PathCurve, AProjectionSeeksNearItsHintSoAnotherBranchOfTheCurveIsNotTaken) {
+  // A half circle of radius 1: its centre is as far from every point of it.
+  std::vector<PathKnot> k = arcKnots(1.0, 0.5, kPi);
+  const PathCurve c(k, 1.0, 1.0);
+  // The point (0, 1) is the circle's centre: every arc point lies 1 m away. Near the start hint,
+  // the projection stays on the first half.
+  const CurveProjection p = c.project({0.0, 1.0}, c.firstKnotS() + 0.2, 0.5);
+  EXPECT_LE(p.at.s_m, c.firstKnotS() + 0.7 + 1e-9);
+  EXPECT_NEAR(std::abs(p.d_m), 1.0, 0.003);
+  // Exact on the circle.
+  const CurveProjection q = c.project({std::sin(1.0) * 1.1, 1.0 - std::cos(1.0) * 1.1});
+  EXPECT_NEAR(q.d_m, -0.1, 0.002);  // outside the left turn: right of the path
+  EXPECT_NEAR(q.at.theta_rad, 1.0, 0.01);
+}
+
+TEST(CurveSpeedCap, LateralAccelerationLimitAtItsEdges) {
+  // A line: no cap.
+  EXPECT_TRUE(std::isinf(lateralAccelSpeed(0.0, 0.12)));
+  // v^2 kappa = a exactly.
+  EXPECT_NEAR(lateralAccelSpeed(1.0 / 0.8, 0.12), std::sqrt(0.12 * 0.8), 1e-12);
+  EXPECT_NEAR(lateralAccelSpeed(-2.0, 0.5), 0.5, 1e-12);  // either turn
+  // Along a curve: a straight metre from the first knot, then an arc of radius 1 m.
+  std::vector<PathKnot> k = {{{0.0, 0.0}, 0.0}, {{1.0, 0.0}, 0.0}};
+  for (const auto& a : arcKnots(1.0, 0.3, kPi / 2)) {
+    if (a.p.x() > 0.0) k.push_back({a.p + Eigen::Vector2d(1.0, 0.0), a.theta_rad});
+  }
+  const PathCurve c(k, 1.0, 1.0);
+  CurveSpeedOptions o;
+  o.lateral_accel_mps2 = 0.1;
+  o.decel_mps2 = 0.2;
+  o.preview_m = 0.6;
+  const double s_arc = c.firstKnotS() + 1.0;
+  // On the arc: sqrt(a R).
+  EXPECT_NEAR(curveSpeedCap(c, s_arc + 0.5, o), std::sqrt(0.1), 0.01);
+  // Further back than the preview: no cap.
+  EXPECT_TRUE(std::isinf(curveSpeedCap(c, s_arc - 0.8, o)));
+  // 0.4 m before the arc: braking to sqrt(a R) within those 0.4 m (within the 2 cm preview step).
+  EXPECT_NEAR(curveSpeedCap(c, s_arc - 0.4, o), std::sqrt(0.1 + 2 * 0.2 * 0.4), 0.02);
+}
+
+}  // namespace
+}  // namespace mmh::navigation
