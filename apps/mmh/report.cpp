@@ -89,17 +89,19 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
 std::string trajectoryCsv(const sim::RunResult& r) {
   std::ostringstream os;
   os << "t_s,x_true_m,y_true_m,yaw_true_rad,x_est_m,y_est_m,yaw_est_rad,v_mps,omega_radps,mode,"
-        "lateral_error_m,heading_error_rad,lateral_error_true_m,x_odom_m,y_odom_m,yaw_odom_rad\n";
+        "lateral_error_m,heading_error_rad,lateral_error_true_m,x_odom_m,y_odom_m,yaw_odom_rad,"
+        "gaze_yaw_rad,frame_trusted,marks_in_view\n";
   char line[512];
   for (const sim::RunSample& s : r.samples) {
     const mission::CycleReport& c = s.cycle;
-    std::snprintf(line, sizeof(line),
-                  "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s,%s,%.4f,%.4f,%.4f,%.4f\n",
-                  s.t_s, s.X_WB_true.x, s.X_WB_true.y, s.X_WB_true.yaw, s.X_WB_est.x, s.X_WB_est.y,
-                  s.X_WB_est.yaw, c.v_mps, c.omega_radps, mission::toString(c.mode),
-                  c.has_reference ? std::to_string(c.d_m).c_str() : "",
-                  c.has_reference ? std::to_string(c.theta_err_rad).c_str() : "", s.d_true_m,
-                  c.X_OB.x, c.X_OB.y, c.X_OB.yaw);
+    std::snprintf(
+        line, sizeof(line),
+        "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d\n",
+        s.t_s, s.X_WB_true.x, s.X_WB_true.y, s.X_WB_true.yaw, s.X_WB_est.x, s.X_WB_est.y,
+        s.X_WB_est.yaw, c.v_mps, c.omega_radps, mission::toString(c.mode),
+        c.has_reference ? std::to_string(c.d_m).c_str() : "",
+        c.has_reference ? std::to_string(c.theta_err_rad).c_str() : "", s.d_true_m, c.X_OB.x,
+        c.X_OB.y, c.X_OB.yaw, c.gaze_yaw_rad, c.frame_trusted ? 1 : 0, c.marks_in_view);
     os << line;
   }
   return os.str();

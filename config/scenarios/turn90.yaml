@@ -40,6 +40,10 @@ task:
   max_time_s: 90
 world:
   floor: {color_rgb: [128, 128, 124], texture_amplitude: 10, texture_cell_m: 0.02}
+  # The curve the marks below were laid along (the run is graded against it, not the chords).
+  path:
+    start: {xy: [0.0, 0.0], yaw_deg: 0.0}
+    segments: [{line_m: 3.0}, {arc_deg: 90, radius_m: 0.8}, {line_m: 4.6}]
   marks:
     - {type: strip, xy: [1.000, 0.000], yaw_deg: 0.0, length_m: 0.30, width_m: 0.05}
     - {type: strip, xy: [1.600, 0.000], yaw_deg: 0.0, length_m: 0.30, width_m: 0.05}

@@ -1,5 +1,7 @@
 #include "mmh/mission/robot_config.hpp"
 
+#include "mmh/mission/gaze.hpp"
+
 namespace mmh::mission {
 
 RobotConfig loadRobotConfig(const RobotFiles& files) {
@@ -16,7 +18,18 @@ RobotConfig loadRobotConfig(const RobotFiles& files) {
   c.supervisor = loadSupervisorOptions(mission.child("supervisor"));
   mission.finish();
   c.map = mapping::loadMappingFile(files.mapping);
+  checkGaze(c, files);
   return c;
+}
+
+void checkGaze(const RobotConfig& c, const RobotFiles& files) {
+  if (!c.navigation.gaze.enabled || !c.arm.hasNamedPose("navigate")) return;
+  try {
+    WaistGaze(c.arm, c.arm.namedPose("navigate"), c.base, c.navigation.gaze);
+  } catch (const InputError& e) {
+    throw InputError(files.navigation + ": gaze.max_yaw_deg: " + e.what() + " (the robot of " +
+                     files.robot + " in its 'navigate' pose)");
+  }
 }
 
 perception::MarkGeometry markGeometryOf(const navigation::Site& site) {

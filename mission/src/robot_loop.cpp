@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 namespace mmh::mission {
@@ -9,7 +10,7 @@ namespace mmh::mission {
 namespace {
 
 constexpr std::size_t kJointHistory = 64;
-constexpr double kStillRad = 1e-4;  ///< joints moved less than this during an exposure: still
+constexpr double kRateProbeS = 0.01;  ///< camera turn rate: the rotation over this time
 
 std::string format(const char* fmt, double a, double b = 0.0) {
   char buf[160];
@@ -49,6 +50,15 @@ std::optional<Eigen::VectorXd> JointHistory::at(double t_s) const {
   return states_.back().q;
 }
 
+std::optional<Eigen::VectorXd> JointHistory::rateAt(double t_s) const {
+  if (states_.size() < 2) return std::nullopt;
+  std::size_t i = 1;
+  while (i + 1 < states_.size() && states_[i].stamp_s < t_s) ++i;
+  const auto& a = states_[i - 1];
+  const auto& b = states_[i];
+  return Eigen::VectorXd((b.q - a.q) / (b.stamp_s - a.stamp_s));
+}
+
 namespace {
 /// The task, after validateTask: members built from it may rely on it.
 const Task& checkedTask(const Task& task, const RobotConfig& config) {
@@ -73,6 +83,37 @@ RobotLoop::RobotLoop(const RobotConfig& config, const Task& task, drivers::Camer
       approach_(config.navigation.approach, config.site, task_.goal_station) {
   q_drive_ = config_.arm.namedPose(task_.arm_pose);
   config_.arm.checkSize(arm_.joints(), "RobotLoop: the arm driver's joints");
+  if (config_.navigation.gaze.enabled) {
+    gaze_.emplace(config_.arm, q_drive_, config_.base, config_.navigation.gaze);
+  }
+}
+
+double RobotLoop::cameraTurnRate(double t_s) const {
+  const auto q = joints_.at(t_s);
+  const auto dq = joints_.rateAt(t_s);
+  if (!q || !dq) return arm_.moving() ? std::numeric_limits<double>::infinity() : 0.0;
+  const Eigen::Matrix3d R0 = config_.arm.cameraPose(*q).linear();
+  const Eigen::Matrix3d R1 = config_.arm.cameraPose(*q + kRateProbeS * *dq).linear();
+  return Eigen::AngleAxisd(R0.transpose() * R1).angle() / kRateProbeS;
+}
+
+void RobotLoop::look(double t_s) {
+  const double dt = last_look_s_ ? t_s - *last_look_s_ : 0.0;
+  last_look_s_ = t_s;
+  const Mode m = supervisor_.mode();
+  double yaw = gaze_->drivingYaw();
+  if ((m == Mode::kFollow || m == Mode::kApproach) && !tracker_.curve().empty()) {
+    const navigation::CurveProjection p =
+        tracker_.curve().project({report_.X_OB.x, report_.X_OB.y}, tracker_.lastS(), 0.5);
+    const auto target =
+        gazeTarget(tracker_.curve(), p.at.s_m, report_.X_OB, gaze_->pivot(), gaze_->lookRadius(),
+                   config_.navigation.gaze.ahead_of_last_mark_m);
+    if (target) yaw = gaze_->yawFor(*target);
+  }
+  const double before = gaze_->commanded();
+  const Eigen::VectorXd q = gaze_->step(yaw, dt);
+  if (gaze_->commanded() != before) arm_.commandJoints(q);
+  report_.gaze_yaw_rad = gaze_->commanded() - gaze_->drivingYaw();
 }
 
 const perception::GroundProjector& RobotLoop::projectorFor(const Eigen::VectorXd& q) {
@@ -108,8 +149,9 @@ void RobotLoop::perceive(const Pose2& X_OB) {
   landmarks_.clear();
   report_.frame_trusted = false;
   const auto q_exposure = joints_.at(frame_.stamp_s);
-  if (!q_exposure || arm_.moving()) return;  // frames taken while the arm moves are blurred
-  if ((*q_exposure - arm_.joints()).cwiseAbs().maxCoeff() > kStillRad) return;
+  if (!q_exposure) return;
+  // Frames taken while the arm turns the camera fast are blurred (the gaze turns it slower).
+  if (cameraTurnRate(frame_.stamp_s) > config_.navigation.gaze.trust_rate_radps) return;
   const auto& k = camera_.intrinsics();
   if (frame_.bgr.cols != k.width || frame_.bgr.rows != k.height) return;
   const perception::GroundProjector& projector = projectorFor(*q_exposure);
@@ -159,6 +201,7 @@ void RobotLoop::decide(const drivers::Odometry& odom, bool camera_ok) {
   for (const auto& o : obs) {
     if (o.type == navigation::MarkObservation::Type::kRing) tracker_.markSeen();
   }
+  if (const navigation::RingTrack* goal = approach_.goal()) tracker_.setGoalPoint(goal->p_OK);
   const navigation::TrackCommand track = tracker_.update(X_OB);
   const navigation::ApproachCommand appr = approach_.update(X_OB, track.v_mps);
   report_.has_reference = track.has_reference;
@@ -208,6 +251,7 @@ const CycleReport& RobotLoop::cycle() {
   report_.t_s = odom.stamp_s;
   report_.mode = supervisor_.mode();
   report_.X_OB = odom.X_OB;
+  if (gaze_ && supervisor_.mode() != Mode::kPrepare && !finished()) look(odom.stamp_s);
   report_.marks_in_view = static_cast<int>(landmarks_.size());
   return report_;
 }

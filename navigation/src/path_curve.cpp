@@ -33,9 +33,10 @@ void appendLine(std::vector<CurvePoint>* out, const Eigen::Vector2d& p, double t
 /// parameter steps.
 void appendSegment(std::vector<CurvePoint>* out, const PathKnot& a, const PathKnot& b) {
   const double chord = (b.p - a.p).norm();
-  const double h = arcHandle(chord, wrapAngle(b.theta_rad - a.theta_rad));
-  const Eigen::Vector2d P0 = a.p, P1 = a.p + h * dir(a.theta_rad), P2 = b.p - h * dir(b.theta_rad),
-                        P3 = b.p;
+  double ha = 0.0, hb = 0.0;
+  if (!g2Handles(a, b, &ha, &hb)) ha = hb = arcHandle(chord, wrapAngle(b.theta_rad - a.theta_rad));
+  const Eigen::Vector2d P0 = a.p, P1 = a.p + ha * dir(a.theta_rad),
+                        P2 = b.p - hb * dir(b.theta_rad), P3 = b.p;
   Eigen::Vector2d last = P0;
   double s = out->empty() ? 0.0 : out->back().s_m;
   for (int i = 1; i <= kStepsPerSegment; ++i) {
@@ -63,7 +64,90 @@ CurvePoint lerp(const CurvePoint& a, const CurvePoint& b, double s) {
           a.curvature_per_m + w * (b.curvature_per_m - a.curvature_per_m)};
 }
 
+/// A segment's arc curvature and how far its tangents are from symmetric about its chord.
+struct SegmentShape {
+  double curvature = 0.0, asymmetry = 0.0;
+};
+
+SegmentShape shapeOf(const PathKnot& a, const PathKnot& b) {
+  const Eigen::Vector2d d = b.p - a.p;
+  const double chord = d.norm();
+  if (chord < 1e-9) return {0.0, 1e9};
+  const double phi = std::atan2(d.y(), d.x());
+  return {2.0 * std::sin(0.5 * wrapAngle(b.theta_rad - a.theta_rad)) / chord,
+          std::abs(wrapAngle(a.theta_rad - phi) + wrapAngle(b.theta_rad - phi))};
+}
+
 }  // namespace
+
+void estimateCurvatures(std::vector<PathKnot>* knots) {
+  auto& k = *knots;
+  if (k.empty()) return;
+  k.front().curvature_per_m = 0.0;
+  for (std::size_t i = 1; i < k.size(); ++i) {
+    const SegmentShape before = shapeOf(k[i - 1], k[i]);
+    if (i + 1 == k.size()) {
+      k[i].curvature_per_m = before.curvature;
+      break;
+    }
+    const SegmentShape after = shapeOf(k[i], k[i + 1]);
+    k[i].curvature_per_m = before.asymmetry <= after.asymmetry ? before.curvature : after.curvature;
+  }
+}
+
+double exitDirection(const PathKnot& a, const Eigen::Vector2d& q) {
+  const Eigen::Vector2d chord = q - a.p;
+  const double fallback = std::atan2(chord.y(), chord.x());
+  const double k = a.curvature_per_m;
+  if (!(std::abs(k) > 1e-3)) return fallback;
+  const double r = 1.0 / std::abs(k);
+  const Eigen::Vector2d n(-std::sin(a.theta_rad), std::cos(a.theta_rad));  // left normal
+  const Eigen::Vector2d c = a.p + (1.0 / k) * n;
+  const Eigen::Vector2d cq = q - c;
+  const double dist = cq.norm();
+  if (dist <= r * (1.0 + 1e-9)) return fallback;
+  const double beta = std::atan2(cq.y(), cq.x()), gamma = std::acos(r / dist);
+  // Of the two tangent points, the one whose direction of travel (counter-clockwise for a left
+  // turn) points at q.
+  for (const double alpha : {beta - gamma, beta + gamma}) {
+    const Eigen::Vector2d u(std::cos(alpha), std::sin(alpha));
+    const Eigen::Vector2d t =
+        k > 0.0 ? Eigen::Vector2d(-u.y(), u.x()) : Eigen::Vector2d(u.y(), -u.x());
+    const Eigen::Vector2d tq = q - (c + r * u);
+    if (tq.dot(t) > 0.0 && std::abs(cross(t, tq)) < 1e-6 * std::max(1.0, tq.norm())) {
+      return std::atan2(tq.y(), tq.x());
+    }
+  }
+  return fallback;
+}
+
+bool g2Handles(const PathKnot& from, const PathKnot& to, double* a, double* b) {
+  const double k0 = from.curvature_per_m, k3 = to.curvature_per_m;
+  if (std::isnan(k0) || std::isnan(k3)) return false;
+  const Eigen::Vector2d t0 = dir(from.theta_rad), t3 = dir(to.theta_rad), d = to.p - from.p;
+  const double chord = d.norm();
+  if (chord < 1e-9) return false;
+  // kappa(0) = 2/3 (t0 x (d - b t3)) / a^2 and kappa(1) = 2/3 (t3 x (a t0 - d)) / b^2: two
+  // equations in the handles, solved by Newton's method from the arc's handles.
+  const double c = cross(t0, t3), e0 = cross(t0, d), e3 = cross(d, t3);
+  double x = arcHandle(chord, wrapAngle(to.theta_rad - from.theta_rad)), y = x;
+  for (int it = 0; it < 30; ++it) {
+    const double f = 1.5 * k0 * x * x - e0 + c * y;
+    const double g = 1.5 * k3 * y * y - e3 + c * x;
+    if (std::abs(f) + std::abs(g) < 1e-12 * chord) break;
+    const double j11 = 3.0 * k0 * x, j12 = c, j21 = c, j22 = 3.0 * k3 * y;
+    const double det = j11 * j22 - j12 * j21;
+    if (std::abs(det) < 1e-15) return false;
+    x -= (f * j22 - g * j12) / det;
+    y -= (j11 * g - j21 * f) / det;
+  }
+  const double f = 1.5 * k0 * x * x - e0 + c * y, g = 1.5 * k3 * y * y - e3 + c * x;
+  if (std::abs(f) + std::abs(g) > 1e-9 * chord) return false;
+  if (x < 0.01 * chord || y < 0.01 * chord || x > chord || y > chord) return false;
+  *a = x;
+  *b = y;
+  return true;
+}
 
 double arcHandle(double chord_m, double turn_rad) {
   const double half = std::sin(0.5 * turn_rad);
@@ -82,9 +166,13 @@ PathCurve::PathCurve(const std::vector<PathKnot>& knots, double back_m, double a
   appendLine(&dense, dense.front().p, first.theta_rad, back_m, sample_m);
   s_first_knot_ = dense.back().s_m;
   const PathKnot* prev = &first;
+  double s_prev_knot = s_first_knot_;
   for (std::size_t i = 1; i < knots.size(); ++i) {
     if ((knots[i].p - prev->p).norm() < 1e-6) continue;
+    s_prev_knot = dense.back().s_m;
     appendSegment(&dense, *prev, knots[i]);
+    end_curvature_ =
+        wrapAngle(knots[i].theta_rad - prev->theta_rad) / (dense.back().s_m - s_prev_knot);
     prev = &knots[i];
   }
   s_last_knot_ = dense.back().s_m;
@@ -138,6 +226,22 @@ CurveProjection PathCurve::project(const Eigen::Vector2d& p, double s_hint, doub
   if (lo == hi) out.at = samples_[lo];
   out.d_m = cross(dir(out.at.theta_rad), p - out.at.p);
   return out;
+}
+
+CurvePoint PathCurve::extrapolated(double s_m) const {
+  if (s_m <= s_last_knot_ || samples_.empty()) return at(s_m);
+  const CurvePoint end = at(s_last_knot_);
+  const double ds = s_m - s_last_knot_, k = end_curvature_;
+  CurvePoint p{s_m, end.p, end.theta_rad + k * ds, k};
+  if (std::abs(k * ds) < 1e-9) {
+    p.p += ds * dir(end.theta_rad);
+  } else {
+    p.p += Eigen::Vector2d(std::sin(p.theta_rad) - std::sin(end.theta_rad),
+                           std::cos(end.theta_rad) - std::cos(p.theta_rad)) /
+           k;
+  }
+  p.theta_rad = wrapAngle(p.theta_rad);
+  return p;
 }
 
 double PathCurve::maxCurvature(double s0_m, double s1_m) const {

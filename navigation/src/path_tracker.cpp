@@ -109,6 +109,12 @@ void PathTracker::addStrip(const Pose2& X_OB, const MarkObservation& m) {
   insertRay(ray);
 }
 
+void PathTracker::setGoalPoint(const Eigen::Vector2d& p_OK) {
+  if (goal_O_ && (*goal_O_ - p_OK).norm() < 1e-6) return;
+  goal_O_ = p_OK;
+  curve_stale_ = true;
+}
+
 void PathTracker::insertRay(const PathRay& ray) {
   // Marks are mostly seen in path order, but a mark further along can show up first (a wide view
   // of a bend): the new mark goes where it lengthens the path through the centres least.
@@ -203,6 +209,16 @@ void PathTracker::followCurve(const Pose2& X_OB, TrackCommand* cmd) {
   if (curve_stale_) {
     std::vector<PathKnot> knots;
     for (const PathRay& r : rays_) knots.push_back({r.p_OK, r.theta_O_rad});
+    estimateCurvatures(&knots);
+    if (goal_O_) {
+      // The goal ring ends the path: reached straight from where the last strip's bend ends.
+      const PathKnot& last = knots.back();
+      const Eigen::Vector2d chord = *goal_O_ - last.p;
+      const Eigen::Vector2d L(std::cos(last.theta_rad), std::sin(last.theta_rad));
+      if (chord.dot(L) > 0.5 * chord.norm() && chord.norm() > 0.1) {
+        knots.push_back({*goal_O_, exitDirection(last, *goal_O_), 0.0});
+      }
+    }
     curve_ = PathCurve(knots, kBackExtensionM, kAheadExtensionM);
     curve_stale_ = false;
     // The new curve's arc lengths differ from the old one's: find the previous closest point

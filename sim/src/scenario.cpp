@@ -128,6 +128,7 @@ Scenario withNavigationFile(const Scenario& scenario, const std::string& path) {
   Scenario s = scenario;
   s.files.navigation = path;
   s.robot.navigation = navigation::loadNavigationFile(path, s.robot.base.frontEdgeX());
+  mission::checkGaze(s.robot, s.files);
   return s;
 }
 

@@ -49,6 +49,14 @@ sed 's/v_max_mps: 0.40 /v_max_mps: 40.0 /' "$TMP/config/navigation.yaml" >"$TMP/
 sed 's#navigation_file: ../navigation.yaml#navigation_file: ../nav_bad.yaml#' "$S/straight.yaml" >"$S/bad_nav.yaml"
 expect out_of_range 2 "nav_bad.yaml:[0-9]+: path_following.v_max_mps: must be in" -- "$MMH" run "$S/bad_nav.yaml" --out "$TMP/o"
 
+sed 's/  width_m: 0.60/  width_m: 0.30/' "$TMP/config/robot.yaml" >"$TMP/config/robot_narrow.yaml"
+sed 's#^seed: 1#seed: 1\nrobot_file: ../robot_narrow.yaml#; /^robot_file: ..\/robot.yaml/d' "$S/straight.yaml" >"$S/narrow.yaml"
+expect gaze_off_the_base 2 "navigation.yaml: gaze.max_yaw_deg: gaze: at -40.0 deg the camera or flange leaves the base's footprint" -- "$MMH" run "$S/narrow.yaml" --out "$TMP/o"
+sed 's/^  enabled: true/  enabled: false/' "$TMP/config/navigation.yaml" >"$TMP/config/nav_fixed.yaml"
+sed 's#^seed: 1#seed: 1\nnavigation_file: ../nav_fixed.yaml#; /^navigation_file: ..\/navigation.yaml/d' "$S/narrow.yaml" >"$S/narrow_fixed.yaml"
+expect narrow_with_a_fixed_camera 0 "SUCCESS" -- "$MMH" run "$S/narrow_fixed.yaml" --quiet --out "$TMP/o_narrow"
+expect missing_navigation_file 2 "" -- "$MMH" run "$S/straight.yaml" --navigation "$TMP/nope.yaml" --out "$TMP/o"
+
 sed 's/goal_station: station_b/goal_station: station_z/' "$S/straight.yaml" >"$S/bad_goal.yaml"
 expect bad_goal 2 "straight.yaml|bad_goal.yaml:[0-9]+: task.goal_station: no station 'station_z' in the site" -- "$MMH" run "$S/bad_goal.yaml" --out "$TMP/o"
 [ ! -e "$TMP/o/summary.json" ] && { echo "ok   no_output_on_bad_input"; pass=$((pass + 1)); } || { echo "FAIL no_output_on_bad_input"; fail=$((fail + 1)); }

@@ -62,6 +62,8 @@ class FakeArm final : public drivers::Manipulator {
   bool moving() const override { return q_ != target_; }
   const drivers::ArmModel& model() const override { return model_; }
   void reach() { q_ = target_; }
+  /// The arm is at q (moved there since the last state).
+  void set(const Eigen::VectorXd& q) { q_ = target_ = q; }
   const Eigen::VectorXd& target() const { return target_; }
 
  private:
@@ -210,6 +212,42 @@ TEST(RobotLoop, TheBaseWaitsWhileTheArmMovesTheCameraToTheDrivingPose) {
   EXPECT_TRUE(r.frame_trusted);
 }
 
+TEST(RobotLoop, FramesTakenWhileTheArmTurnsTheCameraFastAreNotTrusted) {
+  Rig rig;
+  rig.step();
+  ASSERT_TRUE(rig.step().frame_trusted);
+  // The first joint turned by 5 deg within one 1/30 s cycle: 150 deg/s, blurred.
+  Eigen::VectorXd q = rig.arm.state().q;
+  q[0] += deg2rad(5.0);
+  rig.arm.set(q);
+  EXPECT_FALSE(rig.step().frame_trusted);
+  // 0.5 deg in a cycle: 15 deg/s, below gaze.trust_rate_deg_s (30).
+  q[0] += deg2rad(0.5);
+  rig.arm.set(q);
+  const CycleReport r = rig.step();
+  EXPECT_TRUE(r.frame_trusted);
+  EXPECT_EQ(r.marks_in_view, 1);  // and perceived through the arm's pose at the exposure
+}
+
+TEST(RobotLoop, TheGazeTurnsTheCameraTowardsTheMarkOnTheRightAndNoFasterThanItsLimit) {
+  Rig rig;
+  rig.camera.strip_x = 1.2;
+  rig.camera.strip_y = -0.2;
+  double last = 0.0;
+  for (int i = 0; i < 10; ++i) {
+    const CycleReport r = rig.loop.cycle();
+    rig.base.t_s += 1.0 / 30.0;  // time passes, the base stays where it is
+    rig.arm.reach();
+    EXPECT_LE(std::abs(r.gaze_yaw_rad - last),
+              rig.config.navigation.gaze.max_rate_radps / 30.0 + 1e-9);
+    last = r.gaze_yaw_rad;
+  }
+  // The strip lies ahead along x_O; the curve is the line through it, and the camera looks at
+  // that line at its look radius: right of straight ahead, since the line is 0.2 m to the right.
+  EXPECT_LT(last, -deg2rad(1.0));
+  EXPECT_NEAR(rig.arm.target()[0] - rig.config.arm.namedPose("navigate")[0], last, 1e-12);
+}
+
 TEST(RobotLoop, ATaskOutsideTheConfigurationIsRefused) {
   RobotConfig config = shippedConfig();
   FakeBase base;
@@ -230,6 +268,17 @@ TEST(JointHistory, InterpolatesAtTheExposureTime) {
   EXPECT_TRUE(h.at(0.0)->isApprox(Eigen::Vector2d(0.0, 1.0)));
   EXPECT_TRUE(h.at(5.0)->isApprox(Eigen::Vector2d(1.0, 3.0)));
   EXPECT_FALSE(JointHistory().at(0.0).has_value());
+}
+
+TEST(JointHistory, RatesAreTheDifferenceQuotientsOfTheBracketingStates) {
+  JointHistory h;
+  h.add({Eigen::Vector2d(0.0, 1.0), 1.0});
+  EXPECT_FALSE(h.rateAt(1.0).has_value());
+  h.add({Eigen::Vector2d(1.0, 3.0), 2.0});
+  h.add({Eigen::Vector2d(1.0, 2.0), 2.5});
+  EXPECT_TRUE(h.rateAt(1.5)->isApprox(Eigen::Vector2d(1.0, 2.0)));
+  EXPECT_TRUE(h.rateAt(2.2)->isApprox(Eigen::Vector2d(0.0, -2.0)));
+  EXPECT_TRUE(h.rateAt(9.0)->isApprox(Eigen::Vector2d(0.0, -2.0)));  // after: the last two
 }
 
 }  // namespace

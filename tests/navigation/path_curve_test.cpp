@@ -81,6 +81,78 @@ TEST(PathCurve, AProjectionSeeksNearItsHintSoAnotherBranchOfTheCurveIsNotTaken) 
   EXPECT_NEAR(q.at.theta_rad, 1.0, 0.01);
 }
 
+/// Pose at arc length s of a line of `line_m` from the origin along +x, then an arc of radius r
+/// (left when r > 0, right when r < 0).
+PathKnot lineThenArc(double s, double line_m, double r) {
+  if (s <= line_m) return {{s, 0.0}, 0.0};
+  const double a = (s - line_m) / r;
+  return {{line_m + r * std::sin(a), r - r * std::cos(a)}, a};
+}
+
+/// Distance of p from that path (by dense sampling, 1 mm apart, up to s_max).
+double offLineThenArc(const Eigen::Vector2d& p, double line_m, double r, double s_max) {
+  double best = 1e9;
+  for (double s = 0.0; s <= s_max; s += 0.001) {
+    best = std::min(best, (lineThenArc(s, line_m, r).p - p).norm());
+  }
+  return best;
+}
+
+TEST(PathCurve, KnotCurvaturesComeFromTheSegmentThatIsAnArc) {
+  // Marks every 0.9 m over a line that turns into a 0.8 m arc between the second and third.
+  std::vector<PathKnot> k;
+  for (int i = 0; i < 5; ++i) k.push_back(lineThenArc(0.9 * i, 1.2, 0.8));
+  estimateCurvatures(&k);
+  EXPECT_NEAR(k[0].curvature_per_m, 0.0, 1e-12);
+  EXPECT_NEAR(k[1].curvature_per_m, 0.0, 1e-9);        // on the line before the bend
+  EXPECT_NEAR(k[2].curvature_per_m, 1.0 / 0.8, 1e-9);  // inside the bend
+  EXPECT_NEAR(k[3].curvature_per_m, 1.0 / 0.8, 1e-9);
+  EXPECT_NEAR(k[4].curvature_per_m, 1.0 / 0.8, 1e-9);
+}
+
+TEST(PathCurve, ALineRunningIntoAnArcBetweenMarksIsFollowedCloserThanWithOneArcPerSegment) {
+  // Where between two marks the line turns into the arc is not in the marks: a third and half way
+  // between two knots. Bounds: the measured worst over these radii with about 10% margin.
+  for (const double spacing : {0.6, 0.9}) {
+    double worst_g2 = 0.0, worst_arcs = 0.0;
+    for (const double where : {1.0 / 3.0, 0.5}) {
+      const double line = 0.9 + where * spacing;
+      for (const double r : {0.8, -1.0, 1.5}) {
+        std::vector<PathKnot> k;
+        for (int i = 0; i < 5; ++i) k.push_back(lineThenArc(spacing * i, line, r));
+        std::vector<PathKnot> arcs_only = k;
+        estimateCurvatures(&k);
+        const PathCurve g2(k, 1.0, 1.0), arcs(arcs_only, 1.0, 1.0);
+        for (double s = g2.firstKnotS(); s <= g2.lastKnotS(); s += 0.01) {
+          worst_g2 = std::max(worst_g2, offLineThenArc(g2.at(s).p, line, r, 4 * spacing + 0.1));
+        }
+        for (double s = arcs.firstKnotS(); s <= arcs.lastKnotS(); s += 0.01) {
+          worst_arcs =
+              std::max(worst_arcs, offLineThenArc(arcs.at(s).p, line, r, 4 * spacing + 0.1));
+        }
+      }
+    }
+    std::printf("marks %.1f m apart: G2 %.2f mm, one arc per segment %.2f mm\n", spacing,
+                1e3 * worst_g2, 1e3 * worst_arcs);
+    EXPECT_LE(worst_g2, spacing < 0.7 ? 0.0015 : 0.011) << spacing;  // 1.2 and 10.1 mm measured
+    EXPECT_LT(worst_g2, 0.8 * worst_arcs) << spacing;
+  }
+}
+
+TEST(PathCurve, TheExitTowardsTheRingIsTheTangentFromTheRingToTheBend) {
+  // A left bend of radius 1 about (0, 1) from the origin; a ring at (1, 3) is reached along
+  // x = 1, leaving the circle at (1, 1) heading +y.
+  const PathKnot a{{0.0, 0.0}, 0.0, 1.0};
+  EXPECT_NEAR(exitDirection(a, {1.0, 3.0}), kPi / 2, 1e-9);
+  // A right bend about (0, -1) to a ring at (1, -3): heading -y.
+  const PathKnot b{{0.0, 0.0}, 0.0, -1.0};
+  EXPECT_NEAR(exitDirection(b, {1.0, -3.0}), -kPi / 2, 1e-9);
+  // Straight, or the ring inside the circle: the chord.
+  const PathKnot c{{0.0, 0.0}, 0.0, 0.0};
+  EXPECT_NEAR(exitDirection(c, {2.0, 0.1}), std::atan2(0.1, 2.0), 1e-12);
+  EXPECT_NEAR(exitDirection(a, {0.5, 1.0}), std::atan2(1.0, 0.5), 1e-12);
+}
+
 TEST(CurveSpeedCap, LateralAccelerationLimitAtItsEdges) {
   // A line: no cap.
   EXPECT_TRUE(std::isinf(lateralAccelSpeed(0.0, 0.12)));

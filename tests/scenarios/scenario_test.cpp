@@ -43,8 +43,9 @@ const std::vector<std::string> kShipped = {"straight",     "turn90",           "
 INSTANTIATE_TEST_SUITE_P(All, ShippedScenario, ::testing::ValuesIn(kShipped));
 
 /// The curve scenarios: marks laid along a designated curve (`world.path`), graded against it.
-const std::vector<std::string> kCurves = {"curve_s", "curve_s_tight", "curve_left_r08",
-                                          "curve_right_r15", "curve_bend45"};
+const std::vector<std::string> kCurves = {"curve_s",        "curve_s_tight",    "curve_s_sparse",
+                                          "curve_left_r08", "curve_sparse_r08", "curve_right_r15",
+                                          "curve_bend45"};
 
 class CurveScenario : public ::testing::TestWithParam<std::string> {};
 

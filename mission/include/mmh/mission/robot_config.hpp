@@ -40,6 +40,10 @@ struct RobotConfig {
 /// options take their mark geometry from the site.
 RobotConfig loadRobotConfig(const RobotFiles& files);
 
+/// InputError naming the navigation file when the gaze would swing the camera of the 'navigate'
+/// pose off the base (or the arm cannot swing it); loadRobotConfig calls it.
+void checkGaze(const RobotConfig& config, const RobotFiles& files);
+
 /// The marks' geometry perception checks candidates against: the site's strips and ring codes.
 perception::MarkGeometry markGeometryOf(const navigation::Site& site);
 

@@ -10,6 +10,7 @@
 #include "mmh/drivers/base.hpp"
 #include "mmh/drivers/camera.hpp"
 #include "mmh/mapping/obstacle_map.hpp"
+#include "mmh/mission/gaze.hpp"
 #include "mmh/mission/robot_config.hpp"
 #include "mmh/mission/supervisor.hpp"
 #include "mmh/navigation/path_tracker.hpp"
@@ -32,7 +33,8 @@ struct CycleReport {
   double d_m = 0.0, theta_err_rad = 0.0;  ///< eq. (5) against the active ray, as estimated
   double stop_remaining_m = 0.0;          ///< to the stop point, once the goal ring is known
   int marks_in_view = 0;
-  int feet_in_view = 0;  ///< image columns that showed an obstacle's foot
+  int feet_in_view = 0;       ///< image columns that showed an obstacle's foot
+  double gaze_yaw_rad = 0.0;  ///< the camera's commanded turn from the driving pose (gaze)
 };
 
 /// Joint states polled every cycle, to read the arm as it was when a frame was exposed.
@@ -41,6 +43,9 @@ class JointHistory {
   void add(const drivers::JointState& s);
   /// Linear interpolation at t_s between the bracketing states (the nearest end outside them).
   std::optional<Eigen::VectorXd> at(double t_s) const;
+  /// Joint velocities at t_s: the difference quotient of the bracketing states (of the last two
+  /// after them); nullopt with fewer than two states.
+  std::optional<Eigen::VectorXd> rateAt(double t_s) const;
 
  private:
   std::deque<drivers::JointState> states_;
@@ -50,7 +55,9 @@ class JointHistory {
 /// simulator's drivers and on a real camera, base and arm. Each cycle(): grab a frame (a failed
 /// grab is handled: the robot drives on odometry and remembered marks for max_blind_s, then stops
 /// until frames return, and fails after camera_timeout_s), read the joints at the frame's
-/// exposure time, perceive, let the supervisor decide the mode, command the base.
+/// exposure time, perceive, let the supervisor decide the mode, command the base, and turn the
+/// camera towards the path ahead (gaze). Frames taken while the arm turns the camera faster than
+/// gaze.trust_rate are not perceived (blurred).
 class RobotLoop {
  public:
   /// The drivers must outlive the loop. `task` must pass validateTask (std::invalid_argument).
@@ -77,6 +84,9 @@ class RobotLoop {
   void perceive(const Pose2& X_OB);
   void decide(const drivers::Odometry& odom, bool camera_ok);
   const perception::GroundProjector& projectorFor(const Eigen::VectorXd& q);
+  /// How fast the arm turned the camera (rad/s) at t_s; infinite when unknown and moving.
+  double cameraTurnRate(double t_s) const;
+  void look(double t_s);
 
   RobotConfig config_;
   Task task_;
@@ -92,6 +102,8 @@ class RobotLoop {
   Supervisor supervisor_;
   JointHistory joints_;
   Eigen::VectorXd q_drive_;
+  std::optional<WaistGaze> gaze_;
+  std::optional<double> last_look_s_;
 
   drivers::Frame frame_;
   std::vector<perception::Landmark> landmarks_;

@@ -7,11 +7,26 @@
 
 namespace mmh::navigation {
 
-/// config/navigation.yaml: `path_following` (eqs. 5-7, mark memory) and `station_approach` (the
-/// stop at the goal station's ring).
+/// Where the eye-in-hand camera looks while the robot drives: the arm's first joint (a vertical
+/// axis) turns the camera towards the path ahead, and back when the path is straight.
+struct GazeOptions {
+  bool enabled = true;
+  double max_yaw_rad = deg2rad(40.0);       ///< from the driving pose, within the joint's limits
+  double max_rate_radps = deg2rad(20.0);    ///< the camera turns no faster than this
+  double trust_rate_radps = deg2rad(30.0);  ///< frames taken while it turns faster: blurred
+  double ahead_of_last_mark_m = 0.6;        ///< the next mark is expected this far on
+
+  std::string validate() const;
+};
+
+GazeOptions loadGazeOptions(const ConfigNode& node);
+
+/// config/navigation.yaml: `path_following` (eqs. 5-7, mark memory), `station_approach` (the
+/// stop at the goal station's ring) and `gaze` (the camera looking along the path).
 struct NavigationConfig {
   PathTrackerOptions tracking;
   StationApproachOptions approach;
+  GazeOptions gaze;
 };
 
 /// Reads a navigation file; `front_edge_x_m` is the robot's (B to the footprint's front edge).

@@ -86,6 +86,10 @@ class PathTracker {
 
   /// Folds the strip observations made at X_OB into the remembered rays (rings are ignored here).
   void observe(const Pose2& X_OB, const std::vector<MarkObservation>& marks);
+  /// The goal station's ring lies on the path: the curve ends through it (its direction there is
+  /// the chord's from the last strip), so the stop is approached along the path, not along the
+  /// last strip's line. Ignored unless it lies ahead of the last strip.
+  void setGoalPoint(const Eigen::Vector2d& p_OK);
   /// Any other mark that proves the robot is still on its path (a ring) resets the lost distance.
   void markSeen() { travelled_since_mark_m_ = 0.0; }
   /// Steering and speed at X_OB; also advances the travelled distance.
@@ -95,6 +99,8 @@ class PathTracker {
   const std::vector<PathRay>& rays() const { return rays_; }
   /// The curve through them (curve model; empty before the first mark or with the ray model).
   const PathCurve& curve() const { return curve_; }
+  /// Arc length of the last closest point on curve() (-1 before the first).
+  double lastS() const { return s_hint_; }
   /// The ray followed now; nullptr before the first mark.
   const PathRay* activeRay() const;
   bool acquired() const { return !rays_.empty(); }
@@ -111,6 +117,7 @@ class PathTracker {
   std::vector<PathRay> rays_;
   PathCurve curve_;
   bool curve_stale_ = true;
+  std::optional<Eigen::Vector2d> goal_O_;
   std::optional<Eigen::Vector2d> last_foot_O_;  ///< the previous closest point, to find it again
   double s_hint_ = -1.0;
   int active_ = -1;

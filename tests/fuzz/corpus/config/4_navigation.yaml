@@ -27,3 +27,11 @@ station_approach:
   creep_speed_mps: 0.02
   ring_merge_radius_m: 0.30
   min_sightings: 2         # a ring is identified by its size after this many sightings
+# The camera looks where the path goes: the arm's first joint (vertical) turns it towards the
+# next mark expected on the path, and back when the path is straight.
+gaze:
+  enabled: true
+  max_yaw_deg: 40.0          # from the driving pose
+  max_rate_deg_s: 20.0       # the camera turns no faster (frames stay sharp)
+  trust_rate_deg_s: 30.0     # frames taken while the arm turns the camera faster are not used
+  ahead_of_last_mark_m: 0.6  # the next mark is expected this far past the last one seen
