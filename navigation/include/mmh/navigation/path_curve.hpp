@@ -82,7 +82,8 @@ void estimateCurvatures(std::vector<PathKnot>* knots);
 
 /// Where a path leaving knot `a` along its circle of curvature turns onto a straight line through
 /// q, the direction of that line (the tangent from q to the circle); the chord's direction when
-/// `a` is straight or q lies inside the circle. For the goal ring: a station is approached straight.
+/// `a` is straight or q lies inside the circle. For the goal ring: a station is approached
+/// straight.
 double exitDirection(const PathKnot& a, const Eigen::Vector2d& q);
 
 /// The handles (a, b) of the cubic Bezier from p0 along t0 to p3 along t3 with curvatures k0 and
