@@ -5,14 +5,30 @@
 
 namespace mmh::app {
 
-std::string rerunCommand(const std::string& scenario_file, uint64_t seed, const std::string& out) {
-  return "mmh run " + scenario_file + " --seed " + std::to_string(seed) + " --varied --out " + out;
+std::string rerunCommand(const std::string& scenario_file, uint64_t seed, const std::string& out,
+                         const std::string& navigation) {
+  return "mmh run " + scenario_file + (navigation.empty() ? "" : " --navigation " + navigation) +
+         " --seed " + std::to_string(seed) + " --varied --out " + out;
+}
+
+std::string safeName(const std::string& name) {
+  // "curve_s [navigation_paper]" -> "curve_s_navigation_paper": a folder name without spaces.
+  std::string out;
+  for (const char c : name) {
+    if (c == ']') continue;
+    out += (c == ' ' || c == '[' || c == '/') ? '_' : c;
+  }
+  std::string squeezed;
+  for (const char c : out) {
+    if (!(c == '_' && !squeezed.empty() && squeezed.back() == '_')) squeezed += c;
+  }
+  return squeezed;
 }
 
 namespace {
 
 std::string failedDir(const CampaignInfo& info, const std::string& name, uint64_t seed) {
-  return info.out_dir + "/failed/" + name + "_seed" + std::to_string(seed);
+  return info.out_dir + "/failed/" + safeName(name) + "_seed" + std::to_string(seed);
 }
 
 std::string fmt(const char* f, double v) {
@@ -39,7 +55,9 @@ nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats,
     nlohmann::json f = nlohmann::json::array();
     for (uint64_t seed : s.failed_seeds) {
       const std::string dir = failedDir(info, s.name, seed);
-      f.push_back({{"seed", seed}, {"report", dir}, {"rerun", rerunCommand(s.file, seed, dir)}});
+      f.push_back({{"seed", seed},
+                   {"report", dir},
+                   {"rerun", rerunCommand(s.file, seed, dir, s.navigation)}});
     }
     arr.push_back(
         {{"scenario", s.name},
@@ -57,6 +75,14 @@ nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats,
            {"p95", s.lateral_rms_p95_m},
            {"max", s.lateral_rms_max_m}}},
          {"max_lateral_error_m", {{"p95", s.lateral_max_p95_m}}},
+         {"after_first_metre",
+          {{"rms_lateral_error_m",
+            {{"p50", s.after1m_rms_p50_m},
+             {"p95", s.after1m_rms_p95_m},
+             {"max", s.after1m_rms_max_m}}},
+           {"max_lateral_error_m", {{"p95", s.after1m_max_p95_m}, {"max", s.after1m_max_max_m}}}}},
+         {"strips_unseen", s.strips_unseen},
+         {"navigation_file", s.navigation},
          {"abs_stop_error_m",
           {{"p50", s.stop_error_p50_m}, {"p95", s.stop_error_p95_m}, {"max", s.stop_error_max_m}}},
          {"sim_time_s", {{"p50", s.sim_time_p50_s}}},
@@ -77,8 +103,9 @@ std::string campaignMarkdown(const std::vector<sim::ScenarioStats>& stats,
   os << "# mmh campaign: " << info.seeds << " seeds from " << info.first_seed << ", " << info.jobs
      << " jobs, " << fmt("%.0f", info.wall_time_s) << " s wall\n\n"
      << "| scenario | success (95% CI) | outcomes | collisions | clearance p5 | lateral rms "
-        "p50 / p95 | |stop error| p50 / p95 / max | wall |\n"
-     << "|---|---|---|---|---|---|---|---|\n";
+        "p50 / p95 | after 1 m: rms p50 / p95, max p95 / max | strips unseen | |stop error| p50 "
+        "/ p95 / max | sim time p50 | wall |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& s : stats) {
     std::string outcomes;
     for (const auto& [k, n] : s.outcomes) {
@@ -89,9 +116,12 @@ std::string campaignMarkdown(const std::vector<sim::ScenarioStats>& stats,
        << "%) | " << outcomes << " | " << s.collisions << " | " << fmt("%.2f m", s.clearance_p5_m)
        << " | " << fmt("%.1f", 1e3 * s.lateral_rms_p50_m) << " / "
        << fmt("%.1f mm", 1e3 * s.lateral_rms_p95_m) << " | "
+       << fmt("%.1f", 1e3 * s.after1m_rms_p50_m) << " / " << fmt("%.1f", 1e3 * s.after1m_rms_p95_m)
+       << ", " << fmt("%.1f", 1e3 * s.after1m_max_p95_m) << " / "
+       << fmt("%.1f mm", 1e3 * s.after1m_max_max_m) << " | " << s.strips_unseen << " | "
        << fmt("%.1f", 1e3 * s.stop_error_p50_m) << " / " << fmt("%.1f", 1e3 * s.stop_error_p95_m)
-       << " / " << fmt("%.1f mm", 1e3 * s.stop_error_max_m) << " | " << fmt("%.0f s", s.wall_time_s)
-       << " |\n";
+       << " / " << fmt("%.1f mm", 1e3 * s.stop_error_max_m) << " | "
+       << fmt("%.1f s", s.sim_time_p50_s) << " | " << fmt("%.0f s", s.wall_time_s) << " |\n";
   }
   bool any = false;
   for (const auto& s : stats) {
@@ -99,7 +129,7 @@ std::string campaignMarkdown(const std::vector<sim::ScenarioStats>& stats,
       if (!any) os << "\nFailed runs (reports kept; each re-runs with its command):\n\n";
       any = true;
       const std::string dir = failedDir(info, s.name, seed);
-      os << "- `" << rerunCommand(s.file, seed, dir) << "`\n";
+      os << "- `" << rerunCommand(s.file, seed, dir, s.navigation) << "`\n";
     }
   }
   return os.str();

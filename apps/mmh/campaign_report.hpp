@@ -17,7 +17,10 @@ struct CampaignInfo {
 };
 
 /// The command that re-runs one campaign run, with the same seed and variations.
-std::string rerunCommand(const std::string& scenario_file, uint64_t seed, const std::string& out);
+std::string rerunCommand(const std::string& scenario_file, uint64_t seed, const std::string& out,
+                         const std::string& navigation = "");
+/// A scenario's name as a folder name: "curve_s [navigation_paper]" -> "curve_s_navigation_paper".
+std::string safeName(const std::string& name);
 
 nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats, const CampaignInfo& info);
 /// A Markdown table per scenario, as in the README.

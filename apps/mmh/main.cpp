@@ -191,7 +191,8 @@ int campaignCommand(const CampaignArgs& a) {
   o.jobs = a.jobs;
   o.on_result = [&](const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r) {
     if (r.success) return;
-    const std::string dir = a.out + "/failed/" + sc.name + "_seed" + std::to_string(sc.sim.seed);
+    const std::string dir =
+        a.out + "/failed/" + mmh::app::safeName(sc.name) + "_seed" + std::to_string(sc.sim.seed);
     mmh::ensureDir(dir);
     writeRunReport(sc, r, dir);
   };

@@ -216,6 +216,12 @@ void drawFloorPanel(cv::Mat& img, const sim::Scenario& sc, const sim::RunResult&
   const Axes a = floorAxes(sc, r, left, &span);
   const double step = span * left.width > 8 ? 2.0 : (span * left.width > 3 ? 1.0 : 0.5);
   drawAxes(img, a, "path in the world frame (m)", "x_W [m]", "y_W", step, step);
+  if (!sc.world.path.empty()) {
+    // The designated curve the marks were laid along (what the run is graded against).
+    std::vector<cv::Point2d> designated;
+    for (const Pose2& X : sc.world.path.samples) designated.emplace_back(X.x, X.y);
+    polyline(img, a, designated, cv::Scalar(90, 170, 90), 1);
+  }
   drawMarks(img, a, span, sc.world);
   drawSolids(img, a, span, sc.world);
   std::vector<cv::Point2d> truth, est;
@@ -229,7 +235,10 @@ void drawFloorPanel(cv::Mat& img, const sim::Scenario& sc, const sim::RunResult&
     cv::circle(img, a.map(truth.front().x, truth.front().y), 5, cv::Scalar(0, 150, 0), cv::FILLED);
     cv::circle(img, a.map(truth.back().x, truth.back().y), 5, cv::Scalar(0, 0, 200), cv::FILLED);
   }
-  cv::putText(img, "true path (blue), odometry (pink), start (green), stop (red)",
+  cv::putText(img,
+              sc.world.path.empty()
+                  ? "true path (blue), odometry (pink), start (green), stop (red)"
+                  : "true path (blue), odometry (pink), designated curve (green), start, stop",
               cv::Point(left.x, left.y + left.height + 52), cv::FONT_HERSHEY_SIMPLEX, 0.4,
               cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
 }

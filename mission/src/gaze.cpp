@@ -40,8 +40,11 @@ std::optional<Eigen::Vector2d> viewCentre(const drivers::ArmModel& arm, const Ei
 
 WaistGaze::WaistGaze(const drivers::ArmModel& arm, const Eigen::VectorXd& q_drive,
                      const drivers::BaseConfig& base, const navigation::GazeOptions& options)
-    : arm_(&arm), q_drive_(q_drive), o_(options), yaw_cmd_(q_drive[0]) {
+    : q_drive_(q_drive), o_(options), yaw_cmd_(q_drive[0]) {
   arm.checkSize(q_drive, "WaistGaze: the driving pose");
+  if (o_.max_rate_radps > arm.maxSpeed()[0]) {
+    throw InputError("gaze: max_rate_deg_s exceeds the first joint's max_speed_deg_s");
+  }
   lo_ = std::max(arm.lower()[0], q_drive[0] - o_.max_yaw_rad);
   hi_ = std::min(arm.upper()[0], q_drive[0] + o_.max_yaw_rad);
   // The first joint's axis: the circle the view centre runs on as the joint swings.

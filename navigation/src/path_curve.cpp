@@ -10,7 +10,7 @@ namespace mmh::navigation {
 
 namespace {
 
-constexpr int kStepsPerSegment = 400;  ///< parameter steps to measure a segment's arc length
+constexpr double kStepChordM = 0.004;  ///< parameter steps per segment: one per 4 mm of chord
 
 Eigen::Vector2d dir(double theta) { return {std::cos(theta), std::sin(theta)}; }
 
@@ -39,8 +39,9 @@ void appendSegment(std::vector<CurvePoint>* out, const PathKnot& a, const PathKn
                         P2 = b.p - hb * dir(b.theta_rad), P3 = b.p;
   Eigen::Vector2d last = P0;
   double s = out->empty() ? 0.0 : out->back().s_m;
-  for (int i = 1; i <= kStepsPerSegment; ++i) {
-    const double u = static_cast<double>(i) / kStepsPerSegment, w = 1.0 - u;
+  const int steps = 16 + static_cast<int>(chord / kStepChordM);
+  for (int i = 1; i <= steps; ++i) {
+    const double u = static_cast<double>(i) / steps, w = 1.0 - u;
     const Eigen::Vector2d p =
         w * w * w * P0 + 3 * w * w * u * P1 + 3 * w * u * u * P2 + u * u * u * P3;
     const Eigen::Vector2d d1 =
@@ -157,10 +158,18 @@ double arcHandle(double chord_m, double turn_rad) {
 }
 
 PathCurve::PathCurve(const std::vector<PathKnot>& knots, double back_m, double ahead_m,
-                     double sample_m)
-    : ds_(sample_m) {
+                     double sample_m) {
+  build(knots, back_m, ahead_m, sample_m);
+}
+
+void PathCurve::build(const std::vector<PathKnot>& knots, double back_m, double ahead_m,
+                      double sample_m) {
+  samples_.clear();
+  ds_ = sample_m;
+  s_first_knot_ = s_last_knot_ = end_curvature_ = 0.0;
   if (knots.empty()) return;
-  std::vector<CurvePoint> dense;
+  std::vector<CurvePoint>& dense = dense_;
+  dense.clear();
   const PathKnot& first = knots.front();
   dense.push_back({0.0, first.p - back_m * dir(first.theta_rad), first.theta_rad, 0.0});
   appendLine(&dense, dense.front().p, first.theta_rad, back_m, sample_m);
@@ -181,7 +190,6 @@ PathCurve::PathCurve(const std::vector<PathKnot>& knots, double back_m, double a
   const double total = dense.back().s_m;
   const int n = std::max(1, static_cast<int>(std::ceil(total / sample_m)));
   ds_ = total / n;
-  samples_.reserve(static_cast<std::size_t>(n) + 1);
   std::size_t j = 0;
   for (int i = 0; i <= n; ++i) {
     const double s = i * ds_;

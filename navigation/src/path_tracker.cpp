@@ -11,6 +11,7 @@ constexpr double kBackExtensionM = 5.0;   ///< the curve's line behind the first
 constexpr double kAheadExtensionM = 4.0;  ///< and ahead along the last one
 constexpr double kProjectionWindowM = 0.5;
 constexpr double kSightingFade = 0.9;
+constexpr std::size_t kKnotsBehind = 2;  ///< the curve starts this many marks behind the nearest
 }  // namespace
 
 double lateralAccelSpeed(double curvature_per_m, double lateral_accel_mps2) {
@@ -85,10 +86,13 @@ void PathTracker::addStrip(const Pose2& X_OB, const MarkObservation& m) {
     const double aligned = std::abs(a) > 0.5 * kPi ? axis + kPi : axis;
     it->weight = kSightingFade * it->weight + w_new;
     const double w = w_new / it->weight;
-    it->p_OK = (1.0 - w) * it->p_OK + w * p_OK;
-    it->theta_O_rad = wrapAngle(it->theta_O_rad + w * wrapAngle(aligned - it->theta_O_rad));
+    const Eigen::Vector2d p_new = (1.0 - w) * it->p_OK + w * p_OK;
+    const double dtheta = w * wrapAngle(aligned - it->theta_O_rad);
+    // The curve is refitted when a mark moved by more than 0.2 mm or 0.01 deg.
+    if ((p_new - it->p_OK).norm() > 2e-4 || std::abs(dtheta) > deg2rad(0.01)) curve_stale_ = true;
+    it->p_OK = p_new;
+    it->theta_O_rad = wrapAngle(it->theta_O_rad + dtheta);
     ++it->observations;
-    curve_stale_ = true;
     return;
   }
   // New mark: the direction of travel is the end of the axis closest to the heading; when the
@@ -206,9 +210,22 @@ void PathTracker::followRays(const Pose2& X_OB, TrackCommand* cmd) {
 
 void PathTracker::followCurve(const Pose2& X_OB, TrackCommand* cmd) {
   const Eigen::Vector2d p_OB(X_OB.x, X_OB.y);
+  // The curve runs from two marks behind the one nearest the robot: the path already driven is
+  // not needed, and the refit costs the same however long the route.
+  std::size_t nearest = 0;
+  for (std::size_t i = 1; i < rays_.size(); ++i) {
+    if ((rays_[i].p_OK - p_OB).squaredNorm() < (rays_[nearest].p_OK - p_OB).squaredNorm()) {
+      nearest = i;
+    }
+  }
+  const std::size_t first = nearest > kKnotsBehind ? nearest - kKnotsBehind : 0;
+  if (first != first_knot_) curve_stale_ = true;
   if (curve_stale_) {
+    first_knot_ = first;
     std::vector<PathKnot> knots;
-    for (const PathRay& r : rays_) knots.push_back({r.p_OK, r.theta_O_rad});
+    for (std::size_t i = first; i < rays_.size(); ++i) {
+      knots.push_back({rays_[i].p_OK, rays_[i].theta_O_rad});
+    }
     estimateCurvatures(&knots);
     if (goal_O_) {
       // The goal ring ends the path: reached straight from where the last strip's bend ends.
@@ -219,7 +236,7 @@ void PathTracker::followCurve(const Pose2& X_OB, TrackCommand* cmd) {
         knots.push_back({*goal_O_, exitDirection(last, *goal_O_), 0.0});
       }
     }
-    curve_ = PathCurve(knots, kBackExtensionM, kAheadExtensionM);
+    curve_.build(knots, kBackExtensionM, kAheadExtensionM);
     curve_stale_ = false;
     // The new curve's arc lengths differ from the old one's: find the previous closest point
     // again (it lies on the new curve too, up to the marks' update).

@@ -79,6 +79,7 @@ std::vector<CampaignRun> runCampaign(const std::vector<Scenario>& scenarios,
       CampaignRun run;
       run.scenario = sc.name;
       run.file = sc.file;
+      run.navigation = sc.navigation_override;
       run.seed = o.first_seed + static_cast<uint64_t>(i);
       runs.push_back(std::move(run));
     }
@@ -116,13 +117,14 @@ std::vector<CampaignRun> runCampaign(const std::vector<Scenario>& scenarios,
 std::vector<ScenarioStats> summarize(const std::vector<CampaignRun>& runs) {
   std::vector<ScenarioStats> out;
   std::map<std::string, std::size_t> index;
-  std::map<std::string, std::vector<double>> clearance, rms, lat_max, stop, sim_t;
+  std::map<std::string, std::vector<double>> clearance, rms, lat_max, stop, sim_t, rms1, max1;
   for (const CampaignRun& run : runs) {
     auto [it, added] = index.emplace(run.scenario, out.size());
     if (added) {
       out.emplace_back();
       out.back().name = run.scenario;
       out.back().file = run.file;
+      out.back().navigation = run.navigation;
     }
     ScenarioStats& s = out[it->second];
     const RunResult& r = run.result;
@@ -138,6 +140,9 @@ std::vector<ScenarioStats> summarize(const std::vector<CampaignRun>& runs) {
     lat_max[run.scenario].push_back(r.scores.max_lateral_error_m);
     if (r.outcome == "arrived") stop[run.scenario].push_back(std::abs(r.scores.stop_error_m));
     sim_t[run.scenario].push_back(r.sim_time_s);
+    rms1[run.scenario].push_back(r.scores.rms_lateral_error_after_1m_m);
+    max1[run.scenario].push_back(r.scores.max_lateral_error_after_1m_m);
+    s.strips_unseen += r.strips_unseen;
   }
   for (ScenarioStats& s : out) {
     s.success_ci = wilson(s.successes, s.runs);
@@ -151,6 +156,11 @@ std::vector<ScenarioStats> summarize(const std::vector<CampaignRun>& runs) {
     s.stop_error_p95_m = percentile(stop[s.name], 95);
     s.stop_error_max_m = percentile(stop[s.name], 100);
     s.sim_time_p50_s = percentile(sim_t[s.name], 50);
+    s.after1m_rms_p50_m = percentile(rms1[s.name], 50);
+    s.after1m_rms_p95_m = percentile(rms1[s.name], 95);
+    s.after1m_rms_max_m = percentile(rms1[s.name], 100);
+    s.after1m_max_p95_m = percentile(max1[s.name], 95);
+    s.after1m_max_max_m = percentile(max1[s.name], 100);
   }
   return out;
 }

@@ -127,6 +127,7 @@ Scenario loadScenario(const std::string& path) {
 Scenario withNavigationFile(const Scenario& scenario, const std::string& path) {
   Scenario s = scenario;
   s.files.navigation = path;
+  s.navigation_override = path;
   s.robot.navigation = navigation::loadNavigationFile(path, s.robot.base.frontEdgeX());
   mission::checkGaze(s.robot, s.files);
   return s;

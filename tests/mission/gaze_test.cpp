@@ -90,6 +90,11 @@ TEST(Gaze, ACameraThatWouldLeaveTheBaseOrAnArmThatCannotSwingIsRefused) {
   EXPECT_THROW(WaistGaze(r.arm, r.q, narrow, r.o), InputError);
   r.o.max_yaw_rad = deg2rad(10.0);  // 0.04 m to the side: fits
   EXPECT_NO_THROW(WaistGaze(r.arm, r.q, narrow, r.o));
+  // Faster than the joint can turn (60 deg/s in robot.yaml).
+  navigation::GazeOptions fast = r.o;
+  fast.max_rate_radps = deg2rad(90.0);
+  fast.trust_rate_radps = deg2rad(120.0);
+  EXPECT_THROW(WaistGaze(r.arm, r.q, r.base, fast), InputError);
   // The home pose looks straight up: no floor to look at.
   EXPECT_THROW(WaistGaze(r.arm, r.arm.namedPose("home"), r.base, r.o), InputError);
 }

@@ -23,8 +23,9 @@ std::optional<Eigen::Vector2d> viewCentre(const drivers::ArmModel& arm, const Ei
 class WaistGaze {
  public:
   /// `q_drive` is the driving pose. Throws InputError when the first joint is not vertical, when
-  /// the driving pose does not look at the floor, or when the camera or the flange would leave the
-  /// base's footprint at +-max_yaw (the arm's safe envelope over the base).
+  /// the driving pose does not look at the floor, when max_rate exceeds the joint's speed limit, or
+  /// when the camera or the flange would leave the base's footprint at +-max_yaw (the arm's safe
+  /// envelope over the base).
   WaistGaze(const drivers::ArmModel& arm, const Eigen::VectorXd& q_drive,
             const drivers::BaseConfig& base, const navigation::GazeOptions& options);
 
@@ -42,7 +43,6 @@ class WaistGaze {
   double drivingYaw() const { return q_drive_[0]; }
 
  private:
-  const drivers::ArmModel* arm_;
   Eigen::VectorXd q_drive_;
   navigation::GazeOptions o_;
   Eigen::Vector2d p_B_pivot_{0, 0};

@@ -43,6 +43,9 @@ class PathCurve {
   /// `knots` in path order; back_m and ahead_m are the straight extensions.
   PathCurve(const std::vector<PathKnot>& knots, double back_m, double ahead_m,
             double sample_m = 0.01);
+  /// The same in place (the buffers are kept: a tracker refits every cycle).
+  void build(const std::vector<PathKnot>& knots, double back_m, double ahead_m,
+             double sample_m = 0.01);
 
   bool empty() const { return samples_.empty(); }
   /// Arc length of the first knot (the back extension lies before it) and of the curve's end.
@@ -69,6 +72,7 @@ class PathCurve {
  private:
   std::size_t indexAt(double s_m) const;
   std::vector<CurvePoint> samples_;
+  std::vector<CurvePoint> dense_;  ///< scratch of build()
   double s_first_knot_ = 0.0, s_last_knot_ = 0.0, ds_ = 0.01;
   double end_curvature_ = 0.0;
 };

@@ -118,6 +118,7 @@ class PathTracker {
   PathCurve curve_;
   bool curve_stale_ = true;
   std::optional<Eigen::Vector2d> goal_O_;
+  std::size_t first_knot_ = 0;  ///< the first remembered mark the curve runs through
   std::optional<Eigen::Vector2d> last_foot_O_;  ///< the previous closest point, to find it again
   double s_hint_ = -1.0;
   int active_ = -1;

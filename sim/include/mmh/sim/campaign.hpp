@@ -28,6 +28,7 @@ double percentile(std::vector<double> values, double p);
 struct CampaignRun {
   std::string scenario;  ///< name
   std::string file;
+  std::string navigation;  ///< the navigation file given in place of the scenario's own, if any
   uint64_t seed = 0;
   RunResult result;  ///< without its per-cycle samples (they are handed to on_result)
 };
@@ -49,7 +50,7 @@ std::vector<CampaignRun> runCampaign(const std::vector<Scenario>& scenarios,
 
 /// What a campaign says about one scenario.
 struct ScenarioStats {
-  std::string name, file;
+  std::string name, file, navigation;
   int runs = 0, successes = 0;
   Interval success_ci;
   std::map<std::string, int> outcomes;
@@ -59,6 +60,10 @@ struct ScenarioStats {
   double clearance_p5_m = 0, clearance_p50_m = 0;
   double lateral_rms_p50_m = 0, lateral_rms_p95_m = 0, lateral_rms_max_m = 0;
   double lateral_max_p95_m = 0;
+  /// After the first metre (the curve scores): rms p50 / p95 / max, max p95 / max.
+  double after1m_rms_p50_m = 0, after1m_rms_p95_m = 0, after1m_rms_max_m = 0;
+  double after1m_max_p95_m = 0, after1m_max_max_m = 0;
+  int strips_unseen = 0;  ///< summed over the runs
   double stop_error_p50_m = 0, stop_error_p95_m = 0, stop_error_max_m = 0;  ///< |error|, arrived
   double sim_time_p50_s = 0;
   double wall_time_s = 0;  ///< summed over the runs

@@ -43,6 +43,7 @@ struct Scenario {
   std::string start_arm_pose = "navigate";
   double max_time_s = 120.0;
   Variations variations;
+  std::string navigation_override;  ///< set by withNavigationFile: the file in place of the own
 };
 
 /// Reads a scenario and the system files it names (paths relative to the scenario file, defaults
