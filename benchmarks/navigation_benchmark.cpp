@@ -7,6 +7,7 @@
 
 #include "mmh/common/geometry.hpp"
 #include "mmh/navigation/path_tracker.hpp"
+#include "mmh/navigation/polar_histogram.hpp"
 
 namespace {
 
@@ -46,6 +47,68 @@ void BM_TrackerCycle(benchmark::State& state) {
   state.SetLabel(state.range(0) == 0 ? "curve" : "rays (paper)");
 }
 BENCHMARK(BM_TrackerCycle)->Args({0, 8})->Args({1, 8})->Args({0, 16})->Args({1, 16});
+
+/// A 6 x 6 m window of 5 cm cells around the robot with a box, a cylinder and a wall segment
+/// (about 300 occupied cells, as the obstacle scenarios' maps hold near the robot).
+struct Scene {
+  int w = 120, h = 120;
+  double cell = 0.05;
+  Eigen::Vector2d origin{-3.0, -3.0};
+  std::vector<uint8_t> grid;
+  std::vector<Eigen::Vector2d> cells;
+  Scene() {
+    grid.assign(static_cast<std::size_t>(w) * h, 0);
+    for (int j = 0; j < h; ++j) {
+      for (int i = 0; i < w; ++i) {
+        const Eigen::Vector2d c = origin + cell * Eigen::Vector2d(i + 0.5, j + 0.5);
+        const bool box = std::abs(c.x() - 1.5) < 0.25 && std::abs(c.y() - 0.1) < 0.2 &&
+                         (std::abs(c.x() - 1.5) > 0.2 || std::abs(c.y() - 0.1) > 0.15);
+        const bool drum = std::abs((c - Eigen::Vector2d(1.0, -0.9)).norm() - 0.2) < 0.03;
+        const bool wall = std::abs(c.y() - 1.2) < 0.03 && c.x() > 0.5 && c.x() < 2.5;
+        if (box || drum || wall) {
+          grid[static_cast<std::size_t>(j) * w + i] = 1;
+          cells.push_back(c);
+        }
+      }
+    }
+  }
+};
+
+void BM_PolarHistogram(benchmark::State& state) {
+  const Scene s;
+  mmh::navigation::PolarHistogramOptions o;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(mmh::navigation::polarFreeDistance(s.cells, s.cell, o));
+  state.SetLabel(std::to_string(s.cells.size()) + " occupied cells");
+}
+BENCHMARK(BM_PolarHistogram);
+
+void BM_PolarHistogramBruteForce(benchmark::State& state) {
+  const Scene s;
+  mmh::navigation::PolarHistogramOptions o;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(
+        mmh::navigation::polarFreeDistanceBruteForce(s.grid, s.w, s.h, s.origin, s.cell, o));
+  }
+  state.SetLabel("every cell x every sector");
+}
+BENCHMARK(BM_PolarHistogramBruteForce);
+
+void BM_SchmittAndSectorChoice(benchmark::State& state) {
+  const Scene s;
+  mmh::navigation::PolarHistogramOptions o;
+  const auto free = mmh::navigation::polarFreeDistance(s.cells, s.cell, o);
+  mmh::navigation::SchmittHistogram schmitt;
+  const auto t = mmh::navigation::schmittThresholds(0.4, 0.25, 0.3, 0.2);
+  std::optional<double> previous;
+  for (auto _ : state) {
+    const auto& open = schmitt.update(free, t.high_m, t.low_m);
+    previous = mmh::navigation::chooseDirection(mmh::navigation::openSectors(open), o.sectors, 0.0,
+                                                0.0, previous);
+    benchmark::DoNotOptimize(previous);
+  }
+}
+BENCHMARK(BM_SchmittAndSectorChoice);
 
 }  // namespace
 
