@@ -1,5 +1,9 @@
 #include "mmh/mapping/obstacle_map.hpp"
 
+#include <fcl/geometry/octree/octree.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
 #include <octomap/OcTree.h>
 #include <pcl/console/print.h>
 #include <pcl/filters/voxel_grid.h>
@@ -291,6 +295,62 @@ bool ObstacleMap::occupied(double x_m, double y_m) const {
 
 bool ObstacleMap::known(double x_m, double y_m) const {
   return impl_->tree.search(x_m, y_m, 0.5 * options_.resolution_m) != nullptr;
+}
+
+std::vector<Eigen::Vector2d> ObstacleMap::occupiedCells(const Eigen::Vector2d& centre_O,
+                                                        double radius_m) const {
+  std::vector<Eigen::Vector2d> out;
+  const octomap::OcTree& t = impl_->tree;
+  if (!t.getRoot()) return out;
+  const double r = options_.resolution_m;
+  const octomap::point3d lo(static_cast<float>(centre_O.x() - radius_m),
+                            static_cast<float>(centre_O.y() - radius_m), 0.0f);
+  const octomap::point3d hi(static_cast<float>(centre_O.x() + radius_m),
+                            static_cast<float>(centre_O.y() + radius_m),
+                            static_cast<float>(0.5 * r));
+  for (auto it = t.begin_leafs_bbx(lo, hi), end = t.end_leafs_bbx(); it != end; ++it) {
+    if (!t.isNodeOccupied(*it)) continue;
+    const Eigen::Vector2d c(it.getX(), it.getY());
+    if ((c - centre_O).norm() <= radius_m) out.push_back(c);
+  }
+  return out;
+}
+
+FootprintCheck ObstacleMap::checkFootprint(const std::vector<Eigen::Vector3d>& poses_O,
+                                           const Footprint& f, double safety_m) const {
+  FootprintCheck out;
+  if (!impl_->tree.getRoot()) return out;
+  // FCL reads the tree through a shared pointer that does not own it (the map does).
+  const std::shared_ptr<const octomap::OcTree> tree(std::shared_ptr<void>(), &impl_->tree);
+  auto octree = std::make_shared<fcl::OcTreed>(tree);
+  const fcl::CollisionObjectd map_obj(octree, fcl::Transform3d::Identity());
+  auto box = std::make_shared<fcl::Boxd>(f.length_m, f.width_m, f.height_m);
+  for (std::size_t i = 0; i < poses_O.size(); ++i) {
+    const Eigen::Vector3d& p = poses_O[i];
+    fcl::Transform3d X = fcl::Transform3d::Identity();
+    X.linear() = Eigen::AngleAxisd(p.z(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    X.translation() = Eigen::Vector3d(p.x(), p.y(), 0.5 * f.height_m) +
+                      X.linear() * Eigen::Vector3d(f.center_x_m, 0.0, 0.0);
+    const fcl::CollisionObjectd robot(box, X);
+    fcl::CollisionRequestd creq;
+    fcl::CollisionResultd cres;
+    fcl::collide(&robot, &map_obj, creq, cres);
+    if (cres.isCollision()) {
+      out.collision = true;
+      out.first_collision = static_cast<int>(i);
+      out.min_distance_m = 0.0;
+      if (out.first_too_close < 0) out.first_too_close = static_cast<int>(i);
+      return out;
+    }
+    fcl::DistanceRequestd dreq;
+    fcl::DistanceResultd dres;
+    fcl::distance(&robot, &map_obj, dreq, dres);
+    out.min_distance_m = std::min(out.min_distance_m, dres.min_distance);
+    if (dres.min_distance < safety_m && out.first_too_close < 0) {
+      out.first_too_close = static_cast<int>(i);
+    }
+  }
+  return out;
 }
 
 float ObstacleMap::rootLogOdds() const {

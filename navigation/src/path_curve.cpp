@@ -236,6 +236,23 @@ CurveProjection PathCurve::project(const Eigen::Vector2d& p, double s_hint, doub
   return out;
 }
 
+std::vector<Eigen::Vector3d> PathCurve::poses(double s0_m, double s1_m, double max_step_m,
+                                              double max_turn_rad) const {
+  std::vector<Eigen::Vector3d> out;
+  if (samples_.empty() || s1_m < s0_m) return out;
+  double s = s0_m;
+  while (true) {
+    const CurvePoint p = at(s);
+    out.emplace_back(p.p.x(), p.p.y(), p.theta_rad);
+    if (s >= s1_m) break;
+    // The step that keeps the heading change under max_turn at the largest curvature nearby.
+    const double k = maxCurvature(s, std::min(s1_m, s + max_step_m));
+    const double step = k > 1e-9 ? std::min(max_step_m, max_turn_rad / k) : max_step_m;
+    s = std::min(s1_m, s + std::max(step, 1e-4));
+  }
+  return out;
+}
+
 CurvePoint PathCurve::extrapolated(double s_m) const {
   if (s_m <= s_last_knot_ || samples_.empty()) return at(s_m);
   const CurvePoint end = at(s_last_knot_);

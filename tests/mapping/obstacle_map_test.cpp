@@ -11,6 +11,7 @@
 #include <random>
 
 #include "mmh/common/error.hpp"
+#include "mmh/common/geometry.hpp"
 #include "mmh/mapping/map_file.hpp"
 
 namespace mmh::mapping {
@@ -306,6 +307,62 @@ TEST(MapFile, TruncatedCorruptAndWrongFormatFilesAreRefused) {
   std::ofstream(notbt) << "\x89PNG....";
   expectRefused(notbt, "not an OctoMap");
   fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace mmh::mapping
+
+namespace mmh::mapping {
+namespace {
+
+/// A map whose floor was seen free over x in [0, 3], |y| <= 1, with feet at `feet`.
+ObstacleMap seenMap(const std::vector<Eigen::Vector2d>& feet) {
+  ObstacleMap m;
+  std::vector<FloorRay> rays;
+  for (double y = -1.0; y <= 1.0; y += 0.02) rays.push_back({{0.0, y}, {3.0, y}, false});
+  for (const auto& f : feet) rays.push_back({{f.x() - 0.3, f.y()}, f, true});
+  m.insertFloorRays(rays);
+  m.insertFloorRays(rays);
+  return m;
+}
+
+TEST(FootprintCheck, FclDistanceToAnOccupiedCellMatchesHandGeometry) {
+  // One foot in the cell [2.00, 2.05] x [0.00, 0.05]; the 0.8 x 0.6 box centred on B.
+  const ObstacleMap m = seenMap({{2.02, 0.02}});
+  Footprint f;
+  const FootprintCheck a = m.checkFootprint({{0.0, 0.0, 0.0}}, f, 0.05);
+  EXPECT_FALSE(a.collision);
+  EXPECT_NEAR(a.min_distance_m, 2.0 - 0.4, 2e-3);  // front edge at 0.4 m
+  // Turned 90 deg: the box's side (0.3 m) faces the cell, which lies 2 m along its length.
+  const FootprintCheck b = m.checkFootprint({{2.025, -1.0, kPi / 2}}, f, 0.05);
+  EXPECT_NEAR(b.min_distance_m, 1.0 - 0.4, 2e-3);
+  // Overlapping: in collision, and the first such pose reported.
+  const FootprintCheck c =
+      m.checkFootprint({{0.0, 0.0, 0.0}, {1.7, 0.0, 0.0}, {1.8, 0.0, 0.0}}, f, 0.05);
+  EXPECT_TRUE(c.collision);
+  EXPECT_EQ(c.first_collision, 1);
+  // Within the safety distance but not touching.
+  const FootprintCheck d = m.checkFootprint({{1.57, 0.0, 0.0}}, f, 0.05);
+  EXPECT_FALSE(d.collision);
+  EXPECT_EQ(d.first_too_close, 0);
+  EXPECT_NEAR(d.min_distance_m, 2.0 - 1.97, 2e-3);
+}
+
+TEST(FootprintCheck, UnknownFloorIsFreeAndAnEmptyMapHasNothingToHit) {
+  const ObstacleMap empty;
+  EXPECT_FALSE(empty.checkFootprint({{0.0, 0.0, 0.0}}, Footprint{}, 0.05).collision);
+  // A foot seen at (2, 0); far beside it, over floor never seen: free.
+  const ObstacleMap m = seenMap({{2.02, 0.02}});
+  const FootprintCheck c = m.checkFootprint({{1.0, 5.0, 0.0}}, Footprint{}, 0.05);
+  EXPECT_FALSE(c.collision);
+  EXPECT_GT(c.min_distance_m, 4.0);
+}
+
+TEST(FootprintCheck, OccupiedCellsNearAPointAreTheFeetAroundIt) {
+  const ObstacleMap m = seenMap({{2.02, 0.02}, {2.52, 0.52}, {0.52, -0.48}});
+  const auto near = m.occupiedCells({2.0, 0.0}, 0.8);
+  ASSERT_EQ(near.size(), 2u);
+  for (const auto& c : near) EXPECT_LE((c - Eigen::Vector2d(2.0, 0.0)).norm(), 0.8);
 }
 
 }  // namespace

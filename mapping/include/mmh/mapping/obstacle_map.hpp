@@ -42,6 +42,20 @@ struct OccupancySlice {
   int8_t atPoint(double x_m, double y_m) const;
 };
 
+/// The robot's footprint for collision checks: a box on the floor, in B (x forward, y left).
+struct Footprint {
+  double length_m = 0.80, width_m = 0.60, height_m = 0.80;
+  double center_x_m = 0.0;  ///< the box centre along x_B
+};
+
+/// A footprint at poses along a curve against the map (FCL on the map's OcTree).
+struct FootprintCheck {
+  bool collision = false;
+  int first_collision = -1;     ///< index of the first pose in collision
+  double min_distance_m = 1e9;  ///< least FCL distance from the footprint to an occupied cell
+  int first_too_close = -1;     ///< index of the first pose closer than the safety distance
+};
+
 struct CellCounts {
   long occupied = 0, free = 0, unknown = 0;
 };
@@ -81,6 +95,16 @@ class ObstacleMap {
   /// The root's occupancy log-odds (inner nodes are maxima of their children).
   float rootLogOdds() const;
   OccupancySlice slice() const;
+  /// Centres (in O) of the occupied floor cells within `radius_m` of `centre_O`.
+  std::vector<Eigen::Vector2d> occupiedCells(const Eigen::Vector2d& centre_O,
+                                             double radius_m) const;
+  /// The footprint at each pose (x, y, yaw in O) against the occupied cells, by FCL: a box
+  /// against an fcl::OcTree of this map (FCL's continuous collision does not take octrees, so the
+  /// caller samples the poses densely), then fcl::distance for poses not in collision, stopping
+  /// at the first pose in collision. Unknown cells are free here (the camera does not see beside
+  /// or behind the robot); the inner nodes FCL prunes by are always up to date in this map.
+  FootprintCheck checkFootprint(const std::vector<Eigen::Vector3d>& poses_O, const Footprint& f,
+                                double safety_m) const;
   const ObstacleMapOptions& options() const { return options_; }
 
   /// Writers in the formats their ecosystems read, each naming the frame in a comment line the

@@ -63,6 +63,11 @@ class PathCurve {
   /// Largest |curvature| over [s0, s1].
   double maxCurvature(double s0_m, double s1_m) const;
 
+  /// Poses (x, y, heading) along [s0, s1], at most max_step_m and max_turn_rad apart, both ends
+  /// included: what a collision check samples (a footprint cannot pass a cell between them).
+  std::vector<Eigen::Vector3d> poses(double s0_m, double s1_m, double max_step_m,
+                                     double max_turn_rad) const;
+
   /// The mean curvature of the last segment (its turn over its length; 0 with one knot).
   double endCurvature() const { return end_curvature_; }
   /// Where the path goes on past the last knot if it keeps bending as it did there: the curve up
