@@ -19,8 +19,8 @@ double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
 }
 
 /// Appends a line from p along theta of length len (without its first point).
-void appendLine(std::vector<CurvePoint>* out, const Eigen::Vector2d& p, double theta, double len,
-                double step) {
+void appendLine(std::vector<CurvePoint>* out, Eigen::Vector2d p, double theta, double len,
+                double step) {  // p by value: it may be an element of *out, which grows
   const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
   const double s0 = out->empty() ? 0.0 : out->back().s_m;
   for (int i = 1; i <= n; ++i) {
