@@ -103,11 +103,10 @@ void RobotLoop::look(double t_s) {
   const Mode m = supervisor_.mode();
   double yaw = gaze_->drivingYaw();
   if ((m == Mode::kFollow || m == Mode::kApproach) && !tracker_.curve().empty()) {
-    const navigation::CurveProjection p =
-        tracker_.curve().project({report_.X_OB.x, report_.X_OB.y}, tracker_.lastS(), 0.5);
+    // The tracker projected this very pose onto its curve in this cycle's decide().
     const auto target =
-        gazeTarget(tracker_.curve(), p.at.s_m, report_.X_OB, gaze_->pivot(), gaze_->lookRadius(),
-                   config_.navigation.gaze.ahead_of_last_mark_m);
+        gazeTarget(tracker_.curve(), tracker_.lastS(), report_.X_OB, gaze_->pivot(),
+                   gaze_->lookRadius(), config_.navigation.gaze.ahead_of_last_mark_m);
     if (target) yaw = gaze_->yawFor(*target);
   }
   const double before = gaze_->commanded();

@@ -12,6 +12,8 @@ constexpr double kAheadExtensionM = 4.0;  ///< and ahead along the last one
 constexpr double kProjectionWindowM = 0.5;
 constexpr double kSightingFade = 0.9;
 constexpr std::size_t kKnotsBehind = 2;  ///< the curve starts this many marks behind the nearest
+/// A mark (or the goal ring) that moved less than this since the fit leaves the curve as it is.
+constexpr double kRefitMoveM = 2e-4;
 }  // namespace
 
 double lateralAccelSpeed(double curvature_per_m, double lateral_accel_mps2) {
@@ -89,7 +91,9 @@ void PathTracker::addStrip(const Pose2& X_OB, const MarkObservation& m) {
     const Eigen::Vector2d p_new = (1.0 - w) * it->p_OK + w * p_OK;
     const double dtheta = w * wrapAngle(aligned - it->theta_O_rad);
     // The curve is refitted when a mark moved by more than 0.2 mm or 0.01 deg.
-    if ((p_new - it->p_OK).norm() > 2e-4 || std::abs(dtheta) > deg2rad(0.01)) curve_stale_ = true;
+    if ((p_new - it->p_OK).norm() > kRefitMoveM || std::abs(dtheta) > deg2rad(0.01)) {
+      curve_stale_ = true;
+    }
     it->p_OK = p_new;
     it->theta_O_rad = wrapAngle(it->theta_O_rad + dtheta);
     ++it->observations;
@@ -114,7 +118,7 @@ void PathTracker::addStrip(const Pose2& X_OB, const MarkObservation& m) {
 }
 
 void PathTracker::setGoalPoint(const Eigen::Vector2d& p_OK) {
-  if (goal_O_ && (*goal_O_ - p_OK).norm() < 1e-6) return;
+  if (goal_O_ && (*goal_O_ - p_OK).norm() < kRefitMoveM) return;
   goal_O_ = p_OK;
   curve_stale_ = true;
 }

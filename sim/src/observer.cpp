@@ -59,11 +59,19 @@ double TruePath::signedDistance(const Eigen::Vector2d& p) const {
   return sign * best;
 }
 
+namespace {
+/// The goal ring's centre (TruePath, built first, has checked that the ring exists).
+Eigen::Vector2d ringCentre(const World& world, const std::string& goal_ring) {
+  const FloorMark* ring = world.findMark(goal_ring);
+  return {ring->X_WK.x, ring->X_WK.y};
+}
+}  // namespace
+
 Observer::Observer(const World& world, const std::string& goal_ring,
                    const Eigen::Vector2d& p_W_start, const drivers::BaseConfig& base,
                    double designated_stop_distance_m, double settle_distance_m)
     : path_(world, goal_ring, p_W_start),
-      p_W_ring_(world.findMark(goal_ring)->X_WK.x, world.findMark(goal_ring)->X_WK.y),
+      p_W_ring_(ringCentre(world, goal_ring)),
       base_(base),
       designated_stop_m_(designated_stop_distance_m),
       settle_m_(settle_distance_m) {}

@@ -26,6 +26,9 @@ Pose2 readPose2(const ConfigNode& n) {
   const auto xy = n.numbers("xy", 2, -1e4, 1e4);
   return {xy[0], xy[1], deg2rad(n.numberOr("yaw_deg", 0.0, -360.0, 360.0))};
 }
+/// A station's colour when its entry gives none.
+Rgb stationColor() { return {90, 90, 100}; }
+
 /// Lines and arcs from a start pose, integrated exactly per sample.
 DesignatedPath readPathSegments(const ConfigNode& path) {
   DesignatedPath dp;
@@ -101,7 +104,7 @@ void readPath(const ConfigNode& path, const MarkDefaults& defaults, World* w) {
     o.is_station = true;
     o.name = st.string("name");
     o.X_WS = atChecked(st, "at_m");
-    o.color = Rgb(90, 90, 100);
+    o.color = stationColor();
     const auto sz = st.numbers("size_m", 3, 0.01, 100.0);
     o.size_m = {sz[0], sz[1], sz[2]};
     w->solids.push_back(o);
@@ -196,7 +199,7 @@ World loadWorld(const ConfigNode& node, const MarkDefaults& defaults) {
       o.shape = type == "cylinder" ? Solid::Shape::kCylinder : Solid::Shape::kBox;
       o.name = s.stringOr("name", "");
       o.X_WS = readPose2(s);
-      o.color = readColor(s, "color_rgb", station ? Rgb(90, 90, 100) : o.color);
+      o.color = readColor(s, "color_rgb", station ? stationColor() : o.color);
       if (o.shape == Solid::Shape::kBox) {
         const auto sz = s.numbers("size_m", 3, 0.01, 100.0);
         o.size_m = {sz[0], sz[1], sz[2]};

@@ -55,7 +55,7 @@ expect gaze_off_the_base 2 "navigation.yaml: gaze.max_yaw_deg: gaze: at -40.0 de
 sed 's/^  enabled: true/  enabled: false/' "$TMP/config/navigation.yaml" >"$TMP/config/nav_fixed.yaml"
 sed 's#^seed: 1#seed: 1\nnavigation_file: ../nav_fixed.yaml#; /^navigation_file: ..\/navigation.yaml/d' "$S/narrow.yaml" >"$S/narrow_fixed.yaml"
 expect narrow_with_a_fixed_camera 0 "SUCCESS" -- "$MMH" run "$S/narrow_fixed.yaml" --quiet --out "$TMP/o_narrow"
-expect missing_navigation_file 2 "" -- "$MMH" run "$S/straight.yaml" --navigation "$TMP/nope.yaml" --out "$TMP/o"
+expect missing_navigation_file 2 "navigation: File does not exist: .*nope.yaml" -- "$MMH" run "$S/straight.yaml" --navigation "$TMP/nope.yaml" --out "$TMP/o"
 
 sed 's/goal_station: station_b/goal_station: station_z/' "$S/straight.yaml" >"$S/bad_goal.yaml"
 expect bad_goal 2 "straight.yaml|bad_goal.yaml:[0-9]+: task.goal_station: no station 'station_z' in the site" -- "$MMH" run "$S/bad_goal.yaml" --out "$TMP/o"
