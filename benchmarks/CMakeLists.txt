@@ -12,5 +12,5 @@ target_link_libraries(obstacle_benchmark PRIVATE mmh::scenario mmh_octomap bench
 target_compile_definitions(obstacle_benchmark PRIVATE MMH_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 mmh_warnings(obstacle_benchmark)
 add_executable(navigation_benchmark navigation_benchmark.cpp)
-target_link_libraries(navigation_benchmark PRIVATE mmh::navigation benchmark::benchmark)
+target_link_libraries(navigation_benchmark PRIVATE mmh::navigation mmh::mapping benchmark::benchmark)
 mmh_warnings(navigation_benchmark)

@@ -6,6 +6,8 @@
 #include <cmath>
 
 #include "mmh/common/geometry.hpp"
+#include "mmh/mapping/obstacle_map.hpp"
+#include "mmh/navigation/avoidance.hpp"
 #include "mmh/navigation/path_tracker.hpp"
 #include "mmh/navigation/polar_histogram.hpp"
 
@@ -109,6 +111,55 @@ void BM_SchmittAndSectorChoice(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SchmittAndSectorChoice);
+
+/// One avoidance decision as the loop makes it when a box blocks the path 1.2 m ahead: the POH
+/// from the map's occupied cells, the Schmitt trigger and the sector choice, the corridor check,
+/// the Bezier detours, and the FCL check of the chosen one against the map's octree (poses
+/// 2.5 cm / 2 deg apart).
+void BM_AvoidanceDecision(benchmark::State& state) {
+  using namespace mmh::navigation;
+  mmh::mapping::ObstacleMap map;
+  std::vector<mmh::mapping::FloorRay> rays;
+  std::vector<Eigen::Vector2d> cells;
+  for (double y = -0.2; y <= 0.2; y += 0.025) {  // the box's front face, 0.4 m wide
+    rays.push_back({{0.3, y}, {1.2, y}, true});
+    cells.push_back({1.225, 0.05 * std::floor(y / 0.05) + 0.025});
+  }
+  for (double y = -1.5; y <= 1.5; y += 0.02) {
+    if (std::abs(y) > 0.25) rays.push_back({{0.3, y}, {3.0, y}, false});
+  }
+  for (int k = 0; k < 3; ++k) map.insertFloorRays(rays);
+  std::vector<PathKnot> knots;
+  for (int i = 0; i < 8; ++i) knots.push_back({{-1.0 + 0.6 * i, 0.0}, 0.0});
+  const PathCurve path(knots, 0.5, 2.0);
+  AvoidanceOptions o;
+  o.poh.robot_radius_m = 0.30;
+  const mmh::Pose2 X_OB{0.0, 0.0, 0.0};
+  const mmh::mapping::Footprint footprint{0.8, 0.6, 0.5, 0.0};
+  const auto t = schmittThresholds(0.4, 0.25, 0.35, 0.2);
+  std::size_t poses = 0;
+  for (auto _ : state) {
+    const auto occupied = map.occupiedCells({0.0, 0.0}, 3.3, 1.5);
+    SchmittHistogram schmitt;
+    const auto free = polarFreeDistance(occupied, 0.05, o.poh);  // B = O here
+    const auto& open = schmitt.update(free, t.high_m, t.low_m);
+    benchmark::DoNotOptimize(chooseDirection(openSectors(open), o.poh.sectors, 0.0, 0.0, {}));
+    const double s_robot = path.project({0.0, 0.0}, -1.0).at.s_m;
+    const Blockage b = corridorBlockage(path, s_robot, occupied, 0.05, o);
+    const auto detours = planDetours(path, X_OB, b, free, open, std::nullopt, o);
+    if (!b.blocked || detours.empty()) {
+      state.SkipWithError(b.blocked ? "no detour" : "not blocked");
+      break;
+    }
+    const Detour& d = detours.front();
+    const auto p = d.curve.poses(d.s_start_m, d.s_rejoin_m, 0.025, mmh::deg2rad(2.0));
+    poses = p.size();
+    benchmark::DoNotOptimize(map.checkFootprint(p, footprint, 0.05, false));
+  }
+  state.SetLabel(std::to_string(cells.size()) + " cells, " + std::to_string(poses) +
+                 " poses checked");
+}
+BENCHMARK(BM_AvoidanceDecision);
 
 }  // namespace
 

@@ -37,3 +37,23 @@ gaze:
   max_rate_deg_s: 20.0       # the camera turns no faster (frames stay sharp)
   trust_rate_deg_s: 30.0     # frames taken while the arm turns the camera faster are not used
   ahead_of_last_mark_m: 0.6  # the next mark is expected this far past the last one seen
+# The vision VFH (§III.D): when an obstacle of the map stands in the path's corridor ahead, the
+# robot leaves the path along an open sector of the polar obstacle histogram on a Bezier detour
+# checked against the map with FCL, and rejoins the path past the obstacle.
+avoidance:
+  enabled: true
+  sectors: 72              # POH sectors of 5 deg
+  window_m: 3.0            # obstacles farther are not counted
+  safety_m: 0.05           # kept clear on top of the footprint
+  look_ahead_m: 1.6        # the path's corridor is checked this far ahead ...
+  corridor_margin_m: 0.02  # ... as wide as the robot plus this on each side (mapped feet err ~3-5 cm)
+  decel_mps2: 0.25         # tau = v_max^2 / (2 decel) + tau_margin_m
+  tau_margin_m: 0.25
+  noise_band_m: 0.20       # Schmitt trigger: tau +- 0.10 m (eq. 8)
+  detour_clearance_m: 0.15 # the detour passes the mapped obstacle this far from the robot's side
+  max_detour_offset_m: 1.5 # an obstacle wider than the aisle blocks the path
+  max_curvature_1pm: 4.0   # a detour bends no tighter (radius 0.25 m)
+  rejoin_after_m: 1.0      # the detour rejoins the path at least this far past the obstacle
+  obstacle_depth_m: 0.4    # an obstacle seen only by its front face is taken to be this deep
+  stop_margin_m: 0.10      # the speed lets the robot stop this short of contact
+  blocked_after_s: 3.0     # stopped with no open detour this long: the mission ends `blocked`

@@ -48,6 +48,7 @@ obstacles:
   adapt_every_frames: 15
   relearn_below: 0.5          # floor share of the lane under which the model is relearnt
   adapt_below: 0.98           # floor share of the lane under which the model adapts at once
+  adapt_gain_change: 0.01     # ... or when the lane's mean intensity moved this much (auto exposure)
   min_run_px: 4               # a foot is the lowest pixel of a vertical obstacle run this long
   mark_margin_px: 2           # marks grown by this much are never obstacles
   max_range_m: 4.0            # feet and free floor farther from the camera are not used

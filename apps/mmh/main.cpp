@@ -16,6 +16,8 @@
 #include "map_tool.hpp"
 #include "mmh/common/error.hpp"
 #include "mmh/common/io.hpp"
+#include "mmh/mission/robot_config.hpp"
+#include "mmh/navigation/polar_histogram.hpp"
 #include "mmh/sim/campaign.hpp"
 #include "mmh/sim/run.hpp"
 #include "mmh/sim/scenario.hpp"
@@ -52,6 +54,8 @@ struct RunArgs {
 /// mmh map info | render | diff.
 struct MapArgs {
   std::string file, other, out, trajectory;
+  std::vector<double> pose;  ///< map poh: x, y (m), yaw (deg) of the base in the map's frame
+  std::string navigation = defaultConfig("navigation.yaml"), robot = defaultConfig("robot.yaml");
   bool json = false;
   int scale = 0;
   double cloud_resolution_m = 0.05;
@@ -97,6 +101,12 @@ void printReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
       "%+.1f mm)\n",
       m.stop_distance_m, sc.task.goal_station.c_str(), sc.robot.navigation.approach.stop_distance_m,
       1e3 * m.stop_error_m, 1e3 * m.stop_lateral_offset_m);
+  if (m.obstacles_on_path > 0) {
+    std::printf(
+        "  %d obstacle(s) on the path, true clearance %.3f m, lateral error 1.5 m past them max "
+        "%.1f mm\n",
+        m.obstacles_on_path, m.min_clearance_m, 1e3 * m.max_lateral_error_past_obstacles_m);
+  }
   std::printf("  report: %s/summary.json, trajectory.csv, trajectory.png\n", out_dir.c_str());
 }
 
@@ -104,6 +114,19 @@ void writeRunReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
                     const std::string& dir) {
   mmh::writeFileAtomic(dir + "/trajectory.csv", mmh::app::trajectoryCsv(r));
   mmh::app::writeImageAtomic(dir + "/trajectory.png", mmh::app::trajectoryPlot(sc, r));
+  // The POH at each switch to avoidance (the paper's Fig. 4).
+  for (std::size_t i = 0; i < r.detours.size(); ++i) {
+    const auto& d = r.detours[i];
+    char name[64];
+    std::snprintf(name, sizeof(name), "/poh_%02zu.png", i + 1);
+    char title[128];
+    std::snprintf(title, sizeof(title), "polar obstacle histogram at t = %.1f s (detour %zu)",
+                  d.t_s, i + 1);
+    mmh::app::writeImageAtomic(
+        dir + name,
+        mmh::app::pohPlot(d.free_B, d.open, d.tau_high_m, d.tau_low_m,
+                          sc.robot.navigation.avoidance.poh.window_m, d.direction_B_rad, title));
+  }
   mmh::writeFileAtomic(dir + "/summary.json", mmh::app::summaryJson(sc, r).dump(2) + "\n");
 }
 
@@ -327,7 +350,55 @@ int mapDiffCommand(const MapArgs& a) {
   return kExitOk;
 }
 
-void addMap(CLI::App& app, MapArgs& a, CLI::App** info, CLI::App** render, CLI::App** diff) {
+/// The POH of a dumped map at a pose, as the loop computes it (eq. 8 on a first update: tau).
+int mapPohCommand(const MapArgs& a) {
+  const auto m = readMap(a.file, a);
+  const mmh::drivers::RobotDescription robot = mmh::drivers::loadRobotFile(a.robot);
+  const mmh::navigation::NavigationConfig nav =
+      mmh::navigation::loadNavigationFile(a.navigation, mmh::mission::robotShapeOf(robot.base));
+  const mmh::navigation::AvoidanceOptions& o = nav.avoidance;
+  const mmh::Pose2 X_OB{a.pose[0], a.pose[1], mmh::deg2rad(a.pose[2])};
+  const mmh::Pose2 X_BO = X_OB.inverse();
+  const mmh::mapping::OccupancySlice& s = m.grid;
+  std::vector<Eigen::Vector2d> cells_B;
+  for (int row = 0; row < s.height; ++row) {
+    for (int col = 0; col < s.width; ++col) {
+      if (s.at(col, row) != 100) continue;
+      cells_B.push_back(X_BO.apply({s.origin_x_m + (col + 0.5) * s.resolution_m,
+                                    s.origin_y_m + (s.height - 1 - row + 0.5) * s.resolution_m}));
+    }
+  }
+  const std::vector<double> free_B =
+      mmh::navigation::polarFreeDistance(cells_B, s.resolution_m, o.poh);
+  const auto th = mmh::navigation::schmittThresholds(
+      nav.tracking.steering.v_max_mps, o.decel_mps2,
+      o.tau_margin_m + std::max(0.0, robot.base.frontEdgeX() - o.poh.robot_radius_m),
+      o.noise_band_m);
+  mmh::navigation::SchmittHistogram schmitt;
+  const auto& open = schmitt.update(free_B, th.high_m, th.low_m);
+  const auto chosen = mmh::navigation::chooseDirection(
+      mmh::navigation::openSectors(open), o.poh.sectors, 0.0, 0.0, std::nullopt, o.choice);
+  char title[160];
+  std::snprintf(title, sizeof(title), "polar obstacle histogram at x %.2f, y %.2f, yaw %.0f deg",
+                a.pose[0], a.pose[1], a.pose[2]);
+  mmh::app::writeImageAtomic(
+      a.out, mmh::app::pohPlot(free_B, open, th.high_m, th.low_m, o.poh.window_m, chosen, title));
+  int n_open = 0;
+  for (const uint8_t b : open) n_open += b;
+  std::printf(
+      "%zu occupied cells; free ahead %.2f m; %d of %d sectors open (tau_high %.2f m, tau_low "
+      "%.2f m); %s; wrote %s\n",
+      cells_B.size(), free_B.front(), n_open, o.poh.sectors, th.high_m, th.low_m,
+      chosen ? ("chosen " + std::to_string(static_cast<int>(std::lround(mmh::rad2deg(*chosen)))) +
+                " deg")
+                   .c_str()
+             : "nothing open",
+      a.out.c_str());
+  return kExitOk;
+}
+
+void addMap(CLI::App& app, MapArgs& a, CLI::App** info, CLI::App** render, CLI::App** diff,
+            CLI::App** poh) {
   auto* map =
       app.add_subcommand("map", "Inspect map dumps: OctoMap .bt, PCD .pcd, map_server .yaml/.pgm");
   map->require_subcommand(1);
@@ -359,6 +430,20 @@ void addMap(CLI::App& app, MapArgs& a, CLI::App** info, CLI::App** render, CLI::
       ->add_option("--scale", a.scale, "Pixels per cell (0: automatic)")
       ->check(CLI::Range(0, 100));
   common(*diff);
+  *poh = map->add_subcommand(
+      "poh", "The polar obstacle histogram of a map at a pose (the paper's Fig. 4) as a PNG");
+  (*poh)->add_option("file", a.file, "Map file")->required();
+  (*poh)
+      ->add_option("--pose", a.pose, "x,y,yaw_deg of the base in the map's frame")
+      ->delimiter(',')
+      ->expected(3)
+      ->required();
+  (*poh)->add_option("--out", a.out, "PNG to write")->required();
+  (*poh)
+      ->add_option("--navigation", a.navigation, "Navigation file (its avoidance section)")
+      ->capture_default_str();
+  (*poh)->add_option("--robot", a.robot, "Robot file (the footprint)")->capture_default_str();
+  common(*poh);
 }
 
 int replayCommand(const PipelineArgs& a) {
@@ -403,8 +488,8 @@ int main(int argc, char** argv) {
                    "Save every N-th frame annotated (0: none)")
       ->check(CLI::NonNegativeNumber);
   MapArgs ma;
-  CLI::App *map_info = nullptr, *map_render = nullptr, *map_diff = nullptr;
-  addMap(app, ma, &map_info, &map_render, &map_diff);
+  CLI::App *map_info = nullptr, *map_render = nullptr, *map_diff = nullptr, *map_poh = nullptr;
+  addMap(app, ma, &map_info, &map_render, &map_diff, &map_poh);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -419,6 +504,7 @@ int main(int argc, char** argv) {
     if (*map_info) return mapInfoCommand(ma);
     if (*map_render) return mapRenderCommand(ma);
     if (*map_diff) return mapDiffCommand(ma);
+    if (*map_poh) return mapPohCommand(ma);
   } catch (const mmh::InputError& e) {
     std::fprintf(stderr, "mmh: error: %s\n", e.what());
     return kExitBadInput;

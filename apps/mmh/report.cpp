@@ -76,6 +76,11 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
                {"error_m", m.stop_error_m},
                {"lateral_offset_m", m.stop_lateral_offset_m}};
   j["min_clearance_m"] = m.min_clearance_m;
+  int detours = 0;
+  for (const auto& s : r.mode_switches) detours += s.to == mmh::mission::Mode::kAvoid ? 1 : 0;
+  j["obstacles"] = {{"on_path", m.obstacles_on_path},
+                    {"detours", detours},
+                    {"max_lateral_error_past_m", m.max_lateral_error_past_obstacles_m}};
   j["rings_seen"] = ringsJson(r);
   j["mode_switches"] = modeSwitchesJson(r);
   j["map"] = {{"frame_id", sc.robot.map.frame_id},
@@ -90,18 +95,25 @@ std::string trajectoryCsv(const sim::RunResult& r) {
   std::ostringstream os;
   os << "t_s,x_true_m,y_true_m,yaw_true_rad,x_est_m,y_est_m,yaw_est_rad,v_mps,omega_radps,mode,"
         "lateral_error_m,heading_error_rad,lateral_error_true_m,x_odom_m,y_odom_m,yaw_odom_rad,"
-        "gaze_yaw_rad,frame_trusted,marks_in_view\n";
+        "gaze_yaw_rad,frame_trusted,marks_in_view,on_detour,free_ahead_m,vfh_direction_rad,"
+        "vfh_direction_single_threshold_rad\n";
   char line[512];
   for (const sim::RunSample& s : r.samples) {
     const mission::CycleReport& c = s.cycle;
     std::snprintf(
         line, sizeof(line),
-        "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d\n",
+        "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%d,"
+        "%.3f,%s,%s\n",
         s.t_s, s.X_WB_true.x, s.X_WB_true.y, s.X_WB_true.yaw, s.X_WB_est.x, s.X_WB_est.y,
         s.X_WB_est.yaw, c.v_mps, c.omega_radps, mission::toString(c.mode),
         c.has_reference ? std::to_string(c.d_m).c_str() : "",
         c.has_reference ? std::to_string(c.theta_err_rad).c_str() : "", s.d_true_m, c.X_OB.x,
-        c.X_OB.y, c.X_OB.yaw, c.gaze_yaw_rad, c.frame_trusted ? 1 : 0, c.marks_in_view);
+        c.X_OB.y, c.X_OB.yaw, c.gaze_yaw_rad, c.frame_trusted ? 1 : 0, c.marks_in_view,
+        c.on_detour ? 1 : 0, c.free_ahead_m,
+        std::isnan(c.vfh_direction_B_rad) ? "" : std::to_string(c.vfh_direction_B_rad).c_str(),
+        std::isnan(c.vfh_direction_single_B_rad)
+            ? ""
+            : std::to_string(c.vfh_direction_single_B_rad).c_str());
     os << line;
   }
   return os.str();
@@ -230,6 +242,24 @@ void drawFloorPanel(cv::Mat& img, const sim::Scenario& sc, const sim::RunResult&
     est.emplace_back(s.X_WB_est.x, s.X_WB_est.y);
   }
   polyline(img, a, truth, cv::Scalar(180, 60, 20), 3);
+  // The stretches driven on a detour (mode avoid) in orange, and every planned detour dashed.
+  std::vector<cv::Point2d> stretch;
+  for (const auto& s : r.samples) {
+    if (s.cycle.mode == mission::Mode::kAvoid) {
+      stretch.emplace_back(s.X_WB_true.x, s.X_WB_true.y);
+    } else if (!stretch.empty()) {
+      polyline(img, a, stretch, cv::Scalar(0, 140, 255), 3);
+      stretch.clear();
+    }
+  }
+  if (!stretch.empty()) polyline(img, a, stretch, cv::Scalar(0, 140, 255), 3);
+  for (const auto& d : r.detours) {
+    for (std::size_t i = 0; i + 1 < d.points_O.size(); i += 2) {
+      const Eigen::Vector2d p = r.X_WO.apply(d.points_O[i]), q = r.X_WO.apply(d.points_O[i + 1]);
+      cv::line(img, a.map(p.x(), p.y()), a.map(q.x(), q.y()), cv::Scalar(0, 90, 200), 1,
+               cv::LINE_AA);
+    }
+  }
   polyline(img, a, est, cv::Scalar(160, 160, 255), 1);
   if (!truth.empty()) {
     cv::circle(img, a.map(truth.front().x, truth.front().y), 5, cv::Scalar(0, 150, 0), cv::FILLED);
@@ -237,8 +267,10 @@ void drawFloorPanel(cv::Mat& img, const sim::Scenario& sc, const sim::RunResult&
   }
   cv::putText(img,
               sc.world.path.empty()
-                  ? "true path (blue), odometry (pink), start (green), stop (red)"
-                  : "true path (blue), odometry (pink), designated curve (green), start, stop",
+                  ? "true path (blue; orange on a detour), odometry (pink), planned detours "
+                    "(dashed), start, stop"
+                  : "true path (blue; orange on a detour), odometry (pink), designated curve "
+                    "(green), planned detours (dashed)",
               cv::Point(left.x, left.y + left.height + 52), cv::FONT_HERSHEY_SIMPLEX, 0.4,
               cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
 }
@@ -272,6 +304,51 @@ void drawTimePanels(cv::Mat& img, const sim::RunResult& r) {
 }
 
 }  // namespace
+
+cv::Mat pohPlot(const std::vector<double>& free_m, const std::vector<uint8_t>& open,
+                double tau_high_m, double tau_low_m, double window_m,
+                std::optional<double> chosen_B_rad, const std::string& title) {
+  cv::Mat img(440, 760, CV_8UC3, cv::Scalar(255, 255, 255));
+  const int n = static_cast<int>(free_m.size());
+  const double top = std::max(window_m, tau_high_m) * 1.05;
+  const Axes a{cv::Rect(70, 40, 660, 280), -180.0, 180.0, 0.0, top};
+  drawAxes(img, a, title, "direction in the base frame [deg] (0 ahead, + left)", "m", 45.0,
+           top > 2.0 ? 0.5 : 0.25);
+  const double w = n > 0 ? 360.0 / n : 360.0;
+  for (int k = 0; k < n; ++k) {
+    // Sector k is centred on k * w (wrapped to -180..180).
+    double c = k * w;
+    if (c > 180.0) c -= 360.0;
+    const bool is_open = k < static_cast<int>(open.size()) && open[static_cast<std::size_t>(k)];
+    const cv::Scalar fill = is_open ? cv::Scalar(140, 200, 140) : cv::Scalar(150, 150, 230);
+    cv::rectangle(img, a.map(c - 0.45 * w, free_m[static_cast<std::size_t>(k)]),
+                  a.map(c + 0.45 * w, 0.0), fill, cv::FILLED);
+    // The binary POH: a strip below the axis.
+    const cv::Point p0 = a.map(c - 0.5 * w, 0.0) + cv::Point(0, 50);
+    const cv::Point p1 = a.map(c + 0.5 * w, 0.0) + cv::Point(0, 64);
+    cv::rectangle(img, p0, p1, is_open ? cv::Scalar(60, 170, 60) : cv::Scalar(50, 50, 200),
+                  cv::FILLED);
+  }
+  const auto hline = [&](double y, cv::Scalar col, const char* label) {
+    for (double x = -180.0; x < 180.0; x += 6.0) {
+      cv::line(img, a.map(x, y), a.map(std::min(180.0, x + 3.0), y), col, 2);
+    }
+    cv::putText(img, label, a.map(180.0, y) + cv::Point(-60, -4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                col, 1, cv::LINE_AA);
+  };
+  hline(tau_high_m, cv::Scalar(0, 0, 200), "tau_high");
+  hline(tau_low_m, cv::Scalar(200, 80, 0), "tau_low");
+  if (chosen_B_rad) {
+    const double c = rad2deg(*chosen_B_rad);
+    cv::line(img, a.map(c, 0.0), a.map(c, top), cv::Scalar(0, 120, 255), 2);
+    cv::putText(img, "chosen", a.map(c, top) + cv::Point(4, 14), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(0, 120, 255), 1, cv::LINE_AA);
+  }
+  cv::putText(img, "free distance per sector (green: open, red: blocked); binary POH below",
+              cv::Point(70, 420), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(60, 60, 60), 1,
+              cv::LINE_AA);
+  return img;
+}
 
 cv::Mat trajectoryPlot(const sim::Scenario& sc, const sim::RunResult& r) {
   cv::Mat img(560, 1200, CV_8UC3, cv::Scalar(255, 255, 255));

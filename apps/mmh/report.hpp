@@ -2,7 +2,9 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "mmh/common/io.hpp"
 #include "mmh/sim/run.hpp"
@@ -18,5 +20,12 @@ std::string trajectoryCsv(const sim::RunResult& r);
 /// Path in the world with the marks (left) and heading and lateral error over time (right), as the
 /// paper's Fig. 8-9.
 cv::Mat trajectoryPlot(const sim::Scenario& sc, const sim::RunResult& r);
+
+/// The paper's Fig. 4: the polar obstacle histogram's free distance per sector (base frame,
+/// -180..180 deg, 0 ahead), the Schmitt trigger's tau_high and tau_low, the binary state below
+/// (open green, blocked red) and the chosen direction (when there is one).
+cv::Mat pohPlot(const std::vector<double>& free_m, const std::vector<uint8_t>& open,
+                double tau_high_m, double tau_low_m, double window_m,
+                std::optional<double> chosen_B_rad, const std::string& title);
 
 }  // namespace mmh::app

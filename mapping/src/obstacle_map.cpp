@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <unordered_map>
 
 #include "mmh/common/error.hpp"
 #include "mmh/common/io.hpp"
@@ -103,6 +104,8 @@ struct ObstacleMap::Impl {
   double inv_res;
   // One frame's cells: 0 untouched, 1 free, 2 occupied, over the frame's bounding box.
   std::vector<uint8_t> scratch;
+  // Occupied leaves by their (x, y) key, with their log-odds.
+  std::unordered_map<uint32_t, float> occupied_keys;
 
   explicit Impl(const ObstacleMapOptions& o) : tree(o.resolution_m), inv_res(1.0 / o.resolution_m) {
     tree.setProbHit(o.prob_hit);
@@ -261,7 +264,15 @@ void ObstacleMap::insertFloorRays(const std::vector<FloorRay>& rays) {
                                    static_cast<uint16_t>(j + kKeyOffset), m.z_key);
       // As OccupancyOcTreeBase::updateNode: the log-odds update with clamping; inner nodes
       // follow below, once each.
-      m.tree.updateNodeLogOdds(m.leaf(key), occupied ? hit : miss);
+      octomap::OcTreeNode* leaf = m.leaf(key);
+      m.tree.updateNodeLogOdds(leaf, occupied ? hit : miss);
+      // The index of occupied cells (what avoidance asks for every cycle) follows the leaf.
+      const uint32_t packed = (static_cast<uint32_t>(key[0]) << 16) | key[1];
+      if (m.tree.isNodeOccupied(leaf)) {
+        m.occupied_keys[packed] = leaf->getLogOdds();
+      } else {
+        m.occupied_keys.erase(packed);
+      }
     }
   }
   m.updateInner();
@@ -298,26 +309,24 @@ bool ObstacleMap::known(double x_m, double y_m) const {
 }
 
 std::vector<Eigen::Vector2d> ObstacleMap::occupiedCells(const Eigen::Vector2d& centre_O,
-                                                        double radius_m) const {
+                                                        double radius_m,
+                                                        double min_log_odds) const {
   std::vector<Eigen::Vector2d> out;
   const octomap::OcTree& t = impl_->tree;
-  if (!t.getRoot()) return out;
-  const double r = options_.resolution_m;
-  const octomap::point3d lo(static_cast<float>(centre_O.x() - radius_m),
-                            static_cast<float>(centre_O.y() - radius_m), 0.0f);
-  const octomap::point3d hi(static_cast<float>(centre_O.x() + radius_m),
-                            static_cast<float>(centre_O.y() + radius_m),
-                            static_cast<float>(0.5 * r));
-  for (auto it = t.begin_leafs_bbx(lo, hi), end = t.end_leafs_bbx(); it != end; ++it) {
-    if (!t.isNodeOccupied(*it)) continue;
-    const Eigen::Vector2d c(it.getX(), it.getY());
+  for (const auto& [packed, log_odds] : impl_->occupied_keys) {
+    if (log_odds < min_log_odds) continue;
+    const octomap::OcTreeKey key(static_cast<uint16_t>(packed >> 16),
+                                 static_cast<uint16_t>(packed & 0xffff), impl_->z_key);
+    const octomap::point3d p = t.keyToCoord(key);
+    const Eigen::Vector2d c(p.x(), p.y());
     if ((c - centre_O).norm() <= radius_m) out.push_back(c);
   }
   return out;
 }
 
 FootprintCheck ObstacleMap::checkFootprint(const std::vector<Eigen::Vector3d>& poses_O,
-                                           const Footprint& f, double safety_m) const {
+                                           const Footprint& f, double safety_m,
+                                           bool distances) const {
   FootprintCheck out;
   if (!impl_->tree.getRoot()) return out;
   // FCL reads the tree through a shared pointer that does not own it (the map does).
@@ -325,14 +334,49 @@ FootprintCheck ObstacleMap::checkFootprint(const std::vector<Eigen::Vector3d>& p
   auto octree = std::make_shared<fcl::OcTreed>(tree);
   const fcl::CollisionObjectd map_obj(octree, fcl::Transform3d::Identity());
   auto box = std::make_shared<fcl::Boxd>(f.length_m, f.width_m, f.height_m);
+  auto grown = std::make_shared<fcl::Boxd>(f.length_m + 2.0 * safety_m, f.width_m + 2.0 * safety_m,
+                                           f.height_m);
+  // Without distances, a pose whose footprint (as its circumscribed disc + the safety + half a
+  // cell's diagonal) reaches no occupied cell cannot touch one: FCL is asked only about the rest.
+  std::vector<Eigen::Vector2d> cells;
+  double reach2 = 0.0;
+  if (!distances && !poses_O.empty()) {
+    Eigen::Vector2d lo(poses_O[0].x(), poses_O[0].y()), hi = lo;
+    for (const auto& p : poses_O) {
+      lo = lo.cwiseMin(p.head<2>());
+      hi = hi.cwiseMax(p.head<2>());
+    }
+    const double reach = std::hypot(std::abs(f.center_x_m) + 0.5 * f.length_m, 0.5 * f.width_m) +
+                         std::max(0.0, safety_m) + 0.75 * options_.resolution_m;
+    reach2 = reach * reach;
+    cells = occupiedCells(0.5 * (lo + hi), 0.5 * (hi - lo).norm() + reach);
+  }
   for (std::size_t i = 0; i < poses_O.size(); ++i) {
     const Eigen::Vector3d& p = poses_O[i];
+    if (!distances) {
+      bool near = false;
+      for (const auto& c : cells) {
+        if ((c - p.head<2>()).squaredNorm() <= reach2) {
+          near = true;
+          break;
+        }
+      }
+      if (!near) continue;
+    }
     fcl::Transform3d X = fcl::Transform3d::Identity();
     X.linear() = Eigen::AngleAxisd(p.z(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
     X.translation() = Eigen::Vector3d(p.x(), p.y(), 0.5 * f.height_m) +
                       X.linear() * Eigen::Vector3d(f.center_x_m, 0.0, 0.0);
     const fcl::CollisionObjectd robot(box, X);
     fcl::CollisionRequestd creq;
+    if (!distances && safety_m > 0.0) {
+      // The grown box first: where it touches nothing, the footprint touches nothing either.
+      const fcl::CollisionObjectd margin(grown, X);
+      fcl::CollisionResultd gres;
+      fcl::collide(&margin, &map_obj, creq, gres);
+      if (!gres.isCollision()) continue;
+      if (out.first_too_close < 0) out.first_too_close = static_cast<int>(i);
+    }
     fcl::CollisionResultd cres;
     fcl::collide(&robot, &map_obj, creq, cres);
     if (cres.isCollision()) {
@@ -342,6 +386,7 @@ FootprintCheck ObstacleMap::checkFootprint(const std::vector<Eigen::Vector3d>& p
       if (out.first_too_close < 0) out.first_too_close = static_cast<int>(i);
       return out;
     }
+    if (!distances) continue;
     fcl::DistanceRequestd dreq;
     fcl::DistanceResultd dres;
     fcl::distance(&robot, &map_obj, dreq, dres);

@@ -1,5 +1,8 @@
 #include "mmh/mission/robot_config.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "mmh/mission/gaze.hpp"
 
 namespace mmh::mission {
@@ -11,7 +14,7 @@ RobotConfig loadRobotConfig(const RobotFiles& files) {
   c.arm = std::move(robot.arm);
   c.camera = loadCameraFile(files.camera);
   c.perception = perception::loadPerceptionFile(files.perception);
-  c.navigation = navigation::loadNavigationFile(files.navigation, c.base.frontEdgeX());
+  c.navigation = navigation::loadNavigationFile(files.navigation, robotShapeOf(c.base));
   c.site = navigation::loadSiteFile(files.site);
   c.perception.landmarks.geometry = markGeometryOf(c.site);
   const ConfigNode mission = ConfigNode::loadFile(files.mission);
@@ -30,6 +33,17 @@ void checkGaze(const RobotConfig& c, const RobotFiles& files) {
     throw InputError(files.navigation + ": gaze.max_yaw_deg: " + e.what() + " (the robot of " +
                      files.robot + " in its 'navigate' pose)");
   }
+}
+
+navigation::RobotShape robotShapeOf(const drivers::BaseConfig& base) {
+  const double x0 = base.footprint_center_x_m - 0.5 * base.length_m;
+  const double x1 = base.footprint_center_x_m + 0.5 * base.length_m;
+  return {base.frontEdgeX(), std::hypot(std::max(std::abs(x0), std::abs(x1)), 0.5 * base.width_m),
+          0.5 * base.width_m};
+}
+
+mapping::Footprint footprintOf(const drivers::BaseConfig& base) {
+  return {base.length_m, base.width_m, base.height_m, base.footprint_center_x_m};
 }
 
 perception::MarkGeometry markGeometryOf(const navigation::Site& site) {

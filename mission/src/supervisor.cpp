@@ -12,6 +12,10 @@ const char* toString(Mode m) {
       return "follow";
     case Mode::kApproach:
       return "approach";
+    case Mode::kAvoid:
+      return "avoid";
+    case Mode::kBlocked:
+      return "blocked";
     case Mode::kCameraStall:
       return "camera_stall";
     case Mode::kArrived:
@@ -25,7 +29,7 @@ const char* toString(Mode m) {
 }
 
 bool isTerminal(Mode m) {
-  return m == Mode::kArrived || m == Mode::kLost || m == Mode::kCameraFault;
+  return m == Mode::kArrived || m == Mode::kLost || m == Mode::kCameraFault || m == Mode::kBlocked;
 }
 
 std::string SupervisorOptions::validate() const {

@@ -21,12 +21,15 @@ GazeOptions loadGazeOptions(const ConfigNode& node) {
   return o;
 }
 
-NavigationConfig loadNavigationFile(const std::string& path, double front_edge_x_m) {
+NavigationConfig loadNavigationFile(const std::string& path, const RobotShape& robot) {
+  const double front_edge_x_m = robot.front_edge_x_m;
   const ConfigNode root = ConfigNode::loadFile(path);
   NavigationConfig c;
   c.tracking = loadPathTrackerOptions(root.child("path_following"));
   c.approach = loadStationApproachOptions(root.child("station_approach"), front_edge_x_m);
   c.gaze = loadGazeOptions(root.child("gaze"));
+  c.avoidance =
+      loadAvoidanceOptions(root.child("avoidance"), robot.half_width_m, robot.half_width_m);
   if (c.approach.creep_speed_mps > c.tracking.steering.v_max_mps) {
     root.child("station_approach")
         .fail("creep_speed_mps", "must not exceed path_following.v_max_mps");

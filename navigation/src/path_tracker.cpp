@@ -246,25 +246,33 @@ void PathTracker::followCurve(const Pose2& X_OB, TrackCommand* cmd) {
     // again (it lies on the new curve too, up to the marks' update).
     s_hint_ = last_foot_O_ ? curve_.project(*last_foot_O_).at.s_m : -1.0;
   }
-  const CurveProjection proj = curve_.project(p_OB, s_hint_, kProjectionWindowM);
-  s_hint_ = proj.at.s_m;
-  last_foot_O_ = proj.at.p;
+  *cmd = navigation::followCurve(curve_, X_OB, &s_hint_, o_);
+  last_foot_O_ = curve_.at(s_hint_).p;
+}
+
+TrackCommand followCurve(const PathCurve& curve, const Pose2& X_OB, double* s_hint,
+                         const PathTrackerOptions& o) {
+  TrackCommand cmd;
+  cmd.status = TrackStatus::kTracking;
+  cmd.has_reference = true;
+  const CurveProjection proj = curve.project({X_OB.x, X_OB.y}, *s_hint, kProjectionWindowM);
+  *s_hint = proj.at.s_m;
   // Eqs. (5)-(6) on the curve's tangent and offset at the closest point.
-  cmd->s_m = proj.at.s_m;
-  cmd->d_m = proj.d_m;
-  cmd->theta_err_rad = wrapAngle(X_OB.yaw - proj.at.theta_rad);
-  cmd->theta_steer_rad = steeringAngle(cmd->d_m, cmd->theta_err_rad, o_.steering);
+  cmd.s_m = proj.at.s_m;
+  cmd.d_m = proj.d_m;
+  cmd.theta_err_rad = wrapAngle(X_OB.yaw - proj.at.theta_rad);
+  cmd.theta_steer_rad = steeringAngle(cmd.d_m, cmd.theta_err_rad, o.steering);
   // Eq. (7), capped on curves; the curve's turn rate fed forward (zero on a line, where this is
   // the paper's law unchanged).
-  cmd->speed_cap_mps = curveSpeedCap(curve_, proj.at.s_m, o_.curve_speed);
+  cmd.speed_cap_mps = curveSpeedCap(curve, proj.at.s_m, o.curve_speed);
   const double v =
-      std::max(o_.steering.v_min_mps,
-               std::min(headingSpeed(cmd->theta_steer_rad, o_.steering), cmd->speed_cap_mps));
-  cmd->curvature_per_m = curve_.at(proj.at.s_m + o_.lookahead_m).curvature_per_m;
-  cmd->v_mps = v;
-  cmd->omega_radps =
-      std::clamp(turnRate(cmd->theta_steer_rad, o_.steering) + v * cmd->curvature_per_m,
-                 -o_.steering.omega_max_radps, o_.steering.omega_max_radps);
+      std::max(o.steering.v_min_mps,
+               std::min(headingSpeed(cmd.theta_steer_rad, o.steering), cmd.speed_cap_mps));
+  cmd.curvature_per_m = curve.at(proj.at.s_m + o.lookahead_m).curvature_per_m;
+  cmd.v_mps = v;
+  cmd.omega_radps = std::clamp(turnRate(cmd.theta_steer_rad, o.steering) + v * cmd.curvature_per_m,
+                               -o.steering.omega_max_radps, o.steering.omega_max_radps);
+  return cmd;
 }
 
 }  // namespace mmh::navigation

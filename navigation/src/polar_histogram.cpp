@@ -140,10 +140,10 @@ std::vector<OpenSector> openSectors(const std::vector<uint8_t>& open, int min_co
   return runs;
 }
 
-std::optional<double> chooseDirection(const std::vector<OpenSector>& runs, int sectors,
-                                      double target_rad, double heading_rad,
-                                      std::optional<double> previous_rad,
-                                      const SectorChoiceOptions& o) {
+std::vector<double> rankDirections(const std::vector<OpenSector>& runs, int sectors,
+                                   double target_rad, double heading_rad,
+                                   std::optional<double> previous_rad,
+                                   const SectorChoiceOptions& o) {
   std::vector<double> candidates;
   for (const OpenSector& r : runs) {
     const auto dirOf = [&](double k) { return wrapAngle(2.0 * kPi * k / sectors); };
@@ -161,18 +161,22 @@ std::optional<double> chooseDirection(const std::vector<OpenSector>& runs, int s
       candidates.push_back(wrapAngle(target_rad));
     }
   }
-  std::optional<double> best;
-  double best_cost = 0.0;
-  for (const double c : candidates) {
-    const double cost = o.w_target * angleDistance(c, target_rad) +
-                        o.w_heading * angleDistance(c, heading_rad) +
-                        (previous_rad ? o.w_previous * angleDistance(c, *previous_rad) : 0.0);
-    if (!best || cost < best_cost) {
-      best = c;
-      best_cost = cost;
-    }
-  }
-  return best;
+  const auto cost = [&](double c) {
+    return o.w_target * angleDistance(c, target_rad) + o.w_heading * angleDistance(c, heading_rad) +
+           (previous_rad ? o.w_previous * angleDistance(c, *previous_rad) : 0.0);
+  };
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [&](double a, double b) { return cost(a) < cost(b); });
+  return candidates;
+}
+
+std::optional<double> chooseDirection(const std::vector<OpenSector>& runs, int sectors,
+                                      double target_rad, double heading_rad,
+                                      std::optional<double> previous_rad,
+                                      const SectorChoiceOptions& o) {
+  const auto ranked = rankDirections(runs, sectors, target_rad, heading_rad, previous_rad, o);
+  if (ranked.empty()) return std::nullopt;
+  return ranked.front();
 }
 
 }  // namespace mmh::navigation

@@ -40,6 +40,7 @@ ObstacleOptions loadObstacleOptions(const ConfigNode& node) {
   o.adapt_every_frames = node.integer("adapt_every_frames", 0, 100000);
   o.relearn_below = node.number("relearn_below", 0.0, 1.0);
   o.adapt_below = node.number("adapt_below", 0.0, 1.0);
+  o.adapt_gain_change = node.number("adapt_gain_change", 0.0, 1.0);
   o.min_run_px = node.integer("min_run_px", 1, 1000);
   o.mark_margin_px = node.integer("mark_margin_px", 0, 50);
   o.max_range_m = node.number("max_range_m", 0.1, 100.0);
@@ -90,23 +91,31 @@ void ObstacleDetector::maintainModel(const cv::Mat& bgr, const cv::Mat& marks) {
   const cv::Rect core = options_.reference.core(bgr.size());
   // How much of the lane just ahead (surely floor) the model calls floor.
   int floor = 0, total = 0;
+  double intensity = 0.0;
   for (int v = core.y; v < core.y + core.height; v += options_.reference_step_px) {
     const uint8_t* m = mask_.ptr<uint8_t>(v);
     const uint8_t* mk = marks.empty() ? nullptr : marks.ptr<uint8_t>(v);
+    const cv::Vec3b* px = bgr.ptr<cv::Vec3b>(v);
     for (int u = core.x; u < core.x + core.width; u += options_.reference_step_px) {
       if (mk && mk[u]) continue;
       ++total;
       floor += m[u] == 0;
+      intensity += px[u][0] + px[u][1] + px[u][2];
     }
   }
   reference_floor_share_ = total > 0 ? static_cast<double>(floor) / total : 0.0;
+  intensity = total > 0 ? intensity / (3.0 * total) : 0.0;
+  if (model_intensity_ <= 0.0) model_intensity_ = intensity;
   if (total > 0 && reference_floor_share_ < options_.relearn_below) {
     // The floor no longer looks like the model (the light changed): start again from the area the
     // robot knows to be free.
     learnFloor(bgr, marks);
+    model_intensity_ = intensity;
     return;
   }
-  const bool drifting = total > 0 && reference_floor_share_ < options_.adapt_below;
+  const bool gain_moved = total > 0 && model_intensity_ > 0.0 &&
+                          std::abs(intensity / model_intensity_ - 1.0) > options_.adapt_gain_change;
+  const bool drifting = total > 0 && (reference_floor_share_ < options_.adapt_below || gain_moved);
   const bool due = options_.adapt_every_frames > 0 && frames_ % options_.adapt_every_frames == 0;
   if (!drifting && !due) return;
   // Adapt to the lane as it looks now (the camera's exposure follows the scene), and beside it
@@ -116,6 +125,7 @@ void ObstacleDetector::maintainModel(const cv::Mat& bgr, const cv::Mat& marks) {
   exclude_(core).setTo(0);
   if (!marks.empty()) cv::bitwise_or(exclude_(ref), marks(ref), exclude_(ref));
   model_.adapt(bgr, ref, exclude_, options_.reference_step_px, options_.min_reference_px, core);
+  model_intensity_ = intensity;
 }
 
 void ObstacleDetector::rejectSilhouettes(const GroundProjector& projector) {
@@ -220,7 +230,7 @@ const std::vector<ColumnFoot>& ObstacleDetector::detect(const cv::Mat& bgr, cons
   segment(bgr, marks);
   project(bgr.size(), projector);
   ++frames_;
-  maintainModel(bgr, marks);
+  if (lane_known_free_) maintainModel(bgr, marks);
   return columns_;
 }
 

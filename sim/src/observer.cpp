@@ -41,9 +41,11 @@ TruePath::TruePath(const World& world, const std::string& goal_ring,
   p_W_.push_back(centre(*ring));
 }
 
-double TruePath::signedDistance(const Eigen::Vector2d& p) const {
+double TruePath::signedDistance(const Eigen::Vector2d& p) const { return project(p).d_m; }
+
+TruePath::Projection TruePath::project(const Eigen::Vector2d& p) const {
   double best = std::numeric_limits<double>::infinity();
-  double sign = 1.0;
+  double sign = 1.0, s_best = 0.0, s_seg = 0.0;
   for (std::size_t i = 0; i + 1 < p_W_.size(); ++i) {
     const Eigen::Vector2d a = p_W_[i], ab = p_W_[i + 1] - a;
     const double len2 = ab.squaredNorm();
@@ -54,9 +56,11 @@ double TruePath::signedDistance(const Eigen::Vector2d& p) const {
       best = d;
       const Eigen::Vector2d ap = p - a;
       sign = ab.x() * ap.y() - ab.y() * ap.x() >= 0.0 ? 1.0 : -1.0;
+      s_best = s_seg + t * std::sqrt(len2);
     }
+    s_seg += std::sqrt(len2);
   }
-  return sign * best;
+  return {s_best, sign * best};
 }
 
 namespace {
@@ -74,13 +78,52 @@ Observer::Observer(const World& world, const std::string& goal_ring,
       p_W_ring_(ringCentre(world, goal_ring)),
       base_(base),
       designated_stop_m_(designated_stop_distance_m),
-      settle_m_(settle_distance_m) {}
+      settle_m_(settle_distance_m) {
+  // Obstacles in the robot's lane: their outline, sampled every 2 cm, against the true path.
+  const double lane = 0.5 * base.width_m + 0.05;
+  double s_last = -std::numeric_limits<double>::infinity();
+  for (const Solid& o : world.solids) {
+    if (o.is_station) continue;
+    std::vector<Eigen::Vector2d> outline;
+    if (o.shape == Solid::Shape::kCylinder) {
+      for (int k = 0; k < 90; ++k) {
+        const double a = 2.0 * kPi * k / 90.0;
+        outline.push_back(Eigen::Vector2d(o.X_WS.x, o.X_WS.y) +
+                          o.radius_m * Eigen::Vector2d(std::cos(a), std::sin(a)));
+      }
+    } else {
+      const double hx = 0.5 * o.size_m.x(), hy = 0.5 * o.size_m.y();
+      const Eigen::Vector2d c[4] = {{hx, hy}, {-hx, hy}, {-hx, -hy}, {hx, -hy}};
+      for (int k = 0; k < 4; ++k) {
+        const Eigen::Vector2d a = c[k], b = c[(k + 1) % 4];
+        const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.02)));
+        for (int j = 0; j < n; ++j) outline.push_back(o.X_WS.apply(a + (b - a) * j / n));
+      }
+    }
+    bool on_path = false;
+    double s_max = -std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector2d& p : outline) {
+      const TruePath::Projection pr = path_.project(p);
+      on_path = on_path || std::abs(pr.d_m) <= lane;
+      s_max = std::max(s_max, pr.s_m);
+    }
+    if (!on_path) continue;
+    ++s_.obstacles_on_path;
+    s_last = std::max(s_last, s_max);
+  }
+  if (s_.obstacles_on_path > 0) s_rejoined_m_ = s_last + 1.5;
+}
 
 double Observer::record(const Pose2& X_WB) {
   if (has_last_) travelled_m_ += std::hypot(X_WB.x - last_.x, X_WB.y - last_.y);
   has_last_ = true;
   last_ = X_WB;
-  const double d = path_.signedDistance({X_WB.x, X_WB.y});
+  const TruePath::Projection pr = path_.project({X_WB.x, X_WB.y});
+  const double d = pr.d_m;
+  if (pr.s_m > s_rejoined_m_) {
+    s_.max_lateral_error_past_obstacles_m =
+        std::max(s_.max_lateral_error_past_obstacles_m, std::abs(d));
+  }
   sum_sq_ += d * d;
   ++n_;
   s_.max_lateral_error_m = std::max(s_.max_lateral_error_m, std::abs(d));

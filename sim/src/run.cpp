@@ -17,6 +17,8 @@ const char* outcomeOf(mission::Mode m) {
       return "lost";
     case mission::Mode::kCameraFault:
       return "camera_fault";
+    case mission::Mode::kBlocked:
+      return "blocked";
     default:
       return "timeout";
   }
@@ -99,6 +101,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   const mapping::CellCounts cells = mapping::countCells(loop.map().slice());
   res.map_occupied_cells = cells.occupied;
   res.map_free_cells = cells.free;
+  res.detours = loop.detours();
   if (options.on_finish) options.on_finish(loop);
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;

@@ -128,7 +128,7 @@ Scenario withNavigationFile(const Scenario& scenario, const std::string& path) {
   Scenario s = scenario;
   s.files.navigation = path;
   s.navigation_override = path;
-  s.robot.navigation = navigation::loadNavigationFile(path, s.robot.base.frontEdgeX());
+  s.robot.navigation = navigation::loadNavigationFile(path, mission::robotShapeOf(s.robot.base));
   mission::checkGaze(s.robot, s.files);
   return s;
 }

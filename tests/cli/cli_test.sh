@@ -178,6 +178,12 @@ expect map_missing 2 "nope.bt: no such map file" -- "$MMH" map info "$TMP/nope.b
 cp "$TMP/ob/top.png" "$TMP/keep.png"
 expect map_render_bad_input 2 "cut.bt: truncated" -- "$MMH" map render "$TMP/cut.bt" --out "$TMP/keep.png"
 check render_keeps_old_png -- cmp -s "$TMP/ob/top.png" "$TMP/keep.png"
+# The polar obstacle histogram of the dumped map at a pose facing the grey crate (2.0, 0.65).
+expect map_poh 0 "occupied cells; free ahead [0-9.]+ m; [0-9]+ of 72 sectors open" -- "$MMH" map poh "$TMP/ob/map.bt" --pose 2.0,0.0,90 --out "$TMP/ob/poh.png"
+check map_poh_png -- test -s "$TMP/ob/poh.png"
+expect map_poh_bad_pose 2 "pose" -- "$MMH" map poh "$TMP/ob/map.bt" --pose 2.0,0.0 --out "$TMP/ob/poh2.png"
+expect map_poh_missing_navigation 2 "nope.yaml: cannot open file" -- "$MMH" map poh "$TMP/ob/map.bt" --pose 2,0,0 --out "$TMP/ob/poh3.png" --navigation "$TMP/nope.yaml"
+check map_poh_nothing_written -- bash -c "! test -e '$TMP/ob/poh2.png' && ! test -e '$TMP/ob/poh3.png'"
 expect map_diff_bad_grid 2 "resolution .* differs" -- "$MMH" map diff "$TMP/ob/map.bt" "$TMP/ob/map.pcd" --cloud-resolution 0.1
 
 # Obstacles in perceive: the mask, the per-column feet, the floor model; a saved model read back.

@@ -346,6 +346,13 @@ TEST(FootprintCheck, FclDistanceToAnOccupiedCellMatchesHandGeometry) {
   EXPECT_FALSE(d.collision);
   EXPECT_EQ(d.first_too_close, 0);
   EXPECT_NEAR(d.min_distance_m, 2.0 - 1.97, 2e-3);
+  // Without distances (the grown box, the poses far from every cell skipped): the same verdicts.
+  EXPECT_EQ(m.checkFootprint({{1.57, 0.0, 0.0}}, f, 0.05, false).first_too_close, 0);
+  EXPECT_EQ(m.checkFootprint({{1.50, 0.0, 0.0}}, f, 0.05, false).first_too_close, -1);  // 10 cm
+  EXPECT_EQ(m.checkFootprint({{0.0, 0.0, 0.0}, {1.7, 0.0, 0.0}, {1.8, 0.0, 0.0}}, f, 0.05, false)
+                .first_collision,
+            1);
+  EXPECT_FALSE(m.checkFootprint({{0.0, 0.0, 0.0}}, f, 0.05, false).collision);
 }
 
 TEST(FootprintCheck, UnknownFloorIsFreeAndAnEmptyMapHasNothingToHit) {

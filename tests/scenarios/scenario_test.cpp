@@ -4,9 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <random>
+#include <set>
 
+#include "mmh/navigation/polar_histogram.hpp"
 #include "mmh/sim/run.hpp"
 
 namespace mmh::sim {
@@ -78,6 +83,182 @@ TEST(CurveScenarios, ThePapersRaysAndAFixedCameraCutTheSCurveWhereTheCurveDoesNo
   EXPECT_GT(rays.scores.max_lateral_error_after_1m_m, 0.03);
 }
 
+/// Obstacles on the path (the vision VFH, §III.D): each is passed on a detour and the path
+/// rejoined.
+class ObstacleScenario : public ::testing::TestWithParam<std::string> {};
+
+int detoursOf(const RunResult& r) {
+  return static_cast<int>(
+      std::count_if(r.mode_switches.begin(), r.mode_switches.end(),
+                    [](const auto& s) { return s.to == mission::Mode::kAvoid; }));
+}
+
+TEST_P(ObstacleScenario, DetoursWithFiveCentimetresClearanceAndRejoinsThePath) {
+  const RunResult r = runScenario(loadScenario(scenarioPath(GetParam())));
+  EXPECT_TRUE(r.success) << r.outcome;
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_GE(r.scores.min_clearance_m, 0.05);  // true clearance, FCL against the simulator's solids
+  ASSERT_GE(r.scores.obstacles_on_path, 1);
+  EXPECT_EQ(detoursOf(r), 1);       // one detour: the obstacle beside the path causes no switch
+  EXPECT_GE(r.detours.size(), 1u);  // each planned detour is kept for the plots
+  // Back on the path: true lateral error under 3 cm from 1.5 m past the last obstacle on it.
+  EXPECT_LE(r.scores.max_lateral_error_past_obstacles_m, 0.03);
+  EXPECT_LE(std::abs(r.scores.stop_error_m), 0.05);
+  RecordProperty("min_clearance_m", std::to_string(r.scores.min_clearance_m));
+  RecordProperty("max_lateral_error_past_m",
+                 std::to_string(r.scores.max_lateral_error_past_obstacles_m));
+}
+
+const std::vector<std::string> kObstacles = {"obstacle_on_path", "obstacle_hides_marks"};
+INSTANTIATE_TEST_SUITE_P(All, ObstacleScenario, ::testing::ValuesIn(kObstacles));
+
+/// Flaps of the VFH's chosen opening: the side of `p_O` the chosen direction passes (left or
+/// right) switching A -> B -> A within 2 s counts one.
+int flaps(const RunResult& r, const Eigen::Vector2d& p_O, bool single_threshold) {
+  std::vector<std::pair<double, int>> sides;  // a new entry at each change of side
+  for (const RunSample& s : r.samples) {
+    const double dir =
+        single_threshold ? s.cycle.vfh_direction_single_B_rad : s.cycle.vfh_direction_B_rad;
+    if (std::isnan(dir)) continue;
+    const Pose2& X = s.cycle.X_OB;
+    const Eigen::Vector2d u(std::cos(X.yaw + dir), std::sin(X.yaw + dir));
+    const Eigen::Vector2d to_p = p_O - Eigen::Vector2d(X.x, X.y);
+    if (to_p.norm() < 0.3 || X.x > p_O.x()) continue;                     // beside or past it
+    const int side = u.x() * to_p.y() - u.y() * to_p.x() > 0.0 ? -1 : 1;  // +1: passes left
+    if (sides.empty() || sides.back().second != side) sides.push_back({s.t_s, side});
+  }
+  int n = 0;
+  for (std::size_t i = 2; i < sides.size(); ++i) {
+    if (sides[i].second == sides[i - 2].second && sides[i].first - sides[i - 1].first <= 2.0) ++n;
+  }
+  return n;
+}
+
+TEST(ObstacleScenarios, TheNarrowOpeningIsPassedWithClearanceAndTheChoiceNeverFlaps) {
+  const Scenario sc = loadScenario(scenarioPath("obstacle_narrow_opening"));
+  const RunResult r = runScenario(sc);
+  EXPECT_TRUE(r.success) << r.outcome;
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_GE(r.scores.min_clearance_m, 0.05);
+  EXPECT_LE(std::abs(r.scores.stop_error_m), 0.05);
+  // The VFH's choice, every cycle, passes the left box on one side only (no A -> B -> A).
+  const Solid* box = nullptr;
+  for (const Solid& so : sc.world.solids) box = so.name == "box_left" ? &so : box;
+  ASSERT_NE(box, nullptr);
+  const Eigen::Vector2d p_O = r.X_WO.inverse().apply({box->X_WS.x, box->X_WS.y});
+  EXPECT_EQ(flaps(r, p_O, false), 0);
+  RecordProperty("flaps_single_threshold", flaps(r, p_O, true));
+  RecordProperty("min_clearance_m", std::to_string(r.scores.min_clearance_m));
+}
+
+/// The same scene's obstacles as map cells, the robot driving up to the opening, the feet of every
+/// frame jittered by 2 cm (the map's noise): the binary POH with one threshold flickers where the
+/// opening's free distance crosses tau, and the choice flaps between the opening and the detour
+/// round the left box; eq. (8)'s band holds it.
+TEST(ObstacleScenarios, OnTheNarrowOpeningOneThresholdFlapsAndTheSchmittTriggerDoesNot) {
+  const Scenario sc = loadScenario(scenarioPath("obstacle_narrow_opening"));
+  std::vector<Eigen::Vector2d> cells;
+  {
+    std::set<std::pair<long, long>> keys;
+    for (const Solid& so : sc.world.solids) {
+      if (so.is_station) continue;
+      const double hx = 0.5 * so.size_m.x(), hy = 0.5 * so.size_m.y();
+      for (double t = -1.0; t <= 1.0; t += 0.005) {
+        for (const Eigen::Vector2d& q :
+             {Eigen::Vector2d(t * hx, hy), Eigen::Vector2d(t * hx, -hy),
+              Eigen::Vector2d(hx, t * hy), Eigen::Vector2d(-hx, t * hy)}) {
+          const Eigen::Vector2d w = so.X_WS.apply(q);
+          keys.insert({static_cast<long>(std::floor(w.x() / 0.05)),
+                       static_cast<long>(std::floor(w.y() / 0.05))});
+        }
+      }
+    }
+    for (const auto& k : keys)
+      cells.push_back({(static_cast<double>(k.first) + 0.5) * 0.05,
+                       (static_cast<double>(k.second) + 0.5) * 0.05});
+  }
+  const navigation::AvoidanceOptions& o = sc.robot.navigation.avoidance;
+  const double front = sc.robot.base.frontEdgeX();
+  const auto th =
+      navigation::schmittThresholds(sc.robot.navigation.tracking.steering.v_max_mps, o.decel_mps2,
+                                    o.tau_margin_m + front - o.poh.robot_radius_m, o.noise_band_m);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  navigation::SchmittHistogram schmitt, single;
+  std::optional<double> prev_schmitt, prev_single;
+  // Through the opening (0) or round the left box (+1) or the right one (-1), per update.
+  std::vector<std::pair<double, int>> seq_schmitt, seq_single;
+  const auto sideOf = [&](double dir, double x) {
+    const double inner = std::atan2(0.36, 3.5 - x);  // the boxes' inner edges
+    return std::abs(dir) < inner ? 0 : (dir > 0 ? 1 : -1);
+  };
+  const auto push = [](std::vector<std::pair<double, int>>* seq, double t, int side) {
+    if (seq->empty() || seq->back().second != side) seq->push_back({t, side});
+  };
+  for (int k = 0; k < 100; ++k) {  // 0.4 m/s at 30 Hz from 2.0 m to 3.3 m
+    const double x = 2.0 + k * 0.4 / 30.0, t = k / 30.0;
+    std::vector<Eigen::Vector2d> cells_B;
+    for (const auto& c : cells) cells_B.push_back({c.x() - x + noise(rng), c.y() + noise(rng)});
+    const auto free = navigation::polarFreeDistance(cells_B, 0.05, o.poh);
+    const auto cs = navigation::chooseDirection(
+        navigation::openSectors(schmitt.update(free, th.high_m, th.low_m)), o.poh.sectors, 0.0, 0.0,
+        prev_schmitt, o.choice);
+    const auto c1 = navigation::chooseDirection(
+        navigation::openSectors(single.update(free, th.tau_m, th.tau_m)), o.poh.sectors, 0.0, 0.0,
+        prev_single, o.choice);
+    if (cs) push(&seq_schmitt, t, sideOf(*cs, x));
+    if (c1) push(&seq_single, t, sideOf(*c1, x));
+    prev_schmitt = cs;
+    prev_single = c1;
+  }
+  const auto countFlaps = [](const std::vector<std::pair<double, int>>& seq) {
+    int n = 0;
+    for (std::size_t i = 2; i < seq.size(); ++i) {
+      n += seq[i].second == seq[i - 2].second && seq[i].first - seq[i - 1].first <= 2.0;
+    }
+    return n;
+  };
+  std::printf("flaps over the approach: Schmitt trigger %d, single threshold %d\n",
+              countFlaps(seq_schmitt), countFlaps(seq_single));
+  EXPECT_EQ(countFlaps(seq_schmitt), 0);
+  EXPECT_GE(countFlaps(seq_single), 1);
+  ASSERT_FALSE(seq_schmitt.empty());
+  EXPECT_EQ(seq_schmitt.front().second, 0);  // the opening first, while it looks open
+}
+
+TEST(ObstacleScenarios, ACylinderInATurnIsPassedOutsideAndTheTurnRejoined) {
+  const RunResult r = runScenario(loadScenario(scenarioPath("obstacle_in_turn")));
+  EXPECT_TRUE(r.success) << r.outcome;
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_GE(r.scores.min_clearance_m, 0.05);
+  ASSERT_GE(r.scores.obstacles_on_path, 1);
+  EXPECT_GE(detoursOf(r), 1);
+  // The drum hides the turn's next marks: the detour is planned on the turn as extrapolated and
+  // the path is rejoined on the straight after it, later than 1.5 m past the drum (README); by the
+  // stop the robot is on the path.
+  EXPECT_LE(std::abs(r.scores.stop_error_m), 0.05);
+  EXPECT_LE(std::abs(r.scores.stop_lateral_offset_m), 0.03);
+  RecordProperty("max_lateral_error_past_m",
+                 std::to_string(r.scores.max_lateral_error_past_obstacles_m));
+}
+
+TEST(ObstacleScenarios, ObstaclesBesideThePathCauseNoDetour) {
+  const RunResult r = runScenario(loadScenario(scenarioPath("obstacles_beside")));
+  EXPECT_TRUE(r.success) << r.outcome;
+  EXPECT_EQ(r.scores.obstacles_on_path, 0);
+  EXPECT_EQ(detoursOf(r), 0);
+}
+
+TEST(ObstacleScenarios, AWallAcrossTheAisleStopsTheRobotShortOfItBlocked) {
+  const RunResult r = runScenario(loadScenario(scenarioPath("obstacle_wall")));
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.outcome, "blocked");
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_GE(r.scores.min_clearance_m, 0.05);  // stopped at least 5 cm before contact
+  ASSERT_FALSE(r.mode_switches.empty());
+  EXPECT_EQ(r.mode_switches.back().to, mission::Mode::kBlocked);
+}
+
 TEST(ShippedScenarios, EveryScenarioFileIsUnderTest) {
   std::vector<std::string> found;
   for (const auto& e :
@@ -87,6 +268,10 @@ TEST(ShippedScenarios, EveryScenarioFileIsUnderTest) {
   std::sort(found.begin(), found.end());
   std::vector<std::string> tested = kShipped;
   tested.insert(tested.end(), kCurves.begin(), kCurves.end());
+  tested.insert(tested.end(), kObstacles.begin(), kObstacles.end());
+  tested.push_back("obstacle_wall");
+  tested.push_back("obstacle_narrow_opening");
+  tested.push_back("obstacle_in_turn");
   std::sort(tested.begin(), tested.end());
   EXPECT_EQ(found, tested);
 }

@@ -95,16 +95,22 @@ class ObstacleMap {
   /// The root's occupancy log-odds (inner nodes are maxima of their children).
   float rootLogOdds() const;
   OccupancySlice slice() const;
-  /// Centres (in O) of the occupied floor cells within `radius_m` of `centre_O`.
-  std::vector<Eigen::Vector2d> occupiedCells(const Eigen::Vector2d& centre_O,
-                                             double radius_m) const;
+  /// Centres (in O) of the occupied floor cells within `radius_m` of `centre_O` whose log-odds
+  /// reach `min_log_odds` (0: every occupied cell; one hit gives 0.85 with the shipped sensor
+  /// model). From an index kept with the leaves, not a walk of the tree.
+  std::vector<Eigen::Vector2d> occupiedCells(const Eigen::Vector2d& centre_O, double radius_m,
+                                             double min_log_odds = 0.0) const;
   /// The footprint at each pose (x, y, yaw in O) against the occupied cells, by FCL: a box
   /// against an fcl::OcTree of this map (FCL's continuous collision does not take octrees, so the
   /// caller samples the poses densely), then fcl::distance for poses not in collision, stopping
   /// at the first pose in collision. Unknown cells are free here (the camera does not see beside
   /// or behind the robot); the inner nodes FCL prunes by are always up to date in this map.
+  /// With `distances` false the safety test is a second collide of the footprint grown by
+  /// safety_m on every side (a box: conservative at its corners by up to 0.41 safety_m), several
+  /// times cheaper than fcl::distance; min_distance_m is then only 0 (in collision) or unknown
+  /// (1e9). What a planner that needs the verdict, not the distance, calls.
   FootprintCheck checkFootprint(const std::vector<Eigen::Vector3d>& poses_O, const Footprint& f,
-                                double safety_m) const;
+                                double safety_m, bool distances = true) const;
   const ObstacleMapOptions& options() const { return options_; }
 
   /// Writers in the formats their ecosystems read, each naming the frame in a comment line the

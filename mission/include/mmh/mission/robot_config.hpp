@@ -44,6 +44,10 @@ RobotConfig loadRobotConfig(const RobotFiles& files);
 /// pose off the base (or the arm cannot swing it); loadRobotConfig calls it.
 void checkGaze(const RobotConfig& config, const RobotFiles& files);
 
+/// The footprint as navigation and the map's collision check see it.
+navigation::RobotShape robotShapeOf(const drivers::BaseConfig& base);
+mapping::Footprint footprintOf(const drivers::BaseConfig& base);
+
 /// The marks' geometry perception checks candidates against: the site's strips and ring codes.
 perception::MarkGeometry markGeometryOf(const navigation::Site& site);
 

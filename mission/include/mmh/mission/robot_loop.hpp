@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <deque>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -35,6 +36,24 @@ struct CycleReport {
   int marks_in_view = 0;
   int feet_in_view = 0;       ///< image columns that showed an obstacle's foot
   double gaze_yaw_rad = 0.0;  ///< the camera's commanded turn from the driving pose (gaze)
+  bool on_detour = false;     ///< steering by an obstacle detour
+  double free_ahead_m = 0.0;  ///< free distance along the driven curve (path or detour)
+  /// The VFH's choice this cycle (base frame): the open direction of the Schmitt-triggered POH
+  /// cheapest towards the path 1.6 m ahead; NaN without an obstacle in the window or an opening.
+  double vfh_direction_B_rad = std::numeric_limits<double>::quiet_NaN();
+  /// The same choice on the POH binarised with the single threshold tau (no hysteresis): what
+  /// eq. (8) is there to prevent, kept for comparison.
+  double vfh_direction_single_B_rad = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// A detour the loop planned, for the plots: where it was planned and the curve (in O).
+struct PlannedDetour {
+  double t_s = 0.0;
+  std::vector<Eigen::Vector2d> points_O;
+  double direction_B_rad = 0.0;
+  std::vector<double> free_B;                ///< the POH it was planned on
+  std::vector<uint8_t> open;                 ///< and its binary state
+  double tau_high_m = 0.0, tau_low_m = 0.0;  ///< the Schmitt trigger's thresholds (eq. 8)
 };
 
 /// Joint states polled every cycle, to read the arm as it was when a frame was exposed.
@@ -76,6 +95,7 @@ class RobotLoop {
   /// Obstacle feet and free floor seen so far, in the odometry frame O.
   const mapping::ObstacleMap& map() const { return map_; }
   const perception::ObstacleDetector& obstacles() const { return obstacles_; }
+  const std::vector<PlannedDetour>& detours() const { return detours_; }
   int framesGrabbed() const { return frames_ok_; }
   int framesFailed() const { return frames_failed_; }
 
@@ -87,6 +107,10 @@ class RobotLoop {
   /// How fast the arm turned the camera (rad/s) at t_s; infinite when unknown and moving.
   double cameraTurnRate(double t_s) const;
   void look(double t_s);
+  /// The vision VFH on top of path following: may replace the command by a detour's or a stop.
+  void avoid(double t_s, const Pose2& X_OB, navigation::TrackCommand* cmd, bool goal_known);
+  bool planDetour(double t_s, const Pose2& X_OB, const navigation::Blockage& block,
+                  const std::vector<double>& free_B);
 
   RobotConfig config_;
   Task task_;
@@ -103,6 +127,19 @@ class RobotLoop {
   JointHistory joints_;
   Eigen::VectorXd q_drive_;
   std::optional<WaistGaze> gaze_;
+  navigation::SchmittHistogram schmitt_;
+  std::optional<navigation::Detour> detour_;
+  std::vector<navigation::PathKnot> avoid_knots_;
+  navigation::PathCurve avoid_path_;  ///< the path the avoidance plans on (see avoid())
+  double detour_s_ = -1.0;
+  std::optional<double> last_direction_B_;
+  std::optional<double> last_vfh_B_, last_vfh_single_B_;
+  navigation::SchmittHistogram single_;
+  double tau_high_m_ = 0.0, tau_low_m_ = 0.0;
+  double free_ahead_m_ = std::numeric_limits<double>::infinity();  ///< last avoid() cycle's
+  std::optional<double> stopped_since_s_;
+  int avoid_cycles_ = 0;
+  std::vector<PlannedDetour> detours_;
   std::optional<double> last_look_s_;
 
   drivers::Frame frame_;

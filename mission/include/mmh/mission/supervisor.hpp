@@ -13,10 +13,12 @@ enum class Mode {
   kSearch,       ///< no path yet: straight ahead slowly until the first strip mark
   kFollow,       ///< path tracking along the strip marks (eqs. 5-7)
   kApproach,     ///< the goal station's ring is known: braking to the stop point
+  kAvoid,        ///< an obstacle blocks the path's corridor: on a detour that rejoins the path
   kCameraStall,  ///< no camera frame for too long: protective stop until frames return
   kArrived,      ///< stopped at the goal station (terminal, success)
   kLost,         ///< no mark for too long (terminal)
   kCameraFault,  ///< no camera frame for the timeout (terminal)
+  kBlocked,      ///< stopped before an obstacle with no open detour (terminal)
 };
 
 const char* toString(Mode m);

@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "mmh/navigation/avoidance.hpp"
 #include "mmh/navigation/path_tracker.hpp"
 #include "mmh/navigation/station_approach.hpp"
 
@@ -27,9 +28,16 @@ struct NavigationConfig {
   PathTrackerOptions tracking;
   StationApproachOptions approach;
   GazeOptions gaze;
+  AvoidanceOptions avoidance;
+};
+
+/// What navigation needs of the robot's footprint (B to its front edge, its circumscribed radius
+/// about B, half its width).
+struct RobotShape {
+  double front_edge_x_m = 0.40, radius_m = 0.50, half_width_m = 0.30;
 };
 
 /// Reads a navigation file; `front_edge_x_m` is the robot's (B to the footprint's front edge).
-NavigationConfig loadNavigationFile(const std::string& path, double front_edge_x_m);
+NavigationConfig loadNavigationFile(const std::string& path, const RobotShape& robot);
 
 }  // namespace mmh::navigation

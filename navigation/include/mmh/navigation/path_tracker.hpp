@@ -78,6 +78,12 @@ struct TrackCommand {
   double speed_cap_mps = 0.0;    ///< the curvature cap (infinite on a line)
 };
 
+/// Eqs. (5)-(7) against a curve: the closest point near *s_hint (updated; a global search when
+/// negative), the curvature fed forward, the speed capped on curves. The path tracker's curve
+/// model and the obstacle detour both steer by it.
+TrackCommand followCurve(const PathCurve& curve, const Pose2& X_OB, double* s_hint,
+                         const PathTrackerOptions& o);
+
 /// Path tracking along strip marks (§III.C, eqs. 5-7). Marks are kept in the odometry frame O, so
 /// the robot keeps following the last ray between sightings (and between frames).
 class PathTracker {

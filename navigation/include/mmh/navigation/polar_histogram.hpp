@@ -9,10 +9,13 @@ namespace mmh::navigation {
 
 /// The polar obstacle histogram (POH, §III.D) around the base origin.
 struct PolarHistogramOptions {
-  int sectors = 72;             ///< over 360 deg, sector k centred on k * 360 / sectors
-  double window_m = 3.0;        ///< obstacles farther are not counted; a free sector's value
-  double robot_radius_m = 0.5;  ///< the footprint's circumscribed radius about B
-  double safety_m = 0.05;       ///< kept clear of every obstacle on top of the radius
+  int sectors = 72;       ///< over 360 deg, sector k centred on k * 360 / sectors
+  double window_m = 3.0;  ///< obstacles farther are not counted; a free sector's value
+  /// The robot as a disc swept along the sector: half its width in the loop (its lane when it
+  /// drives along the sector, the paper's erosion by half the width; the turn onto the sector is
+  /// the FCL check's business), the circumscribed radius about B for a robot that turns in place.
+  double robot_radius_m = 0.5;
+  double safety_m = 0.05;  ///< kept clear of every obstacle on top of the radius
 };
 
 /// Free distance per sector: how far the base origin can travel straight along the sector's
@@ -74,6 +77,11 @@ struct SectorChoiceOptions {
   int wide_count = 8;  ///< a run this long or longer is wide
   double w_target = 5.0, w_heading = 2.0, w_previous = 2.0;
 };
+/// Every candidate direction, cheapest first (chooseDirection is the first).
+std::vector<double> rankDirections(const std::vector<OpenSector>& runs, int sectors,
+                                   double target_rad, double heading_rad,
+                                   std::optional<double> previous_rad,
+                                   const SectorChoiceOptions& o = {});
 std::optional<double> chooseDirection(const std::vector<OpenSector>& runs, int sectors,
                                       double target_rad, double heading_rad,
                                       std::optional<double> previous_rad,

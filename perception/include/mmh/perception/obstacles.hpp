@@ -35,6 +35,10 @@ struct ObstacleOptions {
   /// When less than this share of the lane is floor (the exposure drifts), the model adapts at
   /// once instead of waiting for its turn.
   double adapt_below = 0.98;
+  /// When the lane's mean intensity has moved by more than this fraction since the model was
+  /// learnt or last adapted (the camera's auto exposure is settling), the model adapts at once:
+  /// the image corners, darkened by vignetting, leave the floor's class before the lane does.
+  double adapt_gain_change = 0.01;
   int min_run_px = 4;        ///< a foot is the lowest pixel of a vertical obstacle run this long
   int mark_margin_px = 2;    ///< marks grown by this much are never obstacles (edge pixels)
   double max_range_m = 4.0;  ///< feet and free floor farther from the camera are not used
@@ -70,6 +74,10 @@ class ObstacleDetector {
   explicit ObstacleDetector(const ObstacleOptions& options = {});
 
   void setFloorModel(const FloorModel& model) { model_ = model; }
+  /// Whether the reference lane just ahead is known to be floor (the default). A caller whose map
+  /// shows an obstacle there says no: the model is then neither adapted nor learnt again from the
+  /// lane, which would teach it the obstacle's colours as floor.
+  void setLaneKnownFree(bool free) { lane_known_free_ = free; }
   const FloorModel& floorModel() const { return model_; }
   const ObstacleOptions& options() const { return options_; }
 
@@ -104,6 +112,8 @@ class ObstacleDetector {
   std::vector<cv::Point2d> px_;
   std::vector<std::optional<Eigen::Vector2d>> ground_;
   double reference_floor_share_ = 0.0;
+  double model_intensity_ = 0.0;  ///< the lane's mean intensity when the model last changed
+  bool lane_known_free_ = true;
   long frames_ = 0;
 };
 

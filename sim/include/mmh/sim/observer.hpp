@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,11 @@ class TruePath {
            double back_extension_m = 20.0);
   /// Distance of p_W from the polyline, positive to the left of the direction of travel.
   double signedDistance(const Eigen::Vector2d& p_W) const;
+  /// Arc length (from the polyline's start) and signed distance of p_W's closest point.
+  struct Projection {
+    double s_m = 0.0, d_m = 0.0;
+  };
+  Projection project(const Eigen::Vector2d& p_W) const;
   const std::vector<Eigen::Vector2d>& points() const { return p_W_; }
 
  private:
@@ -38,6 +44,11 @@ struct Scores {
   double stop_error_m = 0.0;           ///< stop_distance_m minus the designated distance
   double stop_lateral_offset_m = 0.0;  ///< goal ring centre's offset from the robot's x axis
   double min_clearance_m = 1e9;        ///< FCL distance of the footprint to the nearest solid
+  /// Obstacles (not stations) standing in the robot's lane along the true path (within half its
+  /// width + 5 cm of it), and the largest lateral error more than 1.5 m past the last of them
+  /// (has the robot rejoined its path?); 0 without such obstacles.
+  int obstacles_on_path = 0;
+  double max_lateral_error_past_obstacles_m = 0.0;
 };
 
 /// Scores a run from the simulator's ground truth: the true path, the true pose, FCL clearance.
@@ -58,6 +69,7 @@ class Observer {
   Eigen::Vector2d p_W_ring_;
   drivers::BaseConfig base_;
   double designated_stop_m_, settle_m_;
+  double s_rejoined_m_ = std::numeric_limits<double>::infinity();
   Scores s_;
   double sum_sq_ = 0.0, sum_sq_settled_ = 0.0, sum_sq_1m_ = 0.0, travelled_m_ = 0.0;
   int n_ = 0, n_settled_ = 0, n_1m_ = 0;

@@ -45,6 +45,7 @@ struct RunResult {
   std::vector<RingSeen> rings;
   std::vector<Eigen::Vector2d> strips_W;  ///< remembered strip centres, placed in W by X_WO
   std::vector<RunSample> samples;
+  std::vector<mission::PlannedDetour> detours;  ///< every detour the loop planned (frame O)
 };
 
 struct RunOptions {
