@@ -145,7 +145,7 @@ void BM_AvoidanceDecision(benchmark::State& state) {
     const auto& open = schmitt.update(free, t.high_m, t.low_m);
     benchmark::DoNotOptimize(chooseDirection(openSectors(open), o.poh.sectors, 0.0, 0.0, {}));
     const double s_robot = path.project({0.0, 0.0}, -1.0).at.s_m;
-    const Blockage b = corridorBlockage(path, s_robot, occupied, 0.05, o);
+    const Blockage b = corridorBlockage(path, s_robot, occupied, o);
     const auto detours = planDetours(path, X_OB, b, free, open, std::nullopt, o);
     if (!b.blocked || detours.empty()) {
       state.SkipWithError(b.blocked ? "no detour" : "not blocked");

@@ -17,6 +17,7 @@
 #include "mmh/common/error.hpp"
 #include "mmh/common/io.hpp"
 #include "mmh/mission/robot_config.hpp"
+#include "mmh/navigation/avoidance.hpp"
 #include "mmh/navigation/polar_histogram.hpp"
 #include "mmh/sim/campaign.hpp"
 #include "mmh/sim/run.hpp"
@@ -370,10 +371,7 @@ int mapPohCommand(const MapArgs& a) {
   }
   const std::vector<double> free_B =
       mmh::navigation::polarFreeDistance(cells_B, s.resolution_m, o.poh);
-  const auto th = mmh::navigation::schmittThresholds(
-      nav.tracking.steering.v_max_mps, o.decel_mps2,
-      o.tau_margin_m + std::max(0.0, robot.base.frontEdgeX() - o.poh.robot_radius_m),
-      o.noise_band_m);
+  const auto th = mmh::navigation::avoidanceThresholds(o, nav.tracking.steering.v_max_mps);
   mmh::navigation::SchmittHistogram schmitt;
   const auto& open = schmitt.update(free_B, th.high_m, th.low_m);
   const auto chosen = mmh::navigation::chooseDirection(

@@ -36,10 +36,7 @@ void checkGaze(const RobotConfig& c, const RobotFiles& files) {
 }
 
 navigation::RobotShape robotShapeOf(const drivers::BaseConfig& base) {
-  const double x0 = base.footprint_center_x_m - 0.5 * base.length_m;
-  const double x1 = base.footprint_center_x_m + 0.5 * base.length_m;
-  return {base.frontEdgeX(), std::hypot(std::max(std::abs(x0), std::abs(x1)), 0.5 * base.width_m),
-          0.5 * base.width_m};
+  return {base.frontEdgeX(), 0.5 * base.width_m};
 }
 
 mapping::Footprint footprintOf(const drivers::BaseConfig& base) {

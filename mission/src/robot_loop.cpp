@@ -280,12 +280,8 @@ void RobotLoop::avoid(double t_s, const Pose2& X_OB, navigation::TrackCommand* c
   const Pose2 X_BO = X_OB.inverse();
   for (const auto& c : cells_O) cells_B.push_back(X_BO.apply(c));
   const std::vector<double> free_B = navigation::polarFreeDistance(cells_B, res, o.poh);
-  // tau: the stopping distance at the speed limit plus the margin, measured from the front edge
-  // (the swept disc touches an obstacle front_edge - radius later than the front edge does).
-  const auto th = navigation::schmittThresholds(
-      config_.navigation.tracking.steering.v_max_mps, o.decel_mps2,
-      o.tau_margin_m + std::max(0.0, config_.base.frontEdgeX() - o.poh.robot_radius_m),
-      o.noise_band_m);
+  const auto th =
+      navigation::avoidanceThresholds(o, config_.navigation.tracking.steering.v_max_mps);
   schmitt_.update(free_B, th.high_m, th.low_m);
   single_.update(free_B, th.tau_m, th.tau_m);  // the paper's single threshold, for comparison
   tau_high_m_ = th.high_m;
@@ -336,7 +332,7 @@ void RobotLoop::avoid(double t_s, const Pose2& X_OB, navigation::TrackCommand* c
   // neighbour take the robot off its path (an isolated speck of the floor's texture under noise).
   const auto confirmed_O = map_.occupiedCells(p_OB, o.poh.window_m + o.poh.robot_radius_m, 1.5);
   const navigation::Blockage block = navigation::corridorBlockage(
-      path, s_robot, navigation::clusteredCells(confirmed_O, res), res, o, s_end);
+      path, s_robot, navigation::clusteredCells(confirmed_O, res), o, s_end);
   const navigation::PathTrackerOptions& to = config_.navigation.tracking;
   if (detour_) {
     navigation::followCurve(detour_->curve, X_OB, &detour_s_, to);  // where on it the robot is
@@ -350,25 +346,17 @@ void RobotLoop::avoid(double t_s, const Pose2& X_OB, navigation::TrackCommand* c
     } else if (++avoid_cycles_ % 10 == 0) {
       // The map grows as the robot drives: the rest of the detour is checked again, and replanned
       // from here when the footprint would now come within half the safety distance.
-      const auto poses =
-          detour_->curve.poses(detour_s_, detour_->s_rejoin_m, 0.5 * res, deg2rad(2.0));
-      const auto check =
-          map_.checkFootprint(poses, footprintOf(config_.base), 0.5 * o.poh.safety_m, false);
-      if (check.collision || check.first_too_close >= 0) {
+      if (!curveClear(detour_->curve, detour_s_, detour_->s_rejoin_m, 0.5 * o.poh.safety_m)) {
         detour_.reset();  // replanned below
       } else if (!block.blocked) {
         // Past the obstacle (the path's corridor is clear): back onto the path the shortest safe
         // way, if that is shorter than the rest of the detour (the path may have been refitted
         // since the detour was planned, e.g. in a turn whose marks the obstacle hid).
         const auto back = navigation::returnToPath(path, X_OB, s_robot, o);
-        if (back && back->s_rejoin_m - back->s_start_m < detour_->s_rejoin_m - detour_s_ - 0.05) {
-          const auto bp =
-              back->curve.poses(back->s_start_m, back->s_rejoin_m, 0.5 * res, deg2rad(2.0));
-          const auto bc = map_.checkFootprint(bp, footprintOf(config_.base), o.poh.safety_m, false);
-          if (!bc.collision && bc.first_too_close < 0) {
-            detour_ = *back;
-            detour_s_ = back->s_start_m;
-          }
+        if (back && back->s_rejoin_m - back->s_start_m < detour_->s_rejoin_m - detour_s_ - 0.05 &&
+            curveClear(back->curve, back->s_start_m, back->s_rejoin_m, o.poh.safety_m)) {
+          detour_ = *back;
+          detour_s_ = back->s_start_m;
         }
       }
     }
@@ -390,7 +378,7 @@ void RobotLoop::avoid(double t_s, const Pose2& X_OB, navigation::TrackCommand* c
                             : 1e9)
               : s_end;
   const navigation::Blockage ahead =
-      navigation::corridorBlockage(driven, s_driven, confirmed_O, res, o, s_end_driven);
+      navigation::corridorBlockage(driven, s_driven, confirmed_O, o, s_end_driven);
   const double free_ahead =
       ahead.blocked
           ? std::max(0.0, ahead.s_first_m - s_driven - config_.base.frontEdgeX() - 0.5 * res)
@@ -424,17 +412,21 @@ void RobotLoop::avoid(double t_s, const Pose2& X_OB, navigation::TrackCommand* c
   }
 }
 
+bool RobotLoop::curveClear(const navigation::PathCurve& curve, double s0_m, double s1_m,
+                           double safety_m) const {
+  // Poses half a cell and 2 deg apart at most: the footprint cannot pass a cell between them.
+  const auto poses = curve.poses(s0_m, s1_m, 0.5 * config_.map.resolution_m, deg2rad(2.0));
+  const auto check = map_.checkFootprint(poses, footprintOf(config_.base), safety_m, false);
+  return !check.collision && check.first_too_close < 0;
+}
+
 bool RobotLoop::planDetour(double t_s, const Pose2& X_OB, const navigation::Blockage& block,
                            const std::vector<double>& free_B) {
   const navigation::AvoidanceOptions& o = config_.navigation.avoidance;
-  const double res = config_.map.resolution_m;
   const auto candidates = navigation::planDetours(avoid_path_, X_OB, block, free_B, schmitt_.open(),
                                                   last_direction_B_, o);
   for (const navigation::Detour& d : candidates) {
-    // Poses half a cell and 2 deg apart at most: the footprint cannot pass a cell between them.
-    const auto poses = d.curve.poses(d.s_start_m, d.s_rejoin_m, 0.5 * res, deg2rad(2.0));
-    const auto check = map_.checkFootprint(poses, footprintOf(config_.base), o.poh.safety_m, false);
-    if (check.collision || check.first_too_close >= 0) continue;
+    if (!curveClear(d.curve, d.s_start_m, d.s_rejoin_m, o.poh.safety_m)) continue;
     detour_ = d;
     detour_s_ = d.s_start_m;
     last_direction_B_ = d.direction_B_rad;

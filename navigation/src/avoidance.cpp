@@ -14,15 +14,16 @@ std::string AvoidanceOptions::validate() const {
   return {};
 }
 
-AvoidanceOptions loadAvoidanceOptions(const ConfigNode& node, double robot_radius_m,
-                                      double robot_half_width_m) {
+AvoidanceOptions loadAvoidanceOptions(const ConfigNode& node, double robot_half_width_m,
+                                      double front_edge_x_m) {
   AvoidanceOptions o;
   o.enabled = node.boolean("enabled");
   o.poh.sectors = node.integer("sectors", 8, 720);
   o.poh.window_m = node.number("window_m", 0.5, 20.0);
   o.poh.safety_m = node.number("safety_m", 0.0, 1.0);
-  o.poh.robot_radius_m = robot_radius_m;
+  o.poh.robot_radius_m = robot_half_width_m;
   o.robot_half_width_m = robot_half_width_m;
+  o.front_edge_x_m = front_edge_x_m;
   o.corridor_margin_m = node.number("corridor_margin_m", 0.0, 1.0);
   o.corridor_half_width_m = robot_half_width_m + o.corridor_margin_m;
   o.look_ahead_m = node.number("look_ahead_m", 0.1, 10.0);
@@ -44,15 +45,20 @@ AvoidanceOptions loadAvoidanceOptions(const ConfigNode& node, double robot_radiu
   return o;
 }
 
+SchmittThresholds avoidanceThresholds(const AvoidanceOptions& o, double v_max_mps) {
+  return schmittThresholds(v_max_mps, o.decel_mps2,
+                           o.tau_margin_m + std::max(0.0, o.front_edge_x_m - o.poh.robot_radius_m),
+                           o.noise_band_m);
+}
+
 Blockage corridorBlockage(const PathCurve& path, double s_robot_m,
-                          const std::vector<Eigen::Vector2d>& cells_O, double cell_m,
-                          const AvoidanceOptions& o, double s_end_m) {
+                          const std::vector<Eigen::Vector2d>& cells_O, const AvoidanceOptions& o,
+                          double s_end_m) {
   Blockage b;
   if (path.empty()) return b;
   // A cell blocks when its centre is in the corridor: the obstacle's surface lies somewhere in
   // the cell, and the feet it was mapped from err by a few cm towards the camera.
   const double half = o.corridor_half_width_m;
-  (void)cell_m;
   b.s_robot_m = s_robot_m;
   double nearest = 1e9;
   std::vector<CurveProjection> near;

@@ -48,16 +48,16 @@ TEST(CorridorBlockage, ACellInTheRobotsLaneBlocksOneBesideItDoesNot) {
   const AvoidanceOptions o = options();
   const double s0 = path.project({1.0, 0.0}).at.s_m;  // the robot at x = 1
   // 0.31 m beside the centreline: within half the width (0.30) + the margin (0.02).
-  const Blockage in = corridorBlockage(path, s0, {{2.0, 0.31}}, 0.05, o);
+  const Blockage in = corridorBlockage(path, s0, {{2.0, 0.31}}, o);
   EXPECT_TRUE(in.blocked);
   EXPECT_NEAR(in.s_first_m - s0, 1.0, 0.01);
   EXPECT_NEAR(in.d_min_m, 0.31, 1e-3);
   // 0.34 m beside: the robot passes it (the paper's second chair).
-  EXPECT_FALSE(corridorBlockage(path, s0, {{2.0, -0.34}}, 0.05, o).blocked);
+  EXPECT_FALSE(corridorBlockage(path, s0, {{2.0, -0.34}}, o).blocked);
   // Beyond the look-ahead, behind the robot, or past the goal's stop point: no blockage.
-  EXPECT_FALSE(corridorBlockage(path, s0, {{2.7, 0.0}}, 0.05, o).blocked);
-  EXPECT_FALSE(corridorBlockage(path, s0, {{0.8, 0.0}}, 0.05, o).blocked);
-  EXPECT_FALSE(corridorBlockage(path, s0, {{2.0, 0.0}}, 0.05, o, s0 + 0.8).blocked);
+  EXPECT_FALSE(corridorBlockage(path, s0, {{2.7, 0.0}}, o).blocked);
+  EXPECT_FALSE(corridorBlockage(path, s0, {{0.8, 0.0}}, o).blocked);
+  EXPECT_FALSE(corridorBlockage(path, s0, {{2.0, 0.0}}, o, s0 + 0.8).blocked);
 }
 
 TEST(Detours, LeaveAlongTheHeadingPassAtTheClearanceAndRejoinAlongThePath) {
@@ -66,7 +66,7 @@ TEST(Detours, LeaveAlongTheHeadingPassAtTheClearanceAndRejoinAlongThePath) {
   const Pose2 X_OB{1.0, 0.0, 0.0};
   const auto cells_O = block(2.4, 2.8, -0.15, 0.25);  // a box on the path, more of it left
   const double s0 = path.project({1.0, 0.0}).at.s_m;
-  const Blockage b = corridorBlockage(path, s0, cells_O, 0.05, o);
+  const Blockage b = corridorBlockage(path, s0, cells_O, o);
   ASSERT_TRUE(b.blocked);
   EXPECT_NEAR(b.d_min_m, -0.125, 1e-6);
   EXPECT_NEAR(b.d_max_m, 0.225, 1e-6);
@@ -103,7 +103,7 @@ TEST(Detours, AnObstacleWiderThanTheAisleLeavesNoDetour) {
   const PathCurve path = straightPath();
   const AvoidanceOptions o = options();
   const auto cells_O = block(2.4, 2.6, -1.5, 1.5);  // a wall: every detour leaves > 1.2 m
-  const Blockage b = corridorBlockage(path, path.project({1.0, 0.0}).at.s_m, cells_O, 0.05, o);
+  const Blockage b = corridorBlockage(path, path.project({1.0, 0.0}).at.s_m, cells_O, o);
   ASSERT_TRUE(b.blocked);
   std::vector<uint8_t> open(72, 1);  // even with every sector called open
   const std::vector<double> free_B(72, 3.0);

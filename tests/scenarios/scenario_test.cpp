@@ -11,6 +11,7 @@
 #include <random>
 #include <set>
 
+#include "mmh/navigation/avoidance.hpp"
 #include "mmh/navigation/polar_histogram.hpp"
 #include "mmh/sim/run.hpp"
 
@@ -178,10 +179,8 @@ TEST(ObstacleScenarios, OnTheNarrowOpeningOneThresholdFlapsAndTheSchmittTriggerD
                        (static_cast<double>(k.second) + 0.5) * 0.05});
   }
   const navigation::AvoidanceOptions& o = sc.robot.navigation.avoidance;
-  const double front = sc.robot.base.frontEdgeX();
   const auto th =
-      navigation::schmittThresholds(sc.robot.navigation.tracking.steering.v_max_mps, o.decel_mps2,
-                                    o.tau_margin_m + front - o.poh.robot_radius_m, o.noise_band_m);
+      navigation::avoidanceThresholds(o, sc.robot.navigation.tracking.steering.v_max_mps);
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0.0, 0.02);
   navigation::SchmittHistogram schmitt, single;

@@ -109,6 +109,9 @@ class RobotLoop {
   void look(double t_s);
   /// The vision VFH on top of path following: may replace the command by a detour's or a stop.
   void avoid(double t_s, const Pose2& X_OB, navigation::TrackCommand* cmd, bool goal_known);
+  /// The footprint along [s0, s1] of `curve` is free of the map and safety_m from it (FCL).
+  bool curveClear(const navigation::PathCurve& curve, double s0_m, double s1_m,
+                  double safety_m) const;
   bool planDetour(double t_s, const Pose2& X_OB, const navigation::Blockage& block,
                   const std::vector<double>& free_B);
 

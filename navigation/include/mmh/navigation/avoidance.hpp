@@ -19,6 +19,7 @@ struct AvoidanceOptions {
   PolarHistogramOptions poh;         ///< robot_radius_m: the footprint's, set at load
   double look_ahead_m = 1.6;         ///< the path's corridor is checked this far ahead
   double robot_half_width_m = 0.30;  ///< the footprint's, set at load
+  double front_edge_x_m = 0.40;      ///< B to the footprint's front edge, set at load
   /// The path is blocked where a mapped obstacle cell's centre lies within the robot's half width
   /// plus this margin of it. Smaller than the POH's safety: mapped feet err a few cm towards the
   /// camera (contact shadows), and an obstacle the robot passes with clearance to spare must not
@@ -50,8 +51,14 @@ struct AvoidanceOptions {
 };
 
 /// Reads the `avoidance` section; the robot's radius and half width come from its footprint.
-AvoidanceOptions loadAvoidanceOptions(const ConfigNode& node, double robot_radius_m,
-                                      double robot_half_width_m);
+/// The POH's disc is the robot's half width (its lane along a sector).
+AvoidanceOptions loadAvoidanceOptions(const ConfigNode& node, double robot_half_width_m,
+                                      double front_edge_x_m);
+
+/// Eq. (8)'s thresholds at the speed limit: tau is the stopping distance plus tau_margin_m,
+/// counted from the front edge (the swept disc touches an obstacle front_edge - radius later than
+/// the front edge does), tau_high / tau_low are tau +- half the noise band.
+SchmittThresholds avoidanceThresholds(const AvoidanceOptions& o, double v_max_mps);
 
 /// The stretch of the path ahead whose corridor holds an obstacle cell.
 struct Blockage {
@@ -69,8 +76,8 @@ struct Blockage {
 /// `s_end_m` ends the stretch earlier (the goal's stop point: the station beyond it is no
 /// obstacle).
 Blockage corridorBlockage(const PathCurve& path, double s_robot_m,
-                          const std::vector<Eigen::Vector2d>& cells_O, double cell_m,
-                          const AvoidanceOptions& o, double s_end_m = 1e9);
+                          const std::vector<Eigen::Vector2d>& cells_O, const AvoidanceOptions& o,
+                          double s_end_m = 1e9);
 
 /// A planned detour: a smooth curve in O from the robot's pose (its heading as tangent), out to the
 /// side the chosen open direction points to, past the obstacle parallel to the path (at the

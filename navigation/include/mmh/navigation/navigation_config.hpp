@@ -34,7 +34,7 @@ struct NavigationConfig {
 /// What navigation needs of the robot's footprint (B to its front edge, its circumscribed radius
 /// about B, half its width).
 struct RobotShape {
-  double front_edge_x_m = 0.40, radius_m = 0.50, half_width_m = 0.30;
+  double front_edge_x_m = 0.40, half_width_m = 0.30;
 };
 
 /// Reads a navigation file; `front_edge_x_m` is the robot's (B to the footprint's front edge).
