@@ -55,3 +55,28 @@ avoidance:
   obstacle_depth_m: 0.4    # an obstacle seen only by its front face is taken to be this deep
   stop_margin_m: 0.10      # the speed lets the robot stop this short of contact
   blocked_after_s: 3.0     # stopped with no open detour this long: the mission ends `blocked`
+# Positioning and docking at the station (§III.E, Fig. 9), when the task says `dock: true`: the
+# lateral check at the stop behind the positioning mark (retry: back up, come again), the camera
+# turned to look straight down at the docking mark, its mounting error measured (the mark from the
+# pose and from the pose turned half a turn about the optical axis, then a straight move), then the
+# angle (turn in place), then the longitudinal position (straight), each measured again.
+docking:
+  settle_s: 0.3                     # base and arm at rest this long before a frame is measured
+  frames: 3                         # measurements averaged per look
+  lateral_check_tolerance_m: 0.02   # on the positioning mark (ring and strip), driving view
+  lateral_tolerance_m: 0.006        # on the docking mark, look-down view
+  max_retries: 2                    # back-ups before dock_failed (the paper: one)
+  back_up_m: 1.0                    # behind the docking location, along the station's axis
+  approach_speed_mps: 0.10          # backing up and coming again
+  decel_mps2: 0.10
+  look_down_height_m: 1.40          # camera above the docking mark (the paper: 140 cm)
+  look_down_zoom: 4.0               # the mark fills most of the view
+  calibration_move_m: 0.10          # the straight move that measures the camera's twist
+  yaw_tolerance_deg: 0.08
+  longitudinal_tolerance_m: 0.001
+  turn_rate_max_deg_s: 5.0
+  turn_accel_deg_s2: 20.0
+  align_speed_mps: 0.03
+  align_accel_mps2: 0.05
+  max_alignments: 10                # angle and longitudinal moves in all, before dock_failed
+  mark_timeout_s: 5.0               # no usable measurement for this long: dock_failed

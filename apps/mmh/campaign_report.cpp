@@ -85,6 +85,19 @@ nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats,
          {"navigation_file", s.navigation},
          {"abs_stop_error_m",
           {{"p50", s.stop_error_p50_m}, {"p95", s.stop_error_p95_m}, {"max", s.stop_error_max_m}}},
+         {"dock",
+          {{"runs", s.dock_runs},
+           {"docked", s.docked},
+           {"retries", s.dock_retries},
+           {"runs_with_retry", s.dock_runs_with_retry},
+           {"abs_longitudinal_error_m",
+            {{"p50", s.dock_long_p50_m}, {"p95", s.dock_long_p95_m}, {"max", s.dock_long_max_m}}},
+           {"abs_lateral_error_m",
+            {{"p50", s.dock_lat_p50_m}, {"p95", s.dock_lat_p95_m}, {"max", s.dock_lat_max_m}}},
+           {"abs_yaw_error_deg",
+            {{"p50", s.dock_yaw_p50_deg},
+             {"p95", s.dock_yaw_p95_deg},
+             {"max", s.dock_yaw_max_deg}}}}},
          {"sim_time_s", {{"p50", s.sim_time_p50_s}}},
          {"wall_time_s", s.wall_time_s},
          {"failed_runs", f}});
@@ -122,6 +135,25 @@ std::string campaignMarkdown(const std::vector<sim::ScenarioStats>& stats,
        << fmt("%.1f", 1e3 * s.stop_error_p50_m) << " / " << fmt("%.1f", 1e3 * s.stop_error_p95_m)
        << " / " << fmt("%.1f mm", 1e3 * s.stop_error_max_m) << " | "
        << fmt("%.1f s", s.sim_time_p50_s) << " | " << fmt("%.0f s", s.wall_time_s) << " |\n";
+  }
+  bool docking = false;
+  for (const auto& s : stats) docking = docking || s.dock_runs > 0;
+  if (docking) {
+    os << "\nDocking, against the designated pose (ground truth), over the docked runs:\n\n"
+       << "| scenario | docked | runs with a back-up (back-ups) | |longitudinal| p50 / p95 / max | "
+          "|lateral| p50 / p95 / max | |yaw| p50 / p95 / max |\n"
+       << "|---|---|---|---|---|---|\n";
+    for (const auto& s : stats) {
+      if (s.dock_runs == 0) continue;
+      os << "| " << s.name << " | " << s.docked << "/" << s.dock_runs << " | "
+         << s.dock_runs_with_retry << " (" << s.dock_retries << ") | "
+         << fmt("%.2f", 1e3 * s.dock_long_p50_m) << " / " << fmt("%.2f", 1e3 * s.dock_long_p95_m)
+         << " / " << fmt("%.2f mm", 1e3 * s.dock_long_max_m) << " | "
+         << fmt("%.2f", 1e3 * s.dock_lat_p50_m) << " / " << fmt("%.2f", 1e3 * s.dock_lat_p95_m)
+         << " / " << fmt("%.2f mm", 1e3 * s.dock_lat_max_m) << " | "
+         << fmt("%.3f", s.dock_yaw_p50_deg) << " / " << fmt("%.3f", s.dock_yaw_p95_deg) << " / "
+         << fmt("%.3f deg", s.dock_yaw_max_deg) << " |\n";
+    }
   }
   bool any = false;
   for (const auto& s : stats) {

@@ -81,6 +81,38 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
   j["obstacles"] = {{"on_path", m.obstacles_on_path},
                     {"detours", detours},
                     {"max_lateral_error_past_m", m.max_lateral_error_past_obstacles_m}};
+  if (sc.task.dock) {
+    const sim::DockResult& d = r.dock;
+    nlohmann::json stages = nlohmann::json::array();
+    for (const auto& e : d.events) {
+      stages.push_back(
+          {{"t_s", e.t_s}, {"stage", navigation::toString(e.stage)}, {"cause", e.cause}});
+    }
+    // Time spent in each stage, in order of first entry.
+    nlohmann::json times = nlohmann::json::object();
+    for (std::size_t i = 0; i < d.events.size(); ++i) {
+      const double end = i + 1 < d.events.size() ? d.events[i + 1].t_s : r.sim_time_s;
+      const std::string name = navigation::toString(d.events[i].stage);
+      times[name] = times.value(name, 0.0) + (end - d.events[i].t_s);
+    }
+    j["dock"] = {{"attempted", d.attempted},
+                 {"success", d.success},
+                 {"retries", d.retries},
+                 {"longitudinal_error_m", d.longitudinal_error_m},
+                 {"lateral_error_m", d.lateral_error_m},
+                 {"yaw_error_deg", d.yaw_error_deg},
+                 {"failure", d.failure},
+                 {"stage_times_s", times},
+                 {"stages", stages},
+                 {"camera_error_measured",
+                  {{"tilt_shift_m", {d.tilt_shift_B_m.x(), d.tilt_shift_B_m.y()}},
+                   {"twist_deg", d.twist_deg}}}};
+    if (d.measured) {
+      j["dock"]["measured_dock_pose_B"] = {{"x_m", d.measured_X_BD.x},
+                                           {"y_m", d.measured_X_BD.y},
+                                           {"yaw_deg", rad2deg(d.measured_X_BD.yaw)}};
+    }
+  }
   j["rings_seen"] = ringsJson(r);
   j["mode_switches"] = modeSwitchesJson(r);
   j["map"] = {{"frame_id", sc.robot.map.frame_id},

@@ -1,7 +1,12 @@
 #include "mmh/drivers/arm.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <kdl/chain.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainiksolverpos_lma.hpp>
+#include <kdl/chainiksolverpos_nr_jl.hpp>
+#include <kdl/chainiksolvervel_pinv.hpp>
 #include <stdexcept>
 #include <string>
 
@@ -116,6 +121,51 @@ Eigen::Isometry3d ArmModel::forward(const Eigen::VectorXd& q) const {
   KDL::Frame f;
   fk.JntToCart(jq, f);
   return fromKdl(f);
+}
+
+std::optional<Eigen::VectorXd> ArmModel::inverse(const Eigen::Isometry3d& X_BE,
+                                                 const Eigen::VectorXd& q_seed) const {
+  checkSize(q_seed, "ArmModel::inverse");
+  const KDL::Chain& chain = chain_->chain;
+  const unsigned n = chain.getNrOfJoints();
+  KDL::JntArray lo(n), hi(n), seed(n), out(n);
+  for (unsigned i = 0; i < n; ++i) {
+    lo(i) = lower_[i];
+    hi(i) = upper_[i];
+    seed(i) = std::clamp(q_seed[i], lower_[i], upper_[i]);
+  }
+  const KDL::Frame target = toKdl(X_BE);
+  const auto accept = [&](const KDL::JntArray& q) -> std::optional<Eigen::VectorXd> {
+    Eigen::VectorXd v(n);
+    for (unsigned i = 0; i < n; ++i) {
+      // Revolute joints: the solution modulo a turn that lies within the limits, nearest the seed.
+      double a = q(i);
+      while (a - seed(i) > kPi && a - 2 * kPi >= lower_[i] - 1e-9) a -= 2 * kPi;
+      while (seed(i) - a > kPi && a + 2 * kPi <= upper_[i] + 1e-9) a += 2 * kPi;
+      if (a < lower_[i] - 1e-9 || a > upper_[i] + 1e-9) return std::nullopt;
+      v[i] = a;
+    }
+    const Eigen::Isometry3d X = forward(v);
+    const double dp = (X.translation() - X_BE.translation()).norm();
+    const double da = Eigen::AngleAxisd(X.linear().transpose() * X_BE.linear()).angle();
+    if (dp > 1e-4 || da > deg2rad(0.01)) return std::nullopt;
+    return v;
+  };
+  KDL::ChainFkSolverPos_recursive fk(chain);
+  KDL::ChainIkSolverVel_pinv vel(chain);
+  KDL::ChainIkSolverPos_NR_JL nr(chain, lo, hi, fk, vel, 500, 1e-9);
+  if (nr.CartToJnt(seed, target, out) >= 0) {
+    if (auto v = accept(out)) return v;
+  }
+  KDL::ChainIkSolverPos_LMA lma(chain, 1e-9, 1000);
+  KDL::JntArray middle(n);
+  for (unsigned i = 0; i < n; ++i) middle(i) = 0.5 * (lo(i) + hi(i));
+  for (const KDL::JntArray* start : {&seed, &middle}) {
+    if (lma.CartToJnt(*start, target, out) >= 0) {
+      if (auto v = accept(out)) return v;
+    }
+  }
+  return std::nullopt;
 }
 
 Eigen::VectorXd ArmModel::namedPose(const std::string& name) const {

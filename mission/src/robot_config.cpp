@@ -60,7 +60,42 @@ std::string validateTask(const Task& task, const RobotConfig& config) {
     return "no station '" + task.goal_station + "' in the site (stations: " + names + ")";
   }
   if (!config.arm.hasNamedPose(task.arm_pose)) return "no named arm pose '" + task.arm_pose + "'";
+  if (task.dock && !lookDownPoses(config)) {
+    return "dock: the arm cannot put the camera " +
+           std::to_string(config.navigation.docking.look_down_height_m) +
+           " m above the docking mark looking down (navigation docking.look_down_height_m, site "
+           "docking.mark_xy_m)";
+  }
   return {};
+}
+
+std::optional<LookDownPoses> lookDownPoses(const RobotConfig& config) {
+  const drivers::ArmModel& arm = config.arm;
+  const Eigen::Vector2d& p = config.site.docking.p_BD;
+  Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();
+  X_BC.translation() = Eigen::Vector3d(p.x(), p.y(), config.navigation.docking.look_down_height_m);
+  // Optical axis down, image x along x_B (so image y along -y_B).
+  X_BC.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  // Seeded from the driving pose with the first joint turned towards the mark.
+  Eigen::VectorXd seed =
+      arm.hasNamedPose("navigate") ? arm.namedPose("navigate") : Eigen::VectorXd::Zero(arm.dof());
+  const Eigen::Vector3d p_arm = arm.forward(Eigen::VectorXd::Zero(arm.dof())).translation();
+  seed[0] = std::atan2(p.y() - p_arm.y(), p.x() - p_arm.x());
+  const auto q = arm.cameraInverse(X_BC, seed);
+  if (!q) return std::nullopt;
+  // Half a turn about the optical axis (for this arm's mount: the last joint).
+  Eigen::Isometry3d X_BC_reversed = X_BC;
+  X_BC_reversed.linear() = X_BC.linear() * Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitZ());
+  Eigen::VectorXd seed_reversed = *q;
+  const int last = arm.dof() - 1;
+  seed_reversed[last] += (*q)[last] + kPi <= arm.upper()[last] ? kPi : -kPi;
+  const auto q_reversed = arm.cameraInverse(X_BC_reversed, seed_reversed);
+  if (!q_reversed) return std::nullopt;
+  LookDownPoses out;
+  out.q = *q;
+  out.q_reversed = *q_reversed;
+  out.X_BC = arm.cameraPose(*q);
+  return out;
 }
 
 }  // namespace mmh::mission

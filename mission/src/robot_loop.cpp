@@ -60,6 +60,15 @@ std::optional<Eigen::VectorXd> JointHistory::rateAt(double t_s) const {
 }
 
 namespace {
+perception::DockingMarkOptions dockingMarkOptions(const RobotConfig& c) {
+  perception::DockingMarkOptions o;
+  o.band = c.perception.landmarks.band;
+  o.morph_kernel_px = c.perception.landmarks.morph_kernel_px;
+  o.length_m = c.site.docking.mark_length_m;
+  o.width_m = c.site.docking.mark_width_m;
+  return o;
+}
+
 /// The task, after validateTask: members built from it may rely on it.
 const Task& checkedTask(const Task& task, const RobotConfig& config) {
   if (const std::string e = validateTask(task, config); !e.empty()) {
@@ -80,8 +89,13 @@ RobotLoop::RobotLoop(const RobotConfig& config, const Task& task, drivers::Camer
       obstacles_(config.perception.obstacles),
       map_(config.map),
       tracker_(config.navigation.tracking),
-      approach_(config.navigation.approach, config.site, task_.goal_station) {
+      approach_(config.navigation.approach, config.site, task_.goal_station),
+      dock_detector_(dockingMarkOptions(config)) {
   q_drive_ = config_.arm.namedPose(task_.arm_pose);
+  if (task_.dock) {
+    look_down_ = lookDownPoses(config_);  // validateTask checked that it exists
+    look_down_zoom_ = config_.navigation.docking.look_down_zoom;
+  }
   config_.arm.checkSize(arm_.joints(), "RobotLoop: the arm driver's joints");
   if (config_.navigation.gaze.enabled) {
     gaze_.emplace(config_.arm, q_drive_, config_.base, config_.navigation.gaze);
@@ -154,6 +168,10 @@ void RobotLoop::perceive(const Pose2& X_OB) {
   const auto& k = camera_.intrinsics();
   if (frame_.bgr.cols != k.width || frame_.bgr.rows != k.height) return;
   const perception::GroundProjector& projector = projectorFor(*q_exposure);
+  if (docking_ && arm_request_ != navigation::ArmRequest::kDrive) {
+    perceiveDockingMark(projector);
+    return;
+  }
   landmarks_ = detector_.detect(frame_.bgr, projector);
   report_.frame_trusted = true;
   // Obstacles: every pixel that is neither floor nor mark; each column's foot and the free floor
@@ -184,6 +202,96 @@ void RobotLoop::perceive(const Pose2& X_OB) {
   map_.insertFloorRays(rays_);
 }
 
+void RobotLoop::perceiveDockingMark(const perception::GroundProjector& projector) {
+  report_.frame_trusted = true;
+  dock_mark_ = dock_detector_.measure(frame_.bgr, projector);
+  dock_mark_fresh_ = dock_mark_.found;
+  report_.dock_mark_seen = dock_mark_.found;
+  if (dock_mark_.found) {
+    dock_frame_ = frame_.bgr.clone();
+  } else if (dock_mark_.touches_border && dock_still_) {
+    // Part of the mark outside the view of the base at rest (not one passing by while it backs
+    // up): zoom out a step (applies from the next frame).
+    look_down_zoom_ = std::max(config_.camera.zoom_min, 0.8 * look_down_zoom_);
+    camera_.setZoom(look_down_zoom_);
+  }
+}
+
+void RobotLoop::dock(const drivers::Odometry& odom) {
+  const double t = odom.stamp_s;
+  navigation::DockInput in;
+  in.t_s = t;
+  in.X_OB = odom.X_OB;
+  in.base_still = std::abs(odom.v_mps) < 1e-4 && std::abs(odom.omega_radps) < 1e-4;
+  dock_still_ = in.base_still && !arm_.moving();
+  in.arm_ready = arm_request_sent_ && !arm_.moving();
+  in.p_B_nadir = look_down_->X_BC.translation().head<2>();
+  if (docking_->stage() == navigation::DockStage::kCheck && arm_request_sent_ &&
+      arm_request_ == navigation::ArmRequest::kDrive && !tracker_.curve().empty()) {
+    // The positioning mark in this frame: the ring freshly seen, the strip's axis remembered (the
+    // curve's direction at its end through the ring is the chord from the positioning strip).
+    for (const auto& lm : landmarks_) {
+      if (lm.type != perception::LandmarkType::kRing || lm.p_BK.x() <= 0.0) continue;
+      const navigation::Station* s = config_.site.identify(lm.outer_radius_m);
+      if (!s || s->name != task_.goal_station) continue;
+      const Eigen::Vector2d p_OK = odom.X_OB.apply(lm.p_BK);
+      const double yaw = tracker_.curve().at(tracker_.curve().lastKnotS()).theta_rad;
+      const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw));
+      const Eigen::Vector2d p_OD = p_OK - config_.site.docking.ring_ahead_m * u;
+      in.X_OD_check = Pose2{p_OD.x(), p_OD.y(), yaw};
+    }
+  }
+  if (dock_mark_fresh_) {
+    in.mark = navigation::MarkSighting{dock_mark_.p_BD, dock_mark_.yaw_B_rad};
+    dock_mark_fresh_ = false;
+  }
+  const std::size_t events = docking_->events().size();
+  const navigation::DockCommand cmd = docking_->update(in);
+  if (cmd.arm != arm_request_ || !arm_request_sent_) {
+    arm_request_ = cmd.arm;
+    arm_request_sent_ = true;
+    switch (cmd.arm) {
+      case navigation::ArmRequest::kDrive:
+        arm_.commandJoints(q_drive_);
+        camera_.setZoom(config_.camera.zoom_min);
+        break;
+      case navigation::ArmRequest::kLookDown:
+        arm_.commandJoints(look_down_->q);
+        camera_.setZoom(look_down_zoom_);
+        break;
+      case navigation::ArmRequest::kLookDownReversed:
+        arm_.commandJoints(look_down_->q_reversed);
+        camera_.setZoom(look_down_zoom_);
+        break;
+    }
+  }
+  report_.v_mps = cmd.v_mps;
+  report_.omega_radps = cmd.omega_radps;
+  const navigation::DockStage st = docking_->stage();
+  report_.dock_stage = navigation::toString(st);
+  if (docking_->events().size() > events) {
+    const std::string& cause = docking_->events().back().cause;
+    switch (st) {
+      case navigation::DockStage::kDocked:
+        supervisor_.request(Mode::kDocked, t, cause);
+        break;
+      case navigation::DockStage::kFailed:
+        supervisor_.request(Mode::kDockFailed, t, cause);
+        break;
+      case navigation::DockStage::kCheck:
+      case navigation::DockStage::kBackUp:
+      case navigation::DockStage::kReapproach:
+        supervisor_.request(
+            arm_request_ == navigation::ArmRequest::kDrive ? Mode::kPosition : Mode::kDock, t,
+            cause);
+        break;
+      default:
+        supervisor_.request(Mode::kDock, t, cause);
+        break;
+    }
+  }
+}
+
 void RobotLoop::decide(const drivers::Odometry& odom, bool camera_ok) {
   const double t = odom.stamp_s;
   const Pose2& X_OB = odom.X_OB;
@@ -204,6 +312,10 @@ void RobotLoop::decide(const drivers::Odometry& odom, bool camera_ok) {
   }
   if (supervisor_.mode() == Mode::kCameraStall) {
     supervisor_.request(resume_mode_, t, "camera frames again");
+  }
+  if (docking_) {
+    dock(odom);
+    return;
   }
   std::vector<navigation::MarkObservation> obs;
   for (const auto& lm : landmarks_) obs.push_back(toObservation(lm));
@@ -230,6 +342,14 @@ void RobotLoop::decide(const drivers::Odometry& odom, bool camera_ok) {
     return;
   }
   if (appr.arrived) {
+    if (task_.dock) {
+      docking_.emplace(config_.navigation.docking, config_.site.docking,
+                       config_.navigation.tracking.steering, t);
+      supervisor_.request(Mode::kPosition, t,
+                          "stop point of '" + task_.goal_station + "' reached: positioning");
+      report_.v_mps = report_.omega_radps = 0.0;
+      return;
+    }
     supervisor_.request(Mode::kArrived, t, "stop point of '" + task_.goal_station + "' reached");
     return;
   }
@@ -464,14 +584,17 @@ const CycleReport& RobotLoop::cycle() {
   if (report_.frame_ok) perceive(odom0.X_OB);
   const drivers::Odometry odom = base_.odometry();
   if (!finished()) decide(odom, report_.frame_ok);
-  const bool drive = supervisor_.mode() == Mode::kSearch || supervisor_.mode() == Mode::kFollow ||
-                     supervisor_.mode() == Mode::kApproach || supervisor_.mode() == Mode::kAvoid;
+  const Mode m = supervisor_.mode();
+  const bool drive = m == Mode::kSearch || m == Mode::kFollow || m == Mode::kApproach ||
+                     m == Mode::kAvoid || m == Mode::kPosition || m == Mode::kDock;
   if (!drive) report_.v_mps = report_.omega_radps = 0.0;
   base_.command(report_.v_mps, report_.omega_radps);
   report_.t_s = odom.stamp_s;
   report_.mode = supervisor_.mode();
   report_.X_OB = odom.X_OB;
-  if (gaze_ && supervisor_.mode() != Mode::kPrepare && !finished()) look(odom.stamp_s);
+  if (gaze_ && supervisor_.mode() != Mode::kPrepare && !finished() && !docking_) {
+    look(odom.stamp_s);
+  }
   report_.marks_in_view = static_cast<int>(landmarks_.size());
   return report_;
 }

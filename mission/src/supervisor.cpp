@@ -24,12 +24,21 @@ const char* toString(Mode m) {
       return "lost";
     case Mode::kCameraFault:
       return "camera_fault";
+    case Mode::kPosition:
+      return "position";
+    case Mode::kDock:
+      return "dock";
+    case Mode::kDocked:
+      return "docked";
+    case Mode::kDockFailed:
+      return "dock_failed";
   }
   return "?";
 }
 
 bool isTerminal(Mode m) {
-  return m == Mode::kArrived || m == Mode::kLost || m == Mode::kCameraFault || m == Mode::kBlocked;
+  return m == Mode::kArrived || m == Mode::kLost || m == Mode::kCameraFault ||
+         m == Mode::kBlocked || m == Mode::kDocked || m == Mode::kDockFailed;
 }
 
 std::string SupervisorOptions::validate() const {

@@ -30,6 +30,7 @@ NavigationConfig loadNavigationFile(const std::string& path, const RobotShape& r
   c.gaze = loadGazeOptions(root.child("gaze"));
   c.avoidance =
       loadAvoidanceOptions(root.child("avoidance"), robot.half_width_m, robot.front_edge_x_m);
+  c.docking = loadDockingOptions(root.child("docking"));
   if (c.approach.creep_speed_mps > c.tracking.steering.v_max_mps) {
     root.child("station_approach")
         .fail("creep_speed_mps", "must not exceed path_following.v_max_mps");

@@ -52,6 +52,14 @@ Site loadSiteFile(const std::string& path) {
     marks.fail("strip_width_m", "a strip must be longer than it is wide");
   }
   site.ring_inner_ratio = marks.number("ring_inner_ratio", 0.05, 0.95);
+  const ConfigNode dock = root.child("docking");
+  site.docking.ring_ahead_m = dock.number("ring_ahead_m", 0.1, 10.0);
+  const auto d = dock.numbers("mark_xy_m", 2, -3.0, 3.0);
+  site.docking.p_BD = {d[0], d[1]};
+  const auto sz = dock.numbers("mark_size_m", 2, 0.01, 2.0);
+  site.docking.mark_length_m = sz[0];
+  site.docking.mark_width_m = sz[1];
+  if (sz[1] >= sz[0]) dock.fail("mark_size_m", "the mark must be longer than it is wide");
   for (const ConfigNode& n : root.list("stations")) {
     Station s;
     s.name = n.string("name");

@@ -126,10 +126,11 @@ double polygonArea(const std::vector<Eigen::Vector2d>& polygon) {
   return 0.5 * std::abs(a2);
 }
 
-Eigen::Vector2d polygonLengthWidth(const std::vector<Eigen::Vector2d>& polygon) {
+PolygonMoments polygonMoments(const std::vector<Eigen::Vector2d>& polygon) {
+  PolygonMoments m;
   const std::size_t n = polygon.size();
-  if (n < 3) return {0.0, 0.0};
-  // Green's theorem over the edges, about the first vertex (for precision).
+  if (n < 3) return m;
+  // About the first vertex (for precision).
   const Eigen::Vector2d o = polygon[0];
   double a2 = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -142,15 +143,32 @@ Eigen::Vector2d polygonLengthWidth(const std::vector<Eigen::Vector2d>& polygon) 
     syy += (p.y() * p.y() + p.y() * q.y() + q.y() * q.y()) * c;
     sxy += (p.x() * q.y() + 2 * p.x() * p.y() + 2 * q.x() * q.y() + q.x() * p.y()) * c;
   }
-  if (std::abs(a2) < 1e-15) return {0.0, 0.0};
+  if (std::abs(a2) < 1e-15) return m;
   const double A = 0.5 * a2;
   const double cx = sx / (6 * A), cy = sy / (6 * A);
-  const double mxx = sxx / (12 * A) - cx * cx, myy = syy / (12 * A) - cy * cy;
-  const double mxy = sxy / (24 * A) - cx * cy;
+  m.area = std::abs(A);
+  m.centroid = o + Eigen::Vector2d(cx, cy);
+  m.mxx = sxx / (12 * A) - cx * cx;
+  m.myy = syy / (12 * A) - cy * cy;
+  m.mxy = sxy / (24 * A) - cx * cy;
+  return m;
+}
+
+double PolygonMoments::axisAngle() const {
+  double a = 0.5 * std::atan2(2.0 * mxy, mxx - myy);
+  if (a <= -0.5 * 3.14159265358979323846) a += 3.14159265358979323846;
+  return a;
+}
+
+Eigen::Vector2d PolygonMoments::lengthWidth() const {
   const double mean = 0.5 * (mxx + myy);
   const double diff = std::sqrt(std::max(0.0, 0.25 * (mxx - myy) * (mxx - myy) + mxy * mxy));
   return {std::sqrt(12.0 * std::max(0.0, mean + diff)),
           std::sqrt(12.0 * std::max(0.0, mean - diff))};
+}
+
+Eigen::Vector2d polygonLengthWidth(const std::vector<Eigen::Vector2d>& polygon) {
+  return polygonMoments(polygon).lengthWidth();
 }
 
 Eigen::Vector2d polygonCentroid(const std::vector<Eigen::Vector2d>& polygon) {

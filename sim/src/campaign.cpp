@@ -118,6 +118,7 @@ std::vector<ScenarioStats> summarize(const std::vector<CampaignRun>& runs) {
   std::vector<ScenarioStats> out;
   std::map<std::string, std::size_t> index;
   std::map<std::string, std::vector<double>> clearance, rms, lat_max, stop, sim_t, rms1, max1;
+  std::map<std::string, std::vector<double>> dock_long, dock_lat, dock_yaw;
   for (const CampaignRun& run : runs) {
     auto [it, added] = index.emplace(run.scenario, out.size());
     if (added) {
@@ -143,6 +144,17 @@ std::vector<ScenarioStats> summarize(const std::vector<CampaignRun>& runs) {
     rms1[run.scenario].push_back(r.scores.rms_lateral_error_after_1m_m);
     max1[run.scenario].push_back(r.scores.max_lateral_error_after_1m_m);
     s.strips_unseen += r.strips_unseen;
+    if (r.dock.attempted) {
+      ++s.dock_runs;
+      s.dock_retries += r.dock.retries;
+      s.dock_runs_with_retry += r.dock.retries > 0;
+      if (r.dock.success) {
+        ++s.docked;
+        dock_long[run.scenario].push_back(std::abs(r.dock.longitudinal_error_m));
+        dock_lat[run.scenario].push_back(std::abs(r.dock.lateral_error_m));
+        dock_yaw[run.scenario].push_back(std::abs(r.dock.yaw_error_deg));
+      }
+    }
   }
   for (ScenarioStats& s : out) {
     s.success_ci = wilson(s.successes, s.runs);
@@ -161,6 +173,15 @@ std::vector<ScenarioStats> summarize(const std::vector<CampaignRun>& runs) {
     s.after1m_rms_max_m = percentile(rms1[s.name], 100);
     s.after1m_max_p95_m = percentile(max1[s.name], 95);
     s.after1m_max_max_m = percentile(max1[s.name], 100);
+    s.dock_long_p50_m = percentile(dock_long[s.name], 50);
+    s.dock_long_p95_m = percentile(dock_long[s.name], 95);
+    s.dock_long_max_m = percentile(dock_long[s.name], 100);
+    s.dock_lat_p50_m = percentile(dock_lat[s.name], 50);
+    s.dock_lat_p95_m = percentile(dock_lat[s.name], 95);
+    s.dock_lat_max_m = percentile(dock_lat[s.name], 100);
+    s.dock_yaw_p50_deg = percentile(dock_yaw[s.name], 50);
+    s.dock_yaw_p95_deg = percentile(dock_yaw[s.name], 95);
+    s.dock_yaw_max_deg = percentile(dock_yaw[s.name], 100);
   }
   return out;
 }

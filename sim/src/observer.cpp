@@ -12,7 +12,7 @@ TruePath::TruePath(const World& world, const std::string& goal_ring,
                    const Eigen::Vector2d& p_W_start, double back_extension_m) {
   std::vector<const FloorMark*> strips;
   for (const auto& m : world.marks) {
-    if (m.shape == FloorMark::Shape::kStrip) strips.push_back(&m);
+    if (m.shape == FloorMark::Shape::kStrip && !m.docking) strips.push_back(&m);
   }
   const FloorMark* ring = world.findMark(goal_ring);
   if (!ring || ring->shape != FloorMark::Shape::kRing) {

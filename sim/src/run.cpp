@@ -19,6 +19,10 @@ const char* outcomeOf(mission::Mode m) {
       return "camera_fault";
     case mission::Mode::kBlocked:
       return "blocked";
+    case mission::Mode::kDocked:
+      return "docked";
+    case mission::Mode::kDockFailed:
+      return "dock_failed";
     default:
       return "timeout";
   }
@@ -33,11 +37,36 @@ void collectMemory(const mission::RobotLoop& loop, const Pose2& X_WO, RunResult*
   r->mode_switches = loop.modeSwitches();
 }
 
+void collectDock(const Scenario& sc, const mission::RobotLoop& loop, const Pose2& X_WB,
+                 DockResult* d) {
+  const navigation::DockingController* c = loop.docking();
+  if (!sc.task.dock || !c) return;
+  d->attempted = true;
+  d->success = loop.mode() == mission::Mode::kDocked;
+  d->retries = c->retries();
+  d->failure = c->failure();
+  d->events = c->events();
+  if (c->dockPoseB()) {
+    d->measured = true;
+    d->measured_X_BD = *c->dockPoseB();
+  }
+  d->tilt_shift_B_m = c->tiltShift();
+  d->twist_deg = rad2deg(c->twist());
+  d->look_down_image = loop.lastDockFrame();
+  d->mark = loop.lastDockMark();
+  if (const Solid* st = sc.world.findStation(sc.task.goal_station); st && st->has_dock) {
+    const Pose2 X_DB = st->X_WB_dock.inverse() * X_WB;
+    d->longitudinal_error_m = X_DB.x;
+    d->lateral_error_m = X_DB.y;
+    d->yaw_error_deg = rad2deg(wrapAngle(X_DB.yaw));
+  }
+}
+
 int unseenStrips(const World& world, const std::vector<Eigen::Vector2d>& strips_W) {
   constexpr double kMatchM = 0.15;
   int n = 0;
   for (const FloorMark& m : world.marks) {
-    if (m.shape != FloorMark::Shape::kStrip) continue;
+    if (m.shape != FloorMark::Shape::kStrip || m.docking) continue;
     const Eigen::Vector2d p(m.X_WK.x, m.X_WK.y);
     bool seen = false;
     for (const auto& q : strips_W) seen = seen || (q - p).norm() < kMatchM;
@@ -89,7 +118,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   res.collisions = sim.collisionCount();
   res.collided_with = sim.collidedWith();
   if (res.collisions > 0) res.outcome = "collision";
-  res.success = res.outcome == "arrived";
+  res.success = res.outcome == (sc.task.dock ? "docked" : "arrived");
   res.sim_time_s = sim.time();
   res.final_pose = sim.X_WB();
   res.frames = loop.framesGrabbed();
@@ -102,6 +131,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   res.map_occupied_cells = cells.occupied;
   res.map_free_cells = cells.free;
   res.detours = loop.detours();
+  collectDock(sc, loop, res.final_pose, &res.dock);
   if (options.on_finish) options.on_finish(loop);
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;

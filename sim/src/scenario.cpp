@@ -1,6 +1,7 @@
 #include "mmh/sim/scenario.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 namespace mmh::sim {
 
@@ -35,9 +36,13 @@ void loadTask(const ConfigNode& root, Scenario* s) {
   const ConfigNode task = root.child("task");
   s->task.goal_station = task.string("goal_station");
   s->task.arm_pose = task.stringOr("arm_pose", s->task.arm_pose);
+  s->task.dock = task.booleanOr("dock", false);
   s->max_time_s = task.number("max_time_s", 1.0, 3600.0);
   if (const std::string e = mission::validateTask(s->task, s->robot); !e.empty()) {
-    task.fail(e.rfind("no station", 0) == 0 ? "goal_station" : "arm_pose", e);
+    task.fail(e.rfind("no station", 0) == 0 ? "goal_station"
+              : e.rfind("dock", 0) == 0     ? "dock"
+                                            : "arm_pose",
+              e);
   }
   // The world must draw the goal station's ring with the station's code (its size).
   const FloorMark* ring = s->world.findMark(s->task.goal_station);
@@ -52,6 +57,66 @@ void loadTask(const ConfigNode& root, Scenario* s) {
                                   s->files.site + " codes the station as " +
                                   std::to_string(st->ring_outer_radius_m) + " m");
   }
+}
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.3f", v);
+  return b;
+}
+
+/// The goal station's dock must agree with the site's layout: the docking mark where the site
+/// puts it relative to the designated pose, the ring ahead on its centreline, a positioning strip
+/// at it along its axis. Else the docked pose the robot reaches is not the designated one.
+void checkDock(const ConfigNode& root, const Scenario& s) {
+  const ConfigNode task = root.child("task");
+  const Solid* station = s.world.findStation(s.task.goal_station);
+  if (!station) {
+    task.fail("dock",
+              "no station named '" + s.task.goal_station + "' in world.stations to dock at");
+  }
+  const ConfigNode world = root.child("world");
+  const std::vector<ConfigNode> stations = world.list("stations");
+  for (const ConfigNode& st : stations) {
+    if (st.stringOr("name", "") != s.task.goal_station) continue;
+    if (!station->has_dock) {
+      st.fail("dock", "the task docks at '" + s.task.goal_station +
+                          "', but its station has no dock: {pose: {xy, yaw_deg}, mark: {xy, "
+                          "yaw_deg}}");
+    }
+    const ConfigNode d = st.child("dock");
+    const navigation::DockingLayout& lay = s.robot.site.docking;
+    const Pose2& X_WB = station->X_WB_dock;
+    const Pose2 X_BD = X_WB.inverse() * station->X_WD;
+    const double yaw_mod = std::remainder(X_BD.yaw, kPi);
+    if ((Eigen::Vector2d(X_BD.x, X_BD.y) - lay.p_BD).norm() > 0.002 ||
+        std::abs(yaw_mod) > deg2rad(0.2)) {
+      d.fail("mark", "lies at (" + fmt(X_BD.x) + ", " + fmt(X_BD.y) + ") m, " +
+                         fmt(rad2deg(yaw_mod)) + " deg from the dock pose; " + s.files.site +
+                         " docking.mark_xy_m puts it at (" + fmt(lay.p_BD.x()) + ", " +
+                         fmt(lay.p_BD.y()) + ") m, parallel (within 2 mm, 0.2 deg)");
+    }
+    const FloorMark* ring = s.world.findMark(s.task.goal_station);
+    const Eigen::Vector2d p_BK = X_WB.inverse().apply({ring->X_WK.x, ring->X_WK.y});
+    if (std::abs(p_BK.x() - lay.ring_ahead_m) > 0.02 || std::abs(p_BK.y()) > 0.01) {
+      d.fail("pose", "the ring '" + ring->name + "' lies at (" + fmt(p_BK.x()) + ", " +
+                         fmt(p_BK.y()) + ") m from the dock pose; " + s.files.site +
+                         " docking.ring_ahead_m puts it " + fmt(lay.ring_ahead_m) +
+                         " m ahead on its centreline (within 2 cm, 1 cm across)");
+    }
+    bool strip = false;
+    for (const FloorMark& m : s.world.marks) {
+      if (m.shape != FloorMark::Shape::kStrip || m.docking) continue;
+      const Pose2 X_BK = X_WB.inverse() * m.X_WK;
+      strip = strip || (std::hypot(X_BK.x, X_BK.y) < 0.1 &&
+                        std::abs(std::remainder(X_BK.yaw, kPi)) < deg2rad(2.0));
+    }
+    if (!strip) {
+      d.fail("pose", "no positioning strip along the station's axis within 0.1 m of the dock pose");
+    }
+    return;
+  }
+  task.fail("dock", "the station '" + s.task.goal_station + "' is not in world.stations");
 }
 
 Range loadRange(const ConfigNode& n, const std::string& key, double lo, double hi) {
@@ -94,10 +159,11 @@ Scenario loadScenario(const std::string& path) {
   s.robot = mission::loadRobotConfig(s.files);
   const navigation::Site& site = s.robot.site;
   s.world = loadWorld(root.child("world"),
-                      {site.strip_length_m, site.strip_width_m, site.ring_inner_ratio});
+                      {site.strip_length_m, site.strip_width_m, site.ring_inner_ratio,
+                       site.docking.mark_length_m, site.docking.mark_width_m});
   // The world draws the site's marks: a strip of another size is a configuration error.
   for (const FloorMark& m : s.world.marks) {
-    if (m.shape != FloorMark::Shape::kStrip) continue;
+    if (m.shape != FloorMark::Shape::kStrip || m.docking) continue;
     if (std::abs(m.length_m - site.strip_length_m) > 1e-3 ||
         std::abs(m.width_m - site.strip_width_m) > 1e-3) {
       root.child("world").fail(
@@ -116,6 +182,7 @@ Scenario loadScenario(const std::string& path) {
     start.fail("arm_pose", "no such named pose in " + s.files.robot);
   }
   loadTask(root, &s);
+  if (s.task.dock) checkDock(root, s);
   s.sim.seed = static_cast<uint64_t>(root.integer("seed", 0, 2147483647));
   loadFaults(root, &s.sim);
   loadSensor(root, &s.sim.sensor);

@@ -16,6 +16,13 @@ const FloorMark* World::findMark(const std::string& name) const {
   return nullptr;
 }
 
+const Solid* World::findStation(const std::string& name) const {
+  for (const auto& s : solids) {
+    if (s.is_station && s.name == name) return &s;
+  }
+  return nullptr;
+}
+
 namespace {
 Rgb readColor(const ConfigNode& n, const std::string& key, const Rgb& fallback) {
   if (!n.has(key)) return fallback;
@@ -206,6 +213,19 @@ World loadWorld(const ConfigNode& node, const MarkDefaults& defaults) {
       } else {
         o.radius_m = s.number("radius_m", 0.01, 50.0);
         o.height_m = s.number("height_m", 0.01, 50.0);
+      }
+      if (station && s.has("dock")) {
+        const ConfigNode d = s.child("dock");
+        o.has_dock = true;
+        o.X_WB_dock = readPose2(d.child("pose"));
+        o.X_WD = readPose2(d.child("mark"));
+        FloorMark k;
+        k.name = o.name + "_docking_mark";
+        k.docking = true;
+        k.X_WK = o.X_WD;
+        k.length_m = defaults.docking_mark_length_m;
+        k.width_m = defaults.docking_mark_width_m;
+        w.marks.push_back(k);
       }
       w.solids.push_back(o);
     }

@@ -51,6 +51,52 @@ TEST(ArmModel, KdlForwardKinematicsMatchesHandChainedTransforms) {
   }
 }
 
+/// X_BE by chaining each joint's transforms by hand (config/robot.yaml), independent of KDL.
+Eigen::Isometry3d handChained(const Eigen::VectorXd& q) {
+  const double z_offsets[6] = {0.0, 0.10, 0.55, 0.50, 0.0, 0.10};
+  const char axes[6] = {'z', 'y', 'y', 'z', 'y', 'z'};
+  Eigen::Isometry3d X = makePose({0.15, 0, 0.80}, 0, 0, 0);
+  for (int i = 0; i < 6; ++i) {
+    X = X * makePose({0, 0, z_offsets[i]}, 0, 0, 0);
+    Eigen::Isometry3d R = Eigen::Isometry3d::Identity();
+    R.linear() = Eigen::AngleAxisd(
+                     q[i], axes[i] == 'z' ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitY())
+                     .toRotationMatrix();
+    X = X * R;
+  }
+  return X;
+}
+
+TEST(ArmModel, KdlInverseKinematicsReachesCameraPosesWithinTheLimits) {
+  // Camera poses from hand-chained joint angles, solved back by KDL from another seed: the
+  // solution's hand-chained pose is the target (the solution may be another branch).
+  const ArmModel arm = robotArm();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 10; ++trial) {
+    Eigen::VectorXd q(6);
+    for (int i = 0; i < 6; ++i) q[i] = u(rng);
+    const Eigen::Isometry3d X_BC = handChained(q) * arm.X_EC();
+    Eigen::VectorXd seed = q;
+    for (int i = 0; i < 6; ++i) seed[i] += 0.3 * u(rng);
+    const auto sol = arm.cameraInverse(X_BC, seed);
+    ASSERT_TRUE(sol) << "trial " << trial;
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_GE((*sol)[i], arm.lower()[i] - 1e-9);
+      EXPECT_LE((*sol)[i], arm.upper()[i] + 1e-9);
+    }
+    const Eigen::Isometry3d X = handChained(*sol) * arm.X_EC();
+    EXPECT_LT((X.translation() - X_BC.translation()).norm(), 1e-4);
+    EXPECT_LT(Eigen::AngleAxisd(X.linear().transpose() * X_BC.linear()).angle(), deg2rad(0.01));
+  }
+}
+
+TEST(ArmModel, AnUnreachableCameraPoseHasNoSolution) {
+  const ArmModel arm = robotArm();
+  const Eigen::Isometry3d far = makePose({3.0, 0.0, 1.0}, 0, 0, 0);
+  EXPECT_FALSE(arm.cameraInverse(far, arm.namedPose("navigate")));
+}
+
 TEST(ArmModel, UnknownNamedPoseIsAnInputError) {
   EXPECT_THROW(robotArm().namedPose("dance"), InputError);
 }

@@ -40,6 +40,59 @@ TEST(ConfigDefaults, NavigationStructsMatchNavigationYaml) {
   EXPECT_DOUBLE_EQ(c.site.ring_code_tolerance_m, navigation::Site{}.ring_code_tolerance_m);
 }
 
+TEST(ConfigDefaults, DockingStructsMatchNavigationAndSiteYaml) {
+  const RobotConfig c = shipped();
+  const navigation::DockingOptions d, &y = c.navigation.docking;
+  EXPECT_DOUBLE_EQ(y.settle_s, d.settle_s);
+  EXPECT_EQ(y.frames, d.frames);
+  EXPECT_DOUBLE_EQ(y.lateral_check_tolerance_m, d.lateral_check_tolerance_m);
+  EXPECT_DOUBLE_EQ(y.lateral_tolerance_m, d.lateral_tolerance_m);
+  EXPECT_EQ(y.max_retries, d.max_retries);
+  EXPECT_DOUBLE_EQ(y.back_up_m, d.back_up_m);
+  EXPECT_DOUBLE_EQ(y.approach_speed_mps, d.approach_speed_mps);
+  EXPECT_DOUBLE_EQ(y.decel_mps2, d.decel_mps2);
+  EXPECT_DOUBLE_EQ(y.look_down_height_m, d.look_down_height_m);
+  EXPECT_DOUBLE_EQ(y.look_down_zoom, d.look_down_zoom);
+  EXPECT_DOUBLE_EQ(y.calibration_move_m, d.calibration_move_m);
+  EXPECT_NEAR(y.yaw_tolerance_rad, d.yaw_tolerance_rad, 1e-15);
+  EXPECT_DOUBLE_EQ(y.longitudinal_tolerance_m, d.longitudinal_tolerance_m);
+  EXPECT_NEAR(y.turn_rate_max_radps, d.turn_rate_max_radps, 1e-15);
+  EXPECT_NEAR(y.turn_accel_radps2, d.turn_accel_radps2, 1e-15);
+  EXPECT_DOUBLE_EQ(y.align_speed_mps, d.align_speed_mps);
+  EXPECT_DOUBLE_EQ(y.align_accel_mps2, d.align_accel_mps2);
+  EXPECT_EQ(y.max_alignments, d.max_alignments);
+  EXPECT_DOUBLE_EQ(y.mark_timeout_s, d.mark_timeout_s);
+  const navigation::DockingLayout l, &yl = c.site.docking;
+  EXPECT_DOUBLE_EQ(yl.ring_ahead_m, l.ring_ahead_m);
+  EXPECT_TRUE(yl.p_BD.isApprox(l.p_BD));
+  EXPECT_DOUBLE_EQ(yl.mark_length_m, l.mark_length_m);
+  EXPECT_DOUBLE_EQ(yl.mark_width_m, l.mark_width_m);
+  // The stop behind the positioning mark is the docking location.
+  EXPECT_NEAR(yl.ring_ahead_m,
+              c.navigation.approach.front_edge_x_m + c.navigation.approach.stop_distance_m, 1e-9);
+}
+
+TEST(ConfigDefaults, TheLookDownPoseIsSolvedByKdlWithinTheLimits) {
+  // The camera 1.40 m above the docking mark's designated spot, looking straight down with image
+  // x along x_B; and the same turned half a turn about the optical axis.
+  const RobotConfig c = shipped();
+  const auto p = lookDownPoses(c);
+  ASSERT_TRUE(p);
+  for (const Eigen::VectorXd* q : {&p->q, &p->q_reversed}) {
+    for (int i = 0; i < c.arm.dof(); ++i) {
+      EXPECT_GE((*q)[i], c.arm.lower()[i] - 1e-9);
+      EXPECT_LE((*q)[i], c.arm.upper()[i] + 1e-9);
+    }
+    const Eigen::Isometry3d X_BC = c.arm.cameraPose(*q);
+    EXPECT_NEAR(X_BC.translation().x(), c.site.docking.p_BD.x(), 1e-4);
+    EXPECT_NEAR(X_BC.translation().y(), c.site.docking.p_BD.y(), 1e-4);
+    EXPECT_NEAR(X_BC.translation().z(), 1.40, 1e-4);
+    EXPECT_NEAR(X_BC.linear().col(2).z(), -1.0, 1e-8);  // straight down
+  }
+  EXPECT_NEAR(c.arm.cameraPose(p->q).linear().col(0).x(), 1.0, 1e-8);
+  EXPECT_NEAR(c.arm.cameraPose(p->q_reversed).linear().col(0).x(), -1.0, 1e-8);
+}
+
 TEST(ConfigDefaults, PerceptionStructsMatchPerceptionYaml) {
   const RobotConfig c = shipped();
   const perception::LandmarkOptions d, &y = c.perception.landmarks;

@@ -271,6 +271,9 @@ TEST(ShippedScenarios, EveryScenarioFileIsUnderTest) {
   tested.push_back("obstacle_wall");
   tested.push_back("obstacle_narrow_opening");
   tested.push_back("obstacle_in_turn");
+  for (const char* d : {"dock_straight", "dock_offset_approach", "dock_retry", "dock_turn90"}) {
+    tested.push_back(d);  // dock_test.cpp
+  }
   std::sort(tested.begin(), tested.end());
   EXPECT_EQ(found, tested);
 }

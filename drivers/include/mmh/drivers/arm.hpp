@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,16 @@ class ArmModel {
   /// X_BC = X_BE(q) * X_EC.
   Eigen::Isometry3d cameraPose(const Eigen::VectorXd& q) const { return forward(q) * X_EC_; }
   const Eigen::Isometry3d& X_EC() const { return X_EC_; }
+  /// Joint angles within the limits that put E at X_BE (KDL's Newton-Raphson solver with joint
+  /// limits from q_seed, then Levenberg-Marquardt from the seed and from the middle of the
+  /// limits); nullopt when none reaches it within 0.1 mm and 0.01 deg.
+  std::optional<Eigen::VectorXd> inverse(const Eigen::Isometry3d& X_BE,
+                                         const Eigen::VectorXd& q_seed) const;
+  /// The same for the camera: E at X_BC * X_EC^-1 (the nominal mounting).
+  std::optional<Eigen::VectorXd> cameraInverse(const Eigen::Isometry3d& X_BC,
+                                               const Eigen::VectorXd& q_seed) const {
+    return inverse(X_BC * X_EC_.inverse(), q_seed);
+  }
   /// Joint angles (rad) of a named pose; throws InputError for an unknown name.
   Eigen::VectorXd namedPose(const std::string& name) const;
   bool hasNamedPose(const std::string& name) const { return named_.count(name) > 0; }

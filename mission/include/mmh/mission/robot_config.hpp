@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "mmh/common/camera_model.hpp"
@@ -55,7 +56,18 @@ perception::MarkGeometry markGeometryOf(const navigation::Site& site);
 struct Task {
   std::string goal_station;           ///< a station of the site
   std::string arm_pose = "navigate";  ///< named arm pose for driving
+  bool dock = false;                  ///< dock at the goal station (else stop at its ring)
 };
+
+/// The look-down poses of the docking stage: the camera `look_down_height_m` above where the
+/// docking mark lies when docked, looking straight down with image x along x_B (solved by KDL
+/// within the joint limits), and the same turned half a turn about the optical axis (the last
+/// joint). nullopt when the arm cannot reach them.
+struct LookDownPoses {
+  Eigen::VectorXd q, q_reversed;
+  Eigen::Isometry3d X_BC;  ///< the nominal camera pose of q
+};
+std::optional<LookDownPoses> lookDownPoses(const RobotConfig& config);
 
 /// Empty when the task fits the configuration, else what is wrong.
 std::string validateTask(const Task& task, const RobotConfig& config);

@@ -14,8 +14,10 @@
 #include "mmh/mission/gaze.hpp"
 #include "mmh/mission/robot_config.hpp"
 #include "mmh/mission/supervisor.hpp"
+#include "mmh/navigation/docking.hpp"
 #include "mmh/navigation/path_tracker.hpp"
 #include "mmh/navigation/station_approach.hpp"
+#include "mmh/perception/docking_mark.hpp"
 #include "mmh/perception/ground_projection.hpp"
 #include "mmh/perception/landmarks.hpp"
 #include "mmh/perception/obstacles.hpp"
@@ -44,6 +46,10 @@ struct CycleReport {
   /// The same choice on the POH binarised with the single threshold tau (no hysteresis): what
   /// eq. (8) is there to prevent, kept for comparison.
   double vfh_direction_single_B_rad = std::numeric_limits<double>::quiet_NaN();
+  /// Positioning and docking: the stage ("" before), and whether this frame showed the docking
+  /// mark in the look-down view.
+  const char* dock_stage = "";
+  bool dock_mark_seen = false;
 };
 
 /// A detour the loop planned, for the plots: where it was planned and the curve (in O).
@@ -96,6 +102,11 @@ class RobotLoop {
   const mapping::ObstacleMap& map() const { return map_; }
   const perception::ObstacleDetector& obstacles() const { return obstacles_; }
   const std::vector<PlannedDetour>& detours() const { return detours_; }
+  /// The positioning and docking controller, once the robot stopped at a station to dock.
+  const navigation::DockingController* docking() const { return docking_ ? &*docking_ : nullptr; }
+  /// The last look-down frame the docking mark was measured in, and that measurement.
+  const cv::Mat& lastDockFrame() const { return dock_frame_; }
+  const perception::DockingMarkMeasurement& lastDockMark() const { return dock_mark_; }
   int framesGrabbed() const { return frames_ok_; }
   int framesFailed() const { return frames_failed_; }
 
@@ -114,6 +125,10 @@ class RobotLoop {
                   double safety_m) const;
   bool planDetour(double t_s, const Pose2& X_OB, const navigation::Blockage& block,
                   const std::vector<double>& free_B);
+  /// One cycle of positioning and docking (the docking controller on this frame's marks).
+  void dock(const drivers::Odometry& odom);
+  /// The docking mark in a look-down frame (instead of landmarks and obstacles).
+  void perceiveDockingMark(const perception::GroundProjector& projector);
 
   RobotConfig config_;
   Task task_;
@@ -144,6 +159,17 @@ class RobotLoop {
   int avoid_cycles_ = 0;
   std::vector<PlannedDetour> detours_;
   std::optional<double> last_look_s_;
+  // Positioning and docking.
+  std::optional<navigation::DockingController> docking_;
+  std::optional<LookDownPoses> look_down_;
+  perception::DockingMarkDetector dock_detector_;
+  navigation::ArmRequest arm_request_ = navigation::ArmRequest::kDrive;
+  bool arm_request_sent_ = false;
+  double look_down_zoom_ = 1.0;
+  perception::DockingMarkMeasurement dock_mark_;
+  bool dock_mark_fresh_ = false;
+  bool dock_still_ = false;  ///< base and arm at rest in the last docking cycle
+  cv::Mat dock_frame_;
 
   drivers::Frame frame_;
   std::vector<perception::Landmark> landmarks_;

@@ -7,7 +7,7 @@
 
 namespace mmh::mission {
 
-/// The robot's modes. Avoid, position, dock and manipulate join in later stages of the mission.
+/// The robot's modes. Manipulate joins in a later stage of the mission.
 enum class Mode {
   kPrepare,      ///< the arm moves the camera to the driving pose; the base waits
   kSearch,       ///< no path yet: straight ahead slowly until the first strip mark
@@ -19,6 +19,10 @@ enum class Mode {
   kLost,         ///< no mark for too long (terminal)
   kCameraFault,  ///< no camera frame for the timeout (terminal)
   kBlocked,      ///< stopped before an obstacle with no open detour (terminal)
+  kPosition,     ///< stopped behind the positioning mark: lateral check, back up and retry
+  kDock,         ///< camera looking down at the docking mark: angle, then longitudinal alignment
+  kDocked,       ///< docked at the goal station (terminal, success)
+  kDockFailed,   ///< the retries or alignments were used up, or a mark was lost (terminal)
 };
 
 const char* toString(Mode m);

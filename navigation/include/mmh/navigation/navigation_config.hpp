@@ -3,6 +3,7 @@
 #include <string>
 
 #include "mmh/navigation/avoidance.hpp"
+#include "mmh/navigation/docking.hpp"
 #include "mmh/navigation/path_tracker.hpp"
 #include "mmh/navigation/station_approach.hpp"
 
@@ -29,6 +30,7 @@ struct NavigationConfig {
   StationApproachOptions approach;
   GazeOptions gaze;
   AvoidanceOptions avoidance;
+  DockingOptions docking;
 };
 
 /// What navigation needs of the robot's footprint (B to its front edge, its circumscribed radius

@@ -17,8 +17,19 @@ struct Station {
   double ring_outer_radius_m = 0.12;
 };
 
+/// How every station of the site lays out its positioning and docking marks (Fig. 5), relative to
+/// the designated pose of B when docked (x along the station, the station on the right).
+struct DockingLayout {
+  /// The positioning ring's centre lies on the docked base's centreline this far ahead of B; the
+  /// positioning strip lies on the centreline at B.
+  double ring_ahead_m = 1.00;
+  Eigen::Vector2d p_BD{0.15, -0.50};                 ///< the docking mark's centre, docked
+  double mark_length_m = 0.16, mark_width_m = 0.10;  ///< its long side along x_B
+};
+
 /// config/site.yaml: the stations the robot may be sent to.
 struct Site {
+  DockingLayout docking;
   double ring_code_tolerance_m = 0.02;  ///< a ring matches a code within this
   std::vector<Station> stations;
   /// The marks' geometry on the floor (the one place the scenarios and perception read it).

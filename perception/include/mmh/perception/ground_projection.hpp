@@ -52,6 +52,17 @@ class GroundProjector {
 Eigen::Vector2d polygonCentroid(const std::vector<Eigen::Vector2d>& polygon);
 /// Unsigned area (shoelace) of a simple polygon, m^2 for a polygon on the floor.
 double polygonArea(const std::vector<Eigen::Vector2d>& polygon);
+/// Area moments of a simple polygon (Green's theorem over its edges), for any vertex order.
+struct PolygonMoments {
+  double area = 0.0;
+  Eigen::Vector2d centroid{0, 0};
+  double mxx = 0.0, myy = 0.0, mxy = 0.0;  ///< central second moments per area
+  /// Principal (major) axis, angle from x in (-pi/2, pi/2].
+  double axisAngle() const;
+  /// sqrt(12 lambda) of the two eigenvalues: length and width of a rectangle (exact for one).
+  Eigen::Vector2d lengthWidth() const;
+};
+PolygonMoments polygonMoments(const std::vector<Eigen::Vector2d>& polygon);
 /// Length and width of a simple polygon as a rectangle with the same area moments: sqrt(12
 /// lambda) of the two eigenvalues of its central second moments per area (exact for a rectangle).
 Eigen::Vector2d polygonLengthWidth(const std::vector<Eigen::Vector2d>& polygon);

@@ -65,6 +65,12 @@ struct ScenarioStats {
   double after1m_max_p95_m = 0, after1m_max_max_m = 0;
   int strips_unseen = 0;  ///< summed over the runs
   double stop_error_p50_m = 0, stop_error_p95_m = 0, stop_error_max_m = 0;  ///< |error|, arrived
+  /// Docking (runs that started positioning): docked runs, back-ups, and over the docked runs
+  /// the |errors| against the designated pose (ground truth): p50 / p95 / max.
+  int dock_runs = 0, docked = 0, dock_retries = 0, dock_runs_with_retry = 0;
+  double dock_long_p50_m = 0, dock_long_p95_m = 0, dock_long_max_m = 0;
+  double dock_lat_p50_m = 0, dock_lat_p95_m = 0, dock_lat_max_m = 0;
+  double dock_yaw_p50_deg = 0, dock_yaw_p95_deg = 0, dock_yaw_max_deg = 0;
   double sim_time_p50_s = 0;
   double wall_time_s = 0;  ///< summed over the runs
   std::vector<uint64_t> failed_seeds;

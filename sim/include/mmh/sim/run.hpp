@@ -26,6 +26,25 @@ struct RingSeen {
   std::string station;
 };
 
+/// Positioning and docking (tasks with `dock: true`): the outcome against the station's designated
+/// pose (ground truth), and what the robot measured on the way.
+struct DockResult {
+  bool attempted = false;  ///< the robot reached the stop and started positioning
+  bool success = false;
+  int retries = 0;
+  /// The final true pose of B in the designated docking pose's frame: along the station (x),
+  /// across it (y), and the angle.
+  double longitudinal_error_m = 0.0, lateral_error_m = 0.0, yaw_error_deg = 0.0;
+  std::string failure;
+  std::vector<navigation::DockEvent> events;
+  bool measured = false;  ///< the docking mark was measured at least once
+  Pose2 measured_X_BD;    ///< the robot's last estimate of the docking pose in B
+  Eigen::Vector2d tilt_shift_B_m{0, 0};
+  double twist_deg = 0.0;
+  cv::Mat look_down_image;  ///< the last frame the docking mark was measured in
+  perception::DockingMarkMeasurement mark;
+};
+
 struct RunResult {
   bool success = false;
   std::string outcome;  ///< "arrived", "lost", "timeout", "collision", "camera_fault"
@@ -46,6 +65,7 @@ struct RunResult {
   std::vector<Eigen::Vector2d> strips_W;  ///< remembered strip centres, placed in W by X_WO
   std::vector<RunSample> samples;
   std::vector<mission::PlannedDetour> detours;  ///< every detour the loop planned (frame O)
+  DockResult dock;
 };
 
 struct RunOptions {

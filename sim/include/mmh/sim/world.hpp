@@ -19,6 +19,7 @@ struct FloorMark {
   double length_m = 0.40, width_m = 0.06;               ///< strip
   double outer_radius_m = 0.15, inner_radius_m = 0.08;  ///< ring
   Rgb color{235, 120, 30};
+  bool docking = false;  ///< a station's docking mark (a rectangle drawn like a strip)
   /// Radius of a circle around the centre that holds the whole mark.
   double boundingRadius() const;
 };
@@ -32,6 +33,10 @@ struct Solid {
   double radius_m = 0.2, height_m = 0.8;  ///< cylinder
   Rgb color{40, 70, 160};
   bool is_station = false;
+  /// A station's dock (`dock: {pose, mark}`): the designated pose of B when docked (the ground
+  /// truth the dock is scored against) and the docking mark's centre and long axis.
+  bool has_dock = false;
+  Pose2 X_WB_dock, X_WD;
 };
 
 struct Floor {
@@ -80,19 +85,24 @@ struct World {
   std::vector<LightStep> light_steps;  ///< in time order
 
   const FloorMark* findMark(const std::string& name) const;
+  /// The station named so; nullptr when none is.
+  const Solid* findStation(const std::string& name) const;
   /// The illumination at time t_s (after the light steps so far).
   double illuminationAt(double t_s) const;
 };
 
 /// Reads `floor` (with `tilt_deg: [about x, about y]`), `marks` (type strip|ring), `obstacles`
 /// (type box|cylinder), `stations` (boxes), `dirt`, `wall_color_rgb`, `illumination`,
-/// `light_steps`, and `path`: `start {xy, yaw_deg}`, `segments` (each `{line_m}` or `{arc_deg,
-/// radius_m}`, positive angles turn left), `strips {from_m, spacing_m, to_m}` laid along it,
-/// `ring {name, at_m, outer_radius_m}` and `station {name, at_m, size_m}` on it.
-/// Strips and rings whose size the world file leaves out take these (the site's mark geometry).
+/// `light_steps`, and `path`: ... A station may have `dock: {pose: {xy, yaw_deg}, mark: {xy,
+/// yaw_deg}}`: its docking mark is drawn from `MarkDefaults` docking size. `path`: `start {xy,
+/// yaw_deg}`, `segments` (each `{line_m}` or `{arc_deg, radius_m}`, positive angles turn left),
+/// `strips {from_m, spacing_m, to_m}` laid along it, `ring {name, at_m, outer_radius_m}` and
+/// `station {name, at_m, size_m}` on it. Strips and rings whose size the world file leaves out take
+/// these (the site's mark geometry).
 struct MarkDefaults {
   double strip_length_m = 0.30, strip_width_m = 0.05;
   double ring_inner_ratio = 0.5;  ///< inner radius / outer radius
+  double docking_mark_length_m = 0.16, docking_mark_width_m = 0.10;
 };
 World loadWorld(const ConfigNode& node, const MarkDefaults& defaults = {});
 

@@ -1,0 +1,168 @@
+// Closed-loop docking scenarios: positioning and docking at the station, judged by the designated
+// docking pose in the simulator's ground truth.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "mmh/mission/robot_config.hpp"
+#include "mmh/sim/campaign.hpp"
+#include "mmh/sim/run.hpp"
+#include "mmh/sim/scenario.hpp"
+
+namespace mmh::sim {
+namespace {
+
+std::string scenarioPath(const std::string& name) {
+  return std::string(MMH_CONFIG_DIR) + "/scenarios/" + name + ".yaml";
+}
+
+void expectDocked(const RunResult& r) {
+  EXPECT_TRUE(r.success) << r.outcome << ": " << r.dock.failure;
+  EXPECT_EQ(r.outcome, "docked");
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_TRUE(r.dock.attempted);
+  EXPECT_TRUE(r.dock.success);
+  // The tolerances against the designated pose.
+  EXPECT_LE(std::abs(r.dock.longitudinal_error_m), 0.005);
+  EXPECT_LE(std::abs(r.dock.lateral_error_m), 0.010);
+  EXPECT_LE(std::abs(r.dock.yaw_error_deg), 0.5);
+  EXPECT_FALSE(r.dock.look_down_image.empty());
+}
+
+class DockScenario : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(DockScenario, DocksAtTheDesignatedPoseWithoutCollision) {
+  const RunResult r = runScenario(loadScenario(scenarioPath(GetParam())));
+  expectDocked(r);
+  RecordProperty("longitudinal_error_m", std::to_string(r.dock.longitudinal_error_m));
+  RecordProperty("lateral_error_m", std::to_string(r.dock.lateral_error_m));
+  RecordProperty("yaw_error_deg", std::to_string(r.dock.yaw_error_deg));
+}
+
+INSTANTIATE_TEST_SUITE_P(All, DockScenario,
+                         ::testing::Values("dock_straight", "dock_offset_approach", "dock_retry",
+                                           "dock_turn90"));
+
+TEST(DockScenarios, TheFirstLateralCheckFailsAndTheRetryDocks) {
+  const RunResult r = runScenario(loadScenario(scenarioPath("dock_retry")));
+  expectDocked(r);
+  ASSERT_GE(r.dock.events.size(), 4u);
+  EXPECT_EQ(r.dock.events[0].stage, navigation::DockStage::kCheck);
+  EXPECT_EQ(r.dock.events[1].stage, navigation::DockStage::kBackUp);
+  EXPECT_EQ(r.dock.events[2].stage, navigation::DockStage::kReapproach);
+  EXPECT_EQ(r.dock.events[3].stage, navigation::DockStage::kCheck);
+  EXPECT_GE(r.dock.retries, 1);
+  // It backed up: the base drove backwards during the retry.
+  double v_min = 0.0;
+  for (const RunSample& s : r.samples) v_min = std::min(v_min, s.cycle.v_mps);
+  EXPECT_LT(v_min, -0.05);
+}
+
+/// Where the camera's centre ray meets the floor, for a camera pose in B.
+Eigen::Vector2d centreRayOnFloor(const Eigen::Isometry3d& X_BC) {
+  const Eigen::Vector3d o = X_BC.translation(), d = X_BC.linear().col(2);
+  const double t = -o.z() / d.z();
+  return (o + t * d).head<2>();
+}
+
+TEST(DockScenarios, TheCameraMountingErrorIsMeasuredAndDockedAroundOnADrawnSeed) {
+  // A seed of the campaign: hand-eye error drawn (+-5 mm, +-0.4 deg), slip and noise drawn.
+  const Scenario sc = varied(loadScenario(scenarioPath("dock_straight")), 4);
+  const RunResult r = runScenario(sc);
+  expectDocked(r);
+  // What the error does at the look-down pose, from the true mounting: the nominal centre ray's
+  // floor point minus the true one is the shift every mark is seen with; the true camera's turn
+  // about the vertical is the twist.
+  const auto poses = mission::lookDownPoses(sc.robot);
+  ASSERT_TRUE(poses);
+  const Eigen::Isometry3d X_BC_true = poses->X_BC * sc.sim.hand_eye_error;
+  const Eigen::Vector2d shift = centreRayOnFloor(poses->X_BC) - centreRayOnFloor(X_BC_true);
+  EXPECT_NEAR(r.dock.tilt_shift_B_m.x(), shift.x(), 1e-3);
+  EXPECT_NEAR(r.dock.tilt_shift_B_m.y(), shift.y(), 1e-3);
+  EXPECT_GT(shift.norm(), 0.003);  // the seed's error matters: a few mm on the floor
+  const Eigen::Vector3d x_true = X_BC_true.linear().col(0), x_nom = poses->X_BC.linear().col(0);
+  const double turn = std::atan2(x_nom.x() * x_true.y() - x_nom.y() * x_true.x(),
+                                 x_nom.head<2>().dot(x_true.head<2>()));
+  // A camera turned by +a about the vertical sees the floor turned by -a.
+  EXPECT_NEAR(r.dock.twist_deg, -rad2deg(turn), 0.1);
+}
+
+TEST(DockScenarios, ARunTwiceGivesTheSameDock) {
+  const Scenario sc = loadScenario(scenarioPath("dock_offset_approach"));
+  const RunResult a = runScenario(sc), b = runScenario(sc);
+  EXPECT_EQ(a.dock.longitudinal_error_m, b.dock.longitudinal_error_m);
+  EXPECT_EQ(a.dock.lateral_error_m, b.dock.lateral_error_m);
+  EXPECT_EQ(a.dock.yaw_error_deg, b.dock.yaw_error_deg);
+  EXPECT_EQ(a.dock.events.size(), b.dock.events.size());
+}
+
+/// dock_straight with one text replaced, written beside the shipped scenarios (relative paths).
+std::string variant(const std::string& from, const std::string& to) {
+  std::ifstream in(scenarioPath("dock_straight"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  // A copy of config/ in a folder of its own: the scenario's relative paths resolve as shipped.
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() /
+                       ("mmh_dock_variant_" + std::to_string(std::hash<std::string>{}(from + to)));
+  fs::create_directories(dir / "scenarios");
+  for (const auto& e : fs::directory_iterator(MMH_CONFIG_DIR)) {
+    if (e.is_regular_file()) {
+      fs::copy_file(e.path(), dir / e.path().filename(), fs::copy_options::overwrite_existing);
+    }
+  }
+  const std::string path = (dir / "scenarios" / "dock_straight.yaml").string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string loadError(const std::string& path) {
+  try {
+    loadScenario(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(DockScenarios, AStationWithoutItsDockIsAnInputErrorNamingTheKey) {
+  const std::string e = loadError(variant(
+      "      dock:\n        pose: {xy: [6.40, 0.00], yaw_deg: 0.0}   # the designated pose of B\n"
+      "        mark: {xy: [6.55, -0.50], yaw_deg: 0.0}  # site docking.mark_xy_m from it\n",
+      ""));
+  EXPECT_NE(e.find("world.stations[0].dock"), std::string::npos) << e;
+}
+
+TEST(DockScenarios, AMissingDockingMarkIsAnInputErrorNamingTheKey) {
+  const std::string e =
+      loadError(variant("        mark: {xy: [6.55, -0.50], yaw_deg: 0.0}  # site docking.mark_xy_m "
+                        "from it\n",
+                        ""));
+  EXPECT_NE(e.find("dock.mark"), std::string::npos) << e;
+}
+
+TEST(DockScenarios, ADockingMarkAwayFromTheSitesLayoutIsAnInputErrorNamingTheKey) {
+  const std::string e = loadError(variant("mark: {xy: [6.55, -0.50]", "mark: {xy: [6.58, -0.50]"));
+  EXPECT_NE(e.find("world.stations[0].dock.mark"), std::string::npos) << e;
+  EXPECT_NE(e.find("docking.mark_xy_m"), std::string::npos) << e;
+}
+
+TEST(DockScenarios, ADockPoseTheRingDoesNotMatchIsAnInputErrorNamingTheKey) {
+  // The pose moved along the axis (and the mark with it): the ring is no longer 1 m ahead.
+  std::string path = variant("pose: {xy: [6.40, 0.00]", "pose: {xy: [6.20, 0.00]");
+  std::ifstream in(path);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  text = std::regex_replace(text, std::regex("mark: \\{xy: \\[6.55"), "mark: {xy: [6.35");
+  std::ofstream(path) << text;
+  const std::string e = loadError(path);
+  EXPECT_NE(e.find("world.stations[0].dock.pose"), std::string::npos) << e;
+  EXPECT_NE(e.find("ring_ahead_m"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace mmh::sim
