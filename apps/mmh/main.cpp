@@ -108,7 +108,17 @@ void printReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
         "%.1f mm\n",
         m.obstacles_on_path, m.min_clearance_m, 1e3 * m.max_lateral_error_past_obstacles_m);
   }
-  std::printf("  report: %s/summary.json, trajectory.csv, trajectory.png\n", out_dir.c_str());
+  if (sc.task.dock && r.dock.attempted) {
+    const mmh::sim::DockResult& d = r.dock;
+    std::printf(
+        "  %s at '%s' after %d retr%s: longitudinal %+.2f mm, lateral %+.2f mm, yaw %+.3f deg "
+        "(ground truth)%s%s\n",
+        d.success ? "docked" : "dock failed", sc.task.goal_station.c_str(), d.retries,
+        d.retries == 1 ? "y" : "ies", 1e3 * d.longitudinal_error_m, 1e3 * d.lateral_error_m,
+        d.yaw_error_deg, d.failure.empty() ? "" : ": ", d.failure.c_str());
+  }
+  std::printf("  report: %s/summary.json, trajectory.csv, trajectory.png%s\n", out_dir.c_str(),
+              sc.task.dock ? ", dock.png" : "");
 }
 
 void writeRunReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
@@ -128,6 +138,7 @@ void writeRunReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
         mmh::app::pohPlot(d.free_B, d.open, d.tau_high_m, d.tau_low_m,
                           sc.robot.navigation.avoidance.poh.window_m, d.direction_B_rad, title));
   }
+  if (sc.task.dock) mmh::app::writeImageAtomic(dir + "/dock.png", mmh::app::dockPlot(sc, r));
   mmh::writeFileAtomic(dir + "/summary.json", mmh::app::summaryJson(sc, r).dump(2) + "\n");
 }
 

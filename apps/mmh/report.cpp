@@ -128,14 +128,14 @@ std::string trajectoryCsv(const sim::RunResult& r) {
   os << "t_s,x_true_m,y_true_m,yaw_true_rad,x_est_m,y_est_m,yaw_est_rad,v_mps,omega_radps,mode,"
         "lateral_error_m,heading_error_rad,lateral_error_true_m,x_odom_m,y_odom_m,yaw_odom_rad,"
         "gaze_yaw_rad,frame_trusted,marks_in_view,on_detour,free_ahead_m,vfh_direction_rad,"
-        "vfh_direction_single_threshold_rad\n";
+        "vfh_direction_single_threshold_rad,dock_stage,dock_mark_seen\n";
   char line[512];
   for (const sim::RunSample& s : r.samples) {
     const mission::CycleReport& c = s.cycle;
     std::snprintf(
         line, sizeof(line),
         "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%d,"
-        "%.3f,%s,%s\n",
+        "%.3f,%s,%s,%s,%d\n",
         s.t_s, s.X_WB_true.x, s.X_WB_true.y, s.X_WB_true.yaw, s.X_WB_est.x, s.X_WB_est.y,
         s.X_WB_est.yaw, c.v_mps, c.omega_radps, mission::toString(c.mode),
         c.has_reference ? std::to_string(c.d_m).c_str() : "",
@@ -145,7 +145,8 @@ std::string trajectoryCsv(const sim::RunResult& r) {
         std::isnan(c.vfh_direction_B_rad) ? "" : std::to_string(c.vfh_direction_B_rad).c_str(),
         std::isnan(c.vfh_direction_single_B_rad)
             ? ""
-            : std::to_string(c.vfh_direction_single_B_rad).c_str());
+            : std::to_string(c.vfh_direction_single_B_rad).c_str(),
+        c.dock_stage, c.dock_mark_seen ? 1 : 0);
     os << line;
   }
   return os.str();
@@ -292,17 +293,37 @@ void drawFloorPanel(cv::Mat& img, const sim::Scenario& sc, const sim::RunResult&
                cv::LINE_AA);
     }
   }
+  // Backing up (positioning retries) in red.
+  for (const auto& smp : r.samples) {
+    if (smp.cycle.v_mps < -1e-3) {
+      cv::circle(img, a.map(smp.X_WB_true.x, smp.X_WB_true.y), 2, cv::Scalar(40, 40, 220),
+                 cv::FILLED);
+    }
+  }
   polyline(img, a, est, cv::Scalar(160, 160, 255), 1);
+  if (!r.samples.empty()) {
+    // The base's footprint where it ended.
+    const Pose2& X = r.final_pose;
+    const auto& b = sc.robot.base;
+    std::vector<cv::Point> poly;
+    for (int k = 0; k < 4; ++k) {
+      const double sx = (k == 0 || k == 3) ? -0.5 : 0.5, sy = k < 2 ? -0.5 : 0.5;
+      const Eigen::Vector2d p = X.apply({b.footprint_center_x_m + sx * b.length_m, sy * b.width_m});
+      poly.push_back(a.map(p.x(), p.y()));
+    }
+    cv::polylines(img, std::vector<std::vector<cv::Point>>{poly}, true, cv::Scalar(0, 0, 200), 1,
+                  cv::LINE_AA);
+  }
   if (!truth.empty()) {
     cv::circle(img, a.map(truth.front().x, truth.front().y), 5, cv::Scalar(0, 150, 0), cv::FILLED);
     cv::circle(img, a.map(truth.back().x, truth.back().y), 5, cv::Scalar(0, 0, 200), cv::FILLED);
   }
   cv::putText(img,
               sc.world.path.empty()
-                  ? "true path (blue; orange on a detour), odometry (pink), planned detours "
-                    "(dashed), start, stop"
-                  : "true path (blue; orange on a detour), odometry (pink), designated curve "
-                    "(green), planned detours (dashed)",
+                  ? "true path (blue; orange on a detour, red backing up), odometry (pink), "
+                    "planned detours (dashed), start, stop"
+                  : "true path (blue; orange on a detour, red backing up), odometry (pink), "
+                    "designated curve (green), planned detours (dashed)",
               cv::Point(left.x, left.y + left.height + 52), cv::FONT_HERSHEY_SIMPLEX, 0.4,
               cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
 }
@@ -379,6 +400,104 @@ cv::Mat pohPlot(const std::vector<double>& free_m, const std::vector<uint8_t>& o
   cv::putText(img, "free distance per sector (green: open, red: blocked); binary POH below",
               cv::Point(70, 420), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(60, 60, 60), 1,
               cv::LINE_AA);
+  return img;
+}
+
+cv::Mat dockPlot(const sim::Scenario& sc, const sim::RunResult& r) {
+  cv::Mat img(560, 1320, CV_8UC3, cv::Scalar(255, 255, 255));
+  const cv::Scalar ink(40, 40, 40);
+  const sim::DockResult& d = r.dock;
+  // (a) The last look-down frame, the mark's outline and the measured pose.
+  const cv::Rect pane(20, 40, 480, 360);
+  if (!d.look_down_image.empty()) {
+    cv::Mat view = d.look_down_image.clone();
+    if (!d.mark.blob.contour.empty()) {
+      cv::polylines(view, std::vector<std::vector<cv::Point>>{d.mark.blob.contour}, true,
+                    cv::Scalar(0, 200, 0), 2, cv::LINE_AA);
+      const cv::Point2d c = d.mark.blob.cog_px;
+      const double ang = d.mark.blob.axis_angle_rad, len = 0.6 * d.mark.blob.major_length_px;
+      const cv::Point2d u(std::cos(ang), std::sin(ang));
+      cv::line(view, c - len * u, c + len * u, cv::Scalar(200, 0, 0), 1, cv::LINE_AA);
+      cv::drawMarker(view, c, cv::Scalar(200, 0, 0), cv::MARKER_CROSS, 20, 2);
+    }
+    cv::resize(view, img(pane), pane.size(), 0, 0, cv::INTER_AREA);
+  } else {
+    cv::rectangle(img, pane, cv::Scalar(200, 200, 200), cv::FILLED);
+    cv::putText(img, "no look-down frame", pane.tl() + cv::Point(150, 180),
+                cv::FONT_HERSHEY_SIMPLEX, 0.6, ink, 1, cv::LINE_AA);
+  }
+  cv::putText(img, "last look-down frame: docking mark (green), centroid and axis (blue)",
+              cv::Point(pane.x, pane.y - 10), cv::FONT_HERSHEY_SIMPLEX, 0.5, ink, 1, cv::LINE_AA);
+  char line[200];
+  const auto text = [&](int row, const char* t) {
+    cv::putText(img, t, cv::Point(pane.x, pane.y + pane.height + 24 + 20 * row),
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, cv::LINE_AA);
+  };
+  const std::string status = d.success ? "docked" : ("dock failed: " + d.failure).substr(0, 60);
+  std::snprintf(line, sizeof(line), "%s after %d retr%s", status.c_str(), d.retries,
+                d.retries == 1 ? "y" : "ies");
+  text(0, line);
+  std::snprintf(line, sizeof(line), "truth: longitudinal %+.2f mm, lateral %+.2f mm, yaw %+.3f deg",
+                1e3 * d.longitudinal_error_m, 1e3 * d.lateral_error_m, d.yaw_error_deg);
+  text(1, line);
+  std::snprintf(line, sizeof(line), "measured dock pose in B: (%+.2f, %+.2f) mm, %+.3f deg",
+                1e3 * d.measured_X_BD.x, 1e3 * d.measured_X_BD.y, rad2deg(d.measured_X_BD.yaw));
+  text(2, line);
+  std::snprintf(line, sizeof(line),
+                "camera error measured: tilt shift (%+.1f, %+.1f) mm, twist %+.3f deg",
+                1e3 * d.tilt_shift_B_m.x(), 1e3 * d.tilt_shift_B_m.y(), d.twist_deg);
+  text(3, line);
+  // (b) Positioning trajectory in the designated docking frame (the paper's Fig. 9(a)), and (c)
+  // heading and lateral error over the positioning time, stages marked.
+  const sim::Solid* st = sc.world.findStation(sc.task.goal_station);
+  if (!st || !st->has_dock || d.events.empty()) return img;
+  const double t0 = d.events.front().t_s;
+  std::vector<cv::Point2d> path, back, yaw_t, lat_t;
+  double xmin = -0.05, xmax = 0.05, ymax = 0.01, yawmax = 0.5;
+  for (const auto& smp : r.samples) {
+    if (smp.t_s < t0 - 2.0) continue;
+    const Pose2 e = st->X_WB_dock.inverse() * smp.X_WB_true;
+    (smp.cycle.v_mps < -1e-3 ? back : path).emplace_back(e.x, 1e3 * e.y);
+    xmin = std::min(xmin, e.x);
+    xmax = std::max(xmax, e.x);
+    ymax = std::max(ymax, std::abs(e.y));
+    yawmax = std::max(yawmax, std::abs(rad2deg(e.yaw)));
+    yaw_t.emplace_back(smp.t_s, rad2deg(e.yaw));
+    lat_t.emplace_back(smp.t_s, 1e3 * e.y);
+  }
+  ymax = 1e3 * std::ceil(ymax * 100.0) / 100.0;
+  const Axes tr{cv::Rect(590, 40, 320, 440), xmin - 0.05, xmax + 0.05, -ymax, ymax};
+  drawAxes(img, tr, "B in the docking frame", "along the station [m]", "mm", 0.5,
+           ymax > 40 ? 20.0 : (ymax > 10 ? 5.0 : 2.0));
+  for (const auto& p : path) cv::circle(img, tr.map(p.x, p.y), 1, cv::Scalar(180, 60, 20), 1);
+  for (const auto& p : back) cv::circle(img, tr.map(p.x, p.y), 1, cv::Scalar(40, 40, 220), 1);
+  cv::drawMarker(img, tr.map(0.0, 0.0), cv::Scalar(0, 150, 0), cv::MARKER_CROSS, 16, 2);
+  if (!path.empty()) {
+    cv::drawMarker(img, tr.map(path.back().x, path.back().y), cv::Scalar(0, 0, 200),
+                   cv::MARKER_TILTED_CROSS, 12, 2);
+  }
+  cv::putText(img, "forward (blue), backing up (red), designated (green), final (red x)",
+              cv::Point(560, 540), cv::FONT_HERSHEY_SIMPLEX, 0.4, ink, 1, cv::LINE_AA);
+  const double t1 = std::max(t0 + 1.0, r.sim_time_s);
+  yawmax = std::ceil(yawmax);
+  const Axes hy{cv::Rect(990, 40, 300, 180), t0 - 2.0, t1, -yawmax, yawmax};
+  drawAxes(img, hy, "heading error (deg)", "t [s]", "deg", t1 - t0 > 40 ? 10.0 : 5.0,
+           yawmax > 4 ? 2.0 : 0.5);
+  polyline(img, hy, yaw_t, cv::Scalar(180, 60, 20), 2);
+  const Axes la{cv::Rect(990, 300, 300, 180), t0 - 2.0, t1, -ymax, ymax};
+  drawAxes(img, la, "lateral error (mm)", "t [s]", "mm", t1 - t0 > 40 ? 10.0 : 5.0,
+           ymax > 40 ? 20.0 : (ymax > 10 ? 5.0 : 2.0));
+  polyline(img, la, lat_t, cv::Scalar(180, 60, 20), 2);
+  for (std::size_t i = 0; i < d.events.size(); ++i) {
+    const auto& e = d.events[i];
+    for (const Axes* ax : {&hy, &la}) {
+      cv::line(img, ax->map(e.t_s, ax->y0), ax->map(e.t_s, ax->y1), cv::Scalar(160, 160, 160), 1);
+    }
+    // Stage names in three staggered rows below the lower panel.
+    cv::putText(img, navigation::toString(e.stage),
+                la.map(e.t_s, la.y0) + cv::Point(2, 44 + 12 * static_cast<int>(i % 3)),
+                cv::FONT_HERSHEY_SIMPLEX, 0.33, ink, 1, cv::LINE_AA);
+  }
   return img;
 }
 

@@ -21,6 +21,11 @@ std::string trajectoryCsv(const sim::RunResult& r);
 /// paper's Fig. 8-9.
 cv::Mat trajectoryPlot(const sim::Scenario& sc, const sim::RunResult& r);
 
+/// Docking (the paper's Fig. 9): the last look-down frame with the docking mark and the measured
+/// pose, B's path in the designated docking frame (back-ups in red), heading and lateral error
+/// over the positioning time with its stages.
+cv::Mat dockPlot(const sim::Scenario& sc, const sim::RunResult& r);
+
 /// The paper's Fig. 4: the polar obstacle histogram's free distance per sector (base frame,
 /// -180..180 deg, 0 ahead), the Schmitt trigger's tau_high and tau_low, the binary state below
 /// (open green, blocked red) and the chosen direction (when there is one).

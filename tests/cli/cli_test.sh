@@ -57,6 +57,15 @@ sed 's#^seed: 1#seed: 1\nnavigation_file: ../nav_fixed.yaml#; /^navigation_file:
 expect narrow_with_a_fixed_camera 0 "SUCCESS" -- "$MMH" run "$S/narrow_fixed.yaml" --quiet --out "$TMP/o_narrow"
 expect missing_navigation_file 2 "navigation: File does not exist: .*nope.yaml" -- "$MMH" run "$S/straight.yaml" --navigation "$TMP/nope.yaml" --out "$TMP/o"
 
+# Docking: a station whose docking mark or pose is missing or disagrees with site.yaml's layout.
+sed '/        mark: {xy: \[6.55, -0.50\]/d' "$S/dock_straight.yaml" >"$S/dock_no_mark.yaml"
+expect dock_mark_missing 2 "dock_no_mark.yaml:[0-9]+: world.stations\[0\].dock.mark: missing required key" -- "$MMH" run "$S/dock_no_mark.yaml" --out "$TMP/o_dock"
+sed 's/mark: {xy: \[6.55, -0.50\]/mark: {xy: [6.55, -0.53]/' "$S/dock_straight.yaml" >"$S/dock_bad_mark.yaml"
+expect dock_mark_inconsistent 2 "dock_bad_mark.yaml:[0-9]+: world.stations\[0\].dock.mark: lies at .* docking.mark_xy_m" -- "$MMH" run "$S/dock_bad_mark.yaml" --out "$TMP/o_dock"
+sed 's/pose: {xy: \[6.40, 0.00\], yaw_deg: 0.0}/pose: {xy: [6.40, 0.00], yaw_deg: 5.0}/' "$S/dock_straight.yaml" >"$S/dock_bad_pose.yaml"
+expect dock_pose_inconsistent 2 "dock_bad_pose.yaml:[0-9]+: world.stations\[0\].dock" -- "$MMH" run "$S/dock_bad_pose.yaml" --out "$TMP/o_dock"
+[ ! -e "$TMP/o_dock" ] && echo "ok   dock_bad_input_writes_nothing" && pass=$((pass + 1)) || { echo "FAIL dock_bad_input_writes_nothing"; fail=$((fail + 1)); }
+
 sed 's/goal_station: station_b/goal_station: station_z/' "$S/straight.yaml" >"$S/bad_goal.yaml"
 expect bad_goal 2 "straight.yaml|bad_goal.yaml:[0-9]+: task.goal_station: no station 'station_z' in the site" -- "$MMH" run "$S/bad_goal.yaml" --out "$TMP/o"
 [ ! -e "$TMP/o/summary.json" ] && { echo "ok   no_output_on_bad_input"; pass=$((pass + 1)); } || { echo "FAIL no_output_on_bad_input"; fail=$((fail + 1)); }
