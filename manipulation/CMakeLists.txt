@@ -1,3 +1,3 @@
 mmh_module(manipulation
-  SOURCES src/camera_motion.cpp
+  SOURCES src/camera_motion.cpp src/neural_fuzzy.cpp src/ibvs.cpp
   PUBLIC_DEPS Eigen3::Eigen)

@@ -18,7 +18,7 @@ mmh_test(common_test
 mmh_test(perception_test
   SOURCES perception/hsi_test.cpp perception/blobs_test.cpp perception/ground_projection_test.cpp
           perception/landmarks_test.cpp perception/obstacles_test.cpp perception/real_photos_test.cpp
-          perception/mark_robustness_test.cpp perception/docking_mark_test.cpp
+          perception/mark_robustness_test.cpp perception/docking_mark_test.cpp perception/quadrangle_test.cpp
   LIBS mmh::perception mmh::sim)
 mmh_test(drivers_test SOURCES drivers/arm_test.cpp drivers/cameras_test.cpp LIBS mmh::drivers)
 mmh_test(sim_test SOURCES sim/simulator_test.cpp sim/observer_test.cpp sim/renderer_test.cpp
@@ -30,7 +30,7 @@ mmh_test(navigation_test
 mmh_test(mission_test SOURCES mission/robot_loop_test.cpp mission/config_defaults_test.cpp mission/gaze_test.cpp mission/detour_collision_test.cpp
   LIBS mmh::mission)
 mmh_test(mapping_test SOURCES mapping/obstacle_map_test.cpp LIBS mmh::mapping mmh_pcl mmh_octomap yaml-cpp)
-mmh_test(manipulation_test SOURCES manipulation/camera_motion_test.cpp LIBS mmh::manipulation mmh::common)
+mmh_test(manipulation_test SOURCES manipulation/camera_motion_test.cpp manipulation/neural_fuzzy_test.cpp manipulation/ibvs_test.cpp LIBS mmh::manipulation mmh::common)
 mmh_test(scenario_test SOURCES scenarios/scenario_test.cpp scenarios/campaign_test.cpp
           scenarios/map_test.cpp scenarios/dock_test.cpp
   LIBS mmh::scenario)

@@ -16,6 +16,11 @@ std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0) {
 
 double sign(double x) { return x < 0.0 ? -1.0 : 1.0; }
 
+/// How far X lies along `start`'s heading from it.
+double along(const Pose2& start, const Pose2& X) {
+  return (X.x - start.x) * std::cos(start.yaw) + (X.y - start.y) * std::sin(start.yaw);
+}
+
 }  // namespace
 
 std::string DockingOptions::validate() const {
@@ -180,9 +185,7 @@ bool DockingController::moveDone(const DockInput& in, DockCommand* cmd) {
     cmd->omega_radps = sign(rem) * w;
     return false;
   }
-  const double along = (X.x - move_start_.x) * std::cos(move_start_.yaw) +
-                       (X.y - move_start_.y) * std::sin(move_start_.yaw);
-  const double rem = move_distance_m_ - along;
+  const double rem = move_distance_m_ - along(move_start_, X);
   if (rem * sign(move_distance_m_) <= 0.0001) return true;
   const double v =
       std::clamp(std::sqrt(2.0 * o_.align_accel_mps2 * std::abs(rem)), 0.002, o_.align_speed_mps);
@@ -332,9 +335,7 @@ DockCommand DockingController::update(const DockInput& in) {
         if (moveDone(in, &cmd)) {
           moving_ = false;
           cmd.v_mps = cmd.omega_radps = 0.0;
-          const double along = (in.X_OB.x - move_start_.x) * std::cos(move_start_.yaw) +
-                               (in.X_OB.y - move_start_.y) * std::sin(move_start_.yaw);
-          cal_moved_m_ = along;
+          cal_moved_m_ = along(move_start_, in.X_OB);
           cal_step_ = 5;
           waiting_since_s_ = in.t_s;
           still_since_s_.reset();

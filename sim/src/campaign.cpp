@@ -100,6 +100,7 @@ std::vector<CampaignRun> runCampaign(const std::vector<Scenario>& scenarios,
       if (o.on_result) o.on_result(v, r);
       r.samples.clear();
       r.samples.shrink_to_fit();
+      r.dock.look_down_image.release();  // a frame per run adds up over a long campaign
       ++done;
       if (!r.success) ++failed;
       runs[i].result = std::move(r);

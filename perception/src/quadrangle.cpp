@@ -1,0 +1,221 @@
+#include "mmh/perception/quadrangle.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace mmh::perception {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double wrapHalfTurn(double a) {
+  while (a > 0.5 * kPi) a -= kPi;
+  while (a <= -0.5 * kPi) a += kPi;
+  return a;
+}
+
+double length(const cv::Point2d& a, const cv::Point2d& b) {
+  return std::hypot(b.x - a.x, b.y - a.y);
+}
+
+/// Least-squares line through points: a point on it and its unit direction.
+bool fitLine(const std::vector<cv::Point2d>& pts, cv::Point2d* p, cv::Point2d* d) {
+  if (pts.size() < 3) return false;
+  double mx = 0, my = 0;
+  for (const auto& q : pts) mx += q.x, my += q.y;
+  mx /= static_cast<double>(pts.size());
+  my /= static_cast<double>(pts.size());
+  double sxx = 0, syy = 0, sxy = 0;
+  for (const auto& q : pts) {
+    sxx += (q.x - mx) * (q.x - mx);
+    syy += (q.y - my) * (q.y - my);
+    sxy += (q.x - mx) * (q.y - my);
+  }
+  const double a = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
+  *p = {mx, my};
+  *d = {std::cos(a), std::sin(a)};
+  return true;
+}
+
+bool intersect(const cv::Point2d& p1, const cv::Point2d& d1, const cv::Point2d& p2,
+               const cv::Point2d& d2, cv::Point2d* out) {
+  const double den = d1.x * d2.y - d1.y * d2.x;
+  if (std::abs(den) < 1e-9) return false;
+  const double t = ((p2.x - p1.x) * d2.y - (p2.y - p1.y) * d2.x) / den;
+  *out = p1 + t * d1;
+  return true;
+}
+
+}  // namespace
+
+QuadrangleFeatures quadrangleFeatures(const std::array<cv::Point2d, 4>& c) {
+  QuadrangleFeatures f;
+  // Area moments of the polygon (Green's theorem), about the first corner.
+  double a2 = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+  for (int i = 0; i < 4; ++i) {
+    const cv::Point2d p = c[i] - c[0], q = c[(i + 1) % 4] - c[0];
+    const double k = p.x * q.y - q.x * p.y;
+    a2 += k;
+    sx += (p.x + q.x) * k;
+    sy += (p.y + q.y) * k;
+    sxx += (p.x * p.x + p.x * q.x + q.x * q.x) * k;
+    syy += (p.y * p.y + p.y * q.y + q.y * q.y) * k;
+    sxy += (p.x * q.y + 2 * p.x * p.y + 2 * q.x * q.y + q.x * p.y) * k;
+  }
+  const double A = 0.5 * a2;
+  if (std::abs(A) < 1e-12) return f;
+  const double cx = sx / (6 * A), cy = sy / (6 * A);
+  f.xg_px = c[0].x + cx;
+  f.yg_px = c[0].y + cy;
+  f.size_px = std::sqrt(std::abs(A));
+  const double mxx = sxx / (12 * A) - cx * cx, myy = syy / (12 * A) - cy * cy;
+  const double mxy = sxy / (24 * A) - cx * cy;
+  f.angle_rad = wrapHalfTurn(0.5 * std::atan2(2.0 * mxy, mxx - myy));
+  // Sides by their direction against the principal axis: the pair more nearly parallel to it,
+  // and the other pair.
+  const cv::Point2d axis(std::cos(f.angle_rad), std::sin(f.angle_rad));
+  const cv::Point2d normal(-axis.y, axis.x);
+  const cv::Point2d g(f.xg_px, f.yg_px);
+  int along[2], n_along = 0, across[2], n_across = 0;
+  double best = -1.0;
+  int first = 0;
+  for (int i = 0; i < 4; ++i) {  // the side most parallel to the axis starts pair "along"
+    const cv::Point2d d = c[(i + 1) % 4] - c[i];
+    const double par = std::abs(d.dot(axis)) / std::max(1e-12, length(c[i], c[(i + 1) % 4]));
+    if (par > best) best = par, first = i;
+  }
+  along[n_along++] = first;
+  along[n_along++] = (first + 2) % 4;
+  across[n_across++] = (first + 1) % 4;
+  across[n_across++] = (first + 3) % 4;
+  const auto mid = [&](int i) { return 0.5 * (c[i] + c[(i + 1) % 4]); };
+  const auto len = [&](int i) { return length(c[i], c[(i + 1) % 4]); };
+  // Along-pair: the side on the -normal side (image "left" of the axis) over the other.
+  const int a_neg = (mid(along[0]) - g).dot(normal) < 0 ? along[0] : along[1];
+  const int a_pos = a_neg == along[0] ? along[1] : along[0];
+  f.ratio_along = len(a_neg) / len(a_pos);
+  // Across-pair: the side ahead along the axis over the one behind.
+  const int b_ahead = (mid(across[0]) - g).dot(axis) > 0 ? across[0] : across[1];
+  const int b_behind = b_ahead == across[0] ? across[1] : across[0];
+  f.ratio_across = len(b_ahead) / len(b_behind);
+  return f;
+}
+
+std::array<double, 6> featureErrors(const QuadrangleFeatures& f, const QuadrangleFeatures& r) {
+  return {f.xg_px - r.xg_px,
+          f.yg_px - r.yg_px,
+          f.size_px - r.size_px,
+          f.ratio_along - r.ratio_along,
+          f.ratio_across - r.ratio_across,
+          wrapHalfTurn(f.angle_rad - r.angle_rad)};
+}
+
+QuadrangleDetector::QuadrangleDetector(const QuadrangleOptions& options) : o_(options) {
+  kernel_ =
+      cv::getStructuringElement(cv::MORPH_RECT, cv::Size(o_.morph_kernel_px, o_.morph_kernel_px));
+}
+
+std::optional<Quadrangle> QuadrangleDetector::detect(const cv::Mat& bgr) {
+  const cv::Rect frame(0, 0, bgr.cols, bgr.rows);
+  bool at_edge = false;
+  std::optional<Quadrangle> q;
+  if (window_) q = detectIn(bgr, *window_ & frame, &at_edge);
+  if (!window_ || !q || at_edge) q = detectIn(bgr, frame, &at_edge);
+  window_.reset();
+  if (q) {
+    double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+    for (const auto& c : q->corners) {
+      u0 = std::min(u0, c.x), v0 = std::min(v0, c.y), u1 = std::max(u1, c.x),
+      v1 = std::max(v1, c.y);
+    }
+    const double gu = 0.25 * (u1 - u0) + 8.0, gv = 0.25 * (v1 - v0) + 8.0;
+    window_ = cv::Rect(cv::Point(static_cast<int>(u0 - gu), static_cast<int>(v0 - gv)),
+                       cv::Point(static_cast<int>(u1 + gu) + 1, static_cast<int>(v1 + gv) + 1)) &
+              frame;
+  }
+  return q;
+}
+
+std::optional<Quadrangle> QuadrangleDetector::detectIn(const cv::Mat& full, const cv::Rect& window,
+                                                       bool* at_edge) {
+  *at_edge = false;
+  if (window.width < 8 || window.height < 8) return std::nullopt;
+  const cv::Mat bgr = full(window);
+  const cv::Point off = window.tl();
+  weightedAverageFilter(bgr, filtered_);
+  thresholdHsi(filtered_, o_.band, mask_);
+  if (o_.morph_kernel_px > 1) {
+    cv::morphologyEx(mask_, scratch_, cv::MORPH_OPEN, kernel_);
+    cv::morphologyEx(scratch_, mask_, cv::MORPH_CLOSE, kernel_);
+  }
+  // The largest outline (the blob features' holes and roundness are not needed here).
+  contours_.clear();
+  cv::findContours(mask_, contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  const std::vector<cv::Point>* best = nullptr;
+  double best_area = o_.min_area_px;
+  for (const auto& c : contours_) {
+    const double a = cv::contourArea(c);
+    if (a >= best_area && c.size() >= 8) best_area = a, best = &c;
+  }
+  if (!best) return std::nullopt;
+  Quadrangle q;
+  q.area_px = static_cast<int>(best_area);
+  const cv::Rect r = cv::boundingRect(*best);
+  *at_edge = r.x <= 0 || r.y <= 0 || r.x + r.width >= bgr.cols || r.y + r.height >= bgr.rows;
+  const cv::Rect in_frame = r + off;
+  q.touches_border = in_frame.x <= 0 || in_frame.y <= 0 ||
+                     in_frame.x + in_frame.width >= full.cols ||
+                     in_frame.y + in_frame.height >= full.rows;
+  // Four vertices on the outline.
+  const double perimeter = cv::arcLength(*best, true);
+  std::vector<cv::Point> poly;
+  for (double eps = 0.08 * perimeter; eps > 0.002 * perimeter; eps *= 0.8) {
+    cv::approxPolyDP(*best, poly, eps, true);
+    if (poly.size() >= 4) break;
+  }
+  if (poly.size() != 4) return std::nullopt;
+  // Each side's outline points, the corners' neighbourhoods left out, fitted by a line.
+  const std::vector<cv::Point>& ct = *best;
+  std::array<std::size_t, 4> at{};
+  for (int k = 0; k < 4; ++k) {
+    at[k] = static_cast<std::size_t>(
+        std::find(ct.begin(), ct.end(), poly[static_cast<std::size_t>(k)]) - ct.begin());
+    if (at[k] >= ct.size()) return std::nullopt;
+  }
+  std::array<cv::Point2d, 4> lp, ld;
+  for (int k = 0; k < 4; ++k) {
+    const cv::Point2d a(poly[k]), b(poly[(k + 1) % 4]);
+    std::vector<cv::Point2d> pts;
+    for (std::size_t i = at[k]; i != at[(k + 1) % 4]; i = (i + 1) % ct.size()) {
+      const cv::Point2d p(ct[i]);
+      if (length(p, a) > 3.0 && length(p, b) > 3.0) pts.push_back(p);
+    }
+    if (!fitLine(pts, &lp[k], &ld[k])) return std::nullopt;
+  }
+  std::array<cv::Point2d, 4> corners;
+  for (int k = 0; k < 4; ++k) {
+    // Corner k lies between side k-1 and side k.
+    if (!intersect(lp[(k + 3) % 4], ld[(k + 3) % 4], lp[k], ld[k], &corners[k])) {
+      return std::nullopt;
+    }
+  }
+  // The outline runs through the boundary pixels' centres, half a pixel inside the edge: the
+  // size comes out about a pixel short, as it does in the reference image measured the same way;
+  // the centre, the ratios and the angle are unbiased by it. Order: counter-clockwise in image
+  // coordinates, from the corner nearest the top-left.
+  cv::Point2d g(0, 0);
+  for (const auto& p : corners) g += 0.25 * p;
+  std::sort(corners.begin(), corners.end(), [&](const cv::Point2d& a, const cv::Point2d& b) {
+    return std::atan2(a.y - g.y, a.x - g.x) < std::atan2(b.y - g.y, b.x - g.x);
+  });
+  std::size_t start = 0;
+  for (std::size_t k = 1; k < 4; ++k) {
+    if (corners[k].x + corners[k].y < corners[start].x + corners[start].y) start = k;
+  }
+  for (int k = 0; k < 4; ++k) q.corners[k] = corners[(start + k) % 4] + cv::Point2d(off);
+  return q;
+}
+
+}  // namespace mmh::perception

@@ -1,0 +1,123 @@
+#include "mmh/perception/quadrangle.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace mmh::perception {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+TEST(QuadrangleFeatures, RectangleAndTrapezoidAgainstHandValues) {
+  // A 200 x 100 px rectangle centred at (320, 240), axis-aligned.
+  const auto r = quadrangleFeatures({cv::Point2d(220, 190), {420, 190}, {420, 290}, {220, 290}});
+  EXPECT_NEAR(r.xg_px, 320.0, 1e-9);
+  EXPECT_NEAR(r.yg_px, 240.0, 1e-9);
+  EXPECT_NEAR(r.size_px, std::sqrt(200.0 * 100.0), 1e-9);
+  EXPECT_NEAR(r.ratio_along, 1.0, 1e-12);
+  EXPECT_NEAR(r.ratio_across, 1.0, 1e-12);
+  EXPECT_NEAR(r.angle_rad, 0.0, 1e-12);
+  // An isosceles trapezoid, top side 100 px (v = 200), bottom 200 px (v = 300): area 15000,
+  // centroid h (2 top + bottom) / (3 (top + bottom)) = 44.4 px above the bottom. Its principal axis
+  // is horizontal; the top side lies on the -normal (image up) side: ratio 100 / 200; the legs are
+  // equal.
+  const auto t = quadrangleFeatures({cv::Point2d(270, 200), {370, 200}, {420, 300}, {220, 300}});
+  EXPECT_NEAR(t.size_px, std::sqrt(15000.0), 1e-9);
+  EXPECT_NEAR(t.xg_px, 320.0, 1e-9);
+  EXPECT_NEAR(t.yg_px, 300.0 - 100.0 * (2 * 100.0 + 200.0) / (3 * 300.0), 1e-9);
+  EXPECT_NEAR(t.ratio_along, 0.5, 1e-12);
+  EXPECT_NEAR(t.ratio_across, 1.0, 1e-12);
+  EXPECT_NEAR(t.angle_rad, 0.0, 1e-9);
+  // The same rectangle turned by 20 deg about its centre: same size and ratios, angle 20 deg;
+  // whatever corner the list starts from.
+  std::array<cv::Point2d, 4> c;
+  const double a = 20.0 * kPi / 180.0;
+  const cv::Point2d half[4] = {{-100, -50}, {100, -50}, {100, 50}, {-100, 50}};
+  for (int k = 0; k < 4; ++k) {
+    const cv::Point2d h = half[(k + 2) % 4];
+    c[k] = {320 + std::cos(a) * h.x - std::sin(a) * h.y,
+            240 + std::sin(a) * h.x + std::cos(a) * h.y};
+  }
+  const auto q = quadrangleFeatures(c);
+  EXPECT_NEAR(q.angle_rad, a, 1e-9);
+  EXPECT_NEAR(q.size_px, r.size_px, 1e-9);
+  EXPECT_NEAR(q.ratio_along, 1.0, 1e-12);
+}
+
+TEST(QuadrangleFeatures, ErrorsWrapTheAngleByHalfATurn) {
+  QuadrangleFeatures f, ref;
+  f.angle_rad = 1.5;
+  ref.angle_rad = -1.5;
+  EXPECT_NEAR(featureErrors(f, ref)[5], 3.0 - kPi, 1e-12);
+}
+
+TEST(QuadrangleDetector, CornersOfADrawnQuadrangleWithinAThirdOfAPixel) {
+  QuadrangleOptions o;
+  o.band = {200.0, 250.0, 0.4, 0.1, 1.0};  // the blue of the face
+  QuadrangleDetector det(o);
+  const std::array<cv::Point2d, 4> truth = {
+      cv::Point2d(231.3, 151.7), {402.6, 163.2}, {391.8, 322.4}, {218.9, 301.1}};
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(120, 125, 128));
+  std::vector<cv::Point> pts;
+  constexpr int kShift = 4;  // corners drawn to 1/16 px
+  for (const auto& p : truth) {
+    pts.emplace_back(static_cast<int>(std::lround(p.x * 16)),
+                     static_cast<int>(std::lround(p.y * 16)));
+  }
+  // OpenCV puts pixel centres at integer coordinates, as the features do.
+  cv::fillConvexPoly(img, pts, cv::Scalar(200, 80, 30), cv::LINE_AA, kShift);
+  const auto q = det.detect(img);
+  ASSERT_TRUE(q);
+  EXPECT_FALSE(q->touches_border);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_NEAR(q->corners[k].x, truth[k].x, 0.35) << k;
+    EXPECT_NEAR(q->corners[k].y, truth[k].y, 0.35) << k;
+  }
+  const auto f = quadrangleFeatures(q->corners), t = quadrangleFeatures(truth);
+  EXPECT_NEAR(f.xg_px, t.xg_px, 0.2);
+  EXPECT_NEAR(f.yg_px, t.yg_px, 0.2);
+  EXPECT_NEAR(f.size_px, t.size_px, 1.0);
+  EXPECT_NEAR(f.ratio_along, t.ratio_along, 0.01);
+  EXPECT_NEAR(f.ratio_across, t.ratio_across, 0.01);
+  EXPECT_NEAR(f.angle_rad, t.angle_rad, 0.003);
+}
+
+TEST(QuadrangleDetector, TheWindowOfTheLastFaceFindsTheSameCornersAndAMovedFaceIsFoundAgain) {
+  QuadrangleOptions o;
+  o.band = {200.0, 250.0, 0.4, 0.1, 1.0};
+  QuadrangleDetector det(o);
+  const auto draw = [](int du) {
+    cv::Mat img(480, 640, CV_8UC3, cv::Scalar(120, 125, 128));
+    const std::vector<cv::Point> pts = {{(231 + du) * 16, 151 * 16},
+                                        {(402 + du) * 16, 163 * 16},
+                                        {(391 + du) * 16, 322 * 16},
+                                        {(218 + du) * 16, 301 * 16}};
+    cv::fillConvexPoly(img, pts, cv::Scalar(200, 80, 30), cv::LINE_AA, 4);
+    return img;
+  };
+  const cv::Mat a = draw(0);
+  const auto full = det.detect(a);      // the whole frame
+  const auto windowed = det.detect(a);  // the last face's window
+  ASSERT_TRUE(full && windowed);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_NEAR(windowed->corners[k].x, full->corners[k].x, 1e-9);
+    EXPECT_NEAR(windowed->corners[k].y, full->corners[k].y, 1e-9);
+  }
+  // Moved by 150 px: out of the window, found in the whole frame.
+  const auto moved = det.detect(draw(150));
+  ASSERT_TRUE(moved);
+  EXPECT_NEAR(moved->corners[0].x, full->corners[0].x + 150.0, 0.3);
+}
+
+TEST(QuadrangleDetector, NoFaceNoQuadrangle) {
+  QuadrangleOptions o;
+  o.band = {200.0, 250.0, 0.4, 0.1, 1.0};
+  QuadrangleDetector det(o);
+  const cv::Mat grey(480, 640, CV_8UC3, cv::Scalar(120, 125, 128));
+  EXPECT_FALSE(det.detect(grey));
+}
+
+}  // namespace
+}  // namespace mmh::perception
