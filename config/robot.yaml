@@ -27,3 +27,9 @@ arm:
     # Paper §V.A: camera 178.5 cm above the floor, pitched 62 deg below horizontal, looking ahead.
     navigate: [0, 0, 20.790543, 0, 131.209457, 0]
     home: [0, 0, 0, 0, 0, 0]
+# Two-finger parallel gripper on the flange: the tool centre point G between the fingertips (z_G
+# along the fingers, the fingers closing along x_G); the camera looks past the fingers.
+gripper:
+  tcp: {xyz: [0, 0, 0.20], rpy_deg: [0, 0, 0]}
+  max_opening_m: 0.08
+  close_time_s: 0.5

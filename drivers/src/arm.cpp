@@ -174,11 +174,34 @@ Eigen::VectorXd ArmModel::namedPose(const std::string& name) const {
   return it->second;
 }
 
+GripperConfig loadGripperConfig(const ConfigNode& node) {
+  GripperConfig g;
+  g.X_EG = node.pose("tcp");
+  g.max_opening_m = node.number("max_opening_m", 0.001, 1.0);
+  g.close_time_s = node.number("close_time_s", 0.0, 10.0);
+  return g;
+}
+
+const char* toString(GripperState s) {
+  switch (s) {
+    case GripperState::kOpen:
+      return "open";
+    case GripperState::kMoving:
+      return "moving";
+    case GripperState::kClosed:
+      return "closed";
+    case GripperState::kHolding:
+      return "holding";
+  }
+  return "?";
+}
+
 RobotDescription loadRobotFile(const std::string& path) {
   const ConfigNode root = ConfigNode::loadFile(path);
   RobotDescription r;
   r.base = loadBaseConfig(root.child("base"));
   r.arm = ArmModel::load(root.child("arm"));
+  r.gripper = loadGripperConfig(root.child("gripper"));
   root.finish();
   return r;
 }

@@ -12,6 +12,7 @@ RobotConfig loadRobotConfig(const RobotFiles& files) {
   drivers::RobotDescription robot = drivers::loadRobotFile(files.robot);
   c.base = robot.base;
   c.arm = std::move(robot.arm);
+  c.gripper = robot.gripper;
   c.camera = loadCameraFile(files.camera);
   c.perception = perception::loadPerceptionFile(files.perception);
   c.navigation = navigation::loadNavigationFile(files.navigation, robotShapeOf(c.base));

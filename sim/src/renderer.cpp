@@ -98,7 +98,10 @@ constexpr uint16_t kFloorId = 0, kDirtId = 10000, kSolidId = 20000, kWallId = 65
 struct SolidView {
   const Solid* solid;
   float cx, cy, c, s;
-  int u0, v0, u1, v1;  // image rectangle that holds the solid's projection
+  int u0, v0, u1, v1;                    // image rectangle that holds the solid's projection
+  const Workpiece* workpiece = nullptr;  // instead of `solid`: a box with a full 3D pose
+  Eigen::Matrix3f R_PW = Eigen::Matrix3f::Identity();
+  Eigen::Vector3f p_WP = Eigen::Vector3f::Zero();
 };
 
 }  // namespace
@@ -395,6 +398,41 @@ std::vector<SolidView> cullSolids(const World& world, const Eigen::Isometry3d& X
     }
     solids.push_back(sv);
   }
+  for (const Workpiece& wp : world.workpieces) {
+    SolidView sv{nullptr, 0, 0, 1, 0, 0, 0, k.width - 1, k.height - 1};
+    sv.workpiece = &wp;
+    sv.R_PW = wp.X_WP.linear().transpose().cast<float>();
+    sv.p_WP = wp.X_WP.translation().cast<float>();
+    double umin = 1e18, umax = -1e18, vmin = 1e18, vmax = -1e18;
+    bool all_in_front = true;
+    for (int c = 0; c < 8 && all_in_front; ++c) {
+      const Eigen::Vector3d p_P((c & 1 ? 0.5 : -0.5) * wp.size_m.x(),
+                                (c & 2 ? 0.5 : -0.5) * wp.size_m.y(),
+                                (c & 4) ? wp.size_m.z() : 0.0);
+      const Eigen::Vector3d p_C = X_CW * (wp.X_WP * p_P);
+      if (p_C.z() < 1e-3) {
+        all_in_front = false;
+        break;
+      }
+      const double u = k.fx * p_C.x() / p_C.z() + k.cx, v = k.fy * p_C.y() / p_C.z() + k.cy;
+      umin = std::min(umin, u);
+      umax = std::max(umax, u);
+      vmin = std::min(vmin, v);
+      vmax = std::max(vmax, v);
+    }
+    if (all_in_front) {
+      const double margin = k.hasDistortion() ? 0.25 * k.width : 2.0;
+      if (umax + margin < 0 || vmax + margin < 0 || umin - margin > k.width - 1 ||
+          vmin - margin > k.height - 1) {
+        continue;
+      }
+      sv.u0 = static_cast<int>(std::max(0.0, umin - margin));
+      sv.v0 = static_cast<int>(std::max(0.0, vmin - margin));
+      sv.u1 = static_cast<int>(std::min(k.width - 1.0, umax + margin));
+      sv.v1 = static_cast<int>(std::min(k.height - 1.0, vmax + margin));
+    }
+    solids.push_back(sv);
+  }
   return solids;
 }
 
@@ -462,6 +500,26 @@ uint16_t traceSolids(const SolidView* solids, std::size_t count, std::size_t fir
   for (std::size_t i = 0; i < count; ++i) {
     const SolidView& sv = solids[i];
     if (u < sv.u0 || u > sv.u1 || v < sv.v0 || v > sv.v1) continue;
+    if (sv.workpiece) {
+      // A box with a full pose: the ray in its frame P.
+      const Workpiece& wp = *sv.workpiece;
+      const Eigen::Vector3f o_P = sv.R_PW * (o - sv.p_WP), d_P = sv.R_PW * d;
+      const Eigen::Vector3f half(static_cast<float>(0.5 * wp.size_m.x()),
+                                 static_cast<float>(0.5 * wp.size_m.y()),
+                                 static_cast<float>(wp.size_m.z()));
+      float t_hit = std::numeric_limits<float>::infinity();
+      Eigen::Vector3f n_P(0, 0, 1);
+      rayBox(half, o_P, d_P, *t_best, &t_hit, &n_P);
+      if (t_hit < *t_best) {
+        *t_best = t_hit;
+        hit = static_cast<uint16_t>(kSolidId + first_id + i);
+        const Eigen::Vector3f n = sv.R_PW.transpose() * n_P;
+        const float shade = 0.55f + 0.45f * std::abs(n.dot(kLight));
+        const Rgb& c = n_P.z() > 0.5f ? wp.top_color : wp.color;
+        for (int ch = 0; ch < 3; ++ch) col[ch] = static_cast<float>(c[ch]) * shade;
+      }
+      continue;
+    }
     const Solid& s = *sv.solid;
     // Ray in the solid's frame (rotation about z only).
     const float px = o.x() - sv.cx, py = o.y() - sv.cy;

@@ -230,6 +230,21 @@ World loadWorld(const ConfigNode& node, const MarkDefaults& defaults) {
       w.solids.push_back(o);
     }
   };
+  if (node.has("workpieces")) {
+    for (const ConfigNode& n : node.list("workpieces")) {
+      Workpiece wp;
+      wp.name = n.stringOr("name", wp.name);
+      const auto xyz = n.numbers("xyz", 3, -1e4, 1e4);
+      const auto rpy = n.numbers("rpy_deg", 3, -180.0, 180.0);
+      wp.X_WP =
+          makePose({xyz[0], xyz[1], xyz[2]}, deg2rad(rpy[0]), deg2rad(rpy[1]), deg2rad(rpy[2]));
+      const auto sz = n.numbers("size_m", 3, 0.005, 2.0);
+      wp.size_m = {sz[0], sz[1], sz[2]};
+      wp.color = readColor(n, "color_rgb", wp.color);
+      wp.top_color = readColor(n, "top_color_rgb", wp.top_color);
+      w.workpieces.push_back(wp);
+    }
+  }
   readSolids("obstacles", false);
   readSolids("stations", true);
   if (node.has("path")) readPath(node.child("path"), defaults, &w);

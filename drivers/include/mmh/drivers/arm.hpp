@@ -39,6 +39,12 @@ class ArmModel {
   /// limits); nullopt when none reaches it within 0.1 mm and 0.01 deg.
   std::optional<Eigen::VectorXd> inverse(const Eigen::Isometry3d& X_BE,
                                          const Eigen::VectorXd& q_seed) const;
+  /// A relative move of the end-effector: joint angles within the limits that put E at
+  /// X_BE(q) * X_EE' (X_EE': the new E in the current E), from q; nullopt when out of reach.
+  std::optional<Eigen::VectorXd> relativeMove(const Eigen::VectorXd& q,
+                                              const Eigen::Isometry3d& X_EE) const {
+    return inverse(forward(q) * X_EE, q);
+  }
   /// The same for the camera: E at X_BC * X_EC^-1 (the nominal mounting).
   std::optional<Eigen::VectorXd> cameraInverse(const Eigen::Isometry3d& X_BC,
                                                const Eigen::VectorXd& q_seed) const {
@@ -82,10 +88,32 @@ class Manipulator {
   virtual const ArmModel& model() const = 0;
 };
 
-/// config/robot.yaml: the base (`base:`) and the arm (`arm:`).
+/// A two-finger parallel gripper on the flange: its tool centre point G (between the fingertips,
+/// z_G along the fingers, closing along x_G) in E, and how wide it opens.
+struct GripperConfig {
+  Eigen::Isometry3d X_EG = Eigen::Isometry3d::Identity();
+  double max_opening_m = 0.08;
+  double close_time_s = 0.5;
+};
+GripperConfig loadGripperConfig(const ConfigNode& node);
+
+enum class GripperState { kOpen, kMoving, kClosed, kHolding };
+const char* toString(GripperState s);
+
+/// open / close and what the fingers report: closed on nothing, or holding something.
+class Gripper {
+ public:
+  virtual ~Gripper() = default;
+  virtual void open() = 0;
+  virtual void close() = 0;
+  virtual GripperState state() const = 0;
+};
+
+/// config/robot.yaml: the base (`base:`), the arm (`arm:`) and its gripper (`gripper:`).
 struct RobotDescription {
   BaseConfig base;
   ArmModel arm;
+  GripperConfig gripper;
 };
 
 /// Reads a robot file; InputError names the file, line and key.

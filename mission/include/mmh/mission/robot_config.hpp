@@ -29,6 +29,7 @@ struct RobotFiles {
 struct RobotConfig {
   drivers::BaseConfig base;
   drivers::ArmModel arm;
+  drivers::GripperConfig gripper;
   CameraConfig camera;
   perception::PerceptionConfig perception;
   navigation::NavigationConfig navigation;

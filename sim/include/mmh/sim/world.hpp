@@ -39,6 +39,23 @@ struct Solid {
   Pose2 X_WB_dock, X_WD;
 };
 
+/// The workpiece to pick (§IV): a rectangular parallelepiped lying on a station's top, with a full
+/// 3D pose (frame P at the centre of its bottom face, z_P up through its top face; x_P along its
+/// length). Its top face has a colour of its own (what the servo's features are taken from).
+struct Workpiece {
+  std::string name = "workpiece";
+  Eigen::Isometry3d X_WP = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d size_m{0.06, 0.04, 0.04};  ///< length, width, height
+  Rgb color{150, 150, 160};                  ///< sides
+  Rgb top_color{40, 80, 200};                ///< top face
+  /// The top face's centre, and the face in W.
+  Eigen::Isometry3d X_WTop() const {
+    Eigen::Isometry3d X = X_WP;
+    X.translate(Eigen::Vector3d(0, 0, size_m.z()));
+    return X;
+  }
+};
+
 struct Floor {
   Rgb color{128, 128, 124};
   double texture_amplitude = 10.0;  ///< +- grey levels of the static floor texture
@@ -78,6 +95,7 @@ struct World {
   DesignatedPath path;  ///< empty unless the world states one
   std::vector<FloorMark> marks;
   std::vector<Solid> solids;  ///< obstacles and stations
+  std::vector<Workpiece> workpieces;
   Rgb wall_color{200, 200, 205};
   std::vector<Dirt> dirt;
   /// Scales the light from every surface (1: as configured; 0.5: a dim hall; 1.3: bright light).
@@ -94,11 +112,12 @@ struct World {
 /// Reads `floor` (with `tilt_deg: [about x, about y]`), `marks` (type strip|ring), `obstacles`
 /// (type box|cylinder), `stations` (boxes), `dirt`, `wall_color_rgb`, `illumination`,
 /// `light_steps`, and `path`: ... A station may have `dock: {pose: {xy, yaw_deg}, mark: {xy,
-/// yaw_deg}}`: its docking mark is drawn from `MarkDefaults` docking size. `path`: `start {xy,
-/// yaw_deg}`, `segments` (each `{line_m}` or `{arc_deg, radius_m}`, positive angles turn left),
-/// `strips {from_m, spacing_m, to_m}` laid along it, `ring {name, at_m, outer_radius_m}` and
-/// `station {name, at_m, size_m}` on it. Strips and rings whose size the world file leaves out take
-/// these (the site's mark geometry).
+/// yaw_deg}}`: its docking mark is drawn from `MarkDefaults` docking size. `workpieces`: each
+/// `{name, xyz, rpy_deg, size_m, color_rgb, top_color_rgb}` (the bottom face's centre). `path`:
+/// `start {xy, yaw_deg}`, `segments` (each `{line_m}` or `{arc_deg, radius_m}`, positive angles
+/// turn left), `strips {from_m, spacing_m, to_m}` laid along it, `ring {name, at_m,
+/// outer_radius_m}` and `station {name, at_m, size_m}` on it. Strips and rings whose size the world
+/// file leaves out take these (the site's mark geometry).
 struct MarkDefaults {
   double strip_length_m = 0.30, strip_width_m = 0.05;
   double ring_inner_ratio = 0.5;  ///< inner radius / outer radius

@@ -1,0 +1,140 @@
+// The look-and-move servo on exact geometry (no renderer): a tilted face, a camera whose true
+// mounting is 5 deg and 2 cm off the nominal one the servo converts its motions with, an
+// end-effector that moves exactly as commanded. The reference is the view from the target pose.
+#include "mmh/manipulation/visual_servo.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "mmh/perception/quadrangle.hpp"
+
+namespace mmh::manipulation {
+namespace {
+
+Vector6 features(const std::array<Eigen::Vector2d, 4>& c) {
+  std::array<cv::Point2d, 4> p;
+  for (int k = 0; k < 4; ++k) p[k] = {c[k].x(), c[k].y()};
+  const auto f = perception::quadrangleFeatures(p);
+  Vector6 v;
+  v << f.xg_px, f.yg_px, f.size_px, f.ratio_along, f.ratio_across, f.angle_rad;
+  return v;
+}
+
+Eigen::Isometry3d pose(double x, double y, double z, double rx, double ry, double rz) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = (Eigen::AngleAxisd(rz, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(ry, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(rx, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  X.translation() = Eigen::Vector3d(x, y, z);
+  return X;
+}
+
+struct Scene {
+  double fx = 720, fy = 720, cx = 320, cy = 240;
+  // The face: 6 x 4 cm, tilted 6 deg about its length, in W.
+  Eigen::Isometry3d X_WF = pose(0.0, 0.0, 0.0, 0.105, 0.0, 0.2);
+  Eigen::Isometry3d X_EC_nominal = pose(0, 0, 0.05, 0, 0, -1.5707963267948966);
+  Eigen::Isometry3d X_EC_true =
+      X_EC_nominal * pose(0.012, -0.010, 0.010, 0.05, -0.045, 0.04);  // 2 cm, ~5 deg
+  std::array<Eigen::Vector2d, 4> see(const Eigen::Isometry3d& X_WE) const {
+    const Eigen::Isometry3d X_CW = (X_WE * X_EC_true).inverse();
+    const double hx = 0.03, hy = 0.02;
+    const Eigen::Vector3d c[4] = {{-hx, -hy, 0}, {hx, -hy, 0}, {hx, hy, 0}, {-hx, hy, 0}};
+    std::array<Eigen::Vector2d, 4> out;
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector3d p = X_CW * (X_WF * c[k]);
+      out[k] = {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy};
+    }
+    return out;
+  }
+};
+
+/// The pose the reference was taught at: the end-effector above the face, its z down the face's
+/// normal, 0.28 m off (the camera 0.23 m from the face).
+Eigen::Isometry3d targetPose(const Scene& s) {
+  return s.X_WF * pose(0, 0, 0.28, 3.141592653589793, 0, 0);
+}
+
+struct Outcome {
+  bool converged = false;
+  int iterations = 0;
+  double position_error_m = 0, angle_error_rad = 0;
+};
+
+Outcome servo(ServoMethod method) {
+  const Scene s;
+  const Eigen::Isometry3d X_target = targetPose(s);
+  ServoReference ref;
+  ref.corners_px = s.see(X_target);
+  ref.features = features(ref.corners_px);
+  ref.depth_m = 0.23;  // nominal: the true one differs by the mounting error
+  ref.fx = s.fx;
+  ref.fy = s.fy;
+  ref.cx = s.cx;
+  ref.cy = s.cy;
+  ServoOptions o;
+  o.method = method;
+  VisualServo vs(o, ref, &features);
+  // The top location: 13 cm higher, 2 cm and 1.5 cm off, turned 4 deg, level (not along the
+  // face's 6 deg tilt).
+  Eigen::Isometry3d X = X_target * pose(0.02, -0.015, -0.13, -0.105, 0.0, 0.07);
+  Outcome out;
+  for (int k = 0; k < 100; ++k) {
+    const ServoStep st = vs.step(s.see(X));
+    if (st.behaviour == Behaviour::kConverged) {
+      out.converged = true;
+      out.iterations = vs.iterations();
+      break;
+    }
+    X = X * endEffectorDisplacement(displacement(st), s.X_EC_nominal);
+  }
+  out.position_error_m = (X.translation() - X_target.translation()).norm();
+  out.angle_error_rad = Eigen::AngleAxisd(X.linear().transpose() * X_target.linear()).angle();
+  return out;
+}
+
+TEST(VisualServo, NominalGainsHaveTheSignsOfTheCameraModel) {
+  const Scene s;
+  ServoReference ref;
+  ref.corners_px = s.see(targetPose(s));
+  ref.features = features(ref.corners_px);
+  ref.depth_m = 0.23;
+  ref.fx = s.fx;
+  ref.fy = s.fy;
+  ServoOptions o;
+  VisualServo vs(o, ref, &features);
+  // Moving the camera right (+x_C) moves the image left: d xg / dx = -fx / Z.
+  EXPECT_NEAR(vs.plantGains()[0], -s.fx / 0.23, 0.05 * s.fx / 0.23);
+  EXPECT_NEAR(vs.plantGains()[1], -s.fy / 0.23, 0.05 * s.fy / 0.23);
+  // Forward (+z_C) grows the face: d size / dz = size / Z.
+  EXPECT_NEAR(vs.plantGains()[2], ref.features[2] / 0.23, 0.05 * ref.features[2] / 0.23);
+  // Turning the camera about its axis by +a turns the image by -a.
+  EXPECT_NEAR(vs.plantGains()[5], -1.0, 0.02);
+}
+
+TEST(VisualServo, FuzzyServoConvergesWithAWrongHandEyePoseWithinSixtyLooks) {
+  const Outcome f = servo(ServoMethod::kFuzzy);
+  EXPECT_TRUE(f.converged);
+  EXPECT_LE(f.iterations, 60);
+  EXPECT_LT(f.position_error_m, 0.002);
+  EXPECT_LT(f.angle_error_rad, 3.141592653589793 / 180.0);
+  RecordProperty("iterations", f.iterations);
+  RecordProperty("position_error_mm", std::to_string(1e3 * f.position_error_m));
+}
+
+TEST(VisualServo, BaselinesRunOnTheSameScene) {
+  const Outcome fixed = servo(ServoMethod::kFuzzyFixed), ibvs = servo(ServoMethod::kIbvs);
+  const Outcome f = servo(ServoMethod::kFuzzy);
+  RecordProperty("fuzzy_fixed_iterations", fixed.converged ? fixed.iterations : -1);
+  RecordProperty("ibvs_iterations", ibvs.converged ? ibvs.iterations : -1);
+  std::printf("fuzzy %d (%.2f mm)  fixed %d (%.2f mm)  ibvs %d (%.2f mm)\n",
+              f.converged ? f.iterations : -1, 1e3 * f.position_error_m,
+              fixed.converged ? fixed.iterations : -1, 1e3 * fixed.position_error_m,
+              ibvs.converged ? ibvs.iterations : -1, 1e3 * ibvs.position_error_m);
+  EXPECT_TRUE(ibvs.converged);
+}
+
+}  // namespace
+}  // namespace mmh::manipulation
