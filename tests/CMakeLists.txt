@@ -32,7 +32,7 @@ mmh_test(mission_test SOURCES mission/robot_loop_test.cpp mission/config_default
 mmh_test(mapping_test SOURCES mapping/obstacle_map_test.cpp LIBS mmh::mapping mmh_pcl mmh_octomap yaml-cpp)
 mmh_test(manipulation_test SOURCES manipulation/camera_motion_test.cpp manipulation/neural_fuzzy_test.cpp manipulation/ibvs_test.cpp manipulation/visual_servo_test.cpp LIBS mmh::manipulation mmh::perception mmh::common)
 mmh_test(scenario_test SOURCES scenarios/scenario_test.cpp scenarios/campaign_test.cpp
-          scenarios/map_test.cpp scenarios/dock_test.cpp
+          scenarios/map_test.cpp scenarios/dock_test.cpp scenarios/pick_test.cpp
   LIBS mmh::scenario)
 mmh_test(app_test SOURCES app/perceive_test.cpp LIBS mmh_app mmh::sim)
 

@@ -113,6 +113,37 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
                                            {"yaw_deg", rad2deg(d.measured_X_BD.yaw)}};
     }
   }
+  if (sc.task.pick) {
+    const sim::GraspResult& g = r.grasp;
+    nlohmann::json errors = nlohmann::json::array();
+    for (const auto& st : g.steps) {
+      errors.push_back(
+          {{"behaviour", manipulation::toString(st.behaviour)},
+           {"errors",
+            {st.errors[0], st.errors[1], st.errors[2], st.errors[3], st.errors[4], st.errors[5]}},
+           {"translation_C_m", {st.translation_C.x(), st.translation_C.y(), st.translation_C.z()}},
+           {"rotation_C_rad", {st.rotation_C.x(), st.rotation_C.y(), st.rotation_C.z()}}});
+    }
+    j["grasp"] = {
+        {"attempted", g.attempted},
+        {"success", g.success},
+        {"method", g.method},
+        {"converged", g.converged},
+        {"iterations", g.iterations},
+        {"behaviour_iterations",
+         {{"approach", g.approach_iterations}, {"surround", g.surround_iterations}}},
+        {"position_error_mm", 1e3 * g.position_error_m},
+        {"position_error_in_grasp_frame_mm",
+         {1e3 * g.p_error_m.x(), 1e3 * g.p_error_m.y(), 1e3 * g.p_error_m.z()}},
+        {"angle_error_deg", g.angle_error_deg},
+        {"tilt_error_deg", g.tilt_error_deg},
+        {"yaw_error_deg", g.yaw_error_deg},
+        {"lifted_m", g.lifted_m},
+        {"failure", g.failure},
+        {"feature_errors",
+         {{"order", {"xg_px", "yg_px", "size_px", "ratio_along", "ratio_across", "angle_rad"}},
+          {"steps", errors}}}};
+  }
   j["rings_seen"] = ringsJson(r);
   j["mode_switches"] = modeSwitchesJson(r);
   j["map"] = {{"frame_id", sc.robot.map.frame_id},

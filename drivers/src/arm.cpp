@@ -138,12 +138,16 @@ std::optional<Eigen::VectorXd> ArmModel::inverse(const Eigen::Isometry3d& X_BE,
   const auto accept = [&](const KDL::JntArray& q) -> std::optional<Eigen::VectorXd> {
     Eigen::VectorXd v(n);
     for (unsigned i = 0; i < n; ++i) {
-      // Revolute joints: the solution modulo a turn that lies within the limits, nearest the seed.
-      double a = q(i);
-      while (a - seed(i) > kPi && a - 2 * kPi >= lower_[i] - 1e-9) a -= 2 * kPi;
-      while (seed(i) - a > kPi && a + 2 * kPi <= upper_[i] + 1e-9) a += 2 * kPi;
-      if (a < lower_[i] - 1e-9 || a > upper_[i] + 1e-9) return std::nullopt;
-      v[i] = a;
+      // Revolute joints: of the solution's angle plus whole turns, the one within the limits
+      // nearest the seed.
+      double best = 0.0, best_d = 1e9;
+      for (int turns = -2; turns <= 2; ++turns) {
+        const double a = q(i) + 2 * kPi * turns;
+        if (a < lower_[i] - 1e-9 || a > upper_[i] + 1e-9) continue;
+        if (std::abs(a - seed(i)) < best_d) best = a, best_d = std::abs(a - seed(i));
+      }
+      if (best_d > 1e8) return std::nullopt;
+      v[i] = std::clamp(best, lower_[i], upper_[i]);
     }
     const Eigen::Isometry3d X = forward(v);
     const double dp = (X.translation() - X_BE.translation()).norm();
@@ -154,16 +158,26 @@ std::optional<Eigen::VectorXd> ArmModel::inverse(const Eigen::Isometry3d& X_BE,
   KDL::ChainFkSolverPos_recursive fk(chain);
   KDL::ChainIkSolverVel_pinv vel(chain);
   KDL::ChainIkSolverPos_NR_JL nr(chain, lo, hi, fk, vel, 500, 1e-9);
-  if (nr.CartToJnt(seed, target, out) >= 0) {
-    if (auto v = accept(out)) return v;
-  }
+  nr.CartToJnt(seed, target, out);  // the pose check below decides, not the return code
+  if (auto v = accept(out)) return v;
   KDL::ChainIkSolverPos_LMA lma(chain, 1e-9, 1000);
   KDL::JntArray middle(n);
   for (unsigned i = 0; i < n; ++i) middle(i) = 0.5 * (lo(i) + hi(i));
   for (const KDL::JntArray* start : {&seed, &middle}) {
-    if (lma.CartToJnt(*start, target, out) >= 0) {
-      if (auto v = accept(out)) return v;
+    lma.CartToJnt(*start, target, out);
+    if (auto v = accept(out)) return v;
+  }
+  // Near a singularity (a wrist stretched straight) both can stall: seeds nudged off it.
+  for (int k = 1; k <= 6; ++k) {
+    KDL::JntArray nudged = seed;
+    for (unsigned i = 0; i < n; ++i) {
+      const double d = 0.05 * k * ((i + static_cast<unsigned>(k)) % 2 == 0 ? 1.0 : -1.0);
+      nudged(i) = std::clamp(seed(i) + d, lo(i), hi(i));
     }
+    nr.CartToJnt(nudged, target, out);
+    if (auto v = accept(out)) return v;
+    lma.CartToJnt(nudged, target, out);
+    if (auto v = accept(out)) return v;
   }
   return std::nullopt;
 }

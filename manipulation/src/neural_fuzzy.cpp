@@ -13,6 +13,8 @@ std::string NeuralFuzzyOptions::validate() const {
   if (!(initial_step > 0.0 && initial_step <= 1.0)) return "initial_step must be in (0, 1]";
   if (!(learning_rate >= 0.0 && learning_rate <= 1.0)) return "learning_rate must be in [0, 1]";
   if (!(max_output > 0.0)) return "max_output must be positive";
+  if (!(dead_zone >= 0.0)) return "dead_zone must not be negative";
+  if (!(bound_factor >= 1.0)) return "bound_factor must be at least 1";
   return {};
 }
 
@@ -51,9 +53,13 @@ double NeuralFuzzyController::infer(double error) {
 }
 
 void NeuralFuzzyController::learn(double error_after) {
-  if (!learning_ || last_mu_.empty()) return;
+  if (!learning_ || last_mu_.empty() || std::abs(error_after) <= o_.dead_zone) return;
   for (std::size_t i = 0; i < c_.size(); ++i) {
     w_[i] += o_.learning_rate * error_after * last_mu_[i] / o_.plant_gain;
+    const double w0 = o_.initial_step * c_[i] * o_.input_scale / o_.plant_gain;
+    const double lo = std::min(w0 / o_.bound_factor, w0 * o_.bound_factor);
+    const double hi = std::max(w0 / o_.bound_factor, w0 * o_.bound_factor);
+    w_[i] = std::clamp(w_[i], lo, hi);
   }
 }
 

@@ -100,14 +100,18 @@ VisualServo::VisualServo(const ServoOptions& options, const ServoReference& refe
       if (k < 3) {
         X.translation()[k] = h * dt;
       } else {
+        // As step() turns the camera: about the face (the point of the optical axis at the
+        // reference depth), not about the camera's own centre.
         const Eigen::Vector3d axis =
             k == 3 ? axis_along_ : (k == 4 ? axis_across_ : Eigen::Vector3d::UnitZ());
         X.linear() = Eigen::AngleAxisd(h * dr, axis).toRotationMatrix();
+        const Eigen::Vector3d p(0.0, 0.0, ref_.depth_m);
+        X.translation() = p - X.linear() * p;
       }
       return X;
     };
-    const Vector6 fp = features_(moved(ref_, motion(1.0)));
-    const Vector6 fm = features_(moved(ref_, motion(-1.0)));
+    const Vector6 fp = features_(moved(ref_, motion(1.0)), ref_.features[5]);
+    const Vector6 fm = features_(moved(ref_, motion(-1.0)), ref_.features[5]);
     double d = fp[k] - fm[k];
     if (k == 5) d = wrapHalfTurn(d);
     gains_[k] = d / (2.0 * (k < 3 ? dt : dr));
@@ -126,13 +130,14 @@ VisualServo::VisualServo(const ServoOptions& options, const ServoReference& refe
     n.initial_step = o_.initial_step;
     n.learning_rate = o_.learning_rate;
     n.max_output = k < 3 ? o_.max_translation_m : o_.max_rotation_rad;
+    n.dead_zone = o_.fine[k];
     nfc_.emplace_back(n);
     nfc_.back().setLearning(o_.method == ServoMethod::kFuzzy);
   }
 }
 
 Vector6 VisualServo::errorsOf(const std::array<Eigen::Vector2d, 4>& c) const {
-  Vector6 e = features_(c) - ref_.features;
+  Vector6 e = features_(c, ref_.features[5]) - ref_.features;
   e[5] = wrapHalfTurn(e[5]);
   return e;
 }

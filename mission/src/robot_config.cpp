@@ -7,6 +7,53 @@
 
 namespace mmh::mission {
 
+namespace {
+void loadManipulationFile(const std::string& path, RobotConfig* c) {
+  const ConfigNode root = ConfigNode::loadFile(path);
+  const ConfigNode p = root.child("pick");
+  PickOptions& o = c->pick;
+  o.target_offset_m = p.number("target_offset_m", 0.0, 1.0);
+  o.grasp_depth_m = p.number("grasp_depth_m", 0.0, 0.5);
+  o.settle_s = p.number("settle_s", 0.0, 10.0);
+  o.max_iterations = p.integer("max_iterations", 1, 10000);
+  o.lift_m = p.number("lift_m", 0.0, 1.0);
+  o.top_zoom = p.number("top_zoom", 1.0, 100.0);
+  const ConfigNode band = p.child("face_color");
+  o.face_band.hue_min_deg = band.number("hue_min_deg", 0.0, 359.999);
+  o.face_band.hue_max_deg = band.number("hue_max_deg", 0.0, 359.999);
+  o.face_band.sat_min = band.number("sat_min", 0.0, 0.999);
+  o.face_band.int_min = band.number("int_min", 0.0, 1.0);
+  o.face_band.int_max = band.number("int_max", 0.0, 1.0);
+  if (const std::string e = o.face_band.validate(); !e.empty()) band.fail("int_min", e);
+  const ConfigNode sv = root.child("servo");
+  manipulation::ServoOptions& s = c->servo;
+  const std::string m = sv.choice("method", {"fuzzy", "fuzzy_fixed", "ibvs"});
+  s.method = m == "fuzzy"         ? manipulation::ServoMethod::kFuzzy
+             : m == "fuzzy_fixed" ? manipulation::ServoMethod::kFuzzyFixed
+                                  : manipulation::ServoMethod::kIbvs;
+  s.sets = sv.integer("sets", 3, 101);
+  if (s.sets % 2 == 0) sv.fail("sets", "must be odd (one set centred on zero error)");
+  s.initial_step = sv.number("initial_step", 0.01, 1.0);
+  s.learning_rate = sv.number("learning_rate", 0.0, 1.0);
+  const ConfigNode in = sv.child("input_scale");
+  const double c_px = in.number("centre_px", 1e-3, 1e4), s_px = in.number("size_px", 1e-3, 1e4);
+  const double ratio = in.number("ratio", 1e-6, 10.0),
+               ang = deg2rad(in.number("angle_deg", 1e-3, 90.0));
+  s.input_scale << c_px, c_px, s_px, ratio, ratio, ang;
+  s.approach_centre_px = sv.number("approach_centre_px", 1e-3, 1e4);
+  s.approach_size_share = sv.number("approach_size_share", 1e-5, 1.0);
+  const ConfigNode fine = sv.child("fine");
+  const double fc = fine.number("centre_px", 1e-4, 1e3), fs = fine.number("size_px", 1e-4, 1e3);
+  const double fr = fine.number("ratio", 1e-7, 1.0),
+               fa = deg2rad(fine.number("angle_deg", 1e-4, 45.0));
+  s.fine << fc, fc, fs, fr, fr, fa;
+  s.max_translation_m = sv.number("max_translation_m", 1e-4, 1.0);
+  s.max_rotation_rad = deg2rad(sv.number("max_rotation_deg", 0.01, 90.0));
+  s.ibvs_gain = sv.number("ibvs_gain", 1e-3, 10.0);
+  root.finish();
+}
+}  // namespace
+
 RobotConfig loadRobotConfig(const RobotFiles& files) {
   RobotConfig c;
   drivers::RobotDescription robot = drivers::loadRobotFile(files.robot);
@@ -22,6 +69,7 @@ RobotConfig loadRobotConfig(const RobotFiles& files) {
   c.supervisor = loadSupervisorOptions(mission.child("supervisor"));
   mission.finish();
   c.map = mapping::loadMappingFile(files.mapping);
+  loadManipulationFile(files.manipulation, &c);
   checkGaze(c, files);
   return c;
 }
@@ -61,6 +109,12 @@ std::string validateTask(const Task& task, const RobotConfig& config) {
     return "no station '" + task.goal_station + "' in the site (stations: " + names + ")";
   }
   if (!config.arm.hasNamedPose(task.arm_pose)) return "no named arm pose '" + task.arm_pose + "'";
+  if (task.pick && !task.dock && !task.start_docked) {
+    return "pick: needs dock: true, or start_docked: true (the base docked at the station)";
+  }
+  if (task.pick && !pickTopPose(config)) {
+    return "pick: the arm cannot put the camera at the site's docking.pick_top_xyz_m looking down";
+  }
   if (task.dock && !lookDownPoses(config)) {
     return "dock: the arm cannot put the camera " +
            std::to_string(config.navigation.docking.look_down_height_m) +
@@ -68,6 +122,23 @@ std::string validateTask(const Task& task, const RobotConfig& config) {
            "docking.mark_xy_m)";
   }
   return {};
+}
+
+std::optional<Eigen::VectorXd> pickTopPose(const RobotConfig& config) {
+  const drivers::ArmModel& arm = config.arm;
+  const Eigen::Vector3d& p = config.site.docking.p_B_pick_top;
+  // Looking down with the end-effector's x along x_B: the fingers then close along the
+  // station, as the grasp has them.
+  Eigen::Matrix3d R_BE;
+  R_BE << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();
+  X_BC.translation() = p;
+  X_BC.linear() = R_BE * arm.X_EC().linear();
+  Eigen::VectorXd seed =
+      arm.hasNamedPose("navigate") ? arm.namedPose("navigate") : Eigen::VectorXd::Zero(arm.dof());
+  const Eigen::Vector3d p_arm = arm.forward(Eigen::VectorXd::Zero(arm.dof())).translation();
+  seed[0] = std::atan2(p.y() - p_arm.y(), p.x() - p_arm.x());
+  return arm.cameraInverse(X_BC, seed);
 }
 
 std::optional<LookDownPoses> lookDownPoses(const RobotConfig& config) {

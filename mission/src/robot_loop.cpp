@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
 namespace mmh::mission {
@@ -90,7 +91,8 @@ RobotLoop::RobotLoop(const RobotConfig& config, const Task& task, drivers::Camer
       map_(config.map),
       tracker_(config.navigation.tracking),
       approach_(config.navigation.approach, config.site, task_.goal_station),
-      dock_detector_(dockingMarkOptions(config)) {
+      dock_detector_(dockingMarkOptions(config)),
+      quad_detector_(perception::QuadrangleOptions{config.pick.face_band, 3, 300}) {
   q_drive_ = config_.arm.namedPose(task_.arm_pose);
   if (task_.dock) {
     look_down_ = lookDownPoses(config_);  // validateTask checked that it exists
@@ -167,6 +169,15 @@ void RobotLoop::perceive(const Pose2& X_OB) {
   if (cameraTurnRate(frame_.stamp_s) > config_.navigation.gaze.trust_rate_radps) return;
   const auto& k = camera_.intrinsics();
   if (frame_.bgr.cols != k.width || frame_.bgr.rows != k.height) return;
+  if (picking_) {
+    // The servo's looks: only frames exposed once the arm had come to rest.
+    report_.frame_trusted = true;
+    if (arm_still_since_s_ && frame_.stamp_s - *arm_still_since_s_ >= config_.pick.settle_s) {
+      quad_ = quad_detector_.detect(frame_.bgr);
+      quad_stamp_s_ = frame_.stamp_s;
+    }
+    return;
+  }
   const perception::GroundProjector& projector = projectorFor(*q_exposure);
   if (docking_ && arm_request_ != navigation::ArmRequest::kDrive) {
     perceiveDockingMark(projector);
@@ -273,7 +284,11 @@ void RobotLoop::dock(const drivers::Odometry& odom) {
     const std::string& cause = docking_->events().back().cause;
     switch (st) {
       case navigation::DockStage::kDocked:
-        supervisor_.request(Mode::kDocked, t, cause);
+        if (task_.pick) {
+          startPick(t, cause + "; pick");
+        } else {
+          supervisor_.request(Mode::kDocked, t, cause);
+        }
         break;
       case navigation::DockStage::kFailed:
         supervisor_.request(Mode::kDockFailed, t, cause);
@@ -292,11 +307,134 @@ void RobotLoop::dock(const drivers::Odometry& odom) {
   }
 }
 
+manipulation::Vector6 servoFeatures(const std::array<Eigen::Vector2d, 4>& c, double hint) {
+  std::array<cv::Point2d, 4> p;
+  for (int k = 0; k < 4; ++k) p[k] = {c[k].x(), c[k].y()};
+  const perception::QuadrangleFeatures f = perception::quadrangleFeatures(p, hint);
+  manipulation::Vector6 v;
+  v << f.xg_px, f.yg_px, f.size_px, f.ratio_along, f.ratio_across, f.angle_rad;
+  return v;
+}
+
+void RobotLoop::failPick(double t_s, const std::string& why) {
+  pick_log_.failure = why;
+  supervisor_.request(Mode::kGraspFailed, t_s, why);
+}
+
+void RobotLoop::startPick(double t_s, const std::string& cause) {
+  picking_ = true;
+  pick_stage_ = PickStage::kToTop;
+  pick_waiting_since_s_ = t_s;
+  supervisor_.request(Mode::kManipulate, t_s, cause);
+  if (!gripper_) return failPick(t_s, "no gripper driver");
+  if (!reference_) return failPick(t_s, "no taught reference view");
+  const auto q = pickTopPose(config_);  // validateTask checked it
+  q_pick_ = *q;
+  arm_.commandJoints(q_pick_);
+  camera_.setZoom(config_.pick.top_zoom);
+  gripper_->open();
+  servo_.emplace(config_.servo, *reference_, &servoFeatures);
+  arm_still_since_s_.reset();
+}
+
+bool RobotLoop::commandRelative(const Eigen::Isometry3d& dX_E) {
+  const auto q = config_.arm.relativeMove(q_pick_, dX_E);
+  if (!q) return false;
+  q_pick_ = *q;
+  arm_.commandJoints(q_pick_);
+  arm_still_since_s_.reset();
+  return true;
+}
+
+void RobotLoop::pick(double t_s) {
+  const double t = t_s;
+  const bool still = arm_still_since_s_ && t - *arm_still_since_s_ >= config_.pick.settle_s;
+  const auto thumb = [&] {
+    cv::Mat small;
+    if (!frame_.bgr.empty())
+      cv::resize(frame_.bgr, small, cv::Size(160, 120), 0, 0, cv::INTER_AREA);
+    return small;
+  };
+  switch (pick_stage_) {
+    case PickStage::kToTop:
+      if (still) {
+        pick_stage_ = PickStage::kLook;
+        pick_waiting_since_s_ = t;
+      }
+      break;
+    case PickStage::kLook: {
+      // A look: the face in a frame exposed after the arm settled, not used before.
+      if (quad_stamp_s_ <= last_look_stamp_s_ || !still) break;
+      last_look_stamp_s_ = quad_stamp_s_;
+      if (!quad_ || quad_->touches_border) {
+        if (t - pick_waiting_since_s_ > 2.0) {
+          return failPick(t, quad_ ? "the workpiece's face is cut by the image border"
+                                   : "the workpiece's face is not in view");
+        }
+        break;
+      }
+      pick_waiting_since_s_ = t;
+      std::array<Eigen::Vector2d, 4> c;
+      for (int k = 0; k < 4; ++k) c[k] = {quad_->corners[k].x, quad_->corners[k].y};
+      const manipulation::ServoStep st = servo_->step(c);
+      pick_log_.steps.push_back(st);
+      pick_log_.views.push_back(thumb());
+      if (st.behaviour == manipulation::Behaviour::kConverged) {
+        pick_log_.converged = true;
+        // Catch: the fingers along their axis to the grasp pose (not visual).
+        Eigen::Isometry3d down = Eigen::Isometry3d::Identity();
+        down.translation() =
+            config_.gripper.X_EG.linear() * Eigen::Vector3d(0, 0, config_.pick.target_offset_m);
+        if (!commandRelative(down)) return failPick(t, "the grasp pose is out of the arm's reach");
+        pick_log_.catch_view = thumb();
+        pick_stage_ = PickStage::kCatch;
+        break;
+      }
+      if (servo_->iterations() >= config_.pick.max_iterations) {
+        return failPick(t, "the servo did not converge in " +
+                               std::to_string(config_.pick.max_iterations) + " looks");
+      }
+      const Eigen::Isometry3d dX_E = manipulation::endEffectorDisplacement(
+          manipulation::displacement(st), config_.arm.X_EC());  // the nominal mounting
+      if (!commandRelative(dX_E)) return failPick(t, "the servo's move is out of the arm's reach");
+      break;
+    }
+    case PickStage::kCatch:
+      if (still) {
+        gripper_->close();
+        pick_stage_ = PickStage::kClose;
+      }
+      break;
+    case PickStage::kClose: {
+      const drivers::GripperState g = gripper_->state();
+      if (g == drivers::GripperState::kMoving) break;
+      if (g != drivers::GripperState::kHolding) return failPick(t, "the fingers closed on nothing");
+      Eigen::Isometry3d up = Eigen::Isometry3d::Identity();
+      up.translation() =
+          config_.gripper.X_EG.linear() * Eigen::Vector3d(0, 0, -config_.pick.lift_m);
+      if (!commandRelative(up)) return failPick(t, "the lift is out of the arm's reach");
+      pick_stage_ = PickStage::kLift;
+      break;
+    }
+    case PickStage::kLift:
+      if (still) {
+        supervisor_.request(
+            Mode::kGrasped, t,
+            "workpiece held and lifted after " + std::to_string(servo_->iterations()) + " looks");
+      }
+      break;
+  }
+}
+
 void RobotLoop::decide(const drivers::Odometry& odom, bool camera_ok) {
   const double t = odom.stamp_s;
   const Pose2& X_OB = odom.X_OB;
   if (supervisor_.mode() == Mode::kPrepare) {
     if (arm_.moving()) return;
+    if (task_.start_docked) {
+      startPick(t, "arm in the '" + task_.arm_pose + "' pose; the base stands docked: pick");
+      return;
+    }
     supervisor_.request(Mode::kSearch, t, "arm in the '" + task_.arm_pose + "' pose");
   }
   const double blind_s = t - last_frame_s_.value_or(t);
@@ -312,6 +450,10 @@ void RobotLoop::decide(const drivers::Odometry& odom, bool camera_ok) {
   }
   if (supervisor_.mode() == Mode::kCameraStall) {
     supervisor_.request(resume_mode_, t, "camera frames again");
+  }
+  if (picking_) {
+    pick(t);
+    return;
   }
   if (docking_) {
     dock(odom);
@@ -581,6 +723,11 @@ const CycleReport& RobotLoop::cycle() {
   report_.frame_ok = !finished() && grabFrame(odom0.stamp_s);
   // Joints are read after the grab, so the history brackets the frame's exposure.
   joints_.add(arm_.state());
+  if (arm_.moving()) {
+    arm_still_since_s_.reset();
+  } else if (!arm_still_since_s_) {
+    arm_still_since_s_ = odom0.stamp_s;
+  }
   if (report_.frame_ok) perceive(odom0.X_OB);
   const drivers::Odometry odom = base_.odometry();
   if (!finished()) decide(odom, report_.frame_ok);

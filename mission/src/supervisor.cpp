@@ -32,13 +32,20 @@ const char* toString(Mode m) {
       return "docked";
     case Mode::kDockFailed:
       return "dock_failed";
+    case Mode::kManipulate:
+      return "manipulate";
+    case Mode::kGrasped:
+      return "grasped";
+    case Mode::kGraspFailed:
+      return "grasp_failed";
   }
   return "?";
 }
 
 bool isTerminal(Mode m) {
   return m == Mode::kArrived || m == Mode::kLost || m == Mode::kCameraFault ||
-         m == Mode::kBlocked || m == Mode::kDocked || m == Mode::kDockFailed;
+         m == Mode::kBlocked || m == Mode::kDocked || m == Mode::kDockFailed ||
+         m == Mode::kGrasped || m == Mode::kGraspFailed;
 }
 
 std::string SupervisorOptions::validate() const {

@@ -60,6 +60,8 @@ Site loadSiteFile(const std::string& path) {
   site.docking.mark_length_m = sz[0];
   site.docking.mark_width_m = sz[1];
   if (sz[1] >= sz[0]) dock.fail("mark_size_m", "the mark must be longer than it is wide");
+  const auto top = dock.numbers("pick_top_xyz_m", 3, -5.0, 5.0);
+  site.docking.p_B_pick_top = {top[0], top[1], top[2]};
   for (const ConfigNode& n : root.list("stations")) {
     Station s;
     s.name = n.string("name");

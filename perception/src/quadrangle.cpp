@@ -50,7 +50,7 @@ bool intersect(const cv::Point2d& p1, const cv::Point2d& d1, const cv::Point2d& 
 
 }  // namespace
 
-QuadrangleFeatures quadrangleFeatures(const std::array<cv::Point2d, 4>& c) {
+QuadrangleFeatures quadrangleFeatures(const std::array<cv::Point2d, 4>& c, double hint) {
   QuadrangleFeatures f;
   // Area moments of the polygon (Green's theorem), about the first corner.
   double a2 = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
@@ -72,7 +72,7 @@ QuadrangleFeatures quadrangleFeatures(const std::array<cv::Point2d, 4>& c) {
   f.size_px = std::sqrt(std::abs(A));
   const double mxx = sxx / (12 * A) - cx * cx, myy = syy / (12 * A) - cy * cy;
   const double mxy = sxy / (24 * A) - cx * cy;
-  f.angle_rad = wrapHalfTurn(0.5 * std::atan2(2.0 * mxy, mxx - myy));
+  f.angle_rad = hint + wrapHalfTurn(0.5 * std::atan2(2.0 * mxy, mxx - myy) - hint);
   // Sides by their direction against the principal axis: the pair more nearly parallel to it,
   // and the other pair.
   const cv::Point2d axis(std::cos(f.angle_rad), std::sin(f.angle_rad));

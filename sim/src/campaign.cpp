@@ -50,6 +50,18 @@ Scenario varied(const Scenario& sc, uint64_t seed) {
     const double y = deg2rad(jitter(rng, var.hand_eye_rpy_deg));
     v.sim.hand_eye_error = makePose(p, r, pi, y);
   }
+  if (var.hand_eye_offset_m > 0.0 || var.hand_eye_angle_deg > 0.0) {
+    // A mount error of a set size in a direction drawn per seed.
+    std::normal_distribution<double> g(0.0, 1.0);
+    const auto unit = [&] {
+      Eigen::Vector3d u(g(rng), g(rng), g(rng));
+      return Eigen::Vector3d(u / std::max(1e-12, u.norm()));
+    };
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.translation() = var.hand_eye_offset_m * unit();
+    X.linear() = Eigen::AngleAxisd(deg2rad(var.hand_eye_angle_deg), unit()).toRotationMatrix();
+    v.sim.hand_eye_error = X;
+  }
   return v;
 }
 

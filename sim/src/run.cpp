@@ -23,6 +23,10 @@ const char* outcomeOf(mission::Mode m) {
       return "docked";
     case mission::Mode::kDockFailed:
       return "dock_failed";
+    case mission::Mode::kGrasped:
+      return "grasped";
+    case mission::Mode::kGraspFailed:
+      return "grasp_failed";
     default:
       return "timeout";
   }
@@ -62,6 +66,32 @@ void collectDock(const Scenario& sc, const mission::RobotLoop& loop, const Pose2
   }
 }
 
+void collectGrasp(const Scenario& sc, const mission::RobotLoop& loop, const Simulator& sim,
+                  GraspResult* g) {
+  if (!sc.task.pick || !loop.servo()) return;
+  g->attempted = true;
+  g->method = manipulation::toString(sc.robot.servo.method);
+  const manipulation::VisualServo& vs = *loop.servo();
+  g->iterations = vs.iterations();
+  g->approach_iterations = vs.iterationsIn(manipulation::Behaviour::kApproach);
+  g->surround_iterations = vs.iterationsIn(manipulation::Behaviour::kSurround);
+  const mission::PickLog& log = loop.pickLog();
+  g->converged = log.converged;
+  g->failure = log.failure;
+  g->steps = log.steps;
+  g->views = log.views;
+  g->catch_view = log.catch_view;
+  const Simulator::GraspTruth t = sim.graspTruth();
+  g->p_error_m = t.p_error_m;
+  g->position_error_m = t.p_error_m.norm();
+  g->tilt_error_deg = rad2deg(t.tilt_error_rad);
+  g->yaw_error_deg = rad2deg(t.yaw_error_rad);
+  g->angle_error_deg = std::hypot(g->tilt_error_deg, g->yaw_error_deg);
+  g->lifted_m = t.lifted_m;
+  g->success = loop.mode() == mission::Mode::kGrasped && t.holding &&
+               t.lifted_m > 0.5 * sc.robot.pick.lift_m;
+}
+
 int unseenStrips(const World& world, const std::vector<Eigen::Vector2d>& strips_W) {
   constexpr double kMatchM = 0.15;
   int n = 0;
@@ -77,12 +107,73 @@ int unseenStrips(const World& world, const std::vector<Eigen::Vector2d>& strips_
 
 }  // namespace
 
+manipulation::ServoReference teachReference(const Scenario& sc) {
+  if (sc.world.workpieces.empty())
+    throw InputError(sc.file + ": teach: the world has no workpiece");
+  const mission::RobotConfig& robot = sc.robot;
+  // The base where it stands when the pick starts: the start (docked) or the designated pose.
+  Pose2 X_WB = sc.X_WB0;
+  if (!sc.task.start_docked) {
+    const Solid* st = sc.world.findStation(sc.task.goal_station);
+    if (!st || !st->has_dock) {
+      throw InputError(sc.file + ": teach: the goal station has no dock pose to teach from");
+    }
+    X_WB = st->X_WB_dock;
+  }
+  const Workpiece& wp = sc.world.workpieces.front();
+  Eigen::Isometry3d back = Eigen::Isometry3d::Identity();
+  back.translation() = Eigen::Vector3d(0, 0, -robot.pick.target_offset_m);
+  const Eigen::Isometry3d X_WE = wp.X_WGrasp() * back * robot.gripper.X_EG.inverse();
+  const Eigen::Isometry3d X_BE = X_WB.to3d().inverse() * X_WE;
+  const auto seed = mission::pickTopPose(robot);
+  const auto q = robot.arm.inverse(X_BE, seed ? *seed : robot.arm.namedPose("navigate"));
+  if (!q) throw InputError(sc.file + ": teach: the target location is out of the arm's reach");
+  SimOptions o = sc.sim;
+  o.sensor.frame_drop_rate = 0.0;
+  o.sensor.stalls.clear();
+  Simulator sim(sc.world, robot.base, robot.arm, robot.camera, o, X_WB, *q);
+  sim.camera().setZoom(robot.pick.top_zoom);
+  sim.step(0.2);  // let the auto-exposure settle a little; nothing moves
+  drivers::Frame frame;
+  for (int i = 0; i < 10; ++i) {
+    sim.camera().grab(frame);
+    sim.step(1.0 / robot.camera.frame_rate_hz);
+  }
+  perception::QuadrangleDetector det({robot.pick.face_band, 3, 300});
+  const auto quad = det.detect(frame.bgr);
+  if (!quad || quad->touches_border) {
+    throw InputError(sc.file +
+                     ": teach: the workpiece's face is not wholly in view at the target location");
+  }
+  manipulation::ServoReference r;
+  for (int k = 0; k < 4; ++k) r.corners_px[k] = {quad->corners[k].x, quad->corners[k].y};
+  r.features = mission::servoFeatures(r.corners_px);
+  // Nominal depth: the face lies target_offset - grasp_depth beyond the tool point along the
+  // fingers; the camera sits where the nominal mount puts it.
+  const Eigen::Isometry3d X_EC = robot.arm.X_EC();
+  const Eigen::Vector3d p_E_face =
+      robot.gripper.X_EG *
+      Eigen::Vector3d(0, 0, robot.pick.target_offset_m - robot.pick.grasp_depth_m);
+  r.depth_m = (X_EC.inverse() * p_E_face).z();
+  const CameraIntrinsics k = robot.camera.atZoom(robot.pick.top_zoom);
+  r.fx = k.fx;
+  r.fy = k.fy;
+  r.cx = k.cx;
+  r.cy = k.cy;
+  return r;
+}
+
 RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   const auto wall0 = std::chrono::steady_clock::now();
   const mission::RobotConfig& robot = sc.robot;
   Simulator sim(sc.world, robot.base, robot.arm, robot.camera, sc.sim, sc.X_WB0,
                 robot.arm.namedPose(sc.start_arm_pose));
   mission::RobotLoop loop(robot, sc.task, sim.camera(), sim.base(), sim.arm());
+  sim.setGripper(robot.gripper);
+  if (sc.task.pick) {
+    loop.setGripper(&sim.gripper());
+    loop.setServoReference(sc.reference ? *sc.reference : teachReference(sc));
+  }
   Observer observer(sc.world, sc.task.goal_station, {sc.X_WB0.x, sc.X_WB0.y}, robot.base,
                     robot.navigation.approach.stop_distance_m);
   RunResult res;
@@ -118,7 +209,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   res.collisions = sim.collisionCount();
   res.collided_with = sim.collidedWith();
   if (res.collisions > 0) res.outcome = "collision";
-  res.success = res.outcome == (sc.task.dock ? "docked" : "arrived");
+  res.success = res.outcome == (sc.task.pick ? "grasped" : sc.task.dock ? "docked" : "arrived");
   res.sim_time_s = sim.time();
   res.final_pose = sim.X_WB();
   res.frames = loop.framesGrabbed();
@@ -132,6 +223,8 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   res.map_free_cells = cells.free;
   res.detours = loop.detours();
   collectDock(sc, loop, res.final_pose, &res.dock);
+  collectGrasp(sc, loop, sim, &res.grasp);
+  if (sc.task.pick && res.outcome == "grasped" && !res.grasp.success) res.success = false;
   if (options.on_finish) options.on_finish(loop);
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;

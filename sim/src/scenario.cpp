@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "mmh/mission/robot_loop.hpp"
+
 namespace mmh::sim {
 
 namespace {
@@ -37,10 +39,17 @@ void loadTask(const ConfigNode& root, Scenario* s) {
   s->task.goal_station = task.string("goal_station");
   s->task.arm_pose = task.stringOr("arm_pose", s->task.arm_pose);
   s->task.dock = task.booleanOr("dock", false);
+  s->task.pick = task.booleanOr("pick", false);
+  s->task.start_docked = task.booleanOr("start_docked", false);
+  if (task.has("reference_file")) s->reference = loadReference(task.pathOf("reference_file"));
+  if (s->task.pick && s->world.workpieces.empty()) {
+    task.fail("pick", "the world has no workpieces to pick");
+  }
   s->max_time_s = task.number("max_time_s", 1.0, 3600.0);
   if (const std::string e = mission::validateTask(s->task, s->robot); !e.empty()) {
     task.fail(e.rfind("no station", 0) == 0 ? "goal_station"
               : e.rfind("dock", 0) == 0     ? "dock"
+              : e.rfind("pick", 0) == 0     ? "pick"
                                             : "arm_pose",
               e);
   }
@@ -139,6 +148,8 @@ void loadVariations(const ConfigNode& root, Variations* v) {
   v->hand_eye_xyz_m = n.numberOr("hand_eye_xyz_m", 0.0, 0.0, 0.1);
   v->hand_eye_rpy_deg = n.numberOr("hand_eye_rpy_deg", 0.0, 0.0, 10.0);
   v->frame_drop_rate = loadRange(n, "frame_drop_rate", 0.0, 1.0);
+  v->hand_eye_offset_m = n.numberOr("hand_eye_offset_m", 0.0, 0.0, 0.2);
+  v->hand_eye_angle_deg = n.numberOr("hand_eye_angle_deg", 0.0, 0.0, 30.0);
 }
 
 }  // namespace
@@ -156,6 +167,7 @@ Scenario loadScenario(const std::string& path) {
   s.files.site = root.pathOr("site_file", "../site.yaml");
   s.files.mission = root.pathOr("mission_file", "../mission.yaml");
   s.files.mapping = root.pathOr("mapping_file", "../mapping.yaml");
+  s.files.manipulation = root.pathOr("manipulation_file", "../manipulation.yaml");
   s.robot = mission::loadRobotConfig(s.files);
   const navigation::Site& site = s.robot.site;
   s.world = loadWorld(root.child("world"),
@@ -189,6 +201,42 @@ Scenario loadScenario(const std::string& path) {
   loadVariations(root, &s.variations);
   root.finish();
   return s;
+}
+
+manipulation::ServoReference loadReference(const std::string& path) {
+  const ConfigNode root = ConfigNode::loadFile(path);
+  if (root.integer("version", 0, 1000) != 1) root.fail("version", "only version 1 is read");
+  manipulation::ServoReference r;
+  const auto c = root.list("corners");
+  if (c.size() != 4) root.fail("corners", "needs exactly 4 corners");
+  for (int k = 0; k < 4; ++k) {
+    const auto uv = c[static_cast<std::size_t>(k)].numbers("px", 2, -1e5, 1e5);
+    r.corners_px[k] = {uv[0], uv[1]};
+  }
+  r.depth_m = root.number("depth_m", 1e-3, 10.0);
+  const ConfigNode k = root.child("intrinsics");
+  r.fx = k.number("fx", 1.0, 1e6);
+  r.fy = k.number("fy", 1.0, 1e6);
+  r.cx = k.number("cx", -1e5, 1e5);
+  r.cy = k.number("cy", -1e5, 1e5);
+  root.finish();
+  r.features = mission::servoFeatures(r.corners_px);
+  return r;
+}
+
+std::string referenceYaml(const manipulation::ServoReference& r) {
+  char b[160];
+  std::string out =
+      "# The pick's taught view (mmh teach): the workpiece's top face seen from the target\n"
+      "# location, 10 cm back from the grasp pose.\nversion: 1\ncorners:\n";
+  for (const auto& c : r.corners_px) {
+    std::snprintf(b, sizeof(b), "  - {px: [%.4f, %.4f]}\n", c.x(), c.y());
+    out += b;
+  }
+  std::snprintf(b, sizeof(b),
+                "depth_m: %.6f\nintrinsics: {fx: %.4f, fy: %.4f, cx: %.4f, cy: %.4f}\n", r.depth_m,
+                r.fx, r.fy, r.cx, r.cy);
+  return out + b;
 }
 
 Scenario withNavigationFile(const Scenario& scenario, const std::string& path) {

@@ -69,6 +69,71 @@ class Simulator::SimArm final : public drivers::Manipulator {
   Simulator& s_;
 };
 
+class Simulator::SimGripper final : public drivers::Gripper {
+ public:
+  explicit SimGripper(Simulator& s) : s_(s) {}
+  void open() override { command(false); }
+  void close() override { command(true); }
+  drivers::GripperState state() const override { return s_.gripper_state_; }
+
+ private:
+  void command(bool close) {
+    s_.gripper_closing_ = close;
+    s_.gripper_busy_s_ = s_.gripper_cfg_.close_time_s;
+    s_.gripper_state_ = drivers::GripperState::kMoving;
+    if (!close) s_.grasp_.holding = false;  // let go: the workpiece stays where it is
+  }
+  Simulator& s_;
+};
+
+Eigen::Isometry3d Simulator::toolPose() const {
+  return X_WB_.to3d() * arm_model_.forward(q_) * gripper_cfg_.X_EG;
+}
+
+void Simulator::stepGripper(double dt) {
+  if (gripper_state_ == drivers::GripperState::kMoving) {
+    gripper_busy_s_ -= dt;
+    if (gripper_busy_s_ <= 0.0) {
+      gripper_state_ = drivers::GripperState::kOpen;
+      if (gripper_closing_) {
+        gripper_state_ = drivers::GripperState::kClosed;
+        grasp_ = GraspTruth{};
+        grasp_.closed = true;
+        if (!world_.workpieces.empty()) {
+          const Workpiece& wp = world_.workpieces.front();
+          const Eigen::Isometry3d X_err = wp.X_WGrasp().inverse() * toolPose();
+          grasp_.p_error_m = X_err.translation();
+          const Eigen::Vector3d z = X_err.linear().col(2);
+          grasp_.tilt_error_rad = std::acos(std::clamp(z.z(), -1.0, 1.0));
+          double yaw = std::atan2(X_err.linear()(1, 0), X_err.linear()(0, 0));
+          while (yaw > 0.5 * kPi) yaw -= kPi;
+          while (yaw <= -0.5 * kPi) yaw += kPi;
+          grasp_.yaw_error_rad = yaw;
+          // The fingers close around the workpiece when they straddle its length and reach
+          // around its sides: within 8 mm, 5 deg, and opening wide enough.
+          const bool fits = gripper_cfg_.max_opening_m > wp.size_m.x() + 0.005;
+          grasp_.holding =
+              fits && std::abs(grasp_.p_error_m.x()) < 0.008 &&
+              std::abs(grasp_.p_error_m.y()) < 0.008 && std::abs(grasp_.p_error_m.z()) < 0.008 &&
+              grasp_.tilt_error_rad < deg2rad(5.0) && std::abs(grasp_.yaw_error_rad) < deg2rad(5.0);
+          if (grasp_.holding) {
+            gripper_state_ = drivers::GripperState::kHolding;
+            X_GP_ = toolPose().inverse() * wp.X_WP;
+            workpiece_z0_ = wp.X_WP.translation().z();
+          }
+        }
+      }
+    }
+  }
+  if (grasp_.holding && !world_.workpieces.empty()) {
+    Workpiece& wp = world_.workpieces.front();
+    wp.X_WP = toolPose() * X_GP_;
+    grasp_.lifted_m = wp.X_WP.translation().z() - workpiece_z0_;
+  }
+}
+
+Simulator::GraspTruth Simulator::graspTruth() const { return grasp_; }
+
 struct Simulator::Collision {
   std::shared_ptr<fcl::CollisionGeometryd> robot_geom;
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> solids;
@@ -95,6 +160,7 @@ Simulator::Simulator(World world, const drivers::BaseConfig& base, const drivers
       camera_(std::make_unique<SimCamera>(*this)),
       base_(std::make_unique<SimBase>(*this)),
       arm_(std::make_unique<SimArm>(*this)),
+      gripper_(std::make_unique<SimGripper>(*this)),
       collision_(std::make_unique<Collision>()) {
   arm_model_.checkSize(q0, "Simulator: q0");
   collision_->robot_geom =
@@ -124,6 +190,7 @@ Simulator::~Simulator() = default;
 drivers::Camera& Simulator::camera() { return *camera_; }
 drivers::MobileBase& Simulator::base() { return *base_; }
 drivers::Manipulator& Simulator::arm() { return *arm_; }
+drivers::Gripper& Simulator::gripper() { return *gripper_; }
 
 bool Simulator::inCollision() const {
   for (const bool c : in_contact_) {
@@ -229,6 +296,7 @@ void Simulator::step(double dt_s) {
     stepBase(dt);
     const Eigen::VectorXd dq_max = arm_model_.maxSpeed() * dt;
     q_ += (q_target_ - q_).cwiseMax(-dq_max).cwiseMin(dq_max);
+    stepGripper(dt);
     t_ += dt;
     left -= dt;
     checkCollision();

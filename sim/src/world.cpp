@@ -242,6 +242,7 @@ World loadWorld(const ConfigNode& node, const MarkDefaults& defaults) {
       wp.size_m = {sz[0], sz[1], sz[2]};
       wp.color = readColor(n, "color_rgb", wp.color);
       wp.top_color = readColor(n, "top_color_rgb", wp.top_color);
+      wp.grasp_depth_m = n.numberOr("grasp_depth_m", wp.grasp_depth_m, 0.0, sz[2]);
       w.workpieces.push_back(wp);
     }
   }

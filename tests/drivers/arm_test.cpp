@@ -91,6 +91,21 @@ TEST(ArmModel, KdlInverseKinematicsReachesCameraPosesWithinTheLimits) {
   }
 }
 
+TEST(ArmModel, ARelativeEndEffectorMoveThroughKdlLandsWhereForwardKinematicsSays) {
+  // From the driving pose: 2 cm along, 1 cm across, 3 cm along z_E and 4 deg about an oblique
+  // axis, all in E; the solution's hand-chained pose is the old one times the move.
+  const ArmModel arm = robotArm();
+  const Eigen::VectorXd q = arm.namedPose("navigate");
+  Eigen::Isometry3d dX = makePose({0.02, -0.01, 0.03}, 0, 0, 0);
+  dX.rotate(Eigen::AngleAxisd(deg2rad(4.0), Eigen::Vector3d(0.3, -0.5, 0.8).normalized()));
+  const auto moved = arm.relativeMove(q, dX);
+  ASSERT_TRUE(moved);
+  const Eigen::Isometry3d want = handChained(q) * dX, got = handChained(*moved);
+  EXPECT_LT((got.translation() - want.translation()).norm(), 1e-4);
+  EXPECT_LT(Eigen::AngleAxisd(got.linear().transpose() * want.linear()).angle(), deg2rad(0.01));
+  EXPECT_LT((*moved - q).cwiseAbs().maxCoeff(), 0.5);  // the same branch, near the old joints
+}
+
 TEST(ArmModel, AnUnreachableCameraPoseHasNoSolution) {
   const ArmModel arm = robotArm();
   const Eigen::Isometry3d far = makePose({3.0, 0.0, 1.0}, 0, 0, 0);

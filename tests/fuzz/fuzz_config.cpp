@@ -26,7 +26,8 @@ const char* const kTargets[] = {"scenarios/straight.yaml",
                                 "site.yaml",
                                 "mission.yaml",
                                 "ost.yaml",
-                                "mapping.yaml"};
+                                "mapping.yaml",
+                                "manipulation.yaml"};
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -52,7 +53,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::ofstream(target, std::ios::binary)
       .write(reinterpret_cast<const char*>(data + 1), static_cast<std::streamsize>(size - 1));
   try {
-    if (data[0] % n == n - 1) {
+    if (std::string(kTargets[data[0] % n]) == "ost.yaml") {  // a ROS camera_info file
       mmh::loadCameraFile((g_dir / "camera_info.yaml").string());
     } else {
       mmh::sim::loadScenario((g_dir / "scenarios/straight.yaml").string());

@@ -39,10 +39,25 @@ TEST(NeuralFuzzy, OneBackPropagationStepMatchesTheHandComputedUpdate) {
   NeuralFuzzyController c(handOptions());
   c.infer(0.7);  // grades 0.3 (rule 2) and 0.7 (rule 3)
   c.learn(0.2);  // 0.2 left: w_i += 0.5 * 0.2 * mu_i / 0.5 = 0.2 mu_i
-  EXPECT_NEAR(c.consequents()[2], 0.06, 1e-12);
   EXPECT_NEAR(c.consequents()[3], 1.2 + 0.14, 1e-12);
+  // The zero-error rule's 0 + 0.06 is projected back onto its bound: no error, no motion.
+  EXPECT_NEAR(c.consequents()[2], 0.0, 1e-12);
   EXPECT_NEAR(c.consequents()[1], -1.2, 1e-12);  // rules that did not fire are untouched
-  EXPECT_NEAR(c.infer(0.7), 0.3 * 0.06 + 0.7 * 1.34, 1e-12);
+  EXPECT_NEAR(c.infer(0.7), 0.3 * 0.0 + 0.7 * 1.34, 1e-12);
+}
+
+TEST(NeuralFuzzy, ConsequentsStayWithinTheirBoundsAndResidualsInTheDeadZoneTeachNothing) {
+  NeuralFuzzyOptions o = handOptions();
+  o.dead_zone = 0.05;
+  NeuralFuzzyController c(o);
+  c.infer(1.0);   // only the rule at 0.5 fires
+  c.learn(0.04);  // within the dead zone
+  EXPECT_NEAR(c.consequents()[3], 1.2, 1e-12);
+  for (int k = 0; k < 100; ++k) {
+    c.infer(1.0);
+    c.learn(5.0);  // a plant that never moves: the rule would grow without bound
+  }
+  EXPECT_NEAR(c.consequents()[3], 4.0 * 1.2, 1e-12);
 }
 
 TEST(NeuralFuzzy, LearningCompensatesAPlantWeakerThanNominal) {

@@ -12,10 +12,10 @@
 namespace mmh::manipulation {
 namespace {
 
-Vector6 features(const std::array<Eigen::Vector2d, 4>& c) {
+Vector6 features(const std::array<Eigen::Vector2d, 4>& c, double hint = 0.0) {
   std::array<cv::Point2d, 4> p;
   for (int k = 0; k < 4; ++k) p[k] = {c[k].x(), c[k].y()};
-  const auto f = perception::quadrangleFeatures(p);
+  const auto f = perception::quadrangleFeatures(p, hint);
   Vector6 v;
   v << f.xg_px, f.yg_px, f.size_px, f.ratio_along, f.ratio_across, f.angle_rad;
   return v;
@@ -90,7 +90,10 @@ Outcome servo(ServoMethod method) {
     }
     X = X * endEffectorDisplacement(displacement(st), s.X_EC_nominal);
   }
-  out.position_error_m = (X.translation() - X_target.translation()).norm();
+  // Catch moves the tool point 0.10 m on along the fingers (the tool point 0.20 m along z_E):
+  // the error that matters is at the grasp, 2 cm below the face, not 0.28 m above it.
+  const Eigen::Vector3d grasp(0, 0, 0.30);
+  out.position_error_m = (X * grasp - X_target * grasp).norm();
   out.angle_error_rad = Eigen::AngleAxisd(X.linear().transpose() * X_target.linear()).angle();
   return out;
 }
@@ -114,7 +117,7 @@ TEST(VisualServo, NominalGainsHaveTheSignsOfTheCameraModel) {
   EXPECT_NEAR(vs.plantGains()[5], -1.0, 0.02);
 }
 
-TEST(VisualServo, FuzzyServoConvergesWithAWrongHandEyePoseWithinSixtyLooks) {
+TEST(VisualServo, FuzzyServoGraspsWithinTwoMillimetresAndADegreeWithAWrongHandEyePose) {
   const Outcome f = servo(ServoMethod::kFuzzy);
   EXPECT_TRUE(f.converged);
   EXPECT_LE(f.iterations, 60);

@@ -9,8 +9,9 @@ namespace {
 
 RobotConfig shipped() {
   const std::string d = std::string(MMH_CONFIG_DIR) + "/";
-  RobotFiles f{d + "robot.yaml", d + "camera.yaml",  d + "perception.yaml", d + "navigation.yaml",
-               d + "site.yaml",  d + "mission.yaml", d + "mapping.yaml"};
+  RobotFiles f{d + "robot.yaml",      d + "camera.yaml",      d + "perception.yaml",
+               d + "navigation.yaml", d + "site.yaml",        d + "mission.yaml",
+               d + "mapping.yaml",    d + "manipulation.yaml"};
   return loadRobotConfig(f);
 }
 

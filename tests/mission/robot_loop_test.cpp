@@ -25,6 +25,7 @@ RobotConfig shippedConfig() {
   f.site = cfg("site.yaml");
   f.mission = cfg("mission.yaml");
   f.mapping = cfg("mapping.yaml");
+  f.manipulation = cfg("manipulation.yaml");
   return loadRobotConfig(f);
 }
 

@@ -9,7 +9,7 @@ int main() {
   const std::string d = std::string(MMH_CONFIG_DIR) + "/";
   const mmh::mission::RobotConfig c = mmh::mission::loadRobotConfig(
       {d + "robot.yaml", d + "camera.yaml", d + "perception.yaml", d + "navigation.yaml",
-       d + "site.yaml", d + "mission.yaml", d + "mapping.yaml"});
+       d + "site.yaml", d + "mission.yaml", d + "mapping.yaml", d + "manipulation.yaml"});
   const Eigen::Isometry3d X_BC = c.arm.cameraPose(c.arm.namedPose("navigate"));
   const mmh::perception::GroundProjector projector(c.camera.atZoom(1.0), X_BC);
   const auto p_BQ = projector.pixelToGround({320.0, 240.0});

@@ -19,6 +19,8 @@ namespace mmh::manipulation {
 /// -G e' mu_i; each consequent steps along it, scaled by 1/G^2 so that the learning rate is
 /// dimensionless: w_i += eta e' mu_i / G. A plant that moves the feature less than nominal (a
 /// hand-eye error, a wrong depth) leaves e' of the sign of e, and the rules that fired grow.
+/// Residuals within `dead_zone` teach nothing, and each consequent stays within a factor
+/// `bound_factor` of its initial value (the projection of adaptive control).
 struct NeuralFuzzyOptions {
   int sets = 7;               ///< triangular input sets (odd: one is centred on zero error)
   double input_scale = 1.0;   ///< the error at which the outer sets saturate (feature units)
@@ -26,6 +28,11 @@ struct NeuralFuzzyOptions {
   double initial_step = 0.6;  ///< initial consequents: this share of the error removed per step
   double learning_rate = 0.5;
   double max_output = 1e9;  ///< |output| clamp (the arm's step limit)
+  /// Errors left within this are noise (or another controller's doing): no learning from them.
+  double dead_zone = 0.0;
+  /// Each consequent stays within [1/k, k] times its initial value (its sign kept; the rule for
+  /// zero error keeps zero motion): a bounded adaptation cannot turn a controller round.
+  double bound_factor = 4.0;
 
   std::string validate() const;
 };

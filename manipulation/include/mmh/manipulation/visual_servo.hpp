@@ -36,7 +36,7 @@ struct ServoOptions {
   /// Approach ends when the CoG is within this (px) and the size within this share of its
   /// reference; the servo has converged when every error is within `fine`.
   double approach_centre_px = 6.0, approach_size_share = 0.03;
-  Vector6 fine = (Vector6() << 0.8, 0.8, 0.5, 0.003, 0.003, 0.0035).finished();
+  Vector6 fine = (Vector6() << 0.8, 0.8, 0.5, 0.0025, 0.0025, 0.0035).finished();
   double max_translation_m = 0.03;  ///< per look-and-move iteration
   double max_rotation_rad = 0.09;
   double ibvs_gain = 0.6;  ///< IBVS: V = -gain L^+ e, applied for one unit of time per look
@@ -76,9 +76,10 @@ Eigen::Isometry3d endEffectorDisplacement(const Eigen::Isometry3d& dX_C,
 /// the nominal camera model, nothing of the true geometry.
 class VisualServo {
  public:
-  /// `features` computes the six features from four corners (px; perception owns it, the servo
-  /// needs it for the nominal gains).
-  using FeatureFn = Vector6 (*)(const std::array<Eigen::Vector2d, 4>&);
+  /// `features` computes the six features from four corners (px) with the principal axis'
+  /// direction taken within a quarter turn of a hint (perception owns it; the servo passes its
+  /// reference's angle, and needs the function for the nominal gains too).
+  using FeatureFn = Vector6 (*)(const std::array<Eigen::Vector2d, 4>&, double axis_hint_rad);
   VisualServo(const ServoOptions& options, const ServoReference& reference, FeatureFn features);
 
   /// The next step from the quadrangle seen now (its corners, px).

@@ -6,6 +6,7 @@
 #include "mmh/common/camera_model.hpp"
 #include "mmh/drivers/arm.hpp"
 #include "mmh/drivers/base.hpp"
+#include "mmh/manipulation/visual_servo.hpp"
 #include "mmh/mapping/obstacle_map.hpp"
 #include "mmh/mission/supervisor.hpp"
 #include "mmh/navigation/navigation_config.hpp"
@@ -16,13 +17,25 @@ namespace mmh::mission {
 
 /// The system files a robot runs with; each module reads its own.
 struct RobotFiles {
-  std::string robot = "config/robot.yaml";            ///< base and arm (drivers)
-  std::string camera = "config/camera.yaml";          ///< camera intrinsics and zoom (common)
-  std::string perception = "config/perception.yaml";  ///< landmark thresholds (perception)
-  std::string navigation = "config/navigation.yaml";  ///< tracking and approach (navigation)
-  std::string site = "config/site.yaml";              ///< stations and their ring codes
-  std::string mission = "config/mission.yaml";        ///< the supervisor (mission)
-  std::string mapping = "config/mapping.yaml";        ///< the obstacle map (mapping)
+  std::string robot = "config/robot.yaml";                ///< base and arm (drivers)
+  std::string camera = "config/camera.yaml";              ///< camera intrinsics and zoom (common)
+  std::string perception = "config/perception.yaml";      ///< landmark thresholds (perception)
+  std::string navigation = "config/navigation.yaml";      ///< tracking and approach (navigation)
+  std::string site = "config/site.yaml";                  ///< stations and their ring codes
+  std::string mission = "config/mission.yaml";            ///< the supervisor (mission)
+  std::string mapping = "config/mapping.yaml";            ///< the obstacle map (mapping)
+  std::string manipulation = "config/manipulation.yaml";  ///< the pick and its servo
+};
+
+/// `pick:` of config/manipulation.yaml: the pick after docking (§IV).
+struct PickOptions {
+  double target_offset_m = 0.10;  ///< the taught view: this far back from the grasp pose
+  double grasp_depth_m = 0.02;    ///< the fingertips below the top face (nominal)
+  double settle_s = 0.3;
+  int max_iterations = 60;
+  double lift_m = 0.10;
+  double top_zoom = 1.0;
+  perception::HsiBand face_band{200.0, 250.0, 0.35, 0.08, 1.0};
 };
 
 /// Everything the onboard stack is configured with.
@@ -36,6 +49,8 @@ struct RobotConfig {
   navigation::Site site;
   SupervisorOptions supervisor;
   mapping::ObstacleMapOptions map;
+  PickOptions pick;
+  manipulation::ServoOptions servo;
 };
 
 /// Reads every file; InputError names the file, line and key of the first problem. The landmark
@@ -58,6 +73,8 @@ struct Task {
   std::string goal_station;           ///< a station of the site
   std::string arm_pose = "navigate";  ///< named arm pose for driving
   bool dock = false;                  ///< dock at the goal station (else stop at its ring)
+  bool pick = false;          ///< then pick the workpiece from it (needs dock or start_docked)
+  bool start_docked = false;  ///< the base already stands docked at the goal station
 };
 
 /// The look-down poses of the docking stage: the camera `look_down_height_m` above where the
@@ -69,6 +86,10 @@ struct LookDownPoses {
   Eigen::Isometry3d X_BC;  ///< the nominal camera pose of q
 };
 std::optional<LookDownPoses> lookDownPoses(const RobotConfig& config);
+
+/// The pick's top location: the camera at the site's `docking.pick_top_xyz_m` looking straight
+/// down, the end-effector's x along x_B (KDL within the joint limits); nullopt when out of reach.
+std::optional<Eigen::VectorXd> pickTopPose(const RobotConfig& config);
 
 /// Empty when the task fits the configuration, else what is wrong.
 std::string validateTask(const Task& task, const RobotConfig& config);

@@ -21,6 +21,7 @@
 #include "mmh/perception/ground_projection.hpp"
 #include "mmh/perception/landmarks.hpp"
 #include "mmh/perception/obstacles.hpp"
+#include "mmh/perception/quadrangle.hpp"
 
 namespace mmh::mission {
 
@@ -50,6 +51,21 @@ struct CycleReport {
   /// mark in the look-down view.
   const char* dock_stage = "";
   bool dock_mark_seen = false;
+};
+
+/// The six servo features of four corners (px), in the servo's order (perception's quadrangle),
+/// the principal axis taken within a quarter turn of `axis_hint_rad`.
+manipulation::Vector6 servoFeatures(const std::array<Eigen::Vector2d, 4>& corners_px,
+                                    double axis_hint_rad = 0.0);
+
+/// The pick as the loop ran it: every look-and-move step, the view it was taken from (a quarter
+/// size), and how it ended.
+struct PickLog {
+  std::vector<manipulation::ServoStep> steps;
+  std::vector<cv::Mat> views;  ///< one per step, 160 x 120
+  cv::Mat catch_view;          ///< the last frame before the fingers closed, 160 x 120
+  bool converged = false;
+  std::string failure;
 };
 
 /// A detour the loop planned, for the plots: where it was planned and the curve (in O).
@@ -106,6 +122,12 @@ class RobotLoop {
   const navigation::DockingController* docking() const { return docking_ ? &*docking_ : nullptr; }
   /// The last look-down frame the docking mark was measured in, and that measurement.
   const cv::Mat& lastDockFrame() const { return dock_frame_; }
+  /// The gripper for the pick (a task with `pick` needs one before the pick starts).
+  void setGripper(drivers::Gripper* gripper) { gripper_ = gripper; }
+  /// The taught view the servo drives the camera onto (`mmh teach`, or the simulator's teaching).
+  void setServoReference(const manipulation::ServoReference& reference) { reference_ = reference; }
+  const PickLog& pickLog() const { return pick_log_; }
+  const manipulation::VisualServo* servo() const { return servo_ ? &*servo_ : nullptr; }
   const perception::DockingMarkMeasurement& lastDockMark() const { return dock_mark_; }
   int framesGrabbed() const { return frames_ok_; }
   int framesFailed() const { return frames_failed_; }
@@ -129,6 +151,11 @@ class RobotLoop {
   void dock(const drivers::Odometry& odom);
   /// The docking mark in a look-down frame (instead of landmarks and obstacles).
   void perceiveDockingMark(const perception::GroundProjector& projector);
+  void startPick(double t_s, const std::string& cause);
+  /// One cycle of the pick: top location, look-and-move, Catch.
+  void pick(double t_s);
+  void failPick(double t_s, const std::string& why);
+  bool commandRelative(const Eigen::Isometry3d& dX_E);
 
   RobotConfig config_;
   Task task_;
@@ -170,6 +197,21 @@ class RobotLoop {
   bool dock_mark_fresh_ = false;
   bool dock_still_ = false;  ///< base and arm at rest in the last docking cycle
   cv::Mat dock_frame_;
+  // The pick.
+  enum class PickStage { kToTop, kLook, kCatch, kClose, kLift };
+  drivers::Gripper* gripper_ = nullptr;
+  std::optional<manipulation::ServoReference> reference_;
+  std::optional<manipulation::VisualServo> servo_;
+  perception::QuadrangleDetector quad_detector_;
+  bool picking_ = false;
+  PickStage pick_stage_ = PickStage::kToTop;
+  Eigen::VectorXd q_pick_;  ///< the arm's last commanded joints
+  std::optional<double> arm_still_since_s_;
+  std::optional<perception::Quadrangle> quad_;
+  double quad_stamp_s_ = -1.0;
+  double last_look_stamp_s_ = -1.0;
+  double pick_waiting_since_s_ = 0.0;
+  PickLog pick_log_;
 
   drivers::Frame frame_;
   std::vector<perception::Landmark> landmarks_;

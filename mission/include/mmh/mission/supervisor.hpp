@@ -23,6 +23,9 @@ enum class Mode {
   kDock,         ///< camera looking down at the docking mark: angle, then longitudinal alignment
   kDocked,       ///< docked at the goal station (terminal, success)
   kDockFailed,   ///< the retries or alignments were used up, or a mark was lost (terminal)
+  kManipulate,   ///< docked: the arm's look-and-move servo onto the workpiece, then Catch
+  kGrasped,      ///< the workpiece is held and lifted (terminal, success)
+  kGraspFailed,  ///< the servo did not converge, the face was lost, or the fingers closed empty
 };
 
 const char* toString(Mode m);

@@ -25,6 +25,8 @@ struct DockingLayout {
   double ring_ahead_m = 1.00;
   Eigen::Vector2d p_BD{0.15, -0.50};                 ///< the docking mark's centre, docked
   double mark_length_m = 0.16, mark_width_m = 0.10;  ///< its long side along x_B
+  /// The pick's top location: the camera's position in B, docked, above the workpiece's place.
+  Eigen::Vector3d p_B_pick_top{0.15, -0.85, 1.30};
 };
 
 /// config/site.yaml: the stations the robot may be sent to.

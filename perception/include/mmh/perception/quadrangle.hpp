@@ -34,8 +34,12 @@ struct QuadrangleFeatures {
   double angle_rad = 0.0;
 };
 
-/// Features from four corners (any order that goes round the quadrangle).
-QuadrangleFeatures quadrangleFeatures(const std::array<cv::Point2d, 4>& corners);
+/// Features from four corners (any order that goes round the quadrangle). The principal axis is
+/// a line: its direction, which the two ratios are taken against, is the one within a quarter
+/// turn of `axis_hint_rad`, and the angle is reported in (hint - pi/2, hint + pi/2]. A servo
+/// passes its reference's angle, so that no feature jumps where the angle crosses +-90 deg.
+QuadrangleFeatures quadrangleFeatures(const std::array<cv::Point2d, 4>& corners,
+                                      double axis_hint_rad = 0.0);
 
 /// The six errors feature - reference, the angle's wrapped to (-pi/2, pi/2].
 std::array<double, 6> featureErrors(const QuadrangleFeatures& f, const QuadrangleFeatures& ref);

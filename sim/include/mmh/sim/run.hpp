@@ -45,6 +45,24 @@ struct DockResult {
   perception::DockingMarkMeasurement mark;
 };
 
+/// The pick (tasks with `pick: true`): the outcome in ground truth and the servo's record.
+struct GraspResult {
+  bool attempted = false;
+  bool success = false;  ///< the fingers closed around the workpiece and it was lifted
+  std::string method;
+  int iterations = 0, approach_iterations = 0, surround_iterations = 0;
+  bool converged = false;
+  /// The gripper's tool point at the close against the designated grasp pose (ground truth).
+  double position_error_m = 0.0;
+  Eigen::Vector3d p_error_m = Eigen::Vector3d::Zero();
+  double tilt_error_deg = 0.0, yaw_error_deg = 0.0, angle_error_deg = 0.0;
+  double lifted_m = 0.0;
+  std::string failure;
+  std::vector<manipulation::ServoStep> steps;
+  std::vector<cv::Mat> views;
+  cv::Mat catch_view;
+};
+
 struct RunResult {
   bool success = false;
   std::string outcome;  ///< "arrived", "lost", "timeout", "collision", "camera_fault"
@@ -66,6 +84,7 @@ struct RunResult {
   std::vector<RunSample> samples;
   std::vector<mission::PlannedDetour> detours;  ///< every detour the loop planned (frame O)
   DockResult dock;
+  GraspResult grasp;
 };
 
 struct RunOptions {

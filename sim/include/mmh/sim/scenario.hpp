@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "mmh/common/geometry.hpp"
@@ -27,6 +28,8 @@ struct Variations {
   double hand_eye_xyz_m = 0.0;    ///< each axis of the true camera mount's error (replaces faults)
   double hand_eye_rpy_deg = 0.0;  ///< each angle of it
   Range frame_drop_rate;          ///< probability that the camera loses a frame
+  /// A mount error of this size (m, deg) in a direction drawn per seed (replaces the others).
+  double hand_eye_offset_m = 0.0, hand_eye_angle_deg = 0.0;
 };
 
 /// A scenario: the robot's system files, the world, the task and the faults to inject.
@@ -44,7 +47,23 @@ struct Scenario {
   double max_time_s = 120.0;
   Variations variations;
   std::string navigation_override;  ///< set by withNavigationFile: the file in place of the own
+  /// The pick's taught view from `task.reference_file` (`mmh teach`); without it the run teaches
+  /// it in the simulator first (teachReference).
+  std::optional<manipulation::ServoReference> reference;
 };
+
+/// The paper's teaching box, in the simulator: the arm put at the true target location (the
+/// workpiece's designated grasp pose moved back along the fingers by pick.target_offset_m), with
+/// the base at the scenario's start (start_docked) or the goal station's designated dock pose,
+/// and the scenario's true hand-eye error; one frame at pick.top_zoom; the face's quadrangle in
+/// it. The depth is the nominal one (the gripper and camera mounts of the robot file). Throws
+/// InputError naming the scenario when the world has no workpiece, the target location is out of
+/// reach, or the face is not seen there.
+manipulation::ServoReference teachReference(const Scenario& scenario);
+
+/// Reads and writes a taught view (YAML: version, corners_px, depth_m, intrinsics).
+manipulation::ServoReference loadReference(const std::string& path);
+std::string referenceYaml(const manipulation::ServoReference& r);
 
 /// Reads a scenario and the system files it names (paths relative to the scenario file, defaults
 /// ../robot.yaml, ../camera.yaml, ../perception.yaml, ../navigation.yaml, ../site.yaml,

@@ -62,6 +62,21 @@ class Simulator {
   drivers::Camera& camera();
   drivers::MobileBase& base();
   drivers::Manipulator& arm();
+  /// The gripper on the flange (default GripperConfig until setGripper).
+  drivers::Gripper& gripper();
+  void setGripper(const drivers::GripperConfig& config) { gripper_cfg_ = config; }
+
+  /// Ground truth of the last close: the tool point's pose against the first workpiece's
+  /// designated grasp (in the grasp frame), and whether the fingers closed around it.
+  struct GraspTruth {
+    bool closed = false;   ///< a close has completed
+    bool holding = false;  ///< the workpiece is between the fingers, within tolerance
+    Eigen::Vector3d p_error_m = Eigen::Vector3d::Zero();
+    double tilt_error_rad = 0.0;  ///< between the fingers' axis and the face's normal
+    double yaw_error_rad = 0.0;   ///< about it (modulo half a turn: the fingers are alike)
+    double lifted_m = 0.0;        ///< how far the workpiece is above where it lay
+  };
+  GraspTruth graspTruth() const;
 
   void step(double dt_s);
   double time() const { return t_; }
@@ -88,6 +103,9 @@ class Simulator {
   class SimCamera;
   class SimBase;
   class SimArm;
+  class SimGripper;
+  void stepGripper(double dt);
+  Eigen::Isometry3d toolPose() const;  ///< true X_WG
   struct Collision;
   void stepBase(double dt);
   bool grabFrame(drivers::Frame& frame, double zoom);
@@ -121,6 +139,14 @@ class Simulator {
   std::unique_ptr<SimCamera> camera_;
   std::unique_ptr<SimBase> base_;
   std::unique_ptr<SimArm> arm_;
+  std::unique_ptr<SimGripper> gripper_;
+  drivers::GripperConfig gripper_cfg_;
+  drivers::GripperState gripper_state_ = drivers::GripperState::kOpen;
+  double gripper_busy_s_ = 0.0;
+  bool gripper_closing_ = false;
+  GraspTruth grasp_;
+  Eigen::Isometry3d X_GP_ = Eigen::Isometry3d::Identity();  ///< the held workpiece in G
+  double workpiece_z0_ = 0.0;
   std::unique_ptr<Collision> collision_;
 };
 

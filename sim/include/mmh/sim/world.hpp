@@ -48,10 +48,20 @@ struct Workpiece {
   Eigen::Vector3d size_m{0.06, 0.04, 0.04};  ///< length, width, height
   Rgb color{150, 150, 160};                  ///< sides
   Rgb top_color{40, 80, 200};                ///< top face
+  /// The designated grasp: the gripper's tool point this far below the top face's centre, its z
+  /// down the face's normal, closing along the length (the fingers parallel to the short sides).
+  double grasp_depth_m = 0.02;
   /// The top face's centre, and the face in W.
   Eigen::Isometry3d X_WTop() const {
     Eigen::Isometry3d X = X_WP;
     X.translate(Eigen::Vector3d(0, 0, size_m.z()));
+    return X;
+  }
+  /// The designated grasp pose of the gripper's tool point G in W.
+  Eigen::Isometry3d X_WGrasp() const {
+    Eigen::Isometry3d X = X_WTop();
+    X.translate(Eigen::Vector3d(0, 0, -grasp_depth_m));
+    X.rotate(Eigen::AngleAxisd(3.14159265358979323846, Eigen::Vector3d::UnitX()));
     return X;
   }
 };

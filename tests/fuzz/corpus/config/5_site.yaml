@@ -25,3 +25,6 @@ docking:
   ring_ahead_m: 1.00          # = the robot's front edge (0.40) + station_approach.stop_distance_m
   mark_xy_m: [0.15, -0.50]    # the docking mark's centre in B when docked
   mark_size_m: [0.16, 0.10]   # length along the station, width
+  # The pick's top location: the camera here (in B, docked), looking down at where the workpiece
+  # lies on the station's top (0.90 m), about 40 cm above it.
+  pick_top_xyz_m: [0.15, -0.85, 1.30]

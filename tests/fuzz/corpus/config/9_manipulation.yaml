@@ -1,0 +1,29 @@
+	# Picking the workpiece from the station (§IV), once docked: the camera at the top location, the
+# behaviour-based look-and-move servo onto the taught view, then Catch (down to the grasp pose,
+# close, lift).
+pick:
+  target_offset_m: 0.10     # the taught view is taken this far back from the grasp pose (the paper: 10 cm)
+  grasp_depth_m: 0.02       # the fingertips this far below the top face (nominal)
+  settle_s: 0.3             # the arm at rest this long before a look
+  max_iterations: 60        # looks before grasp_failed
+  lift_m: 0.10
+  top_zoom: 1.0             # the wide end
+  face_color:               # the workpiece's top face, in the paper's HSI
+    hue_min_deg: 200.0
+    hue_max_deg: 250.0
+    sat_min: 0.35
+    int_min: 0.08
+    int_max: 1.00
+# The six neural fuzzy controllers (or the baseline) and their behaviours.
+servo:
+  method: fuzzy             # fuzzy | fuzzy_fixed (no back-propagation) | ibvs (point features, the baseline)
+  sets: 7                   # triangular input sets per controller
+  initial_step: 0.6         # the initial consequents remove this share of an error per look
+  learning_rate: 0.5        # back-propagation on the consequents
+  input_scale: {centre_px: 150, size_px: 60, ratio: 0.2, angle_deg: 35}   # the outer sets saturate here
+  approach_centre_px: 6.0   # Approach (Center + Zoom) until the CoG is this close ...
+  approach_size_share: 0.03 # ... and the size within this share: then Surround (Yaw, Pitch, Roll)
+  fine: {centre_px: 0.8, size_px: 0.5, ratio: 0.003, angle_deg: 0.2}    # converged: every error within
+  max_translation_m: 0.03   # per look
+  max_rotation_deg: 5.0
+  ibvs_gain: 0.6
