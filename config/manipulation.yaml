@@ -23,7 +23,7 @@ servo:
   input_scale: {centre_px: 150, size_px: 60, ratio: 0.2, angle_deg: 35}   # the outer sets saturate here
   approach_centre_px: 6.0   # Approach (Center + Zoom) until the CoG is this close ...
   approach_size_share: 0.03 # ... and the size within this share: then Surround (Yaw, Pitch, Roll)
-  fine: {centre_px: 0.8, size_px: 0.5, ratio: 0.0025, angle_deg: 0.2}    # converged: every error within
+  fine: {centre_px: 0.8, size_px: 0.5, ratio: 0.0012, angle_deg: 0.2}    # converged: every error within
   max_translation_m: 0.03   # per look
   max_rotation_deg: 5.0
   ibvs_gain: 0.6

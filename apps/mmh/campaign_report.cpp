@@ -98,6 +98,18 @@ nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats,
             {{"p50", s.dock_yaw_p50_deg},
              {"p95", s.dock_yaw_p95_deg},
              {"max", s.dock_yaw_max_deg}}}}},
+         {"grasp",
+          {{"runs", s.grasp_runs},
+           {"grasped", s.grasped},
+           {"method", s.grasp_method},
+           {"iterations",
+            {{"p50", s.grasp_iter_p50}, {"p95", s.grasp_iter_p95}, {"max", s.grasp_iter_max}}},
+           {"position_error_m",
+            {{"p50", s.grasp_pos_p50_m}, {"p95", s.grasp_pos_p95_m}, {"max", s.grasp_pos_max_m}}},
+           {"angle_error_deg",
+            {{"p50", s.grasp_ang_p50_deg},
+             {"p95", s.grasp_ang_p95_deg},
+             {"max", s.grasp_ang_max_deg}}}}},
          {"sim_time_s", {{"p50", s.sim_time_p50_s}}},
          {"wall_time_s", s.wall_time_s},
          {"failed_runs", f}});
@@ -153,6 +165,25 @@ std::string campaignMarkdown(const std::vector<sim::ScenarioStats>& stats,
          << " / " << fmt("%.2f mm", 1e3 * s.dock_lat_max_m) << " | "
          << fmt("%.3f", s.dock_yaw_p50_deg) << " / " << fmt("%.3f", s.dock_yaw_p95_deg) << " / "
          << fmt("%.3f deg", s.dock_yaw_max_deg) << " |\n";
+    }
+  }
+  bool picking = false;
+  for (const auto& s : stats) picking = picking || s.grasp_runs > 0;
+  if (picking) {
+    os << "\nPick, the tool point at the close against the true grasp pose, over the grasped "
+          "runs:\n\n"
+       << "| scenario | servo | grasped | looks p50 / p95 / max | position error p50 / p95 / max | "
+          "angle error p50 / p95 / max |\n"
+       << "|---|---|---|---|---|---|\n";
+    for (const auto& s : stats) {
+      if (s.grasp_runs == 0) continue;
+      os << "| " << s.name << " | " << s.grasp_method << " | " << s.grasped << "/" << s.grasp_runs
+         << " | " << fmt("%.0f", s.grasp_iter_p50) << " / " << fmt("%.0f", s.grasp_iter_p95)
+         << " / " << fmt("%.0f", s.grasp_iter_max) << " | " << fmt("%.2f", 1e3 * s.grasp_pos_p50_m)
+         << " / " << fmt("%.2f", 1e3 * s.grasp_pos_p95_m) << " / "
+         << fmt("%.2f mm", 1e3 * s.grasp_pos_max_m) << " | " << fmt("%.2f", s.grasp_ang_p50_deg)
+         << " / " << fmt("%.2f", s.grasp_ang_p95_deg) << " / "
+         << fmt("%.2f deg", s.grasp_ang_max_deg) << " |\n";
     }
   }
   bool any = false;

@@ -117,8 +117,17 @@ void printReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
         d.retries == 1 ? "y" : "ies", 1e3 * d.longitudinal_error_m, 1e3 * d.lateral_error_m,
         d.yaw_error_deg, d.failure.empty() ? "" : ": ", d.failure.c_str());
   }
-  std::printf("  report: %s/summary.json, trajectory.csv, trajectory.png%s\n", out_dir.c_str(),
-              sc.task.dock ? ", dock.png" : "");
+  if (sc.task.pick && r.grasp.attempted) {
+    const mmh::sim::GraspResult& g = r.grasp;
+    std::printf(
+        "  %s after %d looks (%s servo; approach %d, surround %d): tool point %.2f mm and %.2f deg "
+        "from the true grasp pose (ground truth)%s%s\n",
+        g.success ? "grasped" : "grasp failed", g.iterations, g.method.c_str(),
+        g.approach_iterations, g.surround_iterations, 1e3 * g.position_error_m, g.angle_error_deg,
+        g.failure.empty() ? "" : ": ", g.failure.c_str());
+  }
+  std::printf("  report: %s/summary.json, trajectory.csv, trajectory.png%s%s\n", out_dir.c_str(),
+              sc.task.dock ? ", dock.png" : "", sc.task.pick ? ", approach.png, features.png" : "");
 }
 
 void writeRunReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
@@ -139,6 +148,10 @@ void writeRunReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
                           sc.robot.navigation.avoidance.poh.window_m, d.direction_B_rad, title));
   }
   if (sc.task.dock) mmh::app::writeImageAtomic(dir + "/dock.png", mmh::app::dockPlot(sc, r));
+  if (sc.task.pick && r.grasp.attempted) {
+    mmh::app::writeImageAtomic(dir + "/approach.png", mmh::app::approachSheet(r));
+    mmh::app::writeImageAtomic(dir + "/features.png", mmh::app::featureErrorPlot(r));
+  }
   mmh::writeFileAtomic(dir + "/summary.json", mmh::app::summaryJson(sc, r).dump(2) + "\n");
 }
 
@@ -496,6 +509,13 @@ int main(int argc, char** argv) {
       ->add_option("--annotate-every", la.annotate_every,
                    "Save every N-th frame annotated (0: none)")
       ->check(CLI::NonNegativeNumber);
+  std::string teach_scenario, teach_out = "reference.yaml";
+  auto* teach = app.add_subcommand(
+      "teach",
+      "Record the pick's reference view: the camera at the true target location in the "
+      "simulator (the paper's teaching box); the scenario's task.reference_file reads it");
+  teach->add_option("scenario", teach_scenario, "Scenario YAML with a workpiece")->required();
+  teach->add_option("--out", teach_out, "The reference file to write")->capture_default_str();
   MapArgs ma;
   CLI::App *map_info = nullptr, *map_render = nullptr, *map_diff = nullptr, *map_poh = nullptr;
   addMap(app, ma, &map_info, &map_render, &map_diff, &map_poh);
@@ -507,6 +527,16 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run) return runCommand(ra);
+    if (*teach) {
+      const mmh::sim::Scenario sc = mmh::sim::loadScenario(teach_scenario);
+      const auto r = mmh::sim::teachReference(sc);
+      mmh::writeFileAtomic(teach_out, mmh::sim::referenceYaml(r));
+      std::printf(
+          "mmh: taught the view of '%s' at its target location: face of %.1f px at "
+          "(%.1f, %.1f) px, written to %s\n",
+          sc.name.c_str(), r.features[2], r.features[0], r.features[1], teach_out.c_str());
+      return kExitOk;
+    }
     if (*campaign) return campaignCommand(ca);
     if (*perceive) return perceiveCommand(pa);
     if (*replay) return replayCommand(la);

@@ -532,6 +532,58 @@ cv::Mat dockPlot(const sim::Scenario& sc, const sim::RunResult& r) {
   return img;
 }
 
+cv::Mat approachSheet(const sim::RunResult& r) {
+  const sim::GraspResult& g = r.grasp;
+  cv::Mat img(2 * 150 + 30, 4 * 170 + 10, CV_8UC3, cv::Scalar(255, 255, 255));
+  std::vector<std::pair<cv::Mat, std::string>> tiles;
+  const int n = static_cast<int>(g.views.size());
+  for (int k = 0; k < 6 && n > 0; ++k) {
+    const int i = std::min(n - 1, static_cast<int>(std::lround(k * (n - 1) / 5.0)));
+    tiles.emplace_back(g.views[static_cast<std::size_t>(i)],
+                       "look " + std::to_string(i + 1) + ": " +
+                           manipulation::toString(g.steps[static_cast<std::size_t>(i)].behaviour));
+  }
+  if (!g.catch_view.empty()) tiles.emplace_back(g.catch_view, "catch: down to the grasp");
+  for (std::size_t t = 0; t < tiles.size() && t < 8; ++t) {
+    const int col = static_cast<int>(t % 4), row = static_cast<int>(t / 4);
+    const cv::Rect at(10 + 170 * col, 25 + 150 * row, 160, 120);
+    if (tiles[t].first.size() == at.size()) tiles[t].first.copyTo(img(at));
+    cv::putText(img, tiles[t].second, at.tl() + cv::Point(0, 134), cv::FONT_HERSHEY_SIMPLEX, 0.38,
+                cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
+  }
+  cv::putText(img,
+              std::string(g.success ? "grasped" : "grasp failed") + " (" + g.method + ", " +
+                  std::to_string(g.iterations) + " looks)",
+              cv::Point(10, 16), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(40, 40, 40), 1,
+              cv::LINE_AA);
+  return img;
+}
+
+cv::Mat featureErrorPlot(const sim::RunResult& r) {
+  const sim::GraspResult& g = r.grasp;
+  cv::Mat img(420, 760, CV_8UC3, cv::Scalar(255, 255, 255));
+  const int n = std::max<int>(2, static_cast<int>(g.steps.size()));
+  // Each error divided by its value at the first look (0 when it was 0), so all six share an axis.
+  const char* names[6] = {"xg", "yg", "size", "ratio along", "ratio across", "angle"};
+  const cv::Scalar colours[6] = {{180, 60, 20}, {40, 160, 40}, {20, 20, 200},
+                                 {200, 0, 200}, {0, 160, 200}, {90, 90, 90}};
+  const Axes a{cv::Rect(70, 40, 640, 300), 1.0, static_cast<double>(n), -1.2, 1.2};
+  drawAxes(img, a, "feature errors over the looks, each over its first value", "look", "",
+           n > 30 ? 10.0 : 5.0, 0.5);
+  for (int k = 0; k < 6; ++k) {
+    const double e0 = g.steps.empty() ? 0.0 : std::abs(g.steps.front().errors[k]);
+    std::vector<cv::Point2d> pts;
+    for (std::size_t i = 0; i < g.steps.size(); ++i) {
+      pts.emplace_back(static_cast<double>(i + 1),
+                       e0 > 0 ? std::clamp(g.steps[i].errors[k] / e0, -1.2, 1.2) : 0.0);
+    }
+    polyline(img, a, pts, colours[k], 2);
+    cv::putText(img, names[k], cv::Point(70 + 105 * k, 395), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                colours[k], 1, cv::LINE_AA);
+  }
+  return img;
+}
+
 cv::Mat trajectoryPlot(const sim::Scenario& sc, const sim::RunResult& r) {
   cv::Mat img(560, 1200, CV_8UC3, cv::Scalar(255, 255, 255));
   drawFloorPanel(img, sc, r);

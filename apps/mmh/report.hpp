@@ -26,6 +26,13 @@ cv::Mat trajectoryPlot(const sim::Scenario& sc, const sim::RunResult& r);
 /// over the positioning time with its stages.
 cv::Mat dockPlot(const sim::Scenario& sc, const sim::RunResult& r);
 
+/// The pick's approach as the paper's Fig. 10(a)-(f): six views from the servo's looks (first,
+/// evenly between, converged) and the view before the fingers closed, with the behaviour and
+/// look number on each.
+cv::Mat approachSheet(const sim::RunResult& r);
+/// The six feature errors over the looks, each relative to its fine threshold's scale.
+cv::Mat featureErrorPlot(const sim::RunResult& r);
+
 /// The paper's Fig. 4: the polar obstacle histogram's free distance per sector (base frame,
 /// -180..180 deg, 0 ahead), the Schmitt trigger's tau_high and tau_low, the binary state below
 /// (open green, blocked red) and the chosen direction (when there is one).

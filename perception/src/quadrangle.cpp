@@ -39,6 +39,60 @@ bool fitLine(const std::vector<cv::Point2d>& pts, cv::Point2d* p, cv::Point2d* d
   return true;
 }
 
+cv::Vec3d sample(const cv::Mat& bgr, double u, double v) {
+  const int x = static_cast<int>(std::floor(u)), y = static_cast<int>(std::floor(v));
+  const double fx = u - x, fy = v - y;
+  cv::Vec3d out(0, 0, 0);
+  for (int dy = 0; dy <= 1; ++dy) {
+    for (int dx = 0; dx <= 1; ++dx) {
+      const int xx = std::clamp(x + dx, 0, bgr.cols - 1), yy = std::clamp(y + dy, 0, bgr.rows - 1);
+      const double w = (dx ? fx : 1.0 - fx) * (dy ? fy : 1.0 - fy);
+      const cv::Vec3b& p = bgr.at<cv::Vec3b>(yy, xx);
+      out += w * cv::Vec3d(p[0], p[1], p[2]);
+    }
+  }
+  return out;
+}
+
+/// The side's line refined on the image itself: across the edge at points along it, where the
+/// colour is halfway (in the direction from outside to inside colour) between the face's, 3 px in,
+/// and the neighbour's, 3 px out. A pixel's colour mixes linearly with its share of face, so the
+/// halfway point is the edge whatever lies beyond it (the station's top, the workpiece's own side);
+/// the binary outline's edge is where the saturation crosses its threshold, which moves with the
+/// neighbour's colour.
+bool refineSide(const cv::Mat& bgr, const cv::Point2d& a, const cv::Point2d& b,
+                const cv::Point2d& inward, cv::Point2d* p, cv::Point2d* d) {
+  const double len = length(a, b);
+  if (len < 12.0) return false;
+  std::vector<cv::Point2d> pts;
+  const cv::Point2d dir = (b - a) / len;
+  for (double s = 5.0; s <= len - 5.0; s += 2.0) {
+    const cv::Point2d q = a + s * dir;
+    const cv::Vec3d in = sample(bgr, q.x + 3.0 * inward.x, q.y + 3.0 * inward.y);
+    const cv::Vec3d out = sample(bgr, q.x - 3.0 * inward.x, q.y - 3.0 * inward.y);
+    const cv::Vec3d span = in - out;
+    const double n2 = span.dot(span);
+    if (n2 < 400.0) continue;  // too little contrast here
+    double prev_t = -3.0, prev_a = 0.0;
+    bool found = false;
+    for (double t = -3.0; t <= 3.0 + 1e-9; t += 0.5) {
+      const double alpha =
+          (sample(bgr, q.x + t * inward.x, q.y + t * inward.y) - out).dot(span) / n2;
+      if (t > -3.0 && prev_a < 0.5 && alpha >= 0.5) {
+        const double tc = prev_t + (0.5 - prev_a) / (alpha - prev_a) * (t - prev_t);
+        pts.push_back(q + tc * inward);
+        found = true;
+        break;
+      }
+      prev_t = t;
+      prev_a = alpha;
+    }
+    (void)found;
+  }
+  if (static_cast<double>(pts.size()) < 0.25 * (len - 10.0)) return false;
+  return fitLine(pts, p, d);
+}
+
 bool intersect(const cv::Point2d& p1, const cv::Point2d& d1, const cv::Point2d& p2,
                const cv::Point2d& d2, cv::Point2d* out) {
   const double den = d1.x * d2.y - d1.y * d2.x;
@@ -195,11 +249,31 @@ std::optional<Quadrangle> QuadrangleDetector::detectIn(const cv::Mat& full, cons
     if (!fitLine(pts, &lp[k], &ld[k])) return std::nullopt;
   }
   std::array<cv::Point2d, 4> corners;
-  for (int k = 0; k < 4; ++k) {
-    // Corner k lies between side k-1 and side k.
-    if (!intersect(lp[(k + 3) % 4], ld[(k + 3) % 4], lp[k], ld[k], &corners[k])) {
-      return std::nullopt;
+  const auto intersectAll = [&]() {
+    for (int k = 0; k < 4; ++k) {
+      // Corner k lies between side k-1 and side k.
+      if (!intersect(lp[(k + 3) % 4], ld[(k + 3) % 4], lp[k], ld[k], &corners[k])) return false;
     }
+    return true;
+  };
+  if (!intersectAll()) return std::nullopt;
+  // Each side refined on the colour image (in the window's coordinates).
+  cv::Point2d centre(0, 0);
+  for (const auto& c : corners) centre += 0.25 * c;
+  std::array<cv::Point2d, 4> rp = lp, rd = ld;
+  bool refined = true;
+  for (int k = 0; k < 4 && refined; ++k) {
+    const cv::Point2d a = corners[k], b = corners[(k + 1) % 4];
+    const cv::Point2d mid = 0.5 * (a + b), along = (b - a) / std::max(1e-9, length(a, b));
+    cv::Point2d inward(-along.y, along.x);
+    if ((centre - mid).dot(inward) < 0) inward = -inward;
+    refined = refineSide(bgr, a, b, inward, &rp[k], &rd[k]);
+  }
+  if (refined) {
+    const std::array<cv::Point2d, 4> keep = corners;
+    lp = rp;
+    ld = rd;
+    if (!intersectAll()) corners = keep;
   }
   // The outline runs through the boundary pixels' centres, half a pixel inside the edge: the
   // size comes out about a pixel short, as it does in the reference image measured the same way;

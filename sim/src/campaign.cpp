@@ -113,6 +113,8 @@ std::vector<CampaignRun> runCampaign(const std::vector<Scenario>& scenarios,
       r.samples.clear();
       r.samples.shrink_to_fit();
       r.dock.look_down_image.release();  // a frame per run adds up over a long campaign
+      r.grasp.views.clear();
+      r.grasp.catch_view.release();
       ++done;
       if (!r.success) ++failed;
       runs[i].result = std::move(r);
@@ -132,6 +134,7 @@ std::vector<ScenarioStats> summarize(const std::vector<CampaignRun>& runs) {
   std::map<std::string, std::size_t> index;
   std::map<std::string, std::vector<double>> clearance, rms, lat_max, stop, sim_t, rms1, max1;
   std::map<std::string, std::vector<double>> dock_long, dock_lat, dock_yaw;
+  std::map<std::string, std::vector<double>> grasp_iter, grasp_pos, grasp_ang;
   for (const CampaignRun& run : runs) {
     auto [it, added] = index.emplace(run.scenario, out.size());
     if (added) {
@@ -157,6 +160,16 @@ std::vector<ScenarioStats> summarize(const std::vector<CampaignRun>& runs) {
     rms1[run.scenario].push_back(r.scores.rms_lateral_error_after_1m_m);
     max1[run.scenario].push_back(r.scores.max_lateral_error_after_1m_m);
     s.strips_unseen += r.strips_unseen;
+    if (r.grasp.attempted) {
+      ++s.grasp_runs;
+      s.grasp_method = r.grasp.method;
+      if (r.grasp.success) {
+        ++s.grasped;
+        grasp_iter[run.scenario].push_back(r.grasp.iterations);
+        grasp_pos[run.scenario].push_back(r.grasp.position_error_m);
+        grasp_ang[run.scenario].push_back(r.grasp.angle_error_deg);
+      }
+    }
     if (r.dock.attempted) {
       ++s.dock_runs;
       s.dock_retries += r.dock.retries;
@@ -195,6 +208,15 @@ std::vector<ScenarioStats> summarize(const std::vector<CampaignRun>& runs) {
     s.dock_yaw_p50_deg = percentile(dock_yaw[s.name], 50);
     s.dock_yaw_p95_deg = percentile(dock_yaw[s.name], 95);
     s.dock_yaw_max_deg = percentile(dock_yaw[s.name], 100);
+    s.grasp_iter_p50 = percentile(grasp_iter[s.name], 50);
+    s.grasp_iter_p95 = percentile(grasp_iter[s.name], 95);
+    s.grasp_iter_max = percentile(grasp_iter[s.name], 100);
+    s.grasp_pos_p50_m = percentile(grasp_pos[s.name], 50);
+    s.grasp_pos_p95_m = percentile(grasp_pos[s.name], 95);
+    s.grasp_pos_max_m = percentile(grasp_pos[s.name], 100);
+    s.grasp_ang_p50_deg = percentile(grasp_ang[s.name], 50);
+    s.grasp_ang_p95_deg = percentile(grasp_ang[s.name], 95);
+    s.grasp_ang_max_deg = percentile(grasp_ang[s.name], 100);
   }
   return out;
 }

@@ -5,6 +5,10 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "mmh/common/camera_model.hpp"
+#include "mmh/common/geometry.hpp"
+#include "mmh/sim/renderer.hpp"
+
 namespace mmh::perception {
 namespace {
 
@@ -53,7 +57,7 @@ TEST(QuadrangleFeatures, ErrorsWrapTheAngleByHalfATurn) {
   EXPECT_NEAR(featureErrors(f, ref)[5], 3.0 - kPi, 1e-12);
 }
 
-TEST(QuadrangleDetector, CornersOfADrawnQuadrangleWithinAThirdOfAPixel) {
+TEST(QuadrangleDetector, CornersOfADrawnQuadrangleWithinAPixelItsCentreRatiosAndAngleClose) {
   QuadrangleOptions o;
   o.band = {200.0, 250.0, 0.4, 0.1, 1.0};  // the blue of the face
   QuadrangleDetector det(o);
@@ -71,17 +75,64 @@ TEST(QuadrangleDetector, CornersOfADrawnQuadrangleWithinAThirdOfAPixel) {
   const auto q = det.detect(img);
   ASSERT_TRUE(q);
   EXPECT_FALSE(q->touches_border);
+  // OpenCV's anti-aliased fill covers about half a pixel beyond the polygon on every side: the
+  // corners come out that much further out, the centre, ratios and angle unmoved by it (the
+  // renderer's faces below are the sharper check).
   for (int k = 0; k < 4; ++k) {
-    EXPECT_NEAR(q->corners[k].x, truth[k].x, 0.35) << k;
-    EXPECT_NEAR(q->corners[k].y, truth[k].y, 0.35) << k;
+    EXPECT_NEAR(q->corners[k].x, truth[k].x, 0.9) << k;
+    EXPECT_NEAR(q->corners[k].y, truth[k].y, 0.9) << k;
   }
   const auto f = quadrangleFeatures(q->corners), t = quadrangleFeatures(truth);
   EXPECT_NEAR(f.xg_px, t.xg_px, 0.2);
   EXPECT_NEAR(f.yg_px, t.yg_px, 0.2);
-  EXPECT_NEAR(f.size_px, t.size_px, 1.0);
+  EXPECT_NEAR(f.size_px, t.size_px, 2.0);
   EXPECT_NEAR(f.ratio_along, t.ratio_along, 0.01);
   EXPECT_NEAR(f.ratio_across, t.ratio_across, 0.01);
   EXPECT_NEAR(f.angle_rad, t.angle_rad, 0.003);
+}
+
+TEST(QuadrangleDetector, CornersOfARenderedTiltedWorkpieceFaceWithinAThirdOfAPixel) {
+  // The simulator's renderer (edges with 4 x 4 subsamples, noise) draws a 6 x 4 x 4 cm box tilted
+  // 6 deg on a grey top, seen from 0.25 m; the truth is its top face's corners projected by the
+  // same pinhole.
+  sim::World w;
+  w.floor.color = {90, 90, 100};
+  w.floor.texture_amplitude = 0.0;
+  sim::Workpiece wp;
+  wp.X_WP = makePose({0.01, -0.005, 0.0}, deg2rad(6.0), 0.0, deg2rad(8.0));
+  w.workpieces.push_back(wp);
+  const CameraIntrinsics k =
+      loadCameraFile(std::string(MMH_CONFIG_DIR) + "/camera.yaml").atZoom(1.0);
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.linear() << 0, 1, 0, 1, 0, 0, 0, 0, -1;  // looking down
+  X_WC.translation() = Eigen::Vector3d(0.0, 0.0, 0.29);
+  sim::RenderEffects fx;
+  fx.supersampling = 4;
+  sim::Renderer r(w, fx);
+  sim::RenderRequest req;
+  req.X_WC = X_WC;
+  req.k = k;
+  req.noise_sigma = 2.0;
+  cv::Mat img;
+  r.render(req, img);
+  QuadrangleOptions o;
+  o.band = {200.0, 250.0, 0.35, 0.08, 1.0};
+  QuadrangleDetector det(o);
+  const auto q = det.detect(img);
+  ASSERT_TRUE(q);
+  const Eigen::Isometry3d X_CW = X_WC.inverse();
+  std::vector<cv::Point2d> truth;
+  for (const auto& c : {Eigen::Vector2d(-1, -1), {1, -1}, {1, 1}, {-1, 1}}) {
+    const Eigen::Vector3d p_W =
+        wp.X_WTop() * Eigen::Vector3d(0.5 * c.x() * wp.size_m.x(), 0.5 * c.y() * wp.size_m.y(), 0);
+    const Eigen::Vector3d p = X_CW * p_W;
+    truth.emplace_back(k.fx * p.x() / p.z() + k.cx, k.fy * p.y() / p.z() + k.cy);
+  }
+  for (const auto& c : q->corners) {
+    double best = 1e9;
+    for (const auto& t : truth) best = std::min(best, std::hypot(c.x - t.x, c.y - t.y));
+    EXPECT_LT(best, 0.35) << c;
+  }
 }
 
 TEST(QuadrangleDetector, TheWindowOfTheLastFaceFindsTheSameCornersAndAMovedFaceIsFoundAgain) {

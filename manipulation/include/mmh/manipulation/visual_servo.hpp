@@ -36,7 +36,7 @@ struct ServoOptions {
   /// Approach ends when the CoG is within this (px) and the size within this share of its
   /// reference; the servo has converged when every error is within `fine`.
   double approach_centre_px = 6.0, approach_size_share = 0.03;
-  Vector6 fine = (Vector6() << 0.8, 0.8, 0.5, 0.0025, 0.0025, 0.0035).finished();
+  Vector6 fine = (Vector6() << 0.8, 0.8, 0.5, 0.0012, 0.0012, 0.0035).finished();
   double max_translation_m = 0.03;  ///< per look-and-move iteration
   double max_rotation_rad = 0.09;
   double ibvs_gain = 0.6;  ///< IBVS: V = -gain L^+ e, applied for one unit of time per look

@@ -71,6 +71,13 @@ struct ScenarioStats {
   double dock_long_p50_m = 0, dock_long_p95_m = 0, dock_long_max_m = 0;
   double dock_lat_p50_m = 0, dock_lat_p95_m = 0, dock_lat_max_m = 0;
   double dock_yaw_p50_deg = 0, dock_yaw_p95_deg = 0, dock_yaw_max_deg = 0;
+  /// The pick (runs that started it): grasped runs, and over them the looks and the tool point's
+  /// error against the true grasp pose: p50 / p95 / max.
+  int grasp_runs = 0, grasped = 0;
+  double grasp_iter_p50 = 0, grasp_iter_p95 = 0, grasp_iter_max = 0;
+  double grasp_pos_p50_m = 0, grasp_pos_p95_m = 0, grasp_pos_max_m = 0;
+  double grasp_ang_p50_deg = 0, grasp_ang_p95_deg = 0, grasp_ang_max_deg = 0;
+  std::string grasp_method;
   double sim_time_p50_s = 0;
   double wall_time_s = 0;  ///< summed over the runs
   std::vector<uint64_t> failed_seeds;
