@@ -19,9 +19,10 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # main build. The repeated closed-loop runs (the seed sweeps, the campaign's same-table-whatever-
 # the-jobs check, the obstacles_light scenario) go through the same code as the runs kept, at 5-10x
 # the time under the sanitizers: they run in the main build only. So do the closed-loop docking
-# runs (the docking controller and the mark measurement have their own tests, which run here).
+# and pick runs (the docking controller, the mark measurement, the servo and its features have
+# their own tests, which run here).
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j 2 \
-  -E 'install_consumer|SeedSweep|SameSeedsGiveTheSameTable|obstacles_light|ObstacleScenario|ObstacleScenarios|ThePapersRays|CurveScenario.*(sparse|tight|r15)|DockScenario\.|DockScenarios\.(TheFirst|TheCamera|ARunTwice)'
+  -E 'install_consumer|SeedSweep|SameSeedsGiveTheSameTable|obstacles_light|ObstacleScenario|ObstacleScenarios|ThePapersRays|CurveScenario.*(sparse|tight|r15)|DockScenario\.|DockScenarios\.(TheFirst|TheCamera|ARunTwice)|PickScenario\.(TheFuzzy|OnADrawn|AFaceOut)'
 # OpenCV reads its decoder size limit once, at load time: a header claiming a huge image is then
 # refused instead of allocated.
 export OPENCV_IO_MAX_IMAGE_PIXELS=16777216

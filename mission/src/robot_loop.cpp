@@ -12,6 +12,7 @@ namespace {
 
 constexpr std::size_t kJointHistory = 64;
 constexpr double kRateProbeS = 0.01;  ///< camera turn rate: the rotation over this time
+constexpr int kLookFrames = 4;        ///< frames whose corners a pick's look averages
 
 std::string format(const char* fmt, double a, double b = 0.0) {
   char buf[160];
@@ -173,8 +174,27 @@ void RobotLoop::perceive(const Pose2& X_OB) {
     // The servo's looks: only frames exposed once the arm had come to rest.
     report_.frame_trusted = true;
     if (arm_still_since_s_ && frame_.stamp_s - *arm_still_since_s_ >= config_.pick.settle_s) {
-      quad_ = quad_detector_.detect(frame_.bgr);
-      quad_stamp_s_ = frame_.stamp_s;
+      // A look averages the corners of kLookFrames frames of the resting arm (sensor noise).
+      const auto q = quad_detector_.detect(frame_.bgr);
+      if (!q || q->touches_border) {
+        quad_ = q;
+        quad_frames_ = 0;
+        quad_stamp_s_ = frame_.stamp_s;
+      } else {
+        if (quad_frames_ == 0)
+          quad_sum_ = *q;
+        else {
+          for (int c = 0; c < 4; ++c) quad_sum_.corners[c] += q->corners[c];
+        }
+        if (++quad_frames_ == kLookFrames) {
+          quad_ = quad_sum_;
+          for (int c = 0; c < 4; ++c) quad_->corners[c] *= 1.0 / kLookFrames;
+          quad_frames_ = 0;
+          quad_stamp_s_ = frame_.stamp_s;
+        }
+      }
+    } else {
+      quad_frames_ = 0;
     }
     return;
   }

@@ -135,18 +135,23 @@ manipulation::ServoReference teachReference(const Scenario& sc) {
   sim.camera().setZoom(robot.pick.top_zoom);
   sim.step(0.2);  // let the auto-exposure settle a little; nothing moves
   drivers::Frame frame;
-  for (int i = 0; i < 10; ++i) {
+  perception::QuadrangleDetector det({robot.pick.face_band, 3, 300});
+  manipulation::ServoReference r;
+  for (auto& c : r.corners_px) c.setZero();
+  // The corners averaged over 10 frames (the teaching box holds still).
+  constexpr int kFrames = 10;
+  for (int i = 0; i < kFrames; ++i) {
     sim.camera().grab(frame);
     sim.step(1.0 / robot.camera.frame_rate_hz);
+    const auto quad = det.detect(frame.bgr);
+    if (!quad || quad->touches_border) {
+      throw InputError(
+          sc.file + ": teach: the workpiece's face is not wholly in view at the target location");
+    }
+    for (int k = 0; k < 4; ++k) {
+      r.corners_px[k] += Eigen::Vector2d(quad->corners[k].x, quad->corners[k].y) / kFrames;
+    }
   }
-  perception::QuadrangleDetector det({robot.pick.face_band, 3, 300});
-  const auto quad = det.detect(frame.bgr);
-  if (!quad || quad->touches_border) {
-    throw InputError(sc.file +
-                     ": teach: the workpiece's face is not wholly in view at the target location");
-  }
-  manipulation::ServoReference r;
-  for (int k = 0; k < 4; ++k) r.corners_px[k] = {quad->corners[k].x, quad->corners[k].y};
   r.features = mission::servoFeatures(r.corners_px);
   // Nominal depth: the face lies target_offset - grasp_depth beyond the tool point along the
   // fingers; the camera sits where the nominal mount puts it.

@@ -66,6 +66,13 @@ sed 's/pose: {xy: \[6.40, 0.00\], yaw_deg: 0.0}/pose: {xy: [6.40, 0.00], yaw_deg
 expect dock_pose_inconsistent 2 "dock_bad_pose.yaml:[0-9]+: world.stations\[0\].dock" -- "$MMH" run "$S/dock_bad_pose.yaml" --out "$TMP/o_dock"
 [ ! -e "$TMP/o_dock" ] && echo "ok   dock_bad_input_writes_nothing" && pass=$((pass + 1)) || { echo "FAIL dock_bad_input_writes_nothing"; fail=$((fail + 1)); }
 
+# Teaching: a view is taught from a scenario with a workpiece; a pick without one is refused.
+expect teach 0 "taught the view of 'pick_workpiece'" -- "$MMH" teach "$S/pick_workpiece.yaml" --out "$TMP/reference.yaml"
+grep -q "^version: 1" "$TMP/reference.yaml" && echo "ok   teach_writes_reference" && pass=$((pass + 1)) || { echo "FAIL teach_writes_reference"; fail=$((fail + 1)); }
+sed '/^  workpieces:/,$d' "$S/pick_workpiece.yaml" >"$S/pick_nothing.yaml"
+expect pick_without_workpiece 2 "pick_nothing.yaml:[0-9]+: task.pick: the world has no workpieces" -- "$MMH" teach "$S/pick_nothing.yaml" --out "$TMP/r2.yaml"
+[ ! -e "$TMP/r2.yaml" ] && echo "ok   teach_bad_input_writes_nothing" && pass=$((pass + 1)) || { echo "FAIL teach_bad_input_writes_nothing"; fail=$((fail + 1)); }
+
 sed 's/goal_station: station_b/goal_station: station_z/' "$S/straight.yaml" >"$S/bad_goal.yaml"
 expect bad_goal 2 "straight.yaml|bad_goal.yaml:[0-9]+: task.goal_station: no station 'station_z' in the site" -- "$MMH" run "$S/bad_goal.yaml" --out "$TMP/o"
 [ ! -e "$TMP/o/summary.json" ] && { echo "ok   no_output_on_bad_input"; pass=$((pass + 1)); } || { echo "FAIL no_output_on_bad_input"; fail=$((fail + 1)); }

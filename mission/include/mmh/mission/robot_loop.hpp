@@ -208,6 +208,8 @@ class RobotLoop {
   Eigen::VectorXd q_pick_;  ///< the arm's last commanded joints
   std::optional<double> arm_still_since_s_;
   std::optional<perception::Quadrangle> quad_;
+  perception::Quadrangle quad_sum_;
+  int quad_frames_ = 0;
   double quad_stamp_s_ = -1.0;
   double last_look_stamp_s_ = -1.0;
   double pick_waiting_since_s_ = 0.0;
