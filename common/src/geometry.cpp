@@ -10,6 +10,12 @@ double wrapAngle(double a) {
   return a - kPi;
 }
 
+double wrapHalfTurn(double a) {
+  while (a > 0.5 * kPi) a -= kPi;
+  while (a <= -0.5 * kPi) a += kPi;
+  return a;
+}
+
 Eigen::Isometry3d makePose(const Eigen::Vector3d& p, double roll, double pitch, double yaw) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *

@@ -4,19 +4,12 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "mmh/common/geometry.hpp"
 #include "mmh/manipulation/ibvs.hpp"
 
 namespace mmh::manipulation {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-double wrapHalfTurn(double a) {
-  while (a > 0.5 * kPi) a -= kPi;
-  while (a <= -0.5 * kPi) a += kPi;
-  return a;
-}
 
 Eigen::Vector2d normalised(const ServoReference& r, const Eigen::Vector2d& px) {
   return {(px.x() - r.cx) / r.fx, (px.y() - r.cy) / r.fy};

@@ -18,13 +18,7 @@ void loadManipulationFile(const std::string& path, RobotConfig* c) {
   o.max_iterations = p.integer("max_iterations", 1, 10000);
   o.lift_m = p.number("lift_m", 0.0, 1.0);
   o.top_zoom = p.number("top_zoom", 1.0, 100.0);
-  const ConfigNode band = p.child("face_color");
-  o.face_band.hue_min_deg = band.number("hue_min_deg", 0.0, 359.999);
-  o.face_band.hue_max_deg = band.number("hue_max_deg", 0.0, 359.999);
-  o.face_band.sat_min = band.number("sat_min", 0.0, 0.999);
-  o.face_band.int_min = band.number("int_min", 0.0, 1.0);
-  o.face_band.int_max = band.number("int_max", 0.0, 1.0);
-  if (const std::string e = o.face_band.validate(); !e.empty()) band.fail("int_min", e);
+  o.face_band = perception::loadHsiBand(p.child("face_color"));
   const ConfigNode sv = root.child("servo");
   manipulation::ServoOptions& s = c->servo;
   const std::string m = sv.choice("method", {"fuzzy", "fuzzy_fixed", "ibvs"});

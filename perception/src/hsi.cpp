@@ -109,4 +109,15 @@ void thresholdHsi(const cv::Mat& bgr, const HsiBand& band, cv::Mat& mask) {
   }
 }
 
+HsiBand loadHsiBand(const ConfigNode& node) {
+  HsiBand b;
+  b.hue_min_deg = node.number("hue_min_deg", 0.0, 359.999);
+  b.hue_max_deg = node.number("hue_max_deg", 0.0, 359.999);
+  b.sat_min = node.number("sat_min", 0.0, 0.999);
+  b.int_min = node.number("int_min", 0.0, 1.0);
+  b.int_max = node.number("int_max", 0.0, 1.0);
+  if (const std::string err = b.validate(); !err.empty()) node.fail("int_min", err);
+  return b;
+}
+
 }  // namespace mmh::perception

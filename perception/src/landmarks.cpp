@@ -11,13 +11,7 @@ namespace mmh::perception {
 
 LandmarkOptions loadLandmarkOptions(const ConfigNode& node) {
   LandmarkOptions o;
-  const ConfigNode band = node.child("mark_color");
-  o.band.hue_min_deg = band.number("hue_min_deg", 0.0, 359.999);
-  o.band.hue_max_deg = band.number("hue_max_deg", 0.0, 359.999);
-  o.band.sat_min = band.number("sat_min", 0.0, 0.999);
-  o.band.int_min = band.number("int_min", 0.0, 1.0);
-  o.band.int_max = band.number("int_max", 0.0, 1.0);
-  if (const std::string err = o.band.validate(); !err.empty()) band.fail("int_min", err);
+  o.band = loadHsiBand(node.child("mark_color"));
   o.morph_kernel_px = node.integer("morph_kernel_px", 1, 15);
   o.blobs.min_area_px = node.integer("min_area_px", 1, 1000000);
   o.blobs.min_hole_area_px = node.integer("min_hole_area_px", 1, 100000);

@@ -4,17 +4,11 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "mmh/common/geometry.hpp"
+
 namespace mmh::perception {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-double wrapHalfTurn(double a) {
-  while (a > 0.5 * kPi) a -= kPi;
-  while (a <= -0.5 * kPi) a += kPi;
-  return a;
-}
 
 double length(const cv::Point2d& a, const cv::Point2d& b) {
   return std::hypot(b.x - a.x, b.y - a.y);

@@ -350,8 +350,36 @@ class MarkGrid {
   std::vector<int> start_, index_;
 };
 
-/// Solids culled to the image rectangle of their projected bounding box (all pixels when a
-/// corner is behind the camera; a margin for lens distortion).
+/// The image rectangle (with a margin for lens distortion) that holds the projection of the 8
+/// corners; false when it lies wholly outside the image. A corner behind the camera leaves the
+/// whole image.
+template <typename CornerFn>
+bool projectedRect(const Eigen::Isometry3d& X_CW, const CameraIntrinsics& k, CornerFn corner,
+                   SolidView* sv) {
+  double umin = 1e18, umax = -1e18, vmin = 1e18, vmax = -1e18;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d p_C = X_CW * corner(c);
+    if (p_C.z() < 1e-3) return true;  // the whole image (sv's default)
+    const double u = k.fx * p_C.x() / p_C.z() + k.cx, v = k.fy * p_C.y() / p_C.z() + k.cy;
+    umin = std::min(umin, u);
+    umax = std::max(umax, u);
+    vmin = std::min(vmin, v);
+    vmax = std::max(vmax, v);
+  }
+  const double margin = k.hasDistortion() ? 0.25 * k.width : 2.0;
+  if (umax + margin < 0 || vmax + margin < 0 || umin - margin > k.width - 1 ||
+      vmin - margin > k.height - 1) {
+    return false;
+  }
+  sv->u0 = static_cast<int>(std::max(0.0, umin - margin));
+  sv->v0 = static_cast<int>(std::max(0.0, vmin - margin));
+  sv->u1 = static_cast<int>(std::min(k.width - 1.0, umax + margin));
+  sv->v1 = static_cast<int>(std::min(k.height - 1.0, vmax + margin));
+  return true;
+}
+
+/// Solids and workpieces culled to the image rectangle of their projected bounding box (all
+/// pixels when a corner is behind the camera; a margin for lens distortion).
 std::vector<SolidView> cullSolids(const World& world, const Eigen::Isometry3d& X_WC,
                                   const CameraIntrinsics& k) {
   std::vector<SolidView> solids;
@@ -370,68 +398,23 @@ std::vector<SolidView> cullSolids(const World& world, const Eigen::Isometry3d& X
     const double hx = box ? 0.5 * s.size_m.x() : s.radius_m;
     const double hy = box ? 0.5 * s.size_m.y() : s.radius_m;
     const double hz = box ? s.size_m.z() : s.height_m;
-    double umin = 1e18, umax = -1e18, vmin = 1e18, vmax = -1e18;
-    bool all_in_front = true;
-    for (int c = 0; c < 8 && all_in_front; ++c) {
+    const auto corner = [&](int c) {
       const Eigen::Vector2d p_W = s.X_WS.apply({(c & 1) ? hx : -hx, (c & 2) ? hy : -hy});
-      const Eigen::Vector3d p_C = X_CW * Eigen::Vector3d(p_W.x(), p_W.y(), (c & 4) ? hz : 0.0);
-      if (p_C.z() < 1e-3) {
-        all_in_front = false;
-        break;
-      }
-      const double u = k.fx * p_C.x() / p_C.z() + k.cx, v = k.fy * p_C.y() / p_C.z() + k.cy;
-      umin = std::min(umin, u);
-      umax = std::max(umax, u);
-      vmin = std::min(vmin, v);
-      vmax = std::max(vmax, v);
-    }
-    if (all_in_front) {
-      const double margin = k.hasDistortion() ? 0.25 * k.width : 2.0;
-      if (umax + margin < 0 || vmax + margin < 0 || umin - margin > k.width - 1 ||
-          vmin - margin > k.height - 1) {
-        continue;  // entirely outside the image
-      }
-      sv.u0 = static_cast<int>(std::max(0.0, umin - margin));
-      sv.v0 = static_cast<int>(std::max(0.0, vmin - margin));
-      sv.u1 = static_cast<int>(std::min(k.width - 1.0, umax + margin));
-      sv.v1 = static_cast<int>(std::min(k.height - 1.0, vmax + margin));
-    }
-    solids.push_back(sv);
+      return Eigen::Vector3d(p_W.x(), p_W.y(), (c & 4) ? hz : 0.0);
+    };
+    if (projectedRect(X_CW, k, corner, &sv)) solids.push_back(sv);
   }
   for (const Workpiece& wp : world.workpieces) {
     SolidView sv{nullptr, 0, 0, 1, 0, 0, 0, k.width - 1, k.height - 1};
     sv.workpiece = &wp;
     sv.R_PW = wp.X_WP.linear().transpose().cast<float>();
     sv.p_WP = wp.X_WP.translation().cast<float>();
-    double umin = 1e18, umax = -1e18, vmin = 1e18, vmax = -1e18;
-    bool all_in_front = true;
-    for (int c = 0; c < 8 && all_in_front; ++c) {
-      const Eigen::Vector3d p_P((c & 1 ? 0.5 : -0.5) * wp.size_m.x(),
-                                (c & 2 ? 0.5 : -0.5) * wp.size_m.y(),
-                                (c & 4) ? wp.size_m.z() : 0.0);
-      const Eigen::Vector3d p_C = X_CW * (wp.X_WP * p_P);
-      if (p_C.z() < 1e-3) {
-        all_in_front = false;
-        break;
-      }
-      const double u = k.fx * p_C.x() / p_C.z() + k.cx, v = k.fy * p_C.y() / p_C.z() + k.cy;
-      umin = std::min(umin, u);
-      umax = std::max(umax, u);
-      vmin = std::min(vmin, v);
-      vmax = std::max(vmax, v);
-    }
-    if (all_in_front) {
-      const double margin = k.hasDistortion() ? 0.25 * k.width : 2.0;
-      if (umax + margin < 0 || vmax + margin < 0 || umin - margin > k.width - 1 ||
-          vmin - margin > k.height - 1) {
-        continue;
-      }
-      sv.u0 = static_cast<int>(std::max(0.0, umin - margin));
-      sv.v0 = static_cast<int>(std::max(0.0, vmin - margin));
-      sv.u1 = static_cast<int>(std::min(k.width - 1.0, umax + margin));
-      sv.v1 = static_cast<int>(std::min(k.height - 1.0, vmax + margin));
-    }
-    solids.push_back(sv);
+    const auto corner = [&](int c) {
+      return Eigen::Vector3d(wp.X_WP * Eigen::Vector3d((c & 1 ? 0.5 : -0.5) * wp.size_m.x(),
+                                                       (c & 2 ? 0.5 : -0.5) * wp.size_m.y(),
+                                                       (c & 4) ? wp.size_m.z() : 0.0));
+    };
+    if (projectedRect(X_CW, k, corner, &sv)) solids.push_back(sv);
   }
   return solids;
 }

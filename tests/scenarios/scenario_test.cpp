@@ -367,8 +367,8 @@ TEST(CameraStall, TriggersTheProtectiveStopThenTheMissionGoesOn) {
 TEST(Scenario, AGoalRingDrawnWithTheWrongCodeIsRefused) {
   const std::string dir = ::testing::TempDir() + "/mmh_scenario_code";
   std::filesystem::create_directories(dir);
-  for (const char* f :
-       {"robot", "camera", "perception", "navigation", "site", "mission", "mapping"}) {
+  for (const char* f : {"robot", "camera", "perception", "navigation", "site", "mission", "mapping",
+                        "manipulation"}) {
     std::filesystem::copy_file(std::string(MMH_CONFIG_DIR) + "/" + f + ".yaml",
                                dir + "/" + f + ".yaml",
                                std::filesystem::copy_options::overwrite_existing);

@@ -12,6 +12,8 @@ constexpr double rad2deg(double rad) { return rad * 180.0 / kPi; }
 
 /// Wraps an angle to (-pi, pi].
 double wrapAngle(double a);
+/// The angle of a line (an axis with no front) wrapped to (-pi/2, pi/2].
+double wrapHalfTurn(double a);
 
 /// R = Rz(yaw) * Ry(pitch) * Rx(roll), angles in rad (fixed-axis roll-pitch-yaw, as URDF).
 Eigen::Isometry3d makePose(const Eigen::Vector3d& p, double roll, double pitch, double yaw);

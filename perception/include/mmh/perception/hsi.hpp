@@ -3,6 +3,8 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "mmh/common/config.hpp"
+
 namespace mmh::perception {
 
 /// The paper's HSI (Gonzalez-Woods): H in [0, 360) deg, S and I in [0, 1]. Not OpenCV's HSV.
@@ -31,6 +33,10 @@ struct HsiBand {
   std::string validate() const;
   bool contains(const Hsi& p) const;
 };
+
+/// Reads a band: `hue_min_deg`, `hue_max_deg`, `sat_min`, `int_min`, `int_max` (InputError when
+/// invalid, naming the key).
+HsiBand loadHsiBand(const ConfigNode& node);
 
 /// The paper's weighted average filter: the 3x3 kernel [1 2 1; 2 4 2; 1 2 1] / 16.
 void weightedAverageFilter(const cv::Mat& src, cv::Mat& dst);
