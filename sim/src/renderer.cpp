@@ -355,11 +355,17 @@ class MarkGrid {
 /// whole image.
 template <typename CornerFn>
 bool projectedRect(const Eigen::Isometry3d& X_CW, const CameraIntrinsics& k, CornerFn corner,
-                   SolidView* sv) {
+                   int rect[4]) {
   double umin = 1e18, umax = -1e18, vmin = 1e18, vmax = -1e18;
   for (int c = 0; c < 8; ++c) {
     const Eigen::Vector3d p_C = X_CW * corner(c);
-    if (p_C.z() < 1e-3) return true;  // the whole image (sv's default)
+    if (p_C.z() < 1e-3) {
+      rect[0] = 0;
+      rect[1] = 0;
+      rect[2] = k.width - 1;
+      rect[3] = k.height - 1;
+      return true;
+    }
     const double u = k.fx * p_C.x() / p_C.z() + k.cx, v = k.fy * p_C.y() / p_C.z() + k.cy;
     umin = std::min(umin, u);
     umax = std::max(umax, u);
@@ -371,10 +377,23 @@ bool projectedRect(const Eigen::Isometry3d& X_CW, const CameraIntrinsics& k, Cor
       vmin - margin > k.height - 1) {
     return false;
   }
-  sv->u0 = static_cast<int>(std::max(0.0, umin - margin));
-  sv->v0 = static_cast<int>(std::max(0.0, vmin - margin));
-  sv->u1 = static_cast<int>(std::min(k.width - 1.0, umax + margin));
-  sv->v1 = static_cast<int>(std::min(k.height - 1.0, vmax + margin));
+  rect[0] = static_cast<int>(std::max(0.0, umin - margin));
+  rect[1] = static_cast<int>(std::max(0.0, vmin - margin));
+  rect[2] = static_cast<int>(std::min(k.width - 1.0, umax + margin));
+  rect[3] = static_cast<int>(std::min(k.height - 1.0, vmax + margin));
+  return true;
+}
+
+/// A solid view in the image rectangle of its 8 corners; false when it is outside the image.
+template <typename CornerFn>
+bool placeView(const Eigen::Isometry3d& X_CW, const CameraIntrinsics& k, CornerFn corner,
+               SolidView* sv) {
+  int rect[4];
+  if (!projectedRect(X_CW, k, corner, rect)) return false;
+  sv->u0 = rect[0];
+  sv->v0 = rect[1];
+  sv->u1 = rect[2];
+  sv->v1 = rect[3];
   return true;
 }
 
@@ -402,7 +421,7 @@ std::vector<SolidView> cullSolids(const World& world, const Eigen::Isometry3d& X
       const Eigen::Vector2d p_W = s.X_WS.apply({(c & 1) ? hx : -hx, (c & 2) ? hy : -hy});
       return Eigen::Vector3d(p_W.x(), p_W.y(), (c & 4) ? hz : 0.0);
     };
-    if (projectedRect(X_CW, k, corner, &sv)) solids.push_back(sv);
+    if (placeView(X_CW, k, corner, &sv)) solids.push_back(sv);
   }
   for (const Workpiece& wp : world.workpieces) {
     SolidView sv{nullptr, 0, 0, 1, 0, 0, 0, k.width - 1, k.height - 1};
@@ -414,7 +433,7 @@ std::vector<SolidView> cullSolids(const World& world, const Eigen::Isometry3d& X
                                                        (c & 2 ? 0.5 : -0.5) * wp.size_m.y(),
                                                        (c & 4) ? wp.size_m.z() : 0.0));
     };
-    if (projectedRect(X_CW, k, corner, &sv)) solids.push_back(sv);
+    if (placeView(X_CW, k, corner, &sv)) solids.push_back(sv);
   }
   return solids;
 }
@@ -429,36 +448,15 @@ struct MarkSpan {
 /// false when it is outside the image. Corners behind the camera: the whole image.
 bool discRect(const Eigen::Isometry3d& X_CW, const CameraIntrinsics& k, double x, double y,
               double r, double slope, int rect[4]) {
-  double umin = 1e18, umax = -1e18, vmin = 1e18, vmax = -1e18;
   // The floor may be tilted: the disc's points lie within +-slope*distance of z = 0... bounded
   // by a box of half-height `slope`.
-  for (int c = 0; c < 8; ++c) {
-    const Eigen::Vector3d p_W(x + ((c & 1) ? r : -r), y + ((c & 2) ? r : -r),
-                              (c & 4) ? slope : -slope);
-    const Eigen::Vector3d p_C = X_CW * p_W;
-    if (p_C.z() < 1e-3) {
-      rect[0] = 0;
-      rect[1] = 0;
-      rect[2] = k.width - 1;
-      rect[3] = k.height - 1;
-      return true;
-    }
-    const double u = k.fx * p_C.x() / p_C.z() + k.cx, v = k.fy * p_C.y() / p_C.z() + k.cy;
-    umin = std::min(umin, u);
-    umax = std::max(umax, u);
-    vmin = std::min(vmin, v);
-    vmax = std::max(vmax, v);
-  }
-  const double margin = k.hasDistortion() ? 0.25 * k.width : 2.0;
-  if (umax + margin < 0 || vmax + margin < 0 || umin - margin > k.width - 1 ||
-      vmin - margin > k.height - 1) {
-    return false;
-  }
-  rect[0] = static_cast<int>(std::max(0.0, umin - margin));
-  rect[1] = static_cast<int>(std::max(0.0, vmin - margin));
-  rect[2] = static_cast<int>(std::min(k.width - 1.0, umax + margin));
-  rect[3] = static_cast<int>(std::min(k.height - 1.0, vmax + margin));
-  return true;
+  return projectedRect(
+      X_CW, k,
+      [&](int c) {
+        return Eigen::Vector3d(x + ((c & 1) ? r : -r), y + ((c & 2) ? r : -r),
+                               (c & 4) ? slope : -slope);
+      },
+      rect);
 }
 
 bool insideMark(const MarkView& m, float x, float y) {
