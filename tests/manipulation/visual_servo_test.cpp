@@ -137,6 +137,10 @@ TEST(VisualServo, BaselinesRunOnTheSameScene) {
               fixed.converged ? fixed.iterations : -1, 1e3 * fixed.position_error_m,
               ibvs.converged ? ibvs.iterations : -1, 1e3 * ibvs.position_error_m);
   EXPECT_TRUE(ibvs.converged);
+  EXPECT_TRUE(fixed.converged);
+  // Both end at the taught pose on exact geometry: the grasp point within 2 mm.
+  EXPECT_LT(ibvs.position_error_m, 0.002);
+  EXPECT_LT(fixed.position_error_m, 0.002);
 }
 
 }  // namespace
