@@ -1,3 +1,3 @@
 mmh_module(common
-  SOURCES src/config.cpp src/geometry.cpp src/camera_model.cpp src/io.cpp
-  PUBLIC_DEPS yaml-cpp Eigen3::Eigen)
+  SOURCES src/config.cpp src/geometry.cpp src/camera_model.cpp src/io.cpp src/image_io.cpp
+  PUBLIC_DEPS yaml-cpp Eigen3::Eigen mmh_opencv)

@@ -3,9 +3,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <opencv2/imgcodecs.hpp>
 
 #include "mmh/common/geometry.hpp"
+#include "mmh/common/image_io.hpp"
 #include "mmh/common/io.hpp"
 #include "mmh/drivers/camera.hpp"
 #include "mmh/mission/robot_config.hpp"
@@ -118,8 +118,7 @@ nlohmann::json perceiveImage(const std::string& image_path, const std::string& c
   const perception::PerceptionConfig pc = loadPerceptionWithSite(perception_file, site_file);
   const perception::LandmarkOptions& options = pc.landmarks;
   const perception::ProjectionModel model = pc.projection;
-  cv::Mat img = cv::imread(image_path, cv::IMREAD_COLOR);
-  if (img.empty()) throw InputError(image_path + ": missing, unreadable or not an image");
+  cv::Mat img = readImage(image_path, cv::IMREAD_COLOR);
   if (img.cols != cam.intrinsics.width || img.rows != cam.intrinsics.height) {
     throw InputError(image_path + ": image is " + std::to_string(img.cols) + "x" +
                      std::to_string(img.rows) + " but " + camera_file + " says " +
@@ -231,6 +230,9 @@ int replaySource(const std::string& source, const std::string& camera_file,
                        perception::annotate(frame.bgr, landmarks, detector.rejected()));
     }
     ++n;
+  }
+  if (n == 0 && !(stop && stop->load())) {
+    throw InputError(source + ": no frame could be read (not a video OpenCV can decode)");
   }
   writeFileAtomic(out_dir + "/detections.jsonl", lines);
   return n;

@@ -1,11 +1,11 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "mmh/common/error.hpp"
+#include "mmh/common/image_io.hpp"
 #include "mmh/drivers/camera.hpp"
 
 namespace mmh::drivers {
@@ -24,8 +24,13 @@ VideoCaptureCamera::VideoCaptureCamera(const std::string& source, const CameraCo
   if (!is_index && !std::filesystem::is_regular_file(source, ec)) {
     throw InputError(source + ": no such video file");
   }
-  const bool ok =
-      is_index ? impl_->capture.open(std::stoi(source)) : impl_->capture.open(source, cv::CAP_ANY);
+  bool ok = false;
+  try {  // OpenCV's image-sequence backend throws on a header it refuses.
+    ok = is_index ? impl_->capture.open(std::stoi(source))
+                  : impl_->capture.open(source, cv::CAP_ANY);
+  } catch (const cv::Exception& e) {
+    throw InputError(source + ": cannot open camera or video file (OpenCV: " + e.err + ")");
+  }
   if (!ok || !impl_->capture.isOpened()) {
     throw InputError(source + ": cannot open camera or video file");
   }
@@ -35,7 +40,11 @@ VideoCaptureCamera::~VideoCaptureCamera() = default;
 
 bool VideoCaptureCamera::grab(Frame& frame) {
   cv::Mat img;
-  if (!impl_->capture.read(img) || img.empty()) return false;
+  try {
+    if (!impl_->capture.read(img) || img.empty()) return false;
+  } catch (const cv::Exception& e) {
+    throw InputError("camera frame cannot be decoded (OpenCV: " + e.err + ")");
+  }
   if (img.channels() == 1) cv::cvtColor(img, img, cv::COLOR_GRAY2BGR);
   if (img.cols != config_.wide.width || img.rows != config_.wide.height) {
     throw InputError("camera frame is " + std::to_string(img.cols) + "x" +
@@ -78,8 +87,7 @@ ReplayCamera::ReplayCamera(const std::string& folder, const CameraConfig& config
 bool ReplayCamera::grab(Frame& frame) {
   if (next_ >= files_.size()) return false;
   const std::string& f = files_[next_];
-  cv::Mat img = cv::imread(f, cv::IMREAD_COLOR);
-  if (img.empty()) throw InputError(f + ": cannot read image");
+  cv::Mat img = readImage(f, cv::IMREAD_COLOR);
   frame.bgr = img;
   frame.stamp_s = static_cast<double>(next_) / config_.frame_rate_hz;
   frame.zoom = zoom_;

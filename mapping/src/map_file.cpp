@@ -19,11 +19,11 @@
 #include <iostream>
 #include <limits>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "mmh/common/config.hpp"
 #include "mmh/common/error.hpp"
+#include "mmh/common/image_io.hpp"
 #include "octree_slice.hpp"
 
 namespace mmh::mapping {
@@ -478,8 +478,8 @@ MapFile readMapServer(std::string yaml_path) {
   if (free >= occ) root.fail("free_thresh", "must be below occupied_thresh");
   root.finish();
   const auto [w, h] = checkPgm(image);
-  const cv::Mat img = cv::imread(image, cv::IMREAD_GRAYSCALE);
-  if (img.empty() || img.cols != w || img.rows != h) {
+  const cv::Mat img = readImage(image, cv::IMREAD_GRAYSCALE);
+  if (img.cols != w || img.rows != h) {
     throw InputError(image + ": OpenCV cannot read the PGM image");
   }
   MapFile m;

@@ -126,6 +126,9 @@ fi
 expect missing_image 2 "missing.png: missing, unreadable or not an image" -- "$MMH" perceive "$TMP/missing.png" --camera "$TMP/config/perceive_camera.yaml" --out "$TMP/p2"
 echo "not an image" >"$TMP/garbage.png"
 expect unreadable_image 2 "garbage.png: missing, unreadable or not an image" -- "$MMH" perceive "$TMP/garbage.png" --camera "$TMP/config/perceive_camera.yaml" --out "$TMP/p2"
+# A header claiming 2^21 rows: OpenCV throws on it; it must be an input error, not a crash.
+cp "$SRC/tests/fuzz/corpus/perceive/huge_height.bmp" "$TMP/huge.bmp"
+expect huge_image_header 2 "huge.bmp: not a readable image" -- "$MMH" perceive "$TMP/huge.bmp" --camera "$TMP/config/perceive_camera.yaml" --out "$TMP/p2"
 [ ! -e "$TMP/p2/detections.json" ] && { echo "ok   no_detections_on_bad_image"; pass=$((pass + 1)); } || { echo "FAIL no_detections_on_bad_image"; fail=$((fail + 1)); }
 
 expect replay_folder 0 "5 frame" -- "$MMH" replay "$TMP/run/frames" --camera "$TMP/config/perceive_camera.yaml" --perception "$TMP/config/perception.yaml" --out "$TMP/r" --annotate-every 2
@@ -135,6 +138,9 @@ else
   echo "FAIL replay_outputs"; fail=$((fail + 1))
 fi
 expect replay_missing 2 "nope.avi: no such video file" -- "$MMH" replay "$TMP/nope.avi" --camera "$TMP/config/perceive_camera.yaml" --out "$TMP/r2"
+expect replay_undecodable 2 "huge.bmp: no frame could be read" -- "$MMH" replay "$TMP/huge.bmp" --camera "$TMP/config/perceive_camera.yaml" --out "$TMP/r3"
+mkdir -p "$TMP/huge_frames" && cp "$TMP/huge.bmp" "$TMP/huge_frames/f0.bmp"
+expect replay_huge_frame 2 "f0.bmp: not a readable image" -- "$MMH" replay "$TMP/huge_frames" --camera "$TMP/config/perceive_camera.yaml" --out "$TMP/r4"
 
 sed 's/hfov_deg: 48.0/hfov_deg: 200.0/' "$TMP/config/perceive_camera.yaml" >"$TMP/config/cam_fov.yaml"
 expect impossible_fov 2 "cam_fov.yaml:[0-9]+: camera.hfov_deg: impossible field of view" -- "$MMH" perceive "$FRAME" --camera "$TMP/config/cam_fov.yaml" --out "$TMP/p3"
