@@ -62,6 +62,51 @@ std::string ServoOptions::validate() const {
   return {};
 }
 
+Eigen::Isometry3d rollAboutOpticalAxis(double roll_rad) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::AngleAxisd(roll_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return X;
+}
+
+Corners unrollCorners(const Corners& seen, double roll_rad, const ServoReference& k) {
+  // A point's normalised image coordinates after the turn R_z(roll) are R_z(-roll) of those
+  // before it: turn them back by +roll.
+  const Eigen::Rotation2Dd back(roll_rad);
+  Corners out;
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector2d n = back * normalised(k, seen[i]);
+    out[i] = {k.fx * n.x() + k.cx, k.fy * n.y() + k.cy};
+  }
+  return out;
+}
+
+Corners inOrderOf(const Corners& a, const Corners& b) {
+  int best_shift = 0;
+  double best = 1e300;
+  for (int shift = 0; shift < 4; ++shift) {
+    double d = 0.0;
+    for (int i = 0; i < 4; ++i) d += (b[(i + shift) % 4] - a[i]).squaredNorm();
+    if (d < best) best = d, best_shift = shift;
+  }
+  Corners out;
+  for (int i = 0; i < 4; ++i) out[i] = b[(i + best_shift) % 4];
+  return out;
+}
+
+double chooseDitherRoll(double face_angle_rad, double min_rad, double max_rad) {
+  const double q = 0.25 * kPi;
+  const auto off_grid = [&](double a) {
+    const double m = std::fmod(std::abs(a), q);
+    return std::min(m, q - m);
+  };
+  double best = min_rad, best_clear = -1.0;
+  for (double r = min_rad; r <= max_rad + 1e-12; r += deg2rad(0.25)) {
+    const double clear = std::min(off_grid(face_angle_rad - r), off_grid(face_angle_rad + r));
+    if (clear > best_clear + 1e-9) best_clear = clear, best = r;
+  }
+  return best;
+}
+
 Eigen::Isometry3d displacement(const ServoStep& s) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   const double a = s.rotation_C.norm();

@@ -15,6 +15,13 @@ void loadManipulationFile(const std::string& path, RobotConfig* c) {
   o.target_offset_m = p.number("target_offset_m", 0.0, 1.0);
   o.grasp_depth_m = p.number("grasp_depth_m", 0.0, 0.5);
   o.settle_s = p.number("settle_s", 0.0, 10.0);
+  const std::vector<double> dither = p.numbers("dither_roll_deg", 2, 0.0, 20.0);
+  if (dither[0] > dither[1]) p.fail("dither_roll_deg", "needs [min, max] with min <= max");
+  if (dither[0] == 0.0 && dither[1] > 0.0) {
+    p.fail("dither_roll_deg", "a dither needs a positive minimum ([0, 0] turns it off)");
+  }
+  o.dither_roll_min_rad = deg2rad(dither[0]);
+  o.dither_roll_max_rad = deg2rad(dither[1]);
   o.max_iterations = p.integer("max_iterations", 1, 10000);
   o.lift_m = p.number("lift_m", 0.0, 1.0);
   o.top_zoom = p.number("top_zoom", 1.0, 100.0);

@@ -12,7 +12,8 @@ namespace {
 
 constexpr std::size_t kJointHistory = 64;
 constexpr double kRateProbeS = 0.01;  ///< camera turn rate: the rotation over this time
-constexpr int kLookFrames = 4;        ///< frames whose corners a pick's look averages
+constexpr int kLookFrames = 4;        ///< frames whose corners a pick's look averages (over both
+                                      ///< views of a dithered look)
 
 std::string format(const char* fmt, double a, double b = 0.0) {
   char buf[160];
@@ -174,21 +175,31 @@ void RobotLoop::perceive(const Pose2& X_OB) {
     // The servo's looks: only frames exposed once the arm had come to rest.
     report_.frame_trusted = true;
     if (arm_still_since_s_ && frame_.stamp_s - *arm_still_since_s_ >= config_.pick.settle_s) {
-      // A look averages the corners of kLookFrames frames of the resting arm (sensor noise).
+      // A look averages the corners of kLookFrames frames of the resting arm (sensor noise),
+      // each frame's matched to the first's.
+      const int frames =
+          reference_ && reference_->dither_roll_rad > 0.0 ? kLookFrames / 2 : kLookFrames;
       const auto q = quad_detector_.detect(frame_.bgr);
       if (!q || q->touches_border) {
         quad_ = q;
         quad_frames_ = 0;
         quad_stamp_s_ = frame_.stamp_s;
       } else {
-        if (quad_frames_ == 0)
+        if (quad_frames_ == 0) {
           quad_sum_ = *q;
-        else {
-          for (int c = 0; c < 4; ++c) quad_sum_.corners[c] += q->corners[c];
+        } else {
+          manipulation::Corners first, now;
+          for (int c = 0; c < 4; ++c) {
+            first[c] = {quad_sum_.corners[c].x / quad_frames_,
+                        quad_sum_.corners[c].y / quad_frames_};
+            now[c] = {q->corners[c].x, q->corners[c].y};
+          }
+          now = manipulation::inOrderOf(first, now);
+          for (int c = 0; c < 4; ++c) quad_sum_.corners[c] += cv::Point2d(now[c].x(), now[c].y());
         }
-        if (++quad_frames_ == kLookFrames) {
+        if (++quad_frames_ == frames) {
           quad_ = quad_sum_;
-          for (int c = 0; c < 4; ++c) quad_->corners[c] *= 1.0 / kLookFrames;
+          for (int c = 0; c < 4; ++c) quad_->corners[c] *= 1.0 / frames;
           quad_frames_ = 0;
           quad_stamp_s_ = frame_.stamp_s;
         }
@@ -357,6 +368,19 @@ void RobotLoop::startPick(double t_s, const std::string& cause) {
   arm_still_since_s_.reset();
 }
 
+bool RobotLoop::startLook() {
+  look_phase_ = 0;
+  if (reference_->dither_roll_rad <= 0.0) return true;
+  const auto q = config_.arm.relativeMove(
+      q_pick_,
+      manipulation::endEffectorDisplacement(
+          manipulation::rollAboutOpticalAxis(-reference_->dither_roll_rad), config_.arm.X_EC()));
+  if (!q) return false;
+  arm_.commandJoints(*q);
+  arm_still_since_s_.reset();
+  return true;
+}
+
 bool RobotLoop::commandRelative(const Eigen::Isometry3d& dX_E) {
   const auto q = config_.arm.relativeMove(q_pick_, dX_E);
   if (!q) return false;
@@ -380,6 +404,7 @@ void RobotLoop::pick(double t_s) {
       if (still) {
         pick_stage_ = PickStage::kLook;
         pick_waiting_since_s_ = t;
+        if (!startLook()) return failPick(t, "the look's turn is out of the arm's reach");
       }
       break;
     case PickStage::kLook: {
@@ -394,8 +419,26 @@ void RobotLoop::pick(double t_s) {
         break;
       }
       pick_waiting_since_s_ = t;
-      std::array<Eigen::Vector2d, 4> c;
+      manipulation::Corners c;
       for (int k = 0; k < 4; ++k) c[k] = {quad_->corners[k].x, quad_->corners[k].y};
+      const double roll = reference_->dither_roll_rad;
+      if (roll > 0.0) {
+        // A dithered look: the view turned by -roll, then by +roll, both unturned and averaged.
+        c = manipulation::unrollCorners(c, look_phase_ == 0 ? -roll : roll, *reference_);
+        if (look_phase_ == 0) {
+          look_first_ = c;
+          look_phase_ = 1;
+          const auto q = config_.arm.relativeMove(
+              q_pick_, manipulation::endEffectorDisplacement(
+                           manipulation::rollAboutOpticalAxis(roll), config_.arm.X_EC()));
+          if (!q) return failPick(t, "the look's turn is out of the arm's reach");
+          arm_.commandJoints(*q);
+          arm_still_since_s_.reset();
+          break;
+        }
+        c = manipulation::inOrderOf(look_first_, c);
+        for (int k = 0; k < 4; ++k) c[k] = 0.5 * (c[k] + look_first_[k]);
+      }
       const manipulation::ServoStep st = servo_->step(c);
       pick_log_.steps.push_back(st);
       pick_log_.views.push_back(thumb());
@@ -417,6 +460,7 @@ void RobotLoop::pick(double t_s) {
       const Eigen::Isometry3d dX_E = manipulation::endEffectorDisplacement(
           manipulation::displacement(st), config_.arm.X_EC());  // the nominal mounting
       if (!commandRelative(dX_E)) return failPick(t, "the servo's move is out of the arm's reach");
+      if (!startLook()) return failPick(t, "the look's turn is out of the arm's reach");
       break;
     }
     case PickStage::kCatch:

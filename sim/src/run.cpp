@@ -137,10 +137,13 @@ manipulation::ServoReference teachReference(const Scenario& sc) {
   drivers::Frame frame;
   perception::QuadrangleDetector det({robot.pick.face_band, 3, 300});
   manipulation::ServoReference r;
-  for (auto& c : r.corners_px) c.setZero();
-  // The corners averaged over 10 frames (the teaching box holds still).
-  constexpr int kFrames = 10;
-  for (int i = 0; i < kFrames; ++i) {
+  const CameraIntrinsics k = robot.camera.atZoom(robot.pick.top_zoom);
+  r.fx = k.fx;
+  r.fy = k.fy;
+  r.cx = k.cx;
+  r.cy = k.cy;
+  // One frame's corners (the face must be wholly in view).
+  const auto corners = [&]() {
     sim.camera().grab(frame);
     sim.step(1.0 / robot.camera.frame_rate_hz);
     const auto quad = det.detect(frame.bgr);
@@ -148,10 +151,49 @@ manipulation::ServoReference teachReference(const Scenario& sc) {
       throw InputError(
           sc.file + ": teach: the workpiece's face is not wholly in view at the target location");
     }
-    for (int k = 0; k < 4; ++k) {
-      r.corners_px[k] += Eigen::Vector2d(quad->corners[k].x, quad->corners[k].y) / kFrames;
+    manipulation::Corners c;
+    for (int n = 0; n < 4; ++n) c[n] = {quad->corners[n].x, quad->corners[n].y};
+    return c;
+  };
+  // The dither, from the face's angle in one unturned frame.
+  double roll = 0.0;
+  if (robot.pick.dither_roll_max_rad > 0.0) {
+    roll = manipulation::chooseDitherRoll(mission::servoFeatures(corners())[5],
+                                          robot.pick.dither_roll_min_rad,
+                                          robot.pick.dither_roll_max_rad);
+  }
+  r.dither_roll_rad = roll;
+  const std::vector<double> rolls =
+      roll > 0.0 ? std::vector<double>{-roll, roll} : std::vector<double>{0.0};
+  constexpr int kFrames = 10;
+  const int per_view = kFrames / static_cast<int>(rolls.size());
+  std::optional<manipulation::Corners> first;
+  manipulation::Corners sum;
+  for (auto& c : sum) c.setZero();
+  for (const double rho : rolls) {
+    if (rho != 0.0) {
+      const auto qr = robot.arm.relativeMove(
+          *q, manipulation::endEffectorDisplacement(manipulation::rollAboutOpticalAxis(rho),
+                                                    robot.arm.X_EC()));
+      if (!qr) throw InputError(sc.file + ": teach: the look's turn is out of the arm's reach");
+      sim.arm().commandJoints(*qr);
+      for (int i = 0; i < 2000 && sim.arm().moving(); ++i) sim.step(0.01);
+      sim.step(robot.pick.settle_s);
+    }
+    // The corners averaged over 10 frames (the teaching box holds still), seen as the servo's
+    // looks see the face: with the camera turned -/+ the dither about its nominal optical axis.
+    for (int i = 0; i < per_view; ++i) {
+      manipulation::Corners c = corners();
+      c = manipulation::unrollCorners(c, rho, r);
+      if (first)
+        c = manipulation::inOrderOf(*first, c);
+      else
+        first = c;
+      for (int n = 0; n < 4; ++n) sum[n] += c[n];
     }
   }
+  const int frames = per_view * static_cast<int>(rolls.size());
+  for (int n = 0; n < 4; ++n) r.corners_px[n] = sum[n] / frames;
   r.features = mission::servoFeatures(r.corners_px);
   // Nominal depth: the face lies target_offset - grasp_depth beyond the tool point along the
   // fingers; the camera sits where the nominal mount puts it.
@@ -160,11 +202,6 @@ manipulation::ServoReference teachReference(const Scenario& sc) {
       robot.gripper.X_EG *
       Eigen::Vector3d(0, 0, robot.pick.target_offset_m - robot.pick.grasp_depth_m);
   r.depth_m = (X_EC.inverse() * p_E_face).z();
-  const CameraIntrinsics k = robot.camera.atZoom(robot.pick.top_zoom);
-  r.fx = k.fx;
-  r.fy = k.fy;
-  r.cx = k.cx;
-  r.cy = k.cy;
   return r;
 }
 

@@ -219,13 +219,15 @@ manipulation::ServoReference loadReference(const std::string& path) {
   r.fy = k.number("fy", 1.0, 1e6);
   r.cx = k.number("cx", -1e5, 1e5);
   r.cy = k.number("cy", -1e5, 1e5);
+  // Absent in a view taught without a dither: the looks then see the face once, unturned.
+  r.dither_roll_rad = deg2rad(root.numberOr("dither_roll_deg", 0.0, 0.0, 45.0));
   root.finish();
   r.features = mission::servoFeatures(r.corners_px);
   return r;
 }
 
 std::string referenceYaml(const manipulation::ServoReference& r) {
-  char b[160];
+  char b[256];
   std::string out =
       "# The pick's taught view (mmh teach): the workpiece's top face seen from the target\n"
       "# location, 10 cm back from the grasp pose.\nversion: 1\ncorners:\n";
@@ -234,8 +236,9 @@ std::string referenceYaml(const manipulation::ServoReference& r) {
     out += b;
   }
   std::snprintf(b, sizeof(b),
-                "depth_m: %.6f\nintrinsics: {fx: %.4f, fy: %.4f, cx: %.4f, cy: %.4f}\n", r.depth_m,
-                r.fx, r.fy, r.cx, r.cy);
+                "depth_m: %.6f\nintrinsics: {fx: %.4f, fy: %.4f, cx: %.4f, cy: %.4f}\n"
+                "dither_roll_deg: %.4f\n",
+                r.depth_m, r.fx, r.fy, r.cx, r.cy, rad2deg(r.dither_roll_rad));
   return out + b;
 }
 

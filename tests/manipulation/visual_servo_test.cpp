@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <opencv2/calib3d.hpp>
 
 #include "mmh/perception/quadrangle.hpp"
 
@@ -141,6 +142,63 @@ TEST(VisualServo, BaselinesRunOnTheSameScene) {
   // Both end at the taught pose on exact geometry: the grasp point within 2 mm.
   EXPECT_LT(ibvs.position_error_m, 0.002);
   EXPECT_LT(fixed.position_error_m, 0.002);
+}
+
+TEST(VisualServo, UnrolledCornersOfATurnedCameraAreWhereTheUnturnedOneSeesThem) {
+  // Truth from OpenCV: the same 3D corners projected by cv::projectPoints before and after the
+  // camera turns by roll about its optical axis (the scene turns by -roll in the camera frame).
+  ServoReference k;
+  k.fx = 700.0, k.fy = 690.0, k.cx = 318.0, k.cy = 243.0;
+  const cv::Matx33d K(k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
+  const std::vector<cv::Point3d> P = {
+      {-0.03, -0.02, 0.25}, {0.035, -0.018, 0.26}, {0.031, 0.024, 0.27}, {-0.028, 0.021, 0.255}};
+  std::vector<cv::Point2d> before, after;
+  cv::projectPoints(P, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, cv::noArray(), before);
+  for (const double roll : {-0.035, 0.02, 0.3}) {
+    cv::projectPoints(P, cv::Vec3d(0, 0, -roll), cv::Vec3d(0, 0, 0), K, cv::noArray(), after);
+    Corners seen;
+    for (int i = 0; i < 4; ++i) seen[i] = {after[i].x, after[i].y};
+    const Corners back = unrollCorners(seen, roll, k);
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_NEAR(back[i].x(), before[i].x, 1e-9) << roll;
+      EXPECT_NEAR(back[i].y(), before[i].y, 1e-9) << roll;
+    }
+    // The displacement the arm is told is that turn: a point's coordinates in the new frame are
+    // R_z(roll)^T of those in the old.
+    const Eigen::Vector3d p_new =
+        rollAboutOpticalAxis(roll).inverse() * Eigen::Vector3d(P[0].x, P[0].y, P[0].z);
+    EXPECT_NEAR(k.fx * p_new.x() / p_new.z() + k.cx, after[0].x, 1e-9);
+    EXPECT_NEAR(k.fy * p_new.y() / p_new.z() + k.cy, after[0].y, 1e-9);
+  }
+}
+
+TEST(VisualServo, TheDitherKeepsBothViewsSidesOffThePixelGrid) {
+  const auto deg = [](double d) { return d * 3.141592653589793 / 180.0; };
+  const double lo = deg(3.0), hi = deg(9.0);
+  // By hand, the views at a -/+ r, their sides' distance to the nearest multiple of 45 deg:
+  // a = -89.9: r - 0.1 and r + 0.1, largest at the top of the range.
+  EXPECT_NEAR(chooseDitherRoll(deg(-89.9), lo, hi), deg(9.0), 1e-9);
+  // a = 10: 10 - r and 10 + r: the smallest turn.
+  EXPECT_NEAR(chooseDitherRoll(deg(10.0), lo, hi), deg(3.0), 1e-9);
+  // a = 20: 20 - r and 25 - r (20 + r past 22.5): the smallest turn.
+  EXPECT_NEAR(chooseDitherRoll(deg(20.0), lo, hi), deg(3.0), 1e-9);
+  // a = 40: 5 + r and |r - 5|: 4 deg clear at r = 9, 2 at r = 3.
+  EXPECT_NEAR(chooseDitherRoll(deg(40.0), lo, hi), deg(9.0), 1e-9);
+  // a = 3.5: |3.5 - r| and 3.5 + r: 5.5 deg at r = 9, 0.5 at r = 3.
+  EXPECT_NEAR(chooseDitherRoll(deg(3.5), lo, hi), deg(9.0), 1e-9);
+  // A single-valued range.
+  EXPECT_NEAR(chooseDitherRoll(deg(1.0), deg(4.0), deg(4.0)), deg(4.0), 1e-9);
+}
+
+TEST(VisualServo, CornersOfOneFaceAreMatchedWhateverCornerTheyStartFrom) {
+  const Corners a = {Eigen::Vector2d(100, 100), Eigen::Vector2d(100, 200),
+                     Eigen::Vector2d(250, 200), Eigen::Vector2d(250, 100)};
+  for (int shift = 0; shift < 4; ++shift) {
+    Corners b;
+    for (int i = 0; i < 4; ++i) b[i] = a[(i + shift) % 4] + Eigen::Vector2d(0.3, -0.2);
+    const Corners m = inOrderOf(a, b);
+    for (int i = 0; i < 4; ++i) EXPECT_LT((m[i] - a[i]).norm(), 0.5) << shift;
+  }
 }
 
 }  // namespace

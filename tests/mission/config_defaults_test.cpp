@@ -188,5 +188,18 @@ TEST(ConfigDefaults, RobotCameraAndSupervisorStructsMatchTheirYaml) {
   EXPECT_DOUBLE_EQ(c.supervisor.camera_timeout_s, s.camera_timeout_s);
 }
 
+TEST(ConfigDefaults, PickStructMatchesManipulationYaml) {
+  const RobotConfig c = shipped();
+  const PickOptions d, &y = c.pick;
+  EXPECT_DOUBLE_EQ(y.target_offset_m, d.target_offset_m);
+  EXPECT_DOUBLE_EQ(y.grasp_depth_m, d.grasp_depth_m);
+  EXPECT_DOUBLE_EQ(y.settle_s, d.settle_s);
+  EXPECT_NEAR(y.dither_roll_min_rad, d.dither_roll_min_rad, 1e-12);
+  EXPECT_NEAR(y.dither_roll_max_rad, d.dither_roll_max_rad, 1e-12);
+  EXPECT_EQ(y.max_iterations, d.max_iterations);
+  EXPECT_DOUBLE_EQ(y.lift_m, d.lift_m);
+  EXPECT_DOUBLE_EQ(y.top_zoom, d.top_zoom);
+}
+
 }  // namespace
 }  // namespace mmh::mission

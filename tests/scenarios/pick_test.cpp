@@ -8,9 +8,11 @@
 
 #include "mmh/mission/robot_config.hpp"
 #include "mmh/mission/robot_loop.hpp"
+#include "mmh/perception/quadrangle.hpp"
 #include "mmh/sim/campaign.hpp"
 #include "mmh/sim/run.hpp"
 #include "mmh/sim/scenario.hpp"
+#include "mmh/sim/simulator.hpp"
 
 namespace mmh::sim {
 namespace {
@@ -78,6 +80,15 @@ TEST(PickScenario, TheTaughtViewIsTheFaceSeenFromTheTargetLocationAndRoundTripsT
   for (int k = 0; k < 4; ++k) EXPECT_LT((back.corners_px[k] - r.corners_px[k]).norm(), 1e-3);
   EXPECT_LT((back.features - r.features).norm(), 1e-3);
   EXPECT_NEAR(back.depth_m, r.depth_m, 1e-6);
+  // The dither it was taught with (in the manipulation file's range) goes with it.
+  EXPECT_GE(r.dither_roll_rad, sc.robot.pick.dither_roll_min_rad - 1e-9);
+  EXPECT_LE(r.dither_roll_rad, sc.robot.pick.dither_roll_max_rad + 1e-9);
+  EXPECT_NEAR(back.dither_roll_rad, r.dither_roll_rad, 1e-6);
+  // A view taught before the dither (no such key) is looked at once, unturned.
+  std::string text = referenceYaml(r);
+  text = text.substr(0, text.find("dither_roll_deg"));
+  std::ofstream(path) << text;
+  EXPECT_EQ(loadReference(path).dither_roll_rad, 0.0);
 }
 
 TEST(PickScenario, AFaceOutOfViewAtTheTopLocationIsGraspFailedWithItsCause) {
@@ -89,6 +100,124 @@ TEST(PickScenario, AFaceOutOfViewAtTheTopLocationIsGraspFailedWithItsCause) {
   EXPECT_EQ(res.outcome, "grasp_failed");
   EXPECT_FALSE(res.grasp.success);
   EXPECT_NE(res.grasp.failure.find("not in view"), std::string::npos) << res.grasp.failure;
+}
+
+/// The face's corners as a pick's look sees them with the end-effector at X_WE (true mount):
+/// `frames` frames per view, the views turned -/+ roll about the nominal optical axis (one
+/// unturned view for roll 0), turned back and averaged.
+manipulation::Corners lookAt(const Scenario& sc, const Eigen::Isometry3d& X_WE, double roll,
+                             int frames, const manipulation::ServoReference& k) {
+  const mission::RobotConfig& robot = sc.robot;
+  const auto q = robot.arm.inverse(sc.X_WB0.to3d().inverse() * X_WE, *mission::pickTopPose(robot));
+  EXPECT_TRUE(q);
+  const std::vector<double> rolls =
+      roll > 0 ? std::vector<double>{-roll, roll} : std::vector<double>{0.0};
+  manipulation::Corners sum;
+  for (auto& c : sum) c.setZero();
+  std::optional<manipulation::Corners> first;
+  int n = 0;
+  for (const double rho : rolls) {
+    const auto qr =
+        robot.arm.relativeMove(*q, manipulation::endEffectorDisplacement(
+                                       manipulation::rollAboutOpticalAxis(rho), robot.arm.X_EC()));
+    EXPECT_TRUE(qr);
+    Simulator sim(sc.world, robot.base, robot.arm, robot.camera, sc.sim, sc.X_WB0, *qr);
+    sim.camera().setZoom(robot.pick.top_zoom);
+    sim.step(0.2);
+    perception::QuadrangleDetector det({robot.pick.face_band, 3, 300});
+    for (int i = 0; i < frames; ++i) {
+      drivers::Frame f;
+      sim.camera().grab(f);
+      sim.step(0.05);
+      const auto quad = det.detect(f.bgr);
+      EXPECT_TRUE(quad);
+      if (!quad) return sum;
+      manipulation::Corners c;
+      for (int j = 0; j < 4; ++j) c[j] = {quad->corners[j].x, quad->corners[j].y};
+      c = manipulation::unrollCorners(c, rho, k);
+      if (first) {
+        c = manipulation::inOrderOf(*first, c);
+      } else {
+        first = c;
+      }
+      for (int j = 0; j < 4; ++j) sum[j] += c[j];
+      ++n;
+    }
+  }
+  for (auto& c : sum) c /= n;
+  return sum;
+}
+
+TEST(PickLooks, ADitheredLookMeasuresTheTiltWhereTheFacesSidesRunAlongThePixelGrid) {
+  // Campaign seed 12: the face's long axis within 0.2 deg of the image's vertical at the target.
+  const Scenario sc = varied(loadScenario(scenarioPath("pick_workpiece")), 12);
+  const mission::RobotConfig& robot = sc.robot;
+  const manipulation::ServoReference ref = teachReference(sc);
+  ASSERT_LT(std::abs(std::remainder(ref.features[5], 0.5 * kPi)), deg2rad(0.5));
+  const Workpiece& wp = sc.world.workpieces.front();
+  Eigen::Isometry3d back = Eigen::Isometry3d::Identity();
+  back.translation() = Eigen::Vector3d(0, 0, -robot.pick.target_offset_m);
+  const Eigen::Isometry3d X_WE = wp.X_WGrasp() * back * robot.gripper.X_EG.inverse();
+  const Eigen::Isometry3d X_EC = robot.arm.X_EC() * sc.sim.hand_eye_error;  // the true mount
+  const Eigen::Isometry3d X_WC = X_WE * X_EC;
+  const Eigen::Vector3d p_C_face = X_WC.inverse() * wp.X_WGrasp().translation();
+  // The camera tilted about its x and y axes (through the face) in 0.25 deg steps over +-1 deg:
+  // the truth is a smooth curve of each ratio, so a parabola's residual is the measuring error.
+  // Both ways of looking use four frames.
+  const auto worstResidual = [](const std::vector<double>& a, const std::vector<double>& y) {
+    // Least squares y = c0 + c1 a + c2 a^2 through the normal equations.
+    Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const Eigen::Vector3d row(1.0, a[i], a[i] * a[i]);
+      N += row * row.transpose();
+      b += row * y[i];
+    }
+    const Eigen::Vector3d c = N.ldlt().solve(b);
+    double worst = 0.0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      worst = std::max(worst, std::abs(y[i] - (c[0] + c[1] * a[i] + c[2] * a[i] * a[i])));
+    }
+    return worst;
+  };
+  double worst_plain = 0.0, worst_dithered = 0.0;
+  for (int axis = 0; axis < 2; ++axis) {
+    std::vector<double> a;
+    std::array<std::vector<double>, 2> plain, dithered;
+    for (int i = -4; i <= 4; ++i) {
+      const double t = deg2rad(0.25 * i);
+      Eigen::Isometry3d d = Eigen::Isometry3d::Identity();
+      d.linear() = Eigen::AngleAxisd(t, Eigen::Vector3d::Unit(axis)).toRotationMatrix();
+      d.translation() = p_C_face - d.linear() * p_C_face;
+      const Eigen::Isometry3d X_WE_t = X_WC * d * X_EC.inverse();
+      a.push_back(t);
+      const auto fp = mission::servoFeatures(lookAt(sc, X_WE_t, 0.0, 4, ref), ref.features[5]);
+      const auto fd =
+          mission::servoFeatures(lookAt(sc, X_WE_t, ref.dither_roll_rad, 2, ref), ref.features[5]);
+      for (int r = 0; r < 2; ++r) {
+        plain[r].push_back(fp[3 + r]);
+        dithered[r].push_back(fd[3 + r]);
+      }
+    }
+    for (int r = 0; r < 2; ++r) {
+      worst_plain = std::max(worst_plain, worstResidual(a, plain[r]));
+      worst_dithered = std::max(worst_dithered, worstResidual(a, dithered[r]));
+    }
+  }
+  RecordProperty("worst_residual_plain", std::to_string(worst_plain));
+  RecordProperty("worst_residual_dithered", std::to_string(worst_dithered));
+  std::printf("worst ratio residual: unturned %.5f, dithered %.5f\n", worst_plain, worst_dithered);
+  // A ratio moves by about 0.2 per radian of tilt: dithered, both follow the tilt to within
+  // 0.0006 (0.15 deg); unturned, the sides' half-pixel steps throw them about several times that.
+  EXPECT_LT(worst_dithered, 0.0006);
+  EXPECT_GT(worst_plain, 3.0 * worst_dithered);
+}
+
+TEST(PickScenario, OnADrawnSeedWhoseFaceLinesUpWithThePixelGridTheGraspIsWithinHalfADegree) {
+  const RunResult r = runScenario(varied(loadScenario(scenarioPath("pick_workpiece")), 12));
+  expectGrasped(r, 60);
+  EXPECT_LT(r.grasp.angle_error_deg, 0.5);  // the aim; undithered this seed ended 1.6 off
+  RecordProperty("angle_error_deg", std::to_string(r.grasp.angle_error_deg));
 }
 
 }  // namespace

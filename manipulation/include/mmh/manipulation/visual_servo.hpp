@@ -36,7 +36,7 @@ struct ServoOptions {
   /// Approach ends when the CoG is within this (px) and the size within this share of its
   /// reference; the servo has converged when every error is within `fine`.
   double approach_centre_px = 6.0, approach_size_share = 0.03;
-  Vector6 fine = (Vector6() << 0.8, 0.8, 0.5, 0.0012, 0.0012, 0.0035).finished();
+  Vector6 fine = (Vector6() << 0.8, 0.8, 0.5, 0.0006, 0.0006, 0.0035).finished();
   double max_translation_m = 0.03;  ///< per look-and-move iteration
   double max_rotation_rad = 0.09;
   double ibvs_gain = 0.6;  ///< IBVS: V = -gain L^+ e, applied for one unit of time per look
@@ -51,6 +51,9 @@ struct ServoReference {
   Vector6 features = Vector6::Zero();
   double depth_m = 0.2;
   double fx = 500.0, fy = 500.0, cx = 320.0, cy = 240.0;
+  /// How the view was looked at: the camera turned by -/+ this about its optical axis and the
+  /// two views averaged (0: once, unturned). The servo's looks must see the face the same way.
+  double dither_roll_rad = 0.0;
 };
 
 /// One look-and-move step: the errors seen, the behaviour it ran, and the camera's displacement
@@ -61,6 +64,27 @@ struct ServoStep {
   Eigen::Vector3d translation_C = Eigen::Vector3d::Zero();
   Eigen::Vector3d rotation_C = Eigen::Vector3d::Zero();
 };
+
+/// A quadrangle's four corners in the image (px).
+using Corners = std::array<Eigen::Vector2d, 4>;
+
+/// A look's dither: the camera turned by `roll_rad` about its optical axis (the new frame in the
+/// current one: a rotation about z). Turning the camera about its optical axis turns the image
+/// about the principal point, whatever the scene: unrollCorners maps corners seen after the turn
+/// to where the unturned camera sees them (exact for a pure roll; the nominal mount makes the
+/// true motion a roll plus a small tilt and shift, which a symmetric pair of turns cancels to
+/// first order). Edges that run along the pixel grid are measured in steps of the sensor's (or a
+/// renderer's) pixel quantisation; turned a little they cross it, and the steps average out.
+Eigen::Isometry3d rollAboutOpticalAxis(double roll_rad);
+Corners unrollCorners(const Corners& seen, double roll_rad, const ServoReference& intrinsics);
+/// `b` in the cyclic order (same sense of rotation) that puts each of its corners nearest the
+/// corner of `a` with the same index: corners of one face seen twice are averaged index by index.
+Corners inOrderOf(const Corners& a, const Corners& b);
+/// The dither for a face whose principal angle is `face_angle_rad`: the turn in [min, max]
+/// (0.25 deg steps, the smallest of equals) that keeps both turned views' sides farthest from
+/// the pixel grid's directions (multiples of 45 deg, where a side's quantisation steps repeat
+/// along it and do not average out).
+double chooseDitherRoll(double face_angle_rad, double min_rad, double max_rad);
 
 /// The camera displacement as a pose of the new camera frame in the current one.
 Eigen::Isometry3d displacement(const ServoStep& s);

@@ -32,6 +32,10 @@ struct PickOptions {
   double target_offset_m = 0.10;  ///< the taught view: this far back from the grasp pose
   double grasp_depth_m = 0.02;    ///< the fingertips below the top face (nominal)
   double settle_s = 0.3;
+  /// Teaching chooses the looks' dither in this range (manipulation::chooseDitherRoll): each look
+  /// sees the face twice, the camera turned by -/+ it about its optical axis; 0, 0 looks once.
+  double dither_roll_min_rad = 3.0 * 3.14159265358979323846 / 180.0;
+  double dither_roll_max_rad = 9.0 * 3.14159265358979323846 / 180.0;
   int max_iterations = 60;
   double lift_m = 0.10;
   double top_zoom = 1.0;

@@ -155,6 +155,8 @@ class RobotLoop {
   /// One cycle of the pick: top location, look-and-move, Catch.
   void pick(double t_s);
   void failPick(double t_s, const std::string& why);
+  /// The next look: with dithering, the camera turned by -roll from q_pick_ first.
+  bool startLook();
   bool commandRelative(const Eigen::Isometry3d& dX_E);
 
   RobotConfig config_;
@@ -210,6 +212,10 @@ class RobotLoop {
   std::optional<perception::Quadrangle> quad_;
   perception::Quadrangle quad_sum_;
   int quad_frames_ = 0;
+  /// A dithered look (pick.dither_roll_rad): 0 while the camera is turned by -roll, 1 by +roll;
+  /// the first view's corners, unturned, wait in look_first_.
+  int look_phase_ = 0;
+  manipulation::Corners look_first_;
   double quad_stamp_s_ = -1.0;
   double last_look_stamp_s_ = -1.0;
   double pick_waiting_since_s_ = 0.0;

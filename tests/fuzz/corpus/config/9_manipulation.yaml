@@ -5,6 +5,7 @@ pick:
   target_offset_m: 0.10     # the taught view is taken this far back from the grasp pose (the paper: 10 cm)
   grasp_depth_m: 0.02       # the fingertips this far below the top face (nominal)
   settle_s: 0.3             # the arm at rest this long before a look
+  dither_roll_deg: [3.0, 9.0]  # each look sees the face turned -/+ a roll taught from this range (0, 0: once)
   max_iterations: 60        # looks before grasp_failed
   lift_m: 0.10
   top_zoom: 1.0             # the wide end
@@ -23,7 +24,7 @@ servo:
   input_scale: {centre_px: 150, size_px: 60, ratio: 0.2, angle_deg: 35}   # the outer sets saturate here
   approach_centre_px: 6.0   # Approach (Center + Zoom) until the CoG is this close ...
   approach_size_share: 0.03 # ... and the size within this share: then Surround (Yaw, Pitch, Roll)
-  fine: {centre_px: 0.8, size_px: 0.5, ratio: 0.003, angle_deg: 0.2}    # converged: every error within
+  fine: {centre_px: 0.8, size_px: 0.5, ratio: 0.0006, angle_deg: 0.2}    # converged: every error within
   max_translation_m: 0.03   # per look
   max_rotation_deg: 5.0
   ibvs_gain: 0.6
