@@ -4,4 +4,4 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
 bash scripts/build.sh
-./build/mmh run config/scenarios/dock_turn90.yaml --out out/dock_turn90 "$@"
+./build/mmh run config/scenarios/mission_turn90_pick.yaml --out out/mission_turn90_pick "$@"

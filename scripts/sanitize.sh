@@ -22,7 +22,7 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # and pick runs (the docking controller, the mark measurement, the servo and its features have
 # their own tests, which run here).
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j 2 \
-  -E 'install_consumer|SeedSweep|SameSeedsGiveTheSameTable|obstacles_light|ObstacleScenario|ObstacleScenarios|ThePapersRays|CurveScenario.*(sparse|tight|r15)|DockScenario\.|DockScenarios\.(TheFirst|TheCamera|ARunTwice)|PickScenario\.(TheFuzzy|OnADrawn|AFaceOut)'
+  -E 'install_consumer|SeedSweep|SameSeedsGiveTheSameTable|obstacles_light|ObstacleScenario|ObstacleScenarios|ThePapersRays|CurveScenario.*(sparse|tight|r15)|DockScenario\.|DockScenarios\.(TheFirst|TheCamera|ARunTwice)|PickScenario\.(TheFuzzy|OnADrawn|AFaceOut|TheDefaultMission)'
 # OpenCV reads its decoder size limit once, at load time: a header claiming a huge image is then
 # refused instead of allocated.
 export OPENCV_IO_MAX_IMAGE_PIXELS=16777216

@@ -46,7 +46,8 @@ void collectDock(const Scenario& sc, const mission::RobotLoop& loop, const Pose2
   const navigation::DockingController* c = loop.docking();
   if (!sc.task.dock || !c) return;
   d->attempted = true;
-  d->success = loop.mode() == mission::Mode::kDocked;
+  // Docked: the controller finished there (the pick may have run on from it).
+  d->success = c->stage() == navigation::DockStage::kDocked;
   d->retries = c->retries();
   d->failure = c->failure();
   d->events = c->events();

@@ -213,6 +213,19 @@ TEST(PickLooks, ADitheredLookMeasuresTheTiltWhereTheFacesSidesRunAlongThePixelGr
   EXPECT_GT(worst_plain, 3.0 * worst_dithered);
 }
 
+TEST(PickScenario, TheDefaultMissionFollowsTheMarksDocksAndPicks) {
+  // The whole mission (scripts/demo.sh): path following through the turn, the approach, the
+  // docking, then the pick from the docked base, each judged by the simulator's ground truth.
+  const RunResult r = runScenario(loadScenario(scenarioPath("mission_turn90_pick")));
+  expectGrasped(r, 60);
+  EXPECT_TRUE(r.dock.attempted);
+  EXPECT_TRUE(r.dock.success) << r.dock.failure;
+  EXPECT_LT(std::abs(r.dock.longitudinal_error_m), 0.005);
+  EXPECT_LT(std::abs(r.dock.lateral_error_m), 0.010);
+  EXPECT_LT(std::abs(r.dock.yaw_error_deg), 0.5);
+  RecordProperty("sim_time_s", std::to_string(r.sim_time_s));
+}
+
 TEST(PickScenario, OnADrawnSeedWhoseFaceLinesUpWithThePixelGridTheGraspIsWithinHalfADegree) {
   const RunResult r = runScenario(varied(loadScenario(scenarioPath("pick_workpiece")), 12));
   expectGrasped(r, 60);

@@ -274,7 +274,8 @@ TEST(ShippedScenarios, EveryScenarioFileIsUnderTest) {
   for (const char* d : {"dock_straight", "dock_offset_approach", "dock_retry", "dock_turn90"}) {
     tested.push_back(d);  // dock_test.cpp
   }
-  for (const char* p : {"pick_workpiece", "pick_workpiece_fuzzy_fixed", "pick_workpiece_ibvs"}) {
+  for (const char* p : {"pick_workpiece", "pick_workpiece_fuzzy_fixed", "pick_workpiece_ibvs",
+                        "mission_turn90_pick"}) {
     tested.push_back(p);  // pick_test.cpp
   }
   std::sort(tested.begin(), tested.end());
