@@ -43,8 +43,13 @@ Scenario varied(const Scenario& sc, uint64_t seed) {
   v.sim.camera_noise_sigma = within(rng, var.camera_noise_sigma, v.sim.camera_noise_sigma);
   v.sim.sensor.frame_drop_rate = within(rng, var.frame_drop_rate, v.sim.sensor.frame_drop_rate);
   if (var.hand_eye_xyz_m > 0.0 || var.hand_eye_rpy_deg > 0.0) {
-    const Eigen::Vector3d p(jitter(rng, var.hand_eye_xyz_m), jitter(rng, var.hand_eye_xyz_m),
-                            jitter(rng, var.hand_eye_xyz_m));
+    // One draw per statement: the order of a call's arguments is unspecified (GCC and Clang
+    // evaluate them in opposite orders, and a seed drew different mounts in the two builds).
+    // z, y, x: the order the GCC builds drew them in, so their campaigns are unchanged.
+    const double pz = jitter(rng, var.hand_eye_xyz_m);
+    const double py = jitter(rng, var.hand_eye_xyz_m);
+    const double px = jitter(rng, var.hand_eye_xyz_m);
+    const Eigen::Vector3d p(px, py, pz);
     const double r = deg2rad(jitter(rng, var.hand_eye_rpy_deg));
     const double pi = deg2rad(jitter(rng, var.hand_eye_rpy_deg));
     const double y = deg2rad(jitter(rng, var.hand_eye_rpy_deg));
@@ -54,7 +59,10 @@ Scenario varied(const Scenario& sc, uint64_t seed) {
     // A mount error of a set size in a direction drawn per seed.
     std::normal_distribution<double> g(0.0, 1.0);
     const auto unit = [&] {
-      Eigen::Vector3d u(g(rng), g(rng), g(rng));
+      const double z = g(rng);  // one draw per statement, z first (as above)
+      const double y = g(rng);
+      const double x = g(rng);
+      const Eigen::Vector3d u(x, y, z);
       return Eigen::Vector3d(u / std::max(1e-12, u.norm()));
     };
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
