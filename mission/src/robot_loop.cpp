@@ -370,11 +370,13 @@ void RobotLoop::startPick(double t_s, const std::string& cause) {
 
 bool RobotLoop::startLook() {
   look_phase_ = 0;
-  if (reference_->dither_roll_rad <= 0.0) return true;
+  return reference_->dither_roll_rad <= 0.0 || turnForLook(-reference_->dither_roll_rad);
+}
+
+bool RobotLoop::turnForLook(double roll_rad) {
   const auto q = config_.arm.relativeMove(
-      q_pick_,
-      manipulation::endEffectorDisplacement(
-          manipulation::rollAboutOpticalAxis(-reference_->dither_roll_rad), config_.arm.X_EC()));
+      q_pick_, manipulation::endEffectorDisplacement(manipulation::rollAboutOpticalAxis(roll_rad),
+                                                     config_.arm.X_EC()));  // the nominal mount
   if (!q) return false;
   arm_.commandJoints(*q);
   arm_still_since_s_.reset();
@@ -428,12 +430,7 @@ void RobotLoop::pick(double t_s) {
         if (look_phase_ == 0) {
           look_first_ = c;
           look_phase_ = 1;
-          const auto q = config_.arm.relativeMove(
-              q_pick_, manipulation::endEffectorDisplacement(
-                           manipulation::rollAboutOpticalAxis(roll), config_.arm.X_EC()));
-          if (!q) return failPick(t, "the look's turn is out of the arm's reach");
-          arm_.commandJoints(*q);
-          arm_still_since_s_.reset();
+          if (!turnForLook(roll)) return failPick(t, "the look's turn is out of the arm's reach");
           break;
         }
         c = manipulation::inOrderOf(look_first_, c);

@@ -157,6 +157,8 @@ class RobotLoop {
   void failPick(double t_s, const std::string& why);
   /// The next look: with dithering, the camera turned by -roll from q_pick_ first.
   bool startLook();
+  /// Commands the camera turned by roll_rad about its optical axis from q_pick_ (which stays).
+  bool turnForLook(double roll_rad);
   bool commandRelative(const Eigen::Isometry3d& dX_E);
 
   RobotConfig config_;
