@@ -237,7 +237,7 @@ std::string referenceYaml(const manipulation::ServoReference& r) {
   }
   std::snprintf(b, sizeof(b),
                 "depth_m: %.6f\nintrinsics: {fx: %.4f, fy: %.4f, cx: %.4f, cy: %.4f}\n"
-                "dither_roll_deg: %.4f\n",
+                "dither_roll_deg: %.4f  # looked at turned -/+ this about the optical axis\n",
                 r.depth_m, r.fx, r.fy, r.cx, r.cy, rad2deg(r.dither_roll_rad));
   return out + b;
 }
