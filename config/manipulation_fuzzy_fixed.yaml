@@ -28,4 +28,5 @@ servo:
   fine: {centre_px: 0.8, size_px: 0.5, ratio: 0.0006, angle_deg: 0.2}    # converged: every error within
   max_translation_m: 0.03   # per look
   max_rotation_deg: 5.0
+  max_roll_deg: 20.0        # per look, about the optical axis (it cannot lose the face)
   ibvs_gain: 0.6

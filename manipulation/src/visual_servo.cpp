@@ -58,7 +58,9 @@ const char* toString(Behaviour b) {
 std::string ServoOptions::validate() const {
   if ((input_scale.array() <= 0.0).any()) return "input scales must be positive";
   if ((fine.array() <= 0.0).any()) return "fine thresholds must be positive";
-  if (max_translation_m <= 0.0 || max_rotation_rad <= 0.0) return "step limits must be positive";
+  if (max_translation_m <= 0.0 || max_rotation_rad <= 0.0 || max_roll_rad <= 0.0) {
+    return "step limits must be positive";
+  }
   return {};
 }
 
@@ -167,7 +169,7 @@ VisualServo::VisualServo(const ServoOptions& options, const ServoReference& refe
     n.plant_gain = -gains_[k];
     n.initial_step = o_.initial_step;
     n.learning_rate = o_.learning_rate;
-    n.max_output = k < 3 ? o_.max_translation_m : o_.max_rotation_rad;
+    n.max_output = k < 3 ? o_.max_translation_m : (k < 5 ? o_.max_rotation_rad : o_.max_roll_rad);
     n.dead_zone = o_.fine[k];
     nfc_.emplace_back(n);
     nfc_.back().setLearning(o_.method == ServoMethod::kFuzzy);
@@ -228,7 +230,11 @@ ServoStep VisualServo::step(const std::array<Eigen::Vector2d, 4>& corners_px) {
     r = u(3) * axis_along_ + u(4) * axis_across_ + u(5) * Eigen::Vector3d::UnitZ();
   }
   if (t.norm() > o_.max_translation_m) t *= o_.max_translation_m / t.norm();
-  if (r.norm() > o_.max_rotation_rad) r *= o_.max_rotation_rad / r.norm();
+  // The turn's part about axes in the image plane and its part about the optical axis are
+  // limited apart.
+  Eigen::Vector3d r_xy(r.x(), r.y(), 0.0);
+  if (r_xy.norm() > o_.max_rotation_rad) r_xy *= o_.max_rotation_rad / r_xy.norm();
+  r = Eigen::Vector3d(r_xy.x(), r_xy.y(), std::clamp(r.z(), -o_.max_roll_rad, o_.max_roll_rad));
   s.translation_C = t;
   s.rotation_C = r;
   if (o_.method != ServoMethod::kIbvs && r.norm() > 0.0) {

@@ -50,6 +50,7 @@ void loadManipulationFile(const std::string& path, RobotConfig* c) {
   s.fine << fc, fc, fs, fr, fr, fa;
   s.max_translation_m = sv.number("max_translation_m", 1e-4, 1.0);
   s.max_rotation_rad = deg2rad(sv.number("max_rotation_deg", 0.01, 90.0));
+  s.max_roll_rad = deg2rad(sv.number("max_roll_deg", 0.01, 90.0));
   s.ibvs_gain = sv.number("ibvs_gain", 1e-3, 10.0);
   root.finish();
 }

@@ -64,7 +64,8 @@ struct Outcome {
   double position_error_m = 0, angle_error_rad = 0;
 };
 
-Outcome servo(ServoMethod method) {
+Outcome servo(ServoMethod method, double top_turn_rad = 0.07,
+              double max_roll_rad = ServoOptions{}.max_roll_rad) {
   const Scene s;
   const Eigen::Isometry3d X_target = targetPose(s);
   ServoReference ref;
@@ -77,10 +78,11 @@ Outcome servo(ServoMethod method) {
   ref.cy = s.cy;
   ServoOptions o;
   o.method = method;
+  o.max_roll_rad = max_roll_rad;
   VisualServo vs(o, ref, &features);
   // The top location: 13 cm higher, 2 cm and 1.5 cm off, turned 4 deg, level (not along the
   // face's 6 deg tilt).
-  Eigen::Isometry3d X = X_target * pose(0.02, -0.015, -0.13, -0.105, 0.0, 0.07);
+  Eigen::Isometry3d X = X_target * pose(0.02, -0.015, -0.13, -0.105, 0.0, top_turn_rad);
   Outcome out;
   for (int k = 0; k < 100; ++k) {
     const ServoStep st = vs.step(s.see(X));
@@ -126,6 +128,23 @@ TEST(VisualServo, FuzzyServoGraspsWithinTwoMillimetresAndADegreeWithAWrongHandEy
   EXPECT_LT(f.angle_error_rad, 3.141592653589793 / 180.0);
   RecordProperty("iterations", f.iterations);
   RecordProperty("position_error_mm", std::to_string(1e3 * f.position_error_m));
+}
+
+TEST(VisualServo, AFaceTurnedFarFromItsTaughtAngleIsTurnedBackFasterThanItIsTilted) {
+  // The workpiece turned 80 deg on the station from where it was taught: Roll may turn 20 deg a
+  // look (it cannot lose the face), Yaw and Pitch 5.
+  const double turn = 80.0 * 3.141592653589793 / 180.0;
+  const Outcome fast = servo(ServoMethod::kFuzzy, turn);
+  const Outcome slow = servo(ServoMethod::kFuzzy, turn, 5.0 * 3.141592653589793 / 180.0);
+  ASSERT_TRUE(fast.converged);
+  ASSERT_TRUE(slow.converged);
+  EXPECT_LT(fast.position_error_m, 0.002);
+  EXPECT_LT(fast.angle_error_rad, 3.141592653589793 / 180.0);
+  // 80 deg at 5 deg a look is 16 looks of Roll alone; at 20, four.
+  EXPECT_GE(slow.iterations, 16);
+  EXPECT_LE(fast.iterations, slow.iterations - 8);
+  RecordProperty("iterations_roll_20", fast.iterations);
+  RecordProperty("iterations_roll_5", slow.iterations);
 }
 
 TEST(VisualServo, BaselinesRunOnTheSameScene) {

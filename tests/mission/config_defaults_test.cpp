@@ -199,6 +199,9 @@ TEST(ConfigDefaults, PickStructMatchesManipulationYaml) {
   EXPECT_EQ(y.max_iterations, d.max_iterations);
   EXPECT_DOUBLE_EQ(y.lift_m, d.lift_m);
   EXPECT_DOUBLE_EQ(y.top_zoom, d.top_zoom);
+  const manipulation::ServoOptions sd, &sy = c.servo;
+  EXPECT_NEAR(sy.max_roll_rad, sd.max_roll_rad, 1e-12);
+  EXPECT_DOUBLE_EQ(sy.max_translation_m, sd.max_translation_m);
 }
 
 }  // namespace

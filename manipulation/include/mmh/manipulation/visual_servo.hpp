@@ -38,7 +38,10 @@ struct ServoOptions {
   double approach_centre_px = 6.0, approach_size_share = 0.03;
   Vector6 fine = (Vector6() << 0.8, 0.8, 0.5, 0.0006, 0.0006, 0.0035).finished();
   double max_translation_m = 0.03;  ///< per look-and-move iteration
-  double max_rotation_rad = 0.09;
+  double max_rotation_rad = 0.09;   ///< per look, of the turn about axes in the image plane
+  /// Per look, of the turn about the optical axis (Roll): it cannot throw the face out of view,
+  /// so a face turned far from its taught angle is turned back in a few looks.
+  double max_roll_rad = 20.0 * 3.14159265358979323846 / 180.0;
   double ibvs_gain = 0.6;  ///< IBVS: V = -gain L^+ e, applied for one unit of time per look
 
   std::string validate() const;
