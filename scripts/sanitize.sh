@@ -1,31 +1,43 @@
 #!/usr/bin/env bash
-# The whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer (clang, build-asan/),
-# then each libFuzzer harness for a bounded time on its seed corpus under tests/fuzz/corpus/.
+# The unit tests and a fixed sample of short closed-loop runs under AddressSanitizer +
+# UndefinedBehaviorSanitizer (clang, build-asan/), then each libFuzzer harness for a bounded time
+# on its seed corpus under tests/fuzz/corpus/. Prints each part's time.
 #   FUZZ_SECONDS=600 bash scripts/sanitize.sh   # a longer fuzzing run
+#   MMH_ASAN_ALL=1 bash scripts/sanitize.sh     # every closed-loop test too (about 30 min more)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/install_deps.sh --tests  # clang, its sanitizer and fuzzer runtimes, the test data
+source scripts/timed.sh
+timed "install" bash scripts/install_deps.sh --tests  # clang, its sanitizer and fuzzer runtimes
 BUILD_DIR=${MMH_ASAN_BUILD_DIR:-build-asan}
 FUZZ_SECONDS=${FUZZ_SECONDS:-30}
 if [ ! -f "$BUILD_DIR/build.ninja" ]; then
+  # Line tables are all a sanitizer's report needs, and compile far faster than full -g.
   CC=clang CXX=clang++ cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g" -DMMH_BUILD_BENCHMARKS=OFF -DMMH_BUILD_FUZZERS=ON \
-    >/dev/null
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only" -DMMH_BUILD_BENCHMARKS=OFF \
+    -DMMH_BUILD_FUZZERS=ON >/dev/null
 fi
-cmake --build "$BUILD_DIR" -j "${MMH_JOBS:-2}"
+timed "sanitizer build" cmake --build "$BUILD_DIR" -j "${MMH_JOBS:-2}"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-# The installed-tree consumer is built by the system compiler without sanitizers: it runs in the
-# main build. The repeated closed-loop runs (the seed sweeps, the campaign's same-table-whatever-
-# the-jobs check, the obstacles_light scenario) go through the same code as the runs kept, at 5-10x
-# the time under the sanitizers: they run in the main build only. So do the closed-loop docking
-# and pick runs (the docking controller, the mark measurement, the servo and its features have
-# their own tests, which run here).
-ctest --test-dir "$BUILD_DIR" --output-on-failure -j 2 \
-  -E 'install_consumer|SeedSweep|SameSeedsGiveTheSameTable|obstacles_light|ObstacleScenario|ObstacleScenarios|ThePapersRays|CurveScenario.*(sparse|tight|r15)|DockScenario\.|DockScenarios\.(TheFirst|TheCamera|ARunTwice)|PickScenario\.(TheFuzzy|OnADrawn|AFaceOut|TheDefaultMission)'
+# The unit tests, then a fixed sample of short closed-loop runs that goes once through each of the
+# loop's behaviours (driving on the marks, a camera stall, a detour around an obstacle, docking,
+# the pick) and the scenario loaders' refusals. The other closed-loop runs, the campaigns (seed
+# sweeps, the same run twice), the CLI contract and the installed-tree consumer run in the main
+# build only (scripts/test.sh): they go through the same code at 5-10x the time here.
+SAMPLE='"straight"|"obstacle_on_path"|"dock_straight"|CameraStall|TheFuzzyServoGrasps|PickLooks'
+SAMPLE+='|TheTaughtView|Scenario\.(LoadingIsStrict|AGoalRing)|ShippedScenarios|InputErrorNaming'
+timed "sanitizer unit tests" ctest --test-dir "$BUILD_DIR" --output-on-failure -j 2 -L '^unit$'
+if [ "${MMH_ASAN_ALL:-0}" = 1 ]; then
+  timed "sanitizer closed-loop tests (all)" ctest --test-dir "$BUILD_DIR" --output-on-failure \
+    -j 2 -L '^closed_loop$'
+else
+  timed "sanitizer closed-loop sample" ctest --test-dir "$BUILD_DIR" --output-on-failure -j 2 \
+    -L '^closed_loop$' -R "$SAMPLE"
+fi
 # OpenCV reads its decoder size limit once, at load time: a header claiming a huge image is then
 # refused instead of allocated.
 export OPENCV_IO_MAX_IMAGE_PIXELS=16777216
+fuzz_start=$(date +%s)
 for f in fuzz_config fuzz_perceive fuzz_map; do
   work=$(mktemp -d)
   echo "mmh: fuzzing $f for ${FUZZ_SECONDS} s"
@@ -35,3 +47,4 @@ for f in fuzz_config fuzz_perceive fuzz_map; do
   grep -E "stat::number_of_executed_units|cov:" "$work/log" | tail -2
   rm -rf "$work"
 done
+echo "mmh: fuzzing took $(($(date +%s) - fuzz_start)) s"

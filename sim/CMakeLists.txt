@@ -1,7 +1,7 @@
 # The built-in simulator: the only target that links the world, the renderer and FCL. Algorithm
 # modules and the robot loop never link it.
 mmh_module(sim
-  SOURCES src/world.cpp src/renderer.cpp src/simulator.cpp src/observer.cpp
+  SOURCES src/world.cpp src/renderer.cpp src/simulator.cpp src/plant.cpp src/observer.cpp
   PUBLIC_DEPS mmh::common mmh::drivers mmh_opencv Eigen3::Eigen
   PRIVATE_DEPS fcl)
 # The renderer's row loops vectorise only when float compares and min/max may not trap.

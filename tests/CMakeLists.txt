@@ -3,13 +3,21 @@ include(GoogleTest)
 
 # Each test links the module it tests (plus, where a test needs rendered images as ground truth,
 # the simulator as a test helper); only the CLI and app tests link the app.
+# Every test carries one ctest label (README, "Tests"): `unit` (one function or module on
+# hand-made or rendered input, seconds at most), `closed_loop` (one mission in the simulator),
+# `campaign` (the same missions again: other seeds, the same run twice), `cli` and `install`.
+# The sanitizer build runs `unit` and a fixed sample of short `closed_loop` runs
+# (scripts/sanitize.sh); the main build runs everything.
 function(mmh_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  if(NOT T_LABEL)
+    set(T_LABEL unit)
+  endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE MMH_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
   mmh_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${T_LABEL})
 endfunction()
 
 mmh_test(common_test
@@ -22,6 +30,7 @@ mmh_test(perception_test
   LIBS mmh::perception mmh::sim)
 mmh_test(drivers_test SOURCES drivers/arm_test.cpp drivers/cameras_test.cpp LIBS mmh::drivers)
 mmh_test(sim_test SOURCES sim/simulator_test.cpp sim/observer_test.cpp sim/renderer_test.cpp
+          sim/plant_test.cpp
   LIBS mmh::sim)
 mmh_test(navigation_test
   SOURCES navigation/steering_test.cpp navigation/path_tracker_test.cpp navigation/path_curve_test.cpp navigation/polar_histogram_test.cpp navigation/avoidance_test.cpp
@@ -31,13 +40,21 @@ mmh_test(mission_test SOURCES mission/robot_loop_test.cpp mission/config_default
   LIBS mmh::mission)
 mmh_test(mapping_test SOURCES mapping/obstacle_map_test.cpp LIBS mmh::mapping mmh_pcl mmh_octomap yaml-cpp)
 mmh_test(manipulation_test SOURCES manipulation/camera_motion_test.cpp manipulation/neural_fuzzy_test.cpp manipulation/ibvs_test.cpp manipulation/visual_servo_test.cpp LIBS mmh::manipulation mmh::perception mmh::common)
-mmh_test(scenario_test SOURCES scenarios/scenario_test.cpp scenarios/campaign_test.cpp
-          scenarios/map_test.cpp scenarios/dock_test.cpp scenarios/pick_test.cpp
+mmh_test(campaign_test SOURCES scenarios/campaign_test.cpp LIBS mmh::scenario)
+mmh_test(scenario_test LABEL closed_loop
+  SOURCES scenarios/scenario_test.cpp scenarios/map_test.cpp scenarios/dock_test.cpp
+          scenarios/pick_test.cpp
   LIBS mmh::scenario)
+mmh_test(sweep_test LABEL campaign SOURCES scenarios/sweep_test.cpp LIBS mmh::scenario)
 mmh_test(app_test SOURCES app/perceive_test.cpp LIBS mmh_app mmh::sim)
 
 add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
                                     $<TARGET_FILE:mmh> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_bad_input PROPERTIES LABELS cli)
 
 add_test(NAME install_consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh
                                        ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_consumer PROPERTIES LABELS install)
+add_test(NAME onboard_isolation COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/isolation/onboard_test.sh
+                                        ${PROJECT_SOURCE_DIR})
+set_tests_properties(onboard_isolation PROPERTIES LABELS unit)

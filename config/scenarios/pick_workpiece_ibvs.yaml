@@ -25,6 +25,13 @@ variations:
   camera_noise_sigma: [1.5, 3.0]
   hand_eye_offset_m: 0.02  # the true mount this far from the nominal, in a direction drawn per seed
   hand_eye_angle_deg: 5.0  # and turned by this much about an axis drawn per seed
+  # The plant (config/plant.yaml), drawn per seed: +- each, uniform.
+  plant_joint_zero_deg: 0.15
+  plant_link_length_m: 0.0005
+  plant_wheel_radius: 0.003
+  plant_wheel_separation: 0.005
+  plant_focal: 0.005
+  plant_principal_point_px: 2.0
 start: {xy: [6.40, 0.00], yaw_deg: 0.0, arm_pose: navigate}
 task:
   goal_station: station_b

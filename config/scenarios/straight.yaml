@@ -21,6 +21,13 @@ variations:
   hand_eye_xyz_m: 0.005    # +- each axis of the true camera mount's error
   hand_eye_rpy_deg: 0.5    # +- each angle
   frame_drop_rate: [0.0, 0.03]   # a camera that loses a frame now and then
+  # The plant (config/plant.yaml), drawn per seed: +- each, uniform.
+  plant_joint_zero_deg: 0.15
+  plant_link_length_m: 0.0005
+  plant_wheel_radius: 0.003
+  plant_wheel_separation: 0.005
+  plant_focal: 0.005
+  plant_principal_point_px: 2.0
 start: {xy: [0.0, 0.0], yaw_deg: 0.0, arm_pose: navigate}
 task:
   goal_station: station_b     # stop with its ring 60 cm ahead of the front edge (config/site.yaml)

@@ -13,6 +13,27 @@ faults:
   camera_noise_sigma: 2.0
   # The true camera mounting differs from the nominal X_EC the software is told.
   hand_eye_error: {xyz: [0.005, -0.003, 0.004], rpy_deg: [0.3, -0.4, 0.2]}
+# The plant: the simulated robot's true physics, apart from the nominal files above (only the
+# simulator reads it). plant_file is read first (this is the default), then the keys below over
+# it; these are its values, every key listed.
+plant_file: ../plant.yaml
+plant:
+  arm:
+    joint_zero_offsets_deg: [0.06, -0.08, 0.07, -0.05, 0.08, -0.04]  # true = encoder + this
+    link_length_errors_m: [0.0, 0.0004, -0.0005, 0.0003, 0.0, -0.0002]
+    encoder_resolution_deg: 0.0055
+    backlash_deg: 0.02
+    sag_deg_per_m: 0.02
+  base:
+    wheel_radius_errors: [0.002, -0.0015]   # relative, left and right
+    wheel_separation_error: 0.004
+    deadband_mps: 0.002
+  camera:
+    focal_error: 0.003
+    principal_point_error_px: [1.2, -0.8]
+    distortion_residual: [0.004, 0.0, 0.0, 0.0, 0.0]
+    zoom_repeatability: 0.001
+  tool_error: {xyz: [0.0005, -0.0003, 0.0004], rpy_deg: [0.1, -0.1, 0.05]}
 # The simulated camera. These are the defaults, a real hall's camera; 1, 0 or false turns an
 # effect off.
 sensor:
@@ -34,6 +55,13 @@ variations:
   hand_eye_xyz_m: 0.005    # +- each axis of the true camera mount's error
   hand_eye_rpy_deg: 0.5    # +- each angle
   frame_drop_rate: [0.0, 0.03]   # a camera that loses a frame now and then
+  # The plant, drawn per seed in place of the values above (+- each, uniform).
+  plant_joint_zero_deg: 0.15       # each joint's zero
+  plant_link_length_m: 0.0005      # each joint origin's length
+  plant_wheel_radius: 0.003        # each wheel's radius, relative
+  plant_wheel_separation: 0.005    # relative
+  plant_focal: 0.005               # relative
+  plant_principal_point_px: 2.0    # each axis
 start: {xy: [0.0, 0.0], yaw_deg: 0.0, arm_pose: navigate}
 task:
   goal_station: station_b     # stop with its ring 60 cm ahead of the front edge (config/site.yaml)

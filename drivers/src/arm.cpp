@@ -182,6 +182,69 @@ std::optional<Eigen::VectorXd> ArmModel::inverse(const Eigen::Isometry3d& X_BE,
   return std::nullopt;
 }
 
+std::vector<Eigen::Isometry3d> ArmModel::jointFrames(const Eigen::VectorXd& q) const {
+  checkSize(q, "ArmModel::jointFrames");
+  const KDL::Chain& chain = chain_->chain;
+  KDL::ChainFkSolverPos_recursive fk(chain);
+  KDL::JntArray jq(chain.getNrOfJoints());
+  for (unsigned i = 0; i < jq.rows(); ++i) jq(i) = q[i];
+  std::vector<Eigen::Isometry3d> out;
+  for (unsigned s = 0; s < chain.getNrOfSegments(); ++s) {
+    if (chain.getSegment(s).getJoint().getType() == KDL::Joint::None) continue;
+    // The frame at the segment's root: the tip of the one before it (the joint turns about it).
+    KDL::Frame f = KDL::Frame::Identity();
+    if (s > 0) fk.JntToCart(jq, f, static_cast<int>(s));
+    out.push_back(fromKdl(f));
+  }
+  return out;
+}
+
+std::vector<int> ArmModel::axes() const {
+  std::vector<int> out;
+  for (const KDL::Segment& s : chain_->chain.segments) {
+    switch (s.getJoint().getType()) {
+      case KDL::Joint::RotX:
+        out.push_back(0);
+        break;
+      case KDL::Joint::RotY:
+        out.push_back(1);
+        break;
+      case KDL::Joint::RotZ:
+        out.push_back(2);
+        break;
+      default:
+        break;
+    }
+  }
+  return out;
+}
+
+ArmModel ArmModel::withLinkLengthErrors(const std::vector<double>& length_error_m) const {
+  if (static_cast<int>(length_error_m.size()) != dof()) {
+    throw std::invalid_argument(
+        "ArmModel::withLinkLengthErrors: " + std::to_string(length_error_m.size()) +
+        " errors for " + std::to_string(dof()) + " joints");
+  }
+  ArmModel m(*this);
+  KDL::Chain chain;
+  const auto& segs = chain_->chain.segments;
+  std::size_t joint = 0;
+  for (std::size_t s = 0; s < segs.size(); ++s) {
+    KDL::Frame f = segs[s].getFrameToTip();
+    // The fixed origin segment right before a joint carries that joint's offset.
+    const bool origin = segs[s].getJoint().getType() == KDL::Joint::None && s + 1 < segs.size() &&
+                        segs[s + 1].getJoint().getType() != KDL::Joint::None;
+    if (origin) {
+      const double len = f.p.Norm();
+      if (len > 1e-9) f.p = f.p * ((len + length_error_m[joint]) / len);
+      ++joint;
+    }
+    chain.addSegment(KDL::Segment(segs[s].getName(), segs[s].getJoint(), f));
+  }
+  m.chain_->chain = chain;
+  return m;
+}
+
 Eigen::VectorXd ArmModel::namedPose(const std::string& name) const {
   const auto it = named_.find(name);
   if (it == named_.end()) throw InputError("arm: unknown named pose '" + name + "'");

@@ -11,6 +11,8 @@ namespace mmh::mission {
 namespace {
 
 constexpr std::size_t kJointHistory = 64;
+/// A detour whose end lies this far off the (refitted) path is replanned back onto it.
+constexpr double kRejoinOffPathM = 0.01;
 constexpr double kRateProbeS = 0.01;  ///< camera turn rate: the rotation over this time
 constexpr int kLookFrames = 4;        ///< frames whose corners a pick's look averages (over both
                                       ///< views of a dithered look)
@@ -675,8 +677,14 @@ void RobotLoop::avoid(double t_s, const Pose2& X_OB, navigation::TrackCommand* c
         // Past the obstacle (the path's corridor is clear): back onto the path the shortest safe
         // way, if that is shorter than the rest of the detour (the path may have been refitted
         // since the detour was planned, e.g. in a turn whose marks the obstacle hid).
+        // So is a detour whose end no longer lies on the path: marks seen past the obstacle moved
+        // the path from where odometry had extrapolated it.
         const auto back = navigation::returnToPath(path, X_OB, s_robot, o);
-        if (back && back->s_rejoin_m - back->s_start_m < detour_->s_rejoin_m - detour_s_ - 0.05 &&
+        const Eigen::Vector2d end_O = detour_->curve.at(detour_->s_rejoin_m).p;
+        const bool end_off_path = std::abs(path.project(end_O).d_m) > kRejoinOffPathM;
+        if (back &&
+            (end_off_path ||
+             back->s_rejoin_m - back->s_start_m < detour_->s_rejoin_m - detour_s_ - 0.05) &&
             curveClear(back->curve, back->s_start_m, back->s_rejoin_m, o.poh.safety_m)) {
           detour_ = *back;
           detour_s_ = back->s_start_m;

@@ -70,6 +70,31 @@ Scenario varied(const Scenario& sc, uint64_t seed) {
     X.linear() = Eigen::AngleAxisd(deg2rad(var.hand_eye_angle_deg), unit()).toRotationMatrix();
     v.sim.hand_eye_error = X;
   }
+  // The plant, drawn last so the draws above are those of a scenario without it.
+  Plant& p = v.sim.plant;
+  const int dof = sc.robot.arm.dof();
+  if (var.plant_joint_zero_deg > 0.0) {
+    p.arm.joint_zero_offset_rad.assign(static_cast<std::size_t>(dof), 0.0);
+    for (double& q : p.arm.joint_zero_offset_rad)
+      q = deg2rad(jitter(rng, var.plant_joint_zero_deg));
+  }
+  if (var.plant_link_length_m > 0.0) {
+    p.arm.link_length_error_m.assign(static_cast<std::size_t>(dof), 0.0);
+    for (double& e : p.arm.link_length_error_m) e = jitter(rng, var.plant_link_length_m);
+  }
+  if (var.plant_wheel_radius > 0.0) {
+    p.base.wheel_radius_error_left = jitter(rng, var.plant_wheel_radius);
+    p.base.wheel_radius_error_right = jitter(rng, var.plant_wheel_radius);
+  }
+  if (var.plant_wheel_separation > 0.0) {
+    p.base.wheel_separation_error = jitter(rng, var.plant_wheel_separation);
+  }
+  if (var.plant_focal > 0.0) p.camera.focal_error = jitter(rng, var.plant_focal);
+  if (var.plant_principal_point_px > 0.0) {
+    const double cx = jitter(rng, var.plant_principal_point_px);
+    const double cy = jitter(rng, var.plant_principal_point_px);
+    p.camera.principal_point_error_px = {cx, cy};
+  }
   return v;
 }
 

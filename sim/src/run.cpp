@@ -133,6 +133,13 @@ manipulation::ServoReference teachReference(const Scenario& sc) {
   o.sensor.frame_drop_rate = 0.0;
   o.sensor.stalls.clear();
   Simulator sim(sc.world, robot.base, robot.arm, robot.camera, o, X_WB, *q);
+  // The person guides the true fingers onto the target location (the plant's arm and tool point,
+  // not the model's); the teaching box records the encoders where the arm was left.
+  sim.setGripper(robot.gripper);
+  if (!sim.placeTool(X_BE * robot.gripper.X_EG)) {
+    throw InputError(sc.file + ": teach: the target location is out of the true arm's reach");
+  }
+  const Eigen::VectorXd q_taught = sim.arm().state().q;
   sim.camera().setZoom(robot.pick.top_zoom);
   sim.step(0.2);  // let the auto-exposure settle a little; nothing moves
   drivers::Frame frame;
@@ -174,8 +181,8 @@ manipulation::ServoReference teachReference(const Scenario& sc) {
   for (const double rho : rolls) {
     if (rho != 0.0) {
       const auto qr = robot.arm.relativeMove(
-          *q, manipulation::endEffectorDisplacement(manipulation::rollAboutOpticalAxis(rho),
-                                                    robot.arm.X_EC()));
+          q_taught, manipulation::endEffectorDisplacement(manipulation::rollAboutOpticalAxis(rho),
+                                                          robot.arm.X_EC()));
       if (!qr) throw InputError(sc.file + ": teach: the look's turn is out of the arm's reach");
       sim.arm().commandJoints(*qr);
       for (int i = 0; i < 2000 && sim.arm().moving(); ++i) sim.step(0.01);

@@ -17,6 +17,56 @@ void loadFaults(const ConfigNode& root, SimOptions* sim) {
   sim->hand_eye_error = f.poseOr("hand_eye_error", sim->hand_eye_error);
 }
 
+/// `plant:` the simulated robot's true physics against the nominal files (plant.hpp); each key
+/// present replaces the value in *p.
+void loadPlant(const ConfigNode& root, int dof, Plant* p) {
+  if (!root.has("plant")) return;
+  const ConfigNode n = root.child("plant");
+  const auto perJoint = [&](const ConfigNode& a, const char* key, double lim, double scale,
+                            std::vector<double>* out) {
+    if (!a.has(key)) return;
+    out->clear();
+    for (const double v : a.numbers(key, dof, -lim, lim)) out->push_back(v * scale);
+  };
+  if (n.has("arm")) {
+    const ConfigNode a = n.child("arm");
+    perJoint(a, "joint_zero_offsets_deg", 5.0, kPi / 180.0, &p->arm.joint_zero_offset_rad);
+    perJoint(a, "link_length_errors_m", 0.05, 1.0, &p->arm.link_length_error_m);
+    p->arm.encoder_resolution_rad = deg2rad(
+        a.numberOr("encoder_resolution_deg", rad2deg(p->arm.encoder_resolution_rad), 0.0, 1.0));
+    p->arm.backlash_rad =
+        deg2rad(a.numberOr("backlash_deg", rad2deg(p->arm.backlash_rad), 0.0, 2.0));
+    p->arm.sag_rad_per_m =
+        deg2rad(a.numberOr("sag_deg_per_m", rad2deg(p->arm.sag_rad_per_m), 0.0, 2.0));
+  }
+  if (n.has("base")) {
+    const ConfigNode b = n.child("base");
+    if (b.has("wheel_radius_errors")) {
+      const auto e = b.numbers("wheel_radius_errors", 2, -0.1, 0.1);
+      p->base.wheel_radius_error_left = e[0];
+      p->base.wheel_radius_error_right = e[1];
+    }
+    p->base.wheel_separation_error =
+        b.numberOr("wheel_separation_error", p->base.wheel_separation_error, -0.1, 0.1);
+    p->base.deadband_mps = b.numberOr("deadband_mps", p->base.deadband_mps, 0.0, 0.1);
+  }
+  if (n.has("camera")) {
+    const ConfigNode c = n.child("camera");
+    p->camera.focal_error = c.numberOr("focal_error", p->camera.focal_error, -0.1, 0.1);
+    if (c.has("principal_point_error_px")) {
+      const auto e = c.numbers("principal_point_error_px", 2, -50.0, 50.0);
+      p->camera.principal_point_error_px = {e[0], e[1]};
+    }
+    if (c.has("distortion_residual")) {
+      const auto d = c.numbers("distortion_residual", 5, -0.5, 0.5);
+      for (std::size_t i = 0; i < 5; ++i) p->camera.distortion_residual[i] = d[i];
+    }
+    p->camera.zoom_repeatability =
+        c.numberOr("zoom_repeatability", p->camera.zoom_repeatability, 0.0, 0.1);
+  }
+  p->tool_error = n.poseOr("tool_error", p->tool_error);
+}
+
 void loadSensor(const ConfigNode& root, SensorOptions* o) {
   if (!root.has("sensor")) return;
   const ConfigNode n = root.child("sensor");
@@ -150,6 +200,12 @@ void loadVariations(const ConfigNode& root, Variations* v) {
   v->frame_drop_rate = loadRange(n, "frame_drop_rate", 0.0, 1.0);
   v->hand_eye_offset_m = n.numberOr("hand_eye_offset_m", 0.0, 0.0, 0.2);
   v->hand_eye_angle_deg = n.numberOr("hand_eye_angle_deg", 0.0, 0.0, 30.0);
+  v->plant_joint_zero_deg = n.numberOr("plant_joint_zero_deg", 0.0, 0.0, 5.0);
+  v->plant_link_length_m = n.numberOr("plant_link_length_m", 0.0, 0.0, 0.05);
+  v->plant_wheel_radius = n.numberOr("plant_wheel_radius", 0.0, 0.0, 0.1);
+  v->plant_wheel_separation = n.numberOr("plant_wheel_separation", 0.0, 0.0, 0.1);
+  v->plant_focal = n.numberOr("plant_focal", 0.0, 0.0, 0.1);
+  v->plant_principal_point_px = n.numberOr("plant_principal_point_px", 0.0, 0.0, 50.0);
 }
 
 }  // namespace
@@ -197,6 +253,15 @@ Scenario loadScenario(const std::string& path) {
   if (s.task.dock) checkDock(root, s);
   s.sim.seed = static_cast<uint64_t>(root.integer("seed", 0, 2147483647));
   loadFaults(root, &s.sim);
+  // The plant file first (config/plant.yaml unless the scenario names another), then the
+  // scenario's own `plant:` keys over it.
+  s.files_plant = root.pathOr("plant_file", "../plant.yaml");
+  {
+    const ConfigNode pf = ConfigNode::loadFile(s.files_plant);
+    loadPlant(pf, s.robot.arm.dof(), &s.sim.plant);
+    pf.finish();
+  }
+  loadPlant(root, s.robot.arm.dof(), &s.sim.plant);
   loadSensor(root, &s.sim.sensor);
   loadVariations(root, &s.variations);
   root.finish();

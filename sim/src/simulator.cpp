@@ -23,9 +23,15 @@ class Simulator::SimCamera final : public drivers::Camera {
  public:
   explicit SimCamera(Simulator& s) : s_(s), zoom_(s.cam_cfg_.zoom_min) {}
   bool grab(drivers::Frame& frame) override { return s_.grabFrame(frame, zoom_); }
+  /// The calibration, as a real camera's driver reports it (not the plant's lens).
   CameraIntrinsics intrinsics() const override { return s_.cam_cfg_.atZoom(zoom_); }
   void setZoom(double z) override {
-    zoom_ = std::clamp(z, s_.cam_cfg_.zoom_min, s_.cam_cfg_.zoom_max);
+    const double next = std::clamp(z, s_.cam_cfg_.zoom_min, s_.cam_cfg_.zoom_max);
+    const double rep = s_.options_.plant.camera.zoom_repeatability;
+    if (next != zoom_ && rep > 0.0) {
+      s_.zoom_focal_error_ = std::uniform_real_distribution<double>(-rep, rep)(s_.camera_rng_);
+    }
+    zoom_ = next;
   }
   double zoom() const override { return zoom_; }
 
@@ -57,7 +63,14 @@ class Simulator::SimBase final : public drivers::MobileBase {
 class Simulator::SimArm final : public drivers::Manipulator {
  public:
   explicit SimArm(Simulator& s) : s_(s) {}
-  drivers::JointState state() const override { return {s_.q_, s_.t_}; }
+  /// The encoders: motor angles, quantised to the plant's resolution.
+  drivers::JointState state() const override {
+    const double res = s_.options_.plant.arm.encoder_resolution_rad;
+    if (res <= 0.0) return {s_.q_, s_.t_};
+    Eigen::VectorXd q = s_.q_;
+    for (int i = 0; i < q.size(); ++i) q[i] = res * std::round(q[i] / res);
+    return {q, s_.t_};
+  }
   void commandJoints(const Eigen::VectorXd& q) override {
     s_.arm_model_.checkSize(q, "Simulator arm: commandJoints");
     s_.q_target_ = q.cwiseMax(s_.arm_model_.lower()).cwiseMin(s_.arm_model_.upper());
@@ -87,7 +100,36 @@ class Simulator::SimGripper final : public drivers::Gripper {
 };
 
 Eigen::Isometry3d Simulator::toolPose() const {
-  return X_WB_.to3d() * arm_model_.forward(q_) * gripper_cfg_.X_EG;
+  return X_WB_.to3d() * trueFlangeInBase() * gripper_cfg_.X_EG * options_.plant.tool_error;
+}
+
+Eigen::Isometry3d Simulator::trueFlangeInBase() const {
+  return arm_true_.forward(trueAngles(q_link_));
+}
+
+Eigen::VectorXd Simulator::trueAngles(const Eigen::VectorXd& q_link) const {
+  const ArmPlant& p = options_.plant.arm;
+  Eigen::VectorXd q = q_link;
+  for (std::size_t i = 0; i < p.joint_zero_offset_rad.size(); ++i) {
+    q[static_cast<int>(i)] += p.joint_zero_offset_rad[i];
+  }
+  if (p.sag_rad_per_m != 0.0) q += gravitySag(arm_true_, q, p.sag_rad_per_m);
+  return q;
+}
+
+bool Simulator::placeFlange(const Eigen::Isometry3d& X_BE) {
+  const ArmPlant& p = options_.plant.arm;
+  // Solve on the true geometry for the true angles, then take off the zero offsets and the sag
+  // (the sag at the solution: the person holds the flange there, the gears settle at it).
+  const auto q_true = arm_true_.inverse(X_BE, trueAngles(q_link_));
+  if (!q_true) return false;
+  Eigen::VectorXd q = *q_true;
+  if (p.sag_rad_per_m != 0.0) q -= gravitySag(arm_true_, *q_true, p.sag_rad_per_m);
+  for (std::size_t i = 0; i < p.joint_zero_offset_rad.size(); ++i) {
+    q[static_cast<int>(i)] -= p.joint_zero_offset_rad[i];
+  }
+  q_ = q_target_ = q_link_ = q_link_prev_ = q;
+  return true;
 }
 
 void Simulator::stepGripper(double dt) {
@@ -146,7 +188,9 @@ Simulator::Simulator(World world, const drivers::BaseConfig& base, const drivers
     : world_(std::move(world)),
       base_cfg_(base),
       arm_model_(arm),
+      arm_true_(trueArm(arm, options.plant.arm)),
       cam_cfg_(camera),
+      cam_true_(trueCamera(camera, options.plant.camera)),
       options_(options),
       renderer_(world_, effectsOf(options)),
       rng_(options.seed),
@@ -154,7 +198,8 @@ Simulator::Simulator(World world, const drivers::BaseConfig& base, const drivers
       X_WO_(X_WB0),
       q_(q0),
       q_target_(q0),
-      q_prev_(q0),
+      q_link_(q0),
+      q_link_prev_(q0),
       X_WB_prev_(X_WB0),
       camera_rng_(options.seed ^ 0x63616d657261ULL),
       camera_(std::make_unique<SimCamera>(*this)),
@@ -163,6 +208,14 @@ Simulator::Simulator(World world, const drivers::BaseConfig& base, const drivers
       gripper_(std::make_unique<SimGripper>(*this)),
       collision_(std::make_unique<Collision>()) {
   arm_model_.checkSize(q0, "Simulator: q0");
+  const ArmPlant& ap = options_.plant.arm;
+  if (!ap.joint_zero_offset_rad.empty() &&
+      static_cast<int>(ap.joint_zero_offset_rad.size()) != arm_model_.dof()) {
+    throw std::invalid_argument("Simulator: plant.arm.joint_zero_offset_rad has " +
+                                std::to_string(ap.joint_zero_offset_rad.size()) +
+                                " values, the arm has " + std::to_string(arm_model_.dof()) +
+                                " joints");
+  }
   collision_->robot_geom =
       std::make_shared<fcl::Boxd>(base_cfg_.length_m, base_cfg_.width_m, base_cfg_.height_m);
   for (const Solid& s : world_.solids) {
@@ -204,14 +257,15 @@ Eigen::Isometry3d Simulator::X_WC() const { return cameraPoseAt(0.0); }
 Eigen::Isometry3d Simulator::cameraPoseAt(double ago) const {
   // Back along the last physics step's motion (the exposure is shorter than a frame).
   Pose2 X_WB = X_WB_;
-  Eigen::VectorXd q = q_;
+  Eigen::VectorXd q = q_link_;
   if (ago > 0.0 && step_dt_ > 0.0) {
     const double w = ago / step_dt_;
     const Pose2 step = X_WB_prev_.inverse() * X_WB_;
     X_WB = X_WB_ * Pose2{-w * step.x, -w * step.y, -w * step.yaw};
-    q = q_ - w * (q_ - q_prev_);
+    q = q_link_ - w * (q_link_ - q_link_prev_);
   }
-  return X_WB.to3d() * arm_model_.forward(q) * arm_model_.X_EC() * options_.hand_eye_error;
+  return X_WB.to3d() * arm_true_.forward(trueAngles(q)) * arm_model_.X_EC() *
+         options_.hand_eye_error;
 }
 
 bool Simulator::grabFrame(drivers::Frame& frame, double zoom) {
@@ -231,7 +285,11 @@ bool Simulator::grabFrame(drivers::Frame& frame, double zoom) {
   RenderRequest r;
   r.X_WC = X_WC();
   if (so.exposure_s > 0.0) r.X_WC_start = cameraPoseAt(so.exposure_s);
-  r.k = cam_cfg_.atZoom(zoom);
+  r.k = cam_true_.atZoom(zoom);  // the plant's lens, not the calibration
+  if (zoom_focal_error_ != 0.0) {
+    r.k.fx *= 1.0 + zoom_focal_error_;
+    r.k.fy *= 1.0 + zoom_focal_error_;
+  }
   r.gain = world_.illuminationAt(t_) * exposure_gain_;
   r.noise_sigma = options_.camera_noise_sigma;
   r.seed = options_.seed;
@@ -259,9 +317,14 @@ bool Simulator::grabFrame(drivers::Frame& frame, double zoom) {
 }
 
 void Simulator::stepBase(double dt) {
+  const BasePlant& plant = options_.plant.base;
+  // The base's controller turns the command into wheel speeds by the nominal geometry; a wheel
+  // commanded below the deadband does not turn.
   const double half = 0.5 * base_cfg_.wheel_separation_m;
   double target_l = cmd_v_ - cmd_w_ * half;
   double target_r = cmd_v_ + cmd_w_ * half;
+  if (std::abs(target_l) < plant.deadband_mps) target_l = 0.0;
+  if (std::abs(target_r) < plant.deadband_mps) target_r = 0.0;
   // Saturate both wheels by the same factor so the commanded curvature is kept.
   const double peak = std::max(std::abs(target_l), std::abs(target_r));
   if (peak > base_cfg_.max_wheel_speed_mps) {
@@ -272,18 +335,32 @@ void Simulator::stepBase(double dt) {
   const double dv = base_cfg_.max_wheel_accel_mps2 * dt;
   wheel_l_ += std::clamp(target_l - wheel_l_, -dv, dv);
   wheel_r_ += std::clamp(target_r - wheel_r_, -dv, dv);
-  // Encoders see the wheel speeds; the floor sees them with slip.
-  const auto integrate = [&](Pose2& X, double vl, double vr) {
-    const double v = 0.5 * (vl + vr), w = (vr - vl) / base_cfg_.wheel_separation_m;
+  // Encoders see the wheel speeds (odometry by the nominal radii and separation); the floor sees
+  // them by the true radii and separation, with slip.
+  const auto integrate = [&](Pose2& X, double vl, double vr, double separation) {
+    const double v = 0.5 * (vl + vr), w = (vr - vl) / separation;
     const double mid = X.yaw + 0.5 * w * dt;
     X.x += v * dt * std::cos(mid);
     X.y += v * dt * std::sin(mid);
     X.yaw = wrapAngle(X.yaw + w * dt);
   };
-  integrate(X_OB_, wheel_l_, wheel_r_);
-  const double sl = 1.0 + options_.wheel_slip_sigma * slip_(rng_);
-  const double sr = 1.0 + options_.wheel_slip_sigma * slip_(rng_);
-  integrate(X_WB_, wheel_l_ * sl, wheel_r_ * sr);
+  integrate(X_OB_, wheel_l_, wheel_r_, base_cfg_.wheel_separation_m);
+  const double sl =
+      (1.0 + plant.wheel_radius_error_left) * (1.0 + options_.wheel_slip_sigma * slip_(rng_));
+  const double sr =
+      (1.0 + plant.wheel_radius_error_right) * (1.0 + options_.wheel_slip_sigma * slip_(rng_));
+  integrate(X_WB_, wheel_l_ * sl, wheel_r_ * sr,
+            base_cfg_.wheel_separation_m * (1.0 + plant.wheel_separation_error));
+}
+
+void Simulator::stepArm(double dt) {
+  const Eigen::VectorXd dq_max = arm_model_.maxSpeed() * dt;
+  q_ += (q_target_ - q_).cwiseMax(-dq_max).cwiseMin(dq_max);
+  // The link follows the motor once the play between them is taken up.
+  const double half = 0.5 * options_.plant.arm.backlash_rad;
+  for (int i = 0; i < q_.size(); ++i) {
+    q_link_[i] = std::clamp(q_link_[i], q_[i] - half, q_[i] + half);
+  }
 }
 
 void Simulator::step(double dt_s) {
@@ -291,11 +368,10 @@ void Simulator::step(double dt_s) {
   while (left > 1e-12) {
     const double dt = std::min(options_.physics_dt_s, left);
     X_WB_prev_ = X_WB_;
-    q_prev_ = q_;
+    q_link_prev_ = q_link_;
     step_dt_ = dt;
     stepBase(dt);
-    const Eigen::VectorXd dq_max = arm_model_.maxSpeed() * dt;
-    q_ += (q_target_ - q_).cwiseMax(-dq_max).cwiseMin(dq_max);
+    stepArm(dt);
     stepGripper(dt);
     t_ += dt;
     left -= dt;

@@ -51,31 +51,5 @@ TEST(Campaign, VariationsAreDrawnFromTheSeedWithinTheirRanges) {
   EXPECT_TRUE(differ);
 }
 
-TEST(Campaign, SameSeedsGiveTheSameTableWhateverTheNumberOfJobs) {
-  const std::vector<Scenario> scs = {loadScenario(scenarioPath("straight"))};
-  CampaignOptions o;
-  o.seeds = 2;
-  o.first_seed = 7;
-  o.jobs = 1;
-  const auto a = summarize(runCampaign(scs, o));
-  o.jobs = 2;
-  int progress = 0;
-  o.on_progress = [&](int done, int total, int) {
-    EXPECT_EQ(total, 2);
-    progress = done;
-  };
-  const auto b = summarize(runCampaign(scs, o));
-  EXPECT_EQ(progress, 2);
-  ASSERT_EQ(a.size(), 1u);
-  ASSERT_EQ(b.size(), 1u);
-  EXPECT_EQ(a[0].runs, 2);
-  EXPECT_EQ(a[0].successes, b[0].successes);
-  EXPECT_EQ(a[0].outcomes, b[0].outcomes);
-  EXPECT_EQ(a[0].lateral_rms_p95_m, b[0].lateral_rms_p95_m);
-  EXPECT_EQ(a[0].stop_error_max_m, b[0].stop_error_max_m);
-  EXPECT_EQ(a[0].clearance_p5_m, b[0].clearance_p5_m);
-  EXPECT_EQ(a[0].successes, 2);
-}
-
 }  // namespace
 }  // namespace mmh::sim

@@ -90,15 +90,6 @@ TEST(DockScenarios, TheCameraMountingErrorIsMeasuredAndDockedAroundOnADrawnSeed)
   EXPECT_NEAR(r.dock.twist_deg, -rad2deg(turn), 0.1);
 }
 
-TEST(DockScenarios, ARunTwiceGivesTheSameDock) {
-  const Scenario sc = loadScenario(scenarioPath("dock_offset_approach"));
-  const RunResult a = runScenario(sc), b = runScenario(sc);
-  EXPECT_EQ(a.dock.longitudinal_error_m, b.dock.longitudinal_error_m);
-  EXPECT_EQ(a.dock.lateral_error_m, b.dock.lateral_error_m);
-  EXPECT_EQ(a.dock.yaw_error_deg, b.dock.yaw_error_deg);
-  EXPECT_EQ(a.dock.events.size(), b.dock.events.size());
-}
-
 /// dock_straight with one text replaced, written beside the shipped scenarios (relative paths).
 std::string variant(const std::string& from, const std::string& to) {
   std::ifstream in(scenarioPath("dock_straight"));

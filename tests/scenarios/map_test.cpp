@@ -1,5 +1,6 @@
 // The obstacle map after a run past obstacles, judged by the simulator's ground truth: the solids'
-// footprints (in W, placed into the map's frame O by the simulator's X_WO).
+// footprints (in W), placed into the map's frame O as the robot's odometry placed them where it
+// saw them (the odometry drifts: the plant's wheels are not the nominal ones).
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -48,6 +49,38 @@ std::vector<Eigen::Vector2d> seenOutline(const Solid& s) {
   return out;
 }
 
+/// Where odometry's frame O lay in W while the robot was `before_m` short of x (along the runs'
+/// x axis, in W or in O): the true pose times the odometry pose's inverse at that sample. A map
+/// in O is right where it agrees with the world through this local frame.
+class LocalOdometryFrame {
+ public:
+  explicit LocalOdometryFrame(const RunResult& r) {
+    const Pose2 X_OW0 = r.X_WO.inverse();
+    for (const RunSample& s : r.samples) {
+      const Pose2 X_OB = X_OW0 * s.X_WB_est;
+      x_W_.push_back(s.X_WB_true.x);
+      x_O_.push_back(X_OB.x);
+      X_WO_.push_back(s.X_WB_true * X_OB.inverse());
+    }
+  }
+  Pose2 atW(double x, double before_m) const { return nearest(x_W_, x - before_m); }
+  Pose2 atO(double x, double before_m) const { return nearest(x_O_, x - before_m); }
+
+ private:
+  Pose2 nearest(const std::vector<double>& xs, double x) const {
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < xs.size(); ++i) {
+      if (std::abs(xs[i] - x) < std::abs(xs[best] - x)) best = i;
+    }
+    return X_WO_[best];
+  }
+  std::vector<double> x_W_, x_O_;
+  std::vector<Pose2> X_WO_;
+};
+
+/// The camera sees the floor from about this far behind it.
+constexpr double kSeenFromM = 1.2;
+
 class ObstacleMapInRun : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ObstacleMapInRun, FootOutlinesOccupiedAndSeenFloorFree) {
@@ -60,11 +93,11 @@ TEST_P(ObstacleMapInRun, FootOutlinesOccupiedAndSeenFloorFree) {
   ASSERT_TRUE(r.success) << r.outcome;
   EXPECT_EQ(r.collisions, 0);
   ASSERT_GT(s.width, 0);
-  const Pose2 X_OW = r.X_WO.inverse();
+  const LocalOdometryFrame local(r);
   const double res = s.resolution_m;
   // An occupied cell within one cell of p (W).
   const auto occupiedNear = [&](const Eigen::Vector2d& p_W) {
-    const Eigen::Vector2d p = X_OW.apply(p_W);
+    const Eigen::Vector2d p = local.atW(p_W.x(), kSeenFromM).inverse().apply(p_W);
     for (int dx = -1; dx <= 1; ++dx) {
       for (int dy = -1; dy <= 1; ++dy) {
         if (s.atPoint(p.x() + dx * res, p.y() + dy * res) == 100) return true;
@@ -88,12 +121,11 @@ TEST_P(ObstacleMapInRun, FootOutlinesOccupiedAndSeenFloorFree) {
   // Every cell: occupied ones lie at a solid (contact shadows and the 5 cm cells allow 15 cm);
   // the lane the robot drove (|y| <= 0.3 m, 1 to 7 m) was seen and is free.
   long occ = 0, occ_far = 0, occ_far_open = 0, lane = 0, lane_free = 0;
-  const Pose2& X_WO = r.X_WO;
   for (int row = 0; row < s.height; ++row) {
     for (int col = 0; col < s.width; ++col) {
       const Eigen::Vector2d c_O(s.origin_x_m + (col + 0.5) * res,
                                 s.origin_y_m + (s.height - 1 - row + 0.5) * res);
-      const Eigen::Vector2d c_W = X_WO.apply(c_O);
+      const Eigen::Vector2d c_W = local.atO(c_O.x(), kSeenFromM).apply(c_O);
       double d = 1e9;
       const Solid* nearest = nullptr;
       for (const Solid& so : sc.world.solids) {

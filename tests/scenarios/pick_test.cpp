@@ -150,7 +150,12 @@ manipulation::Corners lookAt(const Scenario& sc, const Eigen::Isometry3d& X_WE, 
 
 TEST(PickLooks, ADitheredLookMeasuresTheTiltWhereTheFacesSidesRunAlongThePixelGrid) {
   // Campaign seed 12: the face's long axis within 0.2 deg of the image's vertical at the target.
-  const Scenario sc = varied(loadScenario(scenarioPath("pick_workpiece")), 12);
+  // The plant as config/plant.yaml has it (not drawn): the principle is the renderer's, not the
+  // arm's.
+  Scenario sc0 = loadScenario(scenarioPath("pick_workpiece"));
+  sc0.variations.plant_joint_zero_deg = sc0.variations.plant_link_length_m = 0.0;
+  sc0.variations.plant_focal = sc0.variations.plant_principal_point_px = 0.0;
+  const Scenario sc = varied(sc0, 12);
   const mission::RobotConfig& robot = sc.robot;
   const manipulation::ServoReference ref = teachReference(sc);
   ASSERT_LT(std::abs(std::remainder(ref.features[5], 0.5 * kPi)), deg2rad(0.5));

@@ -50,6 +50,15 @@ class ArmModel {
                                                const Eigen::VectorXd& q_seed) const {
     return inverse(X_BC * X_EC_.inverse(), q_seed);
   }
+  /// Each joint's frame in B at joint angles q (its origin on the axis, the axis along the
+  /// frame's x, y or z as `axes()` says), by KDL's forward kinematics.
+  std::vector<Eigen::Isometry3d> jointFrames(const Eigen::VectorXd& q) const;
+  /// Per joint, the index of its axis in its own frame (0 x, 1 y, 2 z).
+  std::vector<int> axes() const;
+  /// A copy whose joint origins (the fixed offset before each joint) are each lengthened by
+  /// length_error_m[i] along themselves; an origin of zero length is left as it is.
+  /// std::invalid_argument when the count differs from dof().
+  ArmModel withLinkLengthErrors(const std::vector<double>& length_error_m) const;
   /// Joint angles (rad) of a named pose; throws InputError for an unknown name.
   Eigen::VectorXd namedPose(const std::string& name) const;
   bool hasNamedPose(const std::string& name) const { return named_.count(name) > 0; }

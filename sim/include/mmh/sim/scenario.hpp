@@ -30,6 +30,14 @@ struct Variations {
   Range frame_drop_rate;          ///< probability that the camera loses a frame
   /// A mount error of this size (m, deg) in a direction drawn per seed (replaces the others).
   double hand_eye_offset_m = 0.0, hand_eye_angle_deg = 0.0;
+  // The plant apart from the model (plant.hpp), each drawn per seed in place of the scenario's
+  // `plant:` value: +- this, uniform.
+  double plant_joint_zero_deg = 0.0;      ///< each joint's zero offset
+  double plant_link_length_m = 0.0;       ///< each joint origin's length error
+  double plant_wheel_radius = 0.0;        ///< each wheel's relative radius error
+  double plant_wheel_separation = 0.0;    ///< the relative separation error
+  double plant_focal = 0.0;               ///< the relative focal length error
+  double plant_principal_point_px = 0.0;  ///< each axis of the principal point's error
 };
 
 /// A scenario: the robot's system files, the world, the task and the faults to inject.
@@ -38,6 +46,7 @@ struct Scenario {
   std::string name;
   std::string description;
   mission::RobotFiles files;
+  std::string files_plant;     ///< the plant file (the simulator's alone; never the robot's)
   mission::RobotConfig robot;  ///< what the onboard software is configured with
   mission::Task task;
   World world;

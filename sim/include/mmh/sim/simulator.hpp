@@ -10,6 +10,7 @@
 #include "mmh/drivers/arm.hpp"
 #include "mmh/drivers/base.hpp"
 #include "mmh/drivers/camera.hpp"
+#include "mmh/sim/plant.hpp"
 #include "mmh/sim/renderer.hpp"
 #include "mmh/sim/world.hpp"
 
@@ -43,12 +44,18 @@ struct SimOptions {
   /// True camera mounting = nominal X_EC * hand_eye_error: the controllers only know the nominal.
   Eigen::Isometry3d hand_eye_error = Eigen::Isometry3d::Identity();
   SensorOptions sensor;
+  /// The true physics, apart from the nominal model the drivers report (defaults: the model).
+  Plant plant;
   bool reference_renderer = false;  ///< ray-cast every pixel on its own (slow; for comparisons)
 };
 
 /// The built-in simulator: differential-drive base with wheel speed and acceleration limits and
 /// slip, kinematic arm, ray-cast camera on the end-effector, FCL ground-truth collisions.
 /// Time advances only through step(), so a run is deterministic for a seed.
+/// The base, arm and camera it is built with are the robot's nominal model: its drivers report
+/// by it (odometry from the nominal wheels, encoder angles, the calibrated intrinsics, the nominal
+/// arm model), as a real robot's drivers do; the world moves by that model with the errors of
+/// options.plant (plant.hpp).
 class Simulator {
  public:
   /// q0 must fit the arm (std::invalid_argument otherwise).
@@ -77,6 +84,18 @@ class Simulator {
     double lifted_m = 0.0;        ///< how far the workpiece is above where it lay
   };
   GraspTruth graspTruth() const;
+
+  /// The teaching person's hand: puts the arm, at rest, where the true flange is at X_BE (in B),
+  /// solved on the true arm (the plant); false when out of the true arm's reach. For teaching
+  /// and tests only: the onboard side moves the arm through its driver.
+  bool placeFlange(const Eigen::Isometry3d& X_BE);
+  /// The same for the true tool point G (the gripper's X_EG with the plant's tool error) at X_BG.
+  bool placeTool(const Eigen::Isometry3d& X_BG) {
+    return placeFlange(X_BG * (gripper_cfg_.X_EG * options_.plant.tool_error).inverse());
+  }
+  /// The true flange pose in B and the true link angles (plant offsets, backlash, sag applied).
+  Eigen::Isometry3d trueFlangeInBase() const;
+  Eigen::VectorXd trueLinkAngles() const { return trueAngles(q_link_); }
 
   void step(double dt_s);
   double time() const { return t_; }
@@ -110,12 +129,18 @@ class Simulator {
   void stepBase(double dt);
   bool grabFrame(drivers::Frame& frame, double zoom);
   Eigen::Isometry3d cameraPoseAt(double seconds_ago) const;
+  /// The true link angles for link angles q after the backlash (zero offsets and sag added).
+  Eigen::VectorXd trueAngles(const Eigen::VectorXd& q_link) const;
+  void stepArm(double dt);
   void checkCollision();
 
   World world_;
   drivers::BaseConfig base_cfg_;
-  drivers::ArmModel arm_model_;
-  CameraConfig cam_cfg_;
+  drivers::ArmModel arm_model_;    ///< nominal: what the arm's driver reports
+  drivers::ArmModel arm_true_;     ///< the plant's geometry
+  CameraConfig cam_cfg_;           ///< calibrated: what the camera's driver reports
+  CameraConfig cam_true_;          ///< the plant's lens
+  double zoom_focal_error_ = 0.0;  ///< of the last zoom change (plant.camera.zoom_repeatability)
   SimOptions options_;
   Renderer renderer_;
   std::mt19937_64 rng_;
@@ -125,7 +150,8 @@ class Simulator {
   Pose2 X_WB_, X_WO_, X_OB_;
   double cmd_v_ = 0.0, cmd_w_ = 0.0;
   double wheel_l_ = 0.0, wheel_r_ = 0.0;  // achieved wheel surface speeds, m/s
-  Eigen::VectorXd q_, q_target_, q_prev_;
+  Eigen::VectorXd q_, q_target_;          ///< motor angles, as the encoders see them
+  Eigen::VectorXd q_link_, q_link_prev_;  ///< after the backlash
   Pose2 X_WB_prev_;  ///< one physics step ago: the camera's motion during the exposure
   double step_dt_ = 0.0;
   int frames_dropped_ = 0;

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# The onboard side cannot reach the simulator's plant: no onboard module (what a real robot runs)
+# includes a simulator header, links the simulator's library, or reads the plant file.
+# Usage: onboard_test.sh SOURCE_DIR
+set -u
+SRC=$1
+fail=0
+for m in common perception mapping navigation manipulation mission drivers; do
+  if grep -rnE '#include "mmh/sim/' "$SRC/$m"; then
+    echo "FAIL $m includes a simulator header"; fail=1
+  fi
+  if grep -nE 'mmh::sim|mmh_sim|mmh::scenario|mmh_scenario' "$SRC/$m/CMakeLists.txt"; then
+    echo "FAIL $m links the simulator"; fail=1
+  fi
+  if grep -rnE 'plant\.yaml|plant_file|Plant\b' "$SRC/$m"; then
+    echo "FAIL $m names the plant"; fail=1
+  fi
+done
+# The simulator's drivers report the nominal model: its arm driver hands out the nominal ArmModel
+# and its camera the calibration (tests/sim/plant_test.cpp checks the values).
+[ "$fail" -eq 0 ] && echo "ok   onboard modules neither include, link nor read the plant"
+exit "$fail"

@@ -1,0 +1,83 @@
+// Repeated closed-loop runs: other seeds of the shipped scenarios and the same run twice (the
+// determinism a campaign relies on). They go through the code the single runs do, so they run in
+// the main build only (label `campaign`, not in the sanitizer build).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <tuple>
+
+#include "mmh/sim/campaign.hpp"
+#include "mmh/sim/run.hpp"
+#include "mmh/sim/scenario.hpp"
+
+namespace mmh::sim {
+namespace {
+
+std::string scenarioPath(const std::string& name) {
+  return std::string(MMH_CONFIG_DIR) + "/scenarios/" + name + ".yaml";
+}
+
+class SeedSweep : public ::testing::TestWithParam<std::tuple<std::string, int>> {};
+
+TEST_P(SeedSweep, OtherSeedsOfNoiseAndSlipStillArriveAndStopAtTheRing) {
+  Scenario sc = loadScenario(scenarioPath(std::get<0>(GetParam())));
+  sc.sim.seed = static_cast<uint64_t>(std::get<1>(GetParam()));
+  const RunResult r = runScenario(sc);
+  EXPECT_TRUE(r.success) << r.outcome;
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_LE(std::abs(r.scores.stop_error_m), 0.05);
+  EXPECT_LE(r.scores.settled_rms_lateral_error_m, 0.03);
+}
+
+INSTANTIATE_TEST_SUITE_P(All, SeedSweep,
+                         ::testing::Combine(::testing::Values("straight", "turn90", "offset_start",
+                                                              "two_stations"),
+                                            ::testing::Values(101, 202)));
+
+TEST(Determinism, SameScenarioTwiceGivesTheSameRun) {
+  const Scenario sc = loadScenario(scenarioPath("straight"));
+  const RunResult a = runScenario(sc), b = runScenario(sc);
+  ASSERT_EQ(a.samples.size(), b.samples.size());
+  EXPECT_EQ(a.final_pose.x, b.final_pose.x);
+  EXPECT_EQ(a.final_pose.y, b.final_pose.y);
+  EXPECT_EQ(a.final_pose.yaw, b.final_pose.yaw);
+  EXPECT_EQ(a.scores.rms_lateral_error_m, b.scores.rms_lateral_error_m);
+}
+
+TEST(DockScenarios, ARunTwiceGivesTheSameDock) {
+  const Scenario sc = loadScenario(scenarioPath("dock_offset_approach"));
+  const RunResult a = runScenario(sc), b = runScenario(sc);
+  EXPECT_EQ(a.dock.longitudinal_error_m, b.dock.longitudinal_error_m);
+  EXPECT_EQ(a.dock.lateral_error_m, b.dock.lateral_error_m);
+  EXPECT_EQ(a.dock.yaw_error_deg, b.dock.yaw_error_deg);
+  EXPECT_EQ(a.dock.events.size(), b.dock.events.size());
+}
+
+TEST(Campaign, SameSeedsGiveTheSameTableWhateverTheNumberOfJobs) {
+  const std::vector<Scenario> scs = {loadScenario(scenarioPath("straight"))};
+  CampaignOptions o;
+  o.seeds = 2;
+  o.first_seed = 7;
+  o.jobs = 1;
+  const auto a = summarize(runCampaign(scs, o));
+  o.jobs = 2;
+  int progress = 0;
+  o.on_progress = [&](int done, int total, int) {
+    EXPECT_EQ(total, 2);
+    progress = done;
+  };
+  const auto b = summarize(runCampaign(scs, o));
+  EXPECT_EQ(progress, 2);
+  ASSERT_EQ(a.size(), 1u);
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_EQ(a[0].runs, 2);
+  EXPECT_EQ(a[0].successes, b[0].successes);
+  EXPECT_EQ(a[0].outcomes, b[0].outcomes);
+  EXPECT_EQ(a[0].lateral_rms_p95_m, b[0].lateral_rms_p95_m);
+  EXPECT_EQ(a[0].stop_error_max_m, b[0].stop_error_max_m);
+  EXPECT_EQ(a[0].clearance_p5_m, b[0].clearance_p5_m);
+  EXPECT_EQ(a[0].successes, 2);
+}
+
+}  // namespace
+}  // namespace mmh::sim
