@@ -3,7 +3,7 @@
 # UndefinedBehaviorSanitizer (clang, build-asan/), then each libFuzzer harness for a bounded time
 # on its seed corpus under tests/fuzz/corpus/. Prints each part's time.
 #   FUZZ_SECONDS=600 bash scripts/sanitize.sh   # a longer fuzzing run
-#   MMH_ASAN_ALL=1 bash scripts/sanitize.sh     # every closed-loop test too (about 30 min more)
+#   MMH_ASAN_ALL=1 bash scripts/sanitize.sh     # every closed-loop test too (hours on 2 cores)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/timed.sh
@@ -19,13 +19,15 @@ fi
 timed "sanitizer build" cmake --build "$BUILD_DIR" -j "${MMH_JOBS:-2}"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-# The unit tests, then a fixed sample of short closed-loop runs that goes once through each of the
-# loop's behaviours (driving on the marks, a camera stall, a detour around an obstacle, docking,
-# the pick) and the scenario loaders' refusals. The other closed-loop runs, the campaigns (seed
-# sweeps, the same run twice), the CLI contract and the installed-tree consumer run in the main
-# build only (scripts/test.sh): they go through the same code at 5-10x the time here.
-SAMPLE='"straight"|"obstacle_on_path"|"dock_straight"|CameraStall|TheFuzzyServoGrasps|PickLooks'
-SAMPLE+='|TheTaughtView|Scenario\.(LoadingIsStrict|AGoalRing)|ShippedScenarios|InputErrorNaming'
+# The unit tests, then a fixed sample of closed-loop runs: one short mission (straight: the whole
+# driving loop, perception, map, tracker, supervisor) and the scenario loaders' refusals and the
+# teaching. The other closed-loop runs, the campaigns (seed sweeps, the same run twice), the CLI
+# contract and the installed-tree consumer run in the main build only (scripts/test.sh): under
+# the sanitizers a mission takes 30-80x its time (straight 114 s, obstacle_on_path 280 s, the pick
+# 750 s here), and the behaviours they add (avoidance, docking, the servo) have their own unit
+# tests on hand-made inputs and fake drivers, which run here.
+SAMPLE='"straight"|TheTaughtView|Scenario\.(LoadingIsStrict|AGoalRing)|ShippedScenarios'
+SAMPLE+='|InputErrorNaming'
 timed "sanitizer unit tests" ctest --test-dir "$BUILD_DIR" --output-on-failure -j 2 -L '^unit$'
 if [ "${MMH_ASAN_ALL:-0}" = 1 ]; then
   timed "sanitizer closed-loop tests (all)" ctest --test-dir "$BUILD_DIR" --output-on-failure \

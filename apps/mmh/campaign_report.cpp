@@ -64,6 +64,7 @@ nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats,
          {"file", s.file},
          {"runs", s.runs},
          {"successes", s.successes},
+         {"verdict_disagreements", s.verdict_disagreements},
          {"success_rate", s.runs ? static_cast<double>(s.successes) / s.runs : 0.0},
          {"success_ci95", {s.success_ci.lo, s.success_ci.hi}},
          {"outcomes", s.outcomes},
@@ -127,10 +128,11 @@ std::string campaignMarkdown(const std::vector<sim::ScenarioStats>& stats,
   std::ostringstream os;
   os << "# mmh campaign: " << info.seeds << " seeds from " << info.first_seed << ", " << info.jobs
      << " jobs, " << fmt("%.0f", info.wall_time_s) << " s wall\n\n"
-     << "| scenario | success (95% CI) | outcomes | collisions | clearance p5 | lateral rms "
+     << "| scenario | success (95% CI) | robot's verdict differs | outcomes | collisions | "
+        "clearance p5 | lateral rms "
         "p50 / p95 | after 1 m: rms p50 / p95, max p95 / max | strips unseen | |stop error| p50 "
         "/ p95 / max | sim time p50 | wall |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& s : stats) {
     std::string outcomes;
     for (const auto& [k, n] : s.outcomes) {
@@ -138,9 +140,9 @@ std::string campaignMarkdown(const std::vector<sim::ScenarioStats>& stats,
     }
     os << "| " << s.name << " | " << s.successes << "/" << s.runs << " ("
        << fmt("%.1f", 100.0 * s.success_ci.lo) << "–" << fmt("%.1f", 100.0 * s.success_ci.hi)
-       << "%) | " << outcomes << " | " << s.collisions << " | " << fmt("%.2f m", s.clearance_p5_m)
-       << " | " << fmt("%.1f", 1e3 * s.lateral_rms_p50_m) << " / "
-       << fmt("%.1f mm", 1e3 * s.lateral_rms_p95_m) << " | "
+       << "%) | " << s.verdict_disagreements << " | " << outcomes << " | " << s.collisions << " | "
+       << fmt("%.2f m", s.clearance_p5_m) << " | " << fmt("%.1f", 1e3 * s.lateral_rms_p50_m)
+       << " / " << fmt("%.1f mm", 1e3 * s.lateral_rms_p95_m) << " | "
        << fmt("%.1f", 1e3 * s.after1m_rms_p50_m) << " / " << fmt("%.1f", 1e3 * s.after1m_rms_p95_m)
        << ", " << fmt("%.1f", 1e3 * s.after1m_max_p95_m) << " / "
        << fmt("%.1f mm", 1e3 * s.after1m_max_max_m) << " | " << s.strips_unseen << " | "

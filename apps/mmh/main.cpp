@@ -91,6 +91,10 @@ void printReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
   std::printf("%s: %s (%s) in %.1f s simulated, %.2f s wall (%.0fx real time), %d frames\n",
               sc.name.c_str(), r.success ? "SUCCESS" : "FAILED", r.outcome.c_str(), r.sim_time_s,
               r.wall_time_s, r.wall_time_s > 0 ? r.sim_time_s / r.wall_time_s : 0.0, r.frames);
+  if (!r.out_of_tolerance.empty()) {
+    std::printf("  out of the task's tolerance in ground truth: %s (the robot reported %s)\n",
+                r.out_of_tolerance.c_str(), r.robot_success ? "success" : "failure");
+  }
   std::printf(
       "  collisions %d, marks seen %d (%d strips unseen), lateral error rms %.1f mm (max %.1f mm), "
       "after the first metre rms %.1f mm (max %.1f mm)\n",
@@ -125,6 +129,12 @@ void printReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
         g.success ? "grasped" : "grasp failed", g.iterations, g.method.c_str(),
         g.approach_iterations, g.surround_iterations, 1e3 * g.position_error_m, g.angle_error_deg,
         g.failure.empty() ? "" : ": ", g.failure.c_str());
+    if (g.taught_in_run) {
+      std::printf(
+          "  taught in this run: the person left the fingers %.2f mm and %.2f deg from the "
+          "true target location (included above)\n",
+          1e3 * g.teaching_position_error_m, g.teaching_angle_error_deg);
+    }
   }
   std::printf("  report: %s/summary.json, trajectory.csv, trajectory.png%s%s\n", out_dir.c_str(),
               sc.task.dock ? ", dock.png" : "", sc.task.pick ? ", approach.png, features.png" : "");

@@ -52,7 +52,9 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
   j["scenario"] = sc.name;
   j["scenario_file"] = sc.file;
   j["seed"] = sc.sim.seed;
-  j["success"] = r.success;
+  j["success"] = r.success;              // graded in ground truth against the scenario's tolerances
+  j["robot_success"] = r.robot_success;  // the robot's own verdict
+  j["out_of_tolerance"] = r.out_of_tolerance;
   j["outcome"] = r.outcome;
   j["collisions"] = r.collisions;
   j["collided_with"] = r.collided_with;
@@ -139,6 +141,10 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
         {"tilt_error_deg", g.tilt_error_deg},
         {"yaw_error_deg", g.yaw_error_deg},
         {"lifted_m", g.lifted_m},
+        {"teaching",
+         {{"taught_in_run", g.taught_in_run},
+          {"position_error_mm", 1e3 * g.teaching_position_error_m},
+          {"angle_error_deg", g.teaching_angle_error_deg}}},
         {"failure", g.failure},
         {"feature_errors",
          {{"order", {"xg_px", "yg_px", "size_px", "ratio_along", "ratio_across", "angle_rad"}},

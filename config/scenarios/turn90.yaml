@@ -62,6 +62,20 @@ variations:
   plant_wheel_separation: 0.005    # relative
   plant_focal: 0.005               # relative
   plant_principal_point_px: 2.0    # each axis
+# A run succeeds when the robot's outcome is the task's and, in the simulator's ground truth, these
+# held (the defaults; the robot's own verdict is reported beside the grade).
+tolerances:
+  stop_m: 0.05               # the stop before the ring, along and across the path
+  dock_longitudinal_m: 0.005
+  dock_lateral_m: 0.010
+  dock_yaw_deg: 0.5
+  grasp_position_m: 0.002    # the tool point at the close against the true grasp pose
+  grasp_angle_deg: 1.0
+# A pick task teaching itself (no task.reference_file): the person guiding the fingers onto the
+# target location misses it by this much (directions drawn from the seed). The defaults:
+teaching:
+  placing_error_m: 0.0005
+  placing_error_deg: 0.2
 start: {xy: [0.0, 0.0], yaw_deg: 0.0, arm_pose: navigate}
 task:
   goal_station: station_b     # stop with its ring 60 cm ahead of the front edge (config/site.yaml)

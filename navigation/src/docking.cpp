@@ -49,6 +49,9 @@ DockingOptions loadDockingOptions(const ConfigNode& n) {
   o.turn_accel_radps2 = deg2rad(n.number("turn_accel_deg_s2", 0.1, 360.0));
   o.align_speed_mps = n.number("align_speed_mps", 0.001, 1.0);
   o.align_accel_mps2 = n.number("align_accel_mps2", 0.001, 10.0);
+  o.min_speed_mps = n.number("min_speed_mps", 0.0, 0.5);
+  o.min_turn_rate_radps = deg2rad(n.number("min_turn_rate_deg_s", 0.0, 30.0));
+  o.stall_s = n.number("stall_s", 0.1, 60.0);
   o.max_alignments = n.integer("max_alignments", 1, 100);
   o.mark_timeout_s = n.number("mark_timeout_s", 0.1, 120.0);
   if (const auto e = o.validate(); !e.empty()) n.fail("lateral_tolerance_m", e);
@@ -173,22 +176,33 @@ void DockingController::startMove(const Pose2& X_OB, double distance_m, double t
   move_start_ = X_OB;
   move_distance_m_ = distance_m;
   move_turn_rad_ = turn_rad;
+  move_least_rem_ = std::abs(turn_rad != 0.0 ? turn_rad : distance_m);
+  move_progress_t_s_ = -1.0;
+}
+
+bool DockingController::stalled(double rem, double t_s) {
+  if (move_progress_t_s_ < 0.0 || std::abs(rem) < move_least_rem_ - 1e-6) {
+    move_least_rem_ = std::min(move_least_rem_, std::abs(rem));
+    move_progress_t_s_ = t_s;
+    return false;
+  }
+  return t_s - move_progress_t_s_ > o_.stall_s;
 }
 
 bool DockingController::moveDone(const DockInput& in, DockCommand* cmd) {
   const Pose2& X = in.X_OB;
   if (move_turn_rad_ != 0.0) {
     const double rem = move_turn_rad_ - wrapAngle(X.yaw - move_start_.yaw);
-    if (rem * sign(move_turn_rad_) <= deg2rad(0.003)) return true;
-    const double w = std::clamp(std::sqrt(2.0 * o_.turn_accel_radps2 * std::abs(rem)), deg2rad(0.1),
-                                o_.turn_rate_max_radps);
+    if (rem * sign(move_turn_rad_) <= deg2rad(0.003) || stalled(rem, in.t_s)) return true;
+    const double w = std::clamp(std::sqrt(2.0 * o_.turn_accel_radps2 * std::abs(rem)),
+                                o_.min_turn_rate_radps, o_.turn_rate_max_radps);
     cmd->omega_radps = sign(rem) * w;
     return false;
   }
   const double rem = move_distance_m_ - along(move_start_, X);
-  if (rem * sign(move_distance_m_) <= 0.0001) return true;
-  const double v =
-      std::clamp(std::sqrt(2.0 * o_.align_accel_mps2 * std::abs(rem)), 0.002, o_.align_speed_mps);
+  if (rem * sign(move_distance_m_) <= 0.0001 || stalled(rem, in.t_s)) return true;
+  const double v = std::clamp(std::sqrt(2.0 * o_.align_accel_mps2 * std::abs(rem)),
+                              o_.min_speed_mps, o_.align_speed_mps);
   cmd->v_mps = sign(rem) * v;
   cmd->omega_radps = 2.0 * wrapAngle(move_start_.yaw - X.yaw);  // hold the heading
   return false;

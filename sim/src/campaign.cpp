@@ -181,6 +181,7 @@ std::vector<ScenarioStats> summarize(const std::vector<CampaignRun>& runs) {
     ++s.runs;
     if (r.success) ++s.successes;
     if (!r.success) s.failed_seeds.push_back(run.seed);
+    if (r.success != r.robot_success) ++s.verdict_disagreements;
     ++s.outcomes[r.outcome];
     if (r.collisions > 0) ++s.runs_with_collision;
     s.collisions += r.collisions;

@@ -1,6 +1,10 @@
 #include "mmh/sim/run.hpp"
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
 
 namespace mmh::sim {
 
@@ -106,9 +110,43 @@ int unseenStrips(const World& world, const std::vector<Eigen::Vector2d>& strips_
   return n;
 }
 
+/// The first of the task's tolerances the run missed in ground truth ("" when all held).
+std::string outOfTolerance(const Scenario& sc, const RunResult& r) {
+  const Tolerances& t = sc.tolerances;
+  char b[160];
+  const auto over = [&](const char* what, double value, double limit, const char* unit,
+                        double scale) {
+    if (std::abs(value) <= limit) return false;
+    std::snprintf(b, sizeof(b), "%s %.2f %s > %.2f %s", what, scale * std::abs(value), unit,
+                  scale * limit, unit);
+    return true;
+  };
+  if (sc.task.pick) {
+    if (!r.grasp.success) return "grasp not held in ground truth";
+    if (over("grasp position", r.grasp.position_error_m, t.grasp_position_m, "mm", 1e3) ||
+        over("grasp angle", r.grasp.angle_error_deg, t.grasp_angle_deg, "deg", 1.0)) {
+      return b;
+    }
+  }
+  if (sc.task.dock && r.dock.success) {
+    if (over("dock longitudinal", r.dock.longitudinal_error_m, t.dock_longitudinal_m, "mm", 1e3) ||
+        over("dock lateral", r.dock.lateral_error_m, t.dock_lateral_m, "mm", 1e3) ||
+        over("dock yaw", r.dock.yaw_error_deg, t.dock_yaw_deg, "deg", 1.0)) {
+      return b;
+    }
+  }
+  if (!sc.task.dock && !sc.task.pick && r.outcome == "arrived") {
+    if (over("stop", r.scores.stop_error_m, t.stop_m, "mm", 1e3) ||
+        over("stop lateral", r.scores.stop_lateral_offset_m, t.stop_m, "mm", 1e3)) {
+      return b;
+    }
+  }
+  return "";
+}
+
 }  // namespace
 
-manipulation::ServoReference teachReference(const Scenario& sc) {
+manipulation::ServoReference teachReference(const Scenario& sc, TeachingTruth* truth) {
   if (sc.world.workpieces.empty())
     throw InputError(sc.file + ": teach: the world has no workpiece");
   const mission::RobotConfig& robot = sc.robot;
@@ -136,7 +174,23 @@ manipulation::ServoReference teachReference(const Scenario& sc) {
   // The person guides the true fingers onto the target location (the plant's arm and tool point,
   // not the model's); the teaching box records the encoders where the arm was left.
   sim.setGripper(robot.gripper);
-  if (!sim.placeTool(X_BE * robot.gripper.X_EG)) {
+  // The person's placing error, in directions drawn from the scenario's seed.
+  std::mt19937_64 rng(sc.sim.seed * 0x9E3779B97F4A7C15ULL ^ 0x7465616368ULL);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const auto unit = [&]() {
+    Eigen::Vector3d v;
+    for (int i = 0; i < 3; ++i) v[i] = g(rng);  // one draw per statement
+    return v.normalized();
+  };
+  Eigen::Isometry3d placing = Eigen::Isometry3d::Identity();
+  placing.translation() = sc.teaching.placing_error_m * unit();
+  placing.linear() =
+      Eigen::AngleAxisd(deg2rad(sc.teaching.placing_error_deg), unit()).toRotationMatrix();
+  if (truth) {
+    truth->position_error_m = placing.translation().norm();
+    truth->angle_error_deg = sc.teaching.placing_error_deg;
+  }
+  if (!sim.placeTool(X_BE * robot.gripper.X_EG * placing)) {
     throw InputError(sc.file + ": teach: the target location is out of the true arm's reach");
   }
   const Eigen::VectorXd q_taught = sim.arm().state().q;
@@ -216,17 +270,25 @@ manipulation::ServoReference teachReference(const Scenario& sc) {
 RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   const auto wall0 = std::chrono::steady_clock::now();
   const mission::RobotConfig& robot = sc.robot;
+  RunResult res;
   Simulator sim(sc.world, robot.base, robot.arm, robot.camera, sc.sim, sc.X_WB0,
                 robot.arm.namedPose(sc.start_arm_pose));
   mission::RobotLoop loop(robot, sc.task, sim.camera(), sim.base(), sim.arm());
   sim.setGripper(robot.gripper);
   if (sc.task.pick) {
     loop.setGripper(&sim.gripper());
-    loop.setServoReference(sc.reference ? *sc.reference : teachReference(sc));
+    if (sc.reference) {
+      loop.setServoReference(*sc.reference);
+    } else {
+      TeachingTruth taught;
+      loop.setServoReference(teachReference(sc, &taught));
+      res.grasp.teaching_position_error_m = taught.position_error_m;
+      res.grasp.teaching_angle_error_deg = taught.angle_error_deg;
+      res.grasp.taught_in_run = true;
+    }
   }
   Observer observer(sc.world, sc.task.goal_station, {sc.X_WB0.x, sc.X_WB0.y}, robot.base,
                     robot.navigation.approach.stop_distance_m);
-  RunResult res;
   observer.recordClearance(sim.clearance());
   const double dt = 1.0 / robot.camera.frame_rate_hz;
   int cycles = 0;
@@ -259,7 +321,8 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   res.collisions = sim.collisionCount();
   res.collided_with = sim.collidedWith();
   if (res.collisions > 0) res.outcome = "collision";
-  res.success = res.outcome == (sc.task.pick ? "grasped" : sc.task.dock ? "docked" : "arrived");
+  const char* wanted = sc.task.pick ? "grasped" : sc.task.dock ? "docked" : "arrived";
+  res.robot_success = outcomeOf(loop.mode()) == std::string(wanted);
   res.sim_time_s = sim.time();
   res.final_pose = sim.X_WB();
   res.frames = loop.framesGrabbed();
@@ -274,7 +337,8 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   res.detours = loop.detours();
   collectDock(sc, loop, res.final_pose, &res.dock);
   collectGrasp(sc, loop, sim, &res.grasp);
-  if (sc.task.pick && res.outcome == "grasped" && !res.grasp.success) res.success = false;
+  res.out_of_tolerance = outOfTolerance(sc, res);
+  res.success = res.outcome == wanted && res.out_of_tolerance.empty();
   if (options.on_finish) options.on_finish(loop);
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;

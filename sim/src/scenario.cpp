@@ -67,6 +67,24 @@ void loadPlant(const ConfigNode& root, int dof, Plant* p) {
   p->tool_error = n.poseOr("tool_error", p->tool_error);
 }
 
+void loadTolerances(const ConfigNode& root, Tolerances* t) {
+  if (!root.has("tolerances")) return;
+  const ConfigNode n = root.child("tolerances");
+  t->stop_m = n.numberOr("stop_m", t->stop_m, 1e-4, 1.0);
+  t->dock_longitudinal_m = n.numberOr("dock_longitudinal_m", t->dock_longitudinal_m, 1e-5, 0.5);
+  t->dock_lateral_m = n.numberOr("dock_lateral_m", t->dock_lateral_m, 1e-5, 0.5);
+  t->dock_yaw_deg = n.numberOr("dock_yaw_deg", t->dock_yaw_deg, 1e-3, 10.0);
+  t->grasp_position_m = n.numberOr("grasp_position_m", t->grasp_position_m, 1e-5, 0.05);
+  t->grasp_angle_deg = n.numberOr("grasp_angle_deg", t->grasp_angle_deg, 1e-3, 10.0);
+}
+
+void loadTeaching(const ConfigNode& root, Teaching* t) {
+  if (!root.has("teaching")) return;
+  const ConfigNode n = root.child("teaching");
+  t->placing_error_m = n.numberOr("placing_error_m", t->placing_error_m, 0.0, 0.05);
+  t->placing_error_deg = n.numberOr("placing_error_deg", t->placing_error_deg, 0.0, 10.0);
+}
+
 void loadSensor(const ConfigNode& root, SensorOptions* o) {
   if (!root.has("sensor")) return;
   const ConfigNode n = root.child("sensor");
@@ -264,6 +282,8 @@ Scenario loadScenario(const std::string& path) {
   loadPlant(root, s.robot.arm.dof(), &s.sim.plant);
   loadSensor(root, &s.sim.sensor);
   loadVariations(root, &s.variations);
+  loadTolerances(root, &s.tolerances);
+  loadTeaching(root, &s.teaching);
   root.finish();
   return s;
 }

@@ -60,6 +60,15 @@ sed 's#^seed: 1#seed: 1\nnavigation_file: ../nav_fixed.yaml#; /^navigation_file:
 expect narrow_with_a_fixed_camera 0 "SUCCESS" -- "$MMH" run "$S/narrow_fixed.yaml" --quiet --out "$TMP/o_narrow"
 expect missing_navigation_file 2 "navigation: File does not exist: .*nope.yaml" -- "$MMH" run "$S/straight.yaml" --navigation "$TMP/nope.yaml" --out "$TMP/o"
 
+# The plant: a missing plant file and a misspelt plant key are input errors naming them.
+sed 's#^plant_file: ../plant.yaml#plant_file: ../nope_plant.yaml#' "$S/turn90.yaml" >"$S/bad_plant_file.yaml"
+expect plant_file_missing 2 "nope_plant.yaml: cannot open file" -- "$MMH" run "$S/bad_plant_file.yaml" --out "$TMP/o_plant"
+sed 's/^    backlash_deg: 0.02/    backlash_dg: 0.02/' "$S/turn90.yaml" >"$S/bad_plant_key.yaml"
+expect plant_key_unknown 2 "bad_plant_key.yaml:[0-9]+: plant.arm.backlash_dg: unknown key" -- "$MMH" run "$S/bad_plant_key.yaml" --out "$TMP/o_plant"
+sed 's/^    deadband_mps: 0.002/    deadband_mps: 2.0/' "$S/turn90.yaml" >"$S/bad_plant_value.yaml"
+expect plant_value_out_of_range 2 "bad_plant_value.yaml:[0-9]+: plant.base.deadband_mps: must be in" -- "$MMH" run "$S/bad_plant_value.yaml" --out "$TMP/o_plant"
+[ ! -e "$TMP/o_plant" ] && echo "ok   plant_bad_input_writes_nothing" && pass=$((pass + 1)) || { echo "FAIL plant_bad_input_writes_nothing"; fail=$((fail + 1)); }
+
 # Docking: a station whose docking mark or pose is missing or disagrees with site.yaml's layout.
 sed '/        mark: {xy: \[6.55, -0.50\]/d' "$S/dock_straight.yaml" >"$S/dock_no_mark.yaml"
 expect dock_mark_missing 2 "dock_no_mark.yaml:[0-9]+: world.stations\[0\].dock.mark: missing required key" -- "$MMH" run "$S/dock_no_mark.yaml" --out "$TMP/o_dock"

@@ -60,6 +60,9 @@ TEST(ConfigDefaults, DockingStructsMatchNavigationAndSiteYaml) {
   EXPECT_NEAR(y.turn_rate_max_radps, d.turn_rate_max_radps, 1e-15);
   EXPECT_NEAR(y.turn_accel_radps2, d.turn_accel_radps2, 1e-15);
   EXPECT_DOUBLE_EQ(y.align_speed_mps, d.align_speed_mps);
+  EXPECT_DOUBLE_EQ(y.min_speed_mps, d.min_speed_mps);
+  EXPECT_NEAR(y.min_turn_rate_radps, d.min_turn_rate_radps, 1e-15);
+  EXPECT_DOUBLE_EQ(y.stall_s, d.stall_s);
   EXPECT_DOUBLE_EQ(y.align_accel_mps2, d.align_accel_mps2);
   EXPECT_EQ(y.max_alignments, d.max_alignments);
   EXPECT_DOUBLE_EQ(y.mark_timeout_s, d.mark_timeout_s);

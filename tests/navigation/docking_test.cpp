@@ -27,8 +27,17 @@ struct FakeRobot {
   std::function<Pose2(const FakeRobot&)> check = [](const FakeRobot& r) { return r.X_OD_true; };
   int cycles_in_drive_pose_after_look_down = 0;
   bool looked_down = false;
+  /// A wheel (0.5 m apart) commanded slower than this does not turn.
+  double deadband_mps = 0.0;
 
-  void apply(const DockCommand& c, double dt) {
+  void apply(DockCommand c, double dt) {
+    if (deadband_mps > 0.0) {
+      double vl = c.v_mps - 0.25 * c.omega_radps, vr = c.v_mps + 0.25 * c.omega_radps;
+      if (std::abs(vl) < deadband_mps) vl = 0.0;
+      if (std::abs(vr) < deadband_mps) vr = 0.0;
+      c.v_mps = 0.5 * (vl + vr);
+      c.omega_radps = (vr - vl) / 0.5;
+    }
     if (c.arm != arm) {
       arm = c.arm;
       arm_cycles_left = 45;  // 1.5 s at 30 Hz
@@ -105,6 +114,36 @@ TEST(DockingController, DocksWithinToleranceAndMeasuresTheCameraError) {
         longitudinal_after_angle || (angle && ev.stage == DockStage::kLongitudinal);
   }
   EXPECT_TRUE(longitudinal_after_angle);
+}
+
+TEST(DockingController, ABaseWithADeadbandBelowItsSlowestMovesDocksWithinTolerance) {
+  // The alignment moves never command less than min_speed_mps (4 mm/s) or min_turn_rate (1 deg/s,
+  // wheels at 4.4 mm/s): a 3 mm/s deadband never stops them short.
+  FakeRobot r;
+  r.X_OB = {3.0 - 0.012, 0.004, deg2rad(1.5)};
+  r.deadband_mps = 0.003;
+  const DockingController c = run(r);
+  ASSERT_EQ(c.stage(), DockStage::kDocked) << c.failure();
+  const Pose2 e = r.error();
+  EXPECT_LE(std::abs(e.x), 0.0015);
+  EXPECT_LE(std::abs(rad2deg(e.yaw)), 0.1);
+}
+
+TEST(DockingController, AMoveTheBaseDoesNotMakeEndsAfterTheStallTimeNeverHangs) {
+  // A deadband above the slowest moves (the robot was not told of it): the last part of each move
+  // stalls; the move ends after stall_s and the next look measures what it did.
+  FakeRobot r;
+  r.X_OB = {3.0 - 0.012, 0.004, deg2rad(1.5)};
+  r.deadband_mps = 0.008;
+  DockingOptions o;
+  const DockingController c = run(r, o);
+  ASSERT_TRUE(c.finished());
+  if (c.stage() == DockStage::kDocked) {
+    EXPECT_LE(std::abs(r.error().x), 0.005);
+    EXPECT_LE(std::abs(rad2deg(r.error().yaw)), 0.5);
+  } else {
+    EXPECT_NE(c.failure().find("not aligned"), std::string::npos) << c.failure();
+  }
 }
 
 TEST(DockingController, FirstLateralCheckFailsTheRetryBacksUpAndDocks) {

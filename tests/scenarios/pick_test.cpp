@@ -21,6 +21,12 @@ std::string scenarioPath(const std::string& name) {
   return std::string(MMH_CONFIG_DIR) + "/scenarios/" + name + ".yaml";
 }
 
+/// The README's pick table (config/plant.yaml's plant, the teaching's placing error included):
+/// every servo's campaign max is 1.10-1.27 mm and 0.43-0.44 deg; held here at no more than twice
+/// that (the position by the task's 2 mm tolerance, which is tighter).
+constexpr double kPickPositionM = 0.002;
+constexpr double kPickAngleDeg = 0.85;
+
 void expectGrasped(const RunResult& r, int max_iterations) {
   EXPECT_TRUE(r.success) << r.outcome << ": " << r.grasp.failure;
   EXPECT_EQ(r.outcome, "grasped");
@@ -28,9 +34,10 @@ void expectGrasped(const RunResult& r, int max_iterations) {
   EXPECT_TRUE(r.grasp.success);
   EXPECT_TRUE(r.grasp.converged);
   EXPECT_LE(r.grasp.iterations, max_iterations);
-  // The tolerances: the tool point within 2 mm and 1 deg of the true grasp pose.
-  EXPECT_LT(r.grasp.position_error_m, 0.002);
-  EXPECT_LT(r.grasp.angle_error_deg, 1.0);
+  // The tool point against the true grasp pose: within twice the README's campaign max.
+  EXPECT_LT(r.grasp.position_error_m, kPickPositionM);
+  EXPECT_LT(r.grasp.angle_error_deg, kPickAngleDeg);
+  EXPECT_TRUE(r.robot_success);  // the robot's verdict agrees with the grade
   EXPECT_GT(r.grasp.lifted_m, 0.05);
 }
 
@@ -54,6 +61,8 @@ TEST(PickScenario, OnADrawnSeedAndWithBothBaselines) {
   expectGrasped(runScenario(varied(loadScenario(scenarioPath("pick_workpiece")), 3)), 60);
   const RunResult fixed = runScenario(loadScenario(scenarioPath("pick_workpiece_fuzzy_fixed")));
   const RunResult ibvs = runScenario(loadScenario(scenarioPath("pick_workpiece_ibvs")));
+  expectGrasped(fixed, 60);
+  expectGrasped(ibvs, 60);
   EXPECT_EQ(fixed.grasp.method, "fuzzy_fixed");
   EXPECT_EQ(ibvs.grasp.method, "ibvs");
   EXPECT_EQ(fixed.collisions + ibvs.collisions, 0);
@@ -89,6 +98,22 @@ TEST(PickScenario, TheTaughtViewIsTheFaceSeenFromTheTargetLocationAndRoundTripsT
   text = text.substr(0, text.find("dither_roll_deg"));
   std::ofstream(path) << text;
   EXPECT_EQ(loadReference(path).dither_roll_rad, 0.0);
+}
+
+TEST(PickScenario, TheTeachingPersonsPlacingErrorIsDrawnAtItsSizeAndMovesTheTaughtView) {
+  Scenario sc = loadScenario(scenarioPath("pick_workpiece"));
+  TeachingTruth truth;
+  const manipulation::ServoReference placed = teachReference(sc, &truth);
+  EXPECT_NEAR(truth.position_error_m, sc.teaching.placing_error_m, 1e-12);
+  EXPECT_NEAR(truth.angle_error_deg, sc.teaching.placing_error_deg, 1e-12);
+  sc.teaching.placing_error_m = 0.0;
+  sc.teaching.placing_error_deg = 0.0;
+  TeachingTruth exact;
+  const manipulation::ServoReference ideal = teachReference(sc, &exact);
+  EXPECT_EQ(exact.position_error_m, 0.0);
+  // 0.5 mm and 0.2 deg at 0.23 m: the face's centroid moves by up to about
+  // fx (0.0005 + 0.23 * 0.0035) / 0.23 px, several tenths of a pixel at least in one feature.
+  EXPECT_GT((placed.features - ideal.features).cwiseAbs().maxCoeff(), 0.05);
 }
 
 TEST(PickScenario, AFaceOutOfViewAtTheTopLocationIsGraspFailedWithItsCause) {

@@ -33,6 +33,13 @@ struct DockingOptions {
   double turn_accel_radps2 = deg2rad(20.0);
   double align_speed_mps = 0.03;
   double align_accel_mps2 = 0.05;
+  /// The slowest the base moves reliably (above its motors' deadband): the alignment moves never
+  /// command less, so the smallest move is one control cycle at these (0.13 mm, 0.03 deg at 30 Hz).
+  double min_speed_mps = 0.004;
+  double min_turn_rate_radps = deg2rad(1.0);
+  /// An alignment move whose odometry has not progressed for this long ends there (a wheel that
+  /// stopped short of a deadband the robot was not told); the next look measures what it did.
+  double stall_s = 1.0;
   int max_alignments = 10;      ///< angle and longitudinal moves in all, before dock_failed
   double mark_timeout_s = 5.0;  ///< no usable measurement this long while waiting for one
 
@@ -155,9 +162,13 @@ class DockingController {
   bool calibrated_ = false;
   double cal_moved_m_ = 0.0;
   // The current relative move.
+  /// True when the move's remainder has not shrunk for stall_s (and records its progress).
+  bool stalled(double rem, double t_s);
   bool moving_ = false;
   Pose2 move_start_;
   double move_distance_m_ = 0.0, move_turn_rad_ = 0.0;
+  double move_least_rem_ = 0.0;      ///< the least remainder of the move so far
+  double move_progress_t_s_ = -1.0;  ///< when the remainder last shrank (-1: not yet)
   ArmRequest arm_ = ArmRequest::kDrive;
 };
 

@@ -52,6 +52,9 @@ std::vector<CampaignRun> runCampaign(const std::vector<Scenario>& scenarios,
 struct ScenarioStats {
   std::string name, file, navigation;
   int runs = 0, successes = 0;
+  /// Runs where the robot's own verdict and the ground-truth grade differ (the robot reported
+  /// success out of tolerance, or the other way).
+  int verdict_disagreements = 0;
   Interval success_ci;
   std::map<std::string, int> outcomes;
   int runs_with_collision = 0;

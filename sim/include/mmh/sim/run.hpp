@@ -57,6 +57,11 @@ struct GraspResult {
   Eigen::Vector3d p_error_m = Eigen::Vector3d::Zero();
   double tilt_error_deg = 0.0, yaw_error_deg = 0.0, angle_error_deg = 0.0;
   double lifted_m = 0.0;
+  /// The teaching this run taught itself (no reference file): where the person left the true
+  /// fingers against the true target location. The errors above are against the true grasp pose
+  /// and include it.
+  bool taught_in_run = false;
+  double teaching_position_error_m = 0.0, teaching_angle_error_deg = 0.0;
   std::string failure;
   std::vector<manipulation::ServoStep> steps;
   std::vector<cv::Mat> views;
@@ -64,8 +69,13 @@ struct GraspResult {
 };
 
 struct RunResult {
+  /// Graded by the observer in ground truth: the robot's outcome is the task's, no collision, and
+  /// the scenario's tolerances held (Tolerances). `out_of_tolerance` says which did not.
   bool success = false;
-  std::string outcome;  ///< "arrived", "lost", "timeout", "collision", "camera_fault"
+  /// The robot's own verdict: the outcome it reported is the one the task asks for.
+  bool robot_success = false;
+  std::string out_of_tolerance;  ///< empty, or e.g. "dock lateral 11.2 mm > 10.0 mm"
+  std::string outcome;           ///< "arrived", "lost", "timeout", "collision", "camera_fault"
   int collisions = 0;
   std::vector<std::string> collided_with;
   double sim_time_s = 0.0;

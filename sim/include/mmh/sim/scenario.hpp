@@ -40,6 +40,29 @@ struct Variations {
   double plant_principal_point_px = 0.0;  ///< each axis of the principal point's error
 };
 
+/// What a run must meet in the simulator's ground truth to count as a success: the task's
+/// tolerances (`tolerances:` in a scenario, these defaults otherwise). The robot's own verdict is
+/// reported beside the grade.
+struct Tolerances {
+  double stop_m = 0.05;  ///< the stop before the goal's ring: |along| and |across| the path
+  double dock_longitudinal_m = 0.005, dock_lateral_m = 0.010, dock_yaw_deg = 0.5;
+  double grasp_position_m = 0.002, grasp_angle_deg = 1.0;  ///< the tool point at the close
+};
+
+/// The teaching: a person guides the fingers onto the target location, within their placing
+/// error (a translation of this length and a turn of this angle, in directions drawn from the
+/// scenario's seed). `teaching:` in a scenario.
+struct Teaching {
+  double placing_error_m = 0.0005;
+  double placing_error_deg = 0.2;
+};
+
+/// Where the teaching left the true fingers against the true target location (ground truth).
+struct TeachingTruth {
+  double position_error_m = 0.0;
+  double angle_error_deg = 0.0;
+};
+
 /// A scenario: the robot's system files, the world, the task and the faults to inject.
 struct Scenario {
   std::string file;
@@ -55,6 +78,8 @@ struct Scenario {
   std::string start_arm_pose = "navigate";
   double max_time_s = 120.0;
   Variations variations;
+  Tolerances tolerances;
+  Teaching teaching;
   std::string navigation_override;  ///< set by withNavigationFile: the file in place of the own
   /// The pick's taught view from `task.reference_file` (`mmh teach`); without it the run teaches
   /// it in the simulator first (teachReference).
@@ -68,7 +93,8 @@ struct Scenario {
 /// it. The depth is the nominal one (the gripper and camera mounts of the robot file). Throws
 /// InputError naming the scenario when the world has no workpiece, the target location is out of
 /// reach, or the face is not seen there.
-manipulation::ServoReference teachReference(const Scenario& scenario);
+manipulation::ServoReference teachReference(const Scenario& scenario,
+                                            TeachingTruth* truth = nullptr);
 
 /// Reads and writes a taught view (YAML: version, corners_px, depth_m, intrinsics).
 manipulation::ServoReference loadReference(const std::string& path);

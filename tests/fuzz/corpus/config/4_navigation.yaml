@@ -78,5 +78,8 @@ docking:
   turn_accel_deg_s2: 20.0
   align_speed_mps: 0.03
   align_accel_mps2: 0.05
+  min_speed_mps: 0.004             # the slowest the base moves reliably (above its motors' deadband)
+  min_turn_rate_deg_s: 1.0          # the same turning (wheels at 4.4 mm/s)
+  stall_s: 1.0                      # a move without progress this long ends; the next look measures it
   max_alignments: 10                # angle and longitudinal moves in all, before dock_failed
   mark_timeout_s: 5.0               # no usable measurement for this long: dock_failed
