@@ -252,7 +252,8 @@ TEST(PickScenario, TheDefaultMissionFollowsTheMarksDocksAndPicks) {
   EXPECT_TRUE(r.dock.success) << r.dock.failure;
   EXPECT_LT(std::abs(r.dock.longitudinal_error_m), 0.005);
   EXPECT_LT(std::abs(r.dock.lateral_error_m), 0.010);
-  EXPECT_LT(std::abs(r.dock.yaw_error_deg), 0.5);
+  EXPECT_LT(std::abs(r.dock.yaw_error_deg), 0.3);  // twice the README's mission max, 0.156
+  EXPECT_LT(r.grasp.angle_error_deg, 0.7);         // twice its 0.36 deg
   RecordProperty("sim_time_s", std::to_string(r.sim_time_s));
 }
 
