@@ -179,8 +179,8 @@ cv::Point2d markCentroid(const cv::Mat& bgr) {
   return {m.m10 / m.m00, m.m01 / m.m00};
 }
 
-TEST(Plant, TheLensIsNotTheCalibrationTheDriverReports) {
-  Rig rig;
+/// A plain floor with one orange disc 1.5 m ahead and 0.35 m left, in the navigation view.
+World oneDiscWorld() {
   World w;
   FloorMark mark;
   mark.shape = FloorMark::Shape::kRing;
@@ -189,6 +189,12 @@ TEST(Plant, TheLensIsNotTheCalibrationTheDriverReports) {
   mark.inner_radius_m = 0.0;
   w.marks.push_back(mark);
   w.floor.texture_amplitude = 0.0;
+  return w;
+}
+
+TEST(Plant, TheLensIsNotTheCalibrationTheDriverReports) {
+  Rig rig;
+  const World w = oneDiscWorld();
   auto exact = rig.make(Plant{}, w);
   Plant p;
   p.camera.focal_error = 0.01;
@@ -210,14 +216,7 @@ TEST(Plant, TheLensIsNotTheCalibrationTheDriverReports) {
 
 TEST(Plant, AZoomLensDoesNotReturnToTheSameFocalLength) {
   Rig rig;
-  World w;
-  FloorMark mark;
-  mark.shape = FloorMark::Shape::kRing;
-  mark.X_WK = {1.5, 0.35, 0.0};
-  mark.outer_radius_m = 0.10;
-  mark.inner_radius_m = 0.0;
-  w.marks.push_back(mark);
-  w.floor.texture_amplitude = 0.0;
+  const World w = oneDiscWorld();
   Plant p;
   p.camera.zoom_repeatability = 0.004;
   auto sim = rig.make(p, w);
