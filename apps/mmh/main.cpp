@@ -17,7 +17,7 @@
 #include "mmh/common/error.hpp"
 #include "mmh/common/io.hpp"
 #include "mmh/mission/robot_config.hpp"
-#include "mmh/navigation/avoidance.hpp"
+#include "mmh/navigation/avoidance_controller.hpp"
 #include "mmh/navigation/polar_histogram.hpp"
 #include "mmh/sim/campaign.hpp"
 #include "mmh/sim/run.hpp"
@@ -403,13 +403,13 @@ int mapPohCommand(const MapArgs& a) {
                                     s.origin_y_m + (s.height - 1 - row + 0.5) * s.resolution_m}));
     }
   }
-  const std::vector<double> free_B =
-      mmh::navigation::polarFreeDistance(cells_B, s.resolution_m, o.poh);
-  const auto th = mmh::navigation::avoidanceThresholds(o, nav.tracking.steering.v_max_mps);
-  mmh::navigation::SchmittHistogram schmitt;
-  const auto& open = schmitt.update(free_B, th.high_m, th.low_m);
-  const auto chosen = mmh::navigation::chooseDirection(
-      mmh::navigation::openSectors(open), o.poh.sectors, 0.0, 0.0, std::nullopt, o.choice);
+  // The same code as the loop's avoidance controller, for a robot at rest looking ahead.
+  const mmh::navigation::PohDecision poh =
+      mmh::navigation::pohAt(cells_B, s.resolution_m, o, nav.tracking.steering.v_max_mps);
+  const std::vector<double>& free_B = poh.free_B;
+  const std::vector<uint8_t>& open = poh.open;
+  const mmh::navigation::SchmittThresholds& th = poh.thresholds;
+  const std::optional<double>& chosen = poh.direction_B_rad;
   char title[160];
   std::snprintf(title, sizeof(title), "polar obstacle histogram at x %.2f, y %.2f, yaw %.0f deg",
                 a.pose[0], a.pose[1], a.pose[2]);

@@ -11,8 +11,6 @@ namespace mmh::mission {
 namespace {
 
 constexpr std::size_t kJointHistory = 64;
-/// A detour whose end lies this far off the (refitted) path is replanned back onto it.
-constexpr double kRejoinOffPathM = 0.01;
 constexpr double kRateProbeS = 0.01;  ///< camera turn rate: the rotation over this time
 constexpr int kLookFrames = 4;        ///< frames whose corners a pick's look averages (over both
                                       ///< views of a dithered look)
@@ -95,6 +93,8 @@ RobotLoop::RobotLoop(const RobotConfig& config, const Task& task, drivers::Camer
       map_(config.map),
       tracker_(config.navigation.tracking),
       approach_(config.navigation.approach, config.site, task_.goal_station),
+      avoidance_(config.navigation.avoidance, config.navigation.tracking, footprintOf(config.base),
+                 config.map.resolution_m),
       dock_detector_(dockingMarkOptions(config)),
       quad_detector_(perception::QuadrangleOptions{config.pick.face_band, 3, 300}) {
   q_drive_ = config_.arm.namedPose(task_.arm_pose);
@@ -224,8 +224,8 @@ void RobotLoop::perceive(const Pose2& X_OB) {
   // stopped short of an obstacle has it in that lane.
   const cv::Rect lane = config_.perception.obstacles.reference.rect(frame_.bgr.size());
   const auto lane_far = projector.pixelToGround({lane.x + 0.5 * lane.width, 1.0 * lane.y});
-  obstacles_.setLaneKnownFree(!lane_far ||
-                              free_ahead_m_ + config_.base.frontEdgeX() > lane_far->x() + 0.1);
+  obstacles_.setLaneKnownFree(!lane_far || avoidance_.freeAheadM() + config_.base.frontEdgeX() >
+                                               lane_far->x() + 0.1);
   const auto& columns =
       obstacles_.detect(detector_.filtered(),
                         detector_.markMask(config_.perception.obstacles.mark_margin_px), projector);
@@ -534,7 +534,7 @@ void RobotLoop::decide(const drivers::Odometry& odom, bool camera_ok) {
   if (const navigation::RingTrack* goal = approach_.goal()) tracker_.setGoalPoint(goal->p_OK);
   // On a detour the robot drives by its map and odometry: the distance without a mark counts
   // from where it rejoins the path.
-  if (detour_) tracker_.markSeen();
+  if (avoidance_.onDetour()) tracker_.markSeen();
   navigation::TrackCommand track = tracker_.update(X_OB);
   const navigation::ApproachCommand appr = approach_.update(X_OB, track.v_mps);
   report_.has_reference = track.has_reference;
@@ -558,7 +558,7 @@ void RobotLoop::decide(const drivers::Odometry& odom, bool camera_ok) {
     supervisor_.request(Mode::kArrived, t, "stop point of '" + task_.goal_station + "' reached");
     return;
   }
-  if (detour_) {
+  if (avoidance_.onDetour()) {
     // On a detour: the mode stays until the path is rejoined (avoid() decides).
   } else if (appr.goal_known) {
     if (!had_goal) {
@@ -574,212 +574,39 @@ void RobotLoop::decide(const drivers::Odometry& odom, bool camera_ok) {
   if (isTerminal(supervisor_.mode())) return;
   report_.v_mps = appr.goal_known ? approach_.update(X_OB, track.v_mps).v_mps : track.v_mps;
   report_.omega_radps = track.omega_radps;
-  report_.on_detour = detour_.has_value();
+  report_.on_detour = avoidance_.onDetour();
 }
 
 void RobotLoop::avoid(double t_s, const Pose2& X_OB, navigation::TrackCommand* cmd,
                       bool goal_known) {
-  const navigation::AvoidanceOptions& o = config_.navigation.avoidance;
-  if (!o.enabled || tracker_.curve().empty()) return;
   const Mode m = supervisor_.mode();
   if (m != Mode::kFollow && m != Mode::kApproach && m != Mode::kAvoid) return;
-  // The POH from the map around the robot, in B, and its Schmitt-triggered binary state.
-  const Eigen::Vector2d p_OB(X_OB.x, X_OB.y);
-  const double res = config_.map.resolution_m;
-  const auto cells_O = map_.occupiedCells(p_OB, o.poh.window_m + o.poh.robot_radius_m);
-  if (cells_O.empty() && !detour_) {
-    // Nothing mapped within the window (the common case): every sector is free and nothing
-    // blocks the path or the speed.
-    const std::vector<double> all_free(static_cast<std::size_t>(o.poh.sectors), o.poh.window_m);
-    schmitt_.update(all_free, 0.0, 0.0);  // all open, as above tau_high
-    single_.update(all_free, 0.0, 0.0);
-    report_.free_ahead_m = free_ahead_m_ = o.poh.window_m;
-    report_.vfh_direction_B_rad = report_.vfh_direction_single_B_rad =
-        std::numeric_limits<double>::quiet_NaN();
-    last_vfh_B_.reset();
-    last_vfh_single_B_.reset();
-    stopped_since_s_.reset();
-    return;
+  navigation::AvoidanceInput in;
+  in.t_s = t_s;
+  in.X_OB = X_OB;
+  in.tracked = &tracker_.curve();
+  in.tracked_s_m = tracker_.lastS();
+  in.goal_known = goal_known;
+  in.map = &map_;
+  in.track = *cmd;
+  const navigation::AvoidanceCommand out = avoidance_.update(in);
+  *cmd = out.track;
+  report_.free_ahead_m = out.free_ahead_m;
+  report_.vfh_direction_B_rad = out.vfh_direction_B_rad;
+  report_.vfh_direction_single_B_rad = out.vfh_direction_single_B_rad;
+  switch (out.event) {
+    case navigation::AvoidanceEvent::kNone:
+      break;
+    case navigation::AvoidanceEvent::kDetourPlanned:
+      supervisor_.request(Mode::kAvoid, t_s, out.cause);
+      break;
+    case navigation::AvoidanceEvent::kRejoined:
+      supervisor_.request(goal_known ? Mode::kApproach : Mode::kFollow, t_s, out.cause);
+      break;
+    case navigation::AvoidanceEvent::kBlocked:
+      supervisor_.request(Mode::kBlocked, t_s, out.cause);
+      break;
   }
-  std::vector<Eigen::Vector2d> cells_B;
-  const Pose2 X_BO = X_OB.inverse();
-  for (const auto& c : cells_O) cells_B.push_back(X_BO.apply(c));
-  const std::vector<double> free_B = navigation::polarFreeDistance(cells_B, res, o.poh);
-  const auto th =
-      navigation::avoidanceThresholds(o, config_.navigation.tracking.steering.v_max_mps);
-  schmitt_.update(free_B, th.high_m, th.low_m);
-  single_.update(free_B, th.tau_m, th.tau_m);  // the paper's single threshold, for comparison
-  tau_high_m_ = th.high_m;
-  tau_low_m_ = th.low_m;
-  // The path as the avoidance sees it: the tracker's curve from 1 m behind the robot and, unless
-  // it ends at the goal ring, on past its last mark bending as it did there (a turn whose next
-  // marks an obstacle hides goes on turning; the tracker's straight extension would not).
-  const navigation::PathCurve& tracked = tracker_.curve();
-  avoid_knots_.clear();
-  const double s0 = std::max(tracked.firstKnotS(), tracker_.lastS() - 1.0);
-  for (double s = s0; s < tracked.lastKnotS() - 0.05; s += 0.3) {
-    const navigation::CurvePoint c = tracked.at(s);
-    avoid_knots_.push_back({c.p, c.theta_rad});
-  }
-  const navigation::CurvePoint last = tracked.at(tracked.lastKnotS());
-  avoid_knots_.push_back({last.p, last.theta_rad});
-  if (!goal_known) {
-    for (double s = tracked.lastKnotS() + 0.3; s <= tracked.lastKnotS() + 2.5; s += 0.3) {
-      const navigation::CurvePoint c = tracked.extrapolated(s);
-      avoid_knots_.push_back({c.p, c.theta_rad});
-    }
-  }
-  avoid_path_.build(avoid_knots_, 0.5, 2.0);
-  const navigation::PathCurve& path = avoid_path_;
-  const double s_robot =
-      path.project(p_OB, path.firstKnotS() + (tracker_.lastS() - s0), 1.0).at.s_m;
-  // The VFH's own choice every cycle (the direction a pure VFH would steer): logged, and what the
-  // Schmitt trigger keeps from flapping between openings.
-  report_.vfh_direction_B_rad = report_.vfh_direction_single_B_rad =
-      std::numeric_limits<double>::quiet_NaN();
-  if (!cells_B.empty()) {
-    const Eigen::Vector2d ahead_B = X_BO.apply(path.at(s_robot + o.look_ahead_m).p);
-    const double target_B = std::atan2(ahead_B.y(), ahead_B.x());
-    const auto choice =
-        navigation::chooseDirection(navigation::openSectors(schmitt_.open()), o.poh.sectors,
-                                    target_B, 0.0, last_vfh_B_, o.choice);
-    if (choice) report_.vfh_direction_B_rad = *choice;
-    last_vfh_B_ = choice;
-    const auto single =
-        navigation::chooseDirection(navigation::openSectors(single_.open()), o.poh.sectors,
-                                    target_B, 0.0, last_vfh_single_B_, o.choice);
-    if (single) report_.vfh_direction_single_B_rad = *single;
-    last_vfh_single_B_ = single;
-  }
-  const double s_end = goal_known ? path.lastKnotS() : 1e9;
-  // Only cells seen as occupied more than once count for the path and the speed (a single
-  // misplaced foot: a face of floor colour, a shadow's edge), and only those with an occupied
-  // neighbour take the robot off its path (an isolated speck of the floor's texture under noise).
-  const auto confirmed_O = map_.occupiedCells(p_OB, o.poh.window_m + o.poh.robot_radius_m, 1.5);
-  const navigation::Blockage block = navigation::corridorBlockage(
-      path, s_robot, navigation::clusteredCells(confirmed_O, res), o, s_end);
-  const navigation::PathTrackerOptions& to = config_.navigation.tracking;
-  if (detour_) {
-    navigation::followCurve(detour_->curve, X_OB, &detour_s_, to);  // where on it the robot is
-    if (detour_s_ >= detour_->s_rejoin_m - 0.05) {
-      // Back on the path. Another obstacle on it ahead: a new detour from here (below).
-      detour_.reset();
-      if (!block.blocked) {
-        supervisor_.request(goal_known ? Mode::kApproach : Mode::kFollow, t_s,
-                            format("rejoined the path %.2f m past the obstacle", o.rejoin_after_m));
-      }
-    } else if (++avoid_cycles_ % 10 == 0) {
-      // The map grows as the robot drives: the rest of the detour is checked again, and replanned
-      // from here when the footprint would now come within half the safety distance.
-      if (!curveClear(detour_->curve, detour_s_, detour_->s_rejoin_m, 0.5 * o.poh.safety_m)) {
-        detour_.reset();  // replanned below
-      } else if (!block.blocked) {
-        // Past the obstacle (the path's corridor is clear): back onto the path the shortest safe
-        // way, if that is shorter than the rest of the detour (the path may have been refitted
-        // since the detour was planned, e.g. in a turn whose marks the obstacle hid).
-        // So is a detour whose end no longer lies on the path: marks seen past the obstacle moved
-        // the path from where odometry had extrapolated it.
-        const auto back = navigation::returnToPath(path, X_OB, s_robot, o);
-        const Eigen::Vector2d end_O = detour_->curve.at(detour_->s_rejoin_m).p;
-        const bool end_off_path = std::abs(path.project(end_O).d_m) > kRejoinOffPathM;
-        if (back &&
-            (end_off_path ||
-             back->s_rejoin_m - back->s_start_m < detour_->s_rejoin_m - detour_s_ - 0.05) &&
-            curveClear(back->curve, back->s_start_m, back->s_rejoin_m, o.poh.safety_m)) {
-          detour_ = *back;
-          detour_s_ = back->s_start_m;
-        }
-      }
-    }
-  }
-  // No open detour yet: go on along the path no faster than lets the robot stop short of the
-  // obstacle (the cap below), seeing more of it, and plan again every cycle.
-  if (!detour_ && block.blocked) planDetour(t_s, X_OB, block, free_B);
-  if (detour_) {
-    *cmd = navigation::followCurve(detour_->curve, X_OB, &detour_s_, to);
-  }
-  // Speed near obstacles: the robot can always stop short of the first cell in the lane of its
-  // width along the curve it drives (the detour, or the path up to the goal's stop point).
-  const navigation::PathCurve& driven = detour_ ? detour_->curve : path;
-  const double s_driven = detour_ ? detour_s_ : s_robot;
-  // On a detour the lane runs on past its end along the path's tangent there, up to the goal's
-  // stop point: an obstacle just past the rejoin point is in it.
-  const double s_end_driven =
-      detour_ ? (goal_known ? detour_->s_rejoin_m + std::max(0.0, s_end - detour_->path_s_rejoin_m)
-                            : 1e9)
-              : s_end;
-  const navigation::Blockage ahead =
-      navigation::corridorBlockage(driven, s_driven, confirmed_O, o, s_end_driven);
-  const double free_ahead =
-      ahead.blocked
-          ? std::max(0.0, ahead.s_first_m - s_driven - config_.base.frontEdgeX() - 0.5 * res)
-          : o.poh.window_m;
-  report_.free_ahead_m = free_ahead_m_ = free_ahead;
-  cmd->v_mps = std::min(cmd->v_mps, navigation::stoppingSpeed(free_ahead, o));
-  if (!detour_ && cmd->v_mps < 1e-3) {
-    // Stopped in front of an obstacle: turning in place towards the path is allowed only while
-    // the footprint swept over the next 0.5 s of the turn stays clear of the map (a corner
-    // swings out).
-    const double turn = 0.5 * cmd->omega_radps;
-    std::vector<Eigen::Vector3d> sweep;
-    for (double a = 0.0; std::abs(a) <= std::abs(turn); a += std::copysign(deg2rad(2.0), turn)) {
-      sweep.emplace_back(X_OB.x, X_OB.y, X_OB.yaw + a);
-      if (std::abs(turn) < 1e-9) break;
-    }
-    const auto check =
-        map_.checkFootprint(sweep, footprintOf(config_.base), 0.5 * o.poh.safety_m, false);
-    if (check.collision || check.first_too_close >= 0) cmd->omega_radps = 0.0;
-  }
-  // Stopped by an obstacle, with no detour under way: `blocked` after a while.
-  if (cmd->v_mps < 1e-3 && (block.blocked || ahead.blocked) && !detour_) {
-    if (!stopped_since_s_) stopped_since_s_ = t_s;
-    if (t_s - *stopped_since_s_ > o.blocked_after_s) {
-      supervisor_.request(Mode::kBlocked, t_s,
-                          format("no open detour for %.1f s; the obstacle %.2f m ahead",
-                                 t_s - *stopped_since_s_, free_ahead));
-    }
-  } else {
-    stopped_since_s_.reset();
-  }
-}
-
-bool RobotLoop::curveClear(const navigation::PathCurve& curve, double s0_m, double s1_m,
-                           double safety_m) const {
-  // Poses half a cell and 2 deg apart at most: the footprint cannot pass a cell between them.
-  const auto poses = curve.poses(s0_m, s1_m, 0.5 * config_.map.resolution_m, deg2rad(2.0));
-  const auto check = map_.checkFootprint(poses, footprintOf(config_.base), safety_m, false);
-  return !check.collision && check.first_too_close < 0;
-}
-
-bool RobotLoop::planDetour(double t_s, const Pose2& X_OB, const navigation::Blockage& block,
-                           const std::vector<double>& free_B) {
-  const navigation::AvoidanceOptions& o = config_.navigation.avoidance;
-  const auto candidates = navigation::planDetours(avoid_path_, X_OB, block, free_B, schmitt_.open(),
-                                                  last_direction_B_, o);
-  for (const navigation::Detour& d : candidates) {
-    if (!curveClear(d.curve, d.s_start_m, d.s_rejoin_m, o.poh.safety_m)) continue;
-    detour_ = d;
-    detour_s_ = d.s_start_m;
-    last_direction_B_ = d.direction_B_rad;
-    avoid_cycles_ = 0;
-    PlannedDetour p;
-    p.t_s = t_s;
-    for (double s = d.s_start_m; s <= d.s_rejoin_m; s += 0.05)
-      p.points_O.push_back(d.curve.at(s).p);
-    p.direction_B_rad = d.direction_B_rad;
-    p.free_B = free_B;
-    p.open = schmitt_.open();
-    p.tau_high_m = tau_high_m_;
-    p.tau_low_m = tau_low_m_;
-    detours_.push_back(std::move(p));
-    supervisor_.request(
-        Mode::kAvoid, t_s,
-        format("obstacle in the path's corridor %.2f m ahead; detour towards %+.0f deg",
-               (block.first_O - Eigen::Vector2d(X_OB.x, X_OB.y)).norm(),
-               rad2deg(d.direction_B_rad)));
-    return true;
-  }
-  return false;
 }
 
 const CycleReport& RobotLoop::cycle() {

@@ -14,6 +14,7 @@
 #include "mmh/mission/gaze.hpp"
 #include "mmh/mission/robot_config.hpp"
 #include "mmh/mission/supervisor.hpp"
+#include "mmh/navigation/avoidance_controller.hpp"
 #include "mmh/navigation/docking.hpp"
 #include "mmh/navigation/path_tracker.hpp"
 #include "mmh/navigation/station_approach.hpp"
@@ -68,15 +69,7 @@ struct PickLog {
   std::string failure;
 };
 
-/// A detour the loop planned, for the plots: where it was planned and the curve (in O).
-struct PlannedDetour {
-  double t_s = 0.0;
-  std::vector<Eigen::Vector2d> points_O;
-  double direction_B_rad = 0.0;
-  std::vector<double> free_B;                ///< the POH it was planned on
-  std::vector<uint8_t> open;                 ///< and its binary state
-  double tau_high_m = 0.0, tau_low_m = 0.0;  ///< the Schmitt trigger's thresholds (eq. 8)
-};
+using navigation::PlannedDetour;
 
 /// Joint states polled every cycle, to read the arm as it was when a frame was exposed.
 class JointHistory {
@@ -117,7 +110,7 @@ class RobotLoop {
   /// Obstacle feet and free floor seen so far, in the odometry frame O.
   const mapping::ObstacleMap& map() const { return map_; }
   const perception::ObstacleDetector& obstacles() const { return obstacles_; }
-  const std::vector<PlannedDetour>& detours() const { return detours_; }
+  const std::vector<PlannedDetour>& detours() const { return avoidance_.detours(); }
   /// The positioning and docking controller, once the robot stopped at a station to dock.
   const navigation::DockingController* docking() const { return docking_ ? &*docking_ : nullptr; }
   /// The last look-down frame the docking mark was measured in, and that measurement.
@@ -142,11 +135,6 @@ class RobotLoop {
   void look(double t_s);
   /// The vision VFH on top of path following: may replace the command by a detour's or a stop.
   void avoid(double t_s, const Pose2& X_OB, navigation::TrackCommand* cmd, bool goal_known);
-  /// The footprint along [s0, s1] of `curve` is free of the map and safety_m from it (FCL).
-  bool curveClear(const navigation::PathCurve& curve, double s0_m, double s1_m,
-                  double safety_m) const;
-  bool planDetour(double t_s, const Pose2& X_OB, const navigation::Blockage& block,
-                  const std::vector<double>& free_B);
   /// One cycle of positioning and docking (the docking controller on this frame's marks).
   void dock(const drivers::Odometry& odom);
   /// The docking mark in a look-down frame (instead of landmarks and obstacles).
@@ -176,19 +164,7 @@ class RobotLoop {
   JointHistory joints_;
   Eigen::VectorXd q_drive_;
   std::optional<WaistGaze> gaze_;
-  navigation::SchmittHistogram schmitt_;
-  std::optional<navigation::Detour> detour_;
-  std::vector<navigation::PathKnot> avoid_knots_;
-  navigation::PathCurve avoid_path_;  ///< the path the avoidance plans on (see avoid())
-  double detour_s_ = -1.0;
-  std::optional<double> last_direction_B_;
-  std::optional<double> last_vfh_B_, last_vfh_single_B_;
-  navigation::SchmittHistogram single_;
-  double tau_high_m_ = 0.0, tau_low_m_ = 0.0;
-  double free_ahead_m_ = std::numeric_limits<double>::infinity();  ///< last avoid() cycle's
-  std::optional<double> stopped_since_s_;
-  int avoid_cycles_ = 0;
-  std::vector<PlannedDetour> detours_;
+  navigation::AvoidanceController avoidance_;
   std::optional<double> last_look_s_;
   // Positioning and docking.
   std::optional<navigation::DockingController> docking_;

@@ -1,0 +1,169 @@
+// The avoidance controller on hand-made maps and a hand-integrated unicycle, without the loop: a
+// box on the path is passed on its open side with FCL's own distance above the safety margin and
+// the path rejoined; a wall across the aisle stops the robot short of it and ends `blocked`.
+#include "mmh/navigation/avoidance_controller.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "mmh/common/geometry.hpp"
+
+namespace mmh::navigation {
+namespace {
+
+constexpr double kCell = 0.05;
+constexpr double kDt = 0.05;
+
+AvoidanceOptions options() {
+  AvoidanceOptions o;
+  o.poh.sectors = 72;
+  o.poh.window_m = 3.0;
+  o.poh.robot_radius_m = 0.30;
+  o.poh.safety_m = 0.05;
+  o.robot_half_width_m = 0.30;
+  o.front_edge_x_m = 0.40;
+  o.corridor_half_width_m = 0.32;
+  o.max_detour_offset_m = 1.2;
+  return o;
+}
+
+mapping::Footprint footprint() { return {0.80, 0.60, 0.80, 0.0}; }
+
+/// A straight path along x through marks 0.6 m apart (frame O).
+PathCurve straightPath() {
+  std::vector<PathKnot> k;
+  for (int i = 0; i < 16; ++i) k.push_back({{0.6 * i, 0.0}, 0.0});
+  return PathCurve(k, 0.5, 2.0);
+}
+
+/// Maps the floor rectangle as obstacle feet seen twice (confirmed: log-odds above 1.5).
+void addBox(mapping::ObstacleMap* map, double x0, double x1, double y0, double y1) {
+  std::vector<mapping::FloorRay> rays;
+  for (double x = x0 + 0.5 * kCell; x < x1; x += kCell) {
+    for (double y = y0 + 0.5 * kCell; y < y1; y += kCell) {
+      rays.push_back({{x, y}, {x, y}, true});
+    }
+  }
+  map->insertFloorRays(rays);
+  map->insertFloorRays(rays);
+}
+
+/// Drives a unicycle from X_OB by the controller's commands along the path until `stop` or
+/// max_s; returns the last command.
+struct Drive {
+  std::vector<AvoidanceEvent> events;
+  double min_fcl_distance_m = 1e9;  ///< FCL's distance from the footprint to the map, per pose
+  double max_lateral_m = 0.0;
+  Pose2 X_OB;
+  AvoidanceCommand last;
+};
+
+Drive drive(AvoidanceController* c, const mapping::ObstacleMap& map, const PathCurve& path,
+            Pose2 X_OB, double max_s) {
+  Drive d;
+  double s_hint = -1.0;
+  for (double t = 0.0; t < max_s; t += kDt) {
+    AvoidanceInput in;
+    in.t_s = t;
+    in.X_OB = X_OB;
+    in.tracked = &path;
+    in.track = followCurve(path, X_OB, &s_hint, PathTrackerOptions{});
+    in.tracked_s_m = s_hint;
+    in.map = &map;
+    d.last = c->update(in);
+    if (d.last.event != AvoidanceEvent::kNone) d.events.push_back(d.last.event);
+    if (d.last.event == AvoidanceEvent::kBlocked) break;
+    const double v = d.last.track.v_mps, w = d.last.track.omega_radps;
+    X_OB = {X_OB.x + v * kDt * std::cos(X_OB.yaw), X_OB.y + v * kDt * std::sin(X_OB.yaw),
+            X_OB.yaw + w * kDt};
+    const auto check = map.checkFootprint({{X_OB.x, X_OB.y, X_OB.yaw}}, footprint(), 0.05, true);
+    d.min_fcl_distance_m =
+        std::min(d.min_fcl_distance_m, check.collision ? 0.0 : check.min_distance_m);
+    d.max_lateral_m = std::max(d.max_lateral_m, std::abs(X_OB.y));
+  }
+  d.X_OB = X_OB;
+  return d;
+}
+
+TEST(AvoidanceController, AnEmptyMapLeavesTheTrackersCommandAndTheWholeWindowFree) {
+  mapping::ObstacleMap map;
+  AvoidanceController c(options(), PathTrackerOptions{}, footprint(), kCell);
+  const PathCurve path = straightPath();
+  AvoidanceInput in;
+  in.X_OB = {1.0, 0.0, 0.0};
+  in.tracked = &path;
+  in.tracked_s_m = path.project({1.0, 0.0}).at.s_m;
+  in.map = &map;
+  in.track.v_mps = 0.3;
+  in.track.omega_radps = 0.01;
+  const AvoidanceCommand out = c.update(in);
+  EXPECT_EQ(out.event, AvoidanceEvent::kNone);
+  EXPECT_DOUBLE_EQ(out.track.v_mps, 0.3);
+  EXPECT_DOUBLE_EQ(out.track.omega_radps, 0.01);
+  EXPECT_DOUBLE_EQ(out.free_ahead_m, 3.0);
+  EXPECT_FALSE(out.on_detour);
+  EXPECT_TRUE(std::isnan(out.vfh_direction_B_rad));
+}
+
+TEST(AvoidanceController, ABoxOnThePathIsPassedOnItsOpenSideAndThePathRejoined) {
+  // A 0.3 x 0.3 m box 2 m ahead, reaching 0.2 m right of the centreline and 0.1 m left: the left
+  // side is the shorter way round.
+  mapping::ObstacleMap map;
+  addBox(&map, 3.0, 3.3, -0.20, 0.10);
+  AvoidanceController c(options(), PathTrackerOptions{}, footprint(), kCell);
+  const Drive d = drive(&c, map, straightPath(), {1.0, 0.0, 0.0}, 40.0);
+  ASSERT_GE(d.events.size(), 2u);
+  EXPECT_EQ(d.events.front(), AvoidanceEvent::kDetourPlanned);
+  EXPECT_EQ(d.events.back(), AvoidanceEvent::kRejoined);
+  ASSERT_EQ(c.detours().size(), 1u);
+  EXPECT_GT(c.detours().front().direction_B_rad, 0.0);  // to the left
+  // FCL's own distance from the footprint to the mapped box stayed above the safety distance
+  // (less a cell's half diagonal for the poses between checks), and the robot passed it.
+  EXPECT_GT(d.min_fcl_distance_m, 0.05 - 0.5 * kCell * std::sqrt(2.0));
+  EXPECT_GT(d.X_OB.x, 4.0);
+  EXPECT_LT(std::abs(d.X_OB.y), 0.03);  // back on the path
+  // Out far enough to pass: half the width + the safety distance beside the box's left edge.
+  EXPECT_GT(d.max_lateral_m, 0.10 + 0.30 + 0.05);
+}
+
+TEST(AvoidanceController, AWallAcrossTheAisleStopsTheRobotShortOfItThenBlocked) {
+  mapping::ObstacleMap map;
+  addBox(&map, 2.5, 2.6, -1.6, 1.6);
+  AvoidanceOptions o = options();
+  o.blocked_after_s = 2.0;
+  AvoidanceController c(o, PathTrackerOptions{}, footprint(), kCell);
+  const Drive d = drive(&c, map, straightPath(), {1.0, 0.0, 0.0}, 60.0);
+  ASSERT_FALSE(d.events.empty());
+  EXPECT_EQ(d.events.back(), AvoidanceEvent::kBlocked);
+  EXPECT_TRUE(c.detours().empty());
+  // The front edge (0.4 m ahead of B) stopped before the wall, at most the stop margin plus a
+  // cell short of it.
+  const double gap = 2.5 - (d.X_OB.x + 0.4);
+  EXPECT_GT(gap, 0.0);
+  EXPECT_LT(gap, o.stop_margin_m + 2 * kCell);
+  EXPECT_NEAR(d.last.track.v_mps, 0.0, 1e-3);
+}
+
+TEST(AvoidanceController, TheMapPohIsTheControllersHistogram) {
+  // A cell 0.6 m straight ahead: sector 0 is closed below tau, the choice turns off it; a cell
+  // 2.9 m ahead is beyond tau_high and leaves it open.
+  const AvoidanceOptions o = options();
+  const PohDecision near = pohAt({{0.6, 0.0}}, kCell, o, 0.3);
+  const PohDecision far = pohAt({{2.9, 0.0}}, kCell, o, 0.3);
+  ASSERT_EQ(near.open.size(), 72u);
+  EXPECT_EQ(near.open.front(), 0);
+  EXPECT_EQ(far.open.front(), 1);
+  ASSERT_TRUE(near.direction_B_rad);
+  EXPECT_GT(std::abs(*near.direction_B_rad), deg2rad(10.0));
+  ASSERT_TRUE(far.direction_B_rad);
+  EXPECT_NEAR(*far.direction_B_rad, 0.0, 1e-9);
+  // tau: the stopping distance at 0.3 m/s (0.18 m) plus the margin, from the front edge.
+  EXPECT_NEAR(
+      near.thresholds.tau_m,
+      0.3 * 0.3 / (2 * o.decel_mps2) + o.tau_margin_m + o.front_edge_x_m - o.poh.robot_radius_m,
+      0.02);
+}
+
+}  // namespace
+}  // namespace mmh::navigation
