@@ -173,42 +173,9 @@ void RobotLoop::perceive(const Pose2& X_OB) {
   if (cameraTurnRate(frame_.stamp_s) > config_.navigation.gaze.trust_rate_radps) return;
   const auto& k = camera_.intrinsics();
   if (frame_.bgr.cols != k.width || frame_.bgr.rows != k.height) return;
-  if (picking_) {
-    // The servo's looks: only frames exposed once the arm had come to rest.
+  if (manip_) {
     report_.frame_trusted = true;
-    if (arm_still_since_s_ && frame_.stamp_s - *arm_still_since_s_ >= config_.pick.settle_s) {
-      // A look averages the corners of kLookFrames frames of the resting arm (sensor noise),
-      // each frame's matched to the first's.
-      const int frames =
-          reference_ && reference_->dither_roll_rad > 0.0 ? kLookFrames / 2 : kLookFrames;
-      const auto q = quad_detector_.detect(frame_.bgr);
-      if (!q || q->touches_border) {
-        quad_ = q;
-        quad_frames_ = 0;
-        quad_stamp_s_ = frame_.stamp_s;
-      } else {
-        if (quad_frames_ == 0) {
-          quad_sum_ = *q;
-        } else {
-          manipulation::Corners first, now;
-          for (int c = 0; c < 4; ++c) {
-            first[c] = {quad_sum_.corners[c].x / quad_frames_,
-                        quad_sum_.corners[c].y / quad_frames_};
-            now[c] = {q->corners[c].x, q->corners[c].y};
-          }
-          now = manipulation::inOrderOf(first, now);
-          for (int c = 0; c < 4; ++c) quad_sum_.corners[c] += cv::Point2d(now[c].x(), now[c].y());
-        }
-        if (++quad_frames_ == frames) {
-          quad_ = quad_sum_;
-          for (int c = 0; c < 4; ++c) quad_->corners[c] *= 1.0 / frames;
-          quad_frames_ = 0;
-          quad_stamp_s_ = frame_.stamp_s;
-        }
-      }
-    } else {
-      quad_frames_ = 0;
-    }
+    perceiveFace();
     return;
   }
   const perception::GroundProjector& projector = projectorFor(*q_exposure);
@@ -349,143 +316,101 @@ manipulation::Vector6 servoFeatures(const std::array<Eigen::Vector2d, 4>& c, dou
   return v;
 }
 
+void RobotLoop::perceiveFace() {
+  // The servo's looks: only frames exposed once the arm had come to rest. A look averages the
+  // corners of look_frames_ frames of the resting arm (sensor noise), each frame's matched to
+  // the first's.
+  if (!manip_wants_looks_ || !arm_still_since_s_ ||
+      frame_.stamp_s - *arm_still_since_s_ < config_.pick.settle_s) {
+    quad_frames_ = 0;
+    return;
+  }
+  const auto q = face_detector_->detect(frame_.bgr);
+  if (!q || q->touches_border) {
+    manipulation::FaceLook look;
+    look.status = q ? manipulation::FaceLook::Status::kCutByBorder
+                    : manipulation::FaceLook::Status::kNotInView;
+    look.stamp_s = frame_.stamp_s;
+    face_look_ = look;
+    quad_frames_ = 0;
+    return;
+  }
+  manipulation::Corners now;
+  for (int c = 0; c < 4; ++c) now[c] = {q->corners[c].x, q->corners[c].y};
+  if (quad_frames_ == 0) {
+    quad_sum_ = now;
+  } else {
+    manipulation::Corners first;
+    for (int c = 0; c < 4; ++c) first[c] = quad_sum_[c] / quad_frames_;
+    now = manipulation::inOrderOf(first, now);
+    for (int c = 0; c < 4; ++c) quad_sum_[c] += now[c];
+  }
+  if (++quad_frames_ == look_frames_) {
+    manipulation::FaceLook look;
+    look.status = manipulation::FaceLook::Status::kSeen;
+    for (int c = 0; c < 4; ++c) look.corners_px[c] = quad_sum_[c] / look_frames_;
+    look.stamp_s = frame_.stamp_s;
+    face_look_ = look;
+    quad_frames_ = 0;
+  }
+}
+
 void RobotLoop::failPick(double t_s, const std::string& why) {
   pick_log_.failure = why;
   supervisor_.request(Mode::kGraspFailed, t_s, why);
 }
 
 void RobotLoop::startPick(double t_s, const std::string& cause) {
-  picking_ = true;
-  pick_stage_ = PickStage::kToTop;
-  pick_waiting_since_s_ = t_s;
   supervisor_.request(Mode::kManipulate, t_s, cause);
   if (!gripper_) return failPick(t_s, "no gripper driver");
   if (!reference_) return failPick(t_s, "no taught reference view");
-  const auto q = pickTopPose(config_);  // validateTask checked it
-  q_pick_ = *q;
-  arm_.commandJoints(q_pick_);
-  camera_.setZoom(config_.pick.top_zoom);
-  gripper_->open();
-  servo_.emplace(config_.servo, *reference_, &servoFeatures);
-  arm_still_since_s_.reset();
+  const auto q_top = pickTopPose(config_);  // validateTask checked it
+  const PickOptions& p = config_.pick;
+  manip_.emplace("the pick",
+                 manipulation::pickStages(*q_top, p.top_zoom, *reference_, p.max_iterations,
+                                          p.target_offset_m, p.lift_m),
+                 config_.arm, config_.gripper.X_EG, &servoFeatures, config_.servo, arm_.state().q);
+  face_detector_ = &quad_detector_;
+  // A dithered look sees the face twice: half the frames each.
+  look_frames_ = reference_->dither_roll_rad > 0.0 ? kLookFrames / 2 : kLookFrames;
+  face_look_.reset();
+  quad_frames_ = 0;
 }
 
-bool RobotLoop::startLook() {
-  look_phase_ = 0;
-  return reference_->dither_roll_rad <= 0.0 || turnForLook(-reference_->dither_roll_rad);
-}
-
-bool RobotLoop::turnForLook(double roll_rad) {
-  const auto q = config_.arm.relativeMove(
-      q_pick_, manipulation::endEffectorDisplacement(manipulation::rollAboutOpticalAxis(roll_rad),
-                                                     config_.arm.X_EC()));  // the nominal mount
-  if (!q) return false;
-  arm_.commandJoints(*q);
-  arm_still_since_s_.reset();
-  return true;
-}
-
-bool RobotLoop::commandRelative(const Eigen::Isometry3d& dX_E) {
-  const auto q = config_.arm.relativeMove(q_pick_, dX_E);
-  if (!q) return false;
-  q_pick_ = *q;
-  arm_.commandJoints(q_pick_);
-  arm_still_since_s_.reset();
-  return true;
-}
-
-void RobotLoop::pick(double t_s) {
-  const double t = t_s;
-  const bool still = arm_still_since_s_ && t - *arm_still_since_s_ >= config_.pick.settle_s;
+void RobotLoop::manipulate(double t_s) {
+  manipulation::StageInput in;
+  in.t_s = t_s;
+  in.arm_settled = arm_still_since_s_ && t_s - *arm_still_since_s_ >= config_.pick.settle_s;
+  in.look = face_look_;
+  in.gripper = gripper_->state();
+  const manipulation::StageCommand cmd = manip_->update(in);
+  manip_wants_looks_ = cmd.wants_looks;
+  if (cmd.q) {
+    arm_.commandJoints(*cmd.q);
+    arm_still_since_s_.reset();  // the settle time counts from this command
+  }
+  if (cmd.zoom) camera_.setZoom(*cmd.zoom);
+  if (cmd.gripper == manipulation::GripperRequest::kOpen) gripper_->open();
+  if (cmd.gripper == manipulation::GripperRequest::kClose) gripper_->close();
   const auto thumb = [&] {
     cv::Mat small;
     if (!frame_.bgr.empty())
       cv::resize(frame_.bgr, small, cv::Size(160, 120), 0, 0, cv::INTER_AREA);
     return small;
   };
-  switch (pick_stage_) {
-    case PickStage::kToTop:
-      if (still) {
-        pick_stage_ = PickStage::kLook;
-        pick_waiting_since_s_ = t;
-        if (!startLook()) return failPick(t, "the look's turn is out of the arm's reach");
-      }
-      break;
-    case PickStage::kLook: {
-      // A look: the face in a frame exposed after the arm settled, not used before.
-      if (quad_stamp_s_ <= last_look_stamp_s_ || !still) break;
-      last_look_stamp_s_ = quad_stamp_s_;
-      if (!quad_ || quad_->touches_border) {
-        if (t - pick_waiting_since_s_ > 2.0) {
-          return failPick(t, quad_ ? "the workpiece's face is cut by the image border"
-                                   : "the workpiece's face is not in view");
-        }
-        break;
-      }
-      pick_waiting_since_s_ = t;
-      manipulation::Corners c;
-      for (int k = 0; k < 4; ++k) c[k] = {quad_->corners[k].x, quad_->corners[k].y};
-      const double roll = reference_->dither_roll_rad;
-      if (roll > 0.0) {
-        // A dithered look: the view turned by -roll, then by +roll, both unturned and averaged.
-        c = manipulation::unrollCorners(c, look_phase_ == 0 ? -roll : roll, *reference_);
-        if (look_phase_ == 0) {
-          look_first_ = c;
-          look_phase_ = 1;
-          if (!turnForLook(roll)) return failPick(t, "the look's turn is out of the arm's reach");
-          break;
-        }
-        c = manipulation::inOrderOf(look_first_, c);
-        for (int k = 0; k < 4; ++k) c[k] = 0.5 * (c[k] + look_first_[k]);
-      }
-      const manipulation::ServoStep st = servo_->step(c);
-      pick_log_.steps.push_back(st);
-      pick_log_.views.push_back(thumb());
-      if (st.behaviour == manipulation::Behaviour::kConverged) {
-        pick_log_.converged = true;
-        // Catch: the fingers along their axis to the grasp pose (not visual).
-        Eigen::Isometry3d down = Eigen::Isometry3d::Identity();
-        down.translation() =
-            config_.gripper.X_EG.linear() * Eigen::Vector3d(0, 0, config_.pick.target_offset_m);
-        if (!commandRelative(down)) return failPick(t, "the grasp pose is out of the arm's reach");
-        pick_log_.catch_view = thumb();
-        pick_stage_ = PickStage::kCatch;
-        break;
-      }
-      if (servo_->iterations() >= config_.pick.max_iterations) {
-        return failPick(t, "the servo did not converge in " +
-                               std::to_string(config_.pick.max_iterations) + " looks");
-      }
-      const Eigen::Isometry3d dX_E = manipulation::endEffectorDisplacement(
-          manipulation::displacement(st), config_.arm.X_EC());  // the nominal mounting
-      if (!commandRelative(dX_E)) return failPick(t, "the servo's move is out of the arm's reach");
-      if (!startLook()) return failPick(t, "the look's turn is out of the arm's reach");
-      break;
-    }
-    case PickStage::kCatch:
-      if (still) {
-        gripper_->close();
-        pick_stage_ = PickStage::kClose;
-      }
-      break;
-    case PickStage::kClose: {
-      const drivers::GripperState g = gripper_->state();
-      if (g == drivers::GripperState::kMoving) break;
-      if (g != drivers::GripperState::kHolding) return failPick(t, "the fingers closed on nothing");
-      Eigen::Isometry3d up = Eigen::Isometry3d::Identity();
-      up.translation() =
-          config_.gripper.X_EG.linear() * Eigen::Vector3d(0, 0, -config_.pick.lift_m);
-      if (!commandRelative(up)) return failPick(t, "the lift is out of the arm's reach");
-      pick_stage_ = PickStage::kLift;
-      break;
-    }
-    case PickStage::kLift:
-      if (still) {
-        supervisor_.request(
-            Mode::kGrasped, t,
-            "workpiece held and lifted after " + std::to_string(servo_->iterations()) + " looks");
-      }
-      break;
+  if (cmd.servo_step) {
+    pick_log_.steps.push_back(*cmd.servo_step);
+    pick_log_.views.push_back(thumb());
+  }
+  if (cmd.servo_converged) {
+    pick_log_.converged = true;
+    pick_log_.catch_view = thumb();
+  }
+  if (cmd.status == manipulation::TaskStatus::kFailed) return failPick(t_s, cmd.cause);
+  if (cmd.status == manipulation::TaskStatus::kDone) {
+    supervisor_.request(Mode::kGrasped, t_s,
+                        "workpiece held and lifted after " +
+                            std::to_string(manip_->servo()->iterations()) + " looks");
   }
 }
 
@@ -514,8 +439,8 @@ void RobotLoop::decide(const drivers::Odometry& odom, bool camera_ok) {
   if (supervisor_.mode() == Mode::kCameraStall) {
     supervisor_.request(resume_mode_, t, "camera frames again");
   }
-  if (picking_) {
-    pick(t);
+  if (manip_) {
+    manipulate(t);
     return;
   }
   if (docking_) {

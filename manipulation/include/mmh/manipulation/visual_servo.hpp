@@ -70,6 +70,10 @@ struct ServoStep {
 
 /// A quadrangle's four corners in the image (px).
 using Corners = std::array<Eigen::Vector2d, 4>;
+inline Corners zeroCorners() {
+  const Eigen::Vector2d z = Eigen::Vector2d::Zero();
+  return {z, z, z, z};
+}
 
 /// A look's dither: the camera turned by `roll_rad` about its optical axis (the new frame in the
 /// current one: a rotation about z). Turning the camera about its optical axis turns the image

@@ -10,6 +10,7 @@
 #include "mmh/drivers/arm.hpp"
 #include "mmh/drivers/base.hpp"
 #include "mmh/drivers/camera.hpp"
+#include "mmh/manipulation/stages.hpp"
 #include "mmh/mapping/obstacle_map.hpp"
 #include "mmh/mission/gaze.hpp"
 #include "mmh/mission/robot_config.hpp"
@@ -120,7 +121,7 @@ class RobotLoop {
   /// The taught view the servo drives the camera onto (`mmh teach`, or the simulator's teaching).
   void setServoReference(const manipulation::ServoReference& reference) { reference_ = reference; }
   const PickLog& pickLog() const { return pick_log_; }
-  const manipulation::VisualServo* servo() const { return servo_ ? &*servo_ : nullptr; }
+  const manipulation::VisualServo* servo() const { return manip_ ? manip_->servo() : nullptr; }
   const perception::DockingMarkMeasurement& lastDockMark() const { return dock_mark_; }
   int framesGrabbed() const { return frames_ok_; }
   int framesFailed() const { return frames_failed_; }
@@ -140,14 +141,11 @@ class RobotLoop {
   /// The docking mark in a look-down frame (instead of landmarks and obstacles).
   void perceiveDockingMark(const perception::GroundProjector& projector);
   void startPick(double t_s, const std::string& cause);
-  /// One cycle of the pick: top location, look-and-move, Catch.
-  void pick(double t_s);
+  /// One cycle of the running manipulation task (its stages on this cycle's look).
+  void manipulate(double t_s);
   void failPick(double t_s, const std::string& why);
-  /// The next look: with dithering, the camera turned by -roll from q_pick_ first.
-  bool startLook();
-  /// Commands the camera turned by roll_rad about its optical axis from q_pick_ (which stays).
-  bool turnForLook(double roll_rad);
-  bool commandRelative(const Eigen::Isometry3d& dX_E);
+  /// The face the servo looks at, in a frame of the resting arm, into face_look_.
+  void perceiveFace();
 
   RobotConfig config_;
   Task task_;
@@ -178,25 +176,17 @@ class RobotLoop {
   bool dock_still_ = false;  ///< base and arm at rest in the last docking cycle
   cv::Mat dock_frame_;
   // The pick.
-  enum class PickStage { kToTop, kLook, kCatch, kClose, kLift };
   drivers::Gripper* gripper_ = nullptr;
   std::optional<manipulation::ServoReference> reference_;
-  std::optional<manipulation::VisualServo> servo_;
+  std::optional<manipulation::ManipulationTask> manip_;
+  bool manip_wants_looks_ = false;
   perception::QuadrangleDetector quad_detector_;
-  bool picking_ = false;
-  PickStage pick_stage_ = PickStage::kToTop;
-  Eigen::VectorXd q_pick_;  ///< the arm's last commanded joints
+  perception::QuadrangleDetector* face_detector_ = nullptr;
   std::optional<double> arm_still_since_s_;
-  std::optional<perception::Quadrangle> quad_;
-  perception::Quadrangle quad_sum_;
+  std::optional<manipulation::FaceLook> face_look_;
+  manipulation::Corners quad_sum_ = manipulation::zeroCorners();
   int quad_frames_ = 0;
-  /// A dithered look (pick.dither_roll_rad): 0 while the camera is turned by -roll, 1 by +roll;
-  /// the first view's corners, unturned, wait in look_first_.
-  int look_phase_ = 0;
-  manipulation::Corners look_first_;
-  double quad_stamp_s_ = -1.0;
-  double last_look_stamp_s_ = -1.0;
-  double pick_waiting_since_s_ = 0.0;
+  int look_frames_ = 1;
   PickLog pick_log_;
 
   drivers::Frame frame_;

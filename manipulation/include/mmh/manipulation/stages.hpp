@@ -1,0 +1,140 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "mmh/drivers/arm.hpp"
+#include "mmh/manipulation/visual_servo.hpp"
+
+namespace mmh::manipulation {
+
+/// A look at the face the servo drives onto: the corners averaged over the frames of one look
+/// of the resting arm, or why there were none.
+struct FaceLook {
+  enum class Status { kSeen, kNotInView, kCutByBorder };
+  Status status = Status::kNotInView;
+  Corners corners_px = zeroCorners();
+  double stamp_s = 0.0;  ///< the exposure of the look's last frame
+};
+
+/// What a manipulation task sees each cycle.
+struct StageInput {
+  double t_s = 0.0;
+  /// The arm at rest for the settle time since its last command (the caller restarts the settle
+  /// time whenever it sends a command of this task's).
+  bool arm_settled = false;
+  std::optional<FaceLook> look;  ///< the newest look, exposed after the arm settled
+  drivers::GripperState gripper = drivers::GripperState::kOpen;
+};
+
+enum class GripperRequest { kNone, kOpen, kClose };
+
+enum class TaskStatus { kRunning, kDone, kFailed };
+
+/// What the task asks of the arm, the camera and the gripper this cycle.
+struct StageCommand {
+  std::optional<Eigen::VectorXd> q;  ///< joints to command now
+  std::optional<double> zoom;        ///< the camera's zoom to set now
+  GripperRequest gripper = GripperRequest::kNone;
+  bool wants_looks = false;             ///< perceive the face this cycle (a servo stage runs)
+  std::optional<ServoStep> servo_step;  ///< a look-and-move step taken this cycle
+  bool servo_converged = false;         ///< this cycle's step converged: the catch follows
+  TaskStatus status = TaskStatus::kRunning;
+  std::string cause;  ///< of kDone / kFailed
+  std::string stage;  ///< the stage now running (or the last one)
+};
+
+// The stages a manipulation task is made of (MoveIt Task Constructor's model: a move to joints,
+// a relative move, a gripper stage, and the visual servo as a generator of the pose).
+
+/// To named joints (and a zoom), until the arm has settled there.
+struct MoveToJoints {
+  std::string name;
+  Eigen::VectorXd q;
+  std::optional<double> zoom;
+};
+/// The tool point along its own z axis (the fingers' direction) by distance_m (negative: back),
+/// solved on the nominal arm from the last commanded joints.
+struct MoveAlongTool {
+  std::string name;
+  double distance_m = 0.0;
+};
+/// Open or close the fingers; closing expects to hold something (else the task fails), opening
+/// to let go.
+struct Gripper {
+  std::string name;
+  bool close = false;
+};
+/// The behaviour-based look-and-move servo onto a taught view (§IV): looks (dithered as taught),
+/// one step per look, converged or failed after max_iterations looks.
+struct ServoToView {
+  std::string name;
+  ServoReference reference;
+  int max_iterations = 60;
+  std::string target = "the workpiece's face";  ///< what the looks see, for the failures
+  double face_timeout_s = 2.0;                  ///< no usable look this long: failed
+};
+using Stage = std::variant<MoveToJoints, MoveAlongTool, Gripper, ServoToView>;
+
+/// An ordered list of stages run one after the other: the pick and the place are two of them.
+/// Pure logic on its inputs (the caller owns the drivers): unit-tested without the loop.
+class ManipulationTask {
+ public:
+  /// `arm` the nominal model (the only one the robot knows), X_EG the gripper's tool point,
+  /// `features` the servo's feature function (perception's), `q_now` where the arm is.
+  ManipulationTask(std::string name, std::vector<Stage> stages, const drivers::ArmModel& arm,
+                   const Eigen::Isometry3d& X_EG, VisualServo::FeatureFn features,
+                   const ServoOptions& servo, const Eigen::VectorXd& q_now);
+
+  StageCommand update(const StageInput& in);
+  const std::string& name() const { return name_; }
+  TaskStatus status() const { return status_; }
+  /// The servo of the running (or last) servo stage.
+  const VisualServo* servo() const { return servo_ ? &*servo_ : nullptr; }
+  /// The joints last commanded.
+  const Eigen::VectorXd& commanded() const { return q_; }
+
+ private:
+  void enter(const StageInput& in, StageCommand* out);
+  /// true when the running stage has finished (the next one is entered).
+  bool run(const StageInput& in, StageCommand* out);
+  bool runServo(const ServoToView& s, const StageInput& in, StageCommand* out);
+  bool turnForLook(double roll_rad, StageCommand* out);
+  bool moveRelative(const Eigen::Isometry3d& dX_E, StageCommand* out);
+  void fail(const std::string& why, StageCommand* out);
+  const std::string& stageName() const;
+
+  std::string name_;
+  std::vector<Stage> stages_;
+  drivers::ArmModel arm_;
+  Eigen::Isometry3d X_EG_;
+  VisualServo::FeatureFn features_;
+  ServoOptions servo_options_;
+  Eigen::VectorXd q_;
+  std::size_t index_ = 0;
+  bool entered_ = false;
+  TaskStatus status_ = TaskStatus::kRunning;
+  // The servo stage.
+  std::optional<VisualServo> servo_;
+  int look_phase_ = 0;  ///< a dithered look: 0 while turned by -roll, 1 by +roll
+  Corners look_first_ = zeroCorners();
+  std::optional<double> last_look_stamp_s_;
+  double waiting_since_s_ = 0.0;
+};
+
+/// The pick (§IV) after docking: to the top location with the fingers open, the servo onto the
+/// taught view, Catch (the fingers along their axis by target_offset_m), close (holding), lift.
+std::vector<Stage> pickStages(const Eigen::VectorXd& q_top, double top_zoom,
+                              const ServoReference& reference, int max_iterations,
+                              double target_offset_m, double lift_m);
+
+/// The place: to the top location holding the workpiece, the servo onto the taught view of the
+/// place fixture, lower by lower_m (the workpiece comes to rest in the fixture), open, retreat.
+std::vector<Stage> placeStages(const Eigen::VectorXd& q_top, double top_zoom,
+                               const ServoReference& reference, int max_iterations, double lower_m,
+                               double retreat_m);
+
+}  // namespace mmh::manipulation

@@ -1,0 +1,212 @@
+#include "mmh/manipulation/stages.hpp"
+
+#include <utility>
+
+#include "mmh/manipulation/camera_motion.hpp"
+
+namespace mmh::manipulation {
+
+namespace {
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
+}  // namespace
+
+ManipulationTask::ManipulationTask(std::string name, std::vector<Stage> stages,
+                                   const drivers::ArmModel& arm, const Eigen::Isometry3d& X_EG,
+                                   VisualServo::FeatureFn features, const ServoOptions& servo,
+                                   const Eigen::VectorXd& q_now)
+    : name_(std::move(name)),
+      stages_(std::move(stages)),
+      arm_(arm),
+      X_EG_(X_EG),
+      features_(features),
+      servo_options_(servo),
+      q_(q_now) {
+  if (stages_.empty()) status_ = TaskStatus::kDone;
+}
+
+const std::string& ManipulationTask::stageName() const {
+  static const std::string none;
+  if (index_ >= stages_.size())
+    return stages_.empty() ? none
+                           : std::visit([](const auto& s) -> const std::string& { return s.name; },
+                                        stages_.back());
+  return std::visit([](const auto& s) -> const std::string& { return s.name; }, stages_[index_]);
+}
+
+void ManipulationTask::fail(const std::string& why, StageCommand* out) {
+  status_ = TaskStatus::kFailed;
+  out->status = status_;
+  out->cause = why;
+}
+
+bool ManipulationTask::moveRelative(const Eigen::Isometry3d& dX_E, StageCommand* out) {
+  const auto q = arm_.relativeMove(q_, dX_E);
+  if (!q) return false;
+  q_ = *q;
+  out->q = q_;
+  return true;
+}
+
+bool ManipulationTask::turnForLook(double roll_rad, StageCommand* out) {
+  // The look's turn about the optical axis from the servo's pose, which stays commanded.
+  const auto q =
+      arm_.relativeMove(q_, endEffectorDisplacement(rollAboutOpticalAxis(roll_rad), arm_.X_EC()));
+  if (!q) return false;
+  out->q = *q;
+  return true;
+}
+
+void ManipulationTask::enter(const StageInput& in, StageCommand* out) {
+  entered_ = true;
+  std::visit(Overloaded{
+                 [&](const MoveToJoints& s) {
+                   q_ = s.q;
+                   out->q = q_;
+                   if (s.zoom) out->zoom = s.zoom;
+                 },
+                 [&](const MoveAlongTool& s) {
+                   Eigen::Isometry3d d = Eigen::Isometry3d::Identity();
+                   d.translation() = X_EG_.linear() * Eigen::Vector3d(0, 0, s.distance_m);
+                   if (!moveRelative(d, out)) fail(s.name + " is out of the arm's reach", out);
+                 },
+                 [&](const Gripper& s) {
+                   out->gripper = s.close ? GripperRequest::kClose : GripperRequest::kOpen;
+                 },
+                 [&](const ServoToView& s) {
+                   servo_.emplace(servo_options_, s.reference, features_);
+                   waiting_since_s_ = in.t_s;
+                   look_phase_ = 0;
+                   const double roll = s.reference.dither_roll_rad;
+                   if (roll > 0.0 && !turnForLook(-roll, out)) {
+                     fail("the look's turn is out of the arm's reach", out);
+                   }
+                 },
+             },
+             stages_[index_]);
+}
+
+bool ManipulationTask::runServo(const ServoToView& s, const StageInput& in, StageCommand* out) {
+  out->wants_looks = true;
+  // A look: the face in frames exposed after the arm settled, each look used once.
+  if (!in.arm_settled || !in.look) return false;
+  if (last_look_stamp_s_ && in.look->stamp_s <= *last_look_stamp_s_) return false;
+  last_look_stamp_s_ = in.look->stamp_s;
+  if (in.look->status != FaceLook::Status::kSeen) {
+    if (in.t_s - waiting_since_s_ > s.face_timeout_s) {
+      fail(s.target + (in.look->status == FaceLook::Status::kCutByBorder
+                           ? " is cut by the image border"
+                           : " is not in view"),
+           out);
+    }
+    return false;
+  }
+  waiting_since_s_ = in.t_s;
+  Corners c = in.look->corners_px;
+  const double roll = s.reference.dither_roll_rad;
+  if (roll > 0.0) {
+    // A dithered look: the view turned by -roll, then by +roll, both unturned and averaged.
+    c = unrollCorners(c, look_phase_ == 0 ? -roll : roll, s.reference);
+    if (look_phase_ == 0) {
+      look_first_ = c;
+      look_phase_ = 1;
+      if (!turnForLook(roll, out)) fail("the look's turn is out of the arm's reach", out);
+      return false;
+    }
+    c = inOrderOf(look_first_, c);
+    for (int k = 0; k < 4; ++k) c[k] = 0.5 * (c[k] + look_first_[k]);
+  }
+  const ServoStep st = servo_->step(c);
+  out->servo_step = st;
+  if (st.behaviour == Behaviour::kConverged) {
+    out->servo_converged = true;
+    return true;
+  }
+  if (servo_->iterations() >= s.max_iterations) {
+    fail("the servo did not converge in " + std::to_string(s.max_iterations) + " looks", out);
+    return false;
+  }
+  if (!moveRelative(endEffectorDisplacement(displacement(st), arm_.X_EC()), out)) {
+    fail("the servo's move is out of the arm's reach", out);
+    return false;
+  }
+  look_phase_ = 0;
+  if (roll > 0.0 && !turnForLook(-roll, out)) {
+    fail("the look's turn is out of the arm's reach", out);
+  }
+  return false;
+}
+
+bool ManipulationTask::run(const StageInput& in, StageCommand* out) {
+  return std::visit(Overloaded{
+                        [&](const MoveToJoints&) { return in.arm_settled; },
+                        [&](const MoveAlongTool&) { return in.arm_settled; },
+                        [&](const Gripper& s) {
+                          if (in.gripper == drivers::GripperState::kMoving) return false;
+                          if (s.close && in.gripper != drivers::GripperState::kHolding) {
+                            fail("the fingers closed on nothing", out);
+                            return false;
+                          }
+                          return s.close || in.gripper == drivers::GripperState::kOpen;
+                        },
+                        [&](const ServoToView& s) { return runServo(s, in, out); },
+                    },
+                    stages_[index_]);
+}
+
+StageCommand ManipulationTask::update(const StageInput& in) {
+  StageCommand out;
+  out.status = status_;
+  if (status_ != TaskStatus::kRunning) {
+    out.stage = stageName();
+    return out;
+  }
+  // A stage entered this cycle runs from the next one: its commands go out first. A finished
+  // stage hands over to the next one in the same cycle.
+  if (!entered_) {
+    enter(in, &out);
+  } else if (run(in, &out)) {
+    if (++index_ == stages_.size()) {
+      status_ = TaskStatus::kDone;
+      out.cause = name_ + " done";
+    } else {
+      entered_ = false;
+      enter(in, &out);
+    }
+  }
+  out.status = status_;
+  out.stage = stageName();
+  return out;
+}
+
+std::vector<Stage> pickStages(const Eigen::VectorXd& q_top, double top_zoom,
+                              const ServoReference& reference, int max_iterations,
+                              double target_offset_m, double lift_m) {
+  return {
+      Gripper{"open", false},
+      MoveToJoints{"to the top location", q_top, top_zoom},
+      ServoToView{"servo onto the taught view", reference, max_iterations},
+      MoveAlongTool{"the catch", target_offset_m},
+      Gripper{"close", true},
+      MoveAlongTool{"the lift", -lift_m},
+  };
+}
+
+std::vector<Stage> placeStages(const Eigen::VectorXd& q_top, double top_zoom,
+                               const ServoReference& reference, int max_iterations, double lower_m,
+                               double retreat_m) {
+  return {
+      MoveToJoints{"to the top location", q_top, top_zoom},
+      ServoToView{"servo onto the taught place view", reference, max_iterations,
+                  "the place fixture"},
+      MoveAlongTool{"the lowering", lower_m},
+      Gripper{"open", false},
+      MoveAlongTool{"the retreat", -retreat_m},
+  };
+}
+
+}  // namespace mmh::manipulation

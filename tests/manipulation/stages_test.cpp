@@ -1,0 +1,221 @@
+// The pick and place as stage sequences on hand-made inputs, without the robot loop: the arm
+// moves exactly to what is commanded (the nominal kinematics of config/robot.yaml), the looks
+// are OpenCV's projectPoints of a face from the commanded camera pose, the gripper reports what
+// a test scripts. The stages must run in their order, the servo must end on the taught view, the
+// catch and the lift must move the tool point along its own axis by their distances, and every
+// failure must end the task with its cause.
+#include "mmh/manipulation/stages.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+
+#include "mmh/common/config.hpp"
+#include "mmh/perception/quadrangle.hpp"
+
+namespace mmh::manipulation {
+namespace {
+
+Vector6 features(const std::array<Eigen::Vector2d, 4>& c, double hint) {
+  std::array<cv::Point2d, 4> p;
+  for (int k = 0; k < 4; ++k) p[k] = {c[k].x(), c[k].y()};
+  const auto f = perception::quadrangleFeatures(p, hint);
+  Vector6 v;
+  v << f.xg_px, f.yg_px, f.size_px, f.ratio_along, f.ratio_across, f.angle_rad;
+  return v;
+}
+
+struct Robot {
+  drivers::ArmModel arm;
+  drivers::GripperConfig gripper;
+};
+
+Robot robot() {
+  const auto root = ConfigNode::loadFile(std::string(MMH_CONFIG_DIR) + "/robot.yaml");
+  return {drivers::ArmModel::load(root.child("arm")),
+          drivers::loadGripperConfig(root.child("gripper"))};
+}
+
+/// A 6 x 4 cm face 0.25 m in front of the camera of the target joints, facing it; its corners
+/// as the camera of joints q sees them (pinhole, OpenCV).
+struct Scene {
+  Robot r = robot();
+  double fx = 700, fy = 700, cx = 320, cy = 240;
+  Eigen::VectorXd q_target, q_start;
+  std::vector<Eigen::Vector3d> corners_B;
+
+  Scene() {
+    const Eigen::VectorXd q_nav = r.arm.namedPose("navigate");
+    q_target = q_nav;
+    const Eigen::Isometry3d X_BC = r.arm.cameraPose(q_target);
+    for (const auto& [u, v] :
+         {std::pair{-0.03, -0.02}, {0.03, -0.02}, {0.03, 0.02}, {-0.03, 0.02}}) {
+      corners_B.push_back(X_BC * Eigen::Vector3d(u, v, 0.25));
+    }
+    // The start: the camera 1 cm and 2 deg off the target view.
+    Eigen::Isometry3d d = Eigen::Isometry3d::Identity();
+    d.translation() = Eigen::Vector3d(0.008, -0.006, 0.004);
+    d.linear() =
+        Eigen::AngleAxisd(0.035, Eigen::Vector3d(0.3, 0.5, 1.0).normalized()).toRotationMatrix();
+    q_start = *r.arm.relativeMove(q_target, d);
+  }
+  Corners seen(const Eigen::VectorXd& q) const {
+    const Eigen::Isometry3d X_CB = r.arm.cameraPose(q).inverse();
+    std::vector<cv::Point3d> obj;
+    for (const auto& p : corners_B) {
+      const Eigen::Vector3d c = X_CB * p;
+      obj.emplace_back(c.x(), c.y(), c.z());
+    }
+    std::vector<cv::Point2d> img;
+    const cv::Matx33d K(fx, 0, cx, 0, fy, cy, 0, 0, 1);
+    cv::projectPoints(obj, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, cv::noArray(), img);
+    Corners c;
+    for (int k = 0; k < 4; ++k) c[k] = {img[k].x, img[k].y};
+    return c;
+  }
+  ServoReference reference() const {
+    ServoReference ref;
+    ref.corners_px = seen(q_target);
+    ref.features = features(ref.corners_px, 0.0);
+    ref.depth_m = 0.25;
+    ref.fx = fx;
+    ref.fy = fy;
+    ref.cx = cx;
+    ref.cy = cy;
+    return ref;
+  }
+};
+
+/// Runs a task: the arm is where it was commanded and settled a cycle later, a look of the
+/// commanded pose every cycle while the task wants one, the gripper moving for a cycle after a
+/// request and then `closed_state`.
+struct TaskRun {
+  std::vector<std::string> stages;  ///< in the order they ran
+  StageCommand last;
+  Eigen::VectorXd q;
+  std::vector<Eigen::VectorXd> q_after;  ///< the joints when each stage ended
+  int looks_used = 0;
+};
+
+TaskRun run(ManipulationTask* task, const Scene& s, drivers::GripperState closed_state,
+            bool face_in_view = true, int max_cycles = 2000) {
+  TaskRun r;
+  r.q = s.q_start;
+  drivers::GripperState g = drivers::GripperState::kOpen;
+  std::optional<drivers::GripperState> next;
+  double t = 0.0;
+  bool settled = false;
+  for (int i = 0; i < max_cycles; ++i, t += 0.1) {
+    StageInput in;
+    in.t_s = t;
+    in.arm_settled = settled;
+    in.gripper = g;
+    if (r.last.wants_looks && settled) {
+      FaceLook look;
+      look.stamp_s = t;
+      if (face_in_view) {
+        look.status = FaceLook::Status::kSeen;
+        look.corners_px = s.seen(r.q);
+      }
+      in.look = look;
+    }
+    r.last = task->update(in);
+    if (r.stages.empty() || r.stages.back() != r.last.stage) {
+      if (!r.stages.empty()) r.q_after.push_back(r.q);
+      r.stages.push_back(r.last.stage);
+    }
+    r.looks_used += r.last.servo_step.has_value();
+    if (next) g = *next, next.reset();
+    settled = !r.last.q;
+    if (r.last.q) r.q = *r.last.q;
+    if (r.last.gripper == GripperRequest::kClose)
+      g = drivers::GripperState::kMoving, next = closed_state;
+    if (r.last.gripper == GripperRequest::kOpen)
+      g = drivers::GripperState::kMoving, next = drivers::GripperState::kOpen;
+    if (r.last.status != TaskStatus::kRunning) break;
+  }
+  r.q_after.push_back(r.q);
+  return r;
+}
+
+Eigen::Isometry3d toolPose(const Scene& s, const Eigen::VectorXd& q) {
+  return s.r.arm.forward(q) * s.r.gripper.X_EG;
+}
+
+TEST(ManipulationTask, ThePickRunsItsStagesInOrderAndEndsOnTheTaughtViewOffsetAlongTheFingers) {
+  const Scene s;
+  const ServoReference ref = s.reference();
+  ManipulationTask task("the pick", pickStages(s.q_start, 1.0, ref, 60, 0.10, 0.08), s.r.arm,
+                        s.r.gripper.X_EG, &features, ServoOptions{}, s.q_start);
+  const TaskRun r = run(&task, s, drivers::GripperState::kHolding);
+  ASSERT_EQ(r.last.status, TaskStatus::kDone) << r.last.cause;
+  const std::vector<std::string> order = {
+      "open",    "to the top location", "servo onto the taught view", "the catch", "close",
+      "the lift"};
+  EXPECT_EQ(r.stages, order);
+  EXPECT_GT(r.looks_used, 1);
+  // The servo ended with the camera on the target view: the tool point there (independently:
+  // the forward kinematics of the target joints), within a millimetre and a third of a degree.
+  const Eigen::Isometry3d X_target = toolPose(s, s.q_target);
+  const Eigen::Isometry3d X_servo = toolPose(s, r.q_after[2]);
+  EXPECT_LT((X_servo.translation() - X_target.translation()).norm(), 1e-3);
+  EXPECT_LT(Eigen::AngleAxisd(X_servo.linear().transpose() * X_target.linear()).angle(), 0.006);
+  // The catch moved the tool point 10 cm along its own z, the lift 8 cm back, nothing else.
+  const Eigen::Isometry3d X_catch = toolPose(s, r.q_after[3]);
+  const Eigen::Vector3d catch_G = X_servo.inverse() * X_catch.translation();
+  EXPECT_NEAR(catch_G.z(), 0.10, 1e-4);
+  EXPECT_NEAR(catch_G.head<2>().norm(), 0.0, 1e-4);
+  const Eigen::Vector3d lift_G = X_catch.inverse() * toolPose(s, r.q_after[5]).translation();
+  EXPECT_NEAR(lift_G.z(), -0.08, 1e-4);
+  EXPECT_NEAR(lift_G.head<2>().norm(), 0.0, 1e-4);
+}
+
+TEST(ManipulationTask, FingersClosedOnNothingFailTheTaskWithItsCause) {
+  const Scene s;
+  ManipulationTask task("the pick", pickStages(s.q_start, 1.0, s.reference(), 60, 0.10, 0.08),
+                        s.r.arm, s.r.gripper.X_EG, &features, ServoOptions{}, s.q_start);
+  const TaskRun r = run(&task, s, drivers::GripperState::kClosed);
+  EXPECT_EQ(r.last.status, TaskStatus::kFailed);
+  EXPECT_EQ(r.last.cause, "the fingers closed on nothing");
+  EXPECT_EQ(r.stages.back(), "close");
+}
+
+TEST(ManipulationTask, AFaceOutOfViewFailsTheServoAfterItsTimeout) {
+  const Scene s;
+  ManipulationTask task("the pick", pickStages(s.q_start, 1.0, s.reference(), 60, 0.10, 0.08),
+                        s.r.arm, s.r.gripper.X_EG, &features, ServoOptions{}, s.q_start);
+  const TaskRun r = run(&task, s, drivers::GripperState::kHolding, false);
+  EXPECT_EQ(r.last.status, TaskStatus::kFailed);
+  EXPECT_EQ(r.last.cause, "the workpiece's face is not in view");
+  EXPECT_EQ(r.looks_used, 0);
+}
+
+TEST(ManipulationTask, AServoThatRunsOutOfLooksFails) {
+  const Scene s;
+  ManipulationTask task("the pick", pickStages(s.q_start, 1.0, s.reference(), 2, 0.10, 0.08),
+                        s.r.arm, s.r.gripper.X_EG, &features, ServoOptions{}, s.q_start);
+  const TaskRun r = run(&task, s, drivers::GripperState::kHolding);
+  EXPECT_EQ(r.last.status, TaskStatus::kFailed);
+  EXPECT_EQ(r.last.cause, "the servo did not converge in 2 looks");
+  EXPECT_EQ(r.looks_used, 2);
+}
+
+TEST(ManipulationTask, ThePlaceLowersOpensAndRetreatsAlongTheFingers) {
+  const Scene s;
+  ManipulationTask task("the place", placeStages(s.q_start, 1.0, s.reference(), 60, 0.12, 0.10),
+                        s.r.arm, s.r.gripper.X_EG, &features, ServoOptions{}, s.q_start);
+  const TaskRun r = run(&task, s, drivers::GripperState::kHolding);
+  ASSERT_EQ(r.last.status, TaskStatus::kDone) << r.last.cause;
+  const std::vector<std::string> order = {"to the top location", "servo onto the taught place view",
+                                          "the lowering", "open", "the retreat"};
+  EXPECT_EQ(r.stages, order);
+  const Eigen::Isometry3d X_servo = toolPose(s, r.q_after[1]);
+  const Eigen::Isometry3d X_low = toolPose(s, r.q_after[2]);
+  EXPECT_NEAR((X_servo.inverse() * X_low.translation()).z(), 0.12, 1e-4);
+  const Eigen::Isometry3d X_back = toolPose(s, r.q_after[4]);
+  EXPECT_NEAR((X_low.inverse() * X_back.translation()).z(), -0.10, 1e-4);
+}
+
+}  // namespace
+}  // namespace mmh::manipulation
