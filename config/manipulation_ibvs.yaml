@@ -16,6 +16,26 @@ pick:
     sat_min: 0.35
     int_min: 0.08
     int_max: 1.00
+# The transfer job (pick at one station, place at another). The camera looks past the fingers
+# along its optical axis: a held workpiece fills the middle of every view, so the robot does not
+# drive with it in the gripper. It sets it on its own deck after the pick, drives with the camera
+# free, and at the place station picks it up from the deck again (the same look-and-move servo
+# onto a view taught on the deck) before placing it.
+carry:
+  deck_slot_xyz_m: [-0.22, 0.0, 0.80]  # where the workpiece's bottom centre rests on the deck, in B
+  workpiece_height_m: 0.04  # nominal (the drop's height above the deck comes from it)
+  drop_clearance_m: 0.003   # the workpiece's bottom this far above the deck when the fingers open
+  approach_m: 0.10          # the drop and the deck's look come from this far above, along the fingers
+  deck_look_height_m: 0.25  # the deck's top location: the camera this far above the workpiece's top
+place:
+  top_drop_m: 0.12          # the place's top location: the pick's (site docking.pick_top_xyz_m) this much lower
+  retreat_m: 0.10           # after opening, back along the fingers
+  fixture_color:            # the place fixture (a plate larger than the workpiece), in the paper's HSI
+    hue_min_deg: 90.0
+    hue_max_deg: 150.0
+    sat_min: 0.35
+    int_min: 0.08
+    int_max: 1.00
 # The six neural fuzzy controllers (or the baseline) and their behaviours.
 servo:
   method: ibvs              # fuzzy | fuzzy_fixed (no back-propagation) | ibvs (point features, the baseline)

@@ -92,6 +92,8 @@ void ManipulationTask::enter(const StageInput& in, StageCommand* out) {
 
 bool ManipulationTask::runServo(const ServoToView& s, const StageInput& in, StageCommand* out) {
   out->wants_looks = true;
+  out->look_target = s.look_target;
+  out->look_dither_rad = s.reference.dither_roll_rad;
   // A look: the face in frames exposed after the arm settled, each look used once.
   if (!in.arm_settled || !in.look) return false;
   if (last_look_stamp_s_ && in.look->stamp_s <= *last_look_stamp_s_) return false;
@@ -202,10 +204,34 @@ std::vector<Stage> placeStages(const Eigen::VectorXd& q_top, double top_zoom,
   return {
       MoveToJoints{"to the top location", q_top, top_zoom},
       ServoToView{"servo onto the taught place view", reference, max_iterations,
-                  "the place fixture"},
+                  "the place fixture", LookTarget::kFixture},
       MoveAlongTool{"the lowering", lower_m},
       Gripper{"open", false},
       MoveAlongTool{"the retreat", -retreat_m},
+  };
+}
+
+std::vector<Stage> stowStages(const Eigen::VectorXd& q_above, double approach_m,
+                              const Eigen::VectorXd& q_drive, double drive_zoom) {
+  return {
+      MoveToJoints{"over the deck", q_above, std::nullopt},
+      MoveAlongTool{"onto the deck", approach_m},
+      Gripper{"open on the deck", false},
+      MoveAlongTool{"off the deck", -approach_m},
+      MoveToJoints{"to the driving pose", q_drive, drive_zoom},
+  };
+}
+
+std::vector<Stage> unstowStages(const Eigen::VectorXd& q_look, double zoom,
+                                const ServoReference& reference, int max_iterations,
+                                double target_offset_m, double lift_m) {
+  return {
+      Gripper{"open", false},
+      MoveToJoints{"over the deck", q_look, zoom},
+      ServoToView{"servo onto the deck's taught view", reference, max_iterations},
+      MoveAlongTool{"the catch on the deck", target_offset_m},
+      Gripper{"close on the deck", true},
+      MoveAlongTool{"the lift off the deck", -lift_m},
   };
 }
 

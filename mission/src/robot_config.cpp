@@ -26,6 +26,19 @@ void loadManipulationFile(const std::string& path, RobotConfig* c) {
   o.lift_m = p.number("lift_m", 0.0, 1.0);
   o.top_zoom = p.number("top_zoom", 1.0, 100.0);
   o.face_band = perception::loadHsiBand(p.child("face_color"));
+  const ConfigNode cn = root.child("carry");
+  CarryOptions& co = c->carry;
+  const auto slot = cn.numbers("deck_slot_xyz_m", 3, -5.0, 5.0);
+  co.p_B_deck_slot = Eigen::Vector3d(slot[0], slot[1], slot[2]);
+  co.workpiece_height_m = cn.number("workpiece_height_m", 0.001, 1.0);
+  co.drop_clearance_m = cn.number("drop_clearance_m", 0.0, 0.05);
+  co.approach_m = cn.number("approach_m", 0.0, 1.0);
+  co.deck_look_height_m = cn.number("deck_look_height_m", 0.05, 2.0);
+  const ConfigNode pl = root.child("place");
+  PlaceOptions& po = c->place;
+  po.top_drop_m = pl.number("top_drop_m", 0.0, 1.0);
+  po.retreat_m = pl.number("retreat_m", 0.0, 1.0);
+  po.fixture_band = perception::loadHsiBand(pl.child("fixture_color"));
   const ConfigNode sv = root.child("servo");
   manipulation::ServoOptions& s = c->servo;
   const std::string m = sv.choice("method", {"fuzzy", "fuzzy_fixed", "ibvs"});
@@ -104,7 +117,33 @@ perception::MarkGeometry markGeometryOf(const navigation::Site& site) {
   return g;
 }
 
+namespace {
+std::string validateJobs(const Task& task, const RobotConfig& config) {
+  for (std::size_t i = 0; i < task.jobs.size(); ++i) {
+    const Job& j = task.jobs[i];
+    const std::string at = "jobs[" + std::to_string(i) + "]: ";
+    for (const std::string* st : {&j.pick_station, &j.place_station}) {
+      if (!config.site.find(*st)) return at + "no station '" + *st + "' in the site";
+    }
+    if (j.pick_station == j.place_station) return at + "picks and places at the same station";
+  }
+  if (!pickTopPose(config)) {
+    return "jobs: the arm cannot put the camera at the site's docking.pick_top_xyz_m looking down";
+  }
+  if (!placeTopPose(config)) {
+    return "jobs: the arm cannot reach the place's top location (manipulation place.top_drop_m)";
+  }
+  if (!deckPoses(config)) {
+    return "jobs: the arm cannot reach the deck (manipulation carry.deck_slot_xyz_m)";
+  }
+  if (!lookDownPoses(config)) return "jobs: the arm cannot look down at the docking mark";
+  return {};
+}
+}  // namespace
+
 std::string validateTask(const Task& task, const RobotConfig& config) {
+  if (!config.arm.hasNamedPose(task.arm_pose)) return "no named arm pose '" + task.arm_pose + "'";
+  if (!task.jobs.empty()) return validateJobs(task, config);
   if (!config.site.find(task.goal_station)) {
     std::string names;
     for (const auto& s : config.site.stations) names += (names.empty() ? "" : ", ") + s.name;
@@ -141,6 +180,70 @@ std::optional<Eigen::VectorXd> pickTopPose(const RobotConfig& config) {
   const Eigen::Vector3d p_arm = arm.forward(Eigen::VectorXd::Zero(arm.dof())).translation();
   seed[0] = std::atan2(p.y() - p_arm.y(), p.x() - p_arm.x());
   return arm.cameraInverse(X_BC, seed);
+}
+
+namespace {
+/// Looking down with the end-effector's x along x_B (the fingers close along x_B), seeded from
+/// the driving pose with the waist turned towards p_B.
+std::optional<Eigen::VectorXd> lookingDown(const drivers::ArmModel& arm, const Eigen::Vector3d& p_B,
+                                           bool camera) {
+  Eigen::Matrix3d R_BE;
+  R_BE << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = p_B;
+  Eigen::VectorXd seed =
+      arm.hasNamedPose("navigate") ? arm.namedPose("navigate") : Eigen::VectorXd::Zero(arm.dof());
+  const Eigen::Vector3d p_arm = arm.forward(Eigen::VectorXd::Zero(arm.dof())).translation();
+  seed[0] = std::atan2(p_B.y() - p_arm.y(), p_B.x() - p_arm.x());
+  // A point near or behind the arm's base (the deck) is reached with the elbow folded back over
+  // the shoulder: a second seed so, the waist as for a point ahead.
+  Eigen::VectorXd folded = seed;
+  if (arm.dof() == 6) {
+    folded << std::atan2(p_B.y() - p_arm.y(), std::abs(p_B.x() - p_arm.x())), 0.0, -2.0, 0.0, 1.5,
+        0.0;
+  }
+  if (camera)
+    X.linear() = R_BE * arm.X_EC().linear();
+  else
+    X.linear() = R_BE;
+  Eigen::VectorXd turned = folded;  // the forearm half a turn round
+  if (arm.dof() == 6) turned[3] = 3.14159265358979323846;
+  for (const Eigen::VectorXd& s : {seed, folded, turned}) {
+    const auto q = camera ? arm.cameraInverse(X, s) : arm.inverse(X, s);
+    if (q) return q;
+  }
+  return std::nullopt;
+}
+}  // namespace
+
+std::optional<Eigen::VectorXd> placeTopPose(const RobotConfig& config) {
+  Eigen::Vector3d p = config.site.docking.p_B_pick_top;
+  p.z() -= config.place.top_drop_m;
+  return lookingDown(config.arm, p, true);
+}
+
+std::optional<DeckPoses> deckPoses(const RobotConfig& config) {
+  const CarryOptions& c = config.carry;
+  // The tool point G is grasp_depth_m below the held workpiece's top.
+  const double g_above_bottom = c.workpiece_height_m - config.pick.grasp_depth_m;
+  const Eigen::Isometry3d X_EG = config.gripper.X_EG;
+  const auto flangeFor = [&](const Eigen::Vector3d& p_BG) -> Eigen::Vector3d {
+    // E such that G is at p_BG with z_G down: E = G * X_EG^-1 (z_E down as well).
+    Eigen::Isometry3d X_BG = Eigen::Isometry3d::Identity();
+    X_BG.translation() = p_BG;
+    X_BG.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+    return (X_BG * X_EG.inverse()).translation();
+  };
+  const Eigen::Vector3d p_drop =
+      c.p_B_deck_slot + Eigen::Vector3d(0, 0, c.drop_clearance_m + g_above_bottom);
+  const auto q_drop = lookingDown(config.arm, flangeFor(p_drop), false);
+  const auto q_above =
+      lookingDown(config.arm, flangeFor(p_drop + Eigen::Vector3d(0, 0, c.approach_m)), false);
+  const Eigen::Vector3d p_look =
+      c.p_B_deck_slot + Eigen::Vector3d(0, 0, c.workpiece_height_m + c.deck_look_height_m);
+  const auto q_look = lookingDown(config.arm, p_look, true);
+  if (!q_drop || !q_above || !q_look) return std::nullopt;
+  return DeckPoses{*q_above, *q_drop, *q_look};
 }
 
 std::optional<LookDownPoses> lookDownPoses(const RobotConfig& config) {

@@ -72,6 +72,17 @@ perception::DockingMarkOptions dockingMarkOptions(const RobotConfig& c) {
   return o;
 }
 
+std::string firstStation(const std::vector<Step>& plan) {
+  return plan.empty() ? std::string() : plan.front().station;
+}
+
+bool hasStep(const std::vector<Step>& plan, StepKind k) {
+  for (const Step& s : plan) {
+    if (s.kind == k) return true;
+  }
+  return false;
+}
+
 /// The task, after validateTask: members built from it may rely on it.
 const Task& checkedTask(const Task& task, const RobotConfig& config) {
   if (const std::string e = validateTask(task, config); !e.empty()) {
@@ -85,6 +96,7 @@ RobotLoop::RobotLoop(const RobotConfig& config, const Task& task, drivers::Camer
                      drivers::MobileBase& base, drivers::Manipulator& arm)
     : config_(config),
       task_(checkedTask(task, config)),
+      plan_(planOf(task_)),
       camera_(camera),
       base_(base),
       arm_(arm),
@@ -92,13 +104,14 @@ RobotLoop::RobotLoop(const RobotConfig& config, const Task& task, drivers::Camer
       obstacles_(config.perception.obstacles),
       map_(config.map),
       tracker_(config.navigation.tracking),
-      approach_(config.navigation.approach, config.site, task_.goal_station),
+      approach_(config.navigation.approach, config.site, firstStation(plan_)),
       avoidance_(config.navigation.avoidance, config.navigation.tracking, footprintOf(config.base),
                  config.map.resolution_m),
       dock_detector_(dockingMarkOptions(config)),
-      quad_detector_(perception::QuadrangleOptions{config.pick.face_band, 3, 300}) {
+      quad_detector_(perception::QuadrangleOptions{config.pick.face_band, 3, 300}),
+      fixture_detector_(perception::QuadrangleOptions{config.place.fixture_band, 3, 300}) {
   q_drive_ = config_.arm.namedPose(task_.arm_pose);
-  if (task_.dock) {
+  if (hasStep(plan_, StepKind::kDock)) {
     look_down_ = lookDownPoses(config_);  // validateTask checked that it exists
     look_down_zoom_ = config_.navigation.docking.look_down_zoom;
   }
@@ -173,13 +186,14 @@ void RobotLoop::perceive(const Pose2& X_OB) {
   if (cameraTurnRate(frame_.stamp_s) > config_.navigation.gaze.trust_rate_radps) return;
   const auto& k = camera_.intrinsics();
   if (frame_.bgr.cols != k.width || frame_.bgr.rows != k.height) return;
-  if (manip_) {
+  const StepKind kind = step().kind;
+  if (kind == StepKind::kPick || kind == StepKind::kPlace) {
     report_.frame_trusted = true;
-    perceiveFace();
+    if (manip_) perceiveFace();
     return;
   }
   const perception::GroundProjector& projector = projectorFor(*q_exposure);
-  if (docking_ && arm_request_ != navigation::ArmRequest::kDrive) {
+  if (kind == StepKind::kDock && arm_request_ != navigation::ArmRequest::kDrive) {
     perceiveDockingMark(projector);
     return;
   }
@@ -244,7 +258,7 @@ void RobotLoop::dock(const drivers::Odometry& odom) {
     for (const auto& lm : landmarks_) {
       if (lm.type != perception::LandmarkType::kRing || lm.p_BK.x() <= 0.0) continue;
       const navigation::Station* s = config_.site.identify(lm.outer_radius_m);
-      if (!s || s->name != task_.goal_station) continue;
+      if (!s || s->name != step().station) continue;
       const Eigen::Vector2d p_OK = odom.X_OB.apply(lm.p_BK);
       const double yaw = tracker_.curve().at(tracker_.curve().lastKnotS()).theta_rad;
       const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw));
@@ -284,11 +298,7 @@ void RobotLoop::dock(const drivers::Odometry& odom) {
     const std::string& cause = docking_->events().back().cause;
     switch (st) {
       case navigation::DockStage::kDocked:
-        if (task_.pick) {
-          startPick(t, cause + "; pick");
-        } else {
-          supervisor_.request(Mode::kDocked, t, cause);
-        }
+        finishStep(t, cause);
         break;
       case navigation::DockStage::kFailed:
         supervisor_.request(Mode::kDockFailed, t, cause);
@@ -325,7 +335,9 @@ void RobotLoop::perceiveFace() {
     quad_frames_ = 0;
     return;
   }
-  const auto q = face_detector_->detect(frame_.bgr);
+  perception::QuadrangleDetector& detector =
+      look_target_ == manipulation::LookTarget::kFixture ? fixture_detector_ : quad_detector_;
+  const auto q = detector.detect(frame_.bgr);
   if (!q || q->touches_border) {
     manipulation::FaceLook look;
     look.status = q ? manipulation::FaceLook::Status::kCutByBorder
@@ -360,21 +372,66 @@ void RobotLoop::failPick(double t_s, const std::string& why) {
   supervisor_.request(Mode::kGraspFailed, t_s, why);
 }
 
+const manipulation::ServoReference* RobotLoop::taughtView(TaughtView v,
+                                                          const std::string& station) const {
+  const auto& views = taught_[static_cast<int>(v)];
+  auto it = views.find(station);
+  if (it == views.end()) it = views.find("");
+  return it == views.end() ? nullptr : &it->second;
+}
+
+void RobotLoop::startManipulation(const char* name, std::vector<manipulation::Stage> stages,
+                                  const manipulation::ServoReference& first_view) {
+  manip_tasks_.emplace_back(name, std::move(stages), config_.arm, config_.gripper.X_EG,
+                            &servoFeatures, config_.servo, arm_.state().q);
+  manip_ = &manip_tasks_.back();
+  look_target_ = manipulation::LookTarget::kWorkpiece;
+  // A dithered look sees the face twice: half the frames each.
+  look_frames_ = first_view.dither_roll_rad > 0.0 ? kLookFrames / 2 : kLookFrames;
+  face_look_.reset();
+  quad_frames_ = 0;
+}
+
 void RobotLoop::startPick(double t_s, const std::string& cause) {
   supervisor_.request(Mode::kManipulate, t_s, cause);
   if (!gripper_) return failPick(t_s, "no gripper driver");
-  if (!reference_) return failPick(t_s, "no taught reference view");
+  const manipulation::ServoReference* ref = taughtView(TaughtView::kPick, step().station);
+  if (!ref) return failPick(t_s, "no taught reference view");
   const auto q_top = pickTopPose(config_);  // validateTask checked it
   const PickOptions& p = config_.pick;
-  manip_.emplace("the pick",
-                 manipulation::pickStages(*q_top, p.top_zoom, *reference_, p.max_iterations,
-                                          p.target_offset_m, p.lift_m),
-                 config_.arm, config_.gripper.X_EG, &servoFeatures, config_.servo, arm_.state().q);
-  face_detector_ = &quad_detector_;
-  // A dithered look sees the face twice: half the frames each.
-  look_frames_ = reference_->dither_roll_rad > 0.0 ? kLookFrames / 2 : kLookFrames;
-  face_look_.reset();
-  quad_frames_ = 0;
+  auto stages = manipulation::pickStages(*q_top, p.top_zoom, *ref, p.max_iterations,
+                                         p.target_offset_m, p.lift_m);
+  if (!task_.jobs.empty()) {
+    // A job: the workpiece onto the deck for the drive (CarryOptions).
+    const auto deck = deckPoses(config_);
+    auto stow = manipulation::stowStages(deck->q_above, config_.carry.approach_m, q_drive_,
+                                         config_.camera.zoom_min);
+    stages.insert(stages.end(), stow.begin(), stow.end());
+  }
+  startManipulation("the pick", std::move(stages), *ref);
+}
+
+void RobotLoop::startPlace(double t_s, const std::string& cause) {
+  supervisor_.request(Mode::kManipulate, t_s, cause);
+  const auto fail = [&](const std::string& why) {
+    place_log_.failure = why;
+    supervisor_.request(Mode::kPlaceFailed, t_s, why);
+  };
+  if (!gripper_) return fail("no gripper driver");
+  const manipulation::ServoReference* deck = taughtView(TaughtView::kDeck, "");
+  const manipulation::ServoReference* ref = taughtView(TaughtView::kPlace, step().station);
+  if (!deck) return fail("no taught view of the deck");
+  if (!ref) return fail("no taught view of the place fixture");
+  const PickOptions& p = config_.pick;
+  const auto q_deck = deckPoses(config_);
+  auto stages = manipulation::unstowStages(q_deck->q_look, p.top_zoom, *deck, p.max_iterations,
+                                           p.target_offset_m, p.lift_m);
+  auto place = manipulation::placeStages(*placeTopPose(config_), p.top_zoom, *ref, p.max_iterations,
+                                         p.target_offset_m, config_.place.retreat_m);
+  stages.insert(stages.end(), place.begin(), place.end());
+  stages.push_back(
+      manipulation::MoveToJoints{"to the driving pose", q_drive_, config_.camera.zoom_min});
+  startManipulation("the place", std::move(stages), *deck);
 }
 
 void RobotLoop::manipulate(double t_s) {
@@ -385,6 +442,14 @@ void RobotLoop::manipulate(double t_s) {
   in.gripper = gripper_->state();
   const manipulation::StageCommand cmd = manip_->update(in);
   manip_wants_looks_ = cmd.wants_looks;
+  if (cmd.wants_looks && cmd.look_target != look_target_) {
+    // Another servo stage looks at something else: its looks start afresh.
+    look_target_ = cmd.look_target;
+    look_frames_ = cmd.look_dither_rad > 0.0 ? kLookFrames / 2 : kLookFrames;
+    face_look_.reset();
+    quad_frames_ = 0;
+  }
+  PickLog& log = step().kind == StepKind::kPlace ? place_log_ : pick_log_;
   if (cmd.q) {
     arm_.commandJoints(*cmd.q);
     arm_still_since_s_.reset();  // the settle time counts from this command
@@ -399,31 +464,100 @@ void RobotLoop::manipulate(double t_s) {
     return small;
   };
   if (cmd.servo_step) {
-    pick_log_.steps.push_back(*cmd.servo_step);
-    pick_log_.views.push_back(thumb());
+    log.steps.push_back(*cmd.servo_step);
+    log.views.push_back(thumb());
   }
   if (cmd.servo_converged) {
-    pick_log_.converged = true;
-    pick_log_.catch_view = thumb();
+    log.converged = true;
+    log.catch_view = thumb();
   }
-  if (cmd.status == manipulation::TaskStatus::kFailed) return failPick(t_s, cmd.cause);
+  if (cmd.status == manipulation::TaskStatus::kFailed) {
+    if (step().kind == StepKind::kPlace) {
+      place_log_.failure = cmd.cause;
+      return supervisor_.request(Mode::kPlaceFailed, t_s, cmd.cause);
+    }
+    return failPick(t_s, cmd.cause);
+  }
   if (cmd.status == manipulation::TaskStatus::kDone) {
-    supervisor_.request(Mode::kGrasped, t_s,
-                        "workpiece held and lifted after " +
-                            std::to_string(manip_->servo()->iterations()) + " looks");
+    const int looks = manip_->servo() ? manip_->servo()->iterations() : 0;
+    finishStep(t_s, step().kind == StepKind::kPick
+                        ? "workpiece held and lifted after " + std::to_string(looks) + " looks"
+                        : "workpiece placed after " + std::to_string(looks) + " looks");
+  }
+}
+
+void RobotLoop::leave(double t_s) {
+  // The arm holds the driving pose (the docking's last request, or the stow's last stage): once
+  // it is there and still, the robot goes on along the marks towards the next station.
+  if (arm_.moving() || !arm_still_since_s_) return;
+  const Step& next = plan_[step_ + 1];  // validateTask: a leave is never last
+  approach_ = navigation::StationApproach(config_.navigation.approach, config_.site, next.station);
+  tracker_.clearGoalPoint();
+  avoidance_.reset();
+  docking_.reset();
+  if (gaze_) gaze_.emplace(config_.arm, q_drive_, config_.base, config_.navigation.gaze);
+  last_look_s_.reset();
+  finishStep(t_s, "the arm in the driving pose; leaving '" + step().station + "'");
+}
+
+const Step& RobotLoop::step() const { return plan_[std::min(step_, plan_.size() - 1)]; }
+
+Mode RobotLoop::doneMode(StepKind last) {
+  switch (last) {
+    case StepKind::kNavigate:
+      return Mode::kArrived;
+    case StepKind::kDock:
+      return Mode::kDocked;
+    case StepKind::kPick:
+      return Mode::kGrasped;
+    case StepKind::kPlace:
+    case StepKind::kLeave:
+      return Mode::kCompleted;
+  }
+  return Mode::kCompleted;
+}
+
+void RobotLoop::finishStep(double t_s, const std::string& cause) {
+  if (step_ + 1 >= plan_.size()) {
+    step_ = plan_.size();
+    return supervisor_.request(doneMode(plan_.back().kind), t_s, cause);
+  }
+  ++step_;
+  enterStep(t_s, cause);
+}
+
+void RobotLoop::enterStep(double t_s, const std::string& cause) {
+  const Step& st = step();
+  const std::string why = cause + "; " + toString(st.kind) + " '" + st.station + "'";
+  manip_ = nullptr;
+  switch (st.kind) {
+    case StepKind::kNavigate:
+      return supervisor_.request(tracker_.acquired() ? Mode::kFollow : Mode::kSearch, t_s, why);
+    case StepKind::kDock:
+      docking_.emplace(config_.navigation.docking, config_.site.docking,
+                       config_.navigation.tracking.steering, t_s);
+      arm_request_sent_ = false;
+      arm_request_ = navigation::ArmRequest::kDrive;
+      return supervisor_.request(Mode::kPosition, t_s, why);
+    case StepKind::kPick:
+      return startPick(t_s, why);
+    case StepKind::kPlace:
+      return startPlace(t_s, why);
+    case StepKind::kLeave:
+      arm_.commandJoints(q_drive_);
+      camera_.setZoom(config_.camera.zoom_min);
+      arm_still_since_s_.reset();
+      return supervisor_.request(Mode::kLeave, t_s, why);
   }
 }
 
 void RobotLoop::decide(const drivers::Odometry& odom, bool camera_ok) {
   const double t = odom.stamp_s;
-  const Pose2& X_OB = odom.X_OB;
   if (supervisor_.mode() == Mode::kPrepare) {
     if (arm_.moving()) return;
-    if (task_.start_docked) {
-      startPick(t, "arm in the '" + task_.arm_pose + "' pose; the base stands docked: pick");
-      return;
-    }
-    supervisor_.request(Mode::kSearch, t, "arm in the '" + task_.arm_pose + "' pose");
+    const std::string cause = "arm in the '" + task_.arm_pose + "' pose; plan: " + describe(plan_);
+    if (step().kind != StepKind::kNavigate) return enterStep(t, cause);
+    supervisor_.request(Mode::kSearch, t, cause);
   }
   const double blind_s = t - last_frame_s_.value_or(t);
   if (!camera_ok && blind_s > config_.supervisor.camera_timeout_s) {
@@ -439,14 +573,23 @@ void RobotLoop::decide(const drivers::Odometry& odom, bool camera_ok) {
   if (supervisor_.mode() == Mode::kCameraStall) {
     supervisor_.request(resume_mode_, t, "camera frames again");
   }
-  if (manip_) {
-    manipulate(t);
-    return;
+  switch (step().kind) {
+    case StepKind::kNavigate:
+      return navigate(odom);
+    case StepKind::kDock:
+      return dock(odom);
+    case StepKind::kPick:
+    case StepKind::kPlace:
+      return manipulate(t);
+    case StepKind::kLeave:
+      return leave(t);
   }
-  if (docking_) {
-    dock(odom);
-    return;
-  }
+}
+
+void RobotLoop::navigate(const drivers::Odometry& odom) {
+  const double t = odom.stamp_s;
+  const Pose2& X_OB = odom.X_OB;
+  const std::string& station = step().station;
   std::vector<navigation::MarkObservation> obs;
   for (const auto& lm : landmarks_) obs.push_back(toObservation(lm));
   const bool had_rays = tracker_.acquired();
@@ -472,16 +615,8 @@ void RobotLoop::decide(const drivers::Odometry& odom, bool camera_ok) {
     return;
   }
   if (appr.arrived) {
-    if (task_.dock) {
-      docking_.emplace(config_.navigation.docking, config_.site.docking,
-                       config_.navigation.tracking.steering, t);
-      supervisor_.request(Mode::kPosition, t,
-                          "stop point of '" + task_.goal_station + "' reached: positioning");
-      report_.v_mps = report_.omega_radps = 0.0;
-      return;
-    }
-    supervisor_.request(Mode::kArrived, t, "stop point of '" + task_.goal_station + "' reached");
-    return;
+    report_.v_mps = report_.omega_radps = 0.0;
+    return finishStep(t, "stop point of '" + station + "' reached");
   }
   if (avoidance_.onDetour()) {
     // On a detour: the mode stays until the path is rejoined (avoid() decides).
@@ -489,7 +624,7 @@ void RobotLoop::decide(const drivers::Odometry& odom, bool camera_ok) {
     if (!had_goal) {
       supervisor_.request(
           Mode::kApproach, t,
-          "ring of '" + task_.goal_station +
+          "ring of '" + station +
               format("' identified (outer radius %.3f m)", approach_.goal()->outer_radius_m));
     }
   } else if (track.status == navigation::TrackStatus::kTracking && !had_rays) {
@@ -560,7 +695,8 @@ const CycleReport& RobotLoop::cycle() {
   report_.t_s = odom.stamp_s;
   report_.mode = supervisor_.mode();
   report_.X_OB = odom.X_OB;
-  if (gaze_ && supervisor_.mode() != Mode::kPrepare && !finished() && !docking_) {
+  if (gaze_ && supervisor_.mode() != Mode::kPrepare && !finished() &&
+      step().kind == StepKind::kNavigate) {
     look(odom.stamp_s);
   }
   report_.marks_in_view = static_cast<int>(landmarks_.size());

@@ -38,6 +38,12 @@ const char* toString(Mode m) {
       return "grasped";
     case Mode::kGraspFailed:
       return "grasp_failed";
+    case Mode::kLeave:
+      return "leave";
+    case Mode::kCompleted:
+      return "completed";
+    case Mode::kPlaceFailed:
+      return "place_failed";
   }
   return "?";
 }
@@ -45,7 +51,8 @@ const char* toString(Mode m) {
 bool isTerminal(Mode m) {
   return m == Mode::kArrived || m == Mode::kLost || m == Mode::kCameraFault ||
          m == Mode::kBlocked || m == Mode::kDocked || m == Mode::kDockFailed ||
-         m == Mode::kGrasped || m == Mode::kGraspFailed;
+         m == Mode::kGrasped || m == Mode::kGraspFailed || m == Mode::kCompleted ||
+         m == Mode::kPlaceFailed;
 }
 
 std::string SupervisorOptions::validate() const {

@@ -31,6 +31,10 @@ const char* outcomeOf(mission::Mode m) {
       return "grasped";
     case mission::Mode::kGraspFailed:
       return "grasp_failed";
+    case mission::Mode::kCompleted:
+      return "completed";
+    case mission::Mode::kPlaceFailed:
+      return "place_failed";
     default:
       return "timeout";
   }
@@ -321,7 +325,10 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   res.collisions = sim.collisionCount();
   res.collided_with = sim.collidedWith();
   if (res.collisions > 0) res.outcome = "collision";
-  const char* wanted = sc.task.pick ? "grasped" : sc.task.dock ? "docked" : "arrived";
+  const char* wanted = !sc.task.jobs.empty() ? "completed"
+                       : sc.task.pick        ? "grasped"
+                       : sc.task.dock        ? "docked"
+                                             : "arrived";
   res.robot_success = outcomeOf(loop.mode()) == std::string(wanted);
   res.sim_time_s = sim.time();
   res.final_pose = sim.X_WB();

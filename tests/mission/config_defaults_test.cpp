@@ -207,5 +207,23 @@ TEST(ConfigDefaults, PickStructMatchesManipulationYaml) {
   EXPECT_DOUBLE_EQ(sy.max_translation_m, sd.max_translation_m);
 }
 
+TEST(ConfigDefaults, CarryAndPlaceStructsMatchManipulationYaml) {
+  const RobotConfig c = shipped();
+  const CarryOptions d, &y = c.carry;
+  EXPECT_TRUE(y.p_B_deck_slot.isApprox(d.p_B_deck_slot));
+  EXPECT_DOUBLE_EQ(y.workpiece_height_m, d.workpiece_height_m);
+  EXPECT_DOUBLE_EQ(y.drop_clearance_m, d.drop_clearance_m);
+  EXPECT_DOUBLE_EQ(y.approach_m, d.approach_m);
+  EXPECT_DOUBLE_EQ(y.deck_look_height_m, d.deck_look_height_m);
+  const PlaceOptions pd, &py = c.place;
+  EXPECT_DOUBLE_EQ(py.top_drop_m, pd.top_drop_m);
+  EXPECT_DOUBLE_EQ(py.retreat_m, pd.retreat_m);
+  EXPECT_DOUBLE_EQ(py.fixture_band.hue_min_deg, pd.fixture_band.hue_min_deg);
+  EXPECT_DOUBLE_EQ(py.fixture_band.hue_max_deg, pd.fixture_band.hue_max_deg);
+  // The shipped robot reaches every pose of the transfer job.
+  EXPECT_TRUE(placeTopPose(c));
+  EXPECT_TRUE(deckPoses(c));
+}
+
 }  // namespace
 }  // namespace mmh::mission

@@ -14,6 +14,13 @@
 namespace mmh::mission {
 namespace {
 
+Task goTo(const std::string& station, const std::string& arm_pose) {
+  Task t;
+  t.goal_station = station;
+  t.arm_pose = arm_pose;
+  return t;
+}
+
 std::string cfg(const std::string& name) { return std::string(MMH_CONFIG_DIR) + "/" + name; }
 
 RobotConfig shippedConfig() {
@@ -122,7 +129,7 @@ struct Rig {
   FakeBase base;
   FakeArm arm{config.arm, config.arm.namedPose("navigate"), base};
   FakeCamera camera{config.camera, base, arm};
-  Task task{"station_b", "navigate"};
+  Task task = goTo("station_b", "navigate");
   RobotLoop loop{config, task, camera, base, arm};
   CycleReport step() {
     CycleReport r = loop.cycle();
@@ -201,7 +208,7 @@ TEST(RobotLoop, TheBaseWaitsWhileTheArmMovesTheCameraToTheDrivingPose) {
   FakeBase base;
   FakeArm arm(config.arm, config.arm.namedPose("home"), base);
   FakeCamera camera(config.camera, base, arm);
-  RobotLoop loop(config, {"station_b", "navigate"}, camera, base, arm);
+  RobotLoop loop(config, goTo("station_b", "navigate"), camera, base, arm);
   CycleReport r = loop.cycle();
   EXPECT_EQ(r.mode, Mode::kPrepare);
   EXPECT_FALSE(r.frame_trusted);  // frames taken while the arm moves are not used
@@ -254,10 +261,11 @@ TEST(RobotLoop, ATaskOutsideTheConfigurationIsRefused) {
   FakeBase base;
   FakeArm arm(config.arm, config.arm.namedPose("navigate"), base);
   FakeCamera camera(config.camera, base, arm);
-  EXPECT_THROW(RobotLoop(config, {"station_z", "navigate"}, camera, base, arm),
+  EXPECT_THROW(RobotLoop(config, goTo("station_z", "navigate"), camera, base, arm),
                std::invalid_argument);
-  EXPECT_THROW(RobotLoop(config, {"station_b", "dance"}, camera, base, arm), std::invalid_argument);
-  EXPECT_NE(validateTask({"station_z", "navigate"}, config).find("no station 'station_z'"),
+  EXPECT_THROW(RobotLoop(config, goTo("station_b", "dance"), camera, base, arm),
+               std::invalid_argument);
+  EXPECT_NE(validateTask(goTo("station_z", "navigate"), config).find("no station 'station_z'"),
             std::string::npos);
 }
 

@@ -32,6 +32,9 @@ struct StageInput {
 
 enum class GripperRequest { kNone, kOpen, kClose };
 
+/// What a servo's looks see: the workpiece's top face, or the place fixture.
+enum class LookTarget { kWorkpiece, kFixture };
+
 enum class TaskStatus { kRunning, kDone, kFailed };
 
 /// What the task asks of the arm, the camera and the gripper this cycle.
@@ -39,9 +42,11 @@ struct StageCommand {
   std::optional<Eigen::VectorXd> q;  ///< joints to command now
   std::optional<double> zoom;        ///< the camera's zoom to set now
   GripperRequest gripper = GripperRequest::kNone;
-  bool wants_looks = false;             ///< perceive the face this cycle (a servo stage runs)
-  std::optional<ServoStep> servo_step;  ///< a look-and-move step taken this cycle
-  bool servo_converged = false;         ///< this cycle's step converged: the catch follows
+  bool wants_looks = false;  ///< perceive the face this cycle (a servo stage runs)
+  LookTarget look_target = LookTarget::kWorkpiece;  ///< ... of this
+  double look_dither_rad = 0.0;                     ///< ... looked at as taught
+  std::optional<ServoStep> servo_step;              ///< a look-and-move step taken this cycle
+  bool servo_converged = false;  ///< this cycle's step converged: the catch follows
   TaskStatus status = TaskStatus::kRunning;
   std::string cause;  ///< of kDone / kFailed
   std::string stage;  ///< the stage now running (or the last one)
@@ -75,7 +80,8 @@ struct ServoToView {
   ServoReference reference;
   int max_iterations = 60;
   std::string target = "the workpiece's face";  ///< what the looks see, for the failures
-  double face_timeout_s = 2.0;                  ///< no usable look this long: failed
+  LookTarget look_target = LookTarget::kWorkpiece;
+  double face_timeout_s = 2.0;  ///< no usable look this long: failed
 };
 using Stage = std::variant<MoveToJoints, MoveAlongTool, Gripper, ServoToView>;
 
@@ -136,5 +142,16 @@ std::vector<Stage> pickStages(const Eigen::VectorXd& q_top, double top_zoom,
 std::vector<Stage> placeStages(const Eigen::VectorXd& q_top, double top_zoom,
                                const ServoReference& reference, int max_iterations, double lower_m,
                                double retreat_m);
+
+/// The held workpiece onto the base's deck: over the slot, down along the fingers, open, back up,
+/// and the arm to the driving pose (joint poses of the nominal arm: the deck rides on the base).
+std::vector<Stage> stowStages(const Eigen::VectorXd& q_above, double approach_m,
+                              const Eigen::VectorXd& q_drive, double drive_zoom);
+
+/// The workpiece from the deck again: the camera over the deck, the servo onto the view taught
+/// there, catch, close, lift (the pick's stages from the deck's look).
+std::vector<Stage> unstowStages(const Eigen::VectorXd& q_look, double zoom,
+                                const ServoReference& reference, int max_iterations,
+                                double target_offset_m, double lift_m);
 
 }  // namespace mmh::manipulation

@@ -2,6 +2,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "mmh/common/camera_model.hpp"
 #include "mmh/drivers/arm.hpp"
@@ -42,6 +43,22 @@ struct PickOptions {
   perception::HsiBand face_band{200.0, 250.0, 0.35, 0.08, 1.0};
 };
 
+/// `carry:` of config/manipulation.yaml: the workpiece rides on the base's deck between stations.
+struct CarryOptions {
+  Eigen::Vector3d p_B_deck_slot{-0.22, 0.0, 0.80};  ///< the workpiece's bottom centre on the deck
+  double workpiece_height_m = 0.04;                 ///< nominal
+  double drop_clearance_m = 0.003;
+  double approach_m = 0.10;
+  double deck_look_height_m = 0.25;  ///< the camera above the workpiece's top at the deck's look
+};
+
+/// `place:` of config/manipulation.yaml: the place onto a station's fixture.
+struct PlaceOptions {
+  double top_drop_m = 0.12;  ///< the place's top location below the pick's
+  double retreat_m = 0.10;
+  perception::HsiBand fixture_band{90.0, 150.0, 0.35, 0.08, 1.0};
+};
+
 /// Everything the onboard stack is configured with.
 struct RobotConfig {
   drivers::BaseConfig base;
@@ -54,6 +71,8 @@ struct RobotConfig {
   SupervisorOptions supervisor;
   mapping::ObstacleMapOptions map;
   PickOptions pick;
+  CarryOptions carry;
+  PlaceOptions place;
   manipulation::ServoOptions servo;
 };
 
@@ -72,13 +91,19 @@ mapping::Footprint footprintOf(const drivers::BaseConfig& base);
 /// The marks' geometry perception checks candidates against: the site's strips and ring codes.
 perception::MarkGeometry markGeometryOf(const navigation::Site& site);
 
-/// What the robot is asked to do.
+/// One transfer: the workpiece from the pick station's top to the place station's fixture.
+struct Job {
+  std::string pick_station, place_station;
+};
+
+/// What the robot is asked to do: either jobs, or one station to go to (and dock at, pick from).
 struct Task {
-  std::string goal_station;           ///< a station of the site
+  std::string goal_station;           ///< a station of the site (unless jobs)
   std::string arm_pose = "navigate";  ///< named arm pose for driving
   bool dock = false;                  ///< dock at the goal station (else stop at its ring)
   bool pick = false;          ///< then pick the workpiece from it (needs dock or start_docked)
   bool start_docked = false;  ///< the base already stands docked at the goal station
+  std::vector<Job> jobs;      ///< transfers, in order (instead of goal_station / dock / pick)
 };
 
 /// The look-down poses of the docking stage: the camera `look_down_height_m` above where the
@@ -94,6 +119,19 @@ std::optional<LookDownPoses> lookDownPoses(const RobotConfig& config);
 /// The pick's top location: the camera at the site's `docking.pick_top_xyz_m` looking straight
 /// down, the end-effector's x along x_B (KDL within the joint limits); nullopt when out of reach.
 std::optional<Eigen::VectorXd> pickTopPose(const RobotConfig& config);
+
+/// The place's top location: the pick's, top_drop_m lower (the held workpiece must not hide the
+/// fixture from the camera); nullopt when out of reach.
+std::optional<Eigen::VectorXd> placeTopPose(const RobotConfig& config);
+
+/// The deck's poses: the tool point over the deck slot (approach_m above the drop), at the drop
+/// (the held workpiece's bottom drop_clearance_m above the deck), and the camera
+/// deck_look_height_m above the deck's workpiece looking down; all with the end-effector's x
+/// along x_B, nullopt when one is out of reach.
+struct DeckPoses {
+  Eigen::VectorXd q_above, q_drop, q_look;
+};
+std::optional<DeckPoses> deckPoses(const RobotConfig& config);
 
 /// Empty when the task fits the configuration, else what is wrong.
 std::string validateTask(const Task& task, const RobotConfig& config);

@@ -1,8 +1,10 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <deque>
 #include <limits>
+#include <map>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -13,6 +15,7 @@
 #include "mmh/manipulation/stages.hpp"
 #include "mmh/mapping/obstacle_map.hpp"
 #include "mmh/mission/gaze.hpp"
+#include "mmh/mission/plan.hpp"
 #include "mmh/mission/robot_config.hpp"
 #include "mmh/mission/supervisor.hpp"
 #include "mmh/navigation/avoidance_controller.hpp"
@@ -118,10 +121,28 @@ class RobotLoop {
   const cv::Mat& lastDockFrame() const { return dock_frame_; }
   /// The gripper for the pick (a task with `pick` needs one before the pick starts).
   void setGripper(drivers::Gripper* gripper) { gripper_ = gripper; }
-  /// The taught view the servo drives the camera onto (`mmh teach`, or the simulator's teaching).
-  void setServoReference(const manipulation::ServoReference& reference) { reference_ = reference; }
+  /// The taught views the servo drives the camera onto (`mmh teach`, or the simulator's
+  /// teaching): the pick's from a station's top, the deck's, the place fixture's. A view taught
+  /// for the station "" serves every station without one of its own.
+  enum class TaughtView { kPick, kDeck, kPlace };
+  void setTaughtView(TaughtView view, const std::string& station,
+                     const manipulation::ServoReference& reference) {
+    taught_[static_cast<int>(view)][station] = reference;
+  }
+  /// The pick's view for every station.
+  void setServoReference(const manipulation::ServoReference& reference) {
+    setTaughtView(TaughtView::kPick, "", reference);
+  }
   const PickLog& pickLog() const { return pick_log_; }
-  const manipulation::VisualServo* servo() const { return manip_ ? manip_->servo() : nullptr; }
+  const PickLog& placeLog() const { return place_log_; }
+  /// The first pick's servo (nullptr before the pick).
+  const manipulation::VisualServo* servo() const {
+    return manip_tasks_.empty() ? nullptr : manip_tasks_.front().servo();
+  }
+  const std::vector<Step>& plan() const { return plan_; }
+  /// The step running now (the last one once the plan is done).
+  const Step& step() const;
+  std::size_t stepIndex() const { return step_; }
   const perception::DockingMarkMeasurement& lastDockMark() const { return dock_mark_; }
   int framesGrabbed() const { return frames_ok_; }
   int framesFailed() const { return frames_failed_; }
@@ -140,7 +161,16 @@ class RobotLoop {
   void dock(const drivers::Odometry& odom);
   /// The docking mark in a look-down frame (instead of landmarks and obstacles).
   void perceiveDockingMark(const perception::GroundProjector& projector);
+  void navigate(const drivers::Odometry& odom);
+  void leave(double t_s);
+  void finishStep(double t_s, const std::string& cause);
+  void enterStep(double t_s, const std::string& cause);
+  static Mode doneMode(StepKind last);
+  const manipulation::ServoReference* taughtView(TaughtView v, const std::string& station) const;
+  void startManipulation(const char* name, std::vector<manipulation::Stage> stages,
+                         const manipulation::ServoReference& first_view);
   void startPick(double t_s, const std::string& cause);
+  void startPlace(double t_s, const std::string& cause);
   /// One cycle of the running manipulation task (its stages on this cycle's look).
   void manipulate(double t_s);
   void failPick(double t_s, const std::string& why);
@@ -149,6 +179,8 @@ class RobotLoop {
 
   RobotConfig config_;
   Task task_;
+  std::vector<Step> plan_;
+  std::size_t step_ = 0;
   drivers::Camera& camera_;
   drivers::MobileBase& base_;
   drivers::Manipulator& arm_;
@@ -177,17 +209,18 @@ class RobotLoop {
   cv::Mat dock_frame_;
   // The pick.
   drivers::Gripper* gripper_ = nullptr;
-  std::optional<manipulation::ServoReference> reference_;
-  std::optional<manipulation::ManipulationTask> manip_;
+  std::array<std::map<std::string, manipulation::ServoReference>, 3> taught_;
+  std::deque<manipulation::ManipulationTask> manip_tasks_;  ///< every one run (pointers stay)
+  manipulation::ManipulationTask* manip_ = nullptr;         ///< the running one
   bool manip_wants_looks_ = false;
-  perception::QuadrangleDetector quad_detector_;
-  perception::QuadrangleDetector* face_detector_ = nullptr;
+  manipulation::LookTarget look_target_ = manipulation::LookTarget::kWorkpiece;
+  perception::QuadrangleDetector quad_detector_, fixture_detector_;
   std::optional<double> arm_still_since_s_;
   std::optional<manipulation::FaceLook> face_look_;
   manipulation::Corners quad_sum_ = manipulation::zeroCorners();
   int quad_frames_ = 0;
   int look_frames_ = 1;
-  PickLog pick_log_;
+  PickLog pick_log_, place_log_;
 
   drivers::Frame frame_;
   std::vector<perception::Landmark> landmarks_;

@@ -26,6 +26,9 @@ enum class Mode {
   kManipulate,   ///< docked: the arm's look-and-move servo onto the workpiece, then Catch
   kGrasped,      ///< the workpiece is held and lifted (terminal, success)
   kGraspFailed,  ///< the servo did not converge, the face was lost, or the fingers closed empty
+  kLeave,        ///< leaving a station: the arm back to the driving pose, then on along the marks
+  kCompleted,    ///< every step of the plan done (terminal, success): the jobs' workpieces placed
+  kPlaceFailed,  ///< the place's servo or the deck's pick failed (terminal)
 };
 
 const char* toString(Mode m);

@@ -96,6 +96,11 @@ class PathTracker {
   /// the chord's from the last strip), so the stop is approached along the path, not along the
   /// last strip's line. Ignored unless it lies ahead of the last strip.
   void setGoalPoint(const Eigen::Vector2d& p_OK);
+  /// The goal is left behind (a new leg of the route): the curve runs on through the marks.
+  void clearGoalPoint() {
+    goal_O_.reset();
+    curve_stale_ = true;
+  }
   /// Any other mark that proves the robot is still on its path (a ring) resets the lost distance.
   void markSeen() { travelled_since_mark_m_ = 0.0; }
   /// Steering and speed at X_OB; also advances the travelled distance.

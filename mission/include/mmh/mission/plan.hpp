@@ -1,0 +1,33 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "mmh/mission/robot_config.hpp"
+
+namespace mmh::mission {
+
+/// The behaviours a mission is made of, each run by its own controller.
+enum class StepKind {
+  kNavigate,  ///< follow the marks to the station's stop point (avoidance on the way)
+  kDock,      ///< positioning and docking at the station (navigation::DockingController)
+  kPick,      ///< the workpiece from the station's top (and, in a job, onto the deck)
+  kPlace,     ///< (in a job, the workpiece from the deck, then) onto the station's fixture
+  kLeave,     ///< the arm back to the driving pose: the robot goes on along the marks
+};
+const char* toString(StepKind k);
+
+struct Step {
+  StepKind kind = StepKind::kNavigate;
+  std::string station;
+};
+
+/// The plan of a task. Jobs: for each, navigate to the pick station, dock, pick (onto the deck),
+/// leave, navigate to the place station, dock, place, and leave before the next job. Otherwise
+/// navigate to the goal station (unless the base starts docked), dock if asked, pick if asked.
+std::vector<Step> planOf(const Task& task);
+
+/// "navigate(station_a), dock(station_a), ..."
+std::string describe(const std::vector<Step>& plan);
+
+}  // namespace mmh::mission
