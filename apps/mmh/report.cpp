@@ -115,7 +115,7 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
                                            {"yaw_deg", rad2deg(d.measured_X_BD.yaw)}};
     }
   }
-  if (sc.task.pick) {
+  if (sc.task.pick || !sc.task.jobs.empty()) {
     const sim::GraspResult& g = r.grasp;
     nlohmann::json errors = nlohmann::json::array();
     for (const auto& st : g.steps) {
@@ -149,6 +149,28 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
         {"feature_errors",
          {{"order", {"xg_px", "yg_px", "size_px", "ratio_along", "ratio_across", "angle_rad"}},
           {"steps", errors}}}};
+  }
+  if (!sc.task.jobs.empty()) {
+    const sim::PlaceResult& p = r.place;
+    nlohmann::json plan = nlohmann::json::array();
+    for (const auto& st : r.plan)
+      plan.push_back({{"step", mission::toString(st.kind)}, {"station", st.station}});
+    j["plan"] = plan;
+    j["place"] = {
+        {"attempted", p.attempted},
+        {"success", p.success},
+        {"station", p.station},
+        {"support", p.support},
+        {"position_error_mm", 1e3 * p.position_error_m},
+        {"position_error_in_fixture_frame_mm", {1e3 * p.p_error_m.x(), 1e3 * p.p_error_m.y()}},
+        {"angle_error_deg", std::abs(p.yaw_error_deg)},
+        {"yaw_error_deg", p.yaw_error_deg},
+        {"drop_mm", 1e3 * p.drop_m},
+        {"looks", p.looks},
+        {"teaching",
+         {{"position_error_mm", 1e3 * p.teaching_position_error_m},
+          {"angle_error_deg", p.teaching_angle_error_deg}}},
+        {"failure", p.failure}};
   }
   j["rings_seen"] = ringsJson(r);
   j["mode_switches"] = modeSwitchesJson(r);

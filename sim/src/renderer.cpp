@@ -423,7 +423,11 @@ std::vector<SolidView> cullSolids(const World& world, const Eigen::Isometry3d& X
     };
     if (placeView(X_CW, k, corner, &sv)) solids.push_back(sv);
   }
-  for (const Workpiece& wp : world.workpieces) {
+  std::vector<const Workpiece*> boxes;  // the workpieces and the fixtures' plates
+  for (const Workpiece& wp : world.workpieces) boxes.push_back(&wp);
+  for (const PlaceFixture& f : world.fixtures) boxes.push_back(&f.plate);
+  for (const Workpiece* box : boxes) {
+    const Workpiece& wp = *box;
     SolidView sv{nullptr, 0, 0, 1, 0, 0, 0, k.width - 1, k.height - 1};
     sv.workpiece = &wp;
     sv.R_PW = wp.X_WP.linear().transpose().cast<float>();

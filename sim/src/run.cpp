@@ -77,7 +77,7 @@ void collectDock(const Scenario& sc, const mission::RobotLoop& loop, const Pose2
 
 void collectGrasp(const Scenario& sc, const mission::RobotLoop& loop, const Simulator& sim,
                   GraspResult* g) {
-  if (!sc.task.pick || !loop.servo()) return;
+  if ((!sc.task.pick && sc.task.jobs.empty()) || !loop.servo()) return;
   g->attempted = true;
   g->method = manipulation::toString(sc.robot.servo.method);
   const manipulation::VisualServo& vs = *loop.servo();
@@ -90,15 +90,47 @@ void collectGrasp(const Scenario& sc, const mission::RobotLoop& loop, const Simu
   g->steps = log.steps;
   g->views = log.views;
   g->catch_view = log.catch_view;
-  const Simulator::GraspTruth t = sim.graspTruth();
+  // A job's pick is the first close (the deck's pick-up closes again later).
+  const Simulator::GraspTruth t = sc.task.jobs.empty() || sim.graspHistory().empty()
+                                      ? sim.graspTruth()
+                                      : sim.graspHistory().front();
   g->p_error_m = t.p_error_m;
   g->position_error_m = t.p_error_m.norm();
   g->tilt_error_deg = rad2deg(t.tilt_error_rad);
   g->yaw_error_deg = rad2deg(t.yaw_error_rad);
   g->angle_error_deg = std::hypot(g->tilt_error_deg, g->yaw_error_deg);
   g->lifted_m = t.lifted_m;
-  g->success = loop.mode() == mission::Mode::kGrasped && t.holding &&
-               t.lifted_m > 0.5 * sc.robot.pick.lift_m;
+  if (sc.task.jobs.empty()) {
+    g->success = loop.mode() == mission::Mode::kGrasped && t.holding &&
+                 t.lifted_m > 0.5 * sc.robot.pick.lift_m;
+  } else {
+    // Held at the close, and the pick step (to the deck) done.
+    g->success = t.holding && (loop.stepIndex() > 2 || loop.mode() == mission::Mode::kCompleted);
+  }
+}
+
+void collectPlace(const Scenario& sc, const mission::RobotLoop& loop, const Simulator& sim,
+                  PlaceResult* p) {
+  if (sc.task.jobs.empty()) return;
+  const std::string& station = sc.task.jobs.back().place_station;
+  p->station = station;
+  p->failure = loop.placeLog().failure;
+  p->looks = static_cast<int>(loop.placeLog().steps.size());
+  p->views = loop.placeLog().views;
+  p->attempted =
+      loop.step().kind == mission::StepKind::kPlace || loop.mode() == mission::Mode::kCompleted;
+  const PlaceFixture* f = sim.world().findFixture(station);
+  if (sim.releases().empty() || !f) return;
+  const Simulator::Release& r = sim.releases().back();
+  p->support = r.support;
+  p->drop_m = r.drop_m;
+  const Eigen::Isometry3d X_err = f->X_WPlace().inverse() * r.X_WP;
+  p->p_error_m = X_err.translation().head<2>();
+  p->position_error_m = p->p_error_m.norm();
+  p->yaw_error_deg =
+      rad2deg(std::remainder(std::atan2(X_err.linear()(1, 0), X_err.linear()(0, 0)), kPi));
+  p->success =
+      loop.mode() == mission::Mode::kCompleted && r.support == f->name && !sim.graspTruth().holding;
 }
 
 int unseenStrips(const World& world, const std::vector<Eigen::Vector2d>& strips_W) {
@@ -125,6 +157,16 @@ std::string outOfTolerance(const Scenario& sc, const RunResult& r) {
                   scale * limit, unit);
     return true;
   };
+  if (!sc.task.jobs.empty()) {
+    if (!r.grasp.success) return "grasp not held in ground truth";
+    if (!r.place.success) return "workpiece not at rest on the fixture in ground truth";
+    if (over("grasp position", r.grasp.position_error_m, t.grasp_position_m, "mm", 1e3) ||
+        over("grasp angle", r.grasp.angle_error_deg, t.grasp_angle_deg, "deg", 1.0) ||
+        over("place position", r.place.position_error_m, t.place_position_m, "mm", 1e3) ||
+        over("place yaw", r.place.yaw_error_deg, t.place_angle_deg, "deg", 1.0)) {
+      return b;
+    }
+  }
   if (sc.task.pick) {
     if (!r.grasp.success) return "grasp not held in ground truth";
     if (over("grasp position", r.grasp.position_error_m, t.grasp_position_m, "mm", 1e3) ||
@@ -150,36 +192,38 @@ std::string outOfTolerance(const Scenario& sc, const RunResult& r) {
 
 }  // namespace
 
-manipulation::ServoReference teachReference(const Scenario& sc, TeachingTruth* truth) {
-  if (sc.world.workpieces.empty())
-    throw InputError(sc.file + ": teach: the world has no workpiece");
+namespace {
+
+/// What a teaching person sets up: the world as they leave it, the base where it stands, the
+/// true tool point's target location, and what the camera looks at there.
+struct TeachSetup {
+  World world;
+  Pose2 X_WB;
+  Eigen::Isometry3d X_WG_target = Eigen::Isometry3d::Identity();
+  Eigen::VectorXd q_seed;
+  perception::HsiBand band;
+  std::string what;        ///< "the workpiece's face", "the place fixture"
+  double depth_G_m = 0.0;  ///< the seen face's distance beyond the tool point along its z
+  uint64_t salt = 0;       ///< for the person's placing error
+  bool dither = true;      ///< looks turned -/+ a roll (pick.dither_roll_deg), or once
+};
+
+manipulation::ServoReference teachView(const Scenario& sc, const TeachSetup& t,
+                                       TeachingTruth* truth) {
   const mission::RobotConfig& robot = sc.robot;
-  // The base where it stands when the pick starts: the start (docked) or the designated pose.
-  Pose2 X_WB = sc.X_WB0;
-  if (!sc.task.start_docked) {
-    const Solid* st = sc.world.findStation(sc.task.goal_station);
-    if (!st || !st->has_dock) {
-      throw InputError(sc.file + ": teach: the goal station has no dock pose to teach from");
-    }
-    X_WB = st->X_WB_dock;
-  }
-  const Workpiece& wp = sc.world.workpieces.front();
-  Eigen::Isometry3d back = Eigen::Isometry3d::Identity();
-  back.translation() = Eigen::Vector3d(0, 0, -robot.pick.target_offset_m);
-  const Eigen::Isometry3d X_WE = wp.X_WGrasp() * back * robot.gripper.X_EG.inverse();
-  const Eigen::Isometry3d X_BE = X_WB.to3d().inverse() * X_WE;
-  const auto seed = mission::pickTopPose(robot);
-  const auto q = robot.arm.inverse(X_BE, seed ? *seed : robot.arm.namedPose("navigate"));
+  const Eigen::Isometry3d X_BE =
+      t.X_WB.to3d().inverse() * t.X_WG_target * robot.gripper.X_EG.inverse();
+  const auto q = robot.arm.inverse(X_BE, t.q_seed);
   if (!q) throw InputError(sc.file + ": teach: the target location is out of the arm's reach");
   SimOptions o = sc.sim;
   o.sensor.frame_drop_rate = 0.0;
   o.sensor.stalls.clear();
-  Simulator sim(sc.world, robot.base, robot.arm, robot.camera, o, X_WB, *q);
+  Simulator sim(t.world, robot.base, robot.arm, robot.camera, o, t.X_WB, *q);
   // The person guides the true fingers onto the target location (the plant's arm and tool point,
   // not the model's); the teaching box records the encoders where the arm was left.
   sim.setGripper(robot.gripper);
   // The person's placing error, in directions drawn from the scenario's seed.
-  std::mt19937_64 rng(sc.sim.seed * 0x9E3779B97F4A7C15ULL ^ 0x7465616368ULL);
+  std::mt19937_64 rng(sc.sim.seed * 0x9E3779B97F4A7C15ULL ^ (0x7465616368ULL + t.salt));
   std::normal_distribution<double> g(0.0, 1.0);
   const auto unit = [&]() {
     Eigen::Vector3d v;
@@ -201,7 +245,7 @@ manipulation::ServoReference teachReference(const Scenario& sc, TeachingTruth* t
   sim.camera().setZoom(robot.pick.top_zoom);
   sim.step(0.2);  // let the auto-exposure settle a little; nothing moves
   drivers::Frame frame;
-  perception::QuadrangleDetector det({robot.pick.face_band, 3, 300});
+  perception::QuadrangleDetector det({t.band, 3, 300});
   manipulation::ServoReference r;
   const CameraIntrinsics k = robot.camera.atZoom(robot.pick.top_zoom);
   r.fx = k.fx;
@@ -214,8 +258,8 @@ manipulation::ServoReference teachReference(const Scenario& sc, TeachingTruth* t
     sim.step(1.0 / robot.camera.frame_rate_hz);
     const auto quad = det.detect(frame.bgr);
     if (!quad || quad->touches_border) {
-      throw InputError(
-          sc.file + ": teach: the workpiece's face is not wholly in view at the target location");
+      throw InputError(sc.file + ": teach: " + t.what +
+                       " is not wholly in view at the target location");
     }
     manipulation::Corners c;
     for (int n = 0; n < 4; ++n) c[n] = {quad->corners[n].x, quad->corners[n].y};
@@ -223,7 +267,7 @@ manipulation::ServoReference teachReference(const Scenario& sc, TeachingTruth* t
   };
   // The dither, from the face's angle in one unturned frame.
   double roll = 0.0;
-  if (robot.pick.dither_roll_max_rad > 0.0) {
+  if (t.dither && robot.pick.dither_roll_max_rad > 0.0) {
     roll = manipulation::chooseDitherRoll(mission::servoFeatures(corners())[5],
                                           robot.pick.dither_roll_min_rad,
                                           robot.pick.dither_roll_max_rad);
@@ -261,14 +305,100 @@ manipulation::ServoReference teachReference(const Scenario& sc, TeachingTruth* t
   const int frames = per_view * static_cast<int>(rolls.size());
   for (int n = 0; n < 4; ++n) r.corners_px[n] = sum[n] / frames;
   r.features = mission::servoFeatures(r.corners_px);
-  // Nominal depth: the face lies target_offset - grasp_depth beyond the tool point along the
-  // fingers; the camera sits where the nominal mount puts it.
+  // Nominal depth: the face lies depth_G beyond the tool point along the fingers; the camera
+  // sits where the nominal mount puts it.
   const Eigen::Isometry3d X_EC = robot.arm.X_EC();
-  const Eigen::Vector3d p_E_face =
-      robot.gripper.X_EG *
-      Eigen::Vector3d(0, 0, robot.pick.target_offset_m - robot.pick.grasp_depth_m);
+  const Eigen::Vector3d p_E_face = robot.gripper.X_EG * Eigen::Vector3d(0, 0, t.depth_G_m);
   r.depth_m = (X_EC.inverse() * p_E_face).z();
   return r;
+}
+
+/// The tool point offset_m back (up the fingers) from a workpiece's designated grasp.
+Eigen::Isometry3d backedOff(const Workpiece& wp, double offset_m) {
+  Eigen::Isometry3d back = Eigen::Isometry3d::Identity();
+  back.translation() = Eigen::Vector3d(0, 0, -offset_m);
+  return wp.X_WGrasp() * back;
+}
+
+}  // namespace
+
+manipulation::ServoReference teachReference(const Scenario& sc, TeachingTruth* truth) {
+  if (sc.world.workpieces.empty())
+    throw InputError(sc.file + ": teach: the world has no workpiece");
+  const mission::RobotConfig& robot = sc.robot;
+  // The base where it stands when the pick starts: the start (docked) or the designated pose.
+  const std::string station =
+      sc.task.jobs.empty() ? sc.task.goal_station : sc.task.jobs.front().pick_station;
+  TeachSetup t;
+  t.world = sc.world;
+  t.X_WB = sc.X_WB0;
+  if (!sc.task.start_docked) {
+    const Solid* st = sc.world.findStation(station);
+    if (!st || !st->has_dock) {
+      throw InputError(sc.file + ": teach: the goal station has no dock pose to teach from");
+    }
+    t.X_WB = st->X_WB_dock;
+  }
+  t.X_WG_target = backedOff(sc.world.workpieces.front(), robot.pick.target_offset_m);
+  const auto seed = mission::pickTopPose(robot);
+  t.q_seed = seed ? *seed : robot.arm.namedPose("navigate");
+  t.band = robot.pick.face_band;
+  t.what = "the workpiece's face";
+  t.depth_G_m = robot.pick.target_offset_m - robot.pick.grasp_depth_m;
+  return teachView(sc, t, truth);
+}
+
+manipulation::ServoReference teachDeckView(const Scenario& sc, TeachingTruth* truth) {
+  if (sc.world.workpieces.empty())
+    throw InputError(sc.file + ": teach: the world has no workpiece");
+  const mission::RobotConfig& robot = sc.robot;
+  const auto deck = mission::deckPoses(robot);
+  if (!deck) throw InputError(sc.file + ": teach: the arm cannot reach the deck");
+  // The person lays the workpiece in the deck's slot, level, along x_B; the base stands anywhere.
+  TeachSetup t;
+  t.world = sc.world;
+  t.X_WB = sc.X_WB0;
+  Workpiece& wp = t.world.workpieces.front();
+  wp.X_WP = t.X_WB.to3d() * makePose(robot.carry.p_B_deck_slot, 0.0, 0.0, 0.0);
+  t.X_WG_target = backedOff(wp, robot.pick.target_offset_m);
+  t.q_seed = deck->q_look;
+  t.band = robot.pick.face_band;
+  t.what = "the workpiece's face on the deck";
+  t.depth_G_m = robot.pick.target_offset_m - robot.pick.grasp_depth_m;
+  t.salt = 1;
+  return teachView(sc, t, truth);
+}
+
+manipulation::ServoReference teachPlaceView(const Scenario& sc, const std::string& station,
+                                            TeachingTruth* truth) {
+  const mission::RobotConfig& robot = sc.robot;
+  const PlaceFixture* f = sc.world.findFixture(station);
+  const Solid* st = sc.world.findStation(station);
+  const auto top = mission::placeTopPose(robot);
+  if (!f || !st || !st->has_dock || !top || sc.world.workpieces.empty()) {
+    throw InputError(sc.file + ": teach: the station '" + station +
+                     "' has no fixture or dock, or the world no workpiece");
+  }
+  // The person holds the workpiece in the fingers at its grasp, target_offset above where it
+  // rests in the fixture: the camera sees the fixture's plate around it.
+  TeachSetup t;
+  t.world = sc.world;
+  t.X_WB = st->X_WB_dock;
+  Workpiece& wp = t.world.workpieces.front();
+  wp.X_WP = f->X_WPlace();
+  wp.X_WP.translation().z() += robot.pick.target_offset_m;
+  t.X_WG_target = wp.X_WGrasp();
+  t.q_seed = *top;
+  t.band = robot.place.fixture_band;
+  t.what = "the place fixture";
+  // The plate nearly fills the view around the held workpiece: turned by a dither, its corners
+  // would leave it. One unturned look (its sides are long, and cross the pixel grid at the
+  // fixture's own angle).
+  t.dither = false;
+  t.depth_G_m =
+      robot.pick.target_offset_m + robot.carry.workpiece_height_m - robot.pick.grasp_depth_m;
+  t.salt = 2 + static_cast<uint64_t>(f - sc.world.fixtures.data());
+  return teachView(sc, t, truth);
 }
 
 RunResult runScenario(const Scenario& sc, const RunOptions& options) {
@@ -279,7 +409,26 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
                 robot.arm.namedPose(sc.start_arm_pose));
   mission::RobotLoop loop(robot, sc.task, sim.camera(), sim.base(), sim.arm());
   sim.setGripper(robot.gripper);
-  if (sc.task.pick) {
+  res.plan = loop.plan();
+  if (!sc.task.jobs.empty()) {
+    // A job: the pick's view at the first pick station, the deck's, each place station's (each
+    // station taught once, as a robot's commissioning does).
+    loop.setGripper(&sim.gripper());
+    TeachingTruth taught;
+    loop.setTaughtView(mission::RobotLoop::TaughtView::kPick, sc.task.jobs.front().pick_station,
+                       teachReference(sc, &taught));
+    res.grasp.teaching_position_error_m = taught.position_error_m;
+    res.grasp.teaching_angle_error_deg = taught.angle_error_deg;
+    res.grasp.taught_in_run = true;
+    loop.setTaughtView(mission::RobotLoop::TaughtView::kDeck, "", teachDeckView(sc));
+    for (const mission::Job& j : sc.task.jobs) {
+      TeachingTruth placed;
+      loop.setTaughtView(mission::RobotLoop::TaughtView::kPlace, j.place_station,
+                         teachPlaceView(sc, j.place_station, &placed));
+      res.place.teaching_position_error_m = placed.position_error_m;
+      res.place.teaching_angle_error_deg = placed.angle_error_deg;
+    }
+  } else if (sc.task.pick) {
     loop.setGripper(&sim.gripper());
     if (sc.reference) {
       loop.setServoReference(*sc.reference);
@@ -344,6 +493,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   res.detours = loop.detours();
   collectDock(sc, loop, res.final_pose, &res.dock);
   collectGrasp(sc, loop, sim, &res.grasp);
+  collectPlace(sc, loop, sim, &res.place);
   res.out_of_tolerance = outOfTolerance(sc, res);
   res.success = res.outcome == wanted && res.out_of_tolerance.empty();
   if (options.on_finish) options.on_finish(loop);

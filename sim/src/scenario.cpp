@@ -76,6 +76,8 @@ void loadTolerances(const ConfigNode& root, Tolerances* t) {
   t->dock_yaw_deg = n.numberOr("dock_yaw_deg", t->dock_yaw_deg, 1e-3, 10.0);
   t->grasp_position_m = n.numberOr("grasp_position_m", t->grasp_position_m, 1e-5, 0.05);
   t->grasp_angle_deg = n.numberOr("grasp_angle_deg", t->grasp_angle_deg, 1e-3, 10.0);
+  t->place_position_m = n.numberOr("place_position_m", t->place_position_m, 1e-5, 0.05);
+  t->place_angle_deg = n.numberOr("place_angle_deg", t->place_angle_deg, 1e-3, 10.0);
 }
 
 void loadTeaching(const ConfigNode& root, Teaching* t) {
@@ -102,10 +104,67 @@ void loadSensor(const ConfigNode& root, SensorOptions* o) {
   }
 }
 
+/// The world must draw the station's ring with the station's code (its size).
+void checkRing(const ConfigNode& task, const std::string& key, const Scenario& sc,
+               const std::string& station) {
+  const FloorMark* ring = sc.world.findMark(station);
+  if (!ring || ring->shape != FloorMark::Shape::kRing) {
+    task.fail(key, "no ring mark named '" + station + "' in world.marks");
+  }
+  const navigation::Station* st = sc.robot.site.find(station);
+  if (std::abs(ring->outer_radius_m - st->ring_outer_radius_m) >
+      sc.robot.site.ring_code_tolerance_m) {
+    task.fail(key, "the world's ring '" + ring->name + "' has outer radius " +
+                       std::to_string(ring->outer_radius_m) + " m, but " + sc.files.site +
+                       " codes the station as " + std::to_string(st->ring_outer_radius_m) + " m");
+  }
+}
+
+/// `jobs: [{pick: {station}, place: {station}}, ...]`: each place station has a fixture, the
+/// first pick station holds the workpiece.
+void loadJobs(const ConfigNode& task, Scenario* s) {
+  for (const ConfigNode& j : task.list("jobs")) {
+    mission::Job job;
+    job.pick_station = j.child("pick").string("station");
+    job.place_station = j.child("place").string("station");
+    for (const std::string* st : {&job.pick_station, &job.place_station}) {
+      if (!s->robot.site.find(*st))
+        j.fail(st == &job.pick_station ? "pick" : "place", "no station '" + *st + "' in the site");
+    }
+    if (!s->world.findFixture(job.place_station)) {
+      j.fail("place", "the station '" + job.place_station + "' has no fixture in world.fixtures");
+    }
+    s->task.jobs.push_back(job);
+  }
+  if (s->task.jobs.empty()) task.fail("jobs", "needs at least one job");
+  if (s->world.workpieces.empty()) task.fail("jobs", "the world has no workpiece to transfer");
+  const Solid* first = s->world.findStation(s->task.jobs.front().pick_station);
+  const Eigen::Vector3d p = s->world.workpieces.front().X_WP.translation();
+  const Eigen::Vector2d p_S = first ? first->X_WS.inverse().apply(p.head<2>()) : p.head<2>();
+  if (!first || std::abs(p_S.x()) > 0.5 * first->size_m.x() ||
+      std::abs(p_S.y()) > 0.5 * first->size_m.y()) {
+    task.fail("jobs", "the workpiece does not lie on the first job's pick station '" +
+                          s->task.jobs.front().pick_station + "'");
+  }
+  s->task.goal_station = s->task.jobs.back().place_station;
+}
+
 void loadTask(const ConfigNode& root, Scenario* s) {
   const ConfigNode task = root.child("task");
-  s->task.goal_station = task.string("goal_station");
   s->task.arm_pose = task.stringOr("arm_pose", s->task.arm_pose);
+  s->max_time_s = task.number("max_time_s", 1.0, 3600.0);
+  if (task.has("jobs")) {
+    loadJobs(task, s);
+    if (const std::string e = mission::validateTask(s->task, s->robot); !e.empty()) {
+      task.fail(e.rfind("no named arm pose", 0) == 0 ? "arm_pose" : "jobs", e);
+    }
+    for (const mission::Job& j : s->task.jobs) {
+      checkRing(task, "jobs", *s, j.pick_station);
+      checkRing(task, "jobs", *s, j.place_station);
+    }
+    return;
+  }
+  s->task.goal_station = task.string("goal_station");
   s->task.dock = task.booleanOr("dock", false);
   s->task.pick = task.booleanOr("pick", false);
   s->task.start_docked = task.booleanOr("start_docked", false);
@@ -113,7 +172,6 @@ void loadTask(const ConfigNode& root, Scenario* s) {
   if (s->task.pick && s->world.workpieces.empty()) {
     task.fail("pick", "the world has no workpieces to pick");
   }
-  s->max_time_s = task.number("max_time_s", 1.0, 3600.0);
   if (const std::string e = mission::validateTask(s->task, s->robot); !e.empty()) {
     task.fail(e.rfind("no station", 0) == 0 ? "goal_station"
               : e.rfind("dock", 0) == 0     ? "dock"
@@ -121,19 +179,7 @@ void loadTask(const ConfigNode& root, Scenario* s) {
                                             : "arm_pose",
               e);
   }
-  // The world must draw the goal station's ring with the station's code (its size).
-  const FloorMark* ring = s->world.findMark(s->task.goal_station);
-  if (!ring || ring->shape != FloorMark::Shape::kRing) {
-    task.fail("goal_station", "no ring mark named '" + s->task.goal_station + "' in world.marks");
-  }
-  const navigation::Station* st = s->robot.site.find(s->task.goal_station);
-  if (std::abs(ring->outer_radius_m - st->ring_outer_radius_m) >
-      s->robot.site.ring_code_tolerance_m) {
-    task.fail("goal_station", "the world's ring '" + ring->name + "' has outer radius " +
-                                  std::to_string(ring->outer_radius_m) + " m, but " +
-                                  s->files.site + " codes the station as " +
-                                  std::to_string(st->ring_outer_radius_m) + " m");
-  }
+  checkRing(task, "goal_station", *s, s->task.goal_station);
 }
 
 std::string fmt(double v) {
@@ -145,19 +191,18 @@ std::string fmt(double v) {
 /// The goal station's dock must agree with the site's layout: the docking mark where the site
 /// puts it relative to the designated pose, the ring ahead on its centreline, a positioning strip
 /// at it along its axis. Else the docked pose the robot reaches is not the designated one.
-void checkDock(const ConfigNode& root, const Scenario& s) {
+void checkDock(const ConfigNode& root, const Scenario& s, const std::string& goal) {
   const ConfigNode task = root.child("task");
-  const Solid* station = s.world.findStation(s.task.goal_station);
+  const Solid* station = s.world.findStation(goal);
   if (!station) {
-    task.fail("dock",
-              "no station named '" + s.task.goal_station + "' in world.stations to dock at");
+    task.fail("dock", "no station named '" + goal + "' in world.stations to dock at");
   }
   const ConfigNode world = root.child("world");
   const std::vector<ConfigNode> stations = world.list("stations");
   for (const ConfigNode& st : stations) {
-    if (st.stringOr("name", "") != s.task.goal_station) continue;
+    if (st.stringOr("name", "") != goal) continue;
     if (!station->has_dock) {
-      st.fail("dock", "the task docks at '" + s.task.goal_station +
+      st.fail("dock", "the task docks at '" + goal +
                           "', but its station has no dock: {pose: {xy, yaw_deg}, mark: {xy, "
                           "yaw_deg}}");
     }
@@ -173,7 +218,7 @@ void checkDock(const ConfigNode& root, const Scenario& s) {
                          " docking.mark_xy_m puts it at (" + fmt(lay.p_BD.x()) + ", " +
                          fmt(lay.p_BD.y()) + ") m, parallel (within 2 mm, 0.2 deg)");
     }
-    const FloorMark* ring = s.world.findMark(s.task.goal_station);
+    const FloorMark* ring = s.world.findMark(goal);
     const Eigen::Vector2d p_BK = X_WB.inverse().apply({ring->X_WK.x, ring->X_WK.y});
     if (std::abs(p_BK.x() - lay.ring_ahead_m) > 0.02 || std::abs(p_BK.y()) > 0.01) {
       d.fail("pose", "the ring '" + ring->name + "' lies at (" + fmt(p_BK.x()) + ", " +
@@ -193,7 +238,7 @@ void checkDock(const ConfigNode& root, const Scenario& s) {
     }
     return;
   }
-  task.fail("dock", "the station '" + s.task.goal_station + "' is not in world.stations");
+  task.fail("dock", "the station '" + goal + "' is not in world.stations");
 }
 
 Range loadRange(const ConfigNode& n, const std::string& key, double lo, double hi) {
@@ -268,7 +313,11 @@ Scenario loadScenario(const std::string& path) {
     start.fail("arm_pose", "no such named pose in " + s.files.robot);
   }
   loadTask(root, &s);
-  if (s.task.dock) checkDock(root, s);
+  if (s.task.dock) checkDock(root, s, s.task.goal_station);
+  for (const mission::Job& j : s.task.jobs) {
+    checkDock(root, s, j.pick_station);
+    checkDock(root, s, j.place_station);
+  }
   s.sim.seed = static_cast<uint64_t>(root.integer("seed", 0, 2147483647));
   loadFaults(root, &s.sim);
   // The plant file first (config/plant.yaml unless the scenario names another), then the

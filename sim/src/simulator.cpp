@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 namespace mmh::sim {
 
@@ -94,7 +96,7 @@ class Simulator::SimGripper final : public drivers::Gripper {
     s_.gripper_closing_ = close;
     s_.gripper_busy_s_ = s_.gripper_cfg_.close_time_s;
     s_.gripper_state_ = drivers::GripperState::kMoving;
-    if (!close) s_.grasp_.holding = false;  // let go: the workpiece stays where it is
+    if (!close) s_.releaseWorkpiece();
   }
   Simulator& s_;
 };
@@ -158,7 +160,9 @@ void Simulator::stepGripper(double dt) {
               fits && std::abs(grasp_.p_error_m.x()) < 0.008 &&
               std::abs(grasp_.p_error_m.y()) < 0.008 && std::abs(grasp_.p_error_m.z()) < 0.008 &&
               grasp_.tilt_error_rad < deg2rad(5.0) && std::abs(grasp_.yaw_error_rad) < deg2rad(5.0);
+          grasp_history_.push_back(grasp_);
           if (grasp_.holding) {
+            on_deck_ = false;
             gripper_state_ = drivers::GripperState::kHolding;
             X_GP_ = toolPose().inverse() * wp.X_WP;
             workpiece_z0_ = wp.X_WP.translation().z();
@@ -171,7 +175,53 @@ void Simulator::stepGripper(double dt) {
     Workpiece& wp = world_.workpieces.front();
     wp.X_WP = toolPose() * X_GP_;
     grasp_.lifted_m = wp.X_WP.translation().z() - workpiece_z0_;
+  } else if (on_deck_ && !world_.workpieces.empty()) {
+    world_.workpieces.front().X_WP = X_WB_.to3d() * X_BP_;
   }
+}
+
+void Simulator::releaseWorkpiece() {
+  const bool held = grasp_.holding;
+  grasp_.holding = false;
+  if (!held || world_.workpieces.empty()) return;
+  Workpiece& wp = world_.workpieces.front();
+  const Eigen::Vector3d p = wp.X_WP.translation();  // the bottom face's centre
+  const auto inside = [&](const Eigen::Vector2d& p_local, double lx, double ly) {
+    return std::abs(p_local.x()) <= 0.5 * lx && std::abs(p_local.y()) <= 0.5 * ly;
+  };
+  // The highest support top below the workpiece's centre (within a centimetre above it: it may
+  // be let go resting on it).
+  Release r;
+  r.t_s = t_;
+  r.support = "floor";
+  double z = 0.0;
+  const auto consider = [&](double top, const std::string& name) {
+    if (top <= p.z() + 0.01 && top > z) z = top, r.support = name;
+  };
+  for (const PlaceFixture& f : world_.fixtures) {
+    const Eigen::Vector3d q = f.plate.X_WP.inverse() * p;
+    if (inside(q.head<2>(), f.plate.size_m.x(), f.plate.size_m.y())) {
+      consider(f.plate.X_WTop().translation().z(), f.name);
+    }
+  }
+  for (const Solid& s : world_.solids) {
+    if (s.shape != Solid::Shape::kBox) continue;
+    if (inside(s.X_WS.inverse().apply(p.head<2>()), s.size_m.x(), s.size_m.y())) {
+      consider(s.size_m.z(), s.name);
+    }
+  }
+  const Eigen::Vector2d p_B = X_WB_.inverse().apply(p.head<2>());
+  if (inside({p_B.x() - base_cfg_.footprint_center_x_m, p_B.y()}, base_cfg_.length_m,
+             base_cfg_.width_m)) {
+    consider(base_cfg_.height_m, "deck");
+  }
+  const double yaw = std::atan2(wp.X_WP.linear()(1, 0), wp.X_WP.linear()(0, 0));
+  wp.X_WP = makePose({p.x(), p.y(), z}, 0.0, 0.0, yaw);
+  r.X_WP = wp.X_WP;
+  r.drop_m = p.z() - z;
+  releases_.push_back(r);
+  on_deck_ = r.support == "deck";
+  if (on_deck_) X_BP_ = X_WB_.to3d().inverse() * wp.X_WP;
 }
 
 Simulator::GraspTruth Simulator::graspTruth() const { return grasp_; }

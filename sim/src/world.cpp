@@ -16,6 +16,13 @@ const FloorMark* World::findMark(const std::string& name) const {
   return nullptr;
 }
 
+const PlaceFixture* World::findFixture(const std::string& station) const {
+  for (const PlaceFixture& f : fixtures) {
+    if (f.station == station) return &f;
+  }
+  return nullptr;
+}
+
 const Solid* World::findStation(const std::string& name) const {
   for (const auto& s : solids) {
     if (s.is_station && s.name == name) return &s;
@@ -248,6 +255,23 @@ World loadWorld(const ConfigNode& node, const MarkDefaults& defaults) {
   }
   readSolids("obstacles", false);
   readSolids("stations", true);
+  if (node.has("fixtures")) {
+    for (const ConfigNode& n : node.list("fixtures")) {
+      PlaceFixture f;
+      f.name = n.stringOr("name", "fixture");
+      f.station = n.string("station");
+      if (!w.findStation(f.station))
+        n.fail("station", "no station '" + f.station + "' in the world");
+      const auto xyz = n.numbers("xyz", 3, -1e4, 1e4);
+      f.plate.name = f.name;
+      f.plate.X_WP =
+          makePose({xyz[0], xyz[1], xyz[2]}, 0.0, 0.0, deg2rad(n.number("yaw_deg", -360.0, 360.0)));
+      const auto sz = n.numbers("size_m", 3, 0.001, 2.0);
+      f.plate.size_m = {sz[0], sz[1], sz[2]};
+      f.plate.color = f.plate.top_color = readColor(n, "color_rgb", Rgb(50, 160, 70));
+      w.fixtures.push_back(f);
+    }
+  }
   if (node.has("path")) readPath(node.child("path"), defaults, &w);
   return w;
 }

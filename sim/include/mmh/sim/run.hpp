@@ -68,6 +68,22 @@ struct GraspResult {
   cv::Mat catch_view;
 };
 
+/// The place of a job (the last one run): where the workpiece came to rest against the place
+/// fixture's designated pose, in ground truth.
+struct PlaceResult {
+  bool attempted = false;
+  bool success = false;          ///< the plan completed with the workpiece at rest on the fixture
+  std::string station, support;  ///< where it was placed, what it came to rest on
+  /// In the fixture's frame: along, across (m); yaw about the vertical (deg, modulo a half turn).
+  Eigen::Vector2d p_error_m = Eigen::Vector2d::Zero();
+  double position_error_m = 0.0, yaw_error_deg = 0.0;
+  double drop_m = 0.0;  ///< how far it fell when let go
+  int looks = 0;        ///< the deck's and the fixture's servo looks
+  std::string failure;
+  double teaching_position_error_m = 0.0, teaching_angle_error_deg = 0.0;
+  std::vector<cv::Mat> views;
+};
+
 struct RunResult {
   /// Graded by the observer in ground truth: the robot's outcome is the task's, no collision, and
   /// the scenario's tolerances held (Tolerances). `out_of_tolerance` says which did not.
@@ -95,6 +111,8 @@ struct RunResult {
   std::vector<mission::PlannedDetour> detours;  ///< every detour the loop planned (frame O)
   DockResult dock;
   GraspResult grasp;
+  PlaceResult place;
+  std::vector<mission::Step> plan;
 };
 
 struct RunOptions {

@@ -47,6 +47,7 @@ struct Tolerances {
   double stop_m = 0.05;  ///< the stop before the goal's ring: |along| and |across| the path
   double dock_longitudinal_m = 0.005, dock_lateral_m = 0.010, dock_yaw_deg = 0.5;
   double grasp_position_m = 0.002, grasp_angle_deg = 1.0;  ///< the tool point at the close
+  double place_position_m = 0.002, place_angle_deg = 1.0;  ///< the placed workpiece at rest
 };
 
 /// The teaching: a person guides the fingers onto the target location, within their placing
@@ -94,6 +95,15 @@ struct Scenario {
 /// InputError naming the scenario when the world has no workpiece, the target location is out of
 /// reach, or the face is not seen there.
 manipulation::ServoReference teachReference(const Scenario& scenario,
+                                            TeachingTruth* truth = nullptr);
+/// The deck's view for a job: the workpiece laid in the deck's slot (carry.deck_slot_xyz_m), the
+/// true fingers target_offset back from its grasp.
+manipulation::ServoReference teachDeckView(const Scenario& scenario,
+                                           TeachingTruth* truth = nullptr);
+/// A place station's view: the workpiece held at its grasp target_offset above its designated
+/// pose on the station's fixture, the base at the station's dock pose; the fixture's plate seen
+/// around it.
+manipulation::ServoReference teachPlaceView(const Scenario& scenario, const std::string& station,
                                             TeachingTruth* truth = nullptr);
 
 /// Reads and writes a taught view (YAML: version, corners_px, depth_m, intrinsics).

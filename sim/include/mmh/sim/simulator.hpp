@@ -84,6 +84,19 @@ class Simulator {
     double lifted_m = 0.0;        ///< how far the workpiece is above where it lay
   };
   GraspTruth graspTruth() const;
+  /// Every close's truth, in order (a job's pick, then the deck's).
+  const std::vector<GraspTruth>& graspHistory() const { return grasp_history_; }
+
+  /// Ground truth of each time the fingers let go of the workpiece: it comes to rest level, at
+  /// its yaw, on the highest support under its centre (a fixture's plate, a station's top, the
+  /// base's deck, else the floor). On the deck it rides with the base.
+  struct Release {
+    double t_s = 0.0;
+    std::string support;  ///< the fixture's, the station's name, "deck" or "floor"
+    Eigen::Isometry3d X_WP = Eigen::Isometry3d::Identity();  ///< where it came to rest
+    double drop_m = 0.0;  ///< how far it fell (its bottom above the support when let go)
+  };
+  const std::vector<Release>& releases() const { return releases_; }
 
   /// The teaching person's hand: puts the arm, at rest, where the true flange is at X_BE (in B),
   /// solved on the true arm (the plant); false when out of the true arm's reach. For teaching
@@ -124,6 +137,7 @@ class Simulator {
   class SimArm;
   class SimGripper;
   void stepGripper(double dt);
+  void releaseWorkpiece();
   Eigen::Isometry3d toolPose() const;  ///< true X_WG
   struct Collision;
   void stepBase(double dt);
@@ -171,8 +185,12 @@ class Simulator {
   double gripper_busy_s_ = 0.0;
   bool gripper_closing_ = false;
   GraspTruth grasp_;
+  std::vector<GraspTruth> grasp_history_;
   Eigen::Isometry3d X_GP_ = Eigen::Isometry3d::Identity();  ///< the held workpiece in G
   double workpiece_z0_ = 0.0;
+  std::vector<Release> releases_;
+  bool on_deck_ = false;                                    ///< the workpiece rides on the base
+  Eigen::Isometry3d X_BP_ = Eigen::Isometry3d::Identity();  ///< ... there
   std::unique_ptr<Collision> collision_;
 };
 

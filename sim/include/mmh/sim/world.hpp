@@ -66,6 +66,17 @@ struct Workpiece {
   }
 };
 
+/// A station's place fixture: a flat plate of its own colour on the station's top, larger than the
+/// workpiece (its outline stays in view around a held workpiece). The workpiece is placed resting
+/// on the plate's top, centred and along the plate's x (the designated place pose).
+struct PlaceFixture {
+  std::string name;
+  std::string station;
+  Workpiece plate;  ///< drawn as a box: X_WP at its bottom face's centre, size, colour
+  /// The designated pose of a placed workpiece's frame P (bottom face centre): the plate's top.
+  Eigen::Isometry3d X_WPlace() const { return plate.X_WTop(); }
+};
+
 struct Floor {
   Rgb color{128, 128, 124};
   double texture_amplitude = 10.0;  ///< +- grey levels of the static floor texture
@@ -106,6 +117,7 @@ struct World {
   std::vector<FloorMark> marks;
   std::vector<Solid> solids;  ///< obstacles and stations
   std::vector<Workpiece> workpieces;
+  std::vector<PlaceFixture> fixtures;
   Rgb wall_color{200, 200, 205};
   std::vector<Dirt> dirt;
   /// Scales the light from every surface (1: as configured; 0.5: a dim hall; 1.3: bright light).
@@ -115,6 +127,8 @@ struct World {
   const FloorMark* findMark(const std::string& name) const;
   /// The station named so; nullptr when none is.
   const Solid* findStation(const std::string& name) const;
+  /// The place fixture on the named station; nullptr when it has none.
+  const PlaceFixture* findFixture(const std::string& station) const;
   /// The illumination at time t_s (after the light steps so far).
   double illuminationAt(double t_s) const;
 };
@@ -123,7 +137,9 @@ struct World {
 /// (type box|cylinder), `stations` (boxes), `dirt`, `wall_color_rgb`, `illumination`,
 /// `light_steps`, and `path`: ... A station may have `dock: {pose: {xy, yaw_deg}, mark: {xy,
 /// yaw_deg}}`: its docking mark is drawn from `MarkDefaults` docking size. `workpieces`: each
-/// `{name, xyz, rpy_deg, size_m, color_rgb, top_color_rgb}` (the bottom face's centre). `path`:
+/// `{name, xyz, rpy_deg, size_m, color_rgb, top_color_rgb}` (the bottom face's centre).
+/// `fixtures`: each `{name, station, xyz, yaw_deg, size_m, color_rgb}` (the plate's bottom face's
+/// centre on the station's top). `path`:
 /// `start {xy, yaw_deg}`, `segments` (each `{line_m}` or `{arc_deg, radius_m}`, positive angles
 /// turn left), `strips {from_m, spacing_m, to_m}` laid along it, `ring {name, at_m,
 /// outer_radius_m}` and `station {name, at_m, size_m}` on it. Strips and rings whose size the world
