@@ -4,4 +4,4 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
 bash scripts/build.sh
-./build/mmh run config/scenarios/mission_turn90_pick.yaml --out out/mission_turn90_pick "$@"
+./build/mmh run config/scenarios/transfer_turn90.yaml --out out/transfer_turn90 "$@"

@@ -16,6 +16,7 @@
 #include "map_tool.hpp"
 #include "mmh/common/error.hpp"
 #include "mmh/common/io.hpp"
+#include "mmh/mission/plan.hpp"
 #include "mmh/mission/robot_config.hpp"
 #include "mmh/navigation/avoidance_controller.hpp"
 #include "mmh/navigation/polar_histogram.hpp"
@@ -112,7 +113,8 @@ void printReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
         "%.1f mm\n",
         m.obstacles_on_path, m.min_clearance_m, 1e3 * m.max_lateral_error_past_obstacles_m);
   }
-  if (sc.task.dock && r.dock.attempted) {
+  const bool jobs = !sc.task.jobs.empty();
+  if ((sc.task.dock || jobs) && r.dock.attempted) {
     const mmh::sim::DockResult& d = r.dock;
     std::printf(
         "  %s at '%s' after %d retr%s: longitudinal %+.2f mm, lateral %+.2f mm, yaw %+.3f deg "
@@ -121,7 +123,7 @@ void printReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
         d.retries == 1 ? "y" : "ies", 1e3 * d.longitudinal_error_m, 1e3 * d.lateral_error_m,
         d.yaw_error_deg, d.failure.empty() ? "" : ": ", d.failure.c_str());
   }
-  if (sc.task.pick && r.grasp.attempted) {
+  if ((sc.task.pick || jobs) && r.grasp.attempted) {
     const mmh::sim::GraspResult& g = r.grasp;
     std::printf(
         "  %s after %d looks (%s servo; approach %d, surround %d): tool point %.2f mm and %.2f deg "
@@ -135,6 +137,21 @@ void printReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
           "true target location (included above)\n",
           1e3 * g.teaching_position_error_m, g.teaching_angle_error_deg);
     }
+  }
+  if (jobs) {
+    std::string plan;
+    for (const auto& st : r.plan) {
+      plan += (plan.empty() ? "" : ", ") + std::string(mmh::mission::toString(st.kind)) + "(" +
+              st.station + ")";
+    }
+    std::printf("  plan: %s\n", plan.c_str());
+    const mmh::sim::PlaceResult& p = r.place;
+    std::printf(
+        "  %s on '%s' after %d looks (the deck's and the fixture's): at rest on %s, %.2f mm and "
+        "%.2f deg from the fixture's designated pose (ground truth)%s%s\n",
+        p.success ? "placed" : "place failed", p.station.c_str(), p.looks,
+        p.support.empty() ? "nothing" : p.support.c_str(), 1e3 * p.position_error_m,
+        std::abs(p.yaw_error_deg), p.failure.empty() ? "" : ": ", p.failure.c_str());
   }
   std::printf("  report: %s/summary.json, trajectory.csv, trajectory.png%s%s\n", out_dir.c_str(),
               sc.task.dock ? ", dock.png" : "", sc.task.pick ? ", approach.png, features.png" : "");

@@ -83,7 +83,7 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
   j["obstacles"] = {{"on_path", m.obstacles_on_path},
                     {"detours", detours},
                     {"max_lateral_error_past_m", m.max_lateral_error_past_obstacles_m}};
-  if (sc.task.dock) {
+  if (sc.task.dock || !sc.task.jobs.empty()) {
     const sim::DockResult& d = r.dock;
     nlohmann::json stages = nlohmann::json::array();
     for (const auto& e : d.events) {

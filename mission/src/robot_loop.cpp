@@ -260,7 +260,17 @@ void RobotLoop::dock(const drivers::Odometry& odom) {
       const navigation::Station* s = config_.site.identify(lm.outer_radius_m);
       if (!s || s->name != step().station) continue;
       const Eigen::Vector2d p_OK = odom.X_OB.apply(lm.p_BK);
-      const double yaw = tracker_.curve().at(tracker_.curve().lastKnotS()).theta_rad;
+      double yaw = tracker_.curve().at(tracker_.curve().lastKnotS()).theta_rad;
+      // The station's axis: the chord from the positioning strip (ring_ahead_m behind the ring
+      // on its centreline) to the ring, once the strip is remembered; marks the path lays on
+      // past the ring (a station beside a path that goes on) bend the curve there.
+      const Eigen::Vector2d back =
+          p_OK - config_.site.docking.ring_ahead_m *
+                     Eigen::Vector2d(std::cos(odom.X_OB.yaw), std::sin(odom.X_OB.yaw));
+      for (const navigation::PathRay& r : tracker_.rays()) {
+        if ((r.p_OK - back).norm() < 0.25)
+          yaw = std::atan2((p_OK - r.p_OK).y(), (p_OK - r.p_OK).x());
+      }
       const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw));
       const Eigen::Vector2d p_OD = p_OK - config_.site.docking.ring_ahead_m * u;
       in.X_OD_check = Pose2{p_OD.x(), p_OD.y(), yaw};
@@ -480,9 +490,10 @@ void RobotLoop::manipulate(double t_s) {
   }
   if (cmd.status == manipulation::TaskStatus::kDone) {
     const int looks = manip_->servo() ? manip_->servo()->iterations() : 0;
-    finishStep(t_s, step().kind == StepKind::kPick
-                        ? "workpiece held and lifted after " + std::to_string(looks) + " looks"
-                        : "workpiece placed after " + std::to_string(looks) + " looks");
+    const std::string done = step().kind == StepKind::kPlace ? "workpiece placed"
+                             : task_.jobs.empty()            ? "workpiece held and lifted"
+                                                  : "workpiece picked and set on the deck";
+    finishStep(t_s, done + " after " + std::to_string(looks) + " looks");
   }
 }
 

@@ -52,7 +52,7 @@ void collectMemory(const mission::RobotLoop& loop, const Pose2& X_WO, RunResult*
 void collectDock(const Scenario& sc, const mission::RobotLoop& loop, const Pose2& X_WB,
                  DockResult* d) {
   const navigation::DockingController* c = loop.docking();
-  if (!sc.task.dock || !c) return;
+  if ((!sc.task.dock && sc.task.jobs.empty()) || !c) return;  // a job's: the last leg's dock
   d->attempted = true;
   // Docked: the controller finished there (the pick may have run on from it).
   d->success = c->stage() == navigation::DockStage::kDocked;
@@ -174,7 +174,7 @@ std::string outOfTolerance(const Scenario& sc, const RunResult& r) {
       return b;
     }
   }
-  if (sc.task.dock && r.dock.success) {
+  if ((sc.task.dock || !sc.task.jobs.empty()) && r.dock.success) {
     if (over("dock longitudinal", r.dock.longitudinal_error_m, t.dock_longitudinal_m, "mm", 1e3) ||
         over("dock lateral", r.dock.lateral_error_m, t.dock_lateral_m, "mm", 1e3) ||
         over("dock yaw", r.dock.yaw_error_deg, t.dock_yaw_deg, "deg", 1.0)) {
