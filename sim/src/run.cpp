@@ -119,6 +119,7 @@ void collectPlace(const Scenario& sc, const mission::RobotLoop& loop, const Simu
   p->views = loop.placeLog().views;
   p->attempted =
       loop.step().kind == mission::StepKind::kPlace || loop.mode() == mission::Mode::kCompleted;
+  for (const Simulator::Release& r : sim.releases()) p->rested_on.push_back(r.support);
   const PlaceFixture* f = sim.world().findFixture(station);
   if (sim.releases().empty() || !f) return;
   const Simulator::Release& r = sim.releases().back();

@@ -11,6 +11,7 @@
 #include "mmh/sim/campaign.hpp"
 #include "mmh/sim/run.hpp"
 #include "mmh/sim/scenario.hpp"
+#include "scenario_files.hpp"
 
 namespace mmh::sim {
 namespace {
@@ -93,34 +94,12 @@ TEST(DockScenarios, TheCameraMountingErrorIsMeasuredAndDockedAroundOnADrawnSeed)
 
 /// dock_straight with one text replaced, written beside the shipped scenarios (relative paths).
 std::string variant(const std::string& from, const std::string& to) {
-  std::ifstream in(scenarioPath("dock_straight"));
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  // A copy of config/ in a folder of its own: the scenario's relative paths resolve as shipped.
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() /
-                       ("mmh_dock_variant_" + std::to_string(std::hash<std::string>{}(from + to)));
-  fs::create_directories(dir / "scenarios");
-  for (const auto& e : fs::directory_iterator(MMH_CONFIG_DIR)) {
-    if (e.is_regular_file()) {
-      fs::copy_file(e.path(), dir / e.path().filename(), fs::copy_options::overwrite_existing);
-    }
-  }
-  const std::string path = (dir / "scenarios" / "dock_straight.yaml").string();
-  std::ofstream(path) << text;
+  const std::string path = testing::variantOf("dock_straight", from, to);
+  EXPECT_FALSE(path.empty()) << from;
   return path;
 }
 
-std::string loadError(const std::string& path) {
-  try {
-    loadScenario(path);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::loadError;
 
 TEST(DockScenarios, AStationWithoutItsDockIsAnInputErrorNamingTheKey) {
   const std::string e = loadError(variant(

@@ -15,6 +15,7 @@
 #include "mmh/manipulation/stages.hpp"
 #include "mmh/mapping/obstacle_map.hpp"
 #include "mmh/mission/gaze.hpp"
+#include "mmh/mission/joint_history.hpp"
 #include "mmh/mission/plan.hpp"
 #include "mmh/mission/robot_config.hpp"
 #include "mmh/mission/supervisor.hpp"
@@ -74,20 +75,6 @@ struct PickLog {
 };
 
 using navigation::PlannedDetour;
-
-/// Joint states polled every cycle, to read the arm as it was when a frame was exposed.
-class JointHistory {
- public:
-  void add(const drivers::JointState& s);
-  /// Linear interpolation at t_s between the bracketing states (the nearest end outside them).
-  std::optional<Eigen::VectorXd> at(double t_s) const;
-  /// Joint velocities at t_s: the difference quotient of the bracketing states (of the last two
-  /// after them); nullopt with fewer than two states.
-  std::optional<Eigen::VectorXd> rateAt(double t_s) const;
-
- private:
-  std::deque<drivers::JointState> states_;
-};
 
 /// The onboard control loop: it sees only the driver interfaces, so the same code runs on the
 /// simulator's drivers and on a real camera, base and arm. Each cycle(): grab a frame (a failed
@@ -157,6 +144,9 @@ class RobotLoop {
   void look(double t_s);
   /// The vision VFH on top of path following: may replace the command by a detour's or a stop.
   void avoid(double t_s, const Pose2& X_OB, navigation::TrackCommand* cmd, bool goal_known);
+  /// The docking pose in O the positioning mark shows in this frame's landmarks.
+  std::optional<Pose2> positioningDockPose(const Pose2& X_OB) const;
+  void requestArm(navigation::ArmRequest request);
   /// One cycle of positioning and docking (the docking controller on this frame's marks).
   void dock(const drivers::Odometry& odom);
   /// The docking mark in a look-down frame (instead of landmarks and obstacles).

@@ -79,6 +79,8 @@ struct PlaceResult {
   double position_error_m = 0.0, yaw_error_deg = 0.0;
   double drop_m = 0.0;  ///< how far it fell when let go
   int looks = 0;        ///< the deck's and the fixture's servo looks
+  /// What the workpiece came to rest on each time the fingers let go, in order (ground truth).
+  std::vector<std::string> rested_on;
   std::string failure;
   double teaching_position_error_m = 0.0, teaching_angle_error_deg = 0.0;
   std::vector<cv::Mat> views;

@@ -1,0 +1,115 @@
+// The whole transfer job, closed loop on the plant: to station A, dock, pick the workpiece onto
+// the deck, leave, on to station C, dock, pick it from the deck, place it on C's fixture. Judged
+// in the simulator's ground truth: where the workpiece came to rest, what it rested on between
+// the stations, the docking at C, zero collisions. And the task loader's refusals.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "mmh/mission/plan.hpp"
+#include "mmh/sim/run.hpp"
+#include "mmh/sim/scenario.hpp"
+#include "scenario_files.hpp"
+
+namespace mmh::sim {
+namespace {
+
+using testing::loadError;
+using testing::scenarioPath;
+using testing::variantOf;
+
+/// The README's transfer figures (single runs on the shipped seeds: placed 0.93-0.94 mm and
+/// 0.03-0.11 deg from the fixture's designated pose) are held at the task's goal, 2 mm and 1 deg,
+/// which is less than twice the campaign's max (README).
+constexpr double kPlacePositionM = 0.002;
+constexpr double kPlaceAngleDeg = 1.0;
+
+/// The modes the run passed through, without repeats.
+std::vector<std::string> modes(const RunResult& r) {
+  std::vector<std::string> m;
+  for (const auto& s : r.mode_switches) m.push_back(mission::toString(s.to));
+  return m;
+}
+
+void expectTransferred(const Scenario& sc, const RunResult& r) {
+  EXPECT_TRUE(r.success) << r.outcome << ": " << r.out_of_tolerance << r.place.failure;
+  EXPECT_EQ(r.outcome, "completed");
+  EXPECT_TRUE(r.robot_success);
+  EXPECT_EQ(r.collisions, 0);
+  // The plan the loop ran, in the order.
+  ASSERT_EQ(r.plan.size(), 7u);
+  const std::vector<mission::StepKind> kinds = {
+      mission::StepKind::kNavigate, mission::StepKind::kDock,     mission::StepKind::kPick,
+      mission::StepKind::kLeave,    mission::StepKind::kNavigate, mission::StepKind::kDock,
+      mission::StepKind::kPlace};
+  for (std::size_t i = 0; i < kinds.size(); ++i) EXPECT_EQ(r.plan[i].kind, kinds[i]) << i;
+  // The modes in that order: docked and manipulating at A, leaving, docked and placing at C.
+  const auto m = modes(r);
+  const auto at = [&](const std::string& name, std::size_t from) {
+    return static_cast<std::size_t>(std::find(m.begin() + static_cast<long>(from), m.end(), name) -
+                                    m.begin());
+  };
+  const std::size_t pick = at("manipulate", 0), leave = at("leave", pick),
+                    dock_c = at("dock", leave), place = at("manipulate", dock_c);
+  EXPECT_LT(pick, m.size());
+  EXPECT_LT(leave, m.size());
+  EXPECT_LT(dock_c, m.size());
+  EXPECT_LT(place, m.size());
+  EXPECT_EQ(m.back(), "completed");
+  // Ground truth: the workpiece rode on the deck between the stations and came to rest on C's
+  // fixture, within the task's goal of its designated pose.
+  ASSERT_EQ(r.place.rested_on.size(), 2u);
+  EXPECT_EQ(r.place.rested_on[0], "deck");
+  EXPECT_EQ(r.place.rested_on[1], sc.world.findFixture("station_c")->name);
+  EXPECT_TRUE(r.place.success);
+  EXPECT_LT(r.place.position_error_m, kPlacePositionM);
+  EXPECT_LT(std::abs(r.place.yaw_error_deg), kPlaceAngleDeg);
+  EXPECT_LT(std::abs(r.place.drop_m), 0.005);  // let go resting, not dropped
+  // The pick at A within the pick's figures, the dock at C within its tolerances.
+  EXPECT_TRUE(r.grasp.success);
+  EXPECT_LT(r.grasp.position_error_m, 0.002);
+  EXPECT_TRUE(r.dock.success);
+  EXPECT_LT(std::abs(r.dock.lateral_error_m), sc.tolerances.dock_lateral_m);
+}
+
+TEST(TransferScenario, TheDefaultJobCarriesTheWorkpieceFromAThroughTheTurnToC) {
+  const Scenario sc = loadScenario(scenarioPath("transfer_turn90"));
+  const RunResult r = runScenario(sc);
+  expectTransferred(sc, r);
+  RecordProperty("place_position_error_mm", std::to_string(1e3 * r.place.position_error_m));
+  RecordProperty("place_yaw_error_deg", std::to_string(r.place.yaw_error_deg));
+}
+
+TEST(TransferScenario, OnALineTheRobotLeavesAPastItsRingAndPlacesAtC) {
+  const Scenario sc = loadScenario(scenarioPath("transfer_line"));
+  const RunResult r = runScenario(sc);
+  expectTransferred(sc, r);
+  // It drove over A's ring on its way to C: the final pose is C's dock, past A's ring.
+  EXPECT_GT(r.final_pose.x, sc.world.findMark("station_a")->X_WK.x + 3.0);
+}
+
+TEST(TransferScenario, AJobNamingAnUnknownStationIsRefusedNamingTheKey) {
+  const std::string e = loadError(
+      variantOf("transfer_line", "place: {station: station_c}", "place: {station: station_q}"));
+  EXPECT_NE(e.find("task.jobs[0].place"), std::string::npos) << e;
+  EXPECT_NE(e.find("station_q"), std::string::npos) << e;
+}
+
+TEST(TransferScenario, APlaceStationWithoutAFixtureIsRefusedNamingTheKey) {
+  const std::string e =
+      loadError(variantOf("transfer_line", "station: station_c, xyz", "station: station_a, xyz"));
+  EXPECT_NE(e.find("task.jobs[0].place"), std::string::npos) << e;
+  EXPECT_NE(e.find("no fixture"), std::string::npos) << e;
+}
+
+TEST(TransferScenario, AWorkpieceNotOnThePickStationIsRefused) {
+  const std::string e = loadError(
+      variantOf("transfer_line", "xyz: [2.950, -0.850, 0.9021]", "xyz: [5.950, -0.850, 0.9021]"));
+  EXPECT_NE(e.find("task.jobs"), std::string::npos) << e;
+  EXPECT_NE(e.find("does not lie on the first job's pick station"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace mmh::sim
