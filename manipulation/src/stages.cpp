@@ -38,9 +38,11 @@ const std::string& ManipulationTask::stageName() const {
   return std::visit([](const auto& s) -> const std::string& { return s.name; }, stages_[index_]);
 }
 
-void ManipulationTask::fail(const std::string& why, StageCommand* out) {
+void ManipulationTask::fail(TaskFailure kind, const std::string& why, StageCommand* out) {
   status_ = TaskStatus::kFailed;
+  failure_ = kind;
   out->status = status_;
+  out->failure = kind;
   out->cause = why;
 }
 
@@ -72,7 +74,8 @@ void ManipulationTask::enter(const StageInput& in, StageCommand* out) {
                  [&](const MoveAlongTool& s) {
                    Eigen::Isometry3d d = Eigen::Isometry3d::Identity();
                    d.translation() = X_EG_.linear() * Eigen::Vector3d(0, 0, s.distance_m);
-                   if (!moveRelative(d, out)) fail(s.name + " is out of the arm's reach", out);
+                   if (!moveRelative(d, out))
+                     fail(TaskFailure::kOutOfReach, s.name + " is out of the arm's reach", out);
                  },
                  [&](const Gripper& s) {
                    out->gripper = s.close ? GripperRequest::kClose : GripperRequest::kOpen;
@@ -83,7 +86,8 @@ void ManipulationTask::enter(const StageInput& in, StageCommand* out) {
                    look_phase_ = 0;
                    const double roll = s.reference.dither_roll_rad;
                    if (roll > 0.0 && !turnForLook(-roll, out)) {
-                     fail("the look's turn is out of the arm's reach", out);
+                     fail(TaskFailure::kOutOfReach, "the look's turn is out of the arm's reach",
+                          out);
                    }
                  },
              },
@@ -100,7 +104,8 @@ bool ManipulationTask::runServo(const ServoToView& s, const StageInput& in, Stag
   last_look_stamp_s_ = in.look->stamp_s;
   if (in.look->status != FaceLook::Status::kSeen) {
     if (in.t_s - waiting_since_s_ > s.face_timeout_s) {
-      fail(s.target + (in.look->status == FaceLook::Status::kCutByBorder
+      fail(TaskFailure::kNotInView,
+           s.target + (in.look->status == FaceLook::Status::kCutByBorder
                            ? " is cut by the image border"
                            : " is not in view"),
            out);
@@ -116,7 +121,8 @@ bool ManipulationTask::runServo(const ServoToView& s, const StageInput& in, Stag
     if (look_phase_ == 0) {
       look_first_ = c;
       look_phase_ = 1;
-      if (!turnForLook(roll, out)) fail("the look's turn is out of the arm's reach", out);
+      if (!turnForLook(roll, out))
+        fail(TaskFailure::kOutOfReach, "the look's turn is out of the arm's reach", out);
       return false;
     }
     c = inOrderOf(look_first_, c);
@@ -129,16 +135,17 @@ bool ManipulationTask::runServo(const ServoToView& s, const StageInput& in, Stag
     return true;
   }
   if (servo_->iterations() >= s.max_iterations) {
-    fail("the servo did not converge in " + std::to_string(s.max_iterations) + " looks", out);
+    fail(TaskFailure::kNotConverged,
+         "the servo did not converge in " + std::to_string(s.max_iterations) + " looks", out);
     return false;
   }
   if (!moveRelative(endEffectorDisplacement(displacement(st), arm_.X_EC()), out)) {
-    fail("the servo's move is out of the arm's reach", out);
+    fail(TaskFailure::kOutOfReach, "the servo's move is out of the arm's reach", out);
     return false;
   }
   look_phase_ = 0;
   if (roll > 0.0 && !turnForLook(-roll, out)) {
-    fail("the look's turn is out of the arm's reach", out);
+    fail(TaskFailure::kOutOfReach, "the look's turn is out of the arm's reach", out);
   }
   return false;
 }
@@ -150,7 +157,8 @@ bool ManipulationTask::run(const StageInput& in, StageCommand* out) {
                         [&](const Gripper& s) {
                           if (in.gripper == drivers::GripperState::kMoving) return false;
                           if (s.close && in.gripper != drivers::GripperState::kHolding) {
-                            fail("the fingers closed on nothing", out);
+                            fail(TaskFailure::kClosedOnNothing, "the fingers closed on nothing",
+                                 out);
                             return false;
                           }
                           return s.close || in.gripper == drivers::GripperState::kOpen;

@@ -168,7 +168,10 @@ void RobotLoop::manipulate(double t_s) {
   if (cmd.status == manipulation::TaskStatus::kFailed) {
     if (step().kind == StepKind::kPlace) {
       place_log_.failure = cmd.cause;
-      return supervisor_.request(Mode::kPlaceFailed, t_s, cmd.cause);
+      // The pick-up from the deck closing on nothing: the workpiece was lost on the way.
+      const bool lost = cmd.failure == manipulation::TaskFailure::kClosedOnNothing;
+      return supervisor_.request(lost ? Mode::kWorkpieceLost : Mode::kPlaceFailed, t_s,
+                                 lost ? "workpiece lost: " + cmd.cause : cmd.cause);
     }
     return failPick(t_s, cmd.cause);
   }

@@ -44,6 +44,8 @@ const char* toString(Mode m) {
       return "completed";
     case Mode::kPlaceFailed:
       return "place_failed";
+    case Mode::kWorkpieceLost:
+      return "workpiece_lost";
   }
   return "?";
 }
@@ -52,7 +54,7 @@ bool isTerminal(Mode m) {
   return m == Mode::kArrived || m == Mode::kLost || m == Mode::kCameraFault ||
          m == Mode::kBlocked || m == Mode::kDocked || m == Mode::kDockFailed ||
          m == Mode::kGrasped || m == Mode::kGraspFailed || m == Mode::kCompleted ||
-         m == Mode::kPlaceFailed;
+         m == Mode::kPlaceFailed || m == Mode::kWorkpieceLost;
 }
 
 std::string SupervisorOptions::validate() const {

@@ -35,6 +35,8 @@ const char* outcomeOf(mission::Mode m) {
       return "completed";
     case mission::Mode::kPlaceFailed:
       return "place_failed";
+    case mission::Mode::kWorkpieceLost:
+      return "workpiece_lost";
     default:
       return "timeout";
   }

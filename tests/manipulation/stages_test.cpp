@@ -178,6 +178,7 @@ TEST(ManipulationTask, FingersClosedOnNothingFailTheTaskWithItsCause) {
   const TaskRun r = run(&task, s, drivers::GripperState::kClosed);
   EXPECT_EQ(r.last.status, TaskStatus::kFailed);
   EXPECT_EQ(r.last.cause, "the fingers closed on nothing");
+  EXPECT_EQ(r.last.failure, TaskFailure::kClosedOnNothing);
   EXPECT_EQ(r.stages.back(), "close");
 }
 
@@ -188,6 +189,7 @@ TEST(ManipulationTask, AFaceOutOfViewFailsTheServoAfterItsTimeout) {
   const TaskRun r = run(&task, s, drivers::GripperState::kHolding, false);
   EXPECT_EQ(r.last.status, TaskStatus::kFailed);
   EXPECT_EQ(r.last.cause, "the workpiece's face is not in view");
+  EXPECT_EQ(r.last.failure, TaskFailure::kNotInView);
   EXPECT_EQ(r.looks_used, 0);
 }
 
@@ -198,6 +200,7 @@ TEST(ManipulationTask, AServoThatRunsOutOfLooksFails) {
   const TaskRun r = run(&task, s, drivers::GripperState::kHolding);
   EXPECT_EQ(r.last.status, TaskStatus::kFailed);
   EXPECT_EQ(r.last.cause, "the servo did not converge in 2 looks");
+  EXPECT_EQ(r.last.failure, TaskFailure::kNotConverged);
   EXPECT_EQ(r.looks_used, 2);
 }
 

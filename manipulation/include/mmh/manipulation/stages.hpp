@@ -37,6 +37,15 @@ enum class LookTarget { kWorkpiece, kFixture };
 
 enum class TaskStatus { kRunning, kDone, kFailed };
 
+/// Why a task failed.
+enum class TaskFailure {
+  kNone,
+  kOutOfReach,       ///< a move the nominal arm cannot make
+  kNotInView,        ///< the servo's target not (wholly) in view for face_timeout_s
+  kNotConverged,     ///< the servo ran out of looks
+  kClosedOnNothing,  ///< the fingers closed without holding
+};
+
 /// What the task asks of the arm, the camera and the gripper this cycle.
 struct StageCommand {
   std::optional<Eigen::VectorXd> q;  ///< joints to command now
@@ -48,6 +57,7 @@ struct StageCommand {
   std::optional<ServoStep> servo_step;              ///< a look-and-move step taken this cycle
   bool servo_converged = false;  ///< this cycle's step converged: the catch follows
   TaskStatus status = TaskStatus::kRunning;
+  TaskFailure failure = TaskFailure::kNone;
   std::string cause;  ///< of kDone / kFailed
   std::string stage;  ///< the stage now running (or the last one)
 };
@@ -98,6 +108,7 @@ class ManipulationTask {
   StageCommand update(const StageInput& in);
   const std::string& name() const { return name_; }
   TaskStatus status() const { return status_; }
+  TaskFailure failure() const { return failure_; }
   /// The servo of the running (or last) servo stage.
   const VisualServo* servo() const { return servo_ ? &*servo_ : nullptr; }
   /// The joints last commanded.
@@ -110,7 +121,7 @@ class ManipulationTask {
   bool runServo(const ServoToView& s, const StageInput& in, StageCommand* out);
   bool turnForLook(double roll_rad, StageCommand* out);
   bool moveRelative(const Eigen::Isometry3d& dX_E, StageCommand* out);
-  void fail(const std::string& why, StageCommand* out);
+  void fail(TaskFailure kind, const std::string& why, StageCommand* out);
   const std::string& stageName() const;
 
   std::string name_;
@@ -123,6 +134,7 @@ class ManipulationTask {
   std::size_t index_ = 0;
   bool entered_ = false;
   TaskStatus status_ = TaskStatus::kRunning;
+  TaskFailure failure_ = TaskFailure::kNone;
   // The servo stage.
   std::optional<VisualServo> servo_;
   int look_phase_ = 0;  ///< a dithered look: 0 while turned by -roll, 1 by +roll
