@@ -154,7 +154,8 @@ void printReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
         std::abs(p.yaw_error_deg), p.failure.empty() ? "" : ": ", p.failure.c_str());
   }
   std::printf("  report: %s/summary.json, trajectory.csv, trajectory.png%s%s\n", out_dir.c_str(),
-              sc.task.dock ? ", dock.png" : "", sc.task.pick ? ", approach.png, features.png" : "");
+              sc.task.dock || jobs ? ", dock.png" : "",
+              sc.task.pick || jobs ? ", approach.png, features.png" : "");
 }
 
 void writeRunReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
@@ -174,8 +175,11 @@ void writeRunReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
         mmh::app::pohPlot(d.free_B, d.open, d.tau_high_m, d.tau_low_m,
                           sc.robot.navigation.avoidance.poh.window_m, d.direction_B_rad, title));
   }
-  if (sc.task.dock) mmh::app::writeImageAtomic(dir + "/dock.png", mmh::app::dockPlot(sc, r));
-  if (sc.task.pick && r.grasp.attempted) {
+  const bool jobs = !sc.task.jobs.empty();
+  if (sc.task.dock || jobs) {
+    mmh::app::writeImageAtomic(dir + "/dock.png", mmh::app::dockPlot(sc, r));
+  }
+  if ((sc.task.pick || jobs) && r.grasp.attempted) {
     mmh::app::writeImageAtomic(dir + "/approach.png", mmh::app::approachSheet(r));
     mmh::app::writeImageAtomic(dir + "/features.png", mmh::app::featureErrorPlot(r));
   }

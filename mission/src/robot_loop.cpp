@@ -77,7 +77,7 @@ RobotLoop::RobotLoop(const RobotConfig& config, const Task& task, drivers::Camer
                  config.map.resolution_m),
       dock_detector_(dockingMarkOptions(config)),
       quad_detector_(perception::QuadrangleOptions{config.pick.face_band, 3, 300}),
-      fixture_detector_(perception::QuadrangleOptions{config.place.fixture_band, 3, 300}) {
+      fixture_detector_(perception::QuadrangleOptions{config.place.fixture_band, 3, 300, true}) {
   q_drive_ = config_.arm.namedPose(task_.arm_pose);
   if (hasStep(plan_, StepKind::kDock)) {
     look_down_ = lookDownPoses(config_);  // validateTask checked that it exists

@@ -96,6 +96,45 @@ bool intersect(const cv::Point2d& p1, const cv::Point2d& d1, const cv::Point2d& 
   return true;
 }
 
+/// The occluded-inside fit: each side's line through the outline points within 1.5 px of the
+/// hull's side between two of its four vertices (corners' neighbourhoods left out); the corners
+/// are the intersections of adjacent lines, in the detector's order.
+std::optional<Quadrangle> fitHullSides(const std::vector<cv::Point>& outline,
+                                       const std::vector<cv::Point>& poly, const cv::Point& off,
+                                       Quadrangle q) {
+  std::array<cv::Point2d, 4> lp, ld, corners;
+  for (int k = 0; k < 4; ++k) {
+    const cv::Point2d a(poly[k]), b(poly[(k + 1) % 4]);
+    const double len = length(a, b);
+    if (len < 12.0) return std::nullopt;
+    const cv::Point2d dir = (b - a) / len;
+    std::vector<cv::Point2d> pts;
+    for (const cv::Point& c : outline) {
+      const cv::Point2d p(c);
+      const double s = (p - a).dot(dir), d = std::abs((p - a).cross(dir));
+      if (d < 1.5 && s > 3.0 && s < len - 3.0) pts.push_back(p);
+    }
+    if (static_cast<double>(pts.size()) < 0.25 * len || !fitLine(pts, &lp[k], &ld[k])) {
+      return std::nullopt;
+    }
+  }
+  for (int k = 0; k < 4; ++k) {
+    if (!intersect(lp[(k + 3) % 4], ld[(k + 3) % 4], lp[k], ld[k], &corners[k]))
+      return std::nullopt;
+  }
+  cv::Point2d g(0, 0);
+  for (const auto& p : corners) g += 0.25 * p;
+  std::sort(corners.begin(), corners.end(), [&](const cv::Point2d& u, const cv::Point2d& v) {
+    return std::atan2(u.y - g.y, u.x - g.x) < std::atan2(v.y - g.y, v.x - g.x);
+  });
+  std::size_t start = 0;
+  for (std::size_t k = 1; k < 4; ++k) {
+    if (corners[k].x + corners[k].y < corners[start].x + corners[start].y) start = k;
+  }
+  for (int k = 0; k < 4; ++k) q.corners[k] = corners[(start + k) % 4] + cv::Point2d(off);
+  return q;
+}
+
 }  // namespace
 
 QuadrangleFeatures quadrangleFeatures(const std::array<cv::Point2d, 4>& c, double hint) {
@@ -216,14 +255,18 @@ std::optional<Quadrangle> QuadrangleDetector::detectIn(const cv::Mat& full, cons
   q.touches_border = in_frame.x <= 0 || in_frame.y <= 0 ||
                      in_frame.x + in_frame.width >= full.cols ||
                      in_frame.y + in_frame.height >= full.rows;
-  // Four vertices on the outline.
-  const double perimeter = cv::arcLength(*best, true);
+  // Four vertices on the outline (on its convex hull when the face may be hidden inside it).
+  std::vector<cv::Point> hull;
+  if (o_.occluded_inside) cv::convexHull(*best, hull);
+  const std::vector<cv::Point>& outline = o_.occluded_inside ? hull : *best;
+  const double perimeter = cv::arcLength(outline, true);
   std::vector<cv::Point> poly;
   for (double eps = 0.08 * perimeter; eps > 0.002 * perimeter; eps *= 0.8) {
-    cv::approxPolyDP(*best, poly, eps, true);
+    cv::approxPolyDP(outline, poly, eps, true);
     if (poly.size() >= 4) break;
   }
   if (poly.size() != 4) return std::nullopt;
+  if (o_.occluded_inside) return fitHullSides(*best, poly, off, q);
   // Each side's outline points, the corners' neighbourhoods left out, fitted by a line.
   const std::vector<cv::Point>& ct = *best;
   std::array<std::size_t, 4> at{};

@@ -205,10 +205,11 @@ struct TeachSetup {
   Eigen::Isometry3d X_WG_target = Eigen::Isometry3d::Identity();
   Eigen::VectorXd q_seed;
   perception::HsiBand band;
-  std::string what;        ///< "the workpiece's face", "the place fixture"
-  double depth_G_m = 0.0;  ///< the seen face's distance beyond the tool point along its z
-  uint64_t salt = 0;       ///< for the person's placing error
-  bool dither = true;      ///< looks turned -/+ a roll (pick.dither_roll_deg), or once
+  std::string what;              ///< "the workpiece's face", "the place fixture"
+  double depth_G_m = 0.0;        ///< the seen face's distance beyond the tool point along its z
+  uint64_t salt = 0;             ///< for the person's placing error
+  bool dither = true;            ///< looks turned -/+ a roll (pick.dither_roll_deg), or once
+  bool occluded_inside = false;  ///< the face seen around something in front of it
 };
 
 manipulation::ServoReference teachView(const Scenario& sc, const TeachSetup& t,
@@ -248,7 +249,7 @@ manipulation::ServoReference teachView(const Scenario& sc, const TeachSetup& t,
   sim.camera().setZoom(robot.pick.top_zoom);
   sim.step(0.2);  // let the auto-exposure settle a little; nothing moves
   drivers::Frame frame;
-  perception::QuadrangleDetector det({t.band, 3, 300});
+  perception::QuadrangleDetector det({t.band, 3, 300, t.occluded_inside});
   manipulation::ServoReference r;
   const CameraIntrinsics k = robot.camera.atZoom(robot.pick.top_zoom);
   r.fx = k.fx;
@@ -398,6 +399,7 @@ manipulation::ServoReference teachPlaceView(const Scenario& sc, const std::strin
   // would leave it. One unturned look (its sides are long, and cross the pixel grid at the
   // fixture's own angle).
   t.dither = false;
+  t.occluded_inside = true;  // as the loop's fixture detector sees it
   t.depth_G_m =
       robot.pick.target_offset_m + robot.carry.workpiece_height_m - robot.pick.grasp_depth_m;
   t.salt = 2 + static_cast<uint64_t>(f - sc.world.fixtures.data());

@@ -20,11 +20,10 @@ using testing::loadError;
 using testing::scenarioPath;
 using testing::variantOf;
 
-/// The README's transfer figures (single runs on the shipped seeds: placed 0.93-0.94 mm and
-/// 0.03-0.11 deg from the fixture's designated pose) are held at the task's goal, 2 mm and 1 deg,
-/// which is less than twice the campaign's max (README).
-constexpr double kPlacePositionM = 0.002;
-constexpr double kPlaceAngleDeg = 1.0;
+/// The README's single runs on the shipped seeds: placed 1.01 mm / 0.15 deg (transfer_turn90)
+/// and 1.04 mm / 0.21 deg (transfer_line) from the fixture's designated pose; held here at no
+/// more than twice that (the task's goal is 2 mm and 1 deg).
+constexpr double kPlacePositionM = 0.0018;
 
 /// The modes the run passed through, without repeats.
 std::vector<std::string> modes(const RunResult& r) {
@@ -33,7 +32,7 @@ std::vector<std::string> modes(const RunResult& r) {
   return m;
 }
 
-void expectTransferred(const Scenario& sc, const RunResult& r) {
+void expectTransferred(const Scenario& sc, const RunResult& r, double place_angle_deg) {
   EXPECT_TRUE(r.success) << r.outcome << ": " << r.out_of_tolerance << r.place.failure;
   EXPECT_EQ(r.outcome, "completed");
   EXPECT_TRUE(r.robot_success);
@@ -65,7 +64,7 @@ void expectTransferred(const Scenario& sc, const RunResult& r) {
   EXPECT_EQ(r.place.rested_on[1], sc.world.findFixture("station_c")->name);
   EXPECT_TRUE(r.place.success);
   EXPECT_LT(r.place.position_error_m, kPlacePositionM);
-  EXPECT_LT(std::abs(r.place.yaw_error_deg), kPlaceAngleDeg);
+  EXPECT_LT(std::abs(r.place.yaw_error_deg), place_angle_deg);
   EXPECT_LT(std::abs(r.place.drop_m), 0.005);  // let go resting, not dropped
   // The pick at A within the pick's figures, the dock at C within its tolerances.
   EXPECT_TRUE(r.grasp.success);
@@ -77,7 +76,7 @@ void expectTransferred(const Scenario& sc, const RunResult& r) {
 TEST(TransferScenario, TheDefaultJobCarriesTheWorkpieceFromAThroughTheTurnToC) {
   const Scenario sc = loadScenario(scenarioPath("transfer_turn90"));
   const RunResult r = runScenario(sc);
-  expectTransferred(sc, r);
+  expectTransferred(sc, r, 0.30);
   RecordProperty("place_position_error_mm", std::to_string(1e3 * r.place.position_error_m));
   RecordProperty("place_yaw_error_deg", std::to_string(r.place.yaw_error_deg));
 }
@@ -85,7 +84,7 @@ TEST(TransferScenario, TheDefaultJobCarriesTheWorkpieceFromAThroughTheTurnToC) {
 TEST(TransferScenario, OnALineTheRobotLeavesAPastItsRingAndPlacesAtC) {
   const Scenario sc = loadScenario(scenarioPath("transfer_line"));
   const RunResult r = runScenario(sc);
-  expectTransferred(sc, r);
+  expectTransferred(sc, r, 0.40);
   // It drove over A's ring on its way to C: the final pose is C's dock, past A's ring.
   EXPECT_GT(r.final_pose.x, sc.world.findMark("station_a")->X_WK.x + 3.0);
 }

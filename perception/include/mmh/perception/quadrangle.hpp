@@ -48,6 +48,11 @@ struct QuadrangleOptions {
   HsiBand band{0.0, 359.999, 0.0, 0.0, 1.0};  ///< the top face's colour (set from the scenario)
   int morph_kernel_px = 3;
   int min_area_px = 300;
+  /// The face may be partly hidden inside its outline (a held workpiece in front of a fixture's
+  /// plate): the corners come from the outline's convex hull and each side's line from the
+  /// outline points within 1.5 px of the hull's side (those in a notch left out), with no
+  /// refinement on the colour image (where the occluder's edges would pull it).
+  bool occluded_inside = false;
 };
 
 /// Segments the face by colour (HSI band, opening and closing, the largest outer outline),
