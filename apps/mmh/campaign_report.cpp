@@ -111,6 +111,15 @@ nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats,
             {{"p50", s.grasp_ang_p50_deg},
              {"p95", s.grasp_ang_p95_deg},
              {"max", s.grasp_ang_max_deg}}}}},
+         {"place",
+          {{"runs", s.place_runs},
+           {"placed", s.placed},
+           {"position_error_m",
+            {{"p50", s.place_pos_p50_m}, {"p95", s.place_pos_p95_m}, {"max", s.place_pos_max_m}}},
+           {"angle_error_deg",
+            {{"p50", s.place_ang_p50_deg},
+             {"p95", s.place_ang_p95_deg},
+             {"max", s.place_ang_max_deg}}}}},
          {"sim_time_s", {{"p50", s.sim_time_p50_s}}},
          {"wall_time_s", s.wall_time_s},
          {"failed_runs", f}});
@@ -186,6 +195,22 @@ std::string campaignMarkdown(const std::vector<sim::ScenarioStats>& stats,
          << fmt("%.2f mm", 1e3 * s.grasp_pos_max_m) << " | " << fmt("%.2f", s.grasp_ang_p50_deg)
          << " / " << fmt("%.2f", s.grasp_ang_p95_deg) << " / "
          << fmt("%.2f deg", s.grasp_ang_max_deg) << " |\n";
+    }
+  }
+  bool placing = false;
+  for (const auto& s : stats) placing = placing || s.place_runs > 0;
+  if (placing) {
+    os << "\nPlace (transfer jobs), the workpiece at rest against the fixture's designated pose, "
+          "over the placed runs:\n\n"
+       << "| scenario | placed | position error p50 / p95 / max | yaw error p50 / p95 / max |\n"
+       << "|---|---|---|---|\n";
+    for (const auto& s : stats) {
+      if (s.place_runs == 0) continue;
+      os << "| " << s.name << " | " << s.placed << "/" << s.place_runs << " | "
+         << fmt("%.2f", 1e3 * s.place_pos_p50_m) << " / " << fmt("%.2f", 1e3 * s.place_pos_p95_m)
+         << " / " << fmt("%.2f mm", 1e3 * s.place_pos_max_m) << " | "
+         << fmt("%.2f", s.place_ang_p50_deg) << " / " << fmt("%.2f", s.place_ang_p95_deg) << " / "
+         << fmt("%.2f deg", s.place_ang_max_deg) << " |\n";
     }
   }
   bool any = false;

@@ -168,6 +168,7 @@ std::vector<ScenarioStats> summarize(const std::vector<CampaignRun>& runs) {
   std::map<std::string, std::vector<double>> clearance, rms, lat_max, stop, sim_t, rms1, max1;
   std::map<std::string, std::vector<double>> dock_long, dock_lat, dock_yaw;
   std::map<std::string, std::vector<double>> grasp_iter, grasp_pos, grasp_ang;
+  std::map<std::string, std::vector<double>> place_pos, place_ang;
   for (const CampaignRun& run : runs) {
     auto [it, added] = index.emplace(run.scenario, out.size());
     if (added) {
@@ -202,6 +203,14 @@ std::vector<ScenarioStats> summarize(const std::vector<CampaignRun>& runs) {
         grasp_iter[run.scenario].push_back(r.grasp.iterations);
         grasp_pos[run.scenario].push_back(r.grasp.position_error_m);
         grasp_ang[run.scenario].push_back(r.grasp.angle_error_deg);
+      }
+    }
+    if (r.place.attempted) {
+      ++s.place_runs;
+      if (r.place.success) {
+        ++s.placed;
+        place_pos[run.scenario].push_back(r.place.position_error_m);
+        place_ang[run.scenario].push_back(std::abs(r.place.yaw_error_deg));
       }
     }
     if (r.dock.attempted) {
@@ -251,6 +260,12 @@ std::vector<ScenarioStats> summarize(const std::vector<CampaignRun>& runs) {
     s.grasp_ang_p50_deg = percentile(grasp_ang[s.name], 50);
     s.grasp_ang_p95_deg = percentile(grasp_ang[s.name], 95);
     s.grasp_ang_max_deg = percentile(grasp_ang[s.name], 100);
+    s.place_pos_p50_m = percentile(place_pos[s.name], 50);
+    s.place_pos_p95_m = percentile(place_pos[s.name], 95);
+    s.place_pos_max_m = percentile(place_pos[s.name], 100);
+    s.place_ang_p50_deg = percentile(place_ang[s.name], 50);
+    s.place_ang_p95_deg = percentile(place_ang[s.name], 95);
+    s.place_ang_max_deg = percentile(place_ang[s.name], 100);
   }
   return out;
 }

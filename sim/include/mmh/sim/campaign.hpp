@@ -81,6 +81,11 @@ struct ScenarioStats {
   double grasp_pos_p50_m = 0, grasp_pos_p95_m = 0, grasp_pos_max_m = 0;
   double grasp_ang_p50_deg = 0, grasp_ang_p95_deg = 0, grasp_ang_max_deg = 0;
   std::string grasp_method;
+  /// The place of a transfer job (runs that started it): placed runs, and over them the
+  /// workpiece's rest against the fixture's designated pose: p50 / p95 / max.
+  int place_runs = 0, placed = 0;
+  double place_pos_p50_m = 0, place_pos_p95_m = 0, place_pos_max_m = 0;
+  double place_ang_p50_deg = 0, place_ang_p95_deg = 0, place_ang_max_deg = 0;
   double sim_time_p50_s = 0;
   double wall_time_s = 0;  ///< summed over the runs
   std::vector<uint64_t> failed_seeds;
