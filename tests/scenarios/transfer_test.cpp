@@ -66,11 +66,15 @@ void expectTransferred(const Scenario& sc, const RunResult& r, double place_angl
   EXPECT_LT(r.place.position_error_m, kPlacePositionM);
   EXPECT_LT(std::abs(r.place.yaw_error_deg), place_angle_deg);
   EXPECT_LT(std::abs(r.place.drop_m), 0.005);  // let go resting, not dropped
-  // The pick at A within the pick's figures, the dock at C within its tolerances.
+  // The pick at A and the dock at C within twice the README's transfer campaign max (pick 1.39
+  // mm / 0.37 deg; dock at C lateral 4.72 mm, longitudinal 3.60 mm, yaw 0.144 deg).
   EXPECT_TRUE(r.grasp.success);
   EXPECT_LT(r.grasp.position_error_m, 0.002);
+  EXPECT_LT(r.grasp.angle_error_deg, 0.7);
   EXPECT_TRUE(r.dock.success);
-  EXPECT_LT(std::abs(r.dock.lateral_error_m), sc.tolerances.dock_lateral_m);
+  EXPECT_LT(std::abs(r.dock.lateral_error_m), 0.009);
+  EXPECT_LT(std::abs(r.dock.longitudinal_error_m), 0.007);
+  EXPECT_LT(std::abs(r.dock.yaw_error_deg), 0.28);
 }
 
 TEST(TransferScenario, TheDefaultJobCarriesTheWorkpieceFromAThroughTheTurnToC) {
