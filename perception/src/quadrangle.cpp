@@ -96,6 +96,23 @@ bool intersect(const cv::Point2d& p1, const cv::Point2d& d1, const cv::Point2d& 
   return true;
 }
 
+/// Corners counter-clockwise in image coordinates from the one nearest the top-left, shifted by
+/// the window's offset.
+std::array<cv::Point2d, 4> ordered(std::array<cv::Point2d, 4> corners, const cv::Point& off) {
+  cv::Point2d g(0, 0);
+  for (const auto& p : corners) g += 0.25 * p;
+  std::sort(corners.begin(), corners.end(), [&](const cv::Point2d& a, const cv::Point2d& b) {
+    return std::atan2(a.y - g.y, a.x - g.x) < std::atan2(b.y - g.y, b.x - g.x);
+  });
+  std::size_t start = 0;
+  for (std::size_t k = 1; k < 4; ++k) {
+    if (corners[k].x + corners[k].y < corners[start].x + corners[start].y) start = k;
+  }
+  std::array<cv::Point2d, 4> out;
+  for (int k = 0; k < 4; ++k) out[k] = corners[(start + k) % 4] + cv::Point2d(off);
+  return out;
+}
+
 /// The occluded-inside fit: each side's line through the outline points within 1.5 px of the
 /// hull's side between two of its four vertices (corners' neighbourhoods left out); the corners
 /// are the intersections of adjacent lines, in the detector's order.
@@ -122,16 +139,7 @@ std::optional<Quadrangle> fitHullSides(const std::vector<cv::Point>& outline,
     if (!intersect(lp[(k + 3) % 4], ld[(k + 3) % 4], lp[k], ld[k], &corners[k]))
       return std::nullopt;
   }
-  cv::Point2d g(0, 0);
-  for (const auto& p : corners) g += 0.25 * p;
-  std::sort(corners.begin(), corners.end(), [&](const cv::Point2d& u, const cv::Point2d& v) {
-    return std::atan2(u.y - g.y, u.x - g.x) < std::atan2(v.y - g.y, v.x - g.x);
-  });
-  std::size_t start = 0;
-  for (std::size_t k = 1; k < 4; ++k) {
-    if (corners[k].x + corners[k].y < corners[start].x + corners[start].y) start = k;
-  }
-  for (int k = 0; k < 4; ++k) q.corners[k] = corners[(start + k) % 4] + cv::Point2d(off);
+  q.corners = ordered(corners, off);
   return q;
 }
 
@@ -316,16 +324,7 @@ std::optional<Quadrangle> QuadrangleDetector::detectIn(const cv::Mat& full, cons
   // size comes out about a pixel short, as it does in the reference image measured the same way;
   // the centre, the ratios and the angle are unbiased by it. Order: counter-clockwise in image
   // coordinates, from the corner nearest the top-left.
-  cv::Point2d g(0, 0);
-  for (const auto& p : corners) g += 0.25 * p;
-  std::sort(corners.begin(), corners.end(), [&](const cv::Point2d& a, const cv::Point2d& b) {
-    return std::atan2(a.y - g.y, a.x - g.x) < std::atan2(b.y - g.y, b.x - g.x);
-  });
-  std::size_t start = 0;
-  for (std::size_t k = 1; k < 4; ++k) {
-    if (corners[k].x + corners[k].y < corners[start].x + corners[start].y) start = k;
-  }
-  for (int k = 0; k < 4; ++k) q.corners[k] = corners[(start + k) % 4] + cv::Point2d(off);
+  q.corners = ordered(corners, off);
   return q;
 }
 

@@ -91,6 +91,36 @@ TEST(QuadrangleDetector, CornersOfADrawnQuadrangleWithinAPixelItsCentreRatiosAnd
   EXPECT_NEAR(f.angle_rad, t.angle_rad, 0.003);
 }
 
+TEST(QuadrangleDetector, APlateHiddenInsideItsOutlineKeepsItsDrawnCornersWhenToldSo) {
+  // A green plate, a blue box in front of it whose edge cuts into the plate's bottom side (as a
+  // held workpiece does over the place fixture): the outline has a notch, the corners do not.
+  const std::array<cv::Point2d, 4> truth = {
+      cv::Point2d(165.4, 57.2), {478.3, 48.6}, {489.7, 442.1}, {175.2, 448.8}};
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(120, 115, 110));
+  std::vector<cv::Point> pts;
+  for (const auto& p : truth) {
+    pts.emplace_back(static_cast<int>(std::lround(p.x * 16)),
+                     static_cast<int>(std::lround(p.y * 16)));
+  }
+  cv::fillConvexPoly(img, pts, cv::Scalar(70, 160, 50), cv::LINE_AA, 4);
+  cv::rectangle(img, cv::Point(226, 110), cv::Point(445, 460), cv::Scalar(240, 90, 50), cv::FILLED);
+  QuadrangleOptions o;
+  o.band = {90.0, 150.0, 0.35, 0.08, 1.0};  // config/manipulation.yaml's fixture colour
+  // As a face, the notch leaves no four-sided outline.
+  QuadrangleDetector plain(o);
+  const auto as_face = plain.detect(img);
+  EXPECT_FALSE(as_face && std::abs(as_face->corners[2].y - truth[2].y) < 2.0);
+  o.occluded_inside = true;
+  QuadrangleDetector det(o);
+  const auto q = det.detect(img);
+  ASSERT_TRUE(q);
+  // The anti-aliased fill's half pixel, as above.
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_NEAR(q->corners[k].x, truth[k].x, 0.9) << k;
+    EXPECT_NEAR(q->corners[k].y, truth[k].y, 0.9) << k;
+  }
+}
+
 TEST(QuadrangleDetector, CornersOfARenderedTiltedWorkpieceFaceWithinAThirdOfAPixel) {
   // The simulator's renderer (edges with 4 x 4 subsamples, noise) draws a 6 x 4 x 4 cm box tilted
   // 6 deg on a grey top, seen from 0.25 m; the truth is its top face's corners projected by the
