@@ -34,7 +34,7 @@ mmh_test(sim_test SOURCES sim/simulator_test.cpp sim/observer_test.cpp sim/rende
   LIBS mmh::sim)
 mmh_test(navigation_test
   SOURCES navigation/steering_test.cpp navigation/path_tracker_test.cpp navigation/path_curve_test.cpp navigation/polar_histogram_test.cpp navigation/avoidance_test.cpp navigation/avoidance_controller_test.cpp
-          navigation/station_approach_test.cpp navigation/docking_test.cpp
+          navigation/station_approach_test.cpp navigation/docking_test.cpp navigation/site_test.cpp
   LIBS mmh::navigation)
 mmh_test(mission_test SOURCES mission/plan_test.cpp mission/robot_loop_test.cpp mission/config_defaults_test.cpp mission/gaze_test.cpp mission/detour_collision_test.cpp
   LIBS mmh::mission)

@@ -139,12 +139,11 @@ void printReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
     }
   }
   if (jobs) {
-    std::string plan;
-    for (const auto& st : r.plan) {
-      plan += (plan.empty() ? "" : ", ") + std::string(mmh::mission::toString(st.kind)) + "(" +
-              st.station + ")";
+    std::printf("  plan: %s\n", mmh::mission::describe(r.plan).c_str());
+    for (const auto& b : r.branches) {
+      std::printf("  junction '%s' identified at %.1f s: took the %s branch\n",
+                  b.turn.junction.c_str(), b.t_s, mmh::navigation::toString(b.turn.turn));
     }
-    std::printf("  plan: %s\n", plan.c_str());
     const mmh::sim::PlaceResult& p = r.place;
     std::printf(
         "  %s on '%s' after %d looks (the deck's and the fixture's): at rest on %s, %.2f mm and "

@@ -153,9 +153,23 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
   if (!sc.task.jobs.empty()) {
     const sim::PlaceResult& p = r.place;
     nlohmann::json plan = nlohmann::json::array();
-    for (const auto& st : r.plan)
+    for (const auto& st : r.plan) {
+      nlohmann::json turns = nlohmann::json::array();
+      for (const auto& t : st.turns) {
+        turns.push_back({{"junction", t.junction}, {"turn", navigation::toString(t.turn)}});
+      }
       plan.push_back({{"step", mission::toString(st.kind)}, {"station", st.station}});
+      if (!turns.empty()) plan.back()["turns"] = turns;
+    }
     j["plan"] = plan;
+    nlohmann::json taken = nlohmann::json::array();
+    for (const auto& b : r.branches) {
+      taken.push_back({{"junction", b.turn.junction},
+                       {"turn", navigation::toString(b.turn.turn)},
+                       {"t_s", b.t_s},
+                       {"step", b.step}});
+    }
+    j["junctions"] = taken;
     j["place"] = {
         {"attempted", p.attempted},
         {"success", p.success},

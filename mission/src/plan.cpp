@@ -18,32 +18,55 @@ const char* toString(StepKind k) {
   return "?";
 }
 
-std::vector<Step> planOf(const Task& task) {
+namespace {
+/// The turns of every navigate step, each from where the robot is when it begins.
+void addRoutes(const Task& task, const navigation::Site& site, std::vector<Step>* plan) {
+  if (!site.hasGraph()) return;
+  std::string from = task.start_before;
+  for (Step& st : *plan) {
+    if (st.kind != StepKind::kNavigate) continue;
+    if (const auto r = site.route(from, st.station)) st.turns = r->turns;
+    from = st.station;
+  }
+}
+
+std::vector<Step> stepsOf(const Task& task) {
   std::vector<Step> plan;
   if (!task.jobs.empty()) {
     for (std::size_t i = 0; i < task.jobs.size(); ++i) {
       const Job& j = task.jobs[i];
-      if (i > 0) plan.push_back({StepKind::kLeave, task.jobs[i - 1].place_station});
-      plan.push_back({StepKind::kNavigate, j.pick_station});
-      plan.push_back({StepKind::kDock, j.pick_station});
-      plan.push_back({StepKind::kPick, j.pick_station});
-      plan.push_back({StepKind::kLeave, j.pick_station});
-      plan.push_back({StepKind::kNavigate, j.place_station});
-      plan.push_back({StepKind::kDock, j.place_station});
-      plan.push_back({StepKind::kPlace, j.place_station});
+      if (i > 0) plan.push_back(Step{StepKind::kLeave, task.jobs[i - 1].place_station, {}});
+      plan.push_back(Step{StepKind::kNavigate, j.pick_station, {}});
+      plan.push_back(Step{StepKind::kDock, j.pick_station, {}});
+      plan.push_back(Step{StepKind::kPick, j.pick_station, {}});
+      plan.push_back(Step{StepKind::kLeave, j.pick_station, {}});
+      plan.push_back(Step{StepKind::kNavigate, j.place_station, {}});
+      plan.push_back(Step{StepKind::kDock, j.place_station, {}});
+      plan.push_back(Step{StepKind::kPlace, j.place_station, {}});
     }
     return plan;
   }
-  if (!task.start_docked) plan.push_back({StepKind::kNavigate, task.goal_station});
-  if (task.dock && !task.start_docked) plan.push_back({StepKind::kDock, task.goal_station});
-  if (task.pick) plan.push_back({StepKind::kPick, task.goal_station});
+  if (!task.start_docked) plan.push_back(Step{StepKind::kNavigate, task.goal_station, {}});
+  if (task.dock && !task.start_docked) plan.push_back(Step{StepKind::kDock, task.goal_station, {}});
+  if (task.pick) plan.push_back(Step{StepKind::kPick, task.goal_station, {}});
+  return plan;
+}
+}  // namespace
+
+std::vector<Step> planOf(const Task& task, const navigation::Site& site) {
+  std::vector<Step> plan = stepsOf(task);
+  addRoutes(task, site, &plan);
   return plan;
 }
 
 std::string describe(const std::vector<Step>& plan) {
   std::string s;
   for (const Step& st : plan) {
-    s += (s.empty() ? "" : ", ") + std::string(toString(st.kind)) + "(" + st.station + ")";
+    s += (s.empty() ? "" : ", ") + std::string(toString(st.kind)) + "(" + st.station;
+    for (const navigation::RouteTurn& t : st.turns) {
+      s += std::string(" via ") + t.junction + " " + navigation::toString(t.turn);
+    }
+    s += ")";
   }
   return s;
 }

@@ -113,54 +113,85 @@ perception::MarkGeometry markGeometryOf(const navigation::Site& site) {
   g.strip_width_m = site.strip_width_m;
   g.ring_inner_ratio = site.ring_inner_ratio;
   g.ring_outer_radii_m.clear();
-  for (const auto& s : site.stations) g.ring_outer_radii_m.push_back(s.ring_outer_radius_m);
+  for (const auto* nodes : {&site.stations, &site.junctions}) {
+    for (const auto& s : *nodes) g.ring_outer_radii_m.push_back(s.ring_outer_radius_m);
+  }
   return g;
 }
 
 namespace {
-std::string validateJobs(const Task& task, const RobotConfig& config) {
+/// On a site graph every leg needs a route.
+TaskProblem checkRoute(const navigation::Site& site, const std::string& key,
+                       const std::string& from, const std::string& to) {
+  if (!site.hasGraph() || site.route(from, to)) return {};
+  return {key, "no route from '" + from + "' to '" + to + "' in the site graph"};
+}
+
+TaskProblem validateJobs(const Task& task, const RobotConfig& config) {
+  std::string from = task.start_before;
   for (std::size_t i = 0; i < task.jobs.size(); ++i) {
     const Job& j = task.jobs[i];
     const std::string at = "jobs[" + std::to_string(i) + "]: ";
     for (const std::string* st : {&j.pick_station, &j.place_station}) {
-      if (!config.site.find(*st)) return at + "no station '" + *st + "' in the site";
+      if (!config.site.find(*st)) return {"jobs", at + "no station '" + *st + "' in the site"};
     }
-    if (j.pick_station == j.place_station) return at + "picks and places at the same station";
+    if (j.pick_station == j.place_station) {
+      return {"jobs", at + "picks and places at the same station"};
+    }
+    for (const TaskProblem& e :
+         {checkRoute(config.site, "jobs", from, j.pick_station),
+          checkRoute(config.site, "jobs", j.pick_station, j.place_station)}) {
+      if (e) return {e.key, at + e.message};
+    }
+    from = j.place_station;
   }
   if (!pickTopPose(config)) {
-    return "jobs: the arm cannot put the camera at the site's docking.pick_top_xyz_m looking down";
+    return {"jobs",
+            "the arm cannot put the camera at the site's docking.pick_top_xyz_m looking down"};
   }
   if (!placeTopPose(config)) {
-    return "jobs: the arm cannot reach the place's top location (manipulation place.top_drop_m)";
+    return {"jobs",
+            "the arm cannot reach the place's top location (manipulation place.top_drop_m)"};
   }
   if (!deckPoses(config)) {
-    return "jobs: the arm cannot reach the deck (manipulation carry.deck_slot_xyz_m)";
+    return {"jobs", "the arm cannot reach the deck (manipulation carry.deck_slot_xyz_m)"};
   }
-  if (!lookDownPoses(config)) return "jobs: the arm cannot look down at the docking mark";
+  if (!lookDownPoses(config)) return {"jobs", "the arm cannot look down at the docking mark"};
   return {};
 }
 }  // namespace
 
-std::string validateTask(const Task& task, const RobotConfig& config) {
-  if (!config.arm.hasNamedPose(task.arm_pose)) return "no named arm pose '" + task.arm_pose + "'";
+TaskProblem validateTask(const Task& task, const RobotConfig& config) {
+  if (!config.arm.hasNamedPose(task.arm_pose)) {
+    return {"arm_pose", "no named arm pose '" + task.arm_pose + "'"};
+  }
+  if (config.site.hasGraph() && !config.site.findNode(task.start_before)) {
+    return {"start_before", "the site graph needs the node the robot meets first ('" +
+                                task.start_before + "' is none of its nodes)"};
+  }
   if (!task.jobs.empty()) return validateJobs(task, config);
   if (!config.site.find(task.goal_station)) {
     std::string names;
     for (const auto& s : config.site.stations) names += (names.empty() ? "" : ", ") + s.name;
-    return "no station '" + task.goal_station + "' in the site (stations: " + names + ")";
+    return {"goal_station",
+            "no station '" + task.goal_station + "' in the site (stations: " + names + ")"};
   }
-  if (!config.arm.hasNamedPose(task.arm_pose)) return "no named arm pose '" + task.arm_pose + "'";
+  if (const TaskProblem e =
+          checkRoute(config.site, "goal_station", task.start_before, task.goal_station)) {
+    return e;
+  }
   if (task.pick && !task.dock && !task.start_docked) {
-    return "pick: needs dock: true, or start_docked: true (the base docked at the station)";
+    return {"pick", "needs dock: true, or start_docked: true (the base docked at the station)"};
   }
   if (task.pick && !pickTopPose(config)) {
-    return "pick: the arm cannot put the camera at the site's docking.pick_top_xyz_m looking down";
+    return {"pick",
+            "the arm cannot put the camera at the site's docking.pick_top_xyz_m looking down"};
   }
   if (task.dock && !lookDownPoses(config)) {
-    return "dock: the arm cannot put the camera " +
-           std::to_string(config.navigation.docking.look_down_height_m) +
-           " m above the docking mark looking down (navigation docking.look_down_height_m, site "
-           "docking.mark_xy_m)";
+    return {"dock", "the arm cannot put the camera " +
+                        std::to_string(config.navigation.docking.look_down_height_m) +
+                        " m above the docking mark looking down (navigation "
+                        "docking.look_down_height_m, site docking.mark_xy_m)"};
   }
   return {};
 }

@@ -1,36 +1,20 @@
 #include "mmh/mission/robot_loop.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "loop_util.hpp"
+
 namespace mmh::mission {
+
+using detail::format;
 
 namespace {
 
 constexpr double kRateProbeS = 0.01;  ///< camera turn rate: the rotation over this time
 
-std::string format(const char* fmt, double a, double b = 0.0) {
-  char buf[160];
-  std::snprintf(buf, sizeof(buf), fmt, a, b);
-  return buf;
-}
-
-navigation::MarkObservation toObservation(const perception::Landmark& lm) {
-  navigation::MarkObservation o;
-  o.type = lm.type == perception::LandmarkType::kRing ? navigation::MarkObservation::Type::kRing
-                                                      : navigation::MarkObservation::Type::kStrip;
-  o.p_BK = lm.p_BK;
-  o.orientation_B_rad = lm.orientation_B_rad;
-  o.outer_radius_m = lm.outer_radius_m;
-  return o;
-}
-
-}  // namespace
-
-namespace {
 perception::DockingMarkOptions dockingMarkOptions(const RobotConfig& c) {
   perception::DockingMarkOptions o;
   o.band = c.perception.landmarks.band;
@@ -53,8 +37,8 @@ bool hasStep(const std::vector<Step>& plan, StepKind k) {
 
 /// The task, after validateTask: members built from it may rely on it.
 const Task& checkedTask(const Task& task, const RobotConfig& config) {
-  if (const std::string e = validateTask(task, config); !e.empty()) {
-    throw std::invalid_argument("RobotLoop: " + e);
+  if (const TaskProblem e = validateTask(task, config)) {
+    throw std::invalid_argument("RobotLoop: " + e.key + ": " + e.message);
   }
   return task;
 }
@@ -64,7 +48,7 @@ RobotLoop::RobotLoop(const RobotConfig& config, const Task& task, drivers::Camer
                      drivers::MobileBase& base, drivers::Manipulator& arm)
     : config_(config),
       task_(checkedTask(task, config)),
-      plan_(planOf(task_)),
+      plan_(planOf(task_, config.site)),
       camera_(camera),
       base_(base),
       arm_(arm),
@@ -195,20 +179,6 @@ void RobotLoop::perceive(const Pose2& X_OB) {
   map_.insertFloorRays(rays_);
 }
 
-void RobotLoop::leave(double t_s) {
-  // The arm holds the driving pose (the docking's last request, or the stow's last stage): once
-  // it is there and still, the robot goes on along the marks towards the next station.
-  if (arm_.moving() || !arm_still_since_s_) return;
-  const Step& next = plan_[step_ + 1];  // validateTask: a leave is never last
-  approach_ = navigation::StationApproach(config_.navigation.approach, config_.site, next.station);
-  tracker_.clearGoalPoint();
-  avoidance_.reset();
-  docking_.reset();
-  if (gaze_) gaze_.emplace(config_.arm, q_drive_, config_.base, config_.navigation.gaze);
-  last_look_s_.reset();
-  finishStep(t_s, "the arm in the driving pose; leaving '" + step().station + "'");
-}
-
 const Step& RobotLoop::step() const { return plan_[std::min(step_, plan_.size() - 1)]; }
 
 Mode RobotLoop::doneMode(StepKind last) {
@@ -292,89 +262,6 @@ void RobotLoop::decide(const drivers::Odometry& odom, bool camera_ok) {
       return manipulate(t);
     case StepKind::kLeave:
       return leave(t);
-  }
-}
-
-void RobotLoop::navigate(const drivers::Odometry& odom) {
-  const double t = odom.stamp_s;
-  const Pose2& X_OB = odom.X_OB;
-  const std::string& station = step().station;
-  std::vector<navigation::MarkObservation> obs;
-  for (const auto& lm : landmarks_) obs.push_back(toObservation(lm));
-  const bool had_rays = tracker_.acquired();
-  const bool had_goal = approach_.goal() != nullptr;
-  tracker_.observe(X_OB, obs);
-  approach_.observe(X_OB, obs);
-  for (const auto& o : obs) {
-    if (o.type == navigation::MarkObservation::Type::kRing) tracker_.markSeen();
-  }
-  if (const navigation::RingTrack* goal = approach_.goal()) tracker_.setGoalPoint(goal->p_OK);
-  // On a detour the robot drives by its map and odometry: the distance without a mark counts
-  // from where it rejoins the path.
-  if (avoidance_.onDetour()) tracker_.markSeen();
-  navigation::TrackCommand track = tracker_.update(X_OB);
-  const navigation::ApproachCommand appr = approach_.update(X_OB, track.v_mps);
-  report_.has_reference = track.has_reference;
-  report_.d_m = track.d_m;
-  report_.theta_err_rad = track.theta_err_rad;
-  report_.stop_remaining_m = appr.stop_remaining_m;
-  if (track.status == navigation::TrackStatus::kLost) {
-    supervisor_.request(Mode::kLost, t,
-                        format("no mark seen for %.1f m", tracker_.travelledSinceMark()));
-    return;
-  }
-  if (appr.arrived) {
-    report_.v_mps = report_.omega_radps = 0.0;
-    return finishStep(t, "stop point of '" + station + "' reached");
-  }
-  if (avoidance_.onDetour()) {
-    // On a detour: the mode stays until the path is rejoined (avoid() decides).
-  } else if (appr.goal_known) {
-    if (!had_goal) {
-      supervisor_.request(
-          Mode::kApproach, t,
-          "ring of '" + station +
-              format("' identified (outer radius %.3f m)", approach_.goal()->outer_radius_m));
-    }
-  } else if (track.status == navigation::TrackStatus::kTracking && !had_rays) {
-    supervisor_.request(Mode::kFollow, t, "first strip mark");
-  }
-  if (track.status == navigation::TrackStatus::kTracking) avoid(t, X_OB, &track, appr.goal_known);
-  if (isTerminal(supervisor_.mode())) return;
-  report_.v_mps = appr.goal_known ? approach_.update(X_OB, track.v_mps).v_mps : track.v_mps;
-  report_.omega_radps = track.omega_radps;
-  report_.on_detour = avoidance_.onDetour();
-}
-
-void RobotLoop::avoid(double t_s, const Pose2& X_OB, navigation::TrackCommand* cmd,
-                      bool goal_known) {
-  const Mode m = supervisor_.mode();
-  if (m != Mode::kFollow && m != Mode::kApproach && m != Mode::kAvoid) return;
-  navigation::AvoidanceInput in;
-  in.t_s = t_s;
-  in.X_OB = X_OB;
-  in.tracked = &tracker_.curve();
-  in.tracked_s_m = tracker_.lastS();
-  in.goal_known = goal_known;
-  in.map = &map_;
-  in.track = *cmd;
-  const navigation::AvoidanceCommand out = avoidance_.update(in);
-  *cmd = out.track;
-  report_.free_ahead_m = out.free_ahead_m;
-  report_.vfh_direction_B_rad = out.vfh_direction_B_rad;
-  report_.vfh_direction_single_B_rad = out.vfh_direction_single_B_rad;
-  switch (out.event) {
-    case navigation::AvoidanceEvent::kNone:
-      break;
-    case navigation::AvoidanceEvent::kDetourPlanned:
-      supervisor_.request(Mode::kAvoid, t_s, out.cause);
-      break;
-    case navigation::AvoidanceEvent::kRejoined:
-      supervisor_.request(goal_known ? Mode::kApproach : Mode::kFollow, t_s, out.cause);
-      break;
-    case navigation::AvoidanceEvent::kBlocked:
-      supervisor_.request(Mode::kBlocked, t_s, out.cause);
-      break;
   }
 }
 

@@ -14,6 +14,27 @@ constexpr double kSightingFade = 0.9;
 constexpr std::size_t kKnotsBehind = 2;  ///< the curve starts this many marks behind the nearest
 /// A mark (or the goal ring) that moved less than this since the fit leaves the curve as it is.
 constexpr double kRefitMoveM = 2e-4;
+/// A junction's corner is driven as an arc of this tangent length (0.12 m radius at 45 deg, 10 mm
+/// inside the corner): slow, but on the tape.
+constexpr double kCornerTangentM = 0.05;
+
+/// The kink between knots a and b (where a branch turns off): a short arc at the intersection of
+/// their lines, as two knots; nothing when the lines do not meet between them.
+void addCorner(const PathKnot& a, const PathKnot& b, std::vector<PathKnot>* knots) {
+  const Eigen::Vector2d La(std::cos(a.theta_rad), std::sin(a.theta_rad));
+  const Eigen::Vector2d Lb(std::cos(b.theta_rad), std::sin(b.theta_rad));
+  const double c = La.x() * Lb.y() - La.y() * Lb.x();
+  if (std::abs(c) < 0.1) return;  // under ~6 deg: no corner to speak of
+  const Eigen::Vector2d ab = b.p - a.p;
+  const double ta = (ab.x() * Lb.y() - ab.y() * Lb.x()) / c;  // a.p + ta La on b's line
+  const Eigen::Vector2d X = a.p + ta * La;
+  const double tb = (b.p - X).dot(Lb);
+  const double t = std::min({kCornerTangentM, 0.45 * ta, 0.45 * tb});
+  if (ta <= 0.0 || tb <= 0.0 || t < 0.02) return;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  knots->push_back({X - t * La, a.theta_rad, nan});
+  knots->push_back({X + t * Lb, b.theta_rad, nan});
+}
 }  // namespace
 
 double lateralAccelSpeed(double curvature_per_m, double lateral_accel_mps2) {
@@ -73,9 +94,16 @@ void PathTracker::addStrip(const Pose2& X_OB, const MarkObservation& m) {
   travelled_since_mark_m_ = 0.0;
   const Eigen::Vector2d p_OK = X_OB.apply(m.p_BK);
   const double axis = X_OB.yaw + m.orientation_B_rad;
-  auto it = std::find_if(rays_.begin(), rays_.end(), [&](const PathRay& r) {
-    return (r.p_OK - p_OK).norm() < o_.merge_radius_m;
-  });
+  const auto near = [&](const PathRay& r) { return (r.p_OK - p_OK).norm() < o_.merge_radius_m; };
+  auto it = std::find_if(rays_.begin(), rays_.end(), near);
+  if (it == rays_.end()) {
+    // A strip of a branch not taken seen again: counted, never followed.
+    const auto ig = std::find_if(ignored_.begin(), ignored_.end(), near);
+    if (ig != ignored_.end()) {
+      ++ig->observations;
+      return;
+    }
+  }
   // A sighting's weight falls with the square of its range: a camera pose error (the hand-eye
   // error the software is not told) moves a floor point by about range x angle, so near
   // sightings are the better ones. Older sightings fade (x0.9 each) as odometry drifts.
@@ -114,7 +142,64 @@ void PathTracker::addStrip(const Pose2& X_OB, const MarkObservation& m) {
   ray.theta_O_rad = std::atan2(dir.y(), dir.x());
   ray.observations = 1;
   ray.weight = w_new;
+  if (offBranch(&ray)) {
+    ignored_.push_back(ray);
+    return;
+  }
   insertRay(ray);
+}
+
+void PathTracker::takeBranch(const Eigen::Vector2d& p_OJ, Turn turn, double branch_split_rad) {
+  if (branch_ && branch_->turn == turn && (branch_->p_OJ - p_OJ).norm() < 0.3) {
+    // The same junction's ring seen again (closer, so better): the branch stays as chosen.
+    if ((branch_->p_OJ - p_OJ).norm() > kRefitMoveM) curve_stale_ = true;
+    branch_->p_OJ = p_OJ;
+    return;
+  }
+  // The way in: the followed curve's direction at the ring (else the last mark's).
+  double theta = rays_.empty() ? 0.0 : rays_.back().theta_O_rad;
+  if (!curve_.empty()) theta = curve_.project(p_OJ).at.theta_rad;
+  branch_ = Branching{p_OJ, theta, turn, branch_split_rad};
+  for (PathRay& r : rays_) r.on_branch = false;  // a new junction: its branches start afresh
+}
+
+bool PathTracker::offBranch(PathRay* ray_io) const {
+  if (!branch_) return false;
+  PathRay& ray = *ray_io;
+  // The strip it continues: the nearest remembered strip it lies ahead of, within 2 m and 50 deg
+  // of that strip's direction.
+  const PathRay* before = nullptr;
+  bool before_ignored = false;
+  double best = std::numeric_limits<double>::infinity();
+  const auto consider = [&](const std::vector<PathRay>& rays, bool ignored) {
+    for (const PathRay& r : rays) {
+      const Eigen::Vector2d L(std::cos(r.theta_O_rad), std::sin(r.theta_O_rad));
+      const Eigen::Vector2d d = ray.p_OK - r.p_OK;
+      const double ahead = d.dot(L);
+      const double across = std::abs(L.x() * d.y() - L.y() * d.x());
+      if (ahead < 0.05 || d.norm() > 2.0 || std::atan2(across, ahead) > deg2rad(50.0)) continue;
+      if (d.norm() < best) {
+        best = d.norm();
+        before = &r;
+        before_ignored = ignored;
+      }
+    }
+  };
+  consider(rays_, false);
+  consider(ignored_, true);
+  if (before_ignored) return true;
+  const Branching& b = *branch_;
+  const Eigen::Vector2d L_in(std::cos(b.theta_in_rad), std::sin(b.theta_in_rad));
+  if ((ray.p_OK - b.p_OJ).dot(L_in) <= 0.0) return false;  // the way in
+  if (before && before->on_branch) {
+    ray.on_branch = true;
+    return false;
+  }
+  const Turn turn = turnOfAngle(wrapAngle(ray.theta_O_rad - b.theta_in_rad), b.split_rad);
+  if (turn != b.turn) return true;
+  ray.on_branch = true;
+  ray.corner_before = turn != Turn::kStraight;
+  return false;
 }
 
 void PathTracker::setGoalPoint(const Eigen::Vector2d& p_OK) {
@@ -226,11 +311,28 @@ void PathTracker::followCurve(const Pose2& X_OB, TrackCommand* cmd) {
   if (first != first_knot_) curve_stale_ = true;
   if (curve_stale_) {
     first_knot_ = first;
-    std::vector<PathKnot> knots;
+    std::vector<PathKnot> marks;
     for (std::size_t i = first; i < rays_.size(); ++i) {
-      knots.push_back({rays_[i].p_OK, rays_[i].theta_O_rad});
+      marks.push_back({rays_[i].p_OK, rays_[i].theta_O_rad});
     }
-    estimateCurvatures(&knots);
+    estimateCurvatures(&marks);
+    // The junction's ring lies on the way in, the last mark before the split: a knot between the
+    // last strip behind it and the first ahead (seen close, it places the corner).
+    std::size_t ring_after = marks.size();
+    if (branch_) {
+      const Eigen::Vector2d L_in(std::cos(branch_->theta_in_rad), std::sin(branch_->theta_in_rad));
+      for (std::size_t i = 0; i < marks.size(); ++i) {
+        if ((marks[i].p - branch_->p_OJ).dot(L_in) < -0.05) ring_after = i;
+      }
+    }
+    std::vector<PathKnot> knots;
+    for (std::size_t i = 0; i < marks.size(); ++i) {
+      if (i > 0 && rays_[first + i].corner_before) addCorner(knots.back(), marks[i], &knots);
+      knots.push_back(marks[i]);
+      if (i == ring_after) {
+        knots.push_back({branch_->p_OJ, exitDirection(marks[i], branch_->p_OJ), 0.0});
+      }
+    }
     if (goal_O_) {
       // The goal ring ends the path: reached straight from where the last strip's bend ends.
       const PathKnot& last = knots.back();

@@ -496,6 +496,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   res.map_occupied_cells = cells.occupied;
   res.map_free_cells = cells.free;
   res.detours = loop.detours();
+  res.branches = loop.branchesTaken();
   collectDock(sc, loop, res.final_pose, &res.dock);
   collectGrasp(sc, loop, sim, &res.grasp);
   collectPlace(sc, loop, sim, &res.place);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <set>
 
 #include "mmh/mission/robot_loop.hpp"
 
@@ -111,7 +112,7 @@ void checkRing(const ConfigNode& task, const std::string& key, const Scenario& s
   if (!ring || ring->shape != FloorMark::Shape::kRing) {
     task.fail(key, "no ring mark named '" + station + "' in world.marks");
   }
-  const navigation::Station* st = sc.robot.site.find(station);
+  const navigation::Station* st = sc.robot.site.findNode(station);
   if (std::abs(ring->outer_radius_m - st->ring_outer_radius_m) >
       sc.robot.site.ring_code_tolerance_m) {
     task.fail(key, "the world's ring '" + ring->name + "' has outer radius " +
@@ -152,11 +153,12 @@ void loadJobs(const ConfigNode& task, Scenario* s) {
 void loadTask(const ConfigNode& root, Scenario* s) {
   const ConfigNode task = root.child("task");
   s->task.arm_pose = task.stringOr("arm_pose", s->task.arm_pose);
+  s->task.start_before = task.stringOr("start_before", "");
   s->max_time_s = task.number("max_time_s", 1.0, 3600.0);
   if (task.has("jobs")) {
     loadJobs(task, s);
-    if (const std::string e = mission::validateTask(s->task, s->robot); !e.empty()) {
-      task.fail(e.rfind("no named arm pose", 0) == 0 ? "arm_pose" : "jobs", e);
+    if (const mission::TaskProblem e = mission::validateTask(s->task, s->robot)) {
+      task.fail(e.key, e.message);
     }
     for (const mission::Job& j : s->task.jobs) {
       checkRing(task, "jobs", *s, j.pick_station);
@@ -172,14 +174,67 @@ void loadTask(const ConfigNode& root, Scenario* s) {
   if (s->task.pick && s->world.workpieces.empty()) {
     task.fail("pick", "the world has no workpieces to pick");
   }
-  if (const std::string e = mission::validateTask(s->task, s->robot); !e.empty()) {
-    task.fail(e.rfind("no station", 0) == 0 ? "goal_station"
-              : e.rfind("dock", 0) == 0     ? "dock"
-              : e.rfind("pick", 0) == 0     ? "pick"
-                                            : "arm_pose",
-              e);
+  if (const mission::TaskProblem e = mission::validateTask(s->task, s->robot)) {
+    task.fail(e.key, e.message);
   }
   checkRing(task, "goal_station", *s, s->task.goal_station);
+}
+
+/// The junctions' rings are drawn with their codes, and the branches the world draws after each
+/// ring (its strips within 1.5 m ahead, told apart by direction as the robot tells them) are the
+/// ones the site graph lists for it.
+void checkJunctions(const ConfigNode& root, const Scenario& s) {
+  const navigation::Site& site = s.robot.site;
+  const ConfigNode world = root.child("world");
+  std::vector<const DesignatedPath*> paths;
+  if (!s.world.path.empty()) paths.push_back(&s.world.path);
+  for (const DesignatedPath& b : s.world.branches) paths.push_back(&b);
+  for (const navigation::Station& j : site.junctions) {
+    const FloorMark* ring = s.world.findMark(j.name);
+    if (!ring) continue;  // a junction this world does not lay out
+    checkRing(world, "marks", s, j.name);
+    const Eigen::Vector2d p_J(ring->X_WK.x, ring->X_WK.y);
+    // The way in: the tangent of the drawn path nearest the ring.
+    double best = 1e9, theta_in = 0.0;
+    for (const DesignatedPath* dp : paths) {
+      for (const Pose2& X : dp->samples) {
+        const double d = (Eigen::Vector2d(X.x, X.y) - p_J).norm();
+        if (d < best) {
+          best = d;
+          theta_in = X.yaw;
+        }
+      }
+    }
+    if (best > 0.05) {
+      world.fail("marks", "the junction ring '" + j.name + "' does not lie on a drawn path");
+    }
+    const Eigen::Vector2d L_in(std::cos(theta_in), std::sin(theta_in));
+    std::set<navigation::Turn> drawn, listed;
+    for (const FloorMark& m : s.world.marks) {
+      if (m.shape != FloorMark::Shape::kStrip || m.docking) continue;
+      const Eigen::Vector2d d = Eigen::Vector2d(m.X_WK.x, m.X_WK.y) - p_J;
+      if (d.dot(L_in) <= 0.0 || d.norm() > 1.5) continue;
+      Eigen::Vector2d dir(std::cos(m.X_WK.yaw), std::sin(m.X_WK.yaw));
+      if (dir.dot(d) < 0.0) dir = -dir;
+      drawn.insert(navigation::turnOfAngle(wrapAngle(std::atan2(dir.y(), dir.x()) - theta_in),
+                                           site.branch_split_rad));
+    }
+    for (const navigation::SiteEdge* e : site.outgoing(j.name)) listed.insert(*e->turn);
+    for (const navigation::Turn t : drawn) {
+      if (!listed.count(t)) {
+        world.fail("branches", std::string("the marks branch ") + navigation::toString(t) +
+                                   " after the junction ring '" + j.name + "', but " +
+                                   s.files.site + " lists no such edge leaving it");
+      }
+    }
+    for (const navigation::Turn t : listed) {
+      if (!drawn.count(t)) {
+        world.fail("branches", std::string("") + s.files.site + " has a " +
+                                   navigation::toString(t) + " branch leaving '" + j.name +
+                                   "', but the world draws no strips there");
+      }
+    }
+  }
 }
 
 std::string fmt(double v) {
@@ -313,6 +368,7 @@ Scenario loadScenario(const std::string& path) {
     start.fail("arm_pose", "no such named pose in " + s.files.robot);
   }
   loadTask(root, &s);
+  checkJunctions(root, s);
   if (s.task.dock) checkDock(root, s, s.task.goal_station);
   for (const mission::Job& j : s.task.jobs) {
     checkDock(root, s, j.pick_station);

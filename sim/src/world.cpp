@@ -51,6 +51,11 @@ DesignatedPath readPathSegments(const ConfigNode& path) {
   dp.s_m.push_back(0.0);
   for (const ConfigNode& seg : path.list("segments")) {
     double len = 0.0, curvature = 0.0;
+    if (seg.has("kink_deg")) {
+      // The tape turns on the spot (a corner without an arc, as where a branch leaves).
+      X.yaw = wrapAngle(X.yaw + deg2rad(seg.number("kink_deg", -179.0, 179.0)));
+      continue;
+    }
     if (seg.has("line_m")) {
       len = seg.number("line_m", 1e-3, 1e3);
     } else {
@@ -77,6 +82,25 @@ DesignatedPath readPathSegments(const ConfigNode& path) {
   return dp;
 }
 
+/// `strips: {from_m, spacing_m, to_m}` laid along a path.
+void readStrips(const ConfigNode& path, const DesignatedPath& dp, const MarkDefaults& defaults,
+                World* w) {
+  if (!path.has("strips")) return;
+  const double length = dp.length();
+  const ConfigNode st = path.child("strips");
+  const double from = st.number("from_m", 0.0, 1e4);
+  const double spacing = st.number("spacing_m", 0.05, 100.0);
+  const double to = st.numberOr("to_m", length, 0.0, 1e4);
+  if (to > length + 1e-9) st.fail("to_m", "lies beyond the path's end");
+  for (double s = from; s <= to + 1e-9; s += spacing) {
+    FloorMark k;
+    k.X_WK = dp.at(s);
+    k.length_m = defaults.strip_length_m;
+    k.width_m = defaults.strip_width_m;
+    w->marks.push_back(k);
+  }
+}
+
 /// `world.path`: the curve, and the strips, ring and station laid along it.
 void readPath(const ConfigNode& path, const MarkDefaults& defaults, World* w) {
   w->path = readPathSegments(path);
@@ -88,20 +112,7 @@ void readPath(const ConfigNode& path, const MarkDefaults& defaults, World* w) {
     }
     return w->path.at(s);
   };
-  if (path.has("strips")) {
-    const ConfigNode st = path.child("strips");
-    const double from = st.number("from_m", 0.0, 1e4);
-    const double spacing = st.number("spacing_m", 0.05, 100.0);
-    const double to = st.numberOr("to_m", length, 0.0, 1e4);
-    if (to > length + 1e-9) st.fail("to_m", "lies beyond the path's end");
-    for (double s = from; s <= to + 1e-9; s += spacing) {
-      FloorMark k;
-      k.X_WK = w->path.at(s);
-      k.length_m = defaults.strip_length_m;
-      k.width_m = defaults.strip_width_m;
-      w->marks.push_back(k);
-    }
-  }
+  readStrips(path, w->path, defaults, w);
   if (path.has("ring")) {
     const ConfigNode r = path.child("ring");
     FloorMark k;
@@ -273,6 +284,12 @@ World loadWorld(const ConfigNode& node, const MarkDefaults& defaults) {
     }
   }
   if (node.has("path")) readPath(node.child("path"), defaults, &w);
+  if (node.has("branches")) {
+    for (const ConfigNode& b : node.list("branches")) {
+      w.branches.push_back(readPathSegments(b));
+      readStrips(b, w.branches.back(), defaults, &w);
+    }
+  }
   return w;
 }
 

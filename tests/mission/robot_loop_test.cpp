@@ -265,8 +265,9 @@ TEST(RobotLoop, ATaskOutsideTheConfigurationIsRefused) {
                std::invalid_argument);
   EXPECT_THROW(RobotLoop(config, goTo("station_b", "dance"), camera, base, arm),
                std::invalid_argument);
-  EXPECT_NE(validateTask(goTo("station_z", "navigate"), config).find("no station 'station_z'"),
-            std::string::npos);
+  const TaskProblem e = validateTask(goTo("station_z", "navigate"), config);
+  EXPECT_EQ(e.key, "goal_station");
+  EXPECT_NE(e.message.find("no station 'station_z'"), std::string::npos);
 }
 
 TEST(JointHistory, InterpolatesAtTheExposureTime) {

@@ -143,5 +143,87 @@ TEST(PathTracker, SearchesThenGivesUpWhenNoMarkIsSeen) {
   EXPECT_EQ(cmd.v_mps, 0.0);
 }
 
+/// A junction laid as config/sites/junction.yaml says: the way in along x (strips at 1.6 and
+/// 3.2), the junction's ring at 3.9 as the last mark before the split at (4.3, 0), a branch
+/// straight on (strips at 4.75, 5.35, 5.95) and one turning right by 45 deg (strips 0.45, 1.05,
+/// 1.65 m along it). All of it in view of a robot at the origin.
+struct Junction {
+  Eigen::Vector2d split{4.3, 0.0};
+  Eigen::Vector2d ring{3.9, 0.0};
+  Eigen::Vector2d right_dir{std::cos(deg2rad(-45)), std::sin(deg2rad(-45))};
+  std::vector<MarkObservation> marks(const Pose2& X_OB) const {
+    std::vector<MarkObservation> m;
+    for (const double x : {1.6, 3.2, 4.75, 5.35, 5.95}) m.push_back(stripSeenFrom(X_OB, {x, 0}, 0));
+    for (const double t : {0.45, 1.05, 1.65}) {
+      m.push_back(stripSeenFrom(X_OB, split + t * right_dir, deg2rad(-45)));
+    }
+    return m;
+  }
+  /// Distance of p from the tape as laid: the way in up to the split, then the branch.
+  double fromTape(const Eigen::Vector2d& p, Turn turn) const {
+    const double in = p.x() <= split.x() ? std::abs(p.y()) : (p - split).norm();
+    if (turn == Turn::kStraight) return std::min(in, std::abs(p.y()));
+    const Eigen::Vector2d d = p - split;
+    const double t = d.dot(right_dir);
+    const double branch =
+        t >= 0.0 ? std::abs(right_dir.x() * d.y() - right_dir.y() * d.x()) : d.norm();
+    return std::min(p.x() <= split.x() ? std::abs(p.y()) : 1e9, branch);
+  }
+};
+
+/// A tracker on the way in that identified the junction's ring and then saw every strip.
+PathTracker throughJunction(const Junction& J, Turn turn) {
+  PathTracker f(curveOpts());
+  const Pose2 X_OB{0.5, 0.0, 0.0};
+  f.observe(X_OB, {stripSeenFrom(X_OB, {1.6, 0.0}, 0.0)});
+  f.update(X_OB);
+  f.takeBranch(J.ring, turn, deg2rad(20));
+  f.observe(X_OB, J.marks(X_OB));
+  f.update(X_OB);
+  return f;
+}
+
+TEST(PathTrackerJunction, TakesTheRightBranchIgnoresTheOtherAndKeepsToTheTapeThroughTheCorner) {
+  const Junction J;
+  const PathTracker f = throughJunction(J, Turn::kRight);
+  // Followed: the way in and the right branch; ignored: the three strips straight on.
+  ASSERT_EQ(f.rays().size(), 5u);
+  EXPECT_EQ(f.ignored().size(), 3u);
+  for (const PathRay& r : f.ignored()) EXPECT_NEAR(r.p_OK.y(), 0.0, 1e-9);
+  // The curve from the way in to the branch's last strip stays on the tape as laid: within the
+  // corner's arc of the kink (hand: a circle of r = 0.05 / tan(22.5 deg) = 0.121 m has its
+  // middle r (1 / cos(22.5 deg) - 1) = 9.9 mm inside the corner; the cubic drawn for it, 8.4).
+  const PathCurve& c = f.curve();
+  double worst = 0.0;
+  for (double s = c.project({1.6, 0.0}).at.s_m; s < c.project({5.47, -1.17}).at.s_m; s += 0.005) {
+    worst = std::max(worst, J.fromTape(c.at(s).p, Turn::kRight));
+  }
+  EXPECT_LT(worst, 0.0105);
+  EXPECT_GT(worst, 0.005);  // the corner is rounded, not driven as a point
+}
+
+TEST(PathTrackerJunction, StraightOnTheTurningBranchIsIgnoredAndTheCurveStaysALine) {
+  const Junction J;
+  const PathTracker f = throughJunction(J, Turn::kStraight);
+  ASSERT_EQ(f.rays().size(), 5u);
+  EXPECT_EQ(f.ignored().size(), 3u);
+  const PathCurve& c = f.curve();
+  for (double s = c.project({1.6, 0.0}).at.s_m; s < c.project({5.95, 0.0}).at.s_m; s += 0.01) {
+    EXPECT_NEAR(c.at(s).p.y(), 0.0, 1e-6);
+  }
+}
+
+TEST(PathTrackerJunction, WithoutAJunctionEveryStripIsFollowedAndTheCurveZigzags) {
+  // What the junction's ring is for: with both branches remembered as one path the curve runs
+  // between them, far off either.
+  const Junction J;
+  PathTracker f(curveOpts());
+  const Pose2 X_OB{0.5, 0.0, 0.0};
+  f.observe(X_OB, J.marks(X_OB));
+  f.update(X_OB);
+  EXPECT_EQ(f.rays().size(), 8u);
+  EXPECT_TRUE(f.ignored().empty());
+}
+
 }  // namespace
 }  // namespace mmh::navigation

@@ -35,10 +35,11 @@ TEST(Site, RingsAreIdentifiedByTheirSizeWithinTheTolerance) {
   EXPECT_EQ(s.identify(0.118)->name, "station_b");
   EXPECT_EQ(s.identify(0.185)->name, "station_a");
   EXPECT_EQ(s.identify(0.145), nullptr);  // between the codes: no station
-  EXPECT_EQ(s.validate(), "");
+  EXPECT_FALSE(s.validate());
   Site close = s;
   close.stations[0].ring_outer_radius_m = 0.15;  // 3 cm from b: within two tolerances
-  EXPECT_NE(close.validate().find("too close in size"), std::string::npos);
+  EXPECT_NE(close.validate().message.find("too close in size"), std::string::npos);
+  EXPECT_EQ(close.validate().key, "stations");
 }
 
 TEST(StationApproach, StopsWithTheGoalRingSixtyCentimetresAheadOfTheFrontEdge) {

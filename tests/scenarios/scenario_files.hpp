@@ -32,6 +32,9 @@ inline std::string variantOf(const std::string& name, const std::string& from,
   for (const auto& e : fs::directory_iterator(MMH_CONFIG_DIR)) {
     if (e.is_regular_file()) {
       fs::copy_file(e.path(), dir / e.path().filename(), fs::copy_options::overwrite_existing);
+    } else if (e.is_directory() && e.path().filename() != "scenarios") {
+      fs::copy(e.path(), dir / e.path().filename(),
+               fs::copy_options::recursive | fs::copy_options::overwrite_existing);
     }
   }
   const std::string path = (dir / "scenarios" / (name + ".yaml")).string();

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "mmh/mission/plan.hpp"
+#include "mmh/navigation/site.hpp"
 #include "mmh/sim/run.hpp"
 #include "mmh/sim/scenario.hpp"
 #include "scenario_files.hpp"
@@ -91,6 +92,47 @@ TEST(TransferScenario, OnALineTheRobotLeavesAPastItsRingAndPlacesAtC) {
   expectTransferred(sc, r, 0.40);
   // It drove over A's ring on its way to C: the final pose is C's dock, past A's ring.
   EXPECT_GT(r.final_pose.x, sc.world.findMark("station_a")->X_WK.x + 3.0);
+}
+
+TEST(TransferScenario, AtTheJunctionTheRobotTakesTheBranchItsRouteNamesAndKeepsToTheTape) {
+  const Scenario sc = loadScenario(scenarioPath("transfer_junction"));
+  // The route through the site graph: A -> junction_1 -> C, right at the junction.
+  const auto route = sc.robot.site.route("station_a", "station_c");
+  ASSERT_TRUE(route);
+  ASSERT_EQ(route->turns.size(), 1u);
+  EXPECT_EQ(route->turns[0].junction, "junction_1");
+  EXPECT_EQ(route->turns[0].turn, navigation::Turn::kRight);
+  const RunResult r = runScenario(sc);
+  expectTransferred(sc, r, 0.40);
+  ASSERT_EQ(r.branches.size(), 1u);
+  EXPECT_EQ(r.branches[0].turn.junction, "junction_1");
+  EXPECT_EQ(r.branches[0].turn.turn, navigation::Turn::kRight);
+  // Ground truth along the route driven (a robot that went straight on would be metres off it):
+  // the README's 27.7 mm at most, through the 45 deg corner where the branch leaves; the issue's
+  // goal is 3 cm.
+  EXPECT_LT(r.scores.max_lateral_error_m, 0.035);
+  RecordProperty("max_lateral_error_mm", std::to_string(1e3 * r.scores.max_lateral_error_m));
+}
+
+TEST(TransferScenario, AJunctionBranchTheSiteGraphDoesNotListIsRefused) {
+  // A strip turning left after the junction's ring: a left branch the graph has no edge for.
+  const std::string e = loadError(variantOf(
+      "transfer_junction", "    # The right branch,",
+      "    - {type: strip, xy: [4.400, 0.380], yaw_deg: 45.0, length_m: 0.30, width_m: 0.05}\n"
+      "    # The right branch,"));
+  EXPECT_NE(e.find("world.branches"), std::string::npos) << e;
+  EXPECT_NE(e.find("branch left after the junction ring 'junction_1'"), std::string::npos) << e;
+}
+
+TEST(TransferScenario, ALegWithoutARouteInTheSiteGraphIsRefusedNamingTheKey) {
+  // From C the marks lead nowhere: no route back to A.
+  const std::string e = loadError(
+      variantOf("transfer_junction", "start_before: station_a", "start_before: station_c"));
+  EXPECT_NE(e.find("task.jobs"), std::string::npos) << e;
+  EXPECT_NE(e.find("no route from 'station_c' to 'station_a'"), std::string::npos) << e;
+  const std::string unknown = loadError(
+      variantOf("transfer_junction", "start_before: station_a", "start_before: station_z"));
+  EXPECT_NE(unknown.find("task.start_before"), std::string::npos) << unknown;
 }
 
 TEST(TransferScenario, AJobNamingAnUnknownStationIsRefusedNamingTheKey) {

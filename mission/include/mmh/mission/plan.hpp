@@ -20,14 +20,18 @@ const char* toString(StepKind k);
 struct Step {
   StepKind kind = StepKind::kNavigate;
   std::string station;
+  /// navigate on a site graph: the branch to take at each junction on the way, in order.
+  std::vector<navigation::RouteTurn> turns;
 };
 
 /// The plan of a task. Jobs: for each, navigate to the pick station, dock, pick (onto the deck),
 /// leave, navigate to the place station, dock, place, and leave before the next job. Otherwise
 /// navigate to the goal station (unless the base starts docked), dock if asked, pick if asked.
-std::vector<Step> planOf(const Task& task);
+/// On a site graph each navigate step carries its route's turns (the shortest route from the
+/// task's start_before, then from the station left); the task must pass validateTask.
+std::vector<Step> planOf(const Task& task, const navigation::Site& site = {});
 
-/// "navigate(station_a), dock(station_a), ..."
+/// "navigate(station_a), dock(station_a), ..." (a navigate's turns as "via junction_1 right").
 std::string describe(const std::vector<Step>& plan);
 
 }  // namespace mmh::mission

@@ -104,6 +104,9 @@ struct Task {
   bool pick = false;          ///< then pick the workpiece from it (needs dock or start_docked)
   bool start_docked = false;  ///< the base already stands docked at the goal station
   std::vector<Job> jobs;      ///< transfers, in order (instead of goal_station / dock / pick)
+  /// On a site graph: the node the marks lead the robot to first from where it starts (its
+  /// routes run from there); unused without a graph.
+  std::string start_before;
 };
 
 /// The look-down poses of the docking stage: the camera `look_down_height_m` above where the
@@ -133,7 +136,13 @@ struct DeckPoses {
 };
 std::optional<DeckPoses> deckPoses(const RobotConfig& config);
 
-/// Empty when the task fits the configuration, else what is wrong.
-std::string validateTask(const Task& task, const RobotConfig& config);
+/// What is wrong with a task: the task's key and why (false when nothing is).
+struct TaskProblem {
+  std::string key;
+  std::string message;
+  explicit operator bool() const { return !message.empty(); }
+};
+/// Nothing when the task fits the configuration (and, on a site graph, every leg has a route).
+TaskProblem validateTask(const Task& task, const RobotConfig& config);
 
 }  // namespace mmh::mission

@@ -127,6 +127,14 @@ class RobotLoop {
     return manip_tasks_.empty() ? nullptr : manip_tasks_.front().servo();
   }
   const std::vector<Step>& plan() const { return plan_; }
+  /// A junction passed on the route: its ring identified, the branch taken.
+  struct BranchTaken {
+    double t_s = 0.0;
+    std::size_t step = 0;
+    navigation::RouteTurn turn;
+    Eigen::Vector2d p_OJ{0, 0};  ///< the junction's ring, in O
+  };
+  const std::vector<BranchTaken>& branchesTaken() const { return branches_; }
   /// The step running now (the last one once the plan is done).
   const Step& step() const;
   std::size_t stepIndex() const { return step_; }
@@ -153,6 +161,8 @@ class RobotLoop {
   void perceiveDockingMark(const perception::GroundProjector& projector);
   void navigate(const drivers::Odometry& odom);
   void leave(double t_s);
+  /// The route's next junction, once its ring is identified: the tracker takes its branch.
+  void followRoute(double t_s);
   void finishStep(double t_s, const std::string& cause);
   void enterStep(double t_s, const std::string& cause);
   static Mode doneMode(StepKind last);
@@ -171,6 +181,8 @@ class RobotLoop {
   Task task_;
   std::vector<Step> plan_;
   std::size_t step_ = 0;
+  std::size_t turn_ = 0;  ///< the active navigate step's next turn
+  std::vector<BranchTaken> branches_;
   drivers::Camera& camera_;
   drivers::MobileBase& base_;
   drivers::Manipulator& arm_;

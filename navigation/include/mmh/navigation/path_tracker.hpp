@@ -9,6 +9,7 @@
 #include "mmh/common/geometry.hpp"
 #include "mmh/navigation/marks.hpp"
 #include "mmh/navigation/path_curve.hpp"
+#include "mmh/navigation/site.hpp"
 #include "mmh/navigation/steering.hpp"
 
 namespace mmh::navigation {
@@ -56,7 +57,11 @@ struct PathRay {
   Eigen::Vector2d p_OK{0, 0};
   double theta_O_rad = 0.0;  ///< direction of travel along the mark
   int observations = 0;
-  double weight = 0.0;  ///< the sightings' summed weight, fading with each new sighting
+  double weight = 0.0;     ///< the sightings' summed weight, fading with each new sighting
+  bool on_branch = false;  ///< past the last junction's ring, on the branch taken there
+  /// The first strip of a branch that turns off at a junction: the tape kinks (a corner without
+  /// an arc) between the way in and this strip's line.
+  bool corner_before = false;
 };
 
 enum class TrackStatus {
@@ -101,6 +106,17 @@ class PathTracker {
     goal_O_.reset();
     curve_stale_ = true;
   }
+  /// A new leg of the route: the branches not taken on the last one are forgotten.
+  void clearBranches() {
+    branch_.reset();
+    ignored_.clear();
+  }
+  /// A junction's ring identified at p_OJ: from it on the marks branch, and the robot follows the
+  /// branch `turn` names. The ring is the last mark before the split: a strip ahead of it that
+  /// does not continue the branch taken starts a branch, told apart by its direction against the
+  /// way in (straight within branch_split_rad, else left or right); the strips of the other
+  /// branches, and every strip that continues one of them, are ignored.
+  void takeBranch(const Eigen::Vector2d& p_OJ, Turn turn, double branch_split_rad);
   /// Any other mark that proves the robot is still on its path (a ring) resets the lost distance.
   void markSeen() { travelled_since_mark_m_ = 0.0; }
   /// Steering and speed at X_OB; also advances the travelled distance.
@@ -108,6 +124,8 @@ class PathTracker {
 
   /// The remembered marks in path order.
   const std::vector<PathRay>& rays() const { return rays_; }
+  /// The strips of branches not taken (not followed).
+  const std::vector<PathRay>& ignored() const { return ignored_; }
   /// The curve through them (curve model; empty before the first mark or with the ray model).
   const PathCurve& curve() const { return curve_; }
   /// Arc length of the last closest point on curve() (-1 before the first).
@@ -120,12 +138,23 @@ class PathTracker {
 
  private:
   void addStrip(const Pose2& X_OB, const MarkObservation& m);
+  /// Whether a new strip (not yet remembered) belongs to a branch not taken; marks it on_branch
+  /// when it starts or continues the branch taken.
+  bool offBranch(PathRay* ray) const;
   bool shouldSwitch(int i, const Eigen::Vector2d& p_OB) const;
   void insertRay(const PathRay& ray);
   void followRays(const Pose2& X_OB, TrackCommand* cmd);
   void followCurve(const Pose2& X_OB, TrackCommand* cmd);
+  struct Branching {
+    Eigen::Vector2d p_OJ;
+    double theta_in_rad;  ///< the way in at the junction
+    Turn turn;
+    double split_rad;
+  };
   PathTrackerOptions o_;
   std::vector<PathRay> rays_;
+  std::vector<PathRay> ignored_;
+  std::optional<Branching> branch_;
   PathCurve curve_;
   bool curve_stale_ = true;
   std::optional<Eigen::Vector2d> goal_O_;

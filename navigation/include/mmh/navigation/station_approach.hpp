@@ -7,45 +7,9 @@
 #include "mmh/common/config.hpp"
 #include "mmh/common/geometry.hpp"
 #include "mmh/navigation/marks.hpp"
+#include "mmh/navigation/site.hpp"
 
 namespace mmh::navigation {
-
-/// A station of the site, told apart from the others by the size of its ring mark: the ring's
-/// outer radius is the station's code (read by perception on the floor).
-struct Station {
-  std::string name;
-  double ring_outer_radius_m = 0.12;
-};
-
-/// How every station of the site lays out its positioning and docking marks (Fig. 5), relative to
-/// the designated pose of B when docked (x along the station, the station on the right).
-struct DockingLayout {
-  /// The positioning ring's centre lies on the docked base's centreline this far ahead of B; the
-  /// positioning strip lies on the centreline at B.
-  double ring_ahead_m = 1.00;
-  Eigen::Vector2d p_BD{0.15, -0.50};                 ///< the docking mark's centre, docked
-  double mark_length_m = 0.16, mark_width_m = 0.10;  ///< its long side along x_B
-  /// The pick's top location: the camera's position in B, docked, above the workpiece's place.
-  Eigen::Vector3d p_B_pick_top{0.15, -0.85, 1.30};
-};
-
-/// config/site.yaml: the stations the robot may be sent to.
-struct Site {
-  DockingLayout docking;
-  double ring_code_tolerance_m = 0.02;  ///< a ring matches a code within this
-  std::vector<Station> stations;
-  /// The marks' geometry on the floor (the one place the scenarios and perception read it).
-  double strip_length_m = 0.30, strip_width_m = 0.05;
-  double ring_inner_ratio = 0.5;  ///< a ring's inner radius / its outer radius
-
-  const Station* find(const std::string& name) const;
-  /// The station whose code matches a measured ring radius; nullptr when none does.
-  const Station* identify(double ring_outer_radius_m) const;
-  /// Empty when valid: names are unique and codes lie more than two tolerances apart.
-  std::string validate() const;
-};
-
-Site loadSiteFile(const std::string& path);
 
 struct StationApproachOptions {
   double stop_distance_m = 0.60;      ///< §V.B: ring centre 60 cm ahead of the front edge

@@ -115,6 +115,7 @@ struct RunResult {
   GraspResult grasp;
   PlaceResult place;
   std::vector<mission::Step> plan;
+  std::vector<mission::RobotLoop::BranchTaken> branches;  ///< the junctions passed, in order
 };
 
 struct RunOptions {

@@ -114,6 +114,9 @@ struct DesignatedPath {
 struct World {
   Floor floor;
   DesignatedPath path;  ///< empty unless the world states one
+  /// Mark paths that branch off the designated one at junctions (`world.branches`, each like
+  /// `path` with its strips): drawn on the floor, not the way the run is graded along.
+  std::vector<DesignatedPath> branches;
   std::vector<FloorMark> marks;
   std::vector<Solid> solids;  ///< obstacles and stations
   std::vector<Workpiece> workpieces;
@@ -140,10 +143,11 @@ struct World {
 /// `{name, xyz, rpy_deg, size_m, color_rgb, top_color_rgb}` (the bottom face's centre).
 /// `fixtures`: each `{name, station, xyz, yaw_deg, size_m, color_rgb}` (the plate's bottom face's
 /// centre on the station's top). `path`:
-/// `start {xy, yaw_deg}`, `segments` (each `{line_m}` or `{arc_deg, radius_m}`, positive angles
-/// turn left), `strips {from_m, spacing_m, to_m}` laid along it, `ring {name, at_m,
-/// outer_radius_m}` and `station {name, at_m, size_m}` on it. Strips and rings whose size the world
-/// file leaves out take these (the site's mark geometry).
+/// `start {xy, yaw_deg}`, `segments` (each `{line_m}`, `{arc_deg, radius_m}` or `{kink_deg}`,
+/// positive angles turn left), `strips {from_m, spacing_m, to_m}` laid along it, `ring {name, at_m,
+/// outer_radius_m}` and `station {name, at_m, size_m}` on it. `branches`: further paths (each
+/// `start`, `segments`, `strips`) the marks branch into at junctions. Strips and rings whose size
+/// the world file leaves out take these (the site's mark geometry).
 struct MarkDefaults {
   double strip_length_m = 0.30, strip_width_m = 0.05;
   double ring_inner_ratio = 0.5;  ///< inner radius / outer radius

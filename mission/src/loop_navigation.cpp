@@ -1,0 +1,127 @@
+// The navigate and leave steps of the robot loop: follow the marks (and the route's branches) to
+// the station's stop point with avoidance on the way, and leave a station for the next one.
+#include <cmath>
+
+#include "loop_util.hpp"
+#include "mmh/mission/robot_loop.hpp"
+
+namespace mmh::mission {
+
+using detail::format;
+using detail::toObservation;
+
+void RobotLoop::leave(double t_s) {
+  // The arm holds the driving pose (the docking's last request, or the stow's last stage): once
+  // it is there and still, the robot goes on along the marks towards the next station.
+  if (arm_.moving() || !arm_still_since_s_) return;
+  const Step& next = plan_[step_ + 1];  // validateTask: a leave is never last
+  approach_ = navigation::StationApproach(config_.navigation.approach, config_.site, next.station);
+  tracker_.clearGoalPoint();
+  tracker_.clearBranches();
+  turn_ = 0;
+  avoidance_.reset();
+  docking_.reset();
+  if (gaze_) gaze_.emplace(config_.arm, q_drive_, config_.base, config_.navigation.gaze);
+  last_look_s_.reset();
+  finishStep(t_s, "the arm in the driving pose; leaving '" + step().station + "'");
+}
+
+void RobotLoop::navigate(const drivers::Odometry& odom) {
+  const double t = odom.stamp_s;
+  const Pose2& X_OB = odom.X_OB;
+  const std::string& station = step().station;
+  std::vector<navigation::MarkObservation> obs;
+  for (const auto& lm : landmarks_) obs.push_back(toObservation(lm));
+  const bool had_rays = tracker_.acquired();
+  const bool had_goal = approach_.goal() != nullptr;
+  tracker_.observe(X_OB, obs);
+  approach_.observe(X_OB, obs);
+  for (const auto& o : obs) {
+    if (o.type == navigation::MarkObservation::Type::kRing) tracker_.markSeen();
+  }
+  if (const navigation::RingTrack* goal = approach_.goal()) tracker_.setGoalPoint(goal->p_OK);
+  followRoute(t);
+  // On a detour the robot drives by its map and odometry: the distance without a mark counts
+  // from where it rejoins the path.
+  if (avoidance_.onDetour()) tracker_.markSeen();
+  navigation::TrackCommand track = tracker_.update(X_OB);
+  const navigation::ApproachCommand appr = approach_.update(X_OB, track.v_mps);
+  report_.has_reference = track.has_reference;
+  report_.d_m = track.d_m;
+  report_.theta_err_rad = track.theta_err_rad;
+  report_.stop_remaining_m = appr.stop_remaining_m;
+  if (track.status == navigation::TrackStatus::kLost) {
+    supervisor_.request(Mode::kLost, t,
+                        format("no mark seen for %.1f m", tracker_.travelledSinceMark()));
+    return;
+  }
+  if (appr.arrived) {
+    report_.v_mps = report_.omega_radps = 0.0;
+    return finishStep(t, "stop point of '" + station + "' reached");
+  }
+  if (avoidance_.onDetour()) {
+    // On a detour: the mode stays until the path is rejoined (avoid() decides).
+  } else if (appr.goal_known) {
+    if (!had_goal) {
+      supervisor_.request(
+          Mode::kApproach, t,
+          "ring of '" + station +
+              format("' identified (outer radius %.3f m)", approach_.goal()->outer_radius_m));
+    }
+  } else if (track.status == navigation::TrackStatus::kTracking && !had_rays) {
+    supervisor_.request(Mode::kFollow, t, "first strip mark");
+  }
+  if (track.status == navigation::TrackStatus::kTracking) avoid(t, X_OB, &track, appr.goal_known);
+  if (isTerminal(supervisor_.mode())) return;
+  report_.v_mps = appr.goal_known ? approach_.update(X_OB, track.v_mps).v_mps : track.v_mps;
+  report_.omega_radps = track.omega_radps;
+  report_.on_detour = avoidance_.onDetour();
+}
+
+void RobotLoop::followRoute(double t_s) {
+  const std::vector<navigation::RouteTurn>& turns = step().turns;
+  const double split = config_.site.branch_split_rad;
+  for (const navigation::RingTrack& r : approach_.rings()) {
+    if (turn_ > 0 && r.station == turns[turn_ - 1].junction) {
+      tracker_.takeBranch(r.p_OK, turns[turn_ - 1].turn, split);  // the ring seen closer
+    } else if (turn_ < turns.size() && r.station == turns[turn_].junction) {
+      tracker_.takeBranch(r.p_OK, turns[turn_].turn, split);
+      branches_.push_back({t_s, step_, turns[turn_], r.p_OK});
+      ++turn_;
+    }
+  }
+}
+
+void RobotLoop::avoid(double t_s, const Pose2& X_OB, navigation::TrackCommand* cmd,
+                      bool goal_known) {
+  const Mode m = supervisor_.mode();
+  if (m != Mode::kFollow && m != Mode::kApproach && m != Mode::kAvoid) return;
+  navigation::AvoidanceInput in;
+  in.t_s = t_s;
+  in.X_OB = X_OB;
+  in.tracked = &tracker_.curve();
+  in.tracked_s_m = tracker_.lastS();
+  in.goal_known = goal_known;
+  in.map = &map_;
+  in.track = *cmd;
+  const navigation::AvoidanceCommand out = avoidance_.update(in);
+  *cmd = out.track;
+  report_.free_ahead_m = out.free_ahead_m;
+  report_.vfh_direction_B_rad = out.vfh_direction_B_rad;
+  report_.vfh_direction_single_B_rad = out.vfh_direction_single_B_rad;
+  switch (out.event) {
+    case navigation::AvoidanceEvent::kNone:
+      break;
+    case navigation::AvoidanceEvent::kDetourPlanned:
+      supervisor_.request(Mode::kAvoid, t_s, out.cause);
+      break;
+    case navigation::AvoidanceEvent::kRejoined:
+      supervisor_.request(goal_known ? Mode::kApproach : Mode::kFollow, t_s, out.cause);
+      break;
+    case navigation::AvoidanceEvent::kBlocked:
+      supervisor_.request(Mode::kBlocked, t_s, out.cause);
+      break;
+  }
+}
+
+}  // namespace mmh::mission
