@@ -340,6 +340,12 @@ void drawFloorPanel(cv::Mat& img, const sim::Scenario& sc, const sim::RunResult&
     for (const Pose2& X : sc.world.path.samples) designated.emplace_back(X.x, X.y);
     polyline(img, a, designated, cv::Scalar(90, 170, 90), 1);
   }
+  for (const sim::DesignatedPath& b : sc.world.branches) {
+    // Branches the marks split into at junctions, not the route graded along: paler.
+    std::vector<cv::Point2d> branch;
+    for (const Pose2& X : b.samples) branch.emplace_back(X.x, X.y);
+    polyline(img, a, branch, cv::Scalar(170, 210, 170), 1);
+  }
   drawMarks(img, a, span, sc.world);
   drawSolids(img, a, span, sc.world);
   std::vector<cv::Point2d> truth, est;
