@@ -140,6 +140,18 @@ void printReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
   }
   if (jobs) {
     std::printf("  plan: %s\n", mmh::mission::describe(r.plan).c_str());
+    if (r.jobs.size() > 1) {
+      for (std::size_t i = 0; i < r.jobs.size(); ++i) {
+        const auto& jr = r.jobs[i];
+        std::printf("  job %zu, %s -> %s: %s", i + 1, jr.pick_station.c_str(),
+                    jr.place_station.c_str(), jr.placed ? "placed" : "not placed");
+        if (jr.placed) {
+          std::printf(" %.2f mm and %.2f deg from the fixture's designated pose",
+                      1e3 * jr.position_error_m, jr.yaw_error_deg);
+        }
+        std::printf("\n");
+      }
+    }
     for (const auto& b : r.branches) {
       std::printf("  junction '%s' identified at %.1f s: took the %s branch\n",
                   b.turn.junction.c_str(), b.t_s, mmh::navigation::toString(b.turn.turn));

@@ -170,6 +170,16 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
                        {"step", b.step}});
     }
     j["junctions"] = taken;
+    nlohmann::json jobs = nlohmann::json::array();
+    for (const sim::JobResult& jr : r.jobs) {
+      jobs.push_back({{"pick", {{"station", jr.pick_station}}},
+                      {"place",
+                       {{"station", jr.place_station},
+                        {"success", jr.placed},
+                        {"position_error_mm", 1e3 * jr.position_error_m},
+                        {"angle_error_deg", jr.yaw_error_deg}}}});
+    }
+    j["jobs"] = jobs;
     j["place"] = {
         {"attempted", p.attempted},
         {"success", p.success},

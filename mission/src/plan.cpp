@@ -35,9 +35,15 @@ std::vector<Step> stepsOf(const Task& task) {
   if (!task.jobs.empty()) {
     for (std::size_t i = 0; i < task.jobs.size(); ++i) {
       const Job& j = task.jobs[i];
-      if (i > 0) plan.push_back(Step{StepKind::kLeave, task.jobs[i - 1].place_station, {}});
-      plan.push_back(Step{StepKind::kNavigate, j.pick_station, {}});
-      plan.push_back(Step{StepKind::kDock, j.pick_station, {}});
+      // A job that picks where the last one placed starts docked there: the pick at once.
+      const bool here = i > 0 && task.jobs[i - 1].place_station == j.pick_station;
+      if (i > 0 && !here) {
+        plan.push_back(Step{StepKind::kLeave, task.jobs[i - 1].place_station, {}});
+      }
+      if (!here) {
+        plan.push_back(Step{StepKind::kNavigate, j.pick_station, {}});
+        plan.push_back(Step{StepKind::kDock, j.pick_station, {}});
+      }
       plan.push_back(Step{StepKind::kPick, j.pick_station, {}});
       plan.push_back(Step{StepKind::kLeave, j.pick_station, {}});
       plan.push_back(Step{StepKind::kNavigate, j.place_station, {}});

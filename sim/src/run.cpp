@@ -136,6 +136,32 @@ void collectPlace(const Scenario& sc, const mission::RobotLoop& loop, const Simu
       loop.mode() == mission::Mode::kCompleted && r.support == f->name && !sim.graspTruth().holding;
 }
 
+/// Each job's place, from the releases in order: the first onto its fixture after the one that
+/// ended the job before.
+std::vector<JobResult> collectJobs(const Scenario& sc, const Simulator& sim) {
+  std::vector<JobResult> jobs;
+  std::size_t next = 0;
+  for (const mission::Job& j : sc.task.jobs) {
+    JobResult r;
+    r.pick_station = j.pick_station;
+    r.place_station = j.place_station;
+    const PlaceFixture* f = sim.world().findFixture(j.place_station);
+    for (; f && next < sim.releases().size(); ++next) {
+      const Simulator::Release& rel = sim.releases()[next];
+      if (rel.support != f->name) continue;
+      const Eigen::Isometry3d X_err = f->X_WPlace().inverse() * rel.X_WP;
+      r.placed = true;
+      r.position_error_m = X_err.translation().head<2>().norm();
+      r.yaw_error_deg =
+          rad2deg(std::remainder(std::atan2(X_err.linear()(1, 0), X_err.linear()(0, 0)), kPi));
+      ++next;
+      break;
+    }
+    jobs.push_back(r);
+  }
+  return jobs;
+}
+
 int unseenStrips(const World& world, const std::vector<Eigen::Vector2d>& strips_W) {
   constexpr double kMatchM = 0.15;
   int n = 0;
@@ -352,6 +378,30 @@ manipulation::ServoReference teachReference(const Scenario& sc, TeachingTruth* t
   return teachView(sc, t, truth);
 }
 
+manipulation::ServoReference teachFixturePickView(const Scenario& sc, const std::string& station,
+                                                  TeachingTruth* truth) {
+  const mission::RobotConfig& robot = sc.robot;
+  const PlaceFixture* f = sc.world.findFixture(station);
+  const Solid* st = sc.world.findStation(station);
+  if (!f || !st || !st->has_dock || sc.world.workpieces.empty()) {
+    throw InputError(sc.file + ": teach: the station '" + station +
+                     "' has no fixture or dock, or the world no workpiece");
+  }
+  TeachSetup t;
+  t.world = sc.world;
+  t.X_WB = st->X_WB_dock;
+  Workpiece& wp = t.world.workpieces.front();
+  wp.X_WP = f->X_WPlace();
+  t.X_WG_target = backedOff(wp, robot.pick.target_offset_m);
+  const auto seed = mission::pickTopPose(robot);
+  t.q_seed = seed ? *seed : robot.arm.namedPose("navigate");
+  t.band = robot.pick.face_band;
+  t.what = "the workpiece's face on the fixture";
+  t.depth_G_m = robot.pick.target_offset_m - robot.pick.grasp_depth_m;
+  t.salt = 100 + static_cast<uint64_t>(f - sc.world.fixtures.data());
+  return teachView(sc, t, truth);
+}
+
 manipulation::ServoReference teachDeckView(const Scenario& sc, TeachingTruth* truth) {
   if (sc.world.workpieces.empty())
     throw InputError(sc.file + ": teach: the world has no workpiece");
@@ -426,6 +476,11 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
     res.grasp.teaching_angle_error_deg = taught.angle_error_deg;
     res.grasp.taught_in_run = true;
     loop.setTaughtView(mission::RobotLoop::TaughtView::kDeck, "", teachDeckView(sc));
+    for (std::size_t i = 1; i < sc.task.jobs.size(); ++i) {
+      // A later job picks where the one before placed: from that station's fixture.
+      const std::string& at = sc.task.jobs[i].pick_station;
+      loop.setTaughtView(mission::RobotLoop::TaughtView::kPick, at, teachFixturePickView(sc, at));
+    }
     for (const mission::Job& j : sc.task.jobs) {
       TeachingTruth placed;
       loop.setTaughtView(mission::RobotLoop::TaughtView::kPlace, j.place_station,
@@ -500,6 +555,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   collectDock(sc, loop, res.final_pose, &res.dock);
   collectGrasp(sc, loop, sim, &res.grasp);
   collectPlace(sc, loop, sim, &res.place);
+  res.jobs = collectJobs(sc, sim);
   res.out_of_tolerance = outOfTolerance(sc, res);
   res.success = res.outcome == wanted && res.out_of_tolerance.empty();
   if (options.on_finish) options.on_finish(loop);

@@ -135,6 +135,11 @@ void loadJobs(const ConfigNode& task, Scenario* s) {
     if (!s->world.findFixture(job.place_station)) {
       j.fail("place", "the station '" + job.place_station + "' has no fixture in world.fixtures");
     }
+    // One workpiece: a later job picks it where the job before placed it.
+    if (!s->task.jobs.empty() && s->task.jobs.back().place_station != job.pick_station) {
+      j.fail("pick", "the workpiece lies on '" + s->task.jobs.back().place_station +
+                         "' after the job before; a later job picks it there");
+    }
     s->task.jobs.push_back(job);
   }
   if (s->task.jobs.empty()) task.fail("jobs", "needs at least one job");

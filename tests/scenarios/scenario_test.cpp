@@ -286,7 +286,8 @@ TEST(ShippedScenarios, EveryScenarioFileIsUnderTest) {
                         "mission_turn90_pick"}) {
     tested.push_back(p);  // pick_test.cpp
   }
-  for (const char* t : {"transfer_turn90", "transfer_line", "transfer_junction"})
+  for (const char* t :
+       {"transfer_turn90", "transfer_line", "transfer_junction", "transfer_two_jobs"})
     tested.push_back(t);  // transfer_test
   std::sort(tested.begin(), tested.end());
   EXPECT_EQ(found, tested);

@@ -114,6 +114,38 @@ TEST(TransferScenario, AtTheJunctionTheRobotTakesTheBranchItsRouteNamesAndKeepsT
   RecordProperty("max_lateral_error_mm", std::to_string(1e3 * r.scores.max_lateral_error_m));
 }
 
+TEST(TransferScenario, TwoJobsPlaceAtCThenTakeTheWorkpieceFromCsFixtureOnToB) {
+  const Scenario sc = loadScenario(scenarioPath("transfer_two_jobs"));
+  const RunResult r = runScenario(sc);
+  EXPECT_TRUE(r.success) << r.outcome << ": " << r.out_of_tolerance << r.place.failure;
+  EXPECT_EQ(r.outcome, "completed");
+  EXPECT_EQ(r.collisions, 0);
+  // The second job picks where the first placed: no leave, drive or dock between.
+  EXPECT_EQ(mission::describe(r.plan),
+            "navigate(station_a), dock(station_a), pick(station_a), leave(station_a), "
+            "navigate(station_c), dock(station_c), place(station_c), pick(station_c), "
+            "leave(station_c), navigate(station_b), dock(station_b), place(station_b)");
+  // Ground truth: deck, C's fixture, deck, B's fixture; each place within twice the README's
+  // single run (1.07 mm / 0.16 deg at C, 0.51 mm / 0.07 deg at B).
+  EXPECT_EQ(r.place.rested_on,
+            (std::vector<std::string>{"deck", "fixture_c", "deck", "fixture_b"}));
+  ASSERT_EQ(r.jobs.size(), 2u);
+  EXPECT_TRUE(r.jobs[0].placed);
+  EXPECT_TRUE(r.jobs[1].placed);
+  EXPECT_LT(r.jobs[0].position_error_m, 0.0022);
+  EXPECT_LT(std::abs(r.jobs[0].yaw_error_deg), 0.32);
+  EXPECT_LT(r.jobs[1].position_error_m, 0.0011);
+  EXPECT_LT(std::abs(r.jobs[1].yaw_error_deg), 0.15);
+}
+
+TEST(TransferScenario, ALaterJobPickingWhereTheWorkpieceIsNotIsRefused) {
+  const std::string e = loadError(
+      variantOf("transfer_two_jobs", "{pick: {station: station_c}, place: {station: station_b}}",
+                "{pick: {station: station_a}, place: {station: station_b}}"));
+  EXPECT_NE(e.find("task.jobs[1].pick"), std::string::npos) << e;
+  EXPECT_NE(e.find("lies on 'station_c'"), std::string::npos) << e;
+}
+
 TEST(TransferScenario, AJunctionBranchTheSiteGraphDoesNotListIsRefused) {
   // A strip turning left after the junction's ring: a left branch the graph has no edge for.
   const std::string e = loadError(variantOf(

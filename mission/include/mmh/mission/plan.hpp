@@ -25,7 +25,8 @@ struct Step {
 };
 
 /// The plan of a task. Jobs: for each, navigate to the pick station, dock, pick (onto the deck),
-/// leave, navigate to the place station, dock, place, and leave before the next job. Otherwise
+/// leave, navigate to the place station, dock, place, and leave before the next job (unless the
+/// next job picks where this one placed: then its pick follows the place at once). Otherwise
 /// navigate to the goal station (unless the base starts docked), dock if asked, pick if asked.
 /// On a site graph each navigate step carries its route's turns (the shortest route from the
 /// task's start_before, then from the station left); the task must pass validateTask.

@@ -86,6 +86,14 @@ struct PlaceResult {
   std::vector<cv::Mat> views;
 };
 
+/// One job of a transfer task, in ground truth: where the workpiece came to rest on the job's
+/// place fixture (the first release onto it after the job before).
+struct JobResult {
+  std::string pick_station, place_station;
+  bool placed = false;  ///< released onto the place station's fixture
+  double position_error_m = 0.0, yaw_error_deg = 0.0;  ///< against the fixture's designated pose
+};
+
 struct RunResult {
   /// Graded by the observer in ground truth: the robot's outcome is the task's, no collision, and
   /// the scenario's tolerances held (Tolerances). `out_of_tolerance` says which did not.
@@ -115,6 +123,7 @@ struct RunResult {
   GraspResult grasp;
   PlaceResult place;
   std::vector<mission::Step> plan;
+  std::vector<JobResult> jobs;                            ///< per job of a transfer task
   std::vector<mission::RobotLoop::BranchTaken> branches;  ///< the junctions passed, in order
 };
 

@@ -106,6 +106,12 @@ manipulation::ServoReference teachDeckView(const Scenario& scenario,
 manipulation::ServoReference teachPlaceView(const Scenario& scenario, const std::string& station,
                                             TeachingTruth* truth = nullptr);
 
+/// A later job's pick view at a station where an earlier job placed the workpiece: the workpiece
+/// at its designated pose on the station's fixture, the base at the station's dock pose.
+manipulation::ServoReference teachFixturePickView(const Scenario& scenario,
+                                                  const std::string& station,
+                                                  TeachingTruth* truth = nullptr);
+
 /// Reads and writes a taught view (YAML: version, corners_px, depth_m, intrinsics).
 manipulation::ServoReference loadReference(const std::string& path);
 std::string referenceYaml(const manipulation::ServoReference& r);
