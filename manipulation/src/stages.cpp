@@ -1,5 +1,6 @@
 #include "mmh/manipulation/stages.hpp"
 
+#include <cstdio>
 #include <utility>
 
 #include "mmh/manipulation/camera_motion.hpp"
@@ -80,6 +81,7 @@ void ManipulationTask::enter(const StageInput& in, StageCommand* out) {
                  [&](const Gripper& s) {
                    out->gripper = s.close ? GripperRequest::kClose : GripperRequest::kOpen;
                  },
+                 [&](const CheckFixtureFree&) { waiting_since_s_ = in.t_s; },
                  [&](const ServoToView& s) {
                    servo_.emplace(servo_options_, s.reference, features_);
                    waiting_since_s_ = in.t_s;
@@ -150,6 +152,30 @@ bool ManipulationTask::runServo(const ServoToView& s, const StageInput& in, Stag
   return false;
 }
 
+bool ManipulationTask::runCheck(const CheckFixtureFree& s, const StageInput& in,
+                                StageCommand* out) {
+  out->wants_looks = true;
+  out->look_target = LookTarget::kFixture;
+  if (!in.arm_settled || !in.look) return false;
+  if (last_look_stamp_s_ && in.look->stamp_s <= *last_look_stamp_s_) return false;
+  last_look_stamp_s_ = in.look->stamp_s;
+  if (in.look->status != FaceLook::Status::kSeen) {
+    if (in.t_s - waiting_since_s_ > s.timeout_s) {
+      fail(TaskFailure::kNotInView, "the place fixture is not in view", out);
+    }
+    return false;
+  }
+  if (in.look->fill < s.min_fill) {
+    char b[128];
+    std::snprintf(b, sizeof(b),
+                  "the place fixture is occupied: %.0f%% of its plate seen (free: at least %.0f%%)",
+                  100.0 * in.look->fill, 100.0 * s.min_fill);
+    fail(TaskFailure::kOccupied, b, out);
+    return false;
+  }
+  return true;
+}
+
 bool ManipulationTask::run(const StageInput& in, StageCommand* out) {
   return std::visit(Overloaded{
                         [&](const MoveToJoints&) { return in.arm_settled; },
@@ -164,6 +190,7 @@ bool ManipulationTask::run(const StageInput& in, StageCommand* out) {
                           return s.close || in.gripper == drivers::GripperState::kOpen;
                         },
                         [&](const ServoToView& s) { return runServo(s, in, out); },
+                        [&](const CheckFixtureFree& s) { return runCheck(s, in, out); },
                     },
                     stages_[index_]);
 }
@@ -191,6 +218,12 @@ StageCommand ManipulationTask::update(const StageInput& in) {
   out.status = status_;
   out.stage = stageName();
   return out;
+}
+
+std::vector<Stage> checkFixtureStages(const Eigen::VectorXd& q_top, double top_zoom,
+                                      double min_fill) {
+  return {MoveToJoints{"to the place's top location, empty", q_top, top_zoom},
+          CheckFixtureFree{"the fixture free", min_fill, 2.0}};
 }
 
 std::vector<Stage> pickStages(const Eigen::VectorXd& q_top, double top_zoom,

@@ -43,6 +43,7 @@ void RobotLoop::perceiveFace() {
   }
   manipulation::Corners now;
   for (int c = 0; c < 4; ++c) now[c] = {q->corners[c].x, q->corners[c].y};
+  quad_fill_ = quad_frames_ == 0 ? q->fill : std::min(quad_fill_, q->fill);
   if (quad_frames_ == 0) {
     quad_sum_ = now;
   } else {
@@ -56,6 +57,7 @@ void RobotLoop::perceiveFace() {
     look.status = manipulation::FaceLook::Status::kSeen;
     for (int c = 0; c < 4; ++c) look.corners_px[c] = quad_sum_[c] / look_frames_;
     look.stamp_s = frame_.stamp_s;
+    look.fill = quad_fill_;
     face_look_ = look;
     quad_frames_ = 0;
   }
@@ -118,8 +120,12 @@ void RobotLoop::startPlace(double t_s, const std::string& cause) {
   if (!ref) return fail("no taught view of the place fixture");
   const PickOptions& p = config_.pick;
   const auto q_deck = deckPoses(config_);
-  auto stages = manipulation::unstowStages(q_deck->q_look, p.top_zoom, *deck, p.max_iterations,
+  // The fixture looked at first, the fingers empty: an occupied one is not placed on.
+  auto stages = manipulation::checkFixtureStages(*placeTopPose(config_), p.top_zoom,
+                                                 config_.place.min_free_fill);
+  auto unstow = manipulation::unstowStages(q_deck->q_look, p.top_zoom, *deck, p.max_iterations,
                                            p.target_offset_m, p.lift_m);
+  stages.insert(stages.end(), unstow.begin(), unstow.end());
   auto place = manipulation::placeStages(*placeTopPose(config_), p.top_zoom, *ref, p.max_iterations,
                                          p.target_offset_m, config_.place.retreat_m);
   stages.insert(stages.end(), place.begin(), place.end());
@@ -170,6 +176,9 @@ void RobotLoop::manipulate(double t_s) {
       place_log_.failure = cmd.cause;
       // The pick-up from the deck closing on nothing: the workpiece was lost on the way.
       const bool lost = cmd.failure == manipulation::TaskFailure::kClosedOnNothing;
+      if (cmd.failure == manipulation::TaskFailure::kOccupied) {
+        return supervisor_.request(Mode::kPlaceBlocked, t_s, "place blocked: " + cmd.cause);
+      }
       return supervisor_.request(lost ? Mode::kWorkpieceLost : Mode::kPlaceFailed, t_s,
                                  lost ? "workpiece lost: " + cmd.cause : cmd.cause);
     }

@@ -38,6 +38,7 @@ void loadManipulationFile(const std::string& path, RobotConfig* c) {
   PlaceOptions& po = c->place;
   po.top_drop_m = pl.number("top_drop_m", 0.0, 1.0);
   po.retreat_m = pl.number("retreat_m", 0.0, 1.0);
+  po.min_free_fill = pl.number("min_free_fill", 0.05, 1.0);
   po.fixture_band = perception::loadHsiBand(pl.child("fixture_color"));
   const ConfigNode sv = root.child("servo");
   manipulation::ServoOptions& s = c->servo;

@@ -46,6 +46,8 @@ const char* toString(Mode m) {
       return "place_failed";
     case Mode::kWorkpieceLost:
       return "workpiece_lost";
+    case Mode::kPlaceBlocked:
+      return "place_blocked";
   }
   return "?";
 }
@@ -54,7 +56,7 @@ bool isTerminal(Mode m) {
   return m == Mode::kArrived || m == Mode::kLost || m == Mode::kCameraFault ||
          m == Mode::kBlocked || m == Mode::kDocked || m == Mode::kDockFailed ||
          m == Mode::kGrasped || m == Mode::kGraspFailed || m == Mode::kCompleted ||
-         m == Mode::kPlaceFailed || m == Mode::kWorkpieceLost;
+         m == Mode::kPlaceFailed || m == Mode::kWorkpieceLost || m == Mode::kPlaceBlocked;
 }
 
 std::string SupervisorOptions::validate() const {

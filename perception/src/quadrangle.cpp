@@ -220,6 +220,7 @@ std::optional<Quadrangle> QuadrangleDetector::detect(const cv::Mat& bgr) {
   if (!window_ || !q || at_edge) q = detectIn(bgr, frame, &at_edge);
   window_.reset();
   if (q) {
+    q->fill = fillOf(*q);
     double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
     for (const auto& c : q->corners) {
       u0 = std::min(u0, c.x), v0 = std::min(v0, c.y), u1 = std::max(u1, c.x),
@@ -233,12 +234,28 @@ std::optional<Quadrangle> QuadrangleDetector::detect(const cv::Mat& bgr) {
   return q;
 }
 
+double QuadrangleDetector::fillOf(const Quadrangle& q) {
+  std::vector<cv::Point> poly;
+  for (const auto& c : q.corners) {
+    poly.emplace_back(static_cast<int>(std::lround(c.x)) - last_offset_.x,
+                      static_cast<int>(std::lround(c.y)) - last_offset_.y);
+  }
+  inside_.create(mask_.size(), CV_8U);
+  inside_.setTo(0);
+  cv::fillConvexPoly(inside_, poly, 255);
+  const int area = cv::countNonZero(inside_);
+  if (area == 0) return 0.0;
+  cv::bitwise_and(inside_, mask_, inside_);
+  return static_cast<double>(cv::countNonZero(inside_)) / area;
+}
+
 std::optional<Quadrangle> QuadrangleDetector::detectIn(const cv::Mat& full, const cv::Rect& window,
                                                        bool* at_edge) {
   *at_edge = false;
   if (window.width < 8 || window.height < 8) return std::nullopt;
   const cv::Mat bgr = full(window);
   const cv::Point off = window.tl();
+  last_offset_ = off;
   weightedAverageFilter(bgr, filtered_);
   thresholdHsi(filtered_, o_.band, mask_);
   if (o_.morph_kernel_px > 1) {

@@ -37,6 +37,8 @@ const char* outcomeOf(mission::Mode m) {
       return "place_failed";
     case mission::Mode::kWorkpieceLost:
       return "workpiece_lost";
+    case mission::Mode::kPlaceBlocked:
+      return "place_blocked";
     default:
       return "timeout";
   }

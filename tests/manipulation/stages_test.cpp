@@ -182,6 +182,38 @@ TEST(ManipulationTask, FingersClosedOnNothingFailTheTaskWithItsCause) {
   EXPECT_EQ(r.stages.back(), "close");
 }
 
+/// The fixture check's stages run on hand-made looks: the first look's fill decides.
+StageCommand checkWithFill(double fill) {
+  const Scene s;
+  ManipulationTask task("the place", checkFixtureStages(s.q_start, 1.0, 0.9), s.r.arm,
+                        s.r.gripper.X_EG, &features, ServoOptions{}, s.q_start);
+  StageInput in;
+  StageCommand c = task.update(in);  // to the top location
+  EXPECT_TRUE(c.q);
+  in.arm_settled = true;
+  in.t_s = 1.0;
+  c = task.update(in);  // there: the check begins
+  EXPECT_EQ(c.stage, "the fixture free");
+  FaceLook look;
+  look.status = FaceLook::Status::kSeen;
+  look.stamp_s = 1.1;
+  look.fill = fill;
+  in.look = look;
+  in.t_s = 1.2;
+  c = task.update(in);
+  EXPECT_TRUE(c.wants_looks);
+  EXPECT_EQ(c.look_target, LookTarget::kFixture);
+  return c;
+}
+
+TEST(ManipulationTask, AFixtureWithSomethingOnItFailsTheCheckAsOccupiedAndAFreeOnePasses) {
+  const StageCommand occupied = checkWithFill(0.65);
+  EXPECT_EQ(occupied.status, TaskStatus::kFailed);
+  EXPECT_EQ(occupied.failure, TaskFailure::kOccupied);
+  EXPECT_NE(occupied.cause.find("65% of its plate seen"), std::string::npos) << occupied.cause;
+  EXPECT_EQ(checkWithFill(0.97).status, TaskStatus::kDone);
+}
+
 TEST(ManipulationTask, AFaceOutOfViewFailsTheServoAfterItsTimeout) {
   const Scene s;
   ManipulationTask task("the pick", pickStages(s.q_start, 1.0, s.reference(), 60, 0.10, 0.08),

@@ -119,6 +119,35 @@ TEST(QuadrangleDetector, APlateHiddenInsideItsOutlineKeepsItsDrawnCornersWhenTol
     EXPECT_NEAR(q->corners[k].x, truth[k].x, 0.9) << k;
     EXPECT_NEAR(q->corners[k].y, truth[k].y, 0.9) << k;
   }
+  // The share of the plate seen: 1 - (box within the plate) / plate, the areas from OpenCV's
+  // convex intersection of the drawn polygons.
+  std::vector<cv::Point2f> plate, box = {{226, 110}, {445, 110}, {445, 460}, {226, 460}}, both;
+  for (const auto& p : truth) plate.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
+  const double covered = cv::intersectConvexConvex(plate, box, both);
+  EXPECT_NEAR(q->fill, 1.0 - covered / cv::contourArea(plate), 0.02);
+  EXPECT_LT(q->fill, 0.7);
+}
+
+TEST(QuadrangleDetector, AFaceSeenWholeIsFilledAndSomethingOnItLowersTheFill) {
+  // The place fixture's check before a place: an empty plate, then a box lying on it.
+  const std::array<cv::Point, 4> plate = {cv::Point(200, 120), cv::Point(440, 130),
+                                          cv::Point(430, 350), cv::Point(195, 340)};
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(120, 115, 110));
+  cv::fillConvexPoly(img, plate.data(), 4, cv::Scalar(70, 160, 50));
+  QuadrangleOptions o;
+  o.band = {90.0, 150.0, 0.35, 0.08, 1.0};
+  o.occluded_inside = true;
+  QuadrangleDetector det(o);
+  const auto empty = det.detect(img);
+  ASSERT_TRUE(empty);
+  EXPECT_GT(empty->fill, 0.98);
+  cv::rectangle(img, cv::Point(280, 190), cv::Point(359, 269), cv::Scalar(50, 60, 170),
+                cv::FILLED);  // 80 x 80 px
+  det.reset();
+  const auto occupied = det.detect(img);
+  ASSERT_TRUE(occupied);
+  const double plate_area = cv::contourArea(std::vector<cv::Point>(plate.begin(), plate.end()));
+  EXPECT_NEAR(occupied->fill, 1.0 - 6400.0 / plate_area, 0.01);
 }
 
 TEST(QuadrangleDetector, CornersOfARenderedTiltedWorkpieceFaceWithinAThirdOfAPixel) {

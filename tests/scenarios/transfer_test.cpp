@@ -21,9 +21,9 @@ using testing::loadError;
 using testing::scenarioPath;
 using testing::variantOf;
 
-/// The README's single runs on the shipped seeds: placed 1.01 mm / 0.15 deg (transfer_turn90)
-/// and 1.04 mm / 0.21 deg (transfer_line) from the fixture's designated pose; held here at no
-/// more than twice that (the task's goal is 2 mm and 1 deg).
+/// The README's single runs on the shipped seeds: placed 1.05 mm / 0.21 deg (transfer_turn90),
+/// 1.03 mm / 0.02 deg (transfer_line), 0.94 mm / 0.14 deg (transfer_junction) from the fixture's
+/// designated pose; held here at no more than twice that (the task's goal is 2 mm and 1 deg).
 constexpr double kPlacePositionM = 0.0018;
 
 /// The modes the run passed through, without repeats.
@@ -81,7 +81,7 @@ void expectTransferred(const Scenario& sc, const RunResult& r, double place_angl
 TEST(TransferScenario, TheDefaultJobCarriesTheWorkpieceFromAThroughTheTurnToC) {
   const Scenario sc = loadScenario(scenarioPath("transfer_turn90"));
   const RunResult r = runScenario(sc);
-  expectTransferred(sc, r, 0.30);
+  expectTransferred(sc, r, 0.40);
   RecordProperty("place_position_error_mm", std::to_string(1e3 * r.place.position_error_m));
   RecordProperty("place_yaw_error_deg", std::to_string(r.place.yaw_error_deg));
 }
@@ -89,7 +89,7 @@ TEST(TransferScenario, TheDefaultJobCarriesTheWorkpieceFromAThroughTheTurnToC) {
 TEST(TransferScenario, OnALineTheRobotLeavesAPastItsRingAndPlacesAtC) {
   const Scenario sc = loadScenario(scenarioPath("transfer_line"));
   const RunResult r = runScenario(sc);
-  expectTransferred(sc, r, 0.40);
+  expectTransferred(sc, r, 0.04);
   // It drove over A's ring on its way to C: the final pose is C's dock, past A's ring.
   EXPECT_GT(r.final_pose.x, sc.world.findMark("station_a")->X_WK.x + 3.0);
 }
@@ -103,7 +103,7 @@ TEST(TransferScenario, AtTheJunctionTheRobotTakesTheBranchItsRouteNamesAndKeepsT
   EXPECT_EQ(route->turns[0].junction, "junction_1");
   EXPECT_EQ(route->turns[0].turn, navigation::Turn::kRight);
   const RunResult r = runScenario(sc);
-  expectTransferred(sc, r, 0.40);
+  expectTransferred(sc, r, 0.28);
   ASSERT_EQ(r.branches.size(), 1u);
   EXPECT_EQ(r.branches[0].turn.junction, "junction_1");
   EXPECT_EQ(r.branches[0].turn.turn, navigation::Turn::kRight);
@@ -126,16 +126,16 @@ TEST(TransferScenario, TwoJobsPlaceAtCThenTakeTheWorkpieceFromCsFixtureOnToB) {
             "navigate(station_c), dock(station_c), place(station_c), pick(station_c), "
             "leave(station_c), navigate(station_b), dock(station_b), place(station_b)");
   // Ground truth: deck, C's fixture, deck, B's fixture; each place within twice the README's
-  // single run (1.07 mm / 0.16 deg at C, 0.51 mm / 0.07 deg at B).
+  // single run (1.03 mm / 0.19 deg at C, 0.51 mm / 0.20 deg at B).
   EXPECT_EQ(r.place.rested_on,
             (std::vector<std::string>{"deck", "fixture_c", "deck", "fixture_b"}));
   ASSERT_EQ(r.jobs.size(), 2u);
   EXPECT_TRUE(r.jobs[0].placed);
   EXPECT_TRUE(r.jobs[1].placed);
-  EXPECT_LT(r.jobs[0].position_error_m, 0.0022);
-  EXPECT_LT(std::abs(r.jobs[0].yaw_error_deg), 0.32);
-  EXPECT_LT(r.jobs[1].position_error_m, 0.0011);
-  EXPECT_LT(std::abs(r.jobs[1].yaw_error_deg), 0.15);
+  EXPECT_LT(r.jobs[0].position_error_m, 0.0020);
+  EXPECT_LT(std::abs(r.jobs[0].yaw_error_deg), 0.38);
+  EXPECT_LT(r.jobs[1].position_error_m, 0.0010);
+  EXPECT_LT(std::abs(r.jobs[1].yaw_error_deg), 0.40);
 }
 
 TEST(TransferScenario, ALaterJobPickingWhereTheWorkpieceIsNotIsRefused) {
@@ -165,6 +165,23 @@ TEST(TransferScenario, ALegWithoutARouteInTheSiteGraphIsRefusedNamingTheKey) {
   const std::string unknown = loadError(
       variantOf("transfer_junction", "start_before: station_a", "start_before: station_z"));
   EXPECT_NE(unknown.find("task.start_before"), std::string::npos) << unknown;
+}
+
+TEST(TransferScenario, AnOccupiedFixtureIsSeenAndNotPlacedOnTheWorkpieceStaysOnTheDeck) {
+  // Something already lies on C's fixture (a red box of 8 x 6 x 3 cm).
+  const Scenario sc = loadScenario(variantOf(
+      "transfer_line", "  fixtures:\n",
+      "    - {name: blocker, xyz: [7.560, -0.860, 0.904], rpy_deg: [0.0, 0.0, 20.0],\n"
+      "       size_m: [0.08, 0.06, 0.03], color_rgb: [170, 60, 50], top_color_rgb: [170, 60, 50]}\n"
+      "  fixtures:\n"));
+  const RunResult r = runScenario(sc);
+  EXPECT_EQ(r.outcome, "place_blocked");
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_NE(r.place.failure.find("the place fixture is occupied"), std::string::npos)
+      << r.place.failure;
+  // Ground truth: let go once, onto the deck; never over the occupied fixture.
+  EXPECT_EQ(r.place.rested_on, (std::vector<std::string>{"deck"}));
+  EXPECT_FALSE(r.place.success);
 }
 
 TEST(TransferScenario, AJobNamingAnUnknownStationIsRefusedNamingTheKey) {

@@ -18,6 +18,7 @@ struct FaceLook {
   Status status = Status::kNotInView;
   Corners corners_px = zeroCorners();
   double stamp_s = 0.0;  ///< the exposure of the look's last frame
+  double fill = 1.0;     ///< the least Quadrangle::fill of the look's frames
 };
 
 /// What a manipulation task sees each cycle.
@@ -44,6 +45,7 @@ enum class TaskFailure {
   kNotInView,        ///< the servo's target not (wholly) in view for face_timeout_s
   kNotConverged,     ///< the servo ran out of looks
   kClosedOnNothing,  ///< the fingers closed without holding
+  kOccupied,         ///< the place fixture has something on it
 };
 
 /// What the task asks of the arm, the camera and the gripper this cycle.
@@ -93,7 +95,15 @@ struct ServoToView {
   LookTarget look_target = LookTarget::kWorkpiece;
   double face_timeout_s = 2.0;  ///< no usable look this long: failed
 };
-using Stage = std::variant<MoveToJoints, MoveAlongTool, Gripper, ServoToView>;
+/// One look at the place fixture before anything is put on it: failed (kOccupied) when less
+/// than min_fill of its plate is seen, so something lies on it; kNotInView after timeout_s.
+struct CheckFixtureFree {
+  std::string name;
+  double min_fill = 0.9;
+  double timeout_s = 2.0;
+};
+
+using Stage = std::variant<MoveToJoints, MoveAlongTool, Gripper, ServoToView, CheckFixtureFree>;
 
 /// An ordered list of stages run one after the other: the pick and the place are two of them.
 /// Pure logic on its inputs (the caller owns the drivers): unit-tested without the loop.
@@ -119,6 +129,7 @@ class ManipulationTask {
   /// true when the running stage has finished (the next one is entered).
   bool run(const StageInput& in, StageCommand* out);
   bool runServo(const ServoToView& s, const StageInput& in, StageCommand* out);
+  bool runCheck(const CheckFixtureFree& s, const StageInput& in, StageCommand* out);
   bool turnForLook(double roll_rad, StageCommand* out);
   bool moveRelative(const Eigen::Isometry3d& dX_E, StageCommand* out);
   void fail(TaskFailure kind, const std::string& why, StageCommand* out);
@@ -155,6 +166,10 @@ std::vector<Stage> placeStages(const Eigen::VectorXd& q_top, double top_zoom,
                                const ServoReference& reference, int max_iterations, double lower_m,
                                double retreat_m);
 
+/// Before the place: the camera at the place's top location (q_top, zoom) with the fingers
+/// empty, one look: the fixture must be free.
+std::vector<Stage> checkFixtureStages(const Eigen::VectorXd& q_top, double top_zoom,
+                                      double min_fill);
 /// The held workpiece onto the base's deck: over the slot, down along the fingers, open, back up,
 /// and the arm to the driving pose (joint poses of the nominal arm: the deck rides on the base).
 std::vector<Stage> stowStages(const Eigen::VectorXd& q_above, double approach_m,

@@ -56,6 +56,9 @@ struct CarryOptions {
 struct PlaceOptions {
   double top_drop_m = 0.12;  ///< the place's top location below the pick's
   double retreat_m = 0.10;
+  /// Looked at before the place, the fixture's plate must be seen over this share of its outline
+  /// (else something lies on it: place_blocked).
+  double min_free_fill = 0.90;
   perception::HsiBand fixture_band{90.0, 150.0, 0.35, 0.08, 1.0};
 };
 

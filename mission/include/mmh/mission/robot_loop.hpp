@@ -219,6 +219,7 @@ class RobotLoop {
   perception::QuadrangleDetector quad_detector_, fixture_detector_;
   std::optional<double> arm_still_since_s_;
   std::optional<manipulation::FaceLook> face_look_;
+  double quad_fill_ = 1.0;  ///< the least fill of the look's frames so far
   manipulation::Corners quad_sum_ = manipulation::zeroCorners();
   int quad_frames_ = 0;
   int look_frames_ = 1;

@@ -30,6 +30,7 @@ enum class Mode {
   kCompleted,      ///< every step of the plan done (terminal, success): the jobs' workpieces placed
   kPlaceFailed,    ///< the place's servo or a move of it failed (terminal)
   kWorkpieceLost,  ///< in transit: the fingers found no workpiece on the deck (terminal)
+  kPlaceBlocked,   ///< the place fixture is occupied: seen, not placed on (terminal)
 };
 
 const char* toString(Mode m);

@@ -17,6 +17,9 @@ struct Quadrangle {
   std::array<cv::Point2d, 4> corners;
   bool touches_border = false;
   int area_px = 0;  ///< inside the outline it was fitted to
+  /// The share of the quadrangle's area that is of the band (1: the whole face or plate seen;
+  /// less where something lies on it or in front of it).
+  double fill = 1.0;
 };
 
 /// The six image features of §IV, one per degree of freedom of the camera.
@@ -73,6 +76,10 @@ class QuadrangleDetector {
 
  private:
   std::optional<Quadrangle> detectIn(const cv::Mat& bgr, const cv::Rect& window, bool* at_edge);
+  /// Quadrangle::fill of q against the last window's mask.
+  double fillOf(const Quadrangle& q);
+  cv::Point last_offset_{0, 0};
+  cv::Mat inside_;
   QuadrangleOptions o_;
   cv::Mat kernel_, filtered_, mask_, scratch_;
   std::vector<std::vector<cv::Point>> contours_;
