@@ -180,6 +180,23 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
                         {"angle_error_deg", jr.yaw_error_deg}}}});
     }
     j["jobs"] = jobs;
+    nlohmann::json legs = nlohmann::json::array();
+    for (const sim::LegResult& l : r.legs) {
+      nlohmann::json leg = {{"from", l.from},
+                            {"to", l.to},
+                            {"t_start_s", l.t_start_s},
+                            {"t_arrived_s", l.t_arrived_s},
+                            {"sim_time_s", l.t_arrived_s - l.t_start_s},
+                            {"rms_lateral_error_m", l.rms_lateral_error_m},
+                            {"max_lateral_error_m", l.max_lateral_error_m}};
+      if (l.docked) {
+        leg["dock"] = {{"longitudinal_error_m", l.dock_longitudinal_error_m},
+                       {"lateral_error_m", l.dock_lateral_error_m},
+                       {"yaw_error_deg", l.dock_yaw_error_deg}};
+      }
+      legs.push_back(leg);
+    }
+    j["legs"] = legs;
     j["place"] = {
         {"attempted", p.attempted},
         {"success", p.success},

@@ -164,6 +164,48 @@ std::vector<JobResult> collectJobs(const Scenario& sc, const Simulator& sim) {
   return jobs;
 }
 
+/// Each navigate step's leg from the samples' step indices: its lateral error in ground truth,
+/// and the dock after it (the true pose when the dock step's last cycle ran).
+std::vector<LegResult> collectLegs(const Scenario& sc, const RunResult& r) {
+  std::vector<LegResult> legs;
+  std::string from = "start";
+  for (std::size_t k = 0; k < r.plan.size(); ++k) {
+    if (r.plan[k].kind != mission::StepKind::kNavigate) continue;
+    LegResult leg;
+    leg.from = from;
+    leg.to = r.plan[k].station;
+    from = leg.to;
+    double sum2 = 0.0;
+    int n = 0;
+    const RunSample* dock_end = nullptr;
+    for (const RunSample& smp : r.samples) {
+      if (smp.step == k) {
+        if (n == 0) leg.t_start_s = smp.t_s;
+        leg.t_arrived_s = smp.t_s;
+        sum2 += smp.d_true_m * smp.d_true_m;
+        leg.max_lateral_error_m = std::max(leg.max_lateral_error_m, std::abs(smp.d_true_m));
+        ++n;
+      } else if (smp.step == k + 1 && k + 1 < r.plan.size() &&
+                 r.plan[k + 1].kind == mission::StepKind::kDock) {
+        dock_end = &smp;
+      }
+    }
+    if (n == 0) continue;  // never started
+    leg.rms_lateral_error_m = std::sqrt(sum2 / n);
+    const Solid* st = sc.world.findStation(leg.to);
+    const bool dock_done = dock_end && !r.samples.empty() && r.samples.back().step > k + 1;
+    if (st && st->has_dock && dock_done) {
+      const Pose2 X_DB = st->X_WB_dock.inverse() * dock_end->X_WB_true;
+      leg.docked = true;
+      leg.dock_longitudinal_error_m = X_DB.x;
+      leg.dock_lateral_error_m = X_DB.y;
+      leg.dock_yaw_error_deg = rad2deg(X_DB.yaw);
+    }
+    legs.push_back(leg);
+  }
+  return legs;
+}
+
 int unseenStrips(const World& world, const std::vector<Eigen::Vector2d>& strips_W) {
   constexpr double kMatchM = 0.15;
   int n = 0;
@@ -519,6 +561,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
     s.X_WB_true = sim.X_WB();
     s.X_WB_est = sim.X_WO() * s.cycle.X_OB;
     s.d_true_m = observer.record(s.X_WB_true);
+    s.step = loop.stepIndex();
     res.samples.push_back(s);
     res.frames = loop.framesGrabbed();
     if (options.on_cycle) options.on_cycle(s, res);
@@ -558,6 +601,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   collectGrasp(sc, loop, sim, &res.grasp);
   collectPlace(sc, loop, sim, &res.place);
   res.jobs = collectJobs(sc, sim);
+  res.legs = collectLegs(sc, res);
   res.out_of_tolerance = outOfTolerance(sc, res);
   res.success = res.outcome == wanted && res.out_of_tolerance.empty();
   if (options.on_finish) options.on_finish(loop);

@@ -136,6 +136,23 @@ TEST(TransferScenario, TwoJobsPlaceAtCThenTakeTheWorkpieceFromCsFixtureOnToB) {
   EXPECT_LT(std::abs(r.jobs[0].yaw_error_deg), 0.38);
   EXPECT_LT(r.jobs[1].position_error_m, 0.0010);
   EXPECT_LT(std::abs(r.jobs[1].yaw_error_deg), 0.40);
+  // The legs: start -> A, A -> C, C -> B, in time order, each docked; the last one's dock is the
+  // run's (computed apart, from the final pose).
+  ASSERT_EQ(r.legs.size(), 3u);
+  const std::vector<std::pair<std::string, std::string>> ways = {
+      {"start", "station_a"}, {"station_a", "station_c"}, {"station_c", "station_b"}};
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(r.legs[i].from, ways[i].first);
+    EXPECT_EQ(r.legs[i].to, ways[i].second);
+    EXPECT_TRUE(r.legs[i].docked) << i;
+    EXPECT_LT(std::abs(r.legs[i].dock_lateral_error_m), 0.009) << i;
+    EXPECT_LT(r.legs[i].max_lateral_error_m, 0.04) << i;
+    if (i > 0) {
+      EXPECT_GT(r.legs[i].t_start_s, r.legs[i - 1].t_arrived_s);
+    }
+  }
+  EXPECT_NEAR(r.legs[2].dock_lateral_error_m, r.dock.lateral_error_m, 1e-4);
+  EXPECT_NEAR(r.legs[2].dock_yaw_error_deg, r.dock.yaw_error_deg, 1e-3);
 }
 
 TEST(TransferScenario, ALaterJobPickingWhereTheWorkpieceIsNotIsRefused) {

@@ -17,6 +17,17 @@ struct RunSample {
   Pose2 X_WB_true, X_WB_est;  ///< the estimate is odometry, placed in W by the start pose
   mission::CycleReport cycle;
   double d_true_m = 0.0;  ///< lateral error from the true path (observer)
+  std::size_t step = 0;   ///< the plan's step running after the cycle
+};
+
+/// One leg of a plan (a navigate step and the dock after it), in ground truth.
+struct LegResult {
+  std::string from, to;  ///< the station left ("start" for the first leg), the one driven to
+  double t_start_s = 0.0, t_arrived_s = 0.0;  ///< the navigate step's first and last cycle
+  double rms_lateral_error_m = 0.0, max_lateral_error_m = 0.0;  ///< over the navigate step
+  bool docked = false;                                          ///< a dock step followed and ended
+  /// The true pose of B at the dock step's end, in the station's designated docking pose.
+  double dock_longitudinal_error_m = 0.0, dock_lateral_error_m = 0.0, dock_yaw_error_deg = 0.0;
 };
 
 /// A ring the robot remembered, placed in W, with the station its size identified.
@@ -124,6 +135,7 @@ struct RunResult {
   PlaceResult place;
   std::vector<mission::Step> plan;
   std::vector<JobResult> jobs;                            ///< per job of a transfer task
+  std::vector<LegResult> legs;                            ///< per navigate step of the plan
   std::vector<mission::RobotLoop::BranchTaken> branches;  ///< the junctions passed, in order
 };
 
