@@ -92,6 +92,13 @@ expect bad_goal 2 "straight.yaml|bad_goal.yaml:[0-9]+: task.goal_station: no sta
 sed 's/ring_outer_radius_m: 0.17/ring_outer_radius_m: 0.13/' "$TMP/config/site.yaml" >"$TMP/config/site_bad.yaml"
 sed 's#^seed: 1#seed: 1\nsite_file: ../site_bad.yaml#' "$S/straight.yaml" >"$S/bad_site.yaml"
 expect ambiguous_codes 2 "site_bad.yaml:[0-9]+: stations: rings of 'station_a' and 'station_b' are too close" -- "$MMH" run "$S/bad_site.yaml" --out "$TMP/o"
+# The site graph: an edge to a node the site does not have; a leg the graph has no route for.
+sed 's/to: station_c, length_m: 4.65/to: station_q, length_m: 4.65/' "$TMP/config/sites/junction.yaml" >"$TMP/config/sites/junction_bad.yaml"
+sed 's#^site_file: ../sites/junction.yaml#site_file: ../sites/junction_bad.yaml#' "$S/transfer_junction.yaml" >"$S/bad_graph.yaml"
+expect unknown_edge_node 2 "junction_bad.yaml:[0-9]+: edges: edge junction_1 -> station_q: no node 'station_q'" -- "$MMH" run "$S/bad_graph.yaml" --out "$TMP/o_graph"
+sed 's/start_before: station_a/start_before: station_b/' "$S/transfer_junction.yaml" >"$S/no_route.yaml"
+expect no_route 2 "no_route.yaml:[0-9]+: task.jobs: jobs\[0\]: no route from 'station_b' to 'station_a' in the site graph" -- "$MMH" run "$S/no_route.yaml" --out "$TMP/o_route"
+[ ! -e "$TMP/o_graph" ] && [ ! -e "$TMP/o_route" ] && echo "ok   no_output_on_graph_errors" && pass=$((pass + 1)) || { echo "FAIL no_output_on_graph_errors"; fail=$((fail + 1)); }
 
 sed 's/length_m: 0.30, width_m: 0.05}/length_m: 0.40, width_m: 0.05}/' "$S/straight.yaml" >"$S/long_strips.yaml"
 expect strip_size_mismatch 2 "long_strips.yaml:[0-9]+: world.marks: a strip of 0.400000 x 0.050000 m, but .*site.yaml \(marks.strip_length_m, strip_width_m\) says 0.300000 x 0.050000 m" -- "$MMH" run "$S/long_strips.yaml" --out "$TMP/o"
