@@ -106,7 +106,7 @@ bool ManipulationTask::runServo(const ServoToView& s, const StageInput& in, Stag
   last_look_stamp_s_ = in.look->stamp_s;
   if (in.look->status != FaceLook::Status::kSeen) {
     if (in.t_s - waiting_since_s_ > s.face_timeout_s) {
-      fail(TaskFailure::kNotInView,
+      fail(s.not_in_view,
            s.target + (in.look->status == FaceLook::Status::kCutByBorder
                            ? " is cut by the image border"
                            : " is not in view"),
@@ -269,7 +269,9 @@ std::vector<Stage> unstowStages(const Eigen::VectorXd& q_look, double zoom,
   return {
       Gripper{"open", false},
       MoveToJoints{"over the deck", q_look, zoom},
-      ServoToView{"servo onto the deck's taught view", reference, max_iterations},
+      ServoToView{"servo onto the deck's taught view", reference, max_iterations,
+                  "the workpiece's face on the deck", LookTarget::kWorkpiece, 2.0,
+                  TaskFailure::kWorkpieceMissing},
       MoveAlongTool{"the catch on the deck", target_offset_m},
       Gripper{"close on the deck", true},
       MoveAlongTool{"the lift off the deck", -lift_m},

@@ -174,8 +174,10 @@ void RobotLoop::manipulate(double t_s) {
   if (cmd.status == manipulation::TaskStatus::kFailed) {
     if (step().kind == StepKind::kPlace) {
       place_log_.failure = cmd.cause;
-      // The pick-up from the deck closing on nothing: the workpiece was lost on the way.
-      const bool lost = cmd.failure == manipulation::TaskFailure::kClosedOnNothing;
+      // The pick-up from the deck closing on nothing, or the deck's look not finding the
+      // workpiece: it was lost on the way.
+      const bool lost = cmd.failure == manipulation::TaskFailure::kClosedOnNothing ||
+                        cmd.failure == manipulation::TaskFailure::kWorkpieceMissing;
       if (cmd.failure == manipulation::TaskFailure::kOccupied) {
         return supervisor_.request(Mode::kPlaceBlocked, t_s, "place blocked: " + cmd.cause);
       }

@@ -16,6 +16,9 @@ void loadFaults(const ConfigNode& root, SimOptions* sim) {
   sim->wheel_slip_sigma = f.numberOr("wheel_slip_sigma", sim->wheel_slip_sigma, 0.0, 0.5);
   sim->camera_noise_sigma = f.numberOr("camera_noise_sigma", sim->camera_noise_sigma, 0.0, 100.0);
   sim->hand_eye_error = f.poseOr("hand_eye_error", sim->hand_eye_error);
+  if (f.has("workpiece_falls_off_at_s")) {
+    sim->workpiece_falls_off_at_s = f.number("workpiece_falls_off_at_s", 0.0, 1e5);
+  }
 }
 
 /// `plant:` the simulated robot's true physics against the nominal files (plant.hpp); each key

@@ -176,7 +176,19 @@ void Simulator::stepGripper(double dt) {
     wp.X_WP = toolPose() * X_GP_;
     grasp_.lifted_m = wp.X_WP.translation().z() - workpiece_z0_;
   } else if (on_deck_ && !world_.workpieces.empty()) {
-    world_.workpieces.front().X_WP = X_WB_.to3d() * X_BP_;
+    Workpiece& wp = world_.workpieces.front();
+    wp.X_WP = X_WB_.to3d() * X_BP_;
+    if (options_.workpiece_falls_off_at_s && t_ >= *options_.workpiece_falls_off_at_s) {
+      // Off the deck's left edge onto the floor, 10 cm clear of the base (the stations stand on
+      // its right).
+      const double yaw = std::atan2(wp.X_WP.linear()(1, 0), wp.X_WP.linear()(0, 0));
+      const Eigen::Vector2d p =
+          X_WB_.apply({base_cfg_.footprint_center_x_m, 0.5 * base_cfg_.width_m + 0.10});
+      wp.X_WP = makePose({p.x(), p.y(), 0.0}, 0.0, 0.0, yaw);
+      releases_.push_back({t_, "floor", wp.X_WP, base_cfg_.height_m});
+      on_deck_ = false;
+      options_.workpiece_falls_off_at_s.reset();
+    }
   }
 }
 

@@ -201,6 +201,22 @@ TEST(TransferScenario, AnOccupiedFixtureIsSeenAndNotPlacedOnTheWorkpieceStaysOnT
   EXPECT_FALSE(r.place.success);
 }
 
+TEST(TransferScenario, AWorkpieceThatFallsOffTheDeckInTransitIsWorkpieceLostNotAPlace) {
+  // 75 s in, on the way from A to C, the workpiece slides off the deck onto the floor.
+  const Scenario sc = loadScenario(variantOf("transfer_line", "  camera_noise_sigma: 2.0\n",
+                                             "  camera_noise_sigma: 2.0\n"
+                                             "  workpiece_falls_off_at_s: 75.0\n"));
+  const RunResult r = runScenario(sc);
+  EXPECT_EQ(r.outcome, "workpiece_lost");
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_NE(r.place.failure.find("the workpiece's face on the deck is not in view"),
+            std::string::npos)
+      << r.place.failure;
+  // Ground truth: set on the deck, then on the floor; never let go over C's fixture.
+  EXPECT_EQ(r.place.rested_on, (std::vector<std::string>{"deck", "floor"}));
+  EXPECT_FALSE(r.place.success);
+}
+
 TEST(TransferScenario, AJobNamingAnUnknownStationIsRefusedNamingTheKey) {
   const std::string e = loadError(
       variantOf("transfer_line", "place: {station: station_c}", "place: {station: station_q}"));

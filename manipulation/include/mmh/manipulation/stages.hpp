@@ -41,11 +41,12 @@ enum class TaskStatus { kRunning, kDone, kFailed };
 /// Why a task failed.
 enum class TaskFailure {
   kNone,
-  kOutOfReach,       ///< a move the nominal arm cannot make
-  kNotInView,        ///< the servo's target not (wholly) in view for face_timeout_s
-  kNotConverged,     ///< the servo ran out of looks
-  kClosedOnNothing,  ///< the fingers closed without holding
-  kOccupied,         ///< the place fixture has something on it
+  kOutOfReach,        ///< a move the nominal arm cannot make
+  kNotInView,         ///< the servo's target not (wholly) in view for face_timeout_s
+  kNotConverged,      ///< the servo ran out of looks
+  kClosedOnNothing,   ///< the fingers closed without holding
+  kOccupied,          ///< the place fixture has something on it
+  kWorkpieceMissing,  ///< the workpiece is not in view where it was set down (the deck)
 };
 
 /// What the task asks of the arm, the camera and the gripper this cycle.
@@ -94,6 +95,8 @@ struct ServoToView {
   std::string target = "the workpiece's face";  ///< what the looks see, for the failures
   LookTarget look_target = LookTarget::kWorkpiece;
   double face_timeout_s = 2.0;  ///< no usable look this long: failed
+  /// How a target never seen fails (the deck's: the workpiece set down there is missing).
+  TaskFailure not_in_view = TaskFailure::kNotInView;
 };
 /// One look at the place fixture before anything is put on it: failed (kOccupied) when less
 /// than min_fill of its plate is seen, so something lies on it; kNotInView after timeout_s.

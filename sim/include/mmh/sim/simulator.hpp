@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -47,6 +48,9 @@ struct SimOptions {
   /// The true physics, apart from the nominal model the drivers report (defaults: the model).
   Plant plant;
   bool reference_renderer = false;  ///< ray-cast every pixel on its own (slow; for comparisons)
+  /// In transit: the workpiece riding on the deck slides off onto the floor beside the base at
+  /// this time (a fault; unset: never).
+  std::optional<double> workpiece_falls_off_at_s;
 };
 
 /// The built-in simulator: differential-drive base with wheel speed and acceleration limits and
