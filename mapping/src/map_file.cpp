@@ -411,6 +411,14 @@ MapFile readPcd(const std::string& path, double res) {
     s.origin_y_m = std::floor(y0 / res) * res;
     s.width = static_cast<int>(std::floor((x1 - s.origin_x_m) / res)) + 1;
     s.height = static_cast<int>(std::floor((y1 - s.origin_y_m) / res)) + 1;
+    // Each side may be long, but not both: the grid is held in memory (a fuzzed file spanning
+    // 1e5 x 1e5 cells asked for 10 GB).
+    constexpr double kMaxCells = 4e7;
+    if (static_cast<double>(s.width) * s.height > kMaxCells) {
+      throw InputError(path + ": PCD points span " + std::to_string(s.width) + " x " +
+                       std::to_string(s.height) +
+                       " cells (more than 40 million); use a coarser resolution");
+    }
     s.cells.assign(static_cast<std::size_t>(s.width) * s.height, -1);
     for (const auto& p : cloud) {
       if (!std::isfinite(p.x()) || !std::isfinite(p.y())) continue;
