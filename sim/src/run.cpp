@@ -422,9 +422,10 @@ manipulation::ServoReference teachReference(const Scenario& sc, TeachingTruth* t
   return teachView(sc, t, truth);
 }
 
-manipulation::ServoReference teachFixturePickView(const Scenario& sc, const std::string& station,
-                                                  TeachingTruth* truth) {
-  const mission::RobotConfig& robot = sc.robot;
+namespace {
+/// Teaching at a station's fixture: the base at the station's dock pose, the workpiece at its
+/// designated rest on the fixture; the salt the fixture's index.
+TeachSetup atFixture(const Scenario& sc, const std::string& station) {
   const PlaceFixture* f = sc.world.findFixture(station);
   const Solid* st = sc.world.findStation(station);
   if (!f || !st || !st->has_dock || sc.world.workpieces.empty()) {
@@ -434,15 +435,23 @@ manipulation::ServoReference teachFixturePickView(const Scenario& sc, const std:
   TeachSetup t;
   t.world = sc.world;
   t.X_WB = st->X_WB_dock;
-  Workpiece& wp = t.world.workpieces.front();
-  wp.X_WP = f->X_WPlace();
-  t.X_WG_target = backedOff(wp, robot.pick.target_offset_m);
+  t.world.workpieces.front().X_WP = f->X_WPlace();
+  t.salt = static_cast<uint64_t>(f - sc.world.fixtures.data());
+  return t;
+}
+}  // namespace
+
+manipulation::ServoReference teachFixturePickView(const Scenario& sc, const std::string& station,
+                                                  TeachingTruth* truth) {
+  const mission::RobotConfig& robot = sc.robot;
+  TeachSetup t = atFixture(sc, station);
+  t.X_WG_target = backedOff(t.world.workpieces.front(), robot.pick.target_offset_m);
   const auto seed = mission::pickTopPose(robot);
   t.q_seed = seed ? *seed : robot.arm.namedPose("navigate");
   t.band = robot.pick.face_band;
   t.what = "the workpiece's face on the fixture";
   t.depth_G_m = robot.pick.target_offset_m - robot.pick.grasp_depth_m;
-  t.salt = 100 + static_cast<uint64_t>(f - sc.world.fixtures.data());
+  t.salt += 100;
   return teachView(sc, t, truth);
 }
 
@@ -470,20 +479,12 @@ manipulation::ServoReference teachDeckView(const Scenario& sc, TeachingTruth* tr
 manipulation::ServoReference teachPlaceView(const Scenario& sc, const std::string& station,
                                             TeachingTruth* truth) {
   const mission::RobotConfig& robot = sc.robot;
-  const PlaceFixture* f = sc.world.findFixture(station);
-  const Solid* st = sc.world.findStation(station);
   const auto top = mission::placeTopPose(robot);
-  if (!f || !st || !st->has_dock || !top || sc.world.workpieces.empty()) {
-    throw InputError(sc.file + ": teach: the station '" + station +
-                     "' has no fixture or dock, or the world no workpiece");
-  }
+  if (!top) throw InputError(sc.file + ": teach: the arm cannot reach the place's top location");
   // The person holds the workpiece in the fingers at its grasp, target_offset above where it
   // rests in the fixture: the camera sees the fixture's plate around it.
-  TeachSetup t;
-  t.world = sc.world;
-  t.X_WB = st->X_WB_dock;
+  TeachSetup t = atFixture(sc, station);
   Workpiece& wp = t.world.workpieces.front();
-  wp.X_WP = f->X_WPlace();
   wp.X_WP.translation().z() += robot.pick.target_offset_m;
   t.X_WG_target = wp.X_WGrasp();
   t.q_seed = *top;
@@ -496,7 +497,7 @@ manipulation::ServoReference teachPlaceView(const Scenario& sc, const std::strin
   t.occluded_inside = true;  // as the loop's fixture detector sees it
   t.depth_G_m =
       robot.pick.target_offset_m + robot.carry.workpiece_height_m - robot.pick.grasp_depth_m;
-  t.salt = 2 + static_cast<uint64_t>(f - sc.world.fixtures.data());
+  t.salt += 2;
   return teachView(sc, t, truth);
 }
 
