@@ -106,5 +106,40 @@ TEST(SiteGraph, TheShippedJunctionSiteLoadsAndABadEdgeNamesItsKey) {
   }
 }
 
+TEST(SiteGraph, OnTheShippedLoopSiteEveryStationIsReachedFromEveryOtherByDrivingOn) {
+  const Site s = loadSiteFile(std::string(MMH_CONFIG_DIR) + "/sites/loop.yaml");
+  EXPECT_FALSE(s.validate());
+  const std::vector<std::string> names = {"station_a", "station_b", "station_c", "station_d"};
+  for (const auto& from : names) {
+    for (const auto& to : names) {
+      if (from != to) {
+        EXPECT_TRUE(s.route(from, to)) << from << " -> " << to;
+      }
+    }
+  }
+  // By hand from the file's edges: A -> B -> C on the loop, no junction on the way.
+  const auto ac = s.route("station_a", "station_c");
+  ASSERT_TRUE(ac);
+  EXPECT_EQ(ac->nodes, (std::vector<std::string>{"station_a", "station_b", "station_c"}));
+  EXPECT_NEAR(ac->length_m, 7.857 + 8.457, 1e-9);
+  EXPECT_TRUE(ac->turns.empty());
+  // C -> D: to the junction, right onto the spur (4.857 + 3.893); C -> A: straight on there.
+  const auto cd = s.route("station_c", "station_d");
+  ASSERT_TRUE(cd);
+  EXPECT_NEAR(cd->length_m, 4.857 + 3.893, 1e-9);
+  ASSERT_EQ(cd->turns.size(), 1u);
+  EXPECT_EQ(cd->turns[0].turn, Turn::kRight);
+  const auto ca = s.route("station_c", "station_a");
+  ASSERT_TRUE(ca);
+  EXPECT_NEAR(ca->length_m, 4.857 + 10.657, 1e-9);
+  EXPECT_EQ(ca->turns[0].turn, Turn::kStraight);
+  // D -> B: out of the spur back onto the loop (a merge: no junction, no turn), then past A.
+  const auto db = s.route("station_d", "station_b");
+  ASSERT_TRUE(db);
+  EXPECT_EQ(db->nodes, (std::vector<std::string>{"station_d", "station_a", "station_b"}));
+  EXPECT_NEAR(db->length_m, 7.350 + 7.857, 1e-9);
+  EXPECT_TRUE(db->turns.empty());
+}
+
 }  // namespace
 }  // namespace mmh::navigation

@@ -114,6 +114,31 @@ TEST(TransferScenario, AtTheJunctionTheRobotTakesTheBranchItsRouteNamesAndKeepsT
   RecordProperty("max_lateral_error_mm", std::to_string(1e3 * r.scores.max_lateral_error_m));
 }
 
+TEST(TransferScenario, OnTheLoopSiteTheRobotPassesBOnItsWayFromAToC) {
+  const Scenario sc = loadScenario(scenarioPath("transfer_loop"));
+  const auto route = sc.robot.site.route("station_a", "station_c");
+  ASSERT_TRUE(route);
+  EXPECT_EQ(route->nodes, (std::vector<std::string>{"station_a", "station_b", "station_c"}));
+  const RunResult r = runScenario(sc);
+  // The README's single run: placed 0.20 mm / 0.17 deg (the angle held at twice that).
+  expectTransferred(sc, r, 0.34);
+  EXPECT_TRUE(r.branches.empty());  // no junction on this route
+  // Ground truth: it drove past B's ring on the loop's east side (within 3 cm of it) and through
+  // both corners within twice the README's 21.5 mm of the tape.
+  const FloorMark* ring_b = sc.world.findMark("station_b");
+  ASSERT_NE(ring_b, nullptr);
+  double nearest_b = 1e9;
+  for (const auto& s : r.samples) {
+    nearest_b = std::min(
+        nearest_b, std::hypot(s.X_WB_true.x - ring_b->X_WK.x, s.X_WB_true.y - ring_b->X_WK.y));
+  }
+  EXPECT_LT(nearest_b, 0.03);
+  EXPECT_LT(r.scores.max_lateral_error_m, 0.043);
+  ASSERT_EQ(r.legs.size(), 2u);
+  EXPECT_EQ(r.legs[1].from, "station_a");
+  EXPECT_EQ(r.legs[1].to, "station_c");
+}
+
 TEST(TransferScenario, TwoJobsPlaceAtCThenTakeTheWorkpieceFromCsFixtureOnToB) {
   const Scenario sc = loadScenario(scenarioPath("transfer_two_jobs"));
   const RunResult r = runScenario(sc);
