@@ -101,6 +101,7 @@ add_subdirectory(navigation)
 add_subdirectory(manipulation)
 add_subdirectory(mission)
 add_subdirectory(sim)
+add_subdirectory(scenario)
 add_subdirectory(apps)
 
 # cmake --install: headers, libraries, config/ and mmhConfig.cmake with the exported mmh:: targets.

@@ -10,8 +10,8 @@
 #include "mmh/mapping/obstacle_map.hpp"
 #include "mmh/perception/landmarks.hpp"
 #include "mmh/perception/obstacles.hpp"
+#include "mmh/scenario/scenario.hpp"
 #include "mmh/sim/renderer.hpp"
-#include "mmh/sim/scenario.hpp"
 
 namespace {
 

@@ -8,8 +8,8 @@
 
 #include "mmh/common/geometry.hpp"
 #include "mmh/perception/landmarks.hpp"
+#include "mmh/scenario/scenario.hpp"
 #include "mmh/sim/renderer.hpp"
-#include "mmh/sim/scenario.hpp"
 
 namespace {
 

@@ -5,9 +5,9 @@
 
 #include <opencv2/core/utility.hpp>
 
+#include "mmh/scenario/run.hpp"
+#include "mmh/scenario/scenario.hpp"
 #include "mmh/sim/renderer.hpp"
-#include "mmh/sim/run.hpp"
-#include "mmh/sim/scenario.hpp"
 
 namespace {
 

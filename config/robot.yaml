@@ -33,3 +33,10 @@ gripper:
   tcp: {xyz: [0, 0, 0.20], rpy_deg: [0, 0, 0]}
   max_opening_m: 0.08
   close_time_s: 0.5
+# The arm's body for collision checks: links as capsules between successive joint origins, the
+# camera and gripper housing as a box from the flange along z_E (the fingers are not in it). The
+# map's footprint check takes the driving pose's outline over the gaze's swing; the simulator's
+# ground truth the arm wherever it is.
+body:
+  link_radius_m: 0.045
+  tool_housing_size_m: [0.09, 0.09, 0.14]

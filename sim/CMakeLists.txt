@@ -7,7 +7,3 @@ mmh_module(sim
 # The renderer's row loops vectorise only when float compares and min/max may not trap.
 set_source_files_properties(src/renderer.cpp PROPERTIES COMPILE_OPTIONS
                             "-fno-trapping-math;-fno-math-errno")
-# Scenario files and the closed-loop run: the simulator's drivers handed to the robot loop.
-add_library(mmh_scenario src/scenario.cpp src/run.cpp src/campaign.cpp)
-target_link_libraries(mmh_scenario PUBLIC mmh::sim mmh::mission PRIVATE Threads::Threads)
-mmh_library(mmh_scenario scenario)

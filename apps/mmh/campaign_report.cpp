@@ -39,6 +39,23 @@ std::string fmt(const char* f, double v) {
 
 }  // namespace
 
+namespace {
+nlohmann::json jobsJson(const sim::ScenarioStats& s) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const sim::ScenarioStats::Job& j : s.jobs) {
+    a.push_back(
+        {{"pick_station", j.pick_station},
+         {"place_station", j.place_station},
+         {"runs", j.runs},
+         {"placed", j.placed},
+         {"position_error_m", {{"p50", j.pos_p50_m}, {"p95", j.pos_p95_m}, {"max", j.pos_max_m}}},
+         {"angle_error_deg",
+          {{"p50", j.ang_p50_deg}, {"p95", j.ang_p95_deg}, {"max", j.ang_max_deg}}}});
+  }
+  return a;
+}
+}  // namespace
+
 nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats,
                             const CampaignInfo& info) {
   nlohmann::json j;
@@ -120,6 +137,7 @@ nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats,
             {{"p50", s.place_ang_p50_deg},
              {"p95", s.place_ang_p95_deg},
              {"max", s.place_ang_max_deg}}}}},
+         {"jobs", jobsJson(s)},
          {"sim_time_s", {{"p50", s.sim_time_p50_s}}},
          {"wall_time_s", s.wall_time_s},
          {"failed_runs", f}});
@@ -211,6 +229,26 @@ std::string campaignMarkdown(const std::vector<sim::ScenarioStats>& stats,
          << " / " << fmt("%.2f mm", 1e3 * s.place_pos_max_m) << " | "
          << fmt("%.2f", s.place_ang_p50_deg) << " / " << fmt("%.2f", s.place_ang_p95_deg) << " / "
          << fmt("%.2f deg", s.place_ang_max_deg) << " |\n";
+    }
+  }
+  bool several = false;
+  for (const auto& s : stats) several = several || s.jobs.size() > 1;
+  if (several) {
+    os << "\nPer job (tasks of several jobs), the workpiece at rest against that job's fixture, "
+          "over the runs that placed it:\n\n"
+       << "| scenario | job | placed | position error p50 / p95 / max | "
+          "yaw error p50 / p95 / max |\n"
+       << "|---|---|---|---|---|\n";
+    for (const auto& s : stats) {
+      if (s.jobs.size() < 2) continue;
+      for (std::size_t i = 0; i < s.jobs.size(); ++i) {
+        const sim::ScenarioStats::Job& j = s.jobs[i];
+        os << "| " << s.name << " | " << i + 1 << ": " << j.pick_station << " → " << j.place_station
+           << " | " << j.placed << "/" << j.runs << " | " << fmt("%.2f", 1e3 * j.pos_p50_m) << " / "
+           << fmt("%.2f", 1e3 * j.pos_p95_m) << " / " << fmt("%.2f mm", 1e3 * j.pos_max_m) << " | "
+           << fmt("%.2f", j.ang_p50_deg) << " / " << fmt("%.2f", j.ang_p95_deg) << " / "
+           << fmt("%.2f deg", j.ang_max_deg) << " |\n";
+      }
     }
   }
   bool any = false;

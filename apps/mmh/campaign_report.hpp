@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "mmh/sim/campaign.hpp"
+#include "mmh/scenario/campaign.hpp"
 
 namespace mmh::app {
 

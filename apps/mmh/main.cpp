@@ -18,11 +18,12 @@
 #include "mmh/common/io.hpp"
 #include "mmh/mission/plan.hpp"
 #include "mmh/mission/robot_config.hpp"
+#include "mmh/mission/task_file.hpp"
 #include "mmh/navigation/avoidance_controller.hpp"
 #include "mmh/navigation/polar_histogram.hpp"
-#include "mmh/sim/campaign.hpp"
-#include "mmh/sim/run.hpp"
-#include "mmh/sim/scenario.hpp"
+#include "mmh/scenario/campaign.hpp"
+#include "mmh/scenario/run.hpp"
+#include "mmh/scenario/scenario.hpp"
 #include "perceive.hpp"
 #include "report.hpp"
 
@@ -572,7 +573,7 @@ int main(int argc, char** argv) {
     if (*teach) {
       const mmh::sim::Scenario sc = mmh::sim::loadScenario(teach_scenario);
       const auto r = mmh::sim::teachReference(sc);
-      mmh::writeFileAtomic(teach_out, mmh::sim::referenceYaml(r));
+      mmh::writeFileAtomic(teach_out, mmh::mission::referenceYaml(r));
       std::printf(
           "mmh: taught the view of '%s' at its target location: face of %.1f px at "
           "(%.1f, %.1f) px, written to %s\n",

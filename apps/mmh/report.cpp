@@ -58,6 +58,10 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
   j["outcome"] = r.outcome;
   j["collisions"] = r.collisions;
   j["collided_with"] = r.collided_with;
+  j["contacts"] = nlohmann::json::array();
+  for (const sim::Contact& c : r.contacts) {
+    j["contacts"].push_back({{"t_s", c.t_s}, {"solid", c.solid}, {"part", c.part}});
+  }
   j["sim_time_s"] = r.sim_time_s;
   j["wall_time_s"] = r.wall_time_s;
   j["realtime_factor"] = r.wall_time_s > 0 ? r.sim_time_s / r.wall_time_s : 0.0;
@@ -424,6 +428,24 @@ void drawFloorPanel(cv::Mat& img, const sim::Scenario& sc, const sim::RunResult&
     cv::circle(img, a.map(truth.front().x, truth.front().y), 5, cv::Scalar(0, 150, 0), cv::FILLED);
     cv::circle(img, a.map(truth.back().x, truth.back().y), 5, cv::Scalar(0, 0, 200), cv::FILLED);
   }
+  // Where each step of the plan began: its number (1 = the plan's first), listed below.
+  std::string steps;
+  for (std::size_t i = 0; i < r.samples.size(); ++i) {
+    const std::size_t k = r.samples[i].step;
+    if (i > 0 && k == r.samples[i - 1].step) continue;
+    const cv::Point p = a.map(r.samples[i].X_WB_true.x, r.samples[i].X_WB_true.y);
+    cv::circle(img, p, 4, cv::Scalar(255, 255, 255), cv::FILLED);
+    cv::circle(img, p, 4, cv::Scalar(30, 30, 30), 1, cv::LINE_AA);
+    cv::putText(img, std::to_string(k + 1), p + cv::Point(5, -5), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(30, 30, 30), 1, cv::LINE_AA);
+  }
+  for (std::size_t k = 0; k < r.plan.size(); ++k) {
+    steps += (k ? ", " : "steps: ") + std::to_string(k + 1) + " " +
+             mission::toString(r.plan[k].kind) + " " + r.plan[k].station;
+  }
+  if (steps.size() > 150) steps = steps.substr(0, 147) + "...";
+  cv::putText(img, steps, cv::Point(left.x, left.y + left.height + 70), cv::FONT_HERSHEY_SIMPLEX,
+              0.4, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
   cv::putText(img,
               sc.world.path.empty()
                   ? "true path (blue; orange on a detour, red backing up), odometry (pink), "
@@ -440,11 +462,16 @@ void drawTimePanels(cv::Mat& img, const sim::RunResult& r) {
   const double tstep = t1 > 60 ? 10.0 : (t1 > 20 ? 5.0 : 2.0);
   double hmin = -10, hmax = 10, dmax = 0.05;
   std::vector<cv::Point2d> ht, he, dt, de;
+  // Headings unwrapped (a loop's turn goes on past 180 deg instead of jumping to -180).
+  double yaw_true = r.samples.empty() ? 0.0 : r.samples.front().X_WB_true.yaw;
+  double yaw_est = r.samples.empty() ? 0.0 : r.samples.front().X_WB_est.yaw;
   for (const auto& s : r.samples) {
-    hmin = std::min(hmin, rad2deg(s.X_WB_true.yaw) - 10);
-    hmax = std::max(hmax, rad2deg(s.X_WB_true.yaw) + 10);
-    ht.emplace_back(s.t_s, rad2deg(s.X_WB_true.yaw));
-    he.emplace_back(s.t_s, rad2deg(s.X_WB_est.yaw));
+    yaw_true += wrapAngle(s.X_WB_true.yaw - yaw_true);
+    yaw_est += wrapAngle(s.X_WB_est.yaw - yaw_est);
+    hmin = std::min(hmin, rad2deg(yaw_true) - 10);
+    hmax = std::max(hmax, rad2deg(yaw_true) + 10);
+    ht.emplace_back(s.t_s, rad2deg(yaw_true));
+    he.emplace_back(s.t_s, rad2deg(yaw_est));
     dt.emplace_back(s.t_s, s.d_true_m);
     dmax = std::max(dmax, std::abs(s.d_true_m));
     if (s.cycle.has_reference) de.emplace_back(s.t_s, s.cycle.d_m);
@@ -660,7 +687,7 @@ cv::Mat featureErrorPlot(const sim::RunResult& r) {
 }
 
 cv::Mat trajectoryPlot(const sim::Scenario& sc, const sim::RunResult& r) {
-  cv::Mat img(560, 1200, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Mat img(580, 1200, CV_8UC3, cv::Scalar(255, 255, 255));
   drawFloorPanel(img, sc, r);
   drawTimePanels(img, r);
   return img;

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "mmh/common/io.hpp"
-#include "mmh/sim/run.hpp"
-#include "mmh/sim/scenario.hpp"
+#include "mmh/scenario/run.hpp"
+#include "mmh/scenario/scenario.hpp"
 
 namespace mmh::app {
 

@@ -279,6 +279,12 @@ RobotDescription loadRobotFile(const std::string& path) {
   r.base = loadBaseConfig(root.child("base"));
   r.arm = ArmModel::load(root.child("arm"));
   r.gripper = loadGripperConfig(root.child("gripper"));
+  if (root.has("body")) {
+    const ConfigNode b = root.child("body");
+    r.body.link_radius_m = b.number("link_radius_m", 0.0, 0.5);
+    const auto h = b.numbers("tool_housing_size_m", 3, 0.0, 1.0);
+    r.body.tool_housing_size_m = {h[0], h[1], h[2]};
+  }
   root.finish();
   return r;
 }

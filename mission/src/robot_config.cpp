@@ -76,6 +76,7 @@ RobotConfig loadRobotConfig(const RobotFiles& files) {
   c.base = robot.base;
   c.arm = std::move(robot.arm);
   c.gripper = robot.gripper;
+  c.body = robot.body;
   c.camera = loadCameraFile(files.camera);
   c.perception = perception::loadPerceptionFile(files.perception);
   c.navigation = navigation::loadNavigationFile(files.navigation, robotShapeOf(c.base));
@@ -106,6 +107,40 @@ navigation::RobotShape robotShapeOf(const drivers::BaseConfig& base) {
 
 mapping::Footprint footprintOf(const drivers::BaseConfig& base) {
   return {base.length_m, base.width_m, base.height_m, base.footprint_center_x_m};
+}
+
+mapping::Footprint footprintOf(const RobotConfig& c) {
+  mapping::Footprint f = footprintOf(c.base);
+  if (!c.arm.hasNamedPose("navigate")) return f;
+  double x_lo = f.center_x_m - 0.5 * f.length_m, x_hi = f.center_x_m + 0.5 * f.length_m;
+  double y_hi = 0.5 * f.width_m;
+  const auto take = [&](const Eigen::Vector3d& p, double pad) {
+    x_lo = std::min(x_lo, p.x() - pad);
+    x_hi = std::max(x_hi, p.x() + pad);
+    y_hi = std::max(y_hi, std::abs(p.y()) + pad);
+  };
+  const Eigen::VectorXd q0 = c.arm.namedPose("navigate");
+  const double yaw = c.navigation.gaze.enabled ? c.navigation.gaze.max_yaw_rad : 0.0;
+  constexpr int kSwing = 8;  // waist angles over [-yaw, +yaw]
+  const Eigen::Vector3d& h = c.body.tool_housing_size_m;
+  for (int k = 0; k <= kSwing; ++k) {
+    Eigen::VectorXd q = q0;
+    q[0] = std::clamp(q0[0] - yaw + 2.0 * yaw * k / kSwing, c.arm.lower()[0], c.arm.upper()[0]);
+    for (const Eigen::Isometry3d& F : c.arm.jointFrames(q))
+      take(F.translation(), c.body.link_radius_m);
+    const Eigen::Isometry3d X_BE = c.arm.forward(q);
+    take(X_BE.translation(), c.body.link_radius_m);
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d p_E((corner & 1 ? 0.5 : -0.5) * h.x(),
+                                (corner & 2 ? 0.5 : -0.5) * h.y(), corner & 4 ? h.z() : 0.0);
+      take(X_BE * p_E, 0.0);
+    }
+    take((X_BE * c.gripper.X_EG).translation(), 0.5 * c.gripper.max_opening_m);
+  }
+  f.length_m = x_hi - x_lo;
+  f.center_x_m = 0.5 * (x_hi + x_lo);
+  f.width_m = 2.0 * y_hi;
+  return f;
 }
 
 perception::MarkGeometry markGeometryOf(const navigation::Site& site) {

@@ -57,7 +57,7 @@ RobotLoop::RobotLoop(const RobotConfig& config, const Task& task, drivers::Camer
       map_(config.map),
       tracker_(config.navigation.tracking),
       approach_(config.navigation.approach, config.site, firstStation(plan_)),
-      avoidance_(config.navigation.avoidance, config.navigation.tracking, footprintOf(config.base),
+      avoidance_(config.navigation.avoidance, config.navigation.tracking, footprintOf(config),
                  config.map.resolution_m),
       dock_detector_(dockingMarkOptions(config)),
       quad_detector_(perception::QuadrangleOptions{config.pick.face_band, 3, 300}),

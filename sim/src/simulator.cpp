@@ -1,5 +1,6 @@
 #include "mmh/sim/simulator.hpp"
 
+#include <fcl/geometry/shape/capsule.h>
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/distance.h>
 
@@ -242,6 +243,20 @@ struct Simulator::Collision {
   std::shared_ptr<fcl::CollisionGeometryd> robot_geom;
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> solids;
   std::vector<std::string> names;
+  std::vector<fcl::AABBd> boxes;  ///< each solid's, in W
+  /// The arm's links (capsules between successive joint origins of the true arm; the last to the
+  /// flange), their lengths, the tool housing and the workpiece's box.
+  std::vector<std::shared_ptr<fcl::Capsuled>> links;
+  std::vector<double> link_length_m;
+  std::shared_ptr<fcl::Boxd> tool, workpiece;
+  double reach_m = 0.0;  ///< from the mount, farthest any arm part gets
+  Eigen::Vector3d p_B_mount = Eigen::Vector3d::Zero();
+};
+
+struct Simulator::BodyPart {
+  std::string name;
+  std::shared_ptr<fcl::CollisionGeometryd> geometry;
+  fcl::Transform3d X_W;
 };
 
 Simulator::Simulator(World world, const drivers::BaseConfig& base, const drivers::ArmModel& arm,
@@ -294,8 +309,11 @@ Simulator::Simulator(World world, const drivers::BaseConfig& base, const drivers
     X.linear() = Eigen::AngleAxisd(s.X_WS.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     X.translation() = Eigen::Vector3d(s.X_WS.x, s.X_WS.y, 0.5 * h);  // FCL shapes are centred
     collision_->solids.push_back(std::make_unique<fcl::CollisionObjectd>(g, X));
+    collision_->solids.back()->computeAABB();
+    collision_->boxes.push_back(collision_->solids.back()->getAABB());
     collision_->names.push_back(s.name.empty() ? (s.is_station ? "station" : "obstacle") : s.name);
   }
+  buildBody();
   in_contact_.assign(collision_->solids.size(), false);
   checkCollision();
 }
@@ -416,8 +434,16 @@ void Simulator::stepBase(double dt) {
 }
 
 void Simulator::stepArm(double dt) {
-  const Eigen::VectorXd dq_max = arm_model_.maxSpeed() * dt;
-  q_ += (q_target_ - q_).cwiseMax(-dq_max).cwiseMin(dq_max);
+  // The arm's controller moves point to point with its joints synchronised, as an industrial
+  // arm's does: a straight line in joint space, each joint at the speed that makes it arrive with
+  // the slowest (a joint at its own top speed would bend the tool's path: a 10 cm lift dipped
+  // 6 mm into the table first).
+  const Eigen::VectorXd d = q_target_ - q_;
+  double steps = 0.0;  // periods of dt the slowest joint needs
+  for (int i = 0; i < d.size(); ++i) {
+    steps = std::max(steps, std::abs(d[i]) / (arm_model_.maxSpeed()[i] * dt));
+  }
+  q_ += steps > 1.0 ? Eigen::VectorXd(d / steps) : d;
   // The link follows the motor once the play between them is taken up.
   const double half = 0.5 * options_.plant.arm.backlash_rad;
   for (int i = 0; i < q_.size(); ++i) {
@@ -451,16 +477,100 @@ fcl::Transform3d robotTransform(const Pose2& X_WB, const drivers::BaseConfig& b)
 }
 }  // namespace
 
+void Simulator::buildBody() {
+  Collision& c = *collision_;
+  const BodyOptions& b = options_.body;
+  c.tool = std::make_shared<fcl::Boxd>(b.geometry.tool_housing_size_m.x(),
+                                       b.geometry.tool_housing_size_m.y(),
+                                       b.geometry.tool_housing_size_m.z());
+  if (!world_.workpieces.empty()) {
+    const Eigen::Vector3d s =
+        (world_.workpieces.front().size_m.array() - 2.0 * b.workpiece_skin_m).cwiseMax(1e-4);
+    c.workpiece = std::make_shared<fcl::Boxd>(s.x(), s.y(), s.z());
+  }
+  if (!b.arm) return;
+  // Successive joint origins are fixed transforms apart: the links' lengths do not change.
+  const std::vector<Eigen::Isometry3d> F = arm_true_.jointFrames(Eigen::VectorXd::Zero(q_.size()));
+  const Eigen::Isometry3d X_BE = arm_true_.forward(Eigen::VectorXd::Zero(q_.size()));
+  c.p_B_mount = F.front().translation();
+  for (std::size_t i = 0; i < F.size(); ++i) {
+    const Eigen::Vector3d next = i + 1 < F.size() ? F[i + 1].translation() : X_BE.translation();
+    const double len = (next - F[i].translation()).norm();
+    c.link_length_m.push_back(len);
+    c.links.push_back(len > 1e-6 ? std::make_shared<fcl::Capsuled>(b.geometry.link_radius_m, len)
+                                 : nullptr);
+    c.reach_m += len;
+  }
+  c.reach_m += b.geometry.tool_housing_size_m.norm() + b.geometry.link_radius_m;
+}
+
+namespace {
+/// The pose of an FCL capsule (centred, along its z) from a to b.
+fcl::Transform3d segmentTransform(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  fcl::Transform3d X = fcl::Transform3d::Identity();
+  X.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), (b - a).normalized())
+                   .toRotationMatrix();
+  X.translation() = 0.5 * (a + b);
+  return X;
+}
+
+double distanceToBox(const Eigen::Vector3d& p, const fcl::AABBd& box) {
+  return (p.cwiseMax(box.min_).cwiseMin(box.max_) - p).norm();
+}
+}  // namespace
+
+void Simulator::bodyParts(bool arm_near, std::vector<BodyPart>& parts) const {
+  const Collision& c = *collision_;
+  parts.push_back({"base", c.robot_geom, robotTransform(X_WB_, base_cfg_)});
+  const Eigen::Isometry3d X_WB3 = X_WB_.to3d();
+  if (arm_near && !c.links.empty()) {
+    const Eigen::VectorXd q = trueAngles(q_link_);
+    const std::vector<Eigen::Isometry3d> F = arm_true_.jointFrames(q);
+    const Eigen::Isometry3d X_WE = X_WB3 * arm_true_.forward(q);
+    for (std::size_t i = 0; i < F.size(); ++i) {
+      if (!c.links[i]) continue;
+      const Eigen::Vector3d a = X_WB3 * F[i].translation();
+      const Eigen::Vector3d b =
+          i + 1 < F.size() ? Eigen::Vector3d(X_WB3 * F[i + 1].translation()) : X_WE.translation();
+      parts.push_back({"arm link " + std::to_string(i + 1), c.links[i], segmentTransform(a, b)});
+    }
+    fcl::Transform3d X_tool = X_WE;
+    X_tool.translate(Eigen::Vector3d(0, 0, 0.5 * options_.body.geometry.tool_housing_size_m.z()));
+    parts.push_back({"tool", c.tool, X_tool});
+  }
+  if (c.workpiece && (grasp_.holding || on_deck_)) {
+    const Workpiece& wp = world_.workpieces.front();
+    fcl::Transform3d X = wp.X_WP;  // the bottom face's centre: the box's centre is half up
+    X.translate(Eigen::Vector3d(0, 0, 0.5 * wp.size_m.z()));
+    parts.push_back({"workpiece", c.workpiece, X});
+  }
+}
+
 void Simulator::checkCollision() {
-  const fcl::CollisionObjectd robot(collision_->robot_geom, robotTransform(X_WB_, base_cfg_));
-  for (std::size_t i = 0; i < collision_->solids.size(); ++i) {
-    fcl::CollisionRequestd request;
-    fcl::CollisionResultd result;
-    fcl::collide(&robot, collision_->solids[i].get(), request, result);
-    const bool now = result.isCollision();
+  const Collision& c = *collision_;
+  // The arm's parts only where a solid is within the arm's reach of its mount.
+  const Eigen::Vector3d p_W_mount = X_WB_.to3d() * c.p_B_mount;
+  bool arm_near = false;
+  for (const fcl::AABBd& box : c.boxes) arm_near |= distanceToBox(p_W_mount, box) < c.reach_m;
+  std::vector<BodyPart> parts;
+  bodyParts(arm_near, parts);
+  for (std::size_t i = 0; i < c.solids.size(); ++i) {
+    std::string part;
+    for (const BodyPart& bp : parts) {
+      const fcl::CollisionObjectd robot(bp.geometry, bp.X_W);
+      fcl::CollisionRequestd request;
+      fcl::CollisionResultd result;
+      fcl::collide(&robot, c.solids[i].get(), request, result);
+      if (result.isCollision()) {
+        part = bp.name;
+        break;
+      }
+    }
+    const bool now = !part.empty();
     if (now && !in_contact_[i]) {
       ++collisions_;
-      const std::string& n = collision_->names[i];
+      const std::string& n = c.names[i];
+      contacts_.push_back({t_, n, part});
       if (std::find(collided_with_.begin(), collided_with_.end(), n) == collided_with_.end()) {
         collided_with_.push_back(n);
       }

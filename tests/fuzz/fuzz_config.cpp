@@ -11,7 +11,7 @@
 
 #include "mmh/common/camera_model.hpp"
 #include "mmh/common/error.hpp"
-#include "mmh/sim/scenario.hpp"
+#include "mmh/scenario/scenario.hpp"
 
 namespace fs = std::filesystem;
 

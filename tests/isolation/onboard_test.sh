@@ -16,7 +16,16 @@ for m in common perception mapping navigation manipulation mission drivers; do
     echo "FAIL $m names the plant"; fail=1
   fi
 done
+# The simulator is the world, the renderer, the simulated drivers and the observer: it reads no
+# robot software (mission, navigation, manipulation, scenarios), so the robot's side and the
+# world's stay apart in both directions; scenario files and runs are their own target.
+if grep -rnE '#include "mmh/(mission|navigation|manipulation|scenario)/' "$SRC/sim"; then
+  echo "FAIL sim includes the robot's software or the scenario runner"; fail=1
+fi
+if grep -nE 'mmh::(mission|navigation|manipulation|scenario)' "$SRC/sim/CMakeLists.txt"; then
+  echo "FAIL sim links the robot's software or the scenario runner"; fail=1
+fi
 # The simulator's drivers report the nominal model: its arm driver hands out the nominal ArmModel
 # and its camera the calibration (tests/sim/plant_test.cpp checks the values).
-[ "$fail" -eq 0 ] && echo "ok   onboard modules neither include, link nor read the plant"
+[ "$fail" -eq 0 ] && echo "ok   onboard modules neither include, link nor read the plant; sim reads no robot software"
 exit "$fail"

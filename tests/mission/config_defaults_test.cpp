@@ -2,6 +2,9 @@
 // builds options in code gets the same robot as one who loads config/.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include "mmh/common/geometry.hpp"
 #include "mmh/mission/robot_config.hpp"
 
 namespace mmh::mission {
@@ -226,4 +229,27 @@ TEST(ConfigDefaults, CarryAndPlaceStructsMatchManipulationYaml) {
 }
 
 }  // namespace
+TEST(ConfigDefaults, TheDrivingOutlineHoldsTheArmAndItsToolBeyondTheBasesFrontEdge) {
+  const RobotConfig c = shipped();
+  // By hand from config/robot.yaml's 'navigate' pose: the shoulder at (x 0.15, z 0.90), the upper
+  // arm 0.55 m straight up, the forearm 0.50 m leaning 20.79 deg forward to (0.327, 1.917), the
+  // wrist bent 131.21 deg: the flange 0.10 m on along 152.0 deg from the vertical at (0.374,
+  // 1.829), the tool point 0.20 m further along it at x 0.374 + 0.20 sin 28.0 deg = 0.468. With
+  // the fingers' half opening (0.04 m) the outline's front is at 0.508, 0.108 m ahead of the
+  // base's (0.40); swung +-40 deg by the gaze the tool stays within the base's half width (0.318
+  // sin 40 deg + 0.04 = 0.244 < 0.30), and nothing reaches behind the base.
+  const double front = 0.15 + 0.5 * std::sin(deg2rad(20.790543)) +
+                       0.30 * std::sin(deg2rad(180.0 - 152.0)) + 0.5 * c.gripper.max_opening_m;
+  EXPECT_NEAR(front, 0.508, 1e-3);
+  const mapping::Footprint f = footprintOf(c);
+  EXPECT_NEAR(f.center_x_m + 0.5 * f.length_m, front, 1e-3);
+  EXPECT_NEAR(f.center_x_m - 0.5 * f.length_m, -0.40, 1e-9);
+  EXPECT_NEAR(f.width_m, 0.60, 1e-9);
+  // The deck's slot (carry.deck_slot_xyz_m) lies inside the base's box, a 6 x 4 cm workpiece on it
+  // too: the carried workpiece adds nothing to the outline.
+  const Eigen::Vector3d& slot = c.carry.p_B_deck_slot;
+  EXPECT_LT(std::abs(slot.x()) + 0.03, 0.40);
+  EXPECT_LT(std::abs(slot.y()) + 0.03, 0.30);
+}
+
 }  // namespace mmh::mission

@@ -4,12 +4,17 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "mmh/common/error.hpp"
 #include "mmh/common/geometry.hpp"
+#include "mmh/mission/executor.hpp"
+#include "mmh/mission/plan.hpp"
+#include "mmh/mission/task_file.hpp"
 
 namespace mmh::mission {
 namespace {
@@ -268,6 +273,83 @@ TEST(RobotLoop, ATaskOutsideTheConfigurationIsRefused) {
   const TaskProblem e = validateTask(goTo("station_z", "navigate"), config);
   EXPECT_EQ(e.key, "goal_station");
   EXPECT_NE(e.message.find("no station 'station_z'"), std::string::npos);
+}
+
+/// The fake drivers' clock: a period waited out moves the base and lets the arm arrive.
+class FakeClock final : public Clock {
+ public:
+  explicit FakeClock(Rig& rig) : rig_(rig) {}
+  double now_s() const override { return rig_.base.t_s; }
+  void wait(double dt_s) override {
+    rig_.base.advance(dt_s);
+    rig_.arm.reach();
+  }
+
+ private:
+  Rig& rig_;
+};
+
+TEST(MissionWithoutSimulator, ATaskFileIsReadPlannedAndExecutedOnFakeDrivers) {
+  // Only mmh::mission is linked here (tests/CMakeLists.txt): the task file, the taught view's
+  // file and the executor need no simulator.
+  const RobotConfig config = shippedConfig();
+  const TaskFile f = loadTaskFile(cfg("tasks/transfer_a_to_c.yaml"), config);
+  ASSERT_EQ(f.task.jobs.size(), 1u);
+  EXPECT_EQ(f.task.jobs[0].pick_station, "station_a");
+  EXPECT_EQ(f.task.goal_station, "station_c");
+  EXPECT_EQ(f.max_time_s, 400.0);
+  EXPECT_EQ(describe(planOf(f.task, config.site)),
+            "navigate(station_a), dock(station_a), pick(station_a), leave(station_a), "
+            "navigate(station_c), dock(station_c), place(station_c)");
+  EXPECT_EQ(wantedOutcome(f.task), Outcome::kCompleted);
+  // The executor runs one cycle per period on the robot's clock: 1 s at 30 Hz is 30 cycles, the
+  // mission not over (the fake camera shows one strip), so the outcome is a timeout.
+  Rig rig;
+  FakeClock clock(rig);
+  int cycles = 0;
+  EXPECT_EQ(execute(rig.loop, clock, 1.0 / 30.0, 1.0, [&](const CycleReport&) { ++cycles; }),
+            Outcome::kTimeout);
+  EXPECT_EQ(cycles, 30);
+  EXPECT_NEAR(clock.now_s(), 1.0, 1e-9);
+  // A camera that stops delivering: camera_fault after camera_timeout_s (3 s of
+  // config/mission.yaml).
+  rig.camera.fail = FakeCamera::Fail::kFalse;
+  const double t0 = clock.now_s();
+  EXPECT_EQ(execute(rig.loop, clock, 1.0 / 30.0, 10.0), Outcome::kCameraFault);
+  EXPECT_NEAR(clock.now_s() - t0, 3.0, 0.1);
+  EXPECT_STREQ(toString(outcomeOf(rig.loop.mode())), "camera_fault");
+}
+
+TEST(MissionWithoutSimulator, ATaughtViewFileReadsBackAndABadTaskFileNamesItsKey) {
+  manipulation::ServoReference r;
+  r.corners_px = {Eigen::Vector2d(300.25, 200.5), Eigen::Vector2d(340.0, 201.0),
+                  Eigen::Vector2d(339.5, 260.75), Eigen::Vector2d(299.0, 259.0)};
+  r.depth_m = 0.1234;
+  r.fx = r.fy = 700.0;
+  r.cx = 320.0;
+  r.cy = 240.0;
+  r.dither_roll_rad = deg2rad(6.0);
+  const std::string path = testing::TempDir() + "mmh_taught_view.yaml";
+  std::ofstream(path) << referenceYaml(r);
+  const manipulation::ServoReference back = loadReference(path);
+  for (int k = 0; k < 4; ++k) EXPECT_TRUE(back.corners_px[k].isApprox(r.corners_px[k], 1e-6));
+  EXPECT_NEAR(back.depth_m, 0.1234, 1e-9);
+  EXPECT_NEAR(rad2deg(back.dither_roll_rad), 6.0, 1e-6);
+  // The features are the corners' (computed on reading, not stored).
+  EXPECT_TRUE(back.features.isApprox(servoFeatures(r.corners_px), 1e-9));
+  // A task naming a station the site does not have: the file, the key, the station.
+  const std::string bad = testing::TempDir() + "mmh_bad_task.yaml";
+  std::ofstream(bad) << "task:\n  jobs:\n    - {pick: {station: station_a}, place: {station: "
+                        "station_x}}\n  max_time_s: 100\n";
+  try {
+    loadTaskFile(bad, shippedConfig());
+    ADD_FAILURE() << "loaded";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("mmh_bad_task.yaml"), std::string::npos) << what;
+    EXPECT_NE(what.find("task.jobs[0].place"), std::string::npos) << what;
+    EXPECT_NE(what.find("station_x"), std::string::npos) << what;
+  }
 }
 
 TEST(JointHistory, InterpolatesAtTheExposureTime) {

@@ -1,4 +1,4 @@
-#include "mmh/sim/campaign.hpp"
+#include "mmh/scenario/campaign.hpp"
 
 #include <gtest/gtest.h>
 

@@ -8,9 +8,9 @@
 #include <regex>
 
 #include "mmh/mission/robot_config.hpp"
-#include "mmh/sim/campaign.hpp"
-#include "mmh/sim/run.hpp"
-#include "mmh/sim/scenario.hpp"
+#include "mmh/scenario/campaign.hpp"
+#include "mmh/scenario/run.hpp"
+#include "mmh/scenario/scenario.hpp"
 #include "scenario_files.hpp"
 
 namespace mmh::sim {

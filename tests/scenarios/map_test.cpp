@@ -8,8 +8,8 @@
 #include <cstdio>
 
 #include "mmh/mapping/obstacle_map.hpp"
-#include "mmh/sim/run.hpp"
-#include "mmh/sim/scenario.hpp"
+#include "mmh/scenario/run.hpp"
+#include "mmh/scenario/scenario.hpp"
 
 namespace mmh::sim {
 namespace {

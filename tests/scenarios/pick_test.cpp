@@ -8,10 +8,11 @@
 
 #include "mmh/mission/robot_config.hpp"
 #include "mmh/mission/robot_loop.hpp"
+#include "mmh/mission/task_file.hpp"
 #include "mmh/perception/quadrangle.hpp"
-#include "mmh/sim/campaign.hpp"
-#include "mmh/sim/run.hpp"
-#include "mmh/sim/scenario.hpp"
+#include "mmh/scenario/campaign.hpp"
+#include "mmh/scenario/run.hpp"
+#include "mmh/scenario/scenario.hpp"
 #include "mmh/sim/simulator.hpp"
 
 namespace mmh::sim {
@@ -84,8 +85,8 @@ TEST(PickScenario, TheTaughtViewIsTheFaceSeenFromTheTargetLocationAndRoundTripsT
   EXPECT_NEAR(r.depth_m, 0.23, 1e-9);  // 0.20 + 0.10 - 0.02 - 0.05 of the robot and pick files
   const std::string path =
       (std::filesystem::temp_directory_path() / "mmh_pick_reference.yaml").string();
-  std::ofstream(path) << referenceYaml(r);
-  const manipulation::ServoReference back = loadReference(path);
+  std::ofstream(path) << mission::referenceYaml(r);
+  const manipulation::ServoReference back = mission::loadReference(path);
   for (int k = 0; k < 4; ++k) EXPECT_LT((back.corners_px[k] - r.corners_px[k]).norm(), 1e-3);
   EXPECT_LT((back.features - r.features).norm(), 1e-3);
   EXPECT_NEAR(back.depth_m, r.depth_m, 1e-6);
@@ -94,10 +95,10 @@ TEST(PickScenario, TheTaughtViewIsTheFaceSeenFromTheTargetLocationAndRoundTripsT
   EXPECT_LE(r.dither_roll_rad, sc.robot.pick.dither_roll_max_rad + 1e-9);
   EXPECT_NEAR(back.dither_roll_rad, r.dither_roll_rad, 1e-6);
   // A view taught before the dither (no such key) is looked at once, unturned.
-  std::string text = referenceYaml(r);
+  std::string text = mission::referenceYaml(r);
   text = text.substr(0, text.find("dither_roll_deg"));
   std::ofstream(path) << text;
-  EXPECT_EQ(loadReference(path).dither_roll_rad, 0.0);
+  EXPECT_EQ(mission::loadReference(path).dither_roll_rad, 0.0);
 }
 
 TEST(PickScenario, TheTeachingPersonsPlacingErrorIsDrawnAtItsSizeAndMovesTheTaughtView) {

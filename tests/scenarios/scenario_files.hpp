@@ -7,7 +7,7 @@
 #include <string>
 
 #include "mmh/common/error.hpp"
-#include "mmh/sim/scenario.hpp"
+#include "mmh/scenario/scenario.hpp"
 
 namespace mmh::sim::testing {
 

@@ -1,5 +1,5 @@
 // Closed-loop scenario tests: every shipped scenario, judged by the simulator's ground truth.
-#include "mmh/sim/scenario.hpp"
+#include "mmh/scenario/scenario.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +14,7 @@
 
 #include "mmh/navigation/avoidance.hpp"
 #include "mmh/navigation/polar_histogram.hpp"
-#include "mmh/sim/run.hpp"
+#include "mmh/scenario/run.hpp"
 
 namespace mmh::sim {
 namespace {
@@ -286,9 +286,10 @@ TEST(ShippedScenarios, EveryScenarioFileIsUnderTest) {
                         "mission_turn90_pick"}) {
     tested.push_back(p);  // pick_test.cpp
   }
-  for (const char* t :
-       {"transfer_turn90", "transfer_line", "transfer_junction", "transfer_two_jobs"})
+  for (const char* t : {"transfer_turn90", "transfer_line", "transfer_junction",
+                        "transfer_two_jobs", "transfer_loop"}) {
     tested.push_back(t);  // transfer_test
+  }
   std::sort(tested.begin(), tested.end());
   EXPECT_EQ(found, tested);
 }

@@ -6,9 +6,9 @@
 #include <cmath>
 #include <tuple>
 
-#include "mmh/sim/campaign.hpp"
-#include "mmh/sim/run.hpp"
-#include "mmh/sim/scenario.hpp"
+#include "mmh/scenario/campaign.hpp"
+#include "mmh/scenario/run.hpp"
+#include "mmh/scenario/scenario.hpp"
 
 namespace mmh::sim {
 namespace {

@@ -10,8 +10,8 @@
 
 #include "mmh/mission/plan.hpp"
 #include "mmh/navigation/site.hpp"
-#include "mmh/sim/run.hpp"
-#include "mmh/sim/scenario.hpp"
+#include "mmh/scenario/run.hpp"
+#include "mmh/scenario/scenario.hpp"
 #include "scenario_files.hpp"
 
 namespace mmh::sim {
@@ -21,9 +21,10 @@ using testing::loadError;
 using testing::scenarioPath;
 using testing::variantOf;
 
-/// The README's single runs on the shipped seeds: placed 1.05 mm / 0.21 deg (transfer_turn90),
-/// 1.03 mm / 0.02 deg (transfer_line), 0.94 mm / 0.14 deg (transfer_junction) from the fixture's
-/// designated pose; held here at no more than twice that (the task's goal is 2 mm and 1 deg).
+/// The README's single runs on the shipped seeds: placed 1.05 mm / 0.23 deg (transfer_turn90),
+/// 1.01 mm / 0.17 deg (transfer_line), 0.89 mm / at most 0.05 deg (transfer_junction), 0.22 mm /
+/// 0.22 deg (transfer_loop) from the fixture's designated pose; held here at no more than twice
+/// that (the task's goal is 2 mm and 1 deg).
 constexpr double kPlacePositionM = 0.0018;
 
 /// The modes the run passed through, without repeats.
@@ -89,7 +90,7 @@ TEST(TransferScenario, TheDefaultJobCarriesTheWorkpieceFromAThroughTheTurnToC) {
 TEST(TransferScenario, OnALineTheRobotLeavesAPastItsRingAndPlacesAtC) {
   const Scenario sc = loadScenario(scenarioPath("transfer_line"));
   const RunResult r = runScenario(sc);
-  expectTransferred(sc, r, 0.04);
+  expectTransferred(sc, r, 0.34);
   // It drove over A's ring on its way to C: the final pose is C's dock, past A's ring.
   EXPECT_GT(r.final_pose.x, sc.world.findMark("station_a")->X_WK.x + 3.0);
 }
@@ -103,12 +104,12 @@ TEST(TransferScenario, AtTheJunctionTheRobotTakesTheBranchItsRouteNamesAndKeepsT
   EXPECT_EQ(route->turns[0].junction, "junction_1");
   EXPECT_EQ(route->turns[0].turn, navigation::Turn::kRight);
   const RunResult r = runScenario(sc);
-  expectTransferred(sc, r, 0.28);
+  expectTransferred(sc, r, 0.10);
   ASSERT_EQ(r.branches.size(), 1u);
   EXPECT_EQ(r.branches[0].turn.junction, "junction_1");
   EXPECT_EQ(r.branches[0].turn.turn, navigation::Turn::kRight);
   // Ground truth along the route driven (a robot that went straight on would be metres off it):
-  // the README's 27.7 mm at most, through the 45 deg corner where the branch leaves; the issue's
+  // the README's 27.4 mm at most, through the 45 deg corner where the branch leaves; the issue's
   // goal is 3 cm.
   EXPECT_LT(r.scores.max_lateral_error_m, 0.035);
   RecordProperty("max_lateral_error_mm", std::to_string(1e3 * r.scores.max_lateral_error_m));
@@ -120,7 +121,7 @@ TEST(TransferScenario, OnTheLoopSiteTheRobotPassesBOnItsWayFromAToC) {
   ASSERT_TRUE(route);
   EXPECT_EQ(route->nodes, (std::vector<std::string>{"station_a", "station_b", "station_c"}));
   const RunResult r = runScenario(sc);
-  // The README's single run: placed 0.20 mm / 0.17 deg (the angle held at twice that).
+  // The README's single run: placed 0.22 mm / 0.22 deg.
   expectTransferred(sc, r, 0.34);
   EXPECT_TRUE(r.branches.empty());  // no junction on this route
   // Ground truth: it drove past B's ring on the loop's east side (within 3 cm of it) and through
@@ -151,14 +152,14 @@ TEST(TransferScenario, TwoJobsPlaceAtCThenTakeTheWorkpieceFromCsFixtureOnToB) {
             "navigate(station_c), dock(station_c), place(station_c), pick(station_c), "
             "leave(station_c), navigate(station_b), dock(station_b), place(station_b)");
   // Ground truth: deck, C's fixture, deck, B's fixture; each place within twice the README's
-  // single run (1.03 mm / 0.19 deg at C, 0.51 mm / 0.20 deg at B).
+  // single run (0.97 mm / at most 0.05 deg at C, 0.51 mm / 0.27 deg at B).
   EXPECT_EQ(r.place.rested_on,
             (std::vector<std::string>{"deck", "fixture_c", "deck", "fixture_b"}));
   ASSERT_EQ(r.jobs.size(), 2u);
   EXPECT_TRUE(r.jobs[0].placed);
   EXPECT_TRUE(r.jobs[1].placed);
   EXPECT_LT(r.jobs[0].position_error_m, 0.0020);
-  EXPECT_LT(std::abs(r.jobs[0].yaw_error_deg), 0.38);
+  EXPECT_LT(std::abs(r.jobs[0].yaw_error_deg), 0.10);
   EXPECT_LT(r.jobs[1].position_error_m, 0.0010);
   EXPECT_LT(std::abs(r.jobs[1].yaw_error_deg), 0.40);
   // The legs: start -> A, A -> C, C -> B, in time order, each docked; the last one's dock is the

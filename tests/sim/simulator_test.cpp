@@ -26,21 +26,27 @@ SensorOptions ideal() {
 struct Parts {
   BaseConfig base;
   ArmModel arm;
+  drivers::GripperConfig gripper;
   CameraConfig camera;
   Parts() {
     const auto robot = drivers::loadRobotFile(std::string(MMH_CONFIG_DIR) + "/robot.yaml");
     base = robot.base;
     arm = robot.arm;
+    gripper = robot.gripper;
     camera = loadCameraFile(std::string(MMH_CONFIG_DIR) + "/camera.yaml");
   }
   std::unique_ptr<Simulator> make(World w, double slip = 0.0, uint64_t seed = 1,
-                                  const SensorOptions& sensor = ideal()) {
+                                  const SensorOptions& sensor = ideal(),
+                                  const BodyOptions& body = {}) {
     SimOptions o;
     o.seed = seed;
     o.wheel_slip_sigma = slip;
     o.sensor = sensor;
-    return std::make_unique<Simulator>(std::move(w), base, arm, camera, o, Pose2{},
-                                       arm.namedPose("navigate"));
+    o.body = body;
+    auto sim = std::make_unique<Simulator>(std::move(w), base, arm, camera, o, Pose2{},
+                                           arm.namedPose("navigate"));
+    sim->setGripper(gripper);
+    return sim;
   }
 };
 
@@ -145,6 +151,78 @@ TEST(Simulator, EverySolidTouchedIsRecordedAlsoWhileAlreadyInContact) {
   EXPECT_EQ(sim->collidedWith()[0], "crate_a");
   EXPECT_EQ(sim->collidedWith()[1], "crate_b");
   EXPECT_EQ(sim->collisionCount(), 2);
+}
+
+/// A post from the floor to 2 m, its near face at x (the robot at the origin, facing +x).
+World postAhead(double near_face_x_m) {
+  World w;
+  Solid post;
+  post.name = "post";
+  post.X_WS = {near_face_x_m + 0.05, 0.0, 0.0};
+  post.size_m = {0.10, 0.40, 2.0};
+  w.solids.push_back(post);
+  return w;
+}
+
+TEST(Simulator, TheArmReachingOutOverTheFrontEdgeIsPartOfTheRobotsBody) {
+  // config/robot.yaml's arm in its driving pose, by hand: the shoulder at (x 0.15, z 0.90), the
+  // upper arm 0.55 m up (0.15, 1.45), the forearm 0.50 m leaning 20.79 deg forward (0.327,
+  // 1.917), the wrist bent 131.21 deg: the flange 0.10 m on along 152.0 deg from the vertical at
+  // (0.374, 1.829); the tool housing 0.14 m on from there to (0.440, 1.705), its lower front
+  // corner 0.045 m across at x 0.480. The base's front edge is at x 0.40: a tall post 2 cm ahead
+  // of it is within the housing's reach, one 10 cm ahead is not.
+  Parts p;
+  auto near = p.make(postAhead(0.42));
+  EXPECT_NEAR(near->clearance(), 0.02, 1e-6);  // the base's box
+  EXPECT_EQ(near->collisionCount(), 1);
+  ASSERT_EQ(near->contacts().size(), 1u);
+  EXPECT_EQ(near->contacts()[0].solid, "post");
+  EXPECT_EQ(near->contacts()[0].part, "tool");
+  auto far = p.make(postAhead(0.50));
+  EXPECT_EQ(far->collisionCount(), 0);
+  // Without the arm in the body (the check before), the near post was not a contact.
+  BodyOptions base_only;
+  base_only.arm = false;
+  auto old = p.make(postAhead(0.42), 0.0, 1, ideal(), base_only);
+  EXPECT_EQ(old->collisionCount(), 0);
+  // Creeping towards the far post: the housing touches it 2 cm on, while the base is still 6 cm
+  // from it.
+  far->base().command(0.2, 0.0);
+  far->step(0.3);  // 0.04 m: 0.2 s accelerating at 1 m/s^2, 0.1 s at 0.2 m/s
+  EXPECT_EQ(far->collisionCount(), 1);
+  EXPECT_NEAR(far->clearance(), 0.06, 0.005);
+}
+
+TEST(Simulator, AHeldWorkpieceThatTouchesASolidIsACollisionRestingOnItsSupportIsNot) {
+  Parts p;
+  World w;
+  Solid station;
+  station.name = "station";
+  station.is_station = true;
+  station.X_WS = {0.15, -0.95, 0.0};
+  station.size_m = {1.20, 0.50, 0.90};
+  // A post standing up 6 cm through the station's top, 1 cm ahead of the workpiece's front face.
+  Solid post;
+  post.name = "post";
+  post.X_WS = {0.15 + 0.03 + 0.01 + 0.02, -0.85, 0.0};
+  post.size_m = {0.04, 0.10, 0.96};
+  Workpiece wp;
+  wp.X_WP = Eigen::Isometry3d(Eigen::Translation3d(0.15, -0.85, 0.90));
+  w.solids = {station, post};
+  w.workpieces = {wp};
+  auto sim = p.make(w);
+  ASSERT_TRUE(sim->placeTool(wp.X_WGrasp()));  // B = W at the start
+  sim->gripper().close();
+  sim->step(1.0);
+  ASSERT_TRUE(sim->graspTruth().holding);
+  EXPECT_EQ(sim->collisionCount(), 0);  // resting on the station's top: no contact
+  // The base creeps forward: the held workpiece slides 1 cm to the post, then into it.
+  sim->base().command(0.05, 0.0);
+  sim->step(1.0);
+  EXPECT_EQ(sim->collisionCount(), 1);
+  ASSERT_FALSE(sim->contacts().empty());
+  EXPECT_EQ(sim->contacts()[0].solid, "post");
+  EXPECT_EQ(sim->contacts()[0].part, "workpiece");
 }
 
 double meanGreen(const cv::Mat& img) { return cv::mean(img)[1]; }

@@ -118,11 +118,22 @@ class Gripper {
   virtual GripperState state() const = 0;
 };
 
-/// config/robot.yaml: the base (`base:`), the arm (`arm:`) and its gripper (`gripper:`).
+/// The arm's body for collision checks (`body:` in the robot file): its links as capsules of
+/// this radius between successive joint origins, and the camera and gripper housing as a box on
+/// the flange (x_E, y_E across, z_E from the flange out). The fingers are not in it: they are what
+/// touches the workpiece on purpose.
+struct BodyGeometry {
+  double link_radius_m = 0.045;
+  Eigen::Vector3d tool_housing_size_m{0.09, 0.09, 0.14};
+};
+
+/// config/robot.yaml: the base (`base:`), the arm (`arm:`), its gripper (`gripper:`) and body
+/// (`body:`).
 struct RobotDescription {
   BaseConfig base;
   ArmModel arm;
   GripperConfig gripper;
+  BodyGeometry body;
 };
 
 /// Reads a robot file; InputError names the file, line and key.

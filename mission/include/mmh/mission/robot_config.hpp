@@ -67,6 +67,7 @@ struct RobotConfig {
   drivers::BaseConfig base;
   drivers::ArmModel arm;
   drivers::GripperConfig gripper;
+  drivers::BodyGeometry body;
   CameraConfig camera;
   perception::PerceptionConfig perception;
   navigation::NavigationConfig navigation;
@@ -90,6 +91,11 @@ void checkGaze(const RobotConfig& config, const RobotFiles& files);
 /// The footprint as navigation and the map's collision check see it.
 navigation::RobotShape robotShapeOf(const drivers::BaseConfig& base);
 mapping::Footprint footprintOf(const drivers::BaseConfig& base);
+/// The robot's outline on the floor while it drives: the base's box grown to hold the arm in its
+/// 'navigate' pose swung over the gaze's yaw range (links with their radius, the tool housing's
+/// corners, the tool point). The map holds obstacles' feet, not their heights, so every part of
+/// the body counts at any height. The workpiece carried on the deck lies inside the base's box.
+mapping::Footprint footprintOf(const RobotConfig& config);
 
 /// The marks' geometry perception checks candidates against: the site's strips and ring codes.
 perception::MarkGeometry markGeometryOf(const navigation::Site& site);

@@ -36,6 +36,16 @@ struct SensorOptions {
   std::vector<CameraStall> stalls;
 };
 
+/// The robot's body in the ground truth's collision check, beyond the base's box: the arm's links
+/// (capsules between successive joint origins of the true arm), the camera and gripper housing on
+/// the flange (the robot file's `body:`), and the workpiece the gripper holds or the deck carries
+/// (as its box less a skin, so that resting on a support is not a contact).
+struct BodyOptions {
+  bool arm = true;  ///< false: the base's box alone (the check before issue 20)
+  drivers::BodyGeometry geometry;
+  double workpiece_skin_m = 0.001;  ///< a contact must go this deep into the workpiece's box
+};
+
 /// The simulator's own settings and the faults it injects (the robot's software never sees them).
 struct SimOptions {
   uint64_t seed = 1;
@@ -51,6 +61,14 @@ struct SimOptions {
   /// In transit: the workpiece riding on the deck slides off onto the floor beside the base at
   /// this time (a fault; unset: never).
   std::optional<double> workpiece_falls_off_at_s;
+  BodyOptions body;
+};
+
+/// A contact begun between a part of the robot and a solid of the world.
+struct Contact {
+  double t_s = 0.0;
+  std::string solid;
+  std::string part;  ///< "base", "arm link N" (1 = from the mount), "tool", "workpiece"
 };
 
 /// The built-in simulator: differential-drive base with wheel speed and acceleration limits and
@@ -125,12 +143,15 @@ class Simulator {
   /// Frames the camera lost (drops and stalls) and the exposure gain it runs at now.
   int framesDropped() const { return frames_dropped_; }
   double exposureGain() const { return exposure_gain_; }
-  /// Number of contacts begun between the robot footprint and a solid (each solid counts its own
-  /// contacts, also while the robot already touches another).
+  /// Number of contacts begun between the robot (the base's box, the arm, the tool housing, the
+  /// held or carried workpiece: BodyOptions) and a solid (each solid counts its own contacts, also
+  /// while the robot already touches another).
   int collisionCount() const { return collisions_; }
   bool inCollision() const;
   /// Names of the solids the robot has touched, in the order of first contact.
   const std::vector<std::string>& collidedWith() const { return collided_with_; }
+  /// Every contact begun, with the part of the robot that made it.
+  const std::vector<Contact>& contacts() const { return contacts_; }
   const World& world() const { return world_; }
   /// Signed distance (m) from the robot footprint to the nearest solid, by FCL; large when none.
   double clearance() const;
@@ -151,6 +172,10 @@ class Simulator {
   Eigen::VectorXd trueAngles(const Eigen::VectorXd& q_link) const;
   void stepArm(double dt);
   void checkCollision();
+  /// The robot's parts in W for the collision check (the arm's only when arm_near).
+  struct BodyPart;
+  void bodyParts(bool arm_near, std::vector<BodyPart>& out) const;
+  void buildBody();
 
   World world_;
   drivers::BaseConfig base_cfg_;
@@ -179,6 +204,7 @@ class Simulator {
   int collisions_ = 0;
   std::vector<bool> in_contact_;  ///< per solid
   std::vector<std::string> collided_with_;
+  std::vector<Contact> contacts_;
 
   std::unique_ptr<SimCamera> camera_;
   std::unique_ptr<SimBase> base_;

@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "mmh/mission/robot_loop.hpp"
+#include "mmh/scenario/scenario.hpp"
 #include "mmh/sim/observer.hpp"
-#include "mmh/sim/scenario.hpp"
 
 namespace mmh::sim {
 
@@ -115,6 +115,7 @@ struct RunResult {
   std::string outcome;           ///< "arrived", "lost", "timeout", "collision", "camera_fault"
   int collisions = 0;
   std::vector<std::string> collided_with;
+  std::vector<Contact> contacts;  ///< each contact begun, with the robot's part that made it
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
   int frames = 0;

@@ -1,4 +1,4 @@
-#include "mmh/sim/campaign.hpp"
+#include "mmh/scenario/campaign.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -169,6 +169,7 @@ std::vector<ScenarioStats> summarize(const std::vector<CampaignRun>& runs) {
   std::map<std::string, std::vector<double>> dock_long, dock_lat, dock_yaw;
   std::map<std::string, std::vector<double>> grasp_iter, grasp_pos, grasp_ang;
   std::map<std::string, std::vector<double>> place_pos, place_ang;
+  std::map<std::pair<std::string, std::size_t>, std::vector<double>> job_pos, job_ang;
   for (const CampaignRun& run : runs) {
     auto [it, added] = index.emplace(run.scenario, out.size());
     if (added) {
@@ -204,6 +205,17 @@ std::vector<ScenarioStats> summarize(const std::vector<CampaignRun>& runs) {
         grasp_pos[run.scenario].push_back(r.grasp.position_error_m);
         grasp_ang[run.scenario].push_back(r.grasp.angle_error_deg);
       }
+    }
+    if (s.jobs.size() < r.jobs.size()) s.jobs.resize(r.jobs.size());
+    for (std::size_t i = 0; i < r.jobs.size(); ++i) {
+      ScenarioStats::Job& j = s.jobs[i];
+      j.pick_station = r.jobs[i].pick_station;
+      j.place_station = r.jobs[i].place_station;
+      ++j.runs;
+      if (!r.jobs[i].placed) continue;
+      ++j.placed;
+      job_pos[{run.scenario, i}].push_back(r.jobs[i].position_error_m);
+      job_ang[{run.scenario, i}].push_back(std::abs(r.jobs[i].yaw_error_deg));
     }
     if (r.place.attempted) {
       ++s.place_runs;
@@ -266,6 +278,17 @@ std::vector<ScenarioStats> summarize(const std::vector<CampaignRun>& runs) {
     s.place_ang_p50_deg = percentile(place_ang[s.name], 50);
     s.place_ang_p95_deg = percentile(place_ang[s.name], 95);
     s.place_ang_max_deg = percentile(place_ang[s.name], 100);
+    for (std::size_t i = 0; i < s.jobs.size(); ++i) {
+      const auto& pos = job_pos[{s.name, i}];
+      const auto& ang = job_ang[{s.name, i}];
+      ScenarioStats::Job& j = s.jobs[i];
+      j.pos_p50_m = percentile(pos, 50);
+      j.pos_p95_m = percentile(pos, 95);
+      j.pos_max_m = percentile(pos, 100);
+      j.ang_p50_deg = percentile(ang, 50);
+      j.ang_p95_deg = percentile(ang, 95);
+      j.ang_max_deg = percentile(ang, 100);
+    }
   }
   return out;
 }

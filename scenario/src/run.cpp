@@ -1,4 +1,4 @@
-#include "mmh/sim/run.hpp"
+#include "mmh/scenario/run.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -6,43 +6,14 @@
 #include <random>
 #include <string>
 
+#include "mmh/mission/executor.hpp"
+
 namespace mmh::sim {
 
 namespace {
 
 constexpr int kClearanceEvery = 5;  ///< FCL distance every N-th cycle
 constexpr double kSettleS = 0.5;    ///< after the loop ends, let the base come to rest
-
-const char* outcomeOf(mission::Mode m) {
-  switch (m) {
-    case mission::Mode::kArrived:
-      return "arrived";
-    case mission::Mode::kLost:
-      return "lost";
-    case mission::Mode::kCameraFault:
-      return "camera_fault";
-    case mission::Mode::kBlocked:
-      return "blocked";
-    case mission::Mode::kDocked:
-      return "docked";
-    case mission::Mode::kDockFailed:
-      return "dock_failed";
-    case mission::Mode::kGrasped:
-      return "grasped";
-    case mission::Mode::kGraspFailed:
-      return "grasp_failed";
-    case mission::Mode::kCompleted:
-      return "completed";
-    case mission::Mode::kPlaceFailed:
-      return "place_failed";
-    case mission::Mode::kWorkpieceLost:
-      return "workpiece_lost";
-    case mission::Mode::kPlaceBlocked:
-      return "place_blocked";
-    default:
-      return "timeout";
-  }
-}
 
 void collectMemory(const mission::RobotLoop& loop, const Pose2& X_WO, RunResult* r) {
   r->marks_seen = static_cast<int>(loop.tracker().rays().size() + loop.approach().rings().size());
@@ -548,43 +519,51 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   Observer observer(sc.world, sc.task.goal_station, {sc.X_WB0.x, sc.X_WB0.y}, robot.base,
                     robot.navigation.approach.stop_distance_m);
   observer.recordClearance(sim.clearance());
-  const double dt = 1.0 / robot.camera.frame_rate_hz;
+  // The robot's executor on the simulator's clock: each cycle's period is physics.
+  class SimClock final : public mission::Clock {
+   public:
+    explicit SimClock(Simulator& sim) : sim_(sim) {}
+    double now_s() const override { return sim_.time(); }
+    void wait(double dt_s) override { sim_.step(dt_s); }
+
+   private:
+    Simulator& sim_;
+  } clock(sim);
   int cycles = 0;
-  while (sim.time() < sc.max_time_s && !loop.finished()) {
-    RunSample s;
-    s.cycle = loop.cycle();
-    ++cycles;
-    if (s.cycle.frame_ok && options.frame_every > 0 && options.on_frame &&
-        loop.framesGrabbed() % options.frame_every == 0) {
-      options.on_frame(loop.framesGrabbed(), loop.lastFrame().bgr);
-    }
-    s.t_s = sim.time();
-    s.X_WB_true = sim.X_WB();
-    s.X_WB_est = sim.X_WO() * s.cycle.X_OB;
-    s.d_true_m = observer.record(s.X_WB_true);
-    s.step = loop.stepIndex();
-    res.samples.push_back(s);
-    res.frames = loop.framesGrabbed();
-    if (options.on_cycle) options.on_cycle(s, res);
-    if (options.map_every > 0 && options.on_map && cycles % options.map_every == 0) {
-      options.on_map(cycles, loop);
-    }
-    if (loop.finished()) break;
-    sim.step(dt);
-    if (cycles % kClearanceEvery == 0) observer.recordClearance(sim.clearance());
-  }
+  const mission::Outcome outcome = mission::execute(
+      loop, clock, 1.0 / robot.camera.frame_rate_hz, sc.max_time_s,
+      [&](const mission::CycleReport& report) {
+        // The clearance of the pose the last period ended in (every few cycles: FCL distances).
+        if (cycles > 0 && cycles % kClearanceEvery == 0) observer.recordClearance(sim.clearance());
+        RunSample s;
+        s.cycle = report;
+        ++cycles;
+        if (s.cycle.frame_ok && options.frame_every > 0 && options.on_frame &&
+            loop.framesGrabbed() % options.frame_every == 0) {
+          options.on_frame(loop.framesGrabbed(), loop.lastFrame().bgr);
+        }
+        s.t_s = sim.time();
+        s.X_WB_true = sim.X_WB();
+        s.X_WB_est = sim.X_WO() * s.cycle.X_OB;
+        s.d_true_m = observer.record(s.X_WB_true);
+        s.step = loop.stepIndex();
+        res.samples.push_back(s);
+        res.frames = loop.framesGrabbed();
+        if (options.on_cycle) options.on_cycle(s, res);
+        if (options.map_every > 0 && options.on_map && cycles % options.map_every == 0) {
+          options.on_map(cycles, loop);
+        }
+      });
   sim.base().command(0.0, 0.0);
   sim.step(kSettleS);
   observer.recordClearance(sim.clearance());
-  res.outcome = outcomeOf(loop.mode());
+  res.outcome = mission::toString(outcome);
   res.collisions = sim.collisionCount();
   res.collided_with = sim.collidedWith();
+  res.contacts = sim.contacts();
   if (res.collisions > 0) res.outcome = "collision";
-  const char* wanted = !sc.task.jobs.empty() ? "completed"
-                       : sc.task.pick        ? "grasped"
-                       : sc.task.dock        ? "docked"
-                                             : "arrived";
-  res.robot_success = outcomeOf(loop.mode()) == std::string(wanted);
+  const std::string wanted = mission::toString(mission::wantedOutcome(sc.task));
+  res.robot_success = outcome == mission::wantedOutcome(sc.task);
   res.sim_time_s = sim.time();
   res.final_pose = sim.X_WB();
   res.frames = loop.framesGrabbed();

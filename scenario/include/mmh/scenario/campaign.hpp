@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "mmh/sim/run.hpp"
-#include "mmh/sim/scenario.hpp"
+#include "mmh/scenario/run.hpp"
+#include "mmh/scenario/scenario.hpp"
 
 namespace mmh::sim {
 
@@ -86,6 +86,14 @@ struct ScenarioStats {
   int place_runs = 0, placed = 0;
   double place_pos_p50_m = 0, place_pos_p95_m = 0, place_pos_max_m = 0;
   double place_ang_p50_deg = 0, place_ang_p95_deg = 0, place_ang_max_deg = 0;
+  /// Per job of the task, in order (several jobs: the place figures above are the last job's).
+  struct Job {
+    std::string pick_station, place_station;
+    int runs = 0, placed = 0;
+    double pos_p50_m = 0, pos_p95_m = 0, pos_max_m = 0;
+    double ang_p50_deg = 0, ang_p95_deg = 0, ang_max_deg = 0;
+  };
+  std::vector<Job> jobs;
   double sim_time_p50_s = 0;
   double wall_time_s = 0;  ///< summed over the runs
   std::vector<uint64_t> failed_seeds;

@@ -112,10 +112,6 @@ manipulation::ServoReference teachFixturePickView(const Scenario& scenario,
                                                   const std::string& station,
                                                   TeachingTruth* truth = nullptr);
 
-/// Reads and writes a taught view (YAML: version, corners_px, depth_m, intrinsics).
-manipulation::ServoReference loadReference(const std::string& path);
-std::string referenceYaml(const manipulation::ServoReference& r);
-
 /// Reads a scenario and the system files it names (paths relative to the scenario file, defaults
 /// ../robot.yaml, ../camera.yaml, ../perception.yaml, ../navigation.yaml, ../site.yaml,
 /// ../mission.yaml). Checks that the goal station exists and that its ring in the world carries

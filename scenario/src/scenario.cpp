@@ -1,10 +1,11 @@
-#include "mmh/sim/scenario.hpp"
+#include "mmh/scenario/scenario.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <set>
 
 #include "mmh/mission/robot_loop.hpp"
+#include "mmh/mission/task_file.hpp"
 
 namespace mmh::sim {
 
@@ -124,66 +125,44 @@ void checkRing(const ConfigNode& task, const std::string& key, const Scenario& s
   }
 }
 
-/// `jobs: [{pick: {station}, place: {station}}, ...]`: each place station has a fixture, the
-/// first pick station holds the workpiece.
-void loadJobs(const ConfigNode& task, Scenario* s) {
-  for (const ConfigNode& j : task.list("jobs")) {
-    mission::Job job;
-    job.pick_station = j.child("pick").string("station");
-    job.place_station = j.child("place").string("station");
-    for (const std::string* st : {&job.pick_station, &job.place_station}) {
-      if (!s->robot.site.find(*st))
-        j.fail(st == &job.pick_station ? "pick" : "place", "no station '" + *st + "' in the site");
+/// The world a task is run in must hold what the task names: each place station a fixture, the
+/// first pick station the workpiece, each station its ring with the station's code.
+void checkJobsInWorld(const ConfigNode& task, const Scenario& s) {
+  const std::vector<ConfigNode> jobs = task.list("jobs");
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    const std::string& place = s.task.jobs[i].place_station;
+    if (!s.world.findFixture(place)) {
+      jobs[i].fail("place", "the station '" + place + "' has no fixture in world.fixtures");
     }
-    if (!s->world.findFixture(job.place_station)) {
-      j.fail("place", "the station '" + job.place_station + "' has no fixture in world.fixtures");
-    }
-    // One workpiece: a later job picks it where the job before placed it.
-    if (!s->task.jobs.empty() && s->task.jobs.back().place_station != job.pick_station) {
-      j.fail("pick", "the workpiece lies on '" + s->task.jobs.back().place_station +
-                         "' after the job before; a later job picks it there");
-    }
-    s->task.jobs.push_back(job);
   }
-  if (s->task.jobs.empty()) task.fail("jobs", "needs at least one job");
-  if (s->world.workpieces.empty()) task.fail("jobs", "the world has no workpiece to transfer");
-  const Solid* first = s->world.findStation(s->task.jobs.front().pick_station);
-  const Eigen::Vector3d p = s->world.workpieces.front().X_WP.translation();
+  if (s.world.workpieces.empty()) task.fail("jobs", "the world has no workpiece to transfer");
+  const Solid* first = s.world.findStation(s.task.jobs.front().pick_station);
+  const Eigen::Vector3d p = s.world.workpieces.front().X_WP.translation();
   const Eigen::Vector2d p_S = first ? first->X_WS.inverse().apply(p.head<2>()) : p.head<2>();
   if (!first || std::abs(p_S.x()) > 0.5 * first->size_m.x() ||
       std::abs(p_S.y()) > 0.5 * first->size_m.y()) {
     task.fail("jobs", "the workpiece does not lie on the first job's pick station '" +
-                          s->task.jobs.front().pick_station + "'");
+                          s.task.jobs.front().pick_station + "'");
   }
-  s->task.goal_station = s->task.jobs.back().place_station;
+  for (const mission::Job& j : s.task.jobs) {
+    checkRing(task, "jobs", s, j.pick_station);
+    checkRing(task, "jobs", s, j.place_station);
+  }
 }
 
+/// The task as the robot reads it (mission::readTask), then checked against this world.
 void loadTask(const ConfigNode& root, Scenario* s) {
   const ConfigNode task = root.child("task");
-  s->task.arm_pose = task.stringOr("arm_pose", s->task.arm_pose);
-  s->task.start_before = task.stringOr("start_before", "");
-  s->max_time_s = task.number("max_time_s", 1.0, 3600.0);
-  if (task.has("jobs")) {
-    loadJobs(task, s);
-    if (const mission::TaskProblem e = mission::validateTask(s->task, s->robot)) {
-      task.fail(e.key, e.message);
-    }
-    for (const mission::Job& j : s->task.jobs) {
-      checkRing(task, "jobs", *s, j.pick_station);
-      checkRing(task, "jobs", *s, j.place_station);
-    }
+  mission::TaskFile f = mission::readTask(task, s->robot);
+  s->task = f.task;
+  s->max_time_s = f.max_time_s;
+  s->reference = f.reference;
+  if (!s->task.jobs.empty()) {
+    checkJobsInWorld(task, *s);
     return;
   }
-  s->task.goal_station = task.string("goal_station");
-  s->task.dock = task.booleanOr("dock", false);
-  s->task.pick = task.booleanOr("pick", false);
-  s->task.start_docked = task.booleanOr("start_docked", false);
-  if (task.has("reference_file")) s->reference = loadReference(task.pathOf("reference_file"));
   if (s->task.pick && s->world.workpieces.empty()) {
     task.fail("pick", "the world has no workpieces to pick");
-  }
-  if (const mission::TaskProblem e = mission::validateTask(s->task, s->robot)) {
-    task.fail(e.key, e.message);
   }
   checkRing(task, "goal_station", *s, s->task.goal_station);
 }
@@ -375,6 +354,8 @@ Scenario loadScenario(const std::string& path) {
   if (!s.robot.arm.hasNamedPose(s.start_arm_pose)) {
     start.fail("arm_pose", "no such named pose in " + s.files.robot);
   }
+  // The simulator's body is the robot file's (its links, its tool housing).
+  s.sim.body.geometry = s.robot.body;
   loadTask(root, &s);
   checkJunctions(root, s);
   if (s.task.dock) checkDock(root, s, s.task.goal_station);
@@ -399,45 +380,6 @@ Scenario loadScenario(const std::string& path) {
   loadTeaching(root, &s.teaching);
   root.finish();
   return s;
-}
-
-manipulation::ServoReference loadReference(const std::string& path) {
-  const ConfigNode root = ConfigNode::loadFile(path);
-  if (root.integer("version", 0, 1000) != 1) root.fail("version", "only version 1 is read");
-  manipulation::ServoReference r;
-  const auto c = root.list("corners");
-  if (c.size() != 4) root.fail("corners", "needs exactly 4 corners");
-  for (int k = 0; k < 4; ++k) {
-    const auto uv = c[static_cast<std::size_t>(k)].numbers("px", 2, -1e5, 1e5);
-    r.corners_px[k] = {uv[0], uv[1]};
-  }
-  r.depth_m = root.number("depth_m", 1e-3, 10.0);
-  const ConfigNode k = root.child("intrinsics");
-  r.fx = k.number("fx", 1.0, 1e6);
-  r.fy = k.number("fy", 1.0, 1e6);
-  r.cx = k.number("cx", -1e5, 1e5);
-  r.cy = k.number("cy", -1e5, 1e5);
-  // Absent in a view taught without a dither: the looks then see the face once, unturned.
-  r.dither_roll_rad = deg2rad(root.numberOr("dither_roll_deg", 0.0, 0.0, 45.0));
-  root.finish();
-  r.features = mission::servoFeatures(r.corners_px);
-  return r;
-}
-
-std::string referenceYaml(const manipulation::ServoReference& r) {
-  char b[256];
-  std::string out =
-      "# The pick's taught view (mmh teach): the workpiece's top face seen from the target\n"
-      "# location, 10 cm back from the grasp pose.\nversion: 1\ncorners:\n";
-  for (const auto& c : r.corners_px) {
-    std::snprintf(b, sizeof(b), "  - {px: [%.4f, %.4f]}\n", c.x(), c.y());
-    out += b;
-  }
-  std::snprintf(b, sizeof(b),
-                "depth_m: %.6f\nintrinsics: {fx: %.4f, fy: %.4f, cx: %.4f, cy: %.4f}\n"
-                "dither_roll_deg: %.4f  # looked at turned -/+ this about the optical axis\n",
-                r.depth_m, r.fx, r.fy, r.cx, r.cy, rad2deg(r.dither_roll_rad));
-  return out + b;
 }
 
 Scenario withNavigationFile(const Scenario& scenario, const std::string& path) {

@@ -1,0 +1,36 @@
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "mmh/common/config.hpp"
+#include "mmh/manipulation/visual_servo.hpp"
+#include "mmh/mission/robot_config.hpp"
+
+namespace mmh::mission {
+
+/// A task as the robot reads it: what to do (mission::Task), how long it may take, and the pick's
+/// taught view when the task names one. Nothing in it is about the world the robot works in:
+/// the same file drives the simulator and a real robot.
+struct TaskFile {
+  Task task;
+  double max_time_s = 0.0;
+  std::optional<manipulation::ServoReference> reference;  ///< `reference_file`, read
+};
+
+/// Reads a `task:` node: `jobs: [{pick: {station}, place: {station}}, ...]` (a later job picks
+/// where the one before placed; the goal station is the last place) or `goal_station`, `dock`,
+/// `pick`, `start_docked`, `reference_file`; `arm_pose`, `start_before`, `max_time_s`. Checked
+/// against the robot's configuration and site graph (validateTask: stations, poses, a route for
+/// every leg). Throws InputError naming the file, line and key (`task.jobs[1].pick`).
+TaskFile readTask(const ConfigNode& task, const RobotConfig& robot);
+
+/// A task file: a YAML file whose root holds `task:` (and nothing else).
+TaskFile loadTaskFile(const std::string& path, const RobotConfig& robot);
+
+/// Reads and writes a taught view (YAML: version, corners px, depth_m, intrinsics, the dither's
+/// roll). InputError naming file and key for anything wrong.
+manipulation::ServoReference loadReference(const std::string& path);
+std::string referenceYaml(const manipulation::ServoReference& r);
+
+}  // namespace mmh::mission
