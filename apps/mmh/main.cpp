@@ -520,6 +520,29 @@ int replayCommand(const PipelineArgs& a) {
   return kExitOk;
 }
 
+/// `mmh teach`: one taught view of a scenario's workpiece, written atomically.
+int teachCommand(const std::string& file, const std::string& view, std::string station,
+                 const std::string& out) {
+  const mmh::sim::Scenario sc = mmh::sim::loadScenario(file);
+  if (view != "pick" && view != "deck" && station.empty()) {
+    if (sc.task.jobs.empty()) {
+      throw mmh::InputError(file + ": task: a " + view + " view needs --station (no jobs)");
+    }
+    station = sc.task.jobs.front().place_station;
+  }
+  const mmh::manipulation::ServoReference r = view == "pick"   ? mmh::sim::teachReference(sc)
+                                              : view == "deck" ? mmh::sim::teachDeckView(sc)
+                                              : view == "place"
+                                                  ? mmh::sim::teachPlaceView(sc, station)
+                                                  : mmh::sim::teachFixturePickView(sc, station);
+  mmh::writeFileAtomic(out, mmh::mission::referenceYaml(r));
+  std::printf(
+      "mmh: taught the %s view of '%s'%s%s: face of %.1f px at (%.1f, %.1f) px, written to %s\n",
+      view.c_str(), sc.name.c_str(), station.empty() ? "" : " at ", station.c_str(), r.features[2],
+      r.features[0], r.features[1], out.c_str());
+  return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -552,13 +575,22 @@ int main(int argc, char** argv) {
       ->add_option("--annotate-every", la.annotate_every,
                    "Save every N-th frame annotated (0: none)")
       ->check(CLI::NonNegativeNumber);
-  std::string teach_scenario, teach_out = "reference.yaml";
+  std::string teach_scenario, teach_out = "reference.yaml", teach_view = "pick", teach_station;
   auto* teach = app.add_subcommand(
       "teach",
-      "Record the pick's reference view: the camera at the true target location in the "
-      "simulator (the paper's teaching box); the scenario's task.reference_file reads it");
+      "Record a taught view: the camera at the true target location in the simulator (the "
+      "paper's teaching box); the scenario's task.reference_file (the pick) or "
+      "task.taught_views (a job's views) reads it");
   teach->add_option("scenario", teach_scenario, "Scenario YAML with a workpiece")->required();
   teach->add_option("--out", teach_out, "The reference file to write")->capture_default_str();
+  teach
+      ->add_option("--view", teach_view,
+                   "pick (the workpiece on its station), deck (on the base's deck), place (held "
+                   "over a station's fixture), fixture-pick (resting on a station's fixture)")
+      ->check(CLI::IsMember({"pick", "deck", "place", "fixture-pick"}))
+      ->capture_default_str();
+  teach->add_option("--station", teach_station,
+                    "The station of a place or fixture-pick view (default: the first job's place)");
   MapArgs ma;
   CLI::App *map_info = nullptr, *map_render = nullptr, *map_diff = nullptr, *map_poh = nullptr;
   addMap(app, ma, &map_info, &map_render, &map_diff, &map_poh);
@@ -570,16 +602,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run) return runCommand(ra);
-    if (*teach) {
-      const mmh::sim::Scenario sc = mmh::sim::loadScenario(teach_scenario);
-      const auto r = mmh::sim::teachReference(sc);
-      mmh::writeFileAtomic(teach_out, mmh::mission::referenceYaml(r));
-      std::printf(
-          "mmh: taught the view of '%s' at its target location: face of %.1f px at "
-          "(%.1f, %.1f) px, written to %s\n",
-          sc.name.c_str(), r.features[2], r.features[0], r.features[1], teach_out.c_str());
-      return kExitOk;
-    }
+    if (*teach) return teachCommand(teach_scenario, teach_view, teach_station, teach_out);
     if (*campaign) return campaignCommand(ca);
     if (*perceive) return perceiveCommand(pa);
     if (*replay) return replayCommand(la);

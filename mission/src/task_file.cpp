@@ -31,6 +31,28 @@ void readJobs(const ConfigNode& task, const RobotConfig& robot, Task* t) {
   t->goal_station = t->jobs.back().place_station;
 }
 
+/// `taught_views: {pick: {STATION: FILE}, deck: FILE, place: {STATION: FILE}}`: each station one
+/// of the jobs picks (or places) at.
+void readTaughtViews(const ConfigNode& views, TaskFile* f) {
+  const auto stations = [&](const std::string& kind,
+                            std::map<std::string, manipulation::ServoReference>* out) {
+    if (!views.has(kind)) return;
+    const ConfigNode n = views.child(kind);
+    for (const std::string& station : n.keys()) {
+      bool used = false;
+      for (const Job& j : f->task.jobs) {
+        used |= (kind == "pick" ? j.pick_station : j.place_station) == station;
+      }
+      if (!used) n.fail(station, "no job " + kind + "s at '" + station + "'");
+      (*out)[station] = loadReference(n.pathOf(station));
+    }
+  };
+  stations("pick", &f->pick_views);
+  stations("place", &f->place_views);
+  if (views.has("deck")) f->deck_view = loadReference(views.pathOf("deck"));
+  views.finish();
+}
+
 }  // namespace
 
 TaskFile readTask(const ConfigNode& task, const RobotConfig& robot) {
@@ -41,6 +63,7 @@ TaskFile readTask(const ConfigNode& task, const RobotConfig& robot) {
   f.max_time_s = task.number("max_time_s", 1.0, 3600.0);
   if (task.has("jobs")) {
     readJobs(task, robot, &t);
+    if (task.has("taught_views")) readTaughtViews(task.child("taught_views"), &f);
   } else {
     t.goal_station = task.string("goal_station");
     t.dock = task.booleanOr("dock", false);

@@ -483,21 +483,33 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   res.plan = loop.plan();
   if (!sc.task.jobs.empty()) {
     // A job: the pick's view at the first pick station, the deck's, each place station's (each
-    // station taught once, as a robot's commissioning does).
+    // station taught once, as a robot's commissioning does), unless the task's taught_views give
+    // them from files.
     loop.setGripper(&sim.gripper());
-    TeachingTruth taught;
-    loop.setTaughtView(mission::RobotLoop::TaughtView::kPick, sc.task.jobs.front().pick_station,
-                       teachReference(sc, &taught));
-    res.grasp.teaching_position_error_m = taught.position_error_m;
-    res.grasp.teaching_angle_error_deg = taught.angle_error_deg;
-    res.grasp.taught_in_run = true;
-    loop.setTaughtView(mission::RobotLoop::TaughtView::kDeck, "", teachDeckView(sc));
+    const std::string& first = sc.task.jobs.front().pick_station;
+    if (const auto it = sc.pick_views.find(first); it != sc.pick_views.end()) {
+      loop.setTaughtView(mission::RobotLoop::TaughtView::kPick, first, it->second);
+    } else {
+      TeachingTruth taught;
+      loop.setTaughtView(mission::RobotLoop::TaughtView::kPick, first, teachReference(sc, &taught));
+      res.grasp.teaching_position_error_m = taught.position_error_m;
+      res.grasp.teaching_angle_error_deg = taught.angle_error_deg;
+      res.grasp.taught_in_run = true;
+    }
+    loop.setTaughtView(mission::RobotLoop::TaughtView::kDeck, "",
+                       sc.deck_view ? *sc.deck_view : teachDeckView(sc));
     for (std::size_t i = 1; i < sc.task.jobs.size(); ++i) {
       // A later job picks where the one before placed: from that station's fixture.
       const std::string& at = sc.task.jobs[i].pick_station;
-      loop.setTaughtView(mission::RobotLoop::TaughtView::kPick, at, teachFixturePickView(sc, at));
+      const auto it = sc.pick_views.find(at);
+      loop.setTaughtView(mission::RobotLoop::TaughtView::kPick, at,
+                         it != sc.pick_views.end() ? it->second : teachFixturePickView(sc, at));
     }
     for (const mission::Job& j : sc.task.jobs) {
+      if (const auto it = sc.place_views.find(j.place_station); it != sc.place_views.end()) {
+        loop.setTaughtView(mission::RobotLoop::TaughtView::kPlace, j.place_station, it->second);
+        continue;
+      }
       TeachingTruth placed;
       loop.setTaughtView(mission::RobotLoop::TaughtView::kPlace, j.place_station,
                          teachPlaceView(sc, j.place_station, &placed));

@@ -157,6 +157,9 @@ void loadTask(const ConfigNode& root, Scenario* s) {
   s->task = f.task;
   s->max_time_s = f.max_time_s;
   s->reference = f.reference;
+  s->pick_views = f.pick_views;
+  s->place_views = f.place_views;
+  s->deck_view = f.deck_view;
   if (!s->task.jobs.empty()) {
     checkJobsInWorld(task, *s);
     return;

@@ -79,11 +79,21 @@ expect dock_pose_inconsistent 2 "dock_bad_pose.yaml:[0-9]+: world.stations\[0\].
 [ ! -e "$TMP/o_dock" ] && echo "ok   dock_bad_input_writes_nothing" && pass=$((pass + 1)) || { echo "FAIL dock_bad_input_writes_nothing"; fail=$((fail + 1)); }
 
 # Teaching: a view is taught from a scenario with a workpiece; a pick without one is refused.
-expect teach 0 "taught the view of 'pick_workpiece'" -- "$MMH" teach "$S/pick_workpiece.yaml" --out "$TMP/reference.yaml"
+expect teach 0 "taught the pick view of 'pick_workpiece'" -- "$MMH" teach "$S/pick_workpiece.yaml" --out "$TMP/reference.yaml"
 grep -q "^version: 1" "$TMP/reference.yaml" && echo "ok   teach_writes_reference" && pass=$((pass + 1)) || { echo "FAIL teach_writes_reference"; fail=$((fail + 1)); }
 sed '/^  workpieces:/,$d' "$S/pick_workpiece.yaml" >"$S/pick_nothing.yaml"
 expect pick_without_workpiece 2 "pick_nothing.yaml:[0-9]+: task.pick: the world has no workpieces" -- "$MMH" teach "$S/pick_nothing.yaml" --out "$TMP/r2.yaml"
 [ ! -e "$TMP/r2.yaml" ] && echo "ok   teach_bad_input_writes_nothing" && pass=$((pass + 1)) || { echo "FAIL teach_bad_input_writes_nothing"; fail=$((fail + 1)); }
+# A job's views: the deck's, and the place station's (the first job's place by default).
+expect teach_deck 0 "taught the deck view of 'transfer_line'" -- "$MMH" teach "$S/transfer_line.yaml" --view deck --out "$TMP/deck.yaml"
+expect teach_place 0 "taught the place view of 'transfer_line' at station_c" -- "$MMH" teach "$S/transfer_line.yaml" --view place --out "$TMP/place_c.yaml"
+grep -q "^version: 1" "$TMP/deck.yaml" && grep -q "^version: 1" "$TMP/place_c.yaml" && echo "ok   teach_views_written" && pass=$((pass + 1)) || { echo "FAIL teach_views_written"; fail=$((fail + 1)); }
+expect teach_place_no_fixture 2 "transfer_line.yaml: teach: the station 'station_a' has no fixture" -- "$MMH" teach "$S/transfer_line.yaml" --view place --station station_a --out "$TMP/place_a.yaml"
+expect teach_bad_view 2 "view" -- "$MMH" teach "$S/transfer_line.yaml" --view shelf --out "$TMP/shelf.yaml"
+[ ! -e "$TMP/place_a.yaml" ] && [ ! -e "$TMP/shelf.yaml" ] && echo "ok   teach_views_bad_input_writes_nothing" && pass=$((pass + 1)) || { echo "FAIL teach_views_bad_input_writes_nothing"; fail=$((fail + 1)); }
+# A task naming a taught view for a station no job places at.
+sed 's#^  max_time_s: 400#  max_time_s: 400\n  taught_views: {place: {station_b: '"$TMP"'/place_c.yaml}}#' "$S/transfer_line.yaml" >"$S/views_wrong_station.yaml"
+expect taught_view_wrong_station 2 "views_wrong_station.yaml:[0-9]+: task.taught_views.place.station_b: no job places at 'station_b'" -- "$MMH" run "$S/views_wrong_station.yaml" --out "$TMP/vw"
 
 sed 's/goal_station: station_b/goal_station: station_z/' "$S/straight.yaml" >"$S/bad_goal.yaml"
 expect bad_goal 2 "straight.yaml|bad_goal.yaml:[0-9]+: task.goal_station: no station 'station_z' in the site" -- "$MMH" run "$S/bad_goal.yaml" --out "$TMP/o"

@@ -5,10 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <fstream>
 #include <string>
 #include <vector>
 
 #include "mmh/mission/plan.hpp"
+#include "mmh/mission/task_file.hpp"
 #include "mmh/navigation/site.hpp"
 #include "mmh/scenario/run.hpp"
 #include "mmh/scenario/scenario.hpp"
@@ -138,6 +140,30 @@ TEST(TransferScenario, OnTheLoopSiteTheRobotPassesBOnItsWayFromAToC) {
   ASSERT_EQ(r.legs.size(), 2u);
   EXPECT_EQ(r.legs[1].from, "station_a");
   EXPECT_EQ(r.legs[1].to, "station_c");
+}
+
+TEST(TransferScenario, AJobRunsOnViewsTaughtOnceAndReadFromTheirFiles) {
+  // Taught once (what `mmh teach --view pick|deck|place` writes), then named by the task.
+  const Scenario taught = loadScenario(scenarioPath("transfer_line"));
+  const std::string dir = ::testing::TempDir();
+  std::ofstream(dir + "mmh_pick_a.yaml") << mission::referenceYaml(teachReference(taught));
+  std::ofstream(dir + "mmh_deck.yaml") << mission::referenceYaml(teachDeckView(taught));
+  const manipulation::ServoReference place = teachPlaceView(taught, "station_c");
+  std::ofstream(dir + "mmh_place_c.yaml") << mission::referenceYaml(place);
+  const std::string path =
+      variantOf("transfer_line", "  max_time_s: 400",
+                "  max_time_s: 400\n  taught_views: {pick: {station_a: " + dir +
+                    "mmh_pick_a.yaml}, deck: " + dir + "mmh_deck.yaml, place: {station_c: " + dir +
+                    "mmh_place_c.yaml}}");
+  const Scenario sc = loadScenario(path);
+  ASSERT_EQ(sc.pick_views.count("station_a"), 1u);
+  ASSERT_TRUE(sc.deck_view);
+  ASSERT_EQ(sc.place_views.count("station_c"), 1u);
+  // The files hold the corners to 1e-4 px: the features read back are the taught ones.
+  EXPECT_LT((sc.place_views.at("station_c").features - place.features).cwiseAbs().maxCoeff(), 1e-4);
+  const RunResult r = runScenario(sc);
+  EXPECT_FALSE(r.grasp.taught_in_run);
+  expectTransferred(sc, r, 0.34);
 }
 
 TEST(TransferScenario, TwoJobsPlaceAtCThenTakeTheWorkpieceFromCsFixtureOnToB) {

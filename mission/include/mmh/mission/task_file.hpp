@@ -1,5 +1,6 @@
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
 
@@ -16,11 +17,16 @@ struct TaskFile {
   Task task;
   double max_time_s = 0.0;
   std::optional<manipulation::ServoReference> reference;  ///< `reference_file`, read
+  /// A job's taught views (`taught_views: {pick: {STATION: FILE}, deck: FILE, place: {STATION:
+  /// FILE}}`, files `mmh teach --view` writes), read; a view not given is taught in the run.
+  std::map<std::string, manipulation::ServoReference> pick_views, place_views;
+  std::optional<manipulation::ServoReference> deck_view;
 };
 
 /// Reads a `task:` node: `jobs: [{pick: {station}, place: {station}}, ...]` (a later job picks
 /// where the one before placed; the goal station is the last place) or `goal_station`, `dock`,
-/// `pick`, `start_docked`, `reference_file`; `arm_pose`, `start_before`, `max_time_s`. Checked
+/// `pick`, `start_docked`, `reference_file`; `arm_pose`, `start_before`, `max_time_s`; with jobs,
+/// `taught_views` (each pick or place view for a station a job picks or places at). Checked
 /// against the robot's configuration and site graph (validateTask: stations, poses, a route for
 /// every leg). Throws InputError naming the file, line and key (`task.jobs[1].pick`).
 TaskFile readTask(const ConfigNode& task, const RobotConfig& robot);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
 
@@ -85,6 +86,9 @@ struct Scenario {
   /// The pick's taught view from `task.reference_file` (`mmh teach`); without it the run teaches
   /// it in the simulator first (teachReference).
   std::optional<manipulation::ServoReference> reference;
+  /// A job's views from `task.taught_views` (`mmh teach --view`); the rest are taught in the run.
+  std::map<std::string, manipulation::ServoReference> pick_views, place_views;
+  std::optional<manipulation::ServoReference> deck_view;
 };
 
 /// The paper's teaching box, in the simulator: the arm put at the true target location (the
