@@ -172,19 +172,21 @@ void RobotLoop::manipulate(double t_s) {
     log.catch_view = thumb();
   }
   if (cmd.status == manipulation::TaskStatus::kFailed) {
+    // The failure names its stage ("servo onto the deck's view: ..."): a place runs several.
+    const std::string why = cmd.stage.empty() ? cmd.cause : cmd.stage + ": " + cmd.cause;
     if (step().kind == StepKind::kPlace) {
-      place_log_.failure = cmd.cause;
+      place_log_.failure = why;
       // The pick-up from the deck closing on nothing, or the deck's look not finding the
       // workpiece: it was lost on the way.
       const bool lost = cmd.failure == manipulation::TaskFailure::kClosedOnNothing ||
                         cmd.failure == manipulation::TaskFailure::kWorkpieceMissing;
       if (cmd.failure == manipulation::TaskFailure::kOccupied) {
-        return supervisor_.request(Mode::kPlaceBlocked, t_s, "place blocked: " + cmd.cause);
+        return supervisor_.request(Mode::kPlaceBlocked, t_s, "place blocked: " + why);
       }
       return supervisor_.request(lost ? Mode::kWorkpieceLost : Mode::kPlaceFailed, t_s,
-                                 lost ? "workpiece lost: " + cmd.cause : cmd.cause);
+                                 lost ? "workpiece lost: " + why : why);
     }
-    return failPick(t_s, cmd.cause);
+    return failPick(t_s, why);
   }
   if (cmd.status == manipulation::TaskStatus::kDone) {
     const int looks = manip_->servo() ? manip_->servo()->iterations() : 0;
