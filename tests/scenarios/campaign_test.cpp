@@ -51,5 +51,36 @@ TEST(Campaign, VariationsAreDrawnFromTheSeedWithinTheirRanges) {
   EXPECT_TRUE(differ);
 }
 
+TEST(Campaign, EachJobOfATaskGetsItsOwnPlaceFigures) {
+  // Three hand-made runs of a two-job task: job 1 placed in all three (1, 2, 3 mm; 0.1, -0.3,
+  // 0.2 deg), job 2 placed in two (0.5, 1.5 mm; the third run never placed it).
+  std::vector<CampaignRun> runs(3);
+  const double pos1[] = {0.001, 0.002, 0.003}, ang1[] = {0.1, -0.3, 0.2};
+  for (std::size_t i = 0; i < 3; ++i) {
+    runs[i].scenario = "two";
+    runs[i].seed = i + 1;
+    JobResult a{"station_a", "station_c", true, pos1[i], ang1[i]};
+    JobResult b{"station_c", "station_b", i < 2, i == 0 ? 0.0005 : 0.0015, 0.0};
+    runs[i].result.jobs = {a, b};
+  }
+  const std::vector<ScenarioStats> stats = summarize(runs);
+  ASSERT_EQ(stats.size(), 1u);
+  ASSERT_EQ(stats[0].jobs.size(), 2u);
+  const ScenarioStats::Job& j1 = stats[0].jobs[0];
+  EXPECT_EQ(j1.pick_station, "station_a");
+  EXPECT_EQ(j1.place_station, "station_c");
+  EXPECT_EQ(j1.runs, 3);
+  EXPECT_EQ(j1.placed, 3);
+  EXPECT_DOUBLE_EQ(j1.pos_p50_m, 0.002);
+  EXPECT_DOUBLE_EQ(j1.pos_max_m, 0.003);
+  EXPECT_NEAR(j1.pos_p95_m, 0.0029, 1e-12);  // between the 2nd and 3rd order statistic: 0.9
+  EXPECT_DOUBLE_EQ(j1.ang_max_deg, 0.3);     // magnitudes
+  const ScenarioStats::Job& j2 = stats[0].jobs[1];
+  EXPECT_EQ(j2.runs, 3);
+  EXPECT_EQ(j2.placed, 2);
+  EXPECT_DOUBLE_EQ(j2.pos_p50_m, 0.001);
+  EXPECT_DOUBLE_EQ(j2.pos_max_m, 0.0015);
+}
+
 }  // namespace
 }  // namespace mmh::sim
