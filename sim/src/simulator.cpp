@@ -247,7 +247,7 @@ struct Simulator::Collision {
   /// The arm's links (capsules between successive joint origins of the true arm; the last to the
   /// flange), their lengths, the tool housing and the workpiece's box.
   std::vector<std::shared_ptr<fcl::Capsuled>> links;
-  std::vector<double> link_length_m;
+  std::vector<std::string> link_names;  ///< "arm link N", made once (the check runs every step)
   std::shared_ptr<fcl::Boxd> tool, workpiece;
   double reach_m = 0.0;  ///< from the mount, farthest any arm part gets
   Eigen::Vector3d p_B_mount = Eigen::Vector3d::Zero();
@@ -496,7 +496,7 @@ void Simulator::buildBody() {
   for (std::size_t i = 0; i < F.size(); ++i) {
     const Eigen::Vector3d next = i + 1 < F.size() ? F[i + 1].translation() : X_BE.translation();
     const double len = (next - F[i].translation()).norm();
-    c.link_length_m.push_back(len);
+    c.link_names.push_back("arm link " + std::to_string(i + 1));
     c.links.push_back(len > 1e-6 ? std::make_shared<fcl::Capsuled>(b.geometry.link_radius_m, len)
                                  : nullptr);
     c.reach_m += len;
@@ -532,7 +532,7 @@ void Simulator::bodyParts(bool arm_near, std::vector<BodyPart>& parts) const {
       const Eigen::Vector3d a = X_WB3 * F[i].translation();
       const Eigen::Vector3d b =
           i + 1 < F.size() ? Eigen::Vector3d(X_WB3 * F[i + 1].translation()) : X_WE.translation();
-      parts.push_back({"arm link " + std::to_string(i + 1), c.links[i], segmentTransform(a, b)});
+      parts.push_back({c.link_names[i], c.links[i], segmentTransform(a, b)});
     }
     fcl::Transform3d X_tool = X_WE;
     X_tool.translate(Eigen::Vector3d(0, 0, 0.5 * options_.body.geometry.tool_housing_size_m.z()));
