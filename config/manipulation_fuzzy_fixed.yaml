@@ -31,8 +31,6 @@ place:
   top_drop_m: 0.12          # the place's top location: the pick's (site docking.pick_top_xyz_m) this much lower
   retreat_m: 0.10           # after opening, back along the fingers
   min_free_fill: 0.90       # looked at first, the fixture's plate seen over this share of its outline, else place_blocked
-  frames_per_look: 4        # each look of the place servo averages this many frames: the plate's ratio features
-                            # scatter +-0.004 frame to frame (measured), 7x servo.fine.ratio
   fixture_color:            # the place fixture (a plate larger than the workpiece), in the paper's HSI
     hue_min_deg: 90.0
     hue_max_deg: 150.0

@@ -86,7 +86,6 @@ void ManipulationTask::enter(const StageInput& in, StageCommand* out) {
                    servo_.emplace(servo_options_, s.reference, features_);
                    waiting_since_s_ = in.t_s;
                    look_phase_ = 0;
-                   frames_ = 0;
                    const double roll = s.reference.dither_roll_rad;
                    if (roll > 0.0 && !turnForLook(-roll, out)) {
                      fail(TaskFailure::kOutOfReach, "the look's turn is out of the arm's reach",
@@ -117,19 +116,6 @@ bool ManipulationTask::runServo(const ServoToView& s, const StageInput& in, Stag
   }
   waiting_since_s_ = in.t_s;
   Corners c = in.look->corners_px;
-  if (s.frames_per_look > 1) {
-    // Several frames from this pose averaged into one look, in the first frame's corner order.
-    if (frames_ == 0) {
-      frame_first_ = c;
-      frame_sum_ = zeroCorners();
-    } else {
-      c = inOrderOf(frame_first_, c);
-    }
-    for (int k = 0; k < 4; ++k) frame_sum_[k] += c[k];
-    if (++frames_ < s.frames_per_look) return false;
-    for (int k = 0; k < 4; ++k) c[k] = frame_sum_[k] / frames_;
-    frames_ = 0;
-  }
   const double roll = s.reference.dither_roll_rad;
   if (roll > 0.0) {
     // A dithered look: the view turned by -roll, then by +roll, both unturned and averaged.
@@ -246,8 +232,7 @@ std::vector<Stage> pickStages(const Eigen::VectorXd& q_top, double top_zoom,
   return {
       Gripper{"open", false},
       MoveToJoints{"to the top location", q_top, top_zoom},
-      ServoToView{"servo onto the taught view", reference, max_iterations, "the workpiece's face",
-                  LookTarget::kWorkpiece, 2.0, TaskFailure::kNotInView, 1},
+      ServoToView{"servo onto the taught view", reference, max_iterations},
       MoveAlongTool{"the catch", target_offset_m},
       Gripper{"close", true},
       MoveAlongTool{"the lift", -lift_m},
@@ -256,12 +241,11 @@ std::vector<Stage> pickStages(const Eigen::VectorXd& q_top, double top_zoom,
 
 std::vector<Stage> placeStages(const Eigen::VectorXd& q_top, double top_zoom,
                                const ServoReference& reference, int max_iterations, double lower_m,
-                               double retreat_m, int frames_per_look) {
+                               double retreat_m) {
   return {
       MoveToJoints{"to the top location", q_top, top_zoom},
       ServoToView{"servo onto the taught place view", reference, max_iterations,
-                  "the place fixture", LookTarget::kFixture, 2.0, TaskFailure::kNotInView,
-                  frames_per_look},
+                  "the place fixture", LookTarget::kFixture},
       MoveAlongTool{"the lowering", lower_m},
       Gripper{"open", false},
       MoveAlongTool{"the retreat", -retreat_m},
@@ -287,7 +271,7 @@ std::vector<Stage> unstowStages(const Eigen::VectorXd& q_look, double zoom,
       MoveToJoints{"over the deck", q_look, zoom},
       ServoToView{"servo onto the deck's taught view", reference, max_iterations,
                   "the workpiece's face on the deck", LookTarget::kWorkpiece, 2.0,
-                  TaskFailure::kWorkpieceMissing, 1},
+                  TaskFailure::kWorkpieceMissing},
       MoveAlongTool{"the catch on the deck", target_offset_m},
       Gripper{"close on the deck", true},
       MoveAlongTool{"the lift off the deck", -lift_m},

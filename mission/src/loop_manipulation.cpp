@@ -127,8 +127,7 @@ void RobotLoop::startPlace(double t_s, const std::string& cause) {
                                            p.target_offset_m, p.lift_m);
   stages.insert(stages.end(), unstow.begin(), unstow.end());
   auto place = manipulation::placeStages(*placeTopPose(config_), p.top_zoom, *ref, p.max_iterations,
-                                         p.target_offset_m, config_.place.retreat_m,
-                                         config_.place.frames_per_look);
+                                         p.target_offset_m, config_.place.retreat_m);
   stages.insert(stages.end(), place.begin(), place.end());
   stages.push_back(
       manipulation::MoveToJoints{"to the driving pose", q_drive_, config_.camera.zoom_min});

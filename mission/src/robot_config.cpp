@@ -39,7 +39,6 @@ void loadManipulationFile(const std::string& path, RobotConfig* c) {
   po.top_drop_m = pl.number("top_drop_m", 0.0, 1.0);
   po.retreat_m = pl.number("retreat_m", 0.0, 1.0);
   po.min_free_fill = pl.number("min_free_fill", 0.05, 1.0);
-  po.frames_per_look = pl.integer("frames_per_look", 1, 30);
   po.fixture_band = perception::loadHsiBand(pl.child("fixture_color"));
   const ConfigNode sv = root.child("servo");
   manipulation::ServoOptions& s = c->servo;

@@ -10,7 +10,6 @@
 
 #include <cmath>
 #include <opencv2/calib3d.hpp>
-#include <random>
 
 #include "mmh/common/config.hpp"
 #include "mmh/perception/quadrangle.hpp"
@@ -100,10 +99,8 @@ struct TaskRun {
 };
 
 TaskRun run(ManipulationTask* task, const Scene& s, drivers::GripperState closed_state,
-            bool face_in_view = true, int max_cycles = 2000, double look_noise_px = 0.0) {
+            bool face_in_view = true, int max_cycles = 2000) {
   TaskRun r;
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> noise(-look_noise_px, look_noise_px);
   r.q = s.q_start;
   drivers::GripperState g = drivers::GripperState::kOpen;
   std::optional<drivers::GripperState> next;
@@ -120,7 +117,6 @@ TaskRun run(ManipulationTask* task, const Scene& s, drivers::GripperState closed
       if (face_in_view) {
         look.status = FaceLook::Status::kSeen;
         look.corners_px = s.seen(r.q);
-        for (auto& c : look.corners_px) c += Eigen::Vector2d(noise(rng), noise(rng));
       }
       in.look = look;
     }
@@ -242,7 +238,7 @@ TEST(ManipulationTask, AServoThatRunsOutOfLooksFails) {
 
 TEST(ManipulationTask, ThePlaceLowersOpensAndRetreatsAlongTheFingers) {
   const Scene s;
-  ManipulationTask task("the place", placeStages(s.q_start, 1.0, s.reference(), 60, 0.12, 0.10, 1),
+  ManipulationTask task("the place", placeStages(s.q_start, 1.0, s.reference(), 60, 0.12, 0.10),
                         s.r.arm, s.r.gripper.X_EG, &features, ServoOptions{}, s.q_start);
   const TaskRun r = run(&task, s, drivers::GripperState::kHolding);
   ASSERT_EQ(r.last.status, TaskStatus::kDone) << r.last.cause;
@@ -254,26 +250,6 @@ TEST(ManipulationTask, ThePlaceLowersOpensAndRetreatsAlongTheFingers) {
   EXPECT_NEAR((X_servo.inverse() * X_low.translation()).z(), 0.12, 1e-4);
   const Eigen::Isometry3d X_back = toolPose(s, r.q_after[4]);
   EXPECT_NEAR((X_low.inverse() * X_back.translation()).z(), -0.10, 1e-4);
-}
-
-// A target whose outline scatters from frame to frame (the place fixture's plate): one frame
-// per look never holds the ratio features within the servo's threshold; four frames averaged
-// into each look do, and the servo ends on the target view.
-TEST(ManipulationTask, ThePlaceServoAveragesFramesIntoEachLookOfAScatteringOutline) {
-  const Scene s;
-  const double noise_px = 0.3;  // uniform, each corner's u and v, each frame
-  ManipulationTask one("the place", placeStages(s.q_start, 1.0, s.reference(), 60, 0.12, 0.10, 1),
-                       s.r.arm, s.r.gripper.X_EG, &features, ServoOptions{}, s.q_start);
-  const TaskRun r1 = run(&one, s, drivers::GripperState::kHolding, true, 4000, noise_px);
-  EXPECT_EQ(r1.last.failure, TaskFailure::kNotConverged) << r1.last.cause;
-  ManipulationTask four("the place", placeStages(s.q_start, 1.0, s.reference(), 60, 0.12, 0.10, 4),
-                        s.r.arm, s.r.gripper.X_EG, &features, ServoOptions{}, s.q_start);
-  const TaskRun r = run(&four, s, drivers::GripperState::kHolding, true, 4000, noise_px);
-  ASSERT_EQ(r.last.status, TaskStatus::kDone) << r.last.cause;
-  const Eigen::Isometry3d X_target = toolPose(s, s.q_target);
-  const Eigen::Isometry3d X_servo = toolPose(s, r.q_after[1]);
-  EXPECT_LT((X_servo.translation() - X_target.translation()).norm(), 1e-3);
-  EXPECT_LT(Eigen::AngleAxisd(X_servo.linear().transpose() * X_target.linear()).angle(), 0.006);
 }
 
 }  // namespace

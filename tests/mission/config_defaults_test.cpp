@@ -221,7 +221,6 @@ TEST(ConfigDefaults, CarryAndPlaceStructsMatchManipulationYaml) {
   const PlaceOptions pd, &py = c.place;
   EXPECT_DOUBLE_EQ(py.top_drop_m, pd.top_drop_m);
   EXPECT_DOUBLE_EQ(py.retreat_m, pd.retreat_m);
-  EXPECT_EQ(py.frames_per_look, pd.frames_per_look);
   EXPECT_DOUBLE_EQ(py.fixture_band.hue_min_deg, pd.fixture_band.hue_min_deg);
   EXPECT_DOUBLE_EQ(py.fixture_band.hue_max_deg, pd.fixture_band.hue_max_deg);
   // The shipped robot reaches every pose of the transfer job.

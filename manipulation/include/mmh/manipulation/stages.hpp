@@ -97,9 +97,6 @@ struct ServoToView {
   double face_timeout_s = 2.0;  ///< no usable look this long: failed
   /// How a target never seen fails (the deck's: the workpiece set down there is missing).
   TaskFailure not_in_view = TaskFailure::kNotInView;
-  /// Frames seen from one settled pose and averaged into one look (a target whose outline
-  /// scatters from frame to frame).
-  int frames_per_look = 1;
 };
 /// One look at the place fixture before anything is put on it: failed (kOccupied) when less
 /// than min_fill of its plate is seen, so something lies on it; kNotInView after timeout_s.
@@ -156,9 +153,6 @@ class ManipulationTask {
   std::optional<VisualServo> servo_;
   int look_phase_ = 0;  ///< a dithered look: 0 while turned by -roll, 1 by +roll
   Corners look_first_ = zeroCorners();
-  Corners frame_first_ = zeroCorners();  ///< a look's first frame (its corner order)
-  Corners frame_sum_ = zeroCorners();    ///< the look's frames so far, summed
-  int frames_ = 0;
   std::optional<double> last_look_stamp_s_;
   double waiting_since_s_ = 0.0;
 };
@@ -170,11 +164,10 @@ std::vector<Stage> pickStages(const Eigen::VectorXd& q_top, double top_zoom,
                               double target_offset_m, double lift_m);
 
 /// The place: to the top location holding the workpiece, the servo onto the taught view of the
-/// place fixture (each look the average of frames_per_look frames), lower by lower_m (the
-/// workpiece comes to rest in the fixture), open, retreat.
+/// place fixture, lower by lower_m (the workpiece comes to rest in the fixture), open, retreat.
 std::vector<Stage> placeStages(const Eigen::VectorXd& q_top, double top_zoom,
                                const ServoReference& reference, int max_iterations, double lower_m,
-                               double retreat_m, int frames_per_look);
+                               double retreat_m);
 
 /// Before the place: the camera at the place's top location (q_top, zoom) with the fingers
 /// empty, one look: the fixture must be free.

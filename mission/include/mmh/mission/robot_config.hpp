@@ -59,9 +59,6 @@ struct PlaceOptions {
   /// Looked at before the place, the fixture's plate must be seen over this share of its outline
   /// (else something lies on it: place_blocked).
   double min_free_fill = 0.90;
-  /// Frames averaged into each look of the place servo: the fixture plate's outline scatters
-  /// from frame to frame more than the workpiece face's (measured: +-0.004 in its ratios).
-  int frames_per_look = 4;
   perception::HsiBand fixture_band{90.0, 150.0, 0.35, 0.08, 1.0};
 };
 
