@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "mmh/mission/gaze.hpp"
 
@@ -232,23 +233,6 @@ TaskProblem validateTask(const Task& task, const RobotConfig& config) {
   return {};
 }
 
-std::optional<Eigen::VectorXd> pickTopPose(const RobotConfig& config) {
-  const drivers::ArmModel& arm = config.arm;
-  const Eigen::Vector3d& p = config.site.docking.p_B_pick_top;
-  // Looking down with the end-effector's x along x_B: the fingers then close along the
-  // station, as the grasp has them.
-  Eigen::Matrix3d R_BE;
-  R_BE << 1, 0, 0, 0, -1, 0, 0, 0, -1;
-  Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();
-  X_BC.translation() = p;
-  X_BC.linear() = R_BE * arm.X_EC().linear();
-  Eigen::VectorXd seed =
-      arm.hasNamedPose("navigate") ? arm.namedPose("navigate") : Eigen::VectorXd::Zero(arm.dof());
-  const Eigen::Vector3d p_arm = arm.forward(Eigen::VectorXd::Zero(arm.dof())).translation();
-  seed[0] = std::atan2(p.y() - p_arm.y(), p.x() - p_arm.x());
-  return arm.cameraInverse(X_BC, seed);
-}
-
 namespace {
 /// Looking down with the end-effector's x along x_B (the fingers close along x_B), seeded from
 /// the driving pose with the waist turned towards p_B.
@@ -273,15 +257,39 @@ std::optional<Eigen::VectorXd> lookingDown(const drivers::ArmModel& arm, const E
     X.linear() = R_BE * arm.X_EC().linear();
   else
     X.linear() = R_BE;
-  Eigen::VectorXd turned = folded;  // the forearm half a turn round
-  if (arm.dof() == 6) turned[3] = 3.14159265358979323846;
-  for (const Eigen::VectorXd& s : {seed, folded, turned}) {
-    const auto q = camera ? arm.cameraInverse(X, s) : arm.inverse(X, s);
-    if (q) return q;
+  // Of the solutions from these seeds and their wrists turned (the forearm a quarter or half turn
+  // round, the wrist bent either way), the one farthest from every joint limit: the servo's small
+  // moves around it must never cross a limit (a joint would go the long way round).
+  std::vector<Eigen::VectorXd> seeds = {seed, folded};
+  if (arm.dof() == 6) {
+    for (const Eigen::VectorXd& base : {seed, folded}) {
+      for (const double forearm : {0.0, 0.5 * kPi, -0.5 * kPi, kPi}) {
+        for (const double wrist : {1.2, -1.2}) {
+          Eigen::VectorXd s = base;
+          s[3] = forearm;
+          s[4] = wrist;
+          seeds.push_back(s);
+        }
+      }
+    }
   }
-  return std::nullopt;
+  std::optional<Eigen::VectorXd> best;
+  double best_margin = -1.0;
+  for (const Eigen::VectorXd& s : seeds) {
+    const auto q = camera ? arm.cameraInverse(X, s) : arm.inverse(X, s);
+    if (!q) continue;
+    const double margin = std::min((*q - arm.lower()).minCoeff(), (arm.upper() - *q).minCoeff());
+    if (margin > best_margin + 1e-9) best = q, best_margin = margin;
+  }
+  return best;
 }
 }  // namespace
+
+std::optional<Eigen::VectorXd> pickTopPose(const RobotConfig& config) {
+  // Looking down with the end-effector's x along x_B: the fingers then close along the
+  // station, as the grasp has them.
+  return lookingDown(config.arm, config.site.docking.p_B_pick_top, true);
+}
 
 std::optional<Eigen::VectorXd> placeTopPose(const RobotConfig& config) {
   Eigen::Vector3d p = config.site.docking.p_B_pick_top;

@@ -228,6 +228,33 @@ TEST(ConfigDefaults, CarryAndPlaceStructsMatchManipulationYaml) {
   EXPECT_TRUE(deckPoses(c));
 }
 
+// Every pose the pick, the carry and the place start from or servo around keeps every joint well
+// inside its limits (robot.yaml's limits_deg): a servo's millimetre moves around a pose on a
+// limit would make the joint go the long way round (measured: the forearm at -180 deg turned a
+// whole turn for a 0.02 deg move, and the place servo never settled).
+TEST(ConfigDefaults, TheManipulationPosesKeepEveryJointAwayFromItsLimits) {
+  const RobotConfig c = shipped();
+  const auto top = pickTopPose(c), place = placeTopPose(c);
+  const auto deck = deckPoses(c);
+  const auto look = lookDownPoses(c);
+  ASSERT_TRUE(top && place && deck && look);
+  const std::vector<std::pair<std::string, Eigen::VectorXd>> poses = {
+      {"pick top", *top},
+      {"place top", *place},
+      {"deck above", deck->q_above},
+      {"deck drop", deck->q_drop},
+      {"deck look", deck->q_look},
+      {"look down", look->q},
+      {"look down reversed", look->q_reversed}};
+  const double margin = deg2rad(10.0);
+  for (const auto& [name, q] : poses) {
+    for (int i = 0; i < q.size(); ++i) {
+      EXPECT_GT(q[i] - c.arm.lower()[i], margin) << name << " joint " << i << " " << rad2deg(q[i]);
+      EXPECT_GT(c.arm.upper()[i] - q[i], margin) << name << " joint " << i << " " << rad2deg(q[i]);
+    }
+  }
+}
+
 }  // namespace
 TEST(ConfigDefaults, TheDrivingOutlineHoldsTheArmAndItsToolBeyondTheBasesFrontEdge) {
   const RobotConfig c = shipped();
