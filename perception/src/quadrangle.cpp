@@ -53,14 +53,19 @@ cv::Vec3d sample(const cv::Mat& bgr, double u, double v) {
 /// and the neighbour's, 3 px out. A pixel's colour mixes linearly with its share of face, so the
 /// halfway point is the edge whatever lies beyond it (the station's top, the workpiece's own side);
 /// the binary outline's edge is where the saturation crosses its threshold, which moves with the
-/// neighbour's colour.
+/// neighbour's colour. `usable`, when given, says per whole pixel along a -> b where the side may
+/// be looked at (where it is not hidden).
 bool refineSide(const cv::Mat& bgr, const cv::Point2d& a, const cv::Point2d& b,
-                const cv::Point2d& inward, cv::Point2d* p, cv::Point2d* d) {
+                const cv::Point2d& inward, cv::Point2d* p, cv::Point2d* d,
+                const std::vector<bool>* usable = nullptr) {
   const double len = length(a, b);
   if (len < 12.0) return false;
   std::vector<cv::Point2d> pts;
   const cv::Point2d dir = (b - a) / len;
+  int tried = 0;
   for (double s = 5.0; s <= len - 5.0; s += 2.0) {
+    if (usable && !(*usable)[std::min(usable->size() - 1, static_cast<std::size_t>(s))]) continue;
+    ++tried;
     const cv::Point2d q = a + s * dir;
     const cv::Vec3d in = sample(bgr, q.x + 3.0 * inward.x, q.y + 3.0 * inward.y);
     const cv::Vec3d out = sample(bgr, q.x - 3.0 * inward.x, q.y - 3.0 * inward.y);
@@ -83,7 +88,8 @@ bool refineSide(const cv::Mat& bgr, const cv::Point2d& a, const cv::Point2d& b,
     }
     (void)found;
   }
-  if (static_cast<double>(pts.size()) < 0.25 * (len - 10.0)) return false;
+  // Edges found at half the points looked at (at least 4), else the side is left as it was.
+  if (pts.size() < 4 || 2 * static_cast<int>(pts.size()) < tried) return false;
   return fitLine(pts, p, d);
 }
 
@@ -115,17 +121,20 @@ std::array<cv::Point2d, 4> ordered(std::array<cv::Point2d, 4> corners, const cv:
 
 /// The occluded-inside fit: each side's line through the outline points within 1.5 px of the
 /// hull's side between two of its four vertices (corners' neighbourhoods left out); the corners
-/// are the intersections of adjacent lines, in the detector's order.
-std::optional<Quadrangle> fitHullSides(const std::vector<cv::Point>& outline,
+/// are the intersections of adjacent lines, in the detector's order. Each side is then refined on
+/// the colour image where the outline runs along it (3 px either way: not at a notch, where an
+/// occluder's edge would pull the line), as an unhidden face's sides are.
+std::optional<Quadrangle> fitHullSides(const cv::Mat& bgr, const std::vector<cv::Point>& outline,
                                        const std::vector<cv::Point>& poly, const cv::Point& off,
                                        Quadrangle q) {
   std::array<cv::Point2d, 4> lp, ld, corners;
+  std::array<std::vector<cv::Point2d>, 4> on_side;
   for (int k = 0; k < 4; ++k) {
     const cv::Point2d a(poly[k]), b(poly[(k + 1) % 4]);
     const double len = length(a, b);
     if (len < 12.0) return std::nullopt;
     const cv::Point2d dir = (b - a) / len;
-    std::vector<cv::Point2d> pts;
+    std::vector<cv::Point2d>& pts = on_side[k];
     for (const cv::Point& c : outline) {
       const cv::Point2d p(c);
       const double s = (p - a).dot(dir), d = std::abs((p - a).cross(dir));
@@ -135,9 +144,41 @@ std::optional<Quadrangle> fitHullSides(const std::vector<cv::Point>& outline,
       return std::nullopt;
     }
   }
-  for (int k = 0; k < 4; ++k) {
-    if (!intersect(lp[(k + 3) % 4], ld[(k + 3) % 4], lp[k], ld[k], &corners[k]))
-      return std::nullopt;
+  const auto intersectAll = [&]() {
+    for (int k = 0; k < 4; ++k) {
+      if (!intersect(lp[(k + 3) % 4], ld[(k + 3) % 4], lp[k], ld[k], &corners[k])) return false;
+    }
+    return true;
+  };
+  if (!intersectAll()) return std::nullopt;
+  cv::Point2d centre(0, 0);
+  for (const auto& c : corners) centre += 0.25 * c;
+  std::array<cv::Point2d, 4> rp = lp, rd = ld;
+  bool refined = true;
+  for (int k = 0; k < 4 && refined; ++k) {
+    const cv::Point2d a = corners[k], b = corners[(k + 1) % 4];
+    const double len = length(a, b);
+    const cv::Point2d along = (b - a) / std::max(1e-9, len);
+    cv::Point2d inward(-along.y, along.x);
+    if ((centre - 0.5 * (a + b)).dot(inward) < 0) inward = -inward;
+    // Where along the side its outline points lie, then only where they do 3 px either way.
+    std::vector<bool> seen(static_cast<std::size_t>(len) + 1, false), usable(seen.size(), false);
+    for (const cv::Point2d& p : on_side[k]) {
+      const double s = (p - a).dot(along);
+      if (s >= 0.0 && s < len) seen[static_cast<std::size_t>(s)] = true;
+    }
+    for (std::size_t i = 3; i + 3 < seen.size(); ++i) {
+      bool all = true;
+      for (std::size_t j = i - 3; j <= i + 3 && all; ++j) all = seen[j];
+      usable[i] = all;
+    }
+    refined = refineSide(bgr, a, b, inward, &rp[k], &rd[k], &usable);
+  }
+  if (refined) {
+    const std::array<cv::Point2d, 4> keep = corners;
+    lp = rp;
+    ld = rd;
+    if (!intersectAll()) corners = keep;
   }
   q.corners = ordered(corners, off);
   return q;
@@ -235,8 +276,22 @@ std::optional<Quadrangle> QuadrangleDetector::detect(const cv::Mat& bgr) {
 }
 
 double QuadrangleDetector::fillOf(const Quadrangle& q) {
+  // The band's share of the quadrangle's pixels, its sides moved 2 px in: the corners lie on the
+  // edges to a fraction of a pixel, and the filtered edge's softness must not count as hidden.
+  cv::Point2d centre(0, 0);
+  for (const auto& c : q.corners) centre += 0.25 * c;
+  std::array<cv::Point2d, 4> lp, ld;
+  for (int k = 0; k < 4; ++k) {
+    const cv::Point2d a = q.corners[k], b = q.corners[(k + 1) % 4];
+    ld[k] = (b - a) / std::max(1e-9, length(a, b));
+    cv::Point2d inward(-ld[k].y, ld[k].x);
+    if ((centre - 0.5 * (a + b)).dot(inward) < 0) inward = -inward;
+    lp[k] = a + 2.0 * inward;
+  }
   std::vector<cv::Point> poly;
-  for (const auto& c : q.corners) {
+  for (int k = 0; k < 4; ++k) {
+    cv::Point2d c;
+    if (!intersect(lp[(k + 3) % 4], ld[(k + 3) % 4], lp[k], ld[k], &c)) return 0.0;
     poly.emplace_back(static_cast<int>(std::lround(c.x)) - last_offset_.x,
                       static_cast<int>(std::lround(c.y)) - last_offset_.y);
   }
@@ -291,7 +346,7 @@ std::optional<Quadrangle> QuadrangleDetector::detectIn(const cv::Mat& full, cons
     if (poly.size() >= 4) break;
   }
   if (poly.size() != 4) return std::nullopt;
-  if (o_.occluded_inside) return fitHullSides(*best, poly, off, q);
+  if (o_.occluded_inside) return fitHullSides(bgr, *best, poly, off, q);
   // Each side's outline points, the corners' neighbourhoods left out, fitted by a line.
   const std::vector<cv::Point>& ct = *best;
   std::array<std::size_t, 4> at{};

@@ -146,7 +146,10 @@ TEST(QuadrangleDetector, AFaceSeenWholeIsFilledAndSomethingOnItLowersTheFill) {
   det.reset();
   const auto occupied = det.detect(img);
   ASSERT_TRUE(occupied);
-  const double plate_area = cv::contourArea(std::vector<cv::Point>(plate.begin(), plate.end()));
+  // The plate's area: the pixels drawn for it (its boundary pixels are drawn whole).
+  cv::Mat drawn(img.size(), CV_8U, cv::Scalar(0));
+  cv::fillConvexPoly(drawn, plate.data(), 4, cv::Scalar(255));
+  const double plate_area = cv::countNonZero(drawn);
   EXPECT_NEAR(occupied->fill, 1.0 - 6400.0 / plate_area, 0.01);
 }
 
@@ -191,6 +194,58 @@ TEST(QuadrangleDetector, CornersOfARenderedTiltedWorkpieceFaceWithinAThirdOfAPix
     double best = 1e9;
     for (const auto& t : truth) best = std::min(best, std::hypot(c.x - t.x, c.y - t.y));
     EXPECT_LT(best, 0.35) << c;
+  }
+}
+
+// The place fixture as the place servo sees it: the simulator's renderer draws a green 10 x 8 cm
+// plate on a grey top and, 12 cm above it, a held 6 x 4 x 4 cm workpiece whose side hangs over
+// the plate's near edge. The plate's corners (its top face projected by the same pinhole) come
+// out to a fraction of a pixel from the outline's unhidden sides refined on the colour image, at
+// every sub-pixel shift of the camera: the servo's looks do not jump with the pixel grid.
+TEST(QuadrangleDetector, CornersOfARenderedPlatePartlyHiddenByAHeldWorkpieceWithinAThirdOfAPixel) {
+  const CameraIntrinsics k =
+      loadCameraFile(std::string(MMH_CONFIG_DIR) + "/camera.yaml").atZoom(1.0);
+  for (int shift = 0; shift < 5; ++shift) {
+    sim::World w;
+    w.floor.color = {110, 110, 115};
+    w.floor.texture_amplitude = 0.0;
+    sim::Workpiece plate;
+    plate.X_WP = makePose({0.003, -0.002, 0.0}, 0.0, 0.0, deg2rad(3.0));
+    plate.size_m = {0.15, 0.12, 0.004};
+    plate.top_color = {50, 160, 70};  // its sides grey: the truth is the top face
+    plate.color = {90, 90, 95};
+    sim::Workpiece held;
+    held.X_WP = makePose({0.0, 0.034, 0.06}, 0.0, 0.0, 0.0);
+    w.workpieces = {plate, held};
+    Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+    X_WC.linear() << 0, 1, 0, 1, 0, 0, 0, 0, -1;  // looking down
+    X_WC.translation() = Eigen::Vector3d(0.0002 * shift, 0.00013 * shift, 0.40);
+    sim::RenderEffects fx;
+    fx.supersampling = 4;
+    sim::Renderer r(w, fx);
+    sim::RenderRequest req;
+    req.X_WC = X_WC;
+    req.k = k;
+    req.noise_sigma = 2.0;
+    cv::Mat img;
+    r.render(req, img);
+    QuadrangleOptions o;
+    o.band = {90.0, 150.0, 0.35, 0.08, 1.0};  // config/manipulation.yaml's fixture colour
+    o.occluded_inside = true;
+    QuadrangleDetector det(o);
+    const auto q = det.detect(img);
+    ASSERT_TRUE(q) << shift;
+    EXPECT_LT(q->fill, 0.95) << "the held workpiece hides part of the plate";
+    const Eigen::Isometry3d X_CW = X_WC.inverse();
+    for (const auto& c : {Eigen::Vector2d(-1, -1), {1, -1}, {1, 1}, {-1, 1}}) {
+      const Eigen::Vector3d p =
+          X_CW * (plate.X_WTop() * Eigen::Vector3d(0.5 * c.x() * plate.size_m.x(),
+                                                   0.5 * c.y() * plate.size_m.y(), 0));
+      const cv::Point2d t(k.fx * p.x() / p.z() + k.cx, k.fy * p.y() / p.z() + k.cy);
+      double best = 1e9;
+      for (const auto& d : q->corners) best = std::min(best, std::hypot(d.x - t.x, d.y - t.y));
+      EXPECT_LT(best, 0.35) << shift << " " << t;
+    }
   }
 }
 

@@ -18,7 +18,8 @@ struct Quadrangle {
   bool touches_border = false;
   int area_px = 0;  ///< inside the outline it was fitted to
   /// The share of the quadrangle's area that is of the band (1: the whole face or plate seen;
-  /// less where something lies on it or in front of it).
+  /// less where something lies on it or in front of it), its sides 2 px in (the edge's softness
+  /// not counted).
   double fill = 1.0;
 };
 
@@ -53,8 +54,9 @@ struct QuadrangleOptions {
   int min_area_px = 300;
   /// The face may be partly hidden inside its outline (a held workpiece in front of a fixture's
   /// plate): the corners come from the outline's convex hull and each side's line from the
-  /// outline points within 1.5 px of the hull's side (those in a notch left out), with no
-  /// refinement on the colour image (where the occluder's edges would pull it).
+  /// outline points within 1.5 px of the hull's side (those in a notch left out), then refined on
+  /// the colour image only where the outline runs along the side (not at a notch, where the
+  /// occluder's edges would pull it).
   bool occluded_inside = false;
 };
 
