@@ -26,6 +26,8 @@ carry:
   drop_clearance_m: 0.003   # the workpiece's bottom this far above the deck when the fingers open
   approach_m: 0.10          # the drop and the deck's look come from this far above, along the fingers
   deck_look_height_m: 0.25  # the deck's top location: the camera this far above the workpiece's top
+  deck_view_tolerance: 0.25 # the face seen at the deck's look within this share of the taught size (centre and
+                            # size) of the deck's view, else it is not on the deck: workpiece_lost
 place:
   top_drop_m: 0.12          # the place's top location: the pick's (site docking.pick_top_xyz_m) this much lower
   retreat_m: 0.10           # after opening, back along the fingers

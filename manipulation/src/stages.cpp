@@ -1,5 +1,6 @@
 #include "mmh/manipulation/stages.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <utility>
 
@@ -96,6 +97,21 @@ void ManipulationTask::enter(const StageInput& in, StageCommand* out) {
              stages_[index_]);
 }
 
+bool ManipulationTask::nearTheView(const ServoToView& s, const Corners& c, StageCommand* out) {
+  const Vector6 f = features_(c, s.reference.features[5]);
+  const Vector6& r = s.reference.features;
+  const double centre_px = std::hypot(f[0] - r[0], f[1] - r[1]), size_px = std::abs(f[2] - r[2]);
+  const double bound_px = *s.max_offset_share * r[2];
+  if (centre_px <= bound_px && size_px <= bound_px) return true;
+  char b[200];
+  std::snprintf(b, sizeof(b),
+                " is not in view (a face %.0f px from the taught view's centre and %.0f px off "
+                "its size, beyond %.0f px, is not it)",
+                centre_px, size_px, bound_px);
+  fail(s.not_in_view, s.target + b, out);
+  return false;
+}
+
 bool ManipulationTask::runServo(const ServoToView& s, const StageInput& in, StageCommand* out) {
   out->wants_looks = true;
   out->look_target = s.look_target;
@@ -116,6 +132,7 @@ bool ManipulationTask::runServo(const ServoToView& s, const StageInput& in, Stag
   }
   waiting_since_s_ = in.t_s;
   Corners c = in.look->corners_px;
+  if (s.max_offset_share && !nearTheView(s, c, out)) return false;
   const double roll = s.reference.dither_roll_rad;
   if (roll > 0.0) {
     // A dithered look: the view turned by -roll, then by +roll, both unturned and averaged.
@@ -232,7 +249,8 @@ std::vector<Stage> pickStages(const Eigen::VectorXd& q_top, double top_zoom,
   return {
       Gripper{"open", false},
       MoveToJoints{"to the top location", q_top, top_zoom},
-      ServoToView{"servo onto the taught view", reference, max_iterations},
+      ServoToView{"servo onto the taught view", reference, max_iterations, "the workpiece's face",
+                  LookTarget::kWorkpiece, 2.0, TaskFailure::kNotInView, std::nullopt},
       MoveAlongTool{"the catch", target_offset_m},
       Gripper{"close", true},
       MoveAlongTool{"the lift", -lift_m},
@@ -245,7 +263,8 @@ std::vector<Stage> placeStages(const Eigen::VectorXd& q_top, double top_zoom,
   return {
       MoveToJoints{"to the top location", q_top, top_zoom},
       ServoToView{"servo onto the taught place view", reference, max_iterations,
-                  "the place fixture", LookTarget::kFixture},
+                  "the place fixture", LookTarget::kFixture, 2.0, TaskFailure::kNotInView,
+                  std::nullopt},
       MoveAlongTool{"the lowering", lower_m},
       Gripper{"open", false},
       MoveAlongTool{"the retreat", -retreat_m},
@@ -265,13 +284,13 @@ std::vector<Stage> stowStages(const Eigen::VectorXd& q_above, double approach_m,
 
 std::vector<Stage> unstowStages(const Eigen::VectorXd& q_look, double zoom,
                                 const ServoReference& reference, int max_iterations,
-                                double target_offset_m, double lift_m) {
+                                double target_offset_m, double lift_m, double max_offset_share) {
   return {
       Gripper{"open", false},
       MoveToJoints{"over the deck", q_look, zoom},
       ServoToView{"servo onto the deck's taught view", reference, max_iterations,
                   "the workpiece's face on the deck", LookTarget::kWorkpiece, 2.0,
-                  TaskFailure::kWorkpieceMissing},
+                  TaskFailure::kWorkpieceMissing, max_offset_share},
       MoveAlongTool{"the catch on the deck", target_offset_m},
       Gripper{"close on the deck", true},
       MoveAlongTool{"the lift off the deck", -lift_m},

@@ -123,8 +123,9 @@ void RobotLoop::startPlace(double t_s, const std::string& cause) {
   // The fixture looked at first, the fingers empty: an occupied one is not placed on.
   auto stages = manipulation::checkFixtureStages(*placeTopPose(config_), p.top_zoom,
                                                  config_.place.min_free_fill);
-  auto unstow = manipulation::unstowStages(q_deck->q_look, p.top_zoom, *deck, p.max_iterations,
-                                           p.target_offset_m, p.lift_m);
+  auto unstow =
+      manipulation::unstowStages(q_deck->q_look, p.top_zoom, *deck, p.max_iterations,
+                                 p.target_offset_m, p.lift_m, config_.carry.deck_view_tolerance);
   stages.insert(stages.end(), unstow.begin(), unstow.end());
   auto place = manipulation::placeStages(*placeTopPose(config_), p.top_zoom, *ref, p.max_iterations,
                                          p.target_offset_m, config_.place.retreat_m);

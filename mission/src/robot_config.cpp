@@ -35,6 +35,7 @@ void loadManipulationFile(const std::string& path, RobotConfig* c) {
   co.drop_clearance_m = cn.number("drop_clearance_m", 0.0, 0.05);
   co.approach_m = cn.number("approach_m", 0.0, 1.0);
   co.deck_look_height_m = cn.number("deck_look_height_m", 0.05, 2.0);
+  co.deck_view_tolerance = cn.number("deck_view_tolerance", 0.01, 1.0);
   const ConfigNode pl = root.child("place");
   PlaceOptions& po = c->place;
   po.top_drop_m = pl.number("top_drop_m", 0.0, 1.0);

@@ -252,5 +252,30 @@ TEST(ManipulationTask, ThePlaceLowersOpensAndRetreatsAlongTheFingers) {
   EXPECT_NEAR((X_low.inverse() * X_back.translation()).z(), -0.10, 1e-4);
 }
 
+// The pick-up from the robot's own deck: the workpiece can only lie where it was set down, so a
+// face seen far from the deck's taught view is not it (fallen off, seen on the floor beside the
+// base): workpiece missing, never a servo onto it. The same face near the view is picked up.
+TEST(ManipulationTask, TheDeckPickUpRefusesAFaceFarFromTheDecksTaughtView) {
+  const Scene s;
+  ManipulationTask near("from the deck",
+                        unstowStages(s.q_start, 1.0, s.reference(), 60, 0.10, 0.08, 0.5), s.r.arm,
+                        s.r.gripper.X_EG, &features, ServoOptions{}, s.q_start);
+  const TaskRun ok = run(&near, s, drivers::GripperState::kHolding);
+  EXPECT_EQ(ok.last.status, TaskStatus::kDone) << ok.last.cause;
+  // The start's face is 43 px from the taught view (its size 137 px: half of it is 68 px); a
+  // taught view 120 px to the right of the face puts it beyond.
+  ServoReference far = s.reference();
+  for (auto& c : far.corners_px) c.x() += 120.0;
+  far.features = features(far.corners_px, 0.0);
+  ManipulationTask task("from the deck", unstowStages(s.q_start, 1.0, far, 60, 0.10, 0.08, 0.5),
+                        s.r.arm, s.r.gripper.X_EG, &features, ServoOptions{}, s.q_start);
+  const TaskRun r = run(&task, s, drivers::GripperState::kHolding);
+  EXPECT_EQ(r.last.status, TaskStatus::kFailed);
+  EXPECT_EQ(r.last.failure, TaskFailure::kWorkpieceMissing);
+  EXPECT_NE(r.last.cause.find("the workpiece's face on the deck is not in view"), std::string::npos)
+      << r.last.cause;
+  EXPECT_EQ(r.looks_used, 0);  // no servo step towards it
+}
+
 }  // namespace
 }  // namespace mmh::manipulation

@@ -218,6 +218,7 @@ TEST(ConfigDefaults, CarryAndPlaceStructsMatchManipulationYaml) {
   EXPECT_DOUBLE_EQ(y.drop_clearance_m, d.drop_clearance_m);
   EXPECT_DOUBLE_EQ(y.approach_m, d.approach_m);
   EXPECT_DOUBLE_EQ(y.deck_look_height_m, d.deck_look_height_m);
+  EXPECT_DOUBLE_EQ(y.deck_view_tolerance, d.deck_view_tolerance);
   const PlaceOptions pd, &py = c.place;
   EXPECT_DOUBLE_EQ(py.top_drop_m, pd.top_drop_m);
   EXPECT_DOUBLE_EQ(py.retreat_m, pd.retreat_m);

@@ -97,6 +97,10 @@ struct ServoToView {
   double face_timeout_s = 2.0;  ///< no usable look this long: failed
   /// How a target never seen fails (the deck's: the workpiece set down there is missing).
   TaskFailure not_in_view = TaskFailure::kNotInView;
+  /// A target that can only be near its taught view (the workpiece on the robot's own deck): a
+  /// face whose centre or size is farther than this share of the taught size from the view's is
+  /// not the target (another workpiece, or this one fallen off), and the stage fails not_in_view.
+  std::optional<double> max_offset_share;
 };
 /// One look at the place fixture before anything is put on it: failed (kOccupied) when less
 /// than min_fill of its plate is seen, so something lies on it; kNotInView after timeout_s.
@@ -135,6 +139,8 @@ class ManipulationTask {
   bool runCheck(const CheckFixtureFree& s, const StageInput& in, StageCommand* out);
   bool turnForLook(double roll_rad, StageCommand* out);
   bool moveRelative(const Eigen::Isometry3d& dX_E, StageCommand* out);
+  /// False (and the stage failed) when the face c is beyond the stage's max_offset_share.
+  bool nearTheView(const ServoToView& s, const Corners& c, StageCommand* out);
   void fail(TaskFailure kind, const std::string& why, StageCommand* out);
   const std::string& stageName() const;
 
@@ -179,9 +185,10 @@ std::vector<Stage> stowStages(const Eigen::VectorXd& q_above, double approach_m,
                               const Eigen::VectorXd& q_drive, double drive_zoom);
 
 /// The workpiece from the deck again: the camera over the deck, the servo onto the view taught
-/// there, catch, close, lift (the pick's stages from the deck's look).
+/// there (a face seen beyond max_offset_share of it is not on the deck), catch, close, lift (the
+/// pick's stages from the deck's look).
 std::vector<Stage> unstowStages(const Eigen::VectorXd& q_look, double zoom,
                                 const ServoReference& reference, int max_iterations,
-                                double target_offset_m, double lift_m);
+                                double target_offset_m, double lift_m, double max_offset_share);
 
 }  // namespace mmh::manipulation

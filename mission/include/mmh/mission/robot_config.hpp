@@ -50,6 +50,9 @@ struct CarryOptions {
   double drop_clearance_m = 0.003;
   double approach_m = 0.10;
   double deck_look_height_m = 0.25;  ///< the camera above the workpiece's top at the deck's look
+  /// The face seen at the deck's look must be within this share of the taught view's size from
+  /// its centre and size, else it is not on the deck (workpiece_lost).
+  double deck_view_tolerance = 0.25;
 };
 
 /// `place:` of config/manipulation.yaml: the place onto a station's fixture.
