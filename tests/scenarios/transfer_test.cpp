@@ -23,10 +23,10 @@ using testing::loadError;
 using testing::scenarioPath;
 using testing::variantOf;
 
-/// The README's single runs on the shipped seeds: placed 1.05 mm / 0.23 deg (transfer_turn90),
-/// 1.01 mm / 0.17 deg (transfer_line), 0.89 mm / at most 0.05 deg (transfer_junction), 0.22 mm /
-/// 0.22 deg (transfer_loop) from the fixture's designated pose; held here at no more than twice
-/// that (the task's goal is 2 mm and 1 deg).
+/// The README's single runs on the shipped seeds: placed 1.13 mm / 0.14 deg (transfer_turn90),
+/// 1.17 mm / 0.12 deg (transfer_line), 0.77 mm / 0.11 deg (transfer_junction), 0.48 mm / 0.20 deg
+/// (transfer_loop) from the fixture's designated pose; held here at no more than twice that (the
+/// task's goal is 2 mm and 1 deg).
 constexpr double kPlacePositionM = 0.0018;
 
 /// The modes the run passed through, without repeats.
@@ -84,7 +84,7 @@ void expectTransferred(const Scenario& sc, const RunResult& r, double place_angl
 TEST(TransferScenario, TheDefaultJobCarriesTheWorkpieceFromAThroughTheTurnToC) {
   const Scenario sc = loadScenario(scenarioPath("transfer_turn90"));
   const RunResult r = runScenario(sc);
-  expectTransferred(sc, r, 0.40);
+  expectTransferred(sc, r, 0.28);
   RecordProperty("place_position_error_mm", std::to_string(1e3 * r.place.position_error_m));
   RecordProperty("place_yaw_error_deg", std::to_string(r.place.yaw_error_deg));
 }
@@ -92,7 +92,7 @@ TEST(TransferScenario, TheDefaultJobCarriesTheWorkpieceFromAThroughTheTurnToC) {
 TEST(TransferScenario, OnALineTheRobotLeavesAPastItsRingAndPlacesAtC) {
   const Scenario sc = loadScenario(scenarioPath("transfer_line"));
   const RunResult r = runScenario(sc);
-  expectTransferred(sc, r, 0.34);
+  expectTransferred(sc, r, 0.24);
   // It drove over A's ring on its way to C: the final pose is C's dock, past A's ring.
   EXPECT_GT(r.final_pose.x, sc.world.findMark("station_a")->X_WK.x + 3.0);
 }
@@ -106,12 +106,12 @@ TEST(TransferScenario, AtTheJunctionTheRobotTakesTheBranchItsRouteNamesAndKeepsT
   EXPECT_EQ(route->turns[0].junction, "junction_1");
   EXPECT_EQ(route->turns[0].turn, navigation::Turn::kRight);
   const RunResult r = runScenario(sc);
-  expectTransferred(sc, r, 0.10);
+  expectTransferred(sc, r, 0.22);
   ASSERT_EQ(r.branches.size(), 1u);
   EXPECT_EQ(r.branches[0].turn.junction, "junction_1");
   EXPECT_EQ(r.branches[0].turn.turn, navigation::Turn::kRight);
   // Ground truth along the route driven (a robot that went straight on would be metres off it):
-  // the README's 27.4 mm at most, through the 45 deg corner where the branch leaves; the issue's
+  // the README's 28.3 mm at most, through the 45 deg corner where the branch leaves; the issue's
   // goal is 3 cm.
   EXPECT_LT(r.scores.max_lateral_error_m, 0.035);
   RecordProperty("max_lateral_error_mm", std::to_string(1e3 * r.scores.max_lateral_error_m));
@@ -123,11 +123,11 @@ TEST(TransferScenario, OnTheLoopSiteTheRobotPassesBOnItsWayFromAToC) {
   ASSERT_TRUE(route);
   EXPECT_EQ(route->nodes, (std::vector<std::string>{"station_a", "station_b", "station_c"}));
   const RunResult r = runScenario(sc);
-  // The README's single run: placed 0.22 mm / 0.22 deg.
+  // The README's single run: placed 0.48 mm / 0.20 deg.
   expectTransferred(sc, r, 0.34);
   EXPECT_TRUE(r.branches.empty());  // no junction on this route
   // Ground truth: it drove past B's ring on the loop's east side (within 3 cm of it) and through
-  // both corners within twice the README's 21.5 mm of the tape.
+  // both corners within twice the README's 19.6 mm of the tape.
   const FloorMark* ring_b = sc.world.findMark("station_b");
   ASSERT_NE(ring_b, nullptr);
   double nearest_b = 1e9;
@@ -136,7 +136,7 @@ TEST(TransferScenario, OnTheLoopSiteTheRobotPassesBOnItsWayFromAToC) {
         nearest_b, std::hypot(s.X_WB_true.x - ring_b->X_WK.x, s.X_WB_true.y - ring_b->X_WK.y));
   }
   EXPECT_LT(nearest_b, 0.03);
-  EXPECT_LT(r.scores.max_lateral_error_m, 0.043);
+  EXPECT_LT(r.scores.max_lateral_error_m, 0.039);
   ASSERT_EQ(r.legs.size(), 2u);
   EXPECT_EQ(r.legs[1].from, "station_a");
   EXPECT_EQ(r.legs[1].to, "station_c");
@@ -178,16 +178,16 @@ TEST(TransferScenario, TwoJobsPlaceAtCThenTakeTheWorkpieceFromCsFixtureOnToB) {
             "navigate(station_c), dock(station_c), place(station_c), pick(station_c), "
             "leave(station_c), navigate(station_b), dock(station_b), place(station_b)");
   // Ground truth: deck, C's fixture, deck, B's fixture; each place within twice the README's
-  // single run (0.97 mm / at most 0.05 deg at C, 0.51 mm / 0.27 deg at B).
+  // single run (1.18 mm / 0.10 deg at C, 0.87 mm / 0.17 deg at B).
   EXPECT_EQ(r.place.rested_on,
             (std::vector<std::string>{"deck", "fixture_c", "deck", "fixture_b"}));
   ASSERT_EQ(r.jobs.size(), 2u);
   EXPECT_TRUE(r.jobs[0].placed);
   EXPECT_TRUE(r.jobs[1].placed);
   EXPECT_LT(r.jobs[0].position_error_m, 0.0020);
-  EXPECT_LT(std::abs(r.jobs[0].yaw_error_deg), 0.10);
+  EXPECT_LT(std::abs(r.jobs[0].yaw_error_deg), 0.20);
   EXPECT_LT(r.jobs[1].position_error_m, 0.0010);
-  EXPECT_LT(std::abs(r.jobs[1].yaw_error_deg), 0.40);
+  EXPECT_LT(std::abs(r.jobs[1].yaw_error_deg), 0.34);
   // The legs: start -> A, A -> C, C -> B, in time order, each docked; the last one's dock is the
   // run's (computed apart, from the final pose).
   ASSERT_EQ(r.legs.size(), 3u);
