@@ -88,19 +88,29 @@ void RobotLoop::startManipulation(const char* name, std::vector<manipulation::St
   quad_frames_ = 0;
 }
 
+const RobotLoop::ManipulationPoses* RobotLoop::manipulationPoses() {
+  if (!manipulation_poses_) {
+    const auto pick = pickTopPose(config_), place = placeTopPose(config_);
+    const auto deck = deckPoses(config_);
+    manipulation_poses_.emplace();
+    if (pick && place && deck) *manipulation_poses_ = ManipulationPoses{*pick, *place, *deck};
+  }
+  return *manipulation_poses_ ? &**manipulation_poses_ : nullptr;
+}
+
 void RobotLoop::startPick(double t_s, const std::string& cause) {
   supervisor_.request(Mode::kManipulate, t_s, cause);
   if (!gripper_) return failPick(t_s, "no gripper driver");
   const manipulation::ServoReference* ref = taughtView(TaughtView::kPick, step().station);
   if (!ref) return failPick(t_s, "no taught reference view");
-  const auto q_top = pickTopPose(config_);  // validateTask checked it
+  const ManipulationPoses* poses = manipulationPoses();  // validateTask checked them
+  if (!poses) return failPick(t_s, "the pick's or the deck's pose is out of the arm's reach");
   const PickOptions& p = config_.pick;
-  auto stages = manipulation::pickStages(*q_top, p.top_zoom, *ref, p.max_iterations,
+  auto stages = manipulation::pickStages(poses->pick_top, p.top_zoom, *ref, p.max_iterations,
                                          p.target_offset_m, p.lift_m);
   if (!task_.jobs.empty()) {
     // A job: the workpiece onto the deck for the drive (CarryOptions).
-    const auto deck = deckPoses(config_);
-    auto stow = manipulation::stowStages(deck->q_above, config_.carry.approach_m, q_drive_,
+    auto stow = manipulation::stowStages(poses->deck.q_above, config_.carry.approach_m, q_drive_,
                                          config_.camera.zoom_min);
     stages.insert(stages.end(), stow.begin(), stow.end());
   }
@@ -118,16 +128,17 @@ void RobotLoop::startPlace(double t_s, const std::string& cause) {
   const manipulation::ServoReference* ref = taughtView(TaughtView::kPlace, step().station);
   if (!deck) return fail("no taught view of the deck");
   if (!ref) return fail("no taught view of the place fixture");
+  const ManipulationPoses* poses = manipulationPoses();
+  if (!poses) return fail("the place's or the deck's pose is out of the arm's reach");
   const PickOptions& p = config_.pick;
-  const auto q_deck = deckPoses(config_);
   // The fixture looked at first, the fingers empty: an occupied one is not placed on.
-  auto stages = manipulation::checkFixtureStages(*placeTopPose(config_), p.top_zoom,
-                                                 config_.place.min_free_fill);
+  auto stages =
+      manipulation::checkFixtureStages(poses->place_top, p.top_zoom, config_.place.min_free_fill);
   auto unstow =
-      manipulation::unstowStages(q_deck->q_look, p.top_zoom, *deck, p.max_iterations,
+      manipulation::unstowStages(poses->deck.q_look, p.top_zoom, *deck, p.max_iterations,
                                  p.target_offset_m, p.lift_m, config_.carry.deck_view_tolerance);
   stages.insert(stages.end(), unstow.begin(), unstow.end());
-  auto place = manipulation::placeStages(*placeTopPose(config_), p.top_zoom, *ref, p.max_iterations,
+  auto place = manipulation::placeStages(poses->place_top, p.top_zoom, *ref, p.max_iterations,
                                          p.target_offset_m, config_.place.retreat_m);
   stages.insert(stages.end(), place.begin(), place.end());
   stages.push_back(

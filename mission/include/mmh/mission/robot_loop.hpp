@@ -171,6 +171,13 @@ class RobotLoop {
                          const manipulation::ServoReference& first_view);
   void startPick(double t_s, const std::string& cause);
   void startPlace(double t_s, const std::string& cause);
+  /// The pick's, the place's and the deck's arm poses, solved once (inverse kinematics over many
+  /// seeds: tens of milliseconds) on first use; nullptr when one is out of reach.
+  struct ManipulationPoses {
+    Eigen::VectorXd pick_top, place_top;
+    DeckPoses deck;
+  };
+  const ManipulationPoses* manipulationPoses();
   /// One cycle of the running manipulation task (its stages on this cycle's look).
   void manipulate(double t_s);
   void failPick(double t_s, const std::string& why);
@@ -201,6 +208,7 @@ class RobotLoop {
   // Positioning and docking.
   std::optional<navigation::DockingController> docking_;
   std::optional<LookDownPoses> look_down_;
+  std::optional<std::optional<ManipulationPoses>> manipulation_poses_;
   perception::DockingMarkDetector dock_detector_;
   navigation::ArmRequest arm_request_ = navigation::ArmRequest::kDrive;
   bool arm_request_sent_ = false;
