@@ -102,6 +102,42 @@ bool intersect(const cv::Point2d& p1, const cv::Point2d& d1, const cv::Point2d& 
   return true;
 }
 
+using Lines = std::array<cv::Point2d, 4>;
+
+/// Corner k of four side lines (a point and a direction each): sides k-1 and k intersected.
+bool cornersOf(const Lines& lp, const Lines& ld, std::array<cv::Point2d, 4>* corners) {
+  for (int k = 0; k < 4; ++k) {
+    if (!intersect(lp[(k + 3) % 4], ld[(k + 3) % 4], lp[k], ld[k], &(*corners)[k])) return false;
+  }
+  return true;
+}
+
+/// The unit normal of side a -> b pointing towards `centre`.
+cv::Point2d inwardOf(const cv::Point2d& a, const cv::Point2d& b, const cv::Point2d& centre) {
+  const cv::Point2d along = (b - a) / std::max(1e-9, length(a, b));
+  const cv::Point2d inward(-along.y, along.x);
+  return (centre - 0.5 * (a + b)).dot(inward) < 0 ? -inward : inward;
+}
+
+/// Each side between the corners refined on the colour image (refineSide; `usable[k]`, when
+/// given, where side k may be looked at); the corners moved to the refined lines' intersections
+/// when all four sides refine, else left as they are.
+void refineCorners(const cv::Mat& bgr, std::array<cv::Point2d, 4>* corners,
+                   const std::array<std::vector<bool>, 4>* usable = nullptr) {
+  cv::Point2d centre(0, 0);
+  for (const auto& c : *corners) centre += 0.25 * c;
+  Lines rp, rd;
+  for (int k = 0; k < 4; ++k) {
+    const cv::Point2d a = (*corners)[k], b = (*corners)[(k + 1) % 4];
+    if (!refineSide(bgr, a, b, inwardOf(a, b, centre), &rp[k], &rd[k],
+                    usable ? &(*usable)[k] : nullptr)) {
+      return;
+    }
+  }
+  std::array<cv::Point2d, 4> refined;
+  if (cornersOf(rp, rd, &refined)) *corners = refined;
+}
+
 /// Corners counter-clockwise in image coordinates from the one nearest the top-left, shifted by
 /// the window's offset.
 std::array<cv::Point2d, 4> ordered(std::array<cv::Point2d, 4> corners, const cv::Point& off) {
@@ -144,25 +180,15 @@ std::optional<Quadrangle> fitHullSides(const cv::Mat& bgr, const std::vector<cv:
       return std::nullopt;
     }
   }
-  const auto intersectAll = [&]() {
-    for (int k = 0; k < 4; ++k) {
-      if (!intersect(lp[(k + 3) % 4], ld[(k + 3) % 4], lp[k], ld[k], &corners[k])) return false;
-    }
-    return true;
-  };
-  if (!intersectAll()) return std::nullopt;
-  cv::Point2d centre(0, 0);
-  for (const auto& c : corners) centre += 0.25 * c;
-  std::array<cv::Point2d, 4> rp = lp, rd = ld;
-  bool refined = true;
-  for (int k = 0; k < 4 && refined; ++k) {
+  if (!cornersOf(lp, ld, &corners)) return std::nullopt;
+  // Where along each side its outline points lie, then only where they do 3 px either way.
+  std::array<std::vector<bool>, 4> usable;
+  for (int k = 0; k < 4; ++k) {
     const cv::Point2d a = corners[k], b = corners[(k + 1) % 4];
     const double len = length(a, b);
     const cv::Point2d along = (b - a) / std::max(1e-9, len);
-    cv::Point2d inward(-along.y, along.x);
-    if ((centre - 0.5 * (a + b)).dot(inward) < 0) inward = -inward;
-    // Where along the side its outline points lie, then only where they do 3 px either way.
-    std::vector<bool> seen(static_cast<std::size_t>(len) + 1, false), usable(seen.size(), false);
+    std::vector<bool> seen(static_cast<std::size_t>(len) + 1, false);
+    usable[k].assign(seen.size(), false);
     for (const cv::Point2d& p : on_side[k]) {
       const double s = (p - a).dot(along);
       if (s >= 0.0 && s < len) seen[static_cast<std::size_t>(s)] = true;
@@ -170,16 +196,10 @@ std::optional<Quadrangle> fitHullSides(const cv::Mat& bgr, const std::vector<cv:
     for (std::size_t i = 3; i + 3 < seen.size(); ++i) {
       bool all = true;
       for (std::size_t j = i - 3; j <= i + 3 && all; ++j) all = seen[j];
-      usable[i] = all;
+      usable[k][i] = all;
     }
-    refined = refineSide(bgr, a, b, inward, &rp[k], &rd[k], &usable);
   }
-  if (refined) {
-    const std::array<cv::Point2d, 4> keep = corners;
-    lp = rp;
-    ld = rd;
-    if (!intersectAll()) corners = keep;
-  }
+  refineCorners(bgr, &corners, &usable);
   q.corners = ordered(corners, off);
   return q;
 }
@@ -280,18 +300,16 @@ double QuadrangleDetector::fillOf(const Quadrangle& q) {
   // edges to a fraction of a pixel, and the filtered edge's softness must not count as hidden.
   cv::Point2d centre(0, 0);
   for (const auto& c : q.corners) centre += 0.25 * c;
-  std::array<cv::Point2d, 4> lp, ld;
+  Lines lp, ld;
   for (int k = 0; k < 4; ++k) {
     const cv::Point2d a = q.corners[k], b = q.corners[(k + 1) % 4];
     ld[k] = (b - a) / std::max(1e-9, length(a, b));
-    cv::Point2d inward(-ld[k].y, ld[k].x);
-    if ((centre - 0.5 * (a + b)).dot(inward) < 0) inward = -inward;
-    lp[k] = a + 2.0 * inward;
+    lp[k] = a + 2.0 * inwardOf(a, b, centre);
   }
+  std::array<cv::Point2d, 4> inset;
+  if (!cornersOf(lp, ld, &inset)) return 0.0;
   std::vector<cv::Point> poly;
-  for (int k = 0; k < 4; ++k) {
-    cv::Point2d c;
-    if (!intersect(lp[(k + 3) % 4], ld[(k + 3) % 4], lp[k], ld[k], &c)) return 0.0;
+  for (const auto& c : inset) {
     poly.emplace_back(static_cast<int>(std::lround(c.x)) - last_offset_.x,
                       static_cast<int>(std::lround(c.y)) - last_offset_.y);
   }
@@ -366,32 +384,8 @@ std::optional<Quadrangle> QuadrangleDetector::detectIn(const cv::Mat& full, cons
     if (!fitLine(pts, &lp[k], &ld[k])) return std::nullopt;
   }
   std::array<cv::Point2d, 4> corners;
-  const auto intersectAll = [&]() {
-    for (int k = 0; k < 4; ++k) {
-      // Corner k lies between side k-1 and side k.
-      if (!intersect(lp[(k + 3) % 4], ld[(k + 3) % 4], lp[k], ld[k], &corners[k])) return false;
-    }
-    return true;
-  };
-  if (!intersectAll()) return std::nullopt;
-  // Each side refined on the colour image (in the window's coordinates).
-  cv::Point2d centre(0, 0);
-  for (const auto& c : corners) centre += 0.25 * c;
-  std::array<cv::Point2d, 4> rp = lp, rd = ld;
-  bool refined = true;
-  for (int k = 0; k < 4 && refined; ++k) {
-    const cv::Point2d a = corners[k], b = corners[(k + 1) % 4];
-    const cv::Point2d mid = 0.5 * (a + b), along = (b - a) / std::max(1e-9, length(a, b));
-    cv::Point2d inward(-along.y, along.x);
-    if ((centre - mid).dot(inward) < 0) inward = -inward;
-    refined = refineSide(bgr, a, b, inward, &rp[k], &rd[k]);
-  }
-  if (refined) {
-    const std::array<cv::Point2d, 4> keep = corners;
-    lp = rp;
-    ld = rd;
-    if (!intersectAll()) corners = keep;
-  }
+  if (!cornersOf(lp, ld, &corners)) return std::nullopt;
+  refineCorners(bgr, &corners);  // on the colour image (in the window's coordinates)
   // The outline runs through the boundary pixels' centres, half a pixel inside the edge: the
   // size comes out about a pixel short, as it does in the reference image measured the same way;
   // the centre, the ratios and the angle are unbiased by it. Order: counter-clockwise in image
