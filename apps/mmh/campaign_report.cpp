@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "mmh/common/error.hpp"
+
 namespace mmh::app {
 
 std::string rerunCommand(const std::string& scenario_file, uint64_t seed, const std::string& out,
@@ -27,14 +29,121 @@ std::string safeName(const std::string& name) {
 
 namespace {
 
-std::string failedDir(const CampaignInfo& info, const std::string& name, uint64_t seed) {
-  return info.out_dir + "/failed/" + safeName(name) + "_seed" + std::to_string(seed);
+/// A failed run's kept report, relative to the campaign's folder.
+std::string failedDir(const std::string& name, uint64_t seed) {
+  return "failed/" + safeName(name) + "_seed" + std::to_string(seed);
+}
+
+/// Where its re-run command writes (relative to where it is run).
+std::string rerunDir(const std::string& name, uint64_t seed) {
+  return "out/rerun/" + safeName(name) + "_seed" + std::to_string(seed);
 }
 
 std::string fmt(const char* f, double v) {
   char b[64];
   std::snprintf(b, sizeof(b), f, v);
   return b;
+}
+
+/// What the table is computed from, per run (summarize's inputs), and back.
+nlohmann::json runRecordJson(const sim::CampaignRun& run) {
+  const sim::RunResult& r = run.result;
+  nlohmann::json jobs = nlohmann::json::array();
+  for (const sim::JobResult& jr : r.jobs) {
+    jobs.push_back({{"pick_station", jr.pick_station},
+                    {"place_station", jr.place_station},
+                    {"placed", jr.placed},
+                    {"position_error_m", jr.position_error_m},
+                    {"yaw_error_deg", jr.yaw_error_deg}});
+  }
+  return {{"scenario", run.scenario},
+          {"file", run.file},
+          {"navigation", run.navigation},
+          {"seed", run.seed},
+          {"success", r.success},
+          {"robot_success", r.robot_success},
+          {"outcome", r.outcome},
+          {"collisions", r.collisions},
+          {"sim_time_s", r.sim_time_s},
+          {"strips_unseen", r.strips_unseen},
+          {"scores",
+           {{"min_clearance_m", r.scores.min_clearance_m},
+            {"rms_lateral_error_m", r.scores.rms_lateral_error_m},
+            {"max_lateral_error_m", r.scores.max_lateral_error_m},
+            {"stop_error_m", r.scores.stop_error_m},
+            {"rms_lateral_error_after_1m_m", r.scores.rms_lateral_error_after_1m_m},
+            {"max_lateral_error_after_1m_m", r.scores.max_lateral_error_after_1m_m}}},
+          {"dock",
+           {{"attempted", r.dock.attempted},
+            {"success", r.dock.success},
+            {"retries", r.dock.retries},
+            {"longitudinal_error_m", r.dock.longitudinal_error_m},
+            {"lateral_error_m", r.dock.lateral_error_m},
+            {"yaw_error_deg", r.dock.yaw_error_deg}}},
+          {"grasp",
+           {{"attempted", r.grasp.attempted},
+            {"success", r.grasp.success},
+            {"method", r.grasp.method},
+            {"iterations", r.grasp.iterations},
+            {"position_error_m", r.grasp.position_error_m},
+            {"angle_error_deg", r.grasp.angle_error_deg}}},
+          {"place",
+           {{"attempted", r.place.attempted},
+            {"success", r.place.success},
+            {"position_error_m", r.place.position_error_m},
+            {"yaw_error_deg", r.place.yaw_error_deg}}},
+          {"jobs", jobs}};
+}
+
+sim::CampaignRun runRecordFromJson(const nlohmann::json& j) {
+  sim::CampaignRun run;
+  run.scenario = j.at("scenario").get<std::string>();
+  run.file = j.at("file").get<std::string>();
+  run.navigation = j.at("navigation").get<std::string>();
+  run.seed = j.at("seed").get<uint64_t>();
+  sim::RunResult& r = run.result;
+  r.success = j.at("success").get<bool>();
+  r.robot_success = j.at("robot_success").get<bool>();
+  r.outcome = j.at("outcome").get<std::string>();
+  r.collisions = j.at("collisions").get<int>();
+  r.sim_time_s = j.at("sim_time_s").get<double>();
+  r.strips_unseen = j.at("strips_unseen").get<int>();
+  const nlohmann::json& sc = j.at("scores");
+  r.scores.min_clearance_m = sc.at("min_clearance_m").get<double>();
+  r.scores.rms_lateral_error_m = sc.at("rms_lateral_error_m").get<double>();
+  r.scores.max_lateral_error_m = sc.at("max_lateral_error_m").get<double>();
+  r.scores.stop_error_m = sc.at("stop_error_m").get<double>();
+  r.scores.rms_lateral_error_after_1m_m = sc.at("rms_lateral_error_after_1m_m").get<double>();
+  r.scores.max_lateral_error_after_1m_m = sc.at("max_lateral_error_after_1m_m").get<double>();
+  const nlohmann::json& d = j.at("dock");
+  r.dock.attempted = d.at("attempted").get<bool>();
+  r.dock.success = d.at("success").get<bool>();
+  r.dock.retries = d.at("retries").get<int>();
+  r.dock.longitudinal_error_m = d.at("longitudinal_error_m").get<double>();
+  r.dock.lateral_error_m = d.at("lateral_error_m").get<double>();
+  r.dock.yaw_error_deg = d.at("yaw_error_deg").get<double>();
+  const nlohmann::json& g = j.at("grasp");
+  r.grasp.attempted = g.at("attempted").get<bool>();
+  r.grasp.success = g.at("success").get<bool>();
+  r.grasp.method = g.at("method").get<std::string>();
+  r.grasp.iterations = g.at("iterations").get<int>();
+  r.grasp.position_error_m = g.at("position_error_m").get<double>();
+  r.grasp.angle_error_deg = g.at("angle_error_deg").get<double>();
+  const nlohmann::json& p = j.at("place");
+  r.place.attempted = p.at("attempted").get<bool>();
+  r.place.success = p.at("success").get<bool>();
+  r.place.position_error_m = p.at("position_error_m").get<double>();
+  r.place.yaw_error_deg = p.at("yaw_error_deg").get<double>();
+  for (const nlohmann::json& jj : j.at("jobs")) {
+    sim::JobResult jr;
+    jr.pick_station = jj.at("pick_station").get<std::string>();
+    jr.place_station = jj.at("place_station").get<std::string>();
+    jr.placed = jj.at("placed").get<bool>();
+    jr.position_error_m = jj.at("position_error_m").get<double>();
+    jr.yaw_error_deg = jj.at("yaw_error_deg").get<double>();
+    r.jobs.push_back(jr);
+  }
+  return run;
 }
 
 }  // namespace
@@ -56,13 +165,13 @@ nlohmann::json jobsJson(const sim::ScenarioStats& s) {
 }
 }  // namespace
 
-nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats,
-                            const CampaignInfo& info) {
+nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats, const CampaignInfo& info,
+                            const std::vector<sim::CampaignRun>& runs_done) {
   nlohmann::json j;
   j["seeds"] = info.seeds;
   j["first_seed"] = info.first_seed;
-  j["jobs"] = info.jobs;
-  j["wall_time_s"] = info.wall_time_s;
+  if (info.shard_count > 1) j["shard"] = {{"index", info.shard_index}, {"count", info.shard_count}};
+  j["scenario_order"] = info.scenarios;
   int runs = 0, failed = 0, collided = 0;
   nlohmann::json arr = nlohmann::json::array();
   for (const auto& s : stats) {
@@ -71,10 +180,9 @@ nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats,
     collided += s.runs_with_collision;
     nlohmann::json f = nlohmann::json::array();
     for (uint64_t seed : s.failed_seeds) {
-      const std::string dir = failedDir(info, s.name, seed);
       f.push_back({{"seed", seed},
-                   {"report", dir},
-                   {"rerun", rerunCommand(s.file, seed, dir, s.navigation)}});
+                   {"report", failedDir(s.name, seed)},
+                   {"rerun", rerunCommand(s.file, seed, rerunDir(s.name, seed), s.navigation)}});
     }
     arr.push_back(
         {{"scenario", s.name},
@@ -139,7 +247,6 @@ nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats,
              {"max", s.place_ang_max_deg}}}}},
          {"jobs", jobsJson(s)},
          {"sim_time_s", {{"p50", s.sim_time_p50_s}}},
-         {"wall_time_s", s.wall_time_s},
          {"failed_runs", f}});
   }
   j["scenarios"] = arr;
@@ -147,19 +254,46 @@ nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats,
   j["failed"] = failed;
   j["collided"] = collided;
   j["success"] = failed == 0 && collided == 0;
+  nlohmann::json records = nlohmann::json::array();
+  for (const sim::CampaignRun& run : runs_done) records.push_back(runRecordJson(run));
+  j["run_records"] = records;
   return j;
+}
+
+nlohmann::json timingJson(const std::vector<sim::ScenarioStats>& stats, const CampaignInfo& info) {
+  nlohmann::json per = nlohmann::json::object();
+  for (const auto& s : stats) per[s.name] = s.wall_time_s;
+  return {{"jobs", info.jobs},
+          {"wall_time_s", info.wall_time_s},
+          {"scenario_wall_time_s", per},
+          {"note", "each scenario's wall time is summed over its runs"}};
+}
+
+std::vector<sim::CampaignRun> runRecordsFromJson(const nlohmann::json& records,
+                                                 const std::string& file) {
+  std::vector<sim::CampaignRun> out;
+  if (!records.is_array()) throw InputError(file + ": run_records: not an array");
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    try {
+      out.push_back(runRecordFromJson(records[i]));
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(file + ": run_records[" + std::to_string(i) + "]: " + e.what());
+    }
+  }
+  return out;
 }
 
 std::string campaignMarkdown(const std::vector<sim::ScenarioStats>& stats,
                              const CampaignInfo& info) {
   std::ostringstream os;
-  os << "# mmh campaign: " << info.seeds << " seeds from " << info.first_seed << ", " << info.jobs
-     << " jobs, " << fmt("%.0f", info.wall_time_s) << " s wall\n\n"
+  os << "# mmh campaign: " << info.seeds << " seeds from " << info.first_seed;
+  if (info.shard_count > 1) os << ", shard " << info.shard_index << "/" << info.shard_count;
+  os << "\n\n"
      << "| scenario | success (95% CI) | robot's verdict differs | outcomes | collisions | "
         "clearance p5 | lateral rms "
         "p50 / p95 | after 1 m: rms p50 / p95, max p95 / max | strips unseen | |stop error| p50 "
-        "/ p95 / max | sim time p50 | wall |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "/ p95 / max | sim time p50 |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& s : stats) {
     std::string outcomes;
     for (const auto& [k, n] : s.outcomes) {
@@ -175,7 +309,7 @@ std::string campaignMarkdown(const std::vector<sim::ScenarioStats>& stats,
        << fmt("%.1f mm", 1e3 * s.after1m_max_max_m) << " | " << s.strips_unseen << " | "
        << fmt("%.1f", 1e3 * s.stop_error_p50_m) << " / " << fmt("%.1f", 1e3 * s.stop_error_p95_m)
        << " / " << fmt("%.1f mm", 1e3 * s.stop_error_max_m) << " | "
-       << fmt("%.1f s", s.sim_time_p50_s) << " | " << fmt("%.0f s", s.wall_time_s) << " |\n";
+       << fmt("%.1f s", s.sim_time_p50_s) << " |\n";
   }
   bool docking = false;
   for (const auto& s : stats) docking = docking || s.dock_runs > 0;
@@ -256,8 +390,8 @@ std::string campaignMarkdown(const std::vector<sim::ScenarioStats>& stats,
     for (uint64_t seed : s.failed_seeds) {
       if (!any) os << "\nFailed runs (reports kept; each re-runs with its command):\n\n";
       any = true;
-      const std::string dir = failedDir(info, s.name, seed);
-      os << "- `" << rerunCommand(s.file, seed, dir, s.navigation) << "`\n";
+      os << "- `" << rerunCommand(s.file, seed, rerunDir(s.name, seed), s.navigation)
+         << "` (report kept in " << failedDir(s.name, seed) << ")\n";
     }
   }
   return os.str();

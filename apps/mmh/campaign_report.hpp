@@ -14,15 +14,28 @@ struct CampaignInfo {
   int jobs = 1;
   double wall_time_s = 0.0;
   std::string out_dir;
+  std::vector<std::string> scenarios;  ///< the scenario names, in the campaign's order
+  int shard_index = 0, shard_count = 1;
 };
 
-/// The command that re-runs one campaign run, with the same seed and variations.
+/// The command that re-runs one campaign run, with the same seed and variations (`out`: where it
+/// writes its report).
 std::string rerunCommand(const std::string& scenario_file, uint64_t seed, const std::string& out,
                          const std::string& navigation = "");
 /// A scenario's name as a folder name: "curve_s [navigation_paper]" -> "curve_s_navigation_paper".
 std::string safeName(const std::string& name);
 
-nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats, const CampaignInfo& info);
+/// campaign.json: the table's figures and every run's record (what the table is computed from),
+/// nothing of the machine it ran on (jobs, wall times: timingJson), so that the shards of a
+/// campaign merge into the same file, byte for byte, as the campaign run in one piece.
+nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats, const CampaignInfo& info,
+                            const std::vector<sim::CampaignRun>& runs);
+/// timing.json: the jobs and the wall times (the campaign's, each scenario's summed over its runs).
+nlohmann::json timingJson(const std::vector<sim::ScenarioStats>& stats, const CampaignInfo& info);
+/// The run records of a campaign.json read back (`mmh campaign merge`); InputError naming the
+/// file and the key for anything missing or of the wrong type.
+std::vector<sim::CampaignRun> runRecordsFromJson(const nlohmann::json& records,
+                                                 const std::string& file);
 /// A Markdown table per scenario, as in the README.
 std::string campaignMarkdown(const std::vector<sim::ScenarioStats>& stats,
                              const CampaignInfo& info);

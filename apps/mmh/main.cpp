@@ -4,11 +4,13 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <thread>
 
@@ -67,6 +69,9 @@ struct MapArgs {
 struct CampaignArgs {
   std::vector<std::string> scenarios, navigation;
   std::string out = "out/campaign";
+  std::string shard;               ///< "I/N", or empty: the whole campaign
+  std::vector<std::string> merge;  ///< `campaign merge DIR...`
+  CLI::App* merge_cmd = nullptr;
   int seeds = 20;
   long long first_seed = 1;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -257,7 +262,102 @@ void printCampaignProgress(int done, int total, int failed, double elapsed_s, bo
                failed, elapsed_s, eta, tty ? "" : "\n");
 }
 
+/// "I/N" with 0 <= I < N: the shard's index and count.
+std::pair<int, int> parseShard(const std::string& text) {
+  int i = -1, n = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%d/%d%c", &i, &n, &tail) != 2 || n < 1 || i < 0 || i >= n) {
+    throw mmh::InputError("--shard: '" + text + "' is not I/N with 0 <= I < N");
+  }
+  return {i, n};
+}
+
+/// `mmh campaign merge DIR... --out DIR`: the shards' run records as one campaign's table.
+int campaignMergeCommand(const CampaignArgs& a) {
+  if (a.merge.empty()) throw mmh::InputError("campaign merge: no shard folders given");
+  nlohmann::json first;
+  std::vector<mmh::sim::CampaignRun> runs;
+  std::vector<int> seen;
+  nlohmann::json timing = nlohmann::json::array();
+  for (const std::string& dir : a.merge) {
+    const std::string file = dir + "/campaign.json";
+    std::ifstream in(file);
+    if (!in) throw mmh::InputError(file + ": cannot open file");
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      throw mmh::InputError(file + ": not valid JSON: " + e.what());
+    }
+    if (!j.contains("shard") || !j.contains("run_records")) {
+      throw mmh::InputError(file + ": shard: not a shard's campaign.json (run with --shard I/N)");
+    }
+    if (first.is_null()) first = j;
+    for (const char* key : {"seeds", "first_seed", "scenario_order"}) {
+      if (j.value(key, nlohmann::json()) != first.value(key, nlohmann::json())) {
+        throw mmh::InputError(file + ": " + key + ": differs from " + a.merge.front() +
+                              "'s (not a shard of the same campaign)");
+      }
+    }
+    const int index = j["shard"].value("index", -1), count = j["shard"].value("count", 0);
+    if (count != static_cast<int>(a.merge.size())) {
+      throw mmh::InputError(file + ": shard.count: " + std::to_string(count) + " shards, but " +
+                            std::to_string(a.merge.size()) + " folders given");
+    }
+    if (std::find(seen.begin(), seen.end(), index) != seen.end()) {
+      throw mmh::InputError(file + ": shard.index: shard " + std::to_string(index) +
+                            " given twice");
+    }
+    seen.push_back(index);
+    for (auto& r : mmh::app::runRecordsFromJson(j["run_records"], file)) runs.push_back(r);
+    std::ifstream t(dir + "/timing.json");
+    if (t) timing.push_back(nlohmann::json::parse(t, nullptr, false));
+  }
+  // In the one-piece campaign's order: scenario, then seed.
+  mmh::app::CampaignInfo info;
+  info.seeds = first["seeds"].get<int>();
+  info.first_seed = first["first_seed"].get<uint64_t>();
+  info.scenarios = first["scenario_order"].get<std::vector<std::string>>();
+  info.out_dir = a.out;
+  const auto rank = [&](const mmh::sim::CampaignRun& r) {
+    const auto it = std::find(info.scenarios.begin(), info.scenarios.end(), r.scenario);
+    return std::make_pair(it - info.scenarios.begin(), r.seed);
+  };
+  std::stable_sort(runs.begin(), runs.end(),
+                   [&](const auto& x, const auto& y) { return rank(x) < rank(y); });
+  for (std::size_t i = 1; i < runs.size(); ++i) {
+    if (rank(runs[i]) == rank(runs[i - 1])) {
+      throw mmh::InputError(a.merge.front() + ": run_records: seed " +
+                            std::to_string(runs[i].seed) + " of '" + runs[i].scenario +
+                            "' is in two shards");
+    }
+  }
+  const auto stats = mmh::sim::summarize(runs);
+  mmh::ensureDir(a.out);
+  for (const std::string& dir : a.merge) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(dir + "/failed")) {
+      std::filesystem::copy(dir + "/failed", a.out + "/failed",
+                            std::filesystem::copy_options::recursive |
+                                std::filesystem::copy_options::overwrite_existing,
+                            ec);
+    }
+  }
+  const auto j = mmh::app::campaignJson(stats, info, runs);
+  const std::string md = mmh::app::campaignMarkdown(stats, info);
+  mmh::writeFileAtomic(a.out + "/timing.json", nlohmann::json{{"shards", timing}}.dump(2) + "\n");
+  mmh::writeFileAtomic(a.out + "/campaign.json", j.dump(2) + "\n");
+  mmh::writeFileAtomic(a.out + "/campaign.md", md);
+  std::printf("%s\n  merged %zu shards: %s/campaign.json, campaign.md\n", md.c_str(),
+              a.merge.size(), a.out.c_str());
+  return j["success"].get<bool>() ? kExitOk : kExitMissionFailed;
+}
+
 int campaignCommand(const CampaignArgs& a) {
+  if (a.merge_cmd && *a.merge_cmd) return campaignMergeCommand(a);
+  if (a.scenarios.empty()) throw mmh::InputError("campaign: no scenario files given");
+  const auto [shard_index, shard_count] =
+      a.shard.empty() ? std::make_pair(0, 1) : parseShard(a.shard);
   std::vector<mmh::sim::Scenario> scenarios;
   for (const auto& f : a.scenarios) {
     const mmh::sim::Scenario sc = mmh::sim::loadScenario(f);
@@ -280,6 +380,8 @@ int campaignCommand(const CampaignArgs& a) {
   o.seeds = a.seeds;
   o.first_seed = static_cast<uint64_t>(a.first_seed);
   o.jobs = a.jobs;
+  o.shard_index = shard_index;
+  o.shard_count = shard_count;
   o.on_result = [&](const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r) {
     if (r.success) return;
     const std::string dir =
@@ -296,12 +398,22 @@ int campaignCommand(const CampaignArgs& a) {
   const auto runs = mmh::sim::runCampaign(scenarios, o);
   if (tty) std::fprintf(stderr, "\n");
   const auto stats = mmh::sim::summarize(runs);
-  const mmh::app::CampaignInfo info{a.seeds, o.first_seed, a.jobs, elapsed(), a.out};
-  const auto j = mmh::app::campaignJson(stats, info);
+  mmh::app::CampaignInfo info;
+  info.seeds = a.seeds;
+  info.first_seed = o.first_seed;
+  info.jobs = a.jobs;
+  info.wall_time_s = elapsed();
+  info.out_dir = a.out;
+  for (const auto& sc : scenarios) info.scenarios.push_back(sc.name);
+  info.shard_index = shard_index;
+  info.shard_count = shard_count;
+  const auto j = mmh::app::campaignJson(stats, info, runs);
   const std::string md = mmh::app::campaignMarkdown(stats, info);
+  mmh::writeFileAtomic(a.out + "/timing.json", mmh::app::timingJson(stats, info).dump(2) + "\n");
   mmh::writeFileAtomic(a.out + "/campaign.json", j.dump(2) + "\n");
   mmh::writeFileAtomic(a.out + "/campaign.md", md);
-  std::printf("%s\n  report: %s/campaign.json, campaign.md\n", md.c_str(), a.out.c_str());
+  std::printf("%s\n  %d jobs, %.0f s wall\n  report: %s/campaign.json, campaign.md, timing.json\n",
+              md.c_str(), a.jobs, info.wall_time_s, a.out.c_str());
   return j["success"].get<bool>() ? kExitOk : kExitMissionFailed;
 }
 
@@ -309,7 +421,10 @@ CLI::App* addCampaign(CLI::App& app, CampaignArgs& a) {
   auto* c = app.add_subcommand("campaign",
                                "Run scenarios over many seeds; success rates and "
                                "error percentiles");
-  c->add_option("scenarios", a.scenarios, "Scenario YAML files")->required();
+  c->add_option("scenarios", a.scenarios, "Scenario YAML files");
+  c->add_option("--shard", a.shard,
+                "Run the I-th of N disjoint slices of the seeds (I/N, from 0/N); `campaign merge` "
+                "joins the shards' folders into the one-piece campaign's table");
   c->add_option("--seeds", a.seeds, "Seeds per scenario")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
@@ -325,6 +440,11 @@ CLI::App* addCampaign(CLI::App& app, CampaignArgs& a) {
                 "Run each scenario with this navigation file instead of its own (repeatable: "
                 "one table row per file)")
       ->check(CLI::ExistingFile);
+  a.merge_cmd = c->add_subcommand(
+      "merge", "Merge the folders of a sharded campaign's shards into one campaign's table");
+  a.merge_cmd->add_option("shards", a.merge, "The shards' output folders")->required();
+  a.merge_cmd->add_option("--out", a.out, "Output folder for the merged campaign.json, .md")
+      ->capture_default_str();
   return c;
 }
 
@@ -524,6 +644,16 @@ int replayCommand(const PipelineArgs& a) {
 int teachCommand(const std::string& file, const std::string& view, std::string station,
                  const std::string& out) {
   const mmh::sim::Scenario sc = mmh::sim::loadScenario(file);
+  if (view == "dock") {
+    if (station.empty())
+      station = sc.task.jobs.empty() ? sc.task.goal_station : sc.task.jobs.front().pick_station;
+    const mmh::sim::DockTeaching t = mmh::sim::teachDockOffset(sc, station);
+    if (!t.offset_B) throw mmh::InputError(file + ": teach: " + t.failure);
+    mmh::writeFileAtomic(out, mmh::mission::dockOffsetYaml(*t.offset_B));
+    std::printf("mmh: taught the docking's offset at '%s': (%.2f, %.2f) mm in B, written to %s\n",
+                station.c_str(), 1e3 * t.offset_B->x(), 1e3 * t.offset_B->y(), out.c_str());
+    return kExitOk;
+  }
   if (view != "pick" && view != "deck" && station.empty()) {
     if (sc.task.jobs.empty()) {
       throw mmh::InputError(file + ": task: a " + view + " view needs --station (no jobs)");
@@ -584,13 +714,16 @@ int main(int argc, char** argv) {
   teach->add_option("scenario", teach_scenario, "Scenario YAML with a workpiece")->required();
   teach->add_option("--out", teach_out, "The reference file to write")->capture_default_str();
   teach
-      ->add_option("--view", teach_view,
-                   "pick (the workpiece on its station), deck (on the base's deck), place (held "
-                   "over a station's fixture), fixture-pick (resting on a station's fixture)")
-      ->check(CLI::IsMember({"pick", "deck", "place", "fixture-pick"}))
+      ->add_option(
+          "--view", teach_view,
+          "pick (the workpiece on its station), deck (on the base's deck), place (held "
+          "over a station's fixture), fixture-pick (resting on a station's fixture), dock (the "
+          "docking's look-down offset, the base on a station's docking pose)")
+      ->check(CLI::IsMember({"pick", "deck", "place", "fixture-pick", "dock"}))
       ->capture_default_str();
   teach->add_option("--station", teach_station,
-                    "The station of a place or fixture-pick view (default: the first job's place)");
+                    "The station of a place, fixture-pick or dock view (default: the first job's "
+                    "place; for dock, the first station the task docks at)");
   MapArgs ma;
   CLI::App *map_info = nullptr, *map_render = nullptr, *map_diff = nullptr, *map_poh = nullptr;
   addMap(app, ma, &map_info, &map_render, &map_diff, &map_poh);

@@ -113,6 +113,12 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
                  {"camera_error_measured",
                   {{"tilt_shift_m", {d.tilt_shift_B_m.x(), d.tilt_shift_B_m.y()}},
                    {"twist_deg", d.twist_deg}}}};
+    if (d.taught_offset_B_m) {
+      j["dock"]["taught_offset_m"] = {d.taught_offset_B_m->x(), d.taught_offset_B_m->y()};
+    } else {
+      j["dock"]["taught_offset_m"] = nullptr;
+      j["dock"]["teaching_failure"] = d.teaching_failure;
+    }
     if (d.measured) {
       j["dock"]["measured_dock_pose_B"] = {{"x_m", d.measured_X_BD.x},
                                            {"y_m", d.measured_X_BD.y},

@@ -76,6 +76,10 @@ tolerances:
 teaching:
   placing_error_m: 0.0005
   placing_error_deg: 0.2
+  # A docking task's commissioning stands the base on the station's docking pose within this
+  # and teaches the look-down measurement's offset there (what the arm's errors do to it).
+  dock_placing_error_m: 0.0005
+  dock_placing_error_deg: 0.02
 start: {xy: [0.0, 0.0], yaw_deg: 0.0, arm_pose: navigate}
 task:
   goal_station: station_b     # stop with its ring 60 cm ahead of the front edge (config/site.yaml)

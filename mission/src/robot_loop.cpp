@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "loop_util.hpp"
+#include "mmh/mission/dock_teaching.hpp"
 
 namespace mmh::mission {
 
@@ -14,15 +15,6 @@ using detail::format;
 namespace {
 
 constexpr double kRateProbeS = 0.01;  ///< camera turn rate: the rotation over this time
-
-perception::DockingMarkOptions dockingMarkOptions(const RobotConfig& c) {
-  perception::DockingMarkOptions o;
-  o.band = c.perception.landmarks.band;
-  o.morph_kernel_px = c.perception.landmarks.morph_kernel_px;
-  o.length_m = c.site.docking.mark_length_m;
-  o.width_m = c.site.docking.mark_width_m;
-  return o;
-}
 
 std::string firstStation(const std::vector<Step>& plan) {
   return plan.empty() ? std::string() : plan.front().station;
@@ -215,6 +207,7 @@ void RobotLoop::enterStep(double t_s, const std::string& cause) {
     case StepKind::kDock:
       docking_.emplace(config_.navigation.docking, config_.site.docking,
                        config_.navigation.tracking.steering, t_s);
+      if (dock_offset_B_) docking_->setTaughtOffset(*dock_offset_B_);
       arm_request_sent_ = false;
       arm_request_ = navigation::ArmRequest::kDrive;
       return supervisor_.request(Mode::kPosition, t_s, why);

@@ -50,6 +50,7 @@ void readTaughtViews(const ConfigNode& views, TaskFile* f) {
   stations("pick", &f->pick_views);
   stations("place", &f->place_views);
   if (views.has("deck")) f->deck_view = loadReference(views.pathOf("deck"));
+  if (views.has("dock")) f->dock_offset_B = loadDockOffset(views.pathOf("dock"));
   views.finish();
 }
 
@@ -70,6 +71,9 @@ TaskFile readTask(const ConfigNode& task, const RobotConfig& robot) {
     t.pick = task.booleanOr("pick", false);
     t.start_docked = task.booleanOr("start_docked", false);
     if (task.has("reference_file")) f.reference = loadReference(task.pathOf("reference_file"));
+    if (task.has("dock_offset_file")) {
+      f.dock_offset_B = loadDockOffset(task.pathOf("dock_offset_file"));
+    }
   }
   if (const TaskProblem e = validateTask(t, robot)) task.fail(e.key, e.message);
   return f;
@@ -119,6 +123,25 @@ std::string referenceYaml(const manipulation::ServoReference& r) {
                 "dither_roll_deg: %.4f  # looked at turned -/+ this about the optical axis\n",
                 r.depth_m, r.fx, r.fy, r.cx, r.cy, rad2deg(r.dither_roll_rad));
   return out + b;
+}
+
+Eigen::Vector2d loadDockOffset(const std::string& path) {
+  const ConfigNode root = ConfigNode::loadFile(path);
+  if (root.integer("version", 0, 1000) != 1) root.fail("version", "only version 1 is read");
+  const auto p = root.numbers("offset_B_m", 2, -0.1, 0.1);
+  root.finish();
+  return {p[0], p[1]};
+}
+
+std::string dockOffsetYaml(const Eigen::Vector2d& p_B) {
+  char b[400];
+  std::snprintf(b, sizeof(b),
+                "# The docking's taught offset (mmh teach --view dock): the docking mark as the\n"
+                "# look-down pose and its reversal saw it from a docking pose, minus where the\n"
+                "# site's layout puts it (the arm's joint and link errors), in B.\nversion: 1\n"
+                "offset_B_m: [%.6f, %.6f]\n",
+                p_B.x(), p_B.y());
+  return b;
 }
 
 }  // namespace mmh::mission

@@ -145,8 +145,8 @@ bool DockingController::collect(const DockInput& in) {
 
 Pose2 DockingController::correctedDockPose(const MarkSighting& m,
                                            const Eigen::Vector2d& nadir) const {
-  // The tilt's floor shift removed, then the twist about the nadir undone.
-  const Eigen::Vector2d r = m.p_BD - shift_B_ - nadir;
+  // The tilt's floor shift and the taught offset removed, then the twist about the nadir undone.
+  const Eigen::Vector2d r = m.p_BD - shift_B_ - taught_offset_B_ - nadir;
   const double c = std::cos(-twist_rad_), s = std::sin(-twist_rad_);
   const Eigen::Vector2d p = nadir + Eigen::Vector2d(c * r.x() - s * r.y(), s * r.x() + c * r.y());
   const Pose2 X_BK{p.x(), p.y(), wrapAngle(m.yaw_B_rad - twist_rad_)};
@@ -328,8 +328,7 @@ DockCommand DockingController::update(const DockInput& in) {
         arm_ = ArmRequest::kLookDown;
         // Square to the station first (to within the twist, still unknown), so that the straight
         // move below runs along it and leaves the lateral position as it is.
-        const MarkSighting mid{cal_a_.p_BD - shift_B_, cal_a_.yaw_B_rad};
-        startMove(in.X_OB, 0.0, correctedDockPose(mid, in.p_B_nadir).yaw);
+        startMove(in.X_OB, 0.0, correctedDockPose(cal_a_, in.p_B_nadir).yaw);
         cal_step_ = 2;
       } else if (cal_step_ == 2) {
         if (std::abs(move_turn_rad_) < 1e-9 || moveDone(in, &cmd)) {

@@ -119,8 +119,12 @@ double percentile(std::vector<double> v, double p) {
 std::vector<CampaignRun> runCampaign(const std::vector<Scenario>& scenarios,
                                      const CampaignOptions& o) {
   std::vector<CampaignRun> runs;
-  for (const Scenario& sc : scenarios) {
+  std::vector<std::size_t> scenario_of;
+  for (std::size_t k = 0; k < scenarios.size(); ++k) {
+    const Scenario& sc = scenarios[k];
     for (int i = 0; i < o.seeds; ++i) {
+      if (o.shard_count > 1 && i % o.shard_count != o.shard_index) continue;
+      scenario_of.push_back(k);
       CampaignRun run;
       run.scenario = sc.name;
       run.file = sc.file;
@@ -138,7 +142,7 @@ std::vector<CampaignRun> runCampaign(const std::vector<Scenario>& scenarios,
   int done = 0, failed = 0;
   const auto worker = [&] {
     for (std::size_t i = next++; i < runs.size(); i = next++) {
-      const Scenario& sc = scenarios[i / static_cast<std::size_t>(o.seeds)];
+      const Scenario& sc = scenarios[scenario_of[i]];
       const Scenario v = varied(sc, runs[i].seed);
       RunResult r = runScenario(v);
       const std::lock_guard<std::mutex> lock(mutex);

@@ -6,6 +6,7 @@
 #include <random>
 #include <string>
 
+#include "mmh/mission/dock_teaching.hpp"
 #include "mmh/mission/executor.hpp"
 
 namespace mmh::sim {
@@ -472,6 +473,54 @@ manipulation::ServoReference teachPlaceView(const Scenario& sc, const std::strin
   return teachView(sc, t, truth);
 }
 
+namespace {
+/// The station the task docks at first ("" when it never docks).
+std::string dockStationOf(const mission::Task& task) {
+  if (!task.jobs.empty()) return task.jobs.front().pick_station;
+  return task.dock ? task.goal_station : std::string();
+}
+}  // namespace
+
+DockTeaching teachDockOffset(const Scenario& sc, const std::string& station) {
+  const mission::RobotConfig& robot = sc.robot;
+  DockTeaching out;
+  const Solid* st = sc.world.findStation(station);
+  const auto look_down = mission::lookDownPoses(robot);
+  if (!st || !st->has_dock || !look_down) {
+    out.failure = "the station '" + station + "' has no dock pose, or the arm cannot look down";
+    return out;
+  }
+  // Commissioning stands the base on the station's docking pose, within its placing error (in
+  // directions drawn from the seed); the robot takes it to be exactly there.
+  std::mt19937_64 rng(sc.sim.seed * 0x9E3779B97F4A7C15ULL ^ 0x646f636bULL);
+  std::uniform_real_distribution<double> u(-M_PI, M_PI);
+  const double dir = u(rng), yaw_sign = u(rng) < 0.0 ? -1.0 : 1.0;
+  const double e = sc.teaching.dock_placing_error_m;
+  out.placing = Pose2{e * std::cos(dir), e * std::sin(dir),
+                      yaw_sign * deg2rad(sc.teaching.dock_placing_error_deg)};
+  SimOptions o = sc.sim;
+  o.sensor.frame_drop_rate = 0.0;
+  o.sensor.stalls.clear();
+  Simulator sim(sc.world, robot.base, robot.arm, robot.camera, o, st->X_WB_dock * out.placing,
+                look_down->q);
+  const double zoom = robot.navigation.docking.look_down_zoom;
+  sim.camera().setZoom(zoom);
+  std::vector<mission::DockTeachingLook> looks;
+  drivers::Frame frame;
+  for (const bool reversed : {false, true}) {
+    sim.arm().commandJoints(reversed ? look_down->q_reversed : look_down->q);
+    for (int i = 0; i < 2000 && sim.arm().moving(); ++i) sim.step(0.01);
+    sim.step(robot.navigation.docking.settle_s + 0.3);  // settled, the exposure too
+    for (int i = 0; i < robot.navigation.docking.frames; ++i) {
+      sim.camera().grab(frame);
+      looks.push_back({frame.bgr.clone(), sim.arm().state().q, frame.zoom, reversed});
+      sim.step(1.0 / robot.camera.frame_rate_hz);
+    }
+  }
+  out.offset_B = mission::teachDockOffset(robot, looks, &out.failure);
+  return out;
+}
+
 RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   const auto wall0 = std::chrono::steady_clock::now();
   const mission::RobotConfig& robot = sc.robot;
@@ -481,6 +530,15 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   mission::RobotLoop loop(robot, sc.task, sim.camera(), sim.base(), sim.arm());
   sim.setGripper(robot.gripper);
   res.plan = loop.plan();
+  if (sc.dock_offset_B) {
+    res.dock.taught_offset_B_m = sc.dock_offset_B;
+    loop.setTaughtDockOffset(*sc.dock_offset_B);
+  } else if (const std::string at = dockStationOf(sc.task); !at.empty()) {
+    const DockTeaching taught = teachDockOffset(sc, at);
+    res.dock.taught_offset_B_m = taught.offset_B;
+    res.dock.teaching_failure = taught.failure;
+    if (taught.offset_B) loop.setTaughtDockOffset(*taught.offset_B);
+  }
   if (!sc.task.jobs.empty()) {
     // A job: the pick's view at the first pick station, the deck's, each place station's (each
     // station taught once, as a robot's commissioning does), unless the task's taught_views give

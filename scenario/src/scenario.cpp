@@ -90,6 +90,9 @@ void loadTeaching(const ConfigNode& root, Teaching* t) {
   const ConfigNode n = root.child("teaching");
   t->placing_error_m = n.numberOr("placing_error_m", t->placing_error_m, 0.0, 0.05);
   t->placing_error_deg = n.numberOr("placing_error_deg", t->placing_error_deg, 0.0, 10.0);
+  t->dock_placing_error_m = n.numberOr("dock_placing_error_m", t->dock_placing_error_m, 0.0, 0.05);
+  t->dock_placing_error_deg =
+      n.numberOr("dock_placing_error_deg", t->dock_placing_error_deg, 0.0, 10.0);
 }
 
 void loadSensor(const ConfigNode& root, SensorOptions* o) {
@@ -160,6 +163,7 @@ void loadTask(const ConfigNode& root, Scenario* s) {
   s->pick_views = f.pick_views;
   s->place_views = f.place_views;
   s->deck_view = f.deck_view;
+  s->dock_offset_B = f.dock_offset_B;
   if (!s->task.jobs.empty()) {
     checkJobsInWorld(task, *s);
     return;

@@ -90,6 +90,10 @@ expect teach_place 0 "taught the place view of 'transfer_line' at station_c" -- 
 grep -q "^version: 1" "$TMP/deck.yaml" && grep -q "^version: 1" "$TMP/place_c.yaml" && echo "ok   teach_views_written" && pass=$((pass + 1)) || { echo "FAIL teach_views_written"; fail=$((fail + 1)); }
 expect teach_place_no_fixture 2 "transfer_line.yaml: teach: the station 'station_a' has no fixture" -- "$MMH" teach "$S/transfer_line.yaml" --view place --station station_a --out "$TMP/place_a.yaml"
 expect teach_bad_view 2 "view" -- "$MMH" teach "$S/transfer_line.yaml" --view shelf --out "$TMP/shelf.yaml"
+expect teach_dock 0 "taught the docking's offset at 'station_b'" -- "$MMH" teach "$S/dock_straight.yaml" --view dock --out "$TMP/dock_offset.yaml"
+grep -q "^offset_B_m: \[" "$TMP/dock_offset.yaml" && echo "ok   teach_dock_written" && pass=$((pass + 1)) || { echo "FAIL teach_dock_written"; fail=$((fail + 1)); }
+expect teach_dock_no_dock 2 "teach: the station 'station_a' has no dock pose" -- "$MMH" teach "$S/dock_straight.yaml" --view dock --station station_a --out "$TMP/dock_a.yaml"
+[ ! -e "$TMP/dock_a.yaml" ] && echo "ok   teach_dock_bad_input_writes_nothing" && pass=$((pass + 1)) || { echo "FAIL teach_dock_bad_input_writes_nothing"; fail=$((fail + 1)); }
 [ ! -e "$TMP/place_a.yaml" ] && [ ! -e "$TMP/shelf.yaml" ] && echo "ok   teach_views_bad_input_writes_nothing" && pass=$((pass + 1)) || { echo "FAIL teach_views_bad_input_writes_nothing"; fail=$((fail + 1)); }
 # A task naming a taught view for a station no job places at.
 sed 's#^  max_time_s: 400#  max_time_s: 400\n  taught_views: {place: {station_b: '"$TMP"'/place_c.yaml}}#' "$S/transfer_line.yaml" >"$S/views_wrong_station.yaml"
@@ -123,11 +127,29 @@ sed 's/max_time_s: 90/max_time_s: 2/' "$S/straight.yaml" >"$S/too_short.yaml"  #
 expect campaign_failed 1 "0/2" -- "$MMH" campaign "$S/too_short.yaml" --seeds 2 --jobs 2 --out "$TMP/camp"
 if [ -s "$TMP/camp/campaign.json" ] && grep -q '"success": false' "$TMP/camp/campaign.json" &&
   [ -s "$TMP/camp/failed/straight_seed1/summary.json" ] &&
-  grep -q -- "--seed 2 --varied --out $TMP/camp/failed/straight_seed2" "$TMP/camp/campaign.md"; then
+  grep -q -- "--seed 2 --varied --out out/rerun/straight_seed2\` (report kept in failed/straight_seed2)" "$TMP/camp/campaign.md" &&
+  grep -q '"wall_time_s"' "$TMP/camp/timing.json" && ! grep -q '"wall_time_s"' "$TMP/camp/campaign.json"; then
   echo "ok   campaign_failed_reports"; pass=$((pass + 1))
 else
   echo "FAIL campaign_failed_reports"; fail=$((fail + 1))
 fi
+# Sharded over GNU parallel (4 shards), then merged: the same campaign.json and campaign.md,
+# byte for byte, as the campaign run in one piece.
+"$MMH" campaign "$S/too_short.yaml" --seeds 6 --jobs 2 --out "$TMP/whole" >/dev/null 2>&1 || true
+parallel --will-cite -j 2 "$MMH" campaign "$S/too_short.yaml" --seeds 6 --jobs 2 --shard {}/4 \
+  --out "$TMP/shard{}" ::: 0 1 2 3 >/dev/null 2>&1 || true
+expect campaign_merge 1 "0/6" -- "$MMH" campaign merge "$TMP/shard0" "$TMP/shard1" "$TMP/shard2" "$TMP/shard3" --out "$TMP/merged"
+if cmp -s "$TMP/whole/campaign.json" "$TMP/merged/campaign.json" &&
+  cmp -s "$TMP/whole/campaign.md" "$TMP/merged/campaign.md" &&
+  [ -s "$TMP/merged/failed/straight_seed6/summary.json" ] && grep -q '"count": 4' "$TMP/shard1/campaign.json"; then
+  echo "ok   campaign_shards_merge_byte_for_byte"; pass=$((pass + 1))
+else
+  echo "FAIL campaign_shards_merge_byte_for_byte"; fail=$((fail + 1))
+fi
+expect campaign_merge_missing_shard 2 "shard0/campaign.json: shard.count: 4 shards, but 3 folders given" -- "$MMH" campaign merge "$TMP/shard0" "$TMP/shard1" "$TMP/shard2" --out "$TMP/merged3"
+expect campaign_merge_twice 2 "shard.index: shard 1 given twice" -- "$MMH" campaign merge "$TMP/shard0" "$TMP/shard1" "$TMP/shard1" "$TMP/shard3" --out "$TMP/merged3"
+expect campaign_bad_shard 2 "shard: '4/4' is not I/N" -- "$MMH" campaign "$S/too_short.yaml" --seeds 2 --shard 4/4 --out "$TMP/merged3"
+[ ! -e "$TMP/merged3" ] && echo "ok   campaign_merge_bad_input_writes_nothing" && pass=$((pass + 1)) || { echo "FAIL campaign_merge_bad_input_writes_nothing"; fail=$((fail + 1)); }
 expect rerun_failed 1 "FAILED \(timeout\)" -- "$MMH" run "$S/too_short.yaml" --seed 2 --varied --out "$TMP/rerun" --quiet
 expect campaign_bad_input 2 "nope.yaml: cannot open file" -- "$MMH" campaign "$S/straight.yaml" "$TMP/nope.yaml" --seeds 1 --out "$TMP/camp2"
 [ ! -e "$TMP/camp2/campaign.json" ] && { echo "ok   no_campaign_on_bad_input"; pass=$((pass + 1)); } || { echo "FAIL no_campaign_on_bad_input"; fail=$((fail + 1)); }

@@ -337,6 +337,17 @@ TEST(MissionWithoutSimulator, ATaughtViewFileReadsBackAndABadTaskFileNamesItsKey
   EXPECT_NEAR(rad2deg(back.dither_roll_rad), 6.0, 1e-6);
   // The features are the corners' (computed on reading, not stored).
   EXPECT_TRUE(back.features.isApprox(servoFeatures(r.corners_px), 1e-9));
+  // The docking's taught offset reads back; a value beyond 10 cm names its key.
+  const std::string dock = testing::TempDir() + "mmh_dock_offset.yaml";
+  std::ofstream(dock) << dockOffsetYaml(Eigen::Vector2d(0.004125, -0.0015));
+  EXPECT_TRUE(loadDockOffset(dock).isApprox(Eigen::Vector2d(0.004125, -0.0015), 1e-9));
+  std::ofstream(dock) << "version: 1\noffset_B_m: [0.3, 0.0]\n";
+  try {
+    loadDockOffset(dock);
+    ADD_FAILURE() << "loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("offset_B_m"), std::string::npos) << e.what();
+  }
   // A task naming a station the site does not have: the file, the key, the station.
   const std::string bad = testing::TempDir() + "mmh_bad_task.yaml";
   std::ofstream(bad) << "task:\n  jobs:\n    - {pick: {station: station_a}, place: {station: "

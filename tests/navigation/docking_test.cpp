@@ -21,6 +21,8 @@ struct FakeRobot {
   DockingLayout layout;
   Eigen::Vector2d tilt_shift_B{0.0, 0.0};  ///< the camera error's floor shift (pose A)
   double twist_rad = 0.0;                  ///< its turn about the optical axis
+  /// The arm's joint and link errors' floor shift: the same in the pose and reversed.
+  Eigen::Vector2d arm_shift_B{0.0, 0.0};
   Eigen::Vector2d nadir_B{0.15, -0.50};
   bool mark_visible = true;
   /// The positioning mark's estimate of the docking pose; default: the truth.
@@ -71,7 +73,8 @@ struct FakeRobot {
       const double c = std::cos(twist_rad), s = std::sin(twist_rad);
       const Eigen::Vector2d shift = arm == ArmRequest::kLookDown ? tilt_shift_B : -tilt_shift_B;
       MarkSighting m;
-      m.p_BD = nadir_B + Eigen::Vector2d(c * r.x() - s * r.y(), s * r.x() + c * r.y()) + shift;
+      m.p_BD = nadir_B + Eigen::Vector2d(c * r.x() - s * r.y(), s * r.x() + c * r.y()) + shift +
+               arm_shift_B;
       m.yaw_B_rad = X_BK.yaw + twist_rad;
       in.mark = m;
     }
@@ -83,8 +86,10 @@ struct FakeRobot {
 };
 
 /// Runs the controller on the fake until it finishes (or 200 s).
-DockingController run(FakeRobot& robot, const DockingOptions& o = {}) {
+DockingController run(FakeRobot& robot, const DockingOptions& o = {},
+                      const Eigen::Vector2d& taught_offset_B = {0, 0}) {
   DockingController c(o, robot.layout, SteeringOptions{}, 0.0);
+  c.setTaughtOffset(taught_offset_B);
   const double dt = 1.0 / 30.0;
   for (double t = 0.0; t < 200.0 && !c.finished(); t += dt)
     robot.apply(c.update(robot.input(t)), dt);
@@ -114,6 +119,28 @@ TEST(DockingController, DocksWithinToleranceAndMeasuresTheCameraError) {
         longitudinal_after_angle || (angle && ev.stage == DockStage::kLongitudinal);
   }
   EXPECT_TRUE(longitudinal_after_angle);
+}
+
+TEST(DockingController, TheTaughtOffsetRemovesTheArmsShiftThatTheReversalCannotSee) {
+  // The arm's errors move the camera the same way in the look-down pose and reversed: the
+  // reversal measures only the camera's own tilt, and the dock ends off by the arm's shift.
+  FakeRobot r;
+  r.X_OB = {3.0 - 0.012, 0.004, deg2rad(1.5)};
+  r.tilt_shift_B = {0.008, -0.006};
+  r.arm_shift_B = {0.004, -0.003};
+  const DockingController blind = run(r);
+  ASSERT_EQ(blind.stage(), DockStage::kDocked) << blind.failure();
+  EXPECT_NEAR(blind.tiltShift().x(), 0.008, 1e-6);  // the arm's shift is not in it
+  EXPECT_NEAR(r.error().x, 0.004, 0.0015);          // the dock is off by the arm's shift
+  // Taught (the mark seen from a docking pose, the tilt removed): the same robot docks.
+  FakeRobot t;
+  t.X_OB = {3.0 - 0.012, 0.004, deg2rad(1.5)};
+  t.tilt_shift_B = r.tilt_shift_B;
+  t.arm_shift_B = r.arm_shift_B;
+  const DockingController taught = run(t, {}, t.arm_shift_B);
+  ASSERT_EQ(taught.stage(), DockStage::kDocked) << taught.failure();
+  EXPECT_LE(std::abs(t.error().x), 0.0015);
+  EXPECT_LE(std::abs(t.error().y), 0.006);
 }
 
 TEST(DockingController, ABaseWithADeadbandBelowItsSlowestMovesDocksWithinTolerance) {

@@ -92,6 +92,31 @@ TEST(DockScenarios, TheCameraMountingErrorIsMeasuredAndDockedAroundOnADrawnSeed)
   EXPECT_NEAR(r.dock.twist_deg, -rad2deg(turn), 0.1);
 }
 
+TEST(DockScenarios, TheTaughtOffsetIsWhatThePlantsArmDoesToTheLookDownMeasurement) {
+  // A drawn seed: the plant's joint zeros and links differ from the model's, the hand-eye too.
+  Scenario sc = varied(loadScenario(scenarioPath("dock_straight")), 4);
+  sc.teaching.dock_placing_error_m = 0.0;
+  sc.teaching.dock_placing_error_deg = 0.0;
+  const DockTeaching taught = teachDockOffset(sc, sc.task.goal_station);
+  ASSERT_TRUE(taught.offset_B) << taught.failure;
+  // The truth, from the plant's camera in both poses: the nominal centre ray's floor point minus
+  // the true one is the shift the mark (under the nadir) is seen with; their mean is the part
+  // the reversal cannot cancel.
+  const auto poses = mission::lookDownPoses(sc.robot);
+  ASSERT_TRUE(poses);
+  const Solid* st = sc.world.findStation(sc.task.goal_station);
+  ASSERT_NE(st, nullptr);
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const Eigen::VectorXd& q : {poses->q, poses->q_reversed}) {
+    Simulator sim(sc.world, sc.robot.base, sc.robot.arm, sc.robot.camera, sc.sim, st->X_WB_dock, q);
+    const Eigen::Isometry3d X_BC_true = st->X_WB_dock.to3d().inverse() * sim.X_WC();
+    mean += 0.5 * (centreRayOnFloor(sc.robot.arm.cameraPose(q)) - centreRayOnFloor(X_BC_true));
+  }
+  EXPECT_GT(mean.norm(), 0.001);  // the seed's arm errors matter: a few mm on the floor
+  EXPECT_NEAR(taught.offset_B->x(), mean.x(), 5e-4);
+  EXPECT_NEAR(taught.offset_B->y(), mean.y(), 5e-4);
+}
+
 /// dock_straight with one text replaced, written beside the shipped scenarios (relative paths).
 std::string variant(const std::string& from, const std::string& to) {
   const std::string path = testing::variantOf("dock_straight", from, to);

@@ -116,6 +116,8 @@ class RobotLoop {
                      const manipulation::ServoReference& reference) {
     taught_[static_cast<int>(view)][station] = reference;
   }
+  /// The docking's taught offset (`teachDockOffset`): removed from every look-down measurement.
+  void setTaughtDockOffset(const Eigen::Vector2d& p_B) { dock_offset_B_ = p_B; }
   /// The pick's view for every station.
   void setServoReference(const manipulation::ServoReference& reference) {
     setTaughtView(TaughtView::kPick, "", reference);
@@ -210,6 +212,7 @@ class RobotLoop {
   std::optional<LookDownPoses> look_down_;
   std::optional<std::optional<ManipulationPoses>> manipulation_poses_;
   perception::DockingMarkDetector dock_detector_;
+  std::optional<Eigen::Vector2d> dock_offset_B_;
   navigation::ArmRequest arm_request_ = navigation::ArmRequest::kDrive;
   bool arm_request_sent_ = false;
   double look_down_zoom_ = 1.0;

@@ -21,14 +21,18 @@ struct TaskFile {
   /// FILE}}`, files `mmh teach --view` writes), read; a view not given is taught in the run.
   std::map<std::string, manipulation::ServoReference> pick_views, place_views;
   std::optional<manipulation::ServoReference> deck_view;
+  /// The docking's taught offset (`taught_views: {dock: FILE}` with jobs, `dock_offset_file`
+  /// without; `mmh teach --view dock` writes it); taught in the run when not given.
+  std::optional<Eigen::Vector2d> dock_offset_B;
 };
 
 /// Reads a `task:` node: `jobs: [{pick: {station}, place: {station}}, ...]` (a later job picks
 /// where the one before placed; the goal station is the last place) or `goal_station`, `dock`,
-/// `pick`, `start_docked`, `reference_file`; `arm_pose`, `start_before`, `max_time_s`; with jobs,
-/// `taught_views` (each pick or place view for a station a job picks or places at). Checked
-/// against the robot's configuration and site graph (validateTask: stations, poses, a route for
-/// every leg). Throws InputError naming the file, line and key (`task.jobs[1].pick`).
+/// `pick`, `start_docked`, `reference_file`, `dock_offset_file`; `arm_pose`, `start_before`,
+/// `max_time_s`; with jobs, `taught_views` (each pick or place view for a station a job picks or
+/// places at). Checked against the robot's configuration and site graph (validateTask: stations,
+/// poses, a route for every leg). Throws InputError naming the file, line and key
+/// (`task.jobs[1].pick`).
 TaskFile readTask(const ConfigNode& task, const RobotConfig& robot);
 
 /// A task file: a YAML file whose root holds `task:` (and nothing else).
@@ -38,5 +42,8 @@ TaskFile loadTaskFile(const std::string& path, const RobotConfig& robot);
 /// roll). InputError naming file and key for anything wrong.
 manipulation::ServoReference loadReference(const std::string& path);
 std::string referenceYaml(const manipulation::ServoReference& r);
+/// Reads and writes the docking's taught offset (YAML: version, offset_B_m: [x, y]).
+Eigen::Vector2d loadDockOffset(const std::string& path);
+std::string dockOffsetYaml(const Eigen::Vector2d& p_B);
 
 }  // namespace mmh::mission

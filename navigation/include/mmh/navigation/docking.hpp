@@ -126,6 +126,13 @@ class DockingController {
   Eigen::Vector2d tiltShift() const { return shift_B_; }
   double twist() const { return twist_rad_; }
   bool calibrated() const { return calibrated_; }
+  /// The taught offset of the look-down measurement (`mission::teachDockOffset`): where the
+  /// docking mark was seen (the camera's tilt shift removed) with the base on a docking pose,
+  /// minus where the layout puts it. It is what the arm's joint and link errors do to the
+  /// look-down pose, which the reversal cannot see (they do not turn with the camera); every
+  /// measurement has it removed.
+  void setTaughtOffset(const Eigen::Vector2d& p_B) { taught_offset_B_ = p_B; }
+  Eigen::Vector2d taughtOffset() const { return taught_offset_B_; }
 
  private:
   void to(DockStage s, double t_s, const std::string& cause);
@@ -158,6 +165,7 @@ class DockingController {
   int cal_step_ = 0;
   MarkSighting cal_a_, cal_b_;
   Eigen::Vector2d shift_B_{0, 0};
+  Eigen::Vector2d taught_offset_B_{0, 0};
   double twist_rad_ = 0.0;
   bool calibrated_ = false;
   double cal_moved_m_ = 0.0;

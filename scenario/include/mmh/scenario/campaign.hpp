@@ -37,6 +37,9 @@ struct CampaignOptions {
   int seeds = 20;
   uint64_t first_seed = 1;
   int jobs = 2;  ///< missions run in parallel
+  /// One of shard_count disjoint slices of the seeds: the i-th seed of each scenario (from 0)
+  /// runs when i % shard_count == shard_index. Shards of one campaign merge into its table.
+  int shard_index = 0, shard_count = 1;
   /// After each run (from the worker that ran it, one call at a time): the run's varied scenario
   /// and its full result, e.g. to keep the reports of failed runs.
   std::function<void(const Scenario&, const RunResult&)> on_result;
@@ -44,7 +47,8 @@ struct CampaignOptions {
   std::function<void(int, int, int)> on_progress;
 };
 
-/// Runs every scenario over `seeds` seeds; the runs come back ordered by scenario, then seed.
+/// Runs every scenario over `seeds` seeds (the shard's slice of them); the runs come back
+/// ordered by scenario, then seed.
 std::vector<CampaignRun> runCampaign(const std::vector<Scenario>& scenarios,
                                      const CampaignOptions& options);
 

@@ -52,6 +52,8 @@ struct DockResult {
   Pose2 measured_X_BD;    ///< the robot's last estimate of the docking pose in B
   Eigen::Vector2d tilt_shift_B_m{0, 0};
   double twist_deg = 0.0;
+  std::optional<Eigen::Vector2d> taught_offset_B_m;  ///< the commissioning's (teachDockOffset)
+  std::string teaching_failure;                      ///< why there is none
   cv::Mat look_down_image;  ///< the last frame the docking mark was measured in
   perception::DockingMarkMeasurement mark;
 };

@@ -57,6 +57,17 @@ struct Tolerances {
 struct Teaching {
   double placing_error_m = 0.0005;
   double placing_error_deg = 0.2;
+  /// The docking's commissioning stands the base on a station's docking pose within this.
+  double dock_placing_error_m = 0.0005;
+  double dock_placing_error_deg = 0.02;
+};
+
+/// The docking's commissioning (teachDockOffset): the taught offset of the look-down
+/// measurement, or why there is none, and where the base truly stood against the docking pose.
+struct DockTeaching {
+  std::optional<Eigen::Vector2d> offset_B;
+  std::string failure;
+  Pose2 placing;  ///< the true base in the docking pose's frame while it was taught
 };
 
 /// Where the teaching left the true fingers against the true target location (ground truth).
@@ -89,6 +100,8 @@ struct Scenario {
   /// A job's views from `task.taught_views` (`mmh teach --view`); the rest are taught in the run.
   std::map<std::string, manipulation::ServoReference> pick_views, place_views;
   std::optional<manipulation::ServoReference> deck_view;
+  /// The docking's taught offset from the task's file; without it the run teaches it.
+  std::optional<Eigen::Vector2d> dock_offset_B;
 };
 
 /// The paper's teaching box, in the simulator: the arm put at the true target location (the
@@ -109,6 +122,12 @@ manipulation::ServoReference teachDeckView(const Scenario& scenario,
 /// around it.
 manipulation::ServoReference teachPlaceView(const Scenario& scenario, const std::string& station,
                                             TeachingTruth* truth = nullptr);
+
+/// The docking's taught offset (mission::teachDockOffset): the base stood on the station's dock
+/// pose within the teaching's dock placing error, the docking mark seen from the look-down pose
+/// and reversed (docking.frames each, the plant's arm and camera). A failure is reported in
+/// `failure`, not thrown: the run then docks on the reversal alone.
+DockTeaching teachDockOffset(const Scenario& scenario, const std::string& station);
 
 /// A later job's pick view at a station where an earlier job placed the workpiece: the workpiece
 /// at its designated pose on the station's fixture, the base at the station's dock pose.
