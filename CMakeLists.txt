@@ -5,6 +5,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+include(GNUInstallDirs)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
@@ -105,7 +106,6 @@ add_subdirectory(scenario)
 add_subdirectory(apps)
 
 # cmake --install: headers, libraries, config/ and mmhConfig.cmake with the exported mmh:: targets.
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 get_property(mmh_libraries GLOBAL PROPERTY MMH_LIBRARIES)
 install(TARGETS ${mmh_libraries} ${MMH_INSTALL_TARGETS} EXPORT mmhTargets

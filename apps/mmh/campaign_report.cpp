@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "mmh/common/error.hpp"
+#include "version.hpp"
 
 namespace mmh::app {
 
@@ -168,6 +169,7 @@ nlohmann::json jobsJson(const sim::ScenarioStats& s) {
 nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats, const CampaignInfo& info,
                             const std::vector<sim::CampaignRun>& runs_done) {
   nlohmann::json j;
+  j["mmh"] = {{"version", version()}, {"commit", commit()}};
   j["seeds"] = info.seeds;
   j["first_seed"] = info.first_seed;
   if (info.shard_count > 1) j["shard"] = {{"index", info.shard_index}, {"count", info.shard_count}};

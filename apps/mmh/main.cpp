@@ -28,6 +28,7 @@
 #include "mmh/scenario/scenario.hpp"
 #include "perceive.hpp"
 #include "report.hpp"
+#include "version.hpp"
 
 namespace {
 
@@ -39,13 +40,32 @@ constexpr int kExitMissionFailed = 1;
 constexpr int kExitBadInput = 2;
 constexpr int kExitInternal = 3;
 
-std::string defaultConfig(const std::string& name) {
-  // A checkout's config/ beside the working directory first, then the one the binary was built
-  // from.
-  const std::string local = "config/" + name;
-  if (std::filesystem::exists(local)) return local;
-  return std::string(MMH_CONFIG_DIR) + "/" + name;
+/// The config folder the defaults come from: a checkout's `config/` in the working directory,
+/// else the installed `share/mmh/config` beside the binary (PREFIX/bin/mmh), else the source
+/// tree's the binary was built from. Each must hold robot.yaml to count.
+const std::string& configDir() {
+  static const std::string dir = [] {
+    namespace fs = std::filesystem;
+    std::vector<fs::path> candidates{"config"};
+    std::error_code ec;
+    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+      // PREFIX/bin/mmh -> PREFIX/share/mmh/config (the bin folder may be nested, e.g. lib/x/bin).
+      fs::path prefix = exe.parent_path();
+      const fs::path bindir(MMH_INSTALL_BINDIR);
+      for (auto it = bindir.begin(); it != bindir.end(); ++it) prefix = prefix.parent_path();
+      candidates.push_back(prefix / MMH_INSTALL_DATADIR / "mmh" / "config");
+    }
+    candidates.emplace_back(MMH_CONFIG_DIR);
+    for (const fs::path& c : candidates) {
+      if (fs::is_regular_file(c / "robot.yaml", ec)) return c.string();
+    }
+    return std::string(MMH_CONFIG_DIR);
+  }();
+  return dir;
 }
+
+std::string defaultConfig(const std::string& name) { return configDir() + "/" + name; }
 
 struct RunArgs {
   std::string scenario, out = "out", navigation;
@@ -680,6 +700,8 @@ int main(int argc, char** argv) {
   app.set_help_all_flag("--help-all", "Help for every subcommand");
   app.require_subcommand(1);
   app.footer("Exit codes: 0 success, 1 mission failed, 2 bad input. Docs: README.md.");
+  app.set_version_flag("--version", std::string("mmh ") + mmh::app::version() + " (commit " +
+                                        mmh::app::commit() + "), config " + configDir());
   RunArgs ra;
   auto* run = addRun(app, ra);
   CampaignArgs ca;
@@ -727,6 +749,20 @@ int main(int argc, char** argv) {
   MapArgs ma;
   CLI::App *map_info = nullptr, *map_render = nullptr, *map_diff = nullptr, *map_poh = nullptr;
   addMap(app, ma, &map_info, &map_render, &map_diff, &map_poh);
+  if (argc >= 2 && argv[1][0] != '-') {
+    // A word that is no subcommand: name the ones there are (CLI11 would say one is required).
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      known = known || sub->get_name() == argv[1];
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::fprintf(stderr, "mmh: error: unknown subcommand '%s'; the subcommands are: %s\n",
+                   argv[1], names.c_str());
+      return kExitBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

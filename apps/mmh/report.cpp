@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "mmh/common/error.hpp"
+#include "version.hpp"
 
 namespace mmh::app {
 
@@ -52,6 +53,7 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
   j["scenario"] = sc.name;
   j["scenario_file"] = sc.file;
   j["seed"] = sc.sim.seed;
+  j["mmh"] = {{"version", version()}, {"commit", commit()}};
   j["success"] = r.success;              // graded in ground truth against the scenario's tolerances
   j["robot_success"] = r.robot_success;  // the robot's own verdict
   j["out_of_tolerance"] = r.out_of_tolerance;

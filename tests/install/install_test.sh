@@ -18,4 +18,13 @@ cmake -S "$SRC/tests/install/consumer" -B "$TMP/build" -G Ninja -DCMAKE_BUILD_TY
   -DCMAKE_PREFIX_PATH="$TMP/prefix" >/dev/null
 cmake --build "$TMP/build" >/dev/null
 "$TMP/build/consumer"
-echo "1 passed, 0 failed"
+# The installed binary, run outside any checkout, finds the installed config (not the source
+# tree's) and runs a mission from it.
+mkdir -p "$TMP/elsewhere"
+version=$(cd "$TMP/elsewhere" && "$TMP/prefix/bin/mmh" --version)
+grep -qE "^mmh [0-9]+\.[0-9]+\.[0-9]+ \(commit [0-9a-f]+(-dirty)?\), config $TMP/prefix/share/mmh/config$" <<<"$version" ||
+  { echo "FAIL: installed mmh --version: $version"; exit 1; }
+(cd "$TMP/elsewhere" && "$TMP/prefix/bin/mmh" run "$TMP/prefix/share/mmh/config/scenarios/straight.yaml" \
+  --quiet --out out >/dev/null)
+grep -q '"commit"' "$TMP/elsewhere/out/summary.json" || { echo "FAIL: summary.json has no commit"; exit 1; }
+echo "3 passed, 0 failed"
