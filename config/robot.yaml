@@ -11,18 +11,11 @@ base:
   max_wheel_accel_mps2: 1.0
 
 arm:
-  mount: {xyz: [0.15, 0.0, 0.80], rpy_deg: [0, 0, 0]}  # arm base in B, on the deck
-  # Each joint: the fixed transform from the previous joint's frame, then a rotation about `axis`.
-  joints:
-    - {name: waist,    axis: z, origin: {xyz: [0, 0, 0.00], rpy_deg: [0, 0, 0]}, limits_deg: [-170, 170], max_speed_deg_s: 60}
-    - {name: shoulder, axis: y, origin: {xyz: [0, 0, 0.10], rpy_deg: [0, 0, 0]}, limits_deg: [-110, 110], max_speed_deg_s: 60}
-    - {name: elbow,    axis: y, origin: {xyz: [0, 0, 0.55], rpy_deg: [0, 0, 0]}, limits_deg: [-150, 150], max_speed_deg_s: 60}
-    - {name: forearm,  axis: z, origin: {xyz: [0, 0, 0.50], rpy_deg: [0, 0, 0]}, limits_deg: [-180, 180], max_speed_deg_s: 90}
-    - {name: wrist,    axis: y, origin: {xyz: [0, 0, 0.00], rpy_deg: [0, 0, 0]}, limits_deg: [-150, 150], max_speed_deg_s: 90}
-    - {name: flange,   axis: z, origin: {xyz: [0, 0, 0.10], rpy_deg: [0, 0, 0]}, limits_deg: [-350, 350], max_speed_deg_s: 120}
-  flange: {xyz: [0, 0, 0], rpy_deg: [0, 0, 0]}          # E in the last joint's frame
-  # Nominal camera mounting X_EC: 5 cm in front of the flange, image x along -y_E.
-  camera_mount: {xyz: [0, 0, 0.05], rpy_deg: [0, 0, -90]}
+  # The chain, its limits and speeds, the camera's and the tool point's mounts: config/robot.urdf.
+  urdf: robot.urdf
+  base_link: base_link        # B
+  tip_link: flange            # E
+  camera_link: camera_optical # C (fixed below E)
   named_poses:
     # Paper §V.A: camera 178.5 cm above the floor, pitched 62 deg below horizontal, looking ahead.
     navigate: [0, 0, 20.790543, 0, 131.209457, 0]
@@ -30,7 +23,7 @@ arm:
 # Two-finger parallel gripper on the flange: the tool centre point G between the fingertips (z_G
 # along the fingers, the fingers closing along x_G); the camera looks past the fingers.
 gripper:
-  tcp: {xyz: [0, 0, 0.20], rpy_deg: [0, 0, 0]}
+  tool_link: tool0            # G, fixed below the arm's tip_link in the URDF
   max_opening_m: 0.08
   close_time_s: 0.5
 # The arm's body for collision checks: links as capsules between successive joint origins, the

@@ -2,14 +2,14 @@
 # Installs the Debian 12 packages mmh builds and tests with. Idempotent: silent when all are present.
 # --tests also installs the test data: opencv-doc's sample photographs (the real photos that must
 # show no marks, tests/perception/real_photos_test.cpp) and GNU parallel (the sharded campaign's
-# test, tests/cli/cli_test.sh).
+# test, tests/cli/cli_test.sh) and check_urdf (liburdfdom-tools, the shipped URDF's check).
 set -euo pipefail
 PKGS=(build-essential cmake ninja-build ccache pkg-config clang-format
-  libeigen3-dev libopencv-dev libpcl-dev liboctomap-dev libfcl-dev liborocos-kdl-dev
+  libeigen3-dev libopencv-dev libpcl-dev liboctomap-dev libfcl-dev liborocos-kdl-dev liburdfdom-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev)  # the sanitizer build and the libFuzzer harnesses (scripts/sanitize.sh)
-[ "${1:-}" = "--tests" ] && PKGS+=(opencv-doc parallel)
+[ "${1:-}" = "--tests" ] && PKGS+=(opencv-doc parallel liburdfdom-tools)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,7 +1,12 @@
 #include "mmh/drivers/arm.hpp"
 
+#include <urdf_model/model.h>
+#include <urdf_parser/urdf_parser.h>
+
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <kdl/chain.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainiksolverpos_lma.hpp>
@@ -56,7 +61,129 @@ ArmModel& ArmModel::operator=(const ArmModel& o) {
 ArmModel::ArmModel(ArmModel&&) noexcept = default;
 ArmModel& ArmModel::operator=(ArmModel&&) noexcept = default;
 
+namespace {
+
+Eigen::Isometry3d fromUrdf(const urdf::Pose& p) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
+  X.linear() =
+      Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z).toRotationMatrix();
+  return X;
+}
+
+/// The joints from `base` down to `tip` (parent first); InputError naming `key` when the links
+/// are not in the model or `tip` is not below `base`.
+std::vector<urdf::JointConstSharedPtr> urdfPath(const urdf::ModelInterface& model,
+                                                const std::string& base, const std::string& tip,
+                                                const ConfigNode& node, const std::string& key) {
+  if (!model.getLink(base)) node.fail(key, "no link '" + base + "' in the URDF");
+  urdf::LinkConstSharedPtr link = model.getLink(tip);
+  if (!link) node.fail(key, "no link '" + tip + "' in the URDF");
+  std::vector<urdf::JointConstSharedPtr> path;
+  while (link->name != base) {
+    if (!link->parent_joint) node.fail(key, "'" + tip + "' is not below '" + base + "'");
+    path.push_back(link->parent_joint);
+    link = model.getLink(link->parent_joint->parent_link_name);
+  }
+  std::reverse(path.begin(), path.end());
+  return path;
+}
+
+/// The fixed transform from link `from` to link `to` below it (fixed joints only).
+Eigen::Isometry3d urdfFixed(const urdf::ModelInterface& model, const std::string& from,
+                            const std::string& to, const ConfigNode& node, const std::string& key) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  for (const auto& j : urdfPath(model, from, to, node, key)) {
+    if (j->type != urdf::Joint::FIXED) {
+      node.fail(key, "joint '" + j->name + "' between '" + from + "' and '" + to +
+                         "' moves (a fixed mount is asked for)");
+    }
+    X = X * fromUrdf(j->parent_to_joint_origin_transform);
+  }
+  return X;
+}
+
+urdf::ModelInterfaceSharedPtr readUrdf(const ConfigNode& node) {
+  const std::string path = node.pathOf("urdf");
+  std::ifstream in(path);
+  if (!in) node.fail("urdf", path + ": cannot open file");
+  const std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
+  if (!model) node.fail("urdf", path + ": not a valid URDF (check_urdf says why)");
+  return model;
+}
+
+}  // namespace
+
+ArmModel ArmModel::loadUrdfChain(const ConfigNode& node) {
+  const urdf::ModelInterfaceSharedPtr model = readUrdf(node);
+  const std::string base = node.string("base_link"), tip = node.string("tip_link");
+  ArmModel m;
+  Eigen::Isometry3d fixed = Eigen::Isometry3d::Identity();  // since the last moving joint
+  bool first = true;
+  std::vector<double> lower, upper, speed;
+  for (const auto& j : urdfPath(*model, base, tip, node, "tip_link")) {
+    const Eigen::Isometry3d origin = fromUrdf(j->parent_to_joint_origin_transform);
+    if (j->type == urdf::Joint::FIXED) {
+      fixed = fixed * origin;
+      continue;
+    }
+    if (j->type != urdf::Joint::REVOLUTE) {
+      node.fail("tip_link", "joint '" + j->name + "' is not revolute or fixed (mmh's arm turns)");
+    }
+    const Eigen::Vector3d axis(j->axis.x, j->axis.y, j->axis.z);
+    int k = -1;
+    for (int a = 0; a < 3; ++a) {
+      if ((axis - Eigen::Vector3d::Unit(a)).norm() < 1e-9) k = a;
+    }
+    if (k < 0) {
+      node.fail("tip_link", "joint '" + j->name +
+                                "': the axis must be +x, +y or +z of its frame (turn the joint's "
+                                "origin so that it is)");
+    }
+    if (!j->limits || j->limits->upper <= j->limits->lower || j->limits->velocity <= 0.0) {
+      node.fail("tip_link", "joint '" + j->name + "' needs limits (lower < upper, velocity > 0)");
+    }
+    // The fixed joints before a moving one fold into its origin (the first's: the mount).
+    if (first) {
+      m.chain_->chain.addSegment(KDL::Segment("mount", KDL::Joint(KDL::Joint::None), toKdl(fixed)));
+      fixed = Eigen::Isometry3d::Identity();
+      first = false;
+    }
+    m.chain_->chain.addSegment(
+        KDL::Segment(j->name + "_origin", KDL::Joint(KDL::Joint::None), toKdl(fixed * origin)));
+    const auto type = k == 0 ? KDL::Joint::RotX : k == 1 ? KDL::Joint::RotY : KDL::Joint::RotZ;
+    m.chain_->chain.addSegment(KDL::Segment(j->name, KDL::Joint(j->name, type)));
+    fixed = Eigen::Isometry3d::Identity();
+    lower.push_back(j->limits->lower);
+    upper.push_back(j->limits->upper);
+    speed.push_back(j->limits->velocity);
+  }
+  if (first) node.fail("tip_link", "no moving joint between '" + base + "' and '" + tip + "'");
+  m.chain_->chain.addSegment(KDL::Segment("flange", KDL::Joint(KDL::Joint::None), toKdl(fixed)));
+  const int n = static_cast<int>(lower.size());
+  m.lower_ = Eigen::Map<Eigen::VectorXd>(lower.data(), n);
+  m.upper_ = Eigen::Map<Eigen::VectorXd>(upper.data(), n);
+  m.max_speed_ = Eigen::Map<Eigen::VectorXd>(speed.data(), n);
+  m.X_EC_ = urdfFixed(*model, tip, node.string("camera_link"), node, "camera_link");
+  return m;
+}
+
+namespace {
+/// The gripper's tool point from the arm's URDF: the fixed transform from tip_link to tool_link.
+Eigen::Isometry3d urdfToolPoint(const ConfigNode& arm, const ConfigNode& gripper) {
+  const urdf::ModelInterfaceSharedPtr model = readUrdf(arm);
+  return urdfFixed(*model, arm.string("tip_link"), gripper.string("tool_link"), gripper,
+                   "tool_link");
+}
+}  // namespace
+
 ArmModel ArmModel::load(const ConfigNode& node) {
+  if (node.has("urdf")) {
+    ArmModel m = loadUrdfChain(node);
+    m.readNamedPoses(node);
+    return m;
+  }
   ArmModel m;
   m.chain_->chain.addSegment(
       KDL::Segment("mount", KDL::Joint(KDL::Joint::None), toKdl(node.pose("mount"))));
@@ -85,6 +212,13 @@ ArmModel ArmModel::load(const ConfigNode& node) {
   m.chain_->chain.addSegment(
       KDL::Segment("flange", KDL::Joint(KDL::Joint::None), toKdl(node.pose("flange"))));
   m.X_EC_ = node.pose("camera_mount");
+  m.readNamedPoses(node);
+  return m;
+}
+
+void ArmModel::readNamedPoses(const ConfigNode& node) {
+  ArmModel& m = *this;
+  const int n = dof();
   const ConfigNode named = node.child("named_poses");
   for (const char* pose_name : {"navigate"}) {
     if (!named.has(pose_name)) named.fail(pose_name, "missing required named pose");
@@ -100,7 +234,6 @@ ArmModel ArmModel::load(const ConfigNode& node) {
     }
     m.named_[key] = v;
   }
-  return m;
 }
 
 int ArmModel::dof() const { return static_cast<int>(chain_->chain.getNrOfJoints()); }
@@ -253,7 +386,8 @@ Eigen::VectorXd ArmModel::namedPose(const std::string& name) const {
 
 GripperConfig loadGripperConfig(const ConfigNode& node) {
   GripperConfig g;
-  g.X_EG = node.pose("tcp");
+  // The tool point from the URDF's tool_link (loadRobotFile), else the pose given here.
+  if (!node.has("tool_link")) g.X_EG = node.pose("tcp");
   g.max_opening_m = node.number("max_opening_m", 0.001, 1.0);
   g.close_time_s = node.number("close_time_s", 0.0, 10.0);
   return g;
@@ -279,6 +413,12 @@ RobotDescription loadRobotFile(const std::string& path) {
   r.base = loadBaseConfig(root.child("base"));
   r.arm = ArmModel::load(root.child("arm"));
   r.gripper = loadGripperConfig(root.child("gripper"));
+  if (root.child("gripper").has("tool_link")) {
+    if (!root.child("arm").has("urdf")) {
+      root.child("gripper").fail("tool_link", "needs the arm from a URDF (arm.urdf)");
+    }
+    r.gripper.X_EG = urdfToolPoint(root.child("arm"), root.child("gripper"));
+  }
   if (root.has("body")) {
     const ConfigNode b = root.child("body");
     r.body.link_radius_m = b.number("link_radius_m", 0.0, 0.5);

@@ -78,6 +78,9 @@ sed 's/pose: {xy: \[6.40, 0.00\], yaw_deg: 0.0}/pose: {xy: [6.40, 0.00], yaw_deg
 expect dock_pose_inconsistent 2 "dock_bad_pose.yaml:[0-9]+: world.stations\[0\].dock" -- "$MMH" run "$S/dock_bad_pose.yaml" --out "$TMP/o_dock"
 [ ! -e "$TMP/o_dock" ] && echo "ok   dock_bad_input_writes_nothing" && pass=$((pass + 1)) || { echo "FAIL dock_bad_input_writes_nothing"; fail=$((fail + 1)); }
 
+# The shipped URDF passes urdfdom's own check.
+expect check_urdf 0 "Successfully Parsed XML" -- check_urdf "$SRC/config/robot.urdf"
+
 # The version and the commit; a word that is no subcommand names the ones there are.
 expect version 0 "^mmh [0-9]+\.[0-9]+\.[0-9]+ \(commit [0-9a-f]+(-dirty)?\), config " -- "$MMH" --version
 expect unknown_subcommand 2 "unknown subcommand 'frob'; the subcommands are: run, campaign, .*teach" -- "$MMH" frob

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <random>
 
+#include "mmh/common/error.hpp"
 #include "mmh/common/geometry.hpp"
 
 namespace mmh::drivers {
@@ -65,6 +67,99 @@ Eigen::Isometry3d handChained(const Eigen::VectorXd& q) {
     X = X * R;
   }
   return X;
+}
+
+/// The arm as config/robot.yaml stated it before config/robot.urdf (the same numbers, in degrees).
+constexpr const char* kYamlArm = R"(arm:
+  mount: {xyz: [0.15, 0.0, 0.80], rpy_deg: [0, 0, 0]}
+  joints:
+    - {name: waist,    axis: z, origin: {xyz: [0, 0, 0.00], rpy_deg: [0, 0, 0]}, limits_deg: [-170, 170], max_speed_deg_s: 60}
+    - {name: shoulder, axis: y, origin: {xyz: [0, 0, 0.10], rpy_deg: [0, 0, 0]}, limits_deg: [-110, 110], max_speed_deg_s: 60}
+    - {name: elbow,    axis: y, origin: {xyz: [0, 0, 0.55], rpy_deg: [0, 0, 0]}, limits_deg: [-150, 150], max_speed_deg_s: 60}
+    - {name: forearm,  axis: z, origin: {xyz: [0, 0, 0.50], rpy_deg: [0, 0, 0]}, limits_deg: [-180, 180], max_speed_deg_s: 90}
+    - {name: wrist,    axis: y, origin: {xyz: [0, 0, 0.00], rpy_deg: [0, 0, 0]}, limits_deg: [-150, 150], max_speed_deg_s: 90}
+    - {name: flange,   axis: z, origin: {xyz: [0, 0, 0.10], rpy_deg: [0, 0, 0]}, limits_deg: [-350, 350], max_speed_deg_s: 120}
+  flange: {xyz: [0, 0, 0], rpy_deg: [0, 0, 0]}
+  camera_mount: {xyz: [0, 0, 0.05], rpy_deg: [0, 0, -90]}
+  named_poses:
+    navigate: [0, 0, 20.790543, 0, 131.209457, 0]
+gripper_tcp: {xyz: [0, 0, 0.20], rpy_deg: [0, 0, 0]}
+)";
+
+TEST(ArmModel, TheUrdfChainIsTheYamlChainOfBeforeToABillionth) {
+  const ConfigNode yaml = ConfigNode::loadString(kYamlArm, "yaml_arm");
+  const ArmModel before = ArmModel::load(yaml.child("arm"));
+  const RobotDescription now = loadRobotFile(std::string(MMH_CONFIG_DIR) + "/robot.yaml");
+  ASSERT_EQ(now.arm.dof(), 6);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    Eigen::VectorXd q(6);
+    for (int i = 0; i < 6; ++i) q[i] = u(rng);
+    EXPECT_TRUE(now.arm.forward(q).isApprox(before.forward(q), 1e-9));
+    EXPECT_LT((now.arm.cameraPose(q).matrix() - before.cameraPose(q).matrix()).norm(), 1e-9);
+  }
+  EXPECT_LT((now.arm.lower() - before.lower()).norm(), 1e-12);
+  EXPECT_LT((now.arm.upper() - before.upper()).norm(), 1e-12);
+  EXPECT_LT((now.arm.maxSpeed() - before.maxSpeed()).norm(), 1e-12);
+  EXPECT_EQ(now.arm.axes(), before.axes());
+  EXPECT_LT((now.gripper.X_EG.matrix() - yaml.pose("gripper_tcp").matrix()).norm(), 1e-12);
+}
+
+/// A robot file beside a URDF, both in the test's temporary folder.
+std::string writeUrdfRobot(const std::string& name, const std::string& urdf_joints,
+                           const std::string& tip = "flange") {
+  const std::string dir = ::testing::TempDir();
+  std::ofstream(dir + name + ".urdf")
+      << "<robot name=\"r\"><link name=\"base_link\"/><link name=\"l1\"/><link name=\"flange\"/>"
+         "<link name=\"cam\"/>"
+      << urdf_joints
+      << "<joint name=\"f\" type=\"fixed\"><parent link=\"l1\"/><child link=\"flange\"/></joint>"
+         "<joint name=\"c\" type=\"fixed\"><parent link=\"flange\"/><child link=\"cam\"/>"
+         "<origin xyz=\"0 0 0.05\"/></joint></robot>\n";
+  const std::string yaml = dir + name + ".yaml";
+  std::ofstream(yaml) << "arm:\n  urdf: " << name
+                      << ".urdf\n  base_link: base_link\n  tip_link: " << tip
+                      << "\n  camera_link: cam\n  named_poses: {navigate: [0]}\n";
+  return yaml;
+}
+
+std::string loadError(const std::string& yaml) {
+  try {
+    ArmModel::load(ConfigNode::loadFile(yaml).child("arm"));
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "loaded";
+}
+
+TEST(ArmModel, AUsersOwnUrdfLoadsByItsLinksAndABadOneNamesTheKey) {
+  const std::string ok = writeUrdfRobot(
+      "mmh_urdf_ok",
+      "<joint name=\"j1\" type=\"revolute\"><parent link=\"base_link\"/><child link=\"l1\"/>"
+      "<origin xyz=\"0 0 0.3\"/><axis xyz=\"0 0 1\"/>"
+      "<limit lower=\"-1\" upper=\"1\" velocity=\"2\" effort=\"1\"/></joint>");
+  const ArmModel arm = ArmModel::load(ConfigNode::loadFile(ok).child("arm"));
+  ASSERT_EQ(arm.dof(), 1);
+  Eigen::VectorXd q(1);
+  q[0] = 0.5;
+  // By hand: up 0.3, turned 0.5 rad about z; the camera 5 cm further up.
+  EXPECT_TRUE(arm.forward(q).isApprox(makePose({0, 0, 0.3}, 0, 0, 0.5), 1e-12));
+  EXPECT_NEAR(arm.cameraPose(q).translation().z(), 0.35, 1e-12);
+  EXPECT_NEAR(arm.upper()[0], 1.0, 1e-12);
+  const std::string flipped = writeUrdfRobot(
+      "mmh_urdf_flipped",
+      "<joint name=\"j1\" type=\"revolute\"><parent link=\"base_link\"/><child link=\"l1\"/>"
+      "<axis xyz=\"0 0 -1\"/><limit lower=\"-1\" upper=\"1\" velocity=\"2\" effort=\"1\"/>"
+      "</joint>");
+  std::string e = loadError(flipped);
+  EXPECT_NE(e.find("arm.tip_link"), std::string::npos) << e;
+  EXPECT_NE(e.find("joint 'j1': the axis must be +x, +y or +z"), std::string::npos) << e;
+  e = loadError(writeUrdfRobot("mmh_urdf_tip",
+                               "<joint name=\"j1\" type=\"fixed\"><parent "
+                               "link=\"base_link\"/><child link=\"l1\"/></joint>",
+                               "hand"));
+  EXPECT_NE(e.find("arm.tip_link: no link 'hand' in the URDF"), std::string::npos) << e;
 }
 
 TEST(ArmModel, KdlInverseKinematicsReachesCameraPosesWithinTheLimits) {

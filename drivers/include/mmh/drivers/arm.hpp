@@ -19,6 +19,11 @@ class ArmModel {
   /// Reads `mount` (arm base in B), `joints` (each: name, axis x|y|z, origin pose, limits_deg,
   /// max_speed_deg_s), `flange` (E in the last joint's frame), `camera_mount` (X_EC),
   /// `named_poses`.
+  /// Or, with `urdf: FILE` (relative to the robot file), the chain from the URDF: `base_link`
+  /// (B's link), `tip_link` (E's), `camera_link` (C's, below the tip through fixed joints); the
+  /// revolute joints between base and tip with their limits and velocities, the fixed joints
+  /// folded into the next joint's origin. Each axis must be +x, +y or +z of its joint's frame.
+  /// `named_poses` stay in the YAML either way. InputError naming the key for anything wrong.
   static ArmModel load(const ConfigNode& node);
   /// An arm with no joints (placeholder until load()).
   ArmModel();
@@ -69,6 +74,8 @@ class ArmModel {
   void checkSize(const Eigen::VectorXd& q, const char* what) const;
 
  private:
+  static ArmModel loadUrdfChain(const ConfigNode& node);
+  void readNamedPoses(const ConfigNode& node);
   struct Chain;
   std::unique_ptr<Chain> chain_;
   Eigen::Isometry3d X_EC_ = Eigen::Isometry3d::Identity();
