@@ -22,6 +22,7 @@ endfunction()
 
 mmh_test(common_test
   SOURCES common/config_test.cpp common/geometry_test.cpp common/camera_model_test.cpp
+          common/clock_test.cpp
   LIBS mmh::common)
 mmh_test(perception_test
   SOURCES perception/hsi_test.cpp perception/blobs_test.cpp perception/ground_projection_test.cpp

@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "mmh/common/clock.hpp"
 #include "mmh/common/error.hpp"
 #include "mmh/common/image_io.hpp"
 #include "mmh/drivers/camera.hpp"
@@ -13,6 +14,7 @@ namespace mmh::drivers {
 struct VideoCaptureCamera::Impl {
   cv::VideoCapture capture;
   double t0_ms = -1.0;
+  bool device = false;  ///< a camera (stamped on the monotonic clock), not a file
 };
 
 VideoCaptureCamera::VideoCaptureCamera(const std::string& source, const CameraConfig& config)
@@ -34,6 +36,7 @@ VideoCaptureCamera::VideoCaptureCamera(const std::string& source, const CameraCo
   if (!ok || !impl_->capture.isOpened()) {
     throw InputError(source + ": cannot open camera or video file");
   }
+  impl_->device = is_index;
 }
 
 VideoCaptureCamera::~VideoCaptureCamera() = default;
@@ -53,9 +56,16 @@ bool VideoCaptureCamera::grab(Frame& frame) {
                      std::to_string(config_.wide.height));
   }
   const double t_ms = impl_->capture.get(cv::CAP_PROP_POS_MSEC);
-  if (impl_->t0_ms < 0.0) impl_->t0_ms = t_ms;
   frame.bgr = img;
-  frame.stamp_s = (t_ms - impl_->t0_ms) * 1e-3;
+  if (impl_->device) {
+    // A camera: on the monotonic clock the base's odometry and the arm's joints are stamped on
+    // (V4L2's buffer stamp when it is on it, else the time the frame was handed over).
+    frame.stamp_s = monotonicFrameStamp(t_ms * 1e-3, monotonicNow_s());
+  } else {
+    // A file: its own time line from its first frame.
+    if (impl_->t0_ms < 0.0) impl_->t0_ms = t_ms;
+    frame.stamp_s = (t_ms - impl_->t0_ms) * 1e-3;
+  }
   frame.zoom = zoom_;
   return true;
 }

@@ -1,5 +1,11 @@
 #include "mmh/mission/executor.hpp"
 
+#include <algorithm>
+#include <chrono>
+#include <thread>
+
+#include "mmh/common/clock.hpp"
+
 namespace mmh::mission {
 
 const char* toString(Outcome o) {
@@ -83,6 +89,14 @@ Outcome execute(RobotLoop& loop, Clock& clock, double period_s, double max_time_
     clock.wait(period_s);
   }
   return outcomeOf(loop.mode());
+}
+
+double SteadyClock::now_s() const { return monotonicNow_s(); }
+
+void SteadyClock::wait(double dt_s) {
+  const double now = now_s();
+  next_s_ = (next_s_ < 0.0 || next_s_ + dt_s < now) ? now + dt_s : next_s_ + dt_s;
+  std::this_thread::sleep_for(std::chrono::duration<double>(std::max(0.0, next_s_ - now)));
 }
 
 }  // namespace mmh::mission

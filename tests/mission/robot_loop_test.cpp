@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "mmh/common/clock.hpp"
 #include "mmh/common/error.hpp"
 #include "mmh/common/geometry.hpp"
 #include "mmh/mission/executor.hpp"
@@ -318,6 +319,16 @@ TEST(MissionWithoutSimulator, ATaskFileIsReadPlannedAndExecutedOnFakeDrivers) {
   EXPECT_EQ(execute(rig.loop, clock, 1.0 / 30.0, 10.0), Outcome::kCameraFault);
   EXPECT_NEAR(clock.now_s() - t0, 3.0, 0.1);
   EXPECT_STREQ(toString(outcomeOf(rig.loop.mode())), "camera_fault");
+}
+
+TEST(SteadyClock, WaitsOutEachPeriodOnTheMonotonicClock) {
+  // The real robot's clock: five 20 ms periods take at least 100 ms of the monotonic clock,
+  // and its time is that clock's (the one the drivers stamp frames and joints on).
+  SteadyClock clock;
+  const double t0 = clock.now_s();
+  EXPECT_NEAR(t0, monotonicNow_s(), 0.01);
+  for (int i = 0; i < 5; ++i) clock.wait(0.02);
+  EXPECT_GE(clock.now_s() - t0, 0.1 - 1e-3);
 }
 
 TEST(MissionWithoutSimulator, ATaughtViewFileReadsBackAndABadTaskFileNamesItsKey) {

@@ -37,6 +37,19 @@ class Clock {
   virtual void wait(double dt_s) = 0;
 };
 
+/// A real robot's clock: the monotonic clock its drivers stamp frames, odometry and joints on
+/// (mmh::monotonicNow_s); wait() sleeps until the next period is due on a fixed schedule (a
+/// cycle a little late is made up by the next; one more than a period late restarts the
+/// schedule from now).
+class SteadyClock final : public Clock {
+ public:
+  double now_s() const override;
+  void wait(double dt_s) override;
+
+ private:
+  double next_s_ = -1.0;
+};
+
 /// Runs the loop one cycle per period until it finishes or max_time_s of the clock's time have
 /// passed; on_cycle sees each cycle's report before the period is waited out.
 Outcome execute(RobotLoop& loop, Clock& clock, double period_s, double max_time_s,
