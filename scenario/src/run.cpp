@@ -247,7 +247,8 @@ struct TeachSetup {
   Eigen::Isometry3d X_WG_target = Eigen::Isometry3d::Identity();
   Eigen::VectorXd q_seed;
   perception::HsiBand band;
-  std::string what;              ///< "the workpiece's face", "the place fixture"
+  std::string band_key = "pick.face_color";  ///< where the band is configured
+  std::string what;                          ///< "the workpiece's face", "the place fixture"
   double depth_G_m = 0.0;        ///< the seen face's distance beyond the tool point along its z
   uint64_t salt = 0;             ///< for the person's placing error
   bool dither = true;            ///< looks turned -/+ a roll (pick.dither_roll_deg), or once
@@ -303,7 +304,15 @@ manipulation::ServoReference teachView(const Scenario& sc, const TeachSetup& t,
     sim.camera().grab(frame);
     sim.step(1.0 / robot.camera.frame_rate_hz);
     const auto quad = det.detect(frame.bgr);
-    if (!quad || quad->touches_border) {
+    if (!quad) {
+      char band[160];
+      std::snprintf(band, sizeof(band), "hue %.0f-%.0f deg, saturation above %.2f",
+                    t.band.hue_min_deg, t.band.hue_max_deg, t.band.sat_min);
+      throw InputError(sc.file + ": teach: no quadrangle of " + t.band_key + "'s colour (" + band +
+                       ") is seen at the target location: is " + t.what +
+                       " of another colour? (its band is " + t.band_key + " in manipulation.yaml)");
+    }
+    if (quad->touches_border) {
       throw InputError(sc.file + ": teach: " + t.what +
                        " is not wholly in view at the target location");
     }
@@ -461,6 +470,7 @@ manipulation::ServoReference teachPlaceView(const Scenario& sc, const std::strin
   t.X_WG_target = wp.X_WGrasp();
   t.q_seed = *top;
   t.band = robot.place.fixture_band;
+  t.band_key = "place.fixture_color";
   t.what = "the place fixture";
   // The plate nearly fills the view around the held workpiece: turned by a dither, its corners
   // would leave it. One unturned look (its sides are long, and cross the pixel grid at the

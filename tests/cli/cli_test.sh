@@ -92,6 +92,8 @@ sed '/^  workpieces:/,$d' "$S/pick_workpiece.yaml" >"$S/pick_nothing.yaml"
 expect pick_without_workpiece 2 "pick_nothing.yaml:[0-9]+: task.pick: the world has no workpieces" -- "$MMH" teach "$S/pick_nothing.yaml" --out "$TMP/r2.yaml"
 [ ! -e "$TMP/r2.yaml" ] && echo "ok   teach_bad_input_writes_nothing" && pass=$((pass + 1)) || { echo "FAIL teach_bad_input_writes_nothing"; fail=$((fail + 1)); }
 # A job's views: the deck's, and the place station's (the first job's place by default).
+sed 's/top_color_rgb: \[40, 80, 200\]/top_color_rgb: [40, 190, 60]/' "$S/pick_workpiece.yaml" >"$S/pick_green.yaml"
+expect teach_face_of_another_colour 2 "pick_green.yaml: teach: no quadrangle of pick.face_color's colour \(hue .*\) is seen at the target location: is the workpiece's face of another colour" -- "$MMH" teach "$S/pick_green.yaml" --out "$TMP/green.yaml"
 expect teach_deck 0 "taught the deck view of 'transfer_line'" -- "$MMH" teach "$S/transfer_line.yaml" --view deck --out "$TMP/deck.yaml"
 expect teach_place 0 "taught the place view of 'transfer_line' at station_c" -- "$MMH" teach "$S/transfer_line.yaml" --view place --out "$TMP/place_c.yaml"
 grep -q "^version: 1" "$TMP/deck.yaml" && grep -q "^version: 1" "$TMP/place_c.yaml" && echo "ok   teach_views_written" && pass=$((pass + 1)) || { echo "FAIL teach_views_written"; fail=$((fail + 1)); }

@@ -391,6 +391,8 @@ TEST(Scenario, AGoalRingDrawnWithTheWrongCodeIsRefused) {
                                dir + "/" + f + ".yaml",
                                std::filesystem::copy_options::overwrite_existing);
   }
+  std::filesystem::copy_file(std::string(MMH_CONFIG_DIR) + "/robot.urdf", dir + "/robot.urdf",
+                             std::filesystem::copy_options::overwrite_existing);
   std::filesystem::create_directories(dir + "/scenarios");
   std::ifstream in(scenarioPath("straight"));
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
