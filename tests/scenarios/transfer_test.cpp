@@ -23,10 +23,10 @@ using testing::loadError;
 using testing::scenarioPath;
 using testing::variantOf;
 
-/// The README's single runs on the shipped seeds: placed 1.13 mm / 0.14 deg (transfer_turn90),
-/// 1.17 mm / 0.12 deg (transfer_line), 0.77 mm / 0.11 deg (transfer_junction), 0.48 mm / 0.20 deg
-/// (transfer_loop) from the fixture's designated pose; held here at no more than twice that (the
-/// task's goal is 2 mm and 1 deg).
+/// The README's single runs on the shipped seeds (stop 28): placed 0.99 mm / 0.13 deg
+/// (transfer_turn90), 1.01 mm / 0.15 deg (transfer_line), 0.74 mm / 0.12 deg (transfer_junction),
+/// 0.29 mm / 0.19 deg (transfer_loop) from the fixture's designated pose; held here at no more
+/// than twice that (the task's goal is 2 mm and 1 deg).
 constexpr double kPlacePositionM = 0.0018;
 
 /// The modes the run passed through, without repeats.
@@ -36,7 +36,8 @@ std::vector<std::string> modes(const RunResult& r) {
   return m;
 }
 
-void expectTransferred(const Scenario& sc, const RunResult& r, double place_angle_deg) {
+void expectTransferred(const Scenario& sc, const RunResult& r, double place_angle_deg,
+                       double place_position_m = kPlacePositionM) {
   EXPECT_TRUE(r.success) << r.outcome << ": " << r.out_of_tolerance << r.place.failure;
   EXPECT_EQ(r.outcome, "completed");
   EXPECT_TRUE(r.robot_success);
@@ -67,24 +68,25 @@ void expectTransferred(const Scenario& sc, const RunResult& r, double place_angl
   EXPECT_EQ(r.place.rested_on[0], "deck");
   EXPECT_EQ(r.place.rested_on[1], sc.world.findFixture("station_c")->name);
   EXPECT_TRUE(r.place.success);
-  EXPECT_LT(r.place.position_error_m, kPlacePositionM);
+  EXPECT_LT(r.place.position_error_m, place_position_m);
   EXPECT_LT(std::abs(r.place.yaw_error_deg), place_angle_deg);
   EXPECT_LT(std::abs(r.place.drop_m), 0.005);  // let go resting, not dropped
-  // The pick at A and the dock at C within twice the README's transfer campaign max (pick 1.39
-  // mm / 0.37 deg; dock at C lateral 4.72 mm, longitudinal 3.60 mm, yaw 0.144 deg).
+  // The pick at A and the dock at C within twice the README's transfer campaign max of stop 28
+  // (pick 1.32 mm / 0.37 deg; dock at C longitudinal 2.18 mm, lateral 4.20-5.38 mm, yaw 0.144
+  // deg).
   EXPECT_TRUE(r.grasp.success);
   EXPECT_LT(r.grasp.position_error_m, 0.002);
   EXPECT_LT(r.grasp.angle_error_deg, 0.7);
   EXPECT_TRUE(r.dock.success);
-  EXPECT_LT(std::abs(r.dock.lateral_error_m), 0.009);
-  EXPECT_LT(std::abs(r.dock.longitudinal_error_m), 0.007);
+  EXPECT_LT(std::abs(r.dock.lateral_error_m), 0.0084);
+  EXPECT_LT(std::abs(r.dock.longitudinal_error_m), 0.0043);
   EXPECT_LT(std::abs(r.dock.yaw_error_deg), 0.28);
 }
 
 TEST(TransferScenario, TheDefaultJobCarriesTheWorkpieceFromAThroughTheTurnToC) {
   const Scenario sc = loadScenario(scenarioPath("transfer_turn90"));
   const RunResult r = runScenario(sc);
-  expectTransferred(sc, r, 0.28);
+  expectTransferred(sc, r, 0.26);
   RecordProperty("place_position_error_mm", std::to_string(1e3 * r.place.position_error_m));
   RecordProperty("place_yaw_error_deg", std::to_string(r.place.yaw_error_deg));
 }
@@ -106,7 +108,7 @@ TEST(TransferScenario, AtTheJunctionTheRobotTakesTheBranchItsRouteNamesAndKeepsT
   EXPECT_EQ(route->turns[0].junction, "junction_1");
   EXPECT_EQ(route->turns[0].turn, navigation::Turn::kRight);
   const RunResult r = runScenario(sc);
-  expectTransferred(sc, r, 0.22);
+  expectTransferred(sc, r, 0.22, 0.00145);
   ASSERT_EQ(r.branches.size(), 1u);
   EXPECT_EQ(r.branches[0].turn.junction, "junction_1");
   EXPECT_EQ(r.branches[0].turn.turn, navigation::Turn::kRight);
@@ -123,8 +125,8 @@ TEST(TransferScenario, OnTheLoopSiteTheRobotPassesBOnItsWayFromAToC) {
   ASSERT_TRUE(route);
   EXPECT_EQ(route->nodes, (std::vector<std::string>{"station_a", "station_b", "station_c"}));
   const RunResult r = runScenario(sc);
-  // The README's single run: placed 0.48 mm / 0.20 deg.
-  expectTransferred(sc, r, 0.34);
+  // The README's single run: placed 0.29 mm / 0.19 deg.
+  expectTransferred(sc, r, 0.34, 0.00055);
   EXPECT_TRUE(r.branches.empty());  // no junction on this route
   // Ground truth: it drove past B's ring on the loop's east side (within 3 cm of it) and through
   // both corners within twice the README's 19.6 mm of the tape.
@@ -187,7 +189,7 @@ TEST(TransferScenario, TwoJobsPlaceAtCThenTakeTheWorkpieceFromCsFixtureOnToB) {
   EXPECT_LT(r.jobs[0].position_error_m, 0.0020);
   EXPECT_LT(std::abs(r.jobs[0].yaw_error_deg), 0.20);
   EXPECT_LT(r.jobs[1].position_error_m, 0.0010);
-  EXPECT_LT(std::abs(r.jobs[1].yaw_error_deg), 0.34);
+  EXPECT_LT(std::abs(r.jobs[1].yaw_error_deg), 0.22);
   // The legs: start -> A, A -> C, C -> B, in time order, each docked; the last one's dock is the
   // run's (computed apart, from the final pose).
   ASSERT_EQ(r.legs.size(), 3u);
