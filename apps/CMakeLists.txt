@@ -4,11 +4,11 @@ add_custom_target(mmh_version
           -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake
   BYPRODUCTS ${mmh_version_cpp}
   COMMENT "mmh version and commit")
-add_library(mmh_app STATIC mmh/report.cpp mmh/perceive.cpp mmh/campaign_report.cpp mmh/map_tool.cpp
+add_library(mmh_app STATIC mmh/report.cpp mmh/perceive.cpp mmh/campaign_report.cpp mmh/map_tool.cpp mmh/serve.cpp
                            ${mmh_version_cpp})
 add_dependencies(mmh_app mmh_version)
 target_include_directories(mmh_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/mmh)
-target_link_libraries(mmh_app PUBLIC mmh::scenario nlohmann_json::nlohmann_json)
+target_link_libraries(mmh_app PUBLIC mmh::scenario mmh::fleet nlohmann_json::nlohmann_json)
 mmh_warnings(mmh_app)
 
 add_executable(mmh mmh/main.cpp)

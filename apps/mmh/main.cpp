@@ -28,6 +28,7 @@
 #include "mmh/scenario/scenario.hpp"
 #include "perceive.hpp"
 #include "report.hpp"
+#include "serve.hpp"
 #include "version.hpp"
 
 namespace {
@@ -746,6 +747,42 @@ int main(int argc, char** argv) {
   teach->add_option("--station", teach_station,
                     "The station of a place, fixture-pick or dock view (default: the first job's "
                     "place; for dock, the first station the task docks at)");
+  mmh::app::ServeArgs sa;
+  auto* serve = app.add_subcommand(
+      "serve",
+      "Be a VDA 5050 v2.0 AGV on an MQTT broker: take transport orders (pick, drop) from a fleet "
+      "manager, publish state, visualization, connection and factsheet; the robot runs in the "
+      "built-in simulator (--sim)");
+  serve->add_option("--broker", sa.broker, "MQTT broker URI")->capture_default_str();
+  serve->add_option("--manufacturer", sa.manufacturer, "VDA 5050 manufacturer (topic and header)")
+      ->capture_default_str();
+  serve->add_option("--serial", sa.serial, "VDA 5050 serialNumber (topic and header)")
+      ->capture_default_str();
+  serve->add_option("--sim", sa.sim,
+                    "Scenario YAML: the simulated robot, its world and site graph; its task's "
+                    "start_before is the node the robot meets first, its jobs' stations are "
+                    "commissioned (plus every station with a fixture)");
+  serve->add_option("--hardware", sa.hardware, "A real robot's drivers file (not yet)");
+  serve->add_option("--out", sa.out, "Output folder: serve.json, orders/ORDER.json")
+      ->capture_default_str();
+  serve->add_option("--schemas", sa.schemas,
+                    "Folder of the VDA 5050 JSON Schemas (CONFIG/vda5050)");
+  serve->add_option("--seed", sa.seed, "Override the scenario's seed")
+      ->check(CLI::NonNegativeNumber);
+  serve->add_flag("--varied", sa.varied, "Draw the scenario's variations from the seed");
+  serve->add_flag("--realtime", sa.realtime,
+                  "Run the simulated robot no faster than the wall clock");
+  serve
+      ->add_option("--max-orders", sa.max_orders,
+                   "Exit (OFFLINE) after N orders ended (0: on SIGINT/SIGTERM)")
+      ->check(CLI::NonNegativeNumber);
+  serve->add_option("--connect-timeout", sa.connect_timeout_s, "Seconds to wait for the broker")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  serve->add_option("--state-every", sa.state_every_s, "State at least every S seconds")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  serve->add_flag("--quiet", sa.quiet, "No progress lines");
   MapArgs ma;
   CLI::App *map_info = nullptr, *map_render = nullptr, *map_diff = nullptr, *map_poh = nullptr;
   addMap(app, ma, &map_info, &map_render, &map_diff, &map_poh);
@@ -779,6 +816,7 @@ int main(int argc, char** argv) {
     if (*map_render) return mapRenderCommand(ma);
     if (*map_diff) return mapDiffCommand(ma);
     if (*map_poh) return mapPohCommand(ma);
+    if (*serve) return mmh::app::serveCommand(sa, configDir());
   } catch (const mmh::InputError& e) {
     std::fprintf(stderr, "mmh: error: %s\n", e.what());
     return kExitBadInput;

@@ -4,18 +4,21 @@
 # codes, mark geometry and docking layout are config/site.yaml's (D's ring is its own code);
 # edges are one-way mark paths in the direction they are driven, ring to ring, with their lengths.
 ring_code_tolerance_m: 0.02
+# The site's map (VDA 5050 mapId) and each ring's centre on it (xy_m, optional): a fleet manager's
+# node positions are checked against them (mmh serve). The robot never localises by them.
+map_id: loop
 marks:
   strip_length_m: 0.30
   strip_width_m: 0.05
   ring_inner_ratio: 0.5
 stations:
-  - {name: station_a, ring_outer_radius_m: 0.17}
-  - {name: station_b, ring_outer_radius_m: 0.12}
-  - {name: station_c, ring_outer_radius_m: 0.22}
-  - {name: station_d, ring_outer_radius_m: 0.07}
+  - {name: station_a, ring_outer_radius_m: 0.17, xy_m: [2.600, 0.000]}
+  - {name: station_b, ring_outer_radius_m: 0.12, xy_m: [6.800, 4.000]}
+  - {name: station_c, ring_outer_radius_m: 0.22, xy_m: [1.000, 7.000]}
+  - {name: station_d, ring_outer_radius_m: 0.07, xy_m: [-3.507, 2.000]}
 junctions:
   # The last mark before the split; its code apart from every station's.
-  - {name: junction_1, ring_outer_radius_m: 0.27}
+  - {name: junction_1, ring_outer_radius_m: 0.27, xy_m: [-2.800, 5.600]}
 branch_split_deg: 20
 edges:
   - {from: station_a, to: station_b, length_m: 7.857}

@@ -108,7 +108,7 @@ void RobotLoop::startPick(double t_s, const std::string& cause) {
   const PickOptions& p = config_.pick;
   auto stages = manipulation::pickStages(poses->pick_top, p.top_zoom, *ref, p.max_iterations,
                                          p.target_offset_m, p.lift_m);
-  if (!task_.jobs.empty()) {
+  if (carry_) {
     // A job: the workpiece onto the deck for the drive (CarryOptions).
     auto stow = manipulation::stowStages(poses->deck.q_above, config_.carry.approach_m, q_drive_,
                                          config_.camera.zoom_min);
@@ -203,8 +203,8 @@ void RobotLoop::manipulate(double t_s) {
   if (cmd.status == manipulation::TaskStatus::kDone) {
     const int looks = manip_->servo() ? manip_->servo()->iterations() : 0;
     const std::string done = step().kind == StepKind::kPlace ? "workpiece placed"
-                             : task_.jobs.empty()            ? "workpiece held and lifted"
-                                                  : "workpiece picked and set on the deck";
+                             : !carry_                       ? "workpiece held and lifted"
+                                       : "workpiece picked and set on the deck";
     finishStep(t_s, done + " after " + std::to_string(looks) + " looks");
   }
 }

@@ -65,6 +65,49 @@ std::vector<Step> planOf(const Task& task, const navigation::Site& site) {
   return plan;
 }
 
+TaskProblem validatePlan(const std::vector<Step>& plan, const RobotConfig& config) {
+  if (plan.empty()) return {"plan", "has no steps"};
+  bool docked = false, dock = false, manipulate = false;
+  for (std::size_t i = 0; i < plan.size(); ++i) {
+    const Step& st = plan[i];
+    const std::string at = "step " + std::to_string(i) + " (" + toString(st.kind) + "): ";
+    if (!config.site.find(st.station)) {
+      return {"plan", at + "no station '" + st.station + "' in the site"};
+    }
+    for (const navigation::RouteTurn& t : st.turns) {
+      const navigation::Station* j = config.site.findNode(t.junction);
+      if (!j || j->kind != navigation::NodeKind::kJunction) {
+        return {"plan", at + "'" + t.junction + "' is no junction of the site"};
+      }
+    }
+    switch (st.kind) {
+      case StepKind::kNavigate:
+        docked = false;
+        break;
+      case StepKind::kDock:
+        docked = dock = true;
+        break;
+      case StepKind::kPick:
+      case StepKind::kPlace:
+        if (!docked && i > 0)
+          return {"plan", at + "the base is not docked at '" + st.station + "'"};
+        manipulate = docked = true;
+        break;
+      case StepKind::kLeave:
+        if (i + 1 == plan.size()) return {"plan", at + "a leave is never last"};
+        if (i > 0 && !docked) return {"plan", at + "leaves no station it docked at"};
+        docked = false;
+        break;
+    }
+  }
+  if (dock && !lookDownPoses(config))
+    return {"plan", "the arm cannot look down at the docking mark"};
+  if (manipulate && (!pickTopPose(config) || !placeTopPose(config) || !deckPoses(config))) {
+    return {"plan", "the arm cannot reach the pick's, the place's or the deck's pose"};
+  }
+  return {};
+}
+
 std::string describe(const std::vector<Step>& plan) {
   std::string s;
   for (const Step& st : plan) {

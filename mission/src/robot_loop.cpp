@@ -34,13 +34,53 @@ const Task& checkedTask(const Task& task, const RobotConfig& config) {
   }
   return task;
 }
+
+/// The task of an explicit plan: the driving pose's name (checked), no jobs.
+Task planTask(const std::vector<Step>& plan, const RobotConfig& config,
+              const std::string& arm_pose) {
+  if (!config.arm.hasNamedPose(arm_pose)) {
+    throw std::invalid_argument("RobotLoop: arm_pose: no named arm pose '" + arm_pose + "'");
+  }
+  if (const TaskProblem e = validatePlan(plan, config)) {
+    throw std::invalid_argument("RobotLoop: " + e.key + ": " + e.message);
+  }
+  Task t;
+  t.arm_pose = arm_pose;
+  t.goal_station = plan.back().station;
+  return t;
+}
 }  // namespace
 
 RobotLoop::RobotLoop(const RobotConfig& config, const Task& task, drivers::Camera& camera,
                      drivers::MobileBase& base, drivers::Manipulator& arm)
+    : RobotLoop(config, checkedTask(task, config), planOf(task, config.site), !task.jobs.empty(),
+                camera, base, arm) {}
+
+RobotLoop::RobotLoop(const RobotConfig& config, std::vector<Step> plan, drivers::Camera& camera,
+                     drivers::MobileBase& base, drivers::Manipulator& arm,
+                     const std::string& arm_pose)
+    : RobotLoop(config, planTask(plan, config, arm_pose), plan, true, camera, base, arm) {}
+
+TaskProblem RobotLoop::appendSteps(const std::vector<Step>& steps) {
+  if (finished()) return {"plan", "the loop has finished its plan"};
+  std::vector<Step> longer = plan_;
+  longer.insert(longer.end(), steps.begin(), steps.end());
+  if (const TaskProblem e = validatePlan(longer, config_)) return e;
+  plan_ = std::move(longer);
+  if (!look_down_ && hasStep(plan_, StepKind::kDock)) {
+    look_down_ = lookDownPoses(config_);
+    look_down_zoom_ = config_.navigation.docking.look_down_zoom;
+  }
+  return {};
+}
+
+RobotLoop::RobotLoop(const RobotConfig& config, const Task& task, std::vector<Step> plan,
+                     bool carry, drivers::Camera& camera, drivers::MobileBase& base,
+                     drivers::Manipulator& arm)
     : config_(config),
-      task_(checkedTask(task, config)),
-      plan_(planOf(task_, config.site)),
+      task_(task),
+      plan_(std::move(plan)),
+      carry_(carry),
       camera_(camera),
       base_(base),
       arm_(arm),

@@ -179,6 +179,10 @@ std::vector<Station> loadNodes(const ConfigNode& root, const std::string& key, N
     s.name = n.string("name");
     s.ring_outer_radius_m = n.number("ring_outer_radius_m", 0.02, 2.0);
     s.kind = kind;
+    if (n.has("xy_m")) {
+      const auto xy = n.numbers("xy_m", 2, -1e5, 1e5);
+      s.p_M = Eigen::Vector2d(xy[0], xy[1]);
+    }
     out.push_back(s);
   }
   return out;
@@ -189,6 +193,7 @@ Site loadSiteFile(const std::string& path) {
   const ConfigNode root = ConfigNode::loadFile(path);
   Site site;
   site.ring_code_tolerance_m = root.number("ring_code_tolerance_m", 0.001, 0.5);
+  if (root.has("map_id")) site.map_id = root.string("map_id");
   const ConfigNode marks = root.child("marks");
   site.strip_length_m = marks.number("strip_length_m", 0.02, 10.0);
   site.strip_width_m = marks.number("strip_width_m", 0.005, 10.0);

@@ -531,6 +531,72 @@ DockTeaching teachDockOffset(const Scenario& sc, const std::string& station) {
   return out;
 }
 
+void Commissioning::apply(mission::RobotLoop& loop) const {
+  using View = mission::RobotLoop::TaughtView;
+  if (dock_offset_B) loop.setTaughtDockOffset(*dock_offset_B);
+  for (const auto& [station, v] : pick_views) loop.setTaughtView(View::kPick, station, v);
+  for (const auto& [station, v] : place_views) loop.setTaughtView(View::kPlace, station, v);
+  if (deck_view) loop.setTaughtView(View::kDeck, "", *deck_view);
+}
+
+Commissioning commission(const Scenario& sc, bool every_station) {
+  Commissioning c;
+  if (sc.dock_offset_B) {
+    c.dock_offset_B = sc.dock_offset_B;
+  } else if (const std::string at = dockStationOf(sc.task); !at.empty()) {
+    const DockTeaching taught = teachDockOffset(sc, at);
+    c.dock_offset_B = taught.offset_B;
+    c.dock_teaching_failure = taught.failure;
+  }
+  if (sc.task.jobs.empty()) {
+    if (!sc.task.pick) return c;
+    if (sc.reference) {
+      c.pick_views[""] = *sc.reference;
+    } else {
+      c.pick_views[""] = teachReference(sc, &c.pick_teaching);
+      c.pick_taught_in_run = true;
+    }
+    return c;
+  }
+  // A job: the pick's view at the first pick station, the deck's, each place station's (each
+  // station taught once, as a robot's commissioning does), unless the task's taught_views give
+  // them from files.
+  const std::string& first = sc.task.jobs.front().pick_station;
+  if (const auto it = sc.pick_views.find(first); it != sc.pick_views.end()) {
+    c.pick_views[first] = it->second;
+  } else {
+    c.pick_views[first] = teachReference(sc, &c.pick_teaching);
+    c.pick_taught_in_run = true;
+  }
+  c.deck_view = sc.deck_view ? *sc.deck_view : teachDeckView(sc);
+  // A later job picks where the one before placed: from that station's fixture. A robot that
+  // serves a fleet may be sent to pick from, or place on, any station with a fixture.
+  std::vector<std::string> fixture_picks, places;
+  for (std::size_t i = 1; i < sc.task.jobs.size(); ++i)
+    fixture_picks.push_back(sc.task.jobs[i].pick_station);
+  for (const mission::Job& j : sc.task.jobs) places.push_back(j.place_station);
+  if (every_station) {
+    for (const PlaceFixture& f : sc.world.fixtures) {
+      if (f.station != first) fixture_picks.push_back(f.station);
+      places.push_back(f.station);
+    }
+  }
+  for (const std::string& at : fixture_picks) {
+    if (c.pick_views.count(at)) continue;
+    const auto it = sc.pick_views.find(at);
+    c.pick_views[at] = it != sc.pick_views.end() ? it->second : teachFixturePickView(sc, at);
+  }
+  for (const std::string& at : places) {
+    if (c.place_views.count(at)) continue;
+    if (const auto it = sc.place_views.find(at); it != sc.place_views.end()) {
+      c.place_views[at] = it->second;
+      continue;
+    }
+    c.place_views[at] = teachPlaceView(sc, at, &c.place_teaching);
+  }
+  return c;
+}
+
 RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   const auto wall0 = std::chrono::steady_clock::now();
   const mission::RobotConfig& robot = sc.robot;
@@ -540,62 +606,20 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   mission::RobotLoop loop(robot, sc.task, sim.camera(), sim.base(), sim.arm());
   sim.setGripper(robot.gripper);
   res.plan = loop.plan();
-  if (sc.dock_offset_B) {
-    res.dock.taught_offset_B_m = sc.dock_offset_B;
-    loop.setTaughtDockOffset(*sc.dock_offset_B);
-  } else if (const std::string at = dockStationOf(sc.task); !at.empty()) {
-    const DockTeaching taught = teachDockOffset(sc, at);
-    res.dock.taught_offset_B_m = taught.offset_B;
-    res.dock.teaching_failure = taught.failure;
-    if (taught.offset_B) loop.setTaughtDockOffset(*taught.offset_B);
+  const Commissioning taught = commission(sc);
+  taught.apply(loop);
+  if (!sc.task.jobs.empty() || sc.task.pick) loop.setGripper(&sim.gripper());
+  if (sc.dock_offset_B || !dockStationOf(sc.task).empty()) {
+    res.dock.taught_offset_B_m = taught.dock_offset_B;
+    res.dock.teaching_failure = taught.dock_teaching_failure;
   }
-  if (!sc.task.jobs.empty()) {
-    // A job: the pick's view at the first pick station, the deck's, each place station's (each
-    // station taught once, as a robot's commissioning does), unless the task's taught_views give
-    // them from files.
-    loop.setGripper(&sim.gripper());
-    const std::string& first = sc.task.jobs.front().pick_station;
-    if (const auto it = sc.pick_views.find(first); it != sc.pick_views.end()) {
-      loop.setTaughtView(mission::RobotLoop::TaughtView::kPick, first, it->second);
-    } else {
-      TeachingTruth taught;
-      loop.setTaughtView(mission::RobotLoop::TaughtView::kPick, first, teachReference(sc, &taught));
-      res.grasp.teaching_position_error_m = taught.position_error_m;
-      res.grasp.teaching_angle_error_deg = taught.angle_error_deg;
-      res.grasp.taught_in_run = true;
-    }
-    loop.setTaughtView(mission::RobotLoop::TaughtView::kDeck, "",
-                       sc.deck_view ? *sc.deck_view : teachDeckView(sc));
-    for (std::size_t i = 1; i < sc.task.jobs.size(); ++i) {
-      // A later job picks where the one before placed: from that station's fixture.
-      const std::string& at = sc.task.jobs[i].pick_station;
-      const auto it = sc.pick_views.find(at);
-      loop.setTaughtView(mission::RobotLoop::TaughtView::kPick, at,
-                         it != sc.pick_views.end() ? it->second : teachFixturePickView(sc, at));
-    }
-    for (const mission::Job& j : sc.task.jobs) {
-      if (const auto it = sc.place_views.find(j.place_station); it != sc.place_views.end()) {
-        loop.setTaughtView(mission::RobotLoop::TaughtView::kPlace, j.place_station, it->second);
-        continue;
-      }
-      TeachingTruth placed;
-      loop.setTaughtView(mission::RobotLoop::TaughtView::kPlace, j.place_station,
-                         teachPlaceView(sc, j.place_station, &placed));
-      res.place.teaching_position_error_m = placed.position_error_m;
-      res.place.teaching_angle_error_deg = placed.angle_error_deg;
-    }
-  } else if (sc.task.pick) {
-    loop.setGripper(&sim.gripper());
-    if (sc.reference) {
-      loop.setServoReference(*sc.reference);
-    } else {
-      TeachingTruth taught;
-      loop.setServoReference(teachReference(sc, &taught));
-      res.grasp.teaching_position_error_m = taught.position_error_m;
-      res.grasp.teaching_angle_error_deg = taught.angle_error_deg;
-      res.grasp.taught_in_run = true;
-    }
+  if (taught.pick_taught_in_run) {
+    res.grasp.teaching_position_error_m = taught.pick_teaching.position_error_m;
+    res.grasp.teaching_angle_error_deg = taught.pick_teaching.angle_error_deg;
+    res.grasp.taught_in_run = true;
   }
+  res.place.teaching_position_error_m = taught.place_teaching.position_error_m;
+  res.place.teaching_angle_error_deg = taught.place_teaching.angle_error_deg;
   Observer observer(sc.world, sc.task.goal_station, {sc.X_WB0.x, sc.X_WB0.y}, robot.base,
                     robot.navigation.approach.stop_distance_m);
   observer.recordClearance(sim.clearance());

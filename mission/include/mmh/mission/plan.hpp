@@ -32,6 +32,12 @@ struct Step {
 /// task's start_before, then from the station left); the task must pass validateTask.
 std::vector<Step> planOf(const Task& task, const navigation::Site& site = {});
 
+/// Nothing when an explicit plan (a fleet manager's order, mmh::fleet) fits the configuration:
+/// it has steps, each names a station of the site (a navigate's turns junctions of its graph),
+/// a leave is never last and follows a dock, pick or place (or starts the plan: the base stands
+/// docked), and the arm reaches the poses its dock, pick and place steps need.
+TaskProblem validatePlan(const std::vector<Step>& plan, const RobotConfig& config);
+
 /// "navigate(station_a), dock(station_a), ..." (a navigate's turns as "via junction_1 right").
 std::string describe(const std::vector<Step>& plan);
 

@@ -88,6 +88,15 @@ class RobotLoop {
   /// The drivers must outlive the loop. `task` must pass validateTask (std::invalid_argument).
   RobotLoop(const RobotConfig& config, const Task& task, drivers::Camera& camera,
             drivers::MobileBase& base, drivers::Manipulator& arm);
+  /// A loop on an explicit plan (a fleet manager's order, mmh::fleet), driving with the arm in
+  /// the named pose `arm_pose`; a pick sets the workpiece on the deck (the load is carried). The
+  /// plan must pass validatePlan (std::invalid_argument).
+  RobotLoop(const RobotConfig& config, std::vector<Step> plan, drivers::Camera& camera,
+            drivers::MobileBase& base, drivers::Manipulator& arm,
+            const std::string& arm_pose = "navigate");
+  /// More steps after the plan's last (an order update): refused (the problem returned, the
+  /// plan untouched) once the loop finished or when the plan with them fails validatePlan.
+  TaskProblem appendSteps(const std::vector<Step>& steps);
 
   const CycleReport& cycle();
   Mode mode() const { return supervisor_.mode(); }
@@ -186,9 +195,13 @@ class RobotLoop {
   /// The face the servo looks at, in a frame of the resting arm, into face_look_.
   void perceiveFace();
 
+  RobotLoop(const RobotConfig& config, const Task& task, std::vector<Step> plan, bool carry,
+            drivers::Camera& camera, drivers::MobileBase& base, drivers::Manipulator& arm);
+
   RobotConfig config_;
   Task task_;
   std::vector<Step> plan_;
+  bool carry_ = false;  ///< a pick sets the workpiece on the deck
   std::size_t step_ = 0;
   std::size_t turn_ = 0;  ///< the active navigate step's next turn
   std::vector<BranchTaken> branches_;

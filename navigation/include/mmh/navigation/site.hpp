@@ -19,6 +19,9 @@ struct Station {
   std::string name;
   double ring_outer_radius_m = 0.12;
   NodeKind kind = NodeKind::kStation;
+  /// The ring's centre on the site's map (frame M of `map_id`), when the site file gives it:
+  /// what a fleet manager's node positions are checked against (mmh::fleet).
+  std::optional<Eigen::Vector2d> p_M = std::nullopt;
 };
 
 /// Which of a junction's branches an edge leaves by, seen in the direction of travel.
@@ -76,6 +79,7 @@ struct DockingLayout {
 struct Site {
   DockingLayout docking;
   double ring_code_tolerance_m = 0.02;  ///< a ring matches a code within this
+  std::string map_id = "site";          ///< the name of the site's map (VDA 5050 mapId)
   std::vector<Station> stations;
   std::vector<Station> junctions;  ///< kind kJunction
   std::vector<SiteEdge> edges;

@@ -1,0 +1,202 @@
+#include "serve.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <thread>
+
+#include "mmh/common/error.hpp"
+#include "mmh/common/geometry.hpp"
+#include "mmh/common/io.hpp"
+#include "mmh/fleet/agv.hpp"
+#include "mmh/fleet/mqtt_link.hpp"
+#include "mmh/scenario/campaign.hpp"
+#include "mmh/scenario/run.hpp"
+#include "mmh/scenario/scenario.hpp"
+#include "mmh/sim/simulator.hpp"
+#include "version.hpp"
+
+namespace mmh::app {
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void onSignal(int) { g_stop = true; }
+
+double wallNow_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+/// The simulator's clock for the loop: each period is physics; with `realtime` no faster than
+/// the wall clock.
+class SimClock final : public mission::Clock {
+ public:
+  SimClock(sim::Simulator& sim, bool realtime)
+      : sim_(sim), realtime_(realtime), wall0_s_(wallNow_s()), sim0_s_(sim.time()) {}
+  double now_s() const override { return sim_.time(); }
+  void wait(double dt_s) override {
+    sim_.step(dt_s);
+    if (!realtime_) return;
+    const double ahead = (sim_.time() - sim0_s_) - (wallNow_s() - wall0_s_);
+    if (ahead > 0) std::this_thread::sleep_for(std::chrono::duration<double>(ahead));
+  }
+  /// Idle time passes on the wall clock, not in the world (the robot stands).
+  void resync() {
+    wall0_s_ = wallNow_s();
+    sim0_s_ = sim_.time();
+  }
+
+ private:
+  sim::Simulator& sim_;
+  bool realtime_;
+  double wall0_s_, sim0_s_;
+};
+
+/// The ground truth of an order's run: collisions, where each workpiece let go came to rest
+/// against the fixture it rests on, and the base's true pose.
+fleet::Json truthOf(const sim::Simulator& sim, std::size_t releases_before, int collisions_before) {
+  fleet::Json t;
+  t["collisions"] = sim.collisionCount() - collisions_before;
+  t["releases"] = fleet::Json::array();
+  for (std::size_t i = releases_before; i < sim.releases().size(); ++i) {
+    const sim::Simulator::Release& r = sim.releases()[i];
+    fleet::Json j = {{"support", r.support}, {"t_s", r.t_s}, {"drop_m", r.drop_m}};
+    for (const sim::PlaceFixture& f : sim.world().fixtures) {
+      if (f.name != r.support) continue;
+      const Eigen::Isometry3d X_err = f.X_WPlace().inverse() * r.X_WP;
+      j["station"] = f.station;
+      j["position_error_m"] = X_err.translation().head<2>().norm();
+      j["yaw_error_deg"] =
+          rad2deg(std::remainder(std::atan2(X_err.linear()(1, 0), X_err.linear()(0, 0)), kPi));
+    }
+    t["releases"].push_back(j);
+  }
+  const Pose2 X = sim.X_WB();
+  t["X_WB"] = {X.x, X.y, rad2deg(X.yaw)};
+  t["holding"] = sim.graspTruth().holding;
+  return t;
+}
+
+}  // namespace
+
+int serveCommand(const ServeArgs& a, const std::string& config_dir) {
+  if (!a.hardware.empty()) {
+    throw InputError("--hardware " + a.hardware +
+                     ": not available yet: mmh serve drives the built-in simulator (--sim)");
+  }
+  if (a.sim.empty()) throw InputError("serve: --sim SCENARIO is required (the simulated robot)");
+  sim::Scenario sc = sim::loadScenario(a.sim);
+  if (a.seed >= 0) sc.sim.seed = static_cast<uint64_t>(a.seed);
+  if (a.varied) sc = sim::varied(sc, sc.sim.seed);
+  const mission::RobotConfig& robot = sc.robot;
+  if (!robot.site.hasGraph()) {
+    throw InputError(sc.file +
+                     ": site: mmh serve needs a site graph (edges): orders name its nodes");
+  }
+  const fleet::MessageValidator validator(a.schemas.empty() ? config_dir + "/vda5050" : a.schemas);
+  ensureDir(a.out + "/orders");
+  if (!a.quiet)
+    std::fprintf(stderr, "mmh serve: commissioning %s (taught views, dock offset)\n",
+                 sc.name.c_str());
+  const sim::Commissioning taught = sim::commission(sc, true);
+  sim::Simulator world(sc.world, robot.base, robot.arm, robot.camera, sc.sim, sc.X_WB0,
+                       robot.arm.namedPose(sc.start_arm_pose));
+  world.setGripper(robot.gripper);
+  SimClock clock(world, a.realtime);
+
+  const std::string prefix = "uagv/v2/" + a.manufacturer + "/" + a.serial;
+  fleet::AgvRobot r;
+  r.config = &robot;
+  r.camera = &world.camera();
+  r.base = &world.base();
+  r.arm = &world.arm();
+  r.gripper = &world.gripper();
+  r.clock = &clock;
+  r.arm_pose = sc.task.arm_pose;
+  r.commission = [&](mission::RobotLoop& loop) { taught.apply(loop); };
+  std::unique_ptr<fleet::MqttLink> link;
+  int bad_outgoing = 0;
+  auto publish = [&](const std::string& topic, const fleet::Json& msg, int qos, bool retained) {
+    if (const std::string why = validator.check(topic, msg); !why.empty()) {
+      ++bad_outgoing;
+      std::fprintf(stderr, "mmh serve: internal error: an outgoing %s fails its schema: %s\n",
+                   topic.c_str(), why.c_str());
+    }
+    if (link) link->publish(topic, msg.dump(), qos, retained);
+  };
+  fleet::Agv agv(r, fleet::OrderBook(robot.site, sc.task.start_before), {a.manufacturer, a.serial},
+                 validator, publish);
+  agv.state_every_s = a.state_every_s;
+  int orders_ended = 0;
+  std::size_t releases_before = 0;
+  int collisions_before = 0;
+  double wall_order0 = wallNow_s();
+  fleet::Json summary = {{"mmh", {{"version", version()}, {"commit", commit()}}},
+                         {"scenario", sc.file},
+                         {"manufacturer", a.manufacturer},
+                         {"serialNumber", a.serial},
+                         {"orders", fleet::Json::array()}};
+  agv.on_order_end = [&](fleet::Json* report) {
+    (*report)["truth"] = truthOf(world, releases_before, collisions_before);
+    (*report)["wall_time_s"] = wallNow_s() - wall_order0;
+    releases_before = world.releases().size();
+    collisions_before = world.collisionCount();
+    std::string name = (*report)["orderId"].get<std::string>();
+    for (char& ch : name) {
+      if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_') ch = '_';
+    }
+    writeFileAtomic(a.out + "/orders/" + name + ".json", report->dump(2) + "\n");
+    summary["orders"].push_back({{"orderId", (*report)["orderId"]},
+                                 {"outcome", (*report)["outcome"]},
+                                 {"file", "orders/" + name + ".json"}});
+    writeFileAtomic(a.out + "/serve.json", summary.dump(2) + "\n");
+    ++orders_ended;
+    if (!a.quiet) {
+      std::fprintf(stderr, "mmh serve: order %s %s (robot time %.1f s)\n", name.c_str(),
+                   (*report)["outcome"].get<std::string>().c_str(),
+                   (*report)["robot_time_end_s"].get<double>() -
+                       (*report)["robot_time_start_s"].get<double>());
+    }
+  };
+  link =
+      std::make_unique<fleet::MqttLink>(a.broker, prefix, "mmh-" + a.manufacturer + "-" + a.serial,
+                                        agv.connection("CONNECTIONBROKEN").dump());
+  std::atomic<int> connected_events{0};
+  if (!link->connect(a.connect_timeout_s, [&] { ++connected_events; })) {
+    throw InputError("--broker " + a.broker + ": no MQTT broker answers there (tried for " +
+                     std::to_string(static_cast<int>(a.connect_timeout_s)) + " s)");
+  }
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  if (!a.quiet) {
+    std::fprintf(stderr, "mmh serve: %s on %s, site map '%s', first node '%s'\n", prefix.c_str(),
+                 a.broker.c_str(), robot.site.map_id.c_str(), sc.task.start_before.c_str());
+  }
+  int seen_connections = 0;
+  bool was_active = false;
+  while (!g_stop && (a.max_orders <= 0 || orders_ended < a.max_orders)) {
+    if (const int c = connected_events.load(); c != seen_connections) {
+      // (Re)connected: say so, and what the robot is and does.
+      seen_connections = c;
+      publish("connection", agv.connection("ONLINE"), 1, true);
+      agv.publishFactsheet();
+      agv.publishState();
+    }
+    for (const auto& [topic, payload] : link->poll()) agv.receive(topic, payload);
+    if (!was_active && agv.book().active()) wall_order0 = wallNow_s();
+    was_active = agv.book().active();
+    if (!agv.step(wallNow_s())) {
+      clock.resync();
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+  publish("connection", agv.connection("OFFLINE"), 1, true);
+  link->disconnect();
+  writeFileAtomic(a.out + "/serve.json", summary.dump(2) + "\n");
+  if (!a.quiet) std::fprintf(stderr, "mmh serve: offline after %d orders\n", orders_ended);
+  return bad_outgoing > 0 ? 3 : 0;
+}
+
+}  // namespace mmh::app
