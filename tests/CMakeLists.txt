@@ -39,6 +39,7 @@ mmh_test(navigation_test
   LIBS mmh::navigation)
 mmh_test(mission_test SOURCES mission/plan_test.cpp mission/robot_loop_test.cpp mission/config_defaults_test.cpp mission/gaze_test.cpp mission/detour_collision_test.cpp
   LIBS mmh::mission)
+mmh_test(fleet_test SOURCES fleet/order_book_test.cpp fleet/messages_test.cpp LIBS mmh::fleet)
 mmh_test(mapping_test SOURCES mapping/obstacle_map_test.cpp LIBS mmh::mapping mmh_pcl mmh_octomap yaml-cpp)
 mmh_test(manipulation_test SOURCES manipulation/camera_motion_test.cpp manipulation/neural_fuzzy_test.cpp manipulation/ibvs_test.cpp manipulation/visual_servo_test.cpp manipulation/stages_test.cpp LIBS mmh::manipulation mmh::perception mmh::common)
 mmh_test(campaign_test SOURCES scenarios/campaign_test.cpp LIBS mmh::scenario)
@@ -46,6 +47,7 @@ mmh_test(scenario_test LABEL closed_loop
   SOURCES scenarios/scenario_test.cpp scenarios/map_test.cpp scenarios/dock_test.cpp
           scenarios/pick_test.cpp scenarios/transfer_test.cpp
   LIBS mmh::scenario)
+mmh_test(agv_test LABEL closed_loop SOURCES fleet/agv_test.cpp LIBS mmh::fleet mmh::scenario)
 mmh_test(sweep_test LABEL campaign SOURCES scenarios/sweep_test.cpp LIBS mmh::scenario)
 mmh_test(app_test SOURCES app/perceive_test.cpp LIBS mmh_app mmh::sim)
 

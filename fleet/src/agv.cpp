@@ -1,6 +1,8 @@
 #include "mmh/fleet/agv.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 namespace mmh::fleet {
 
@@ -141,7 +143,10 @@ void Agv::onInstantAction(const Json& a) {
   using S = ActionStatus;
   if (type == "startPause" || type == "stopPause") {
     paused_ = type == "startPause";
-    if (paused_) robot_.base->command(0.0, 0.0);
+    if (paused_) {
+      robot_.base->command(0.0, 0.0);
+      v_mps_ = omega_radps_ = 0.0;
+    }
     return book_.addInstantAction(id, type, S::kFinished);
   }
   if (type == "stateRequest") return book_.addInstantAction(id, type, S::kFinished);
@@ -201,6 +206,7 @@ void Agv::finishCancel() {
                                           loop_->step().kind == mission::StepKind::kNavigate);
   robot_.base->command(0.0, 0.0);
   if (driving) robot_.clock->wait(kSettleS);
+  v_mps_ = omega_radps_ = 0.0;
   const std::string ahead = docked ? "" : nodeAhead();
   book_.cancel(ahead, docked);
   book_.setActionStatus(*cancel_pending_, ActionStatus::kFinished);
