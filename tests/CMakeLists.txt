@@ -48,6 +48,13 @@ mmh_test(scenario_test LABEL closed_loop
           scenarios/pick_test.cpp scenarios/transfer_test.cpp
   LIBS mmh::scenario)
 mmh_test(agv_test LABEL closed_loop SOURCES fleet/agv_test.cpp LIBS mmh::fleet mmh::scenario)
+# The robot on a real MQTT broker (mosquitto, installed by scripts/install_deps.sh --tests):
+# `mmh serve` processes and this test as their fleet manager.
+find_program(MMH_MOSQUITTO mosquitto PATHS /usr/sbin REQUIRED)
+find_package(PahoMqttCpp REQUIRED)
+mmh_test(serve_test LABEL fleet SOURCES fleet/serve_test.cpp LIBS mmh::fleet PahoMqttCpp::paho-mqttpp3)
+target_compile_definitions(serve_test PRIVATE MMH_BINARY="$<TARGET_FILE:mmh>" MMH_MOSQUITTO="${MMH_MOSQUITTO}")
+add_dependencies(serve_test mmh)
 mmh_test(sweep_test LABEL campaign SOURCES scenarios/sweep_test.cpp LIBS mmh::scenario)
 mmh_test(app_test SOURCES app/perceive_test.cpp LIBS mmh_app mmh::sim)
 

@@ -54,8 +54,9 @@ inline Json order(const std::string& order_id, int update, const std::vector<N>&
 }
 
 inline Json instantAction(int header_id, const std::string& type, const std::string& id,
-                          const Json& parameters = Json::array()) {
-  Json m = header(header_id);
+                          const Json& parameters = Json::array(),
+                          const std::string& serial = "mmh-0001") {
+  Json m = header(header_id, serial);
   m["actions"] = Json::array({{{"actionType", type},
                                {"actionId", id},
                                {"blockingType", "HARD"},

@@ -1,0 +1,311 @@
+// `mmh serve` on a real broker: a mosquitto started on a free localhost port, two robots (each
+// `mmh serve` with its own simulator), and this test as the scripted fleet manager over Paho.
+// Transport orders end to end, 50 malformed messages rejected one by one, the broker killed and
+// restarted mid-order, the clean exit (OFFLINE) and the broken link (the last will).
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <mqtt/async_client.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <mutex>
+#include <thread>
+
+#include "vda_messages.hpp"
+
+extern char** environ;
+
+namespace mmh::fleet {
+namespace {
+
+namespace fs = std::filesystem;
+using test::N;
+using test::order;
+
+int freePort() {
+  const int s = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  socklen_t n = sizeof a;
+  getsockname(s, reinterpret_cast<sockaddr*>(&a), &n);
+  close(s);
+  return ntohs(a.sin_port);
+}
+
+/// A child process, its output in `log`.
+struct Process {
+  pid_t pid = -1;
+  Process(const std::vector<std::string>& argv, const std::string& log) {
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    if (posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ) != 0) pid = -1;
+    posix_spawn_file_actions_destroy(&fa);
+  }
+  /// The exit code after `sig` (-1 when killed by a signal).
+  int stop(int sig) {
+    if (pid <= 0) return -1;
+    kill(pid, sig);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    pid = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  ~Process() { stop(SIGKILL); }
+};
+
+class Broker {
+ public:
+  explicit Broker(const fs::path& dir) : dir_(dir), port_(freePort()) { start(); }
+  void start() {
+    const fs::path conf = dir_ / "mosquitto.conf";
+    std::ofstream(conf) << "listener " << port_
+                        << " 127.0.0.1\nallow_anonymous true\npersistence false\n";
+    proc_ = std::make_unique<Process>(std::vector<std::string>{MMH_MOSQUITTO, "-c", conf.string()},
+                                      (dir_ / "mosquitto.log").string());
+    ASSERT_GT(proc_->pid, 0) << "cannot start " << MMH_MOSQUITTO;
+  }
+  void kill() { proc_.reset(); }
+  std::string uri() const { return "tcp://127.0.0.1:" + std::to_string(port_); }
+
+ private:
+  fs::path dir_;
+  int port_;
+  std::unique_ptr<Process> proc_;
+};
+
+/// The scripted fleet manager: every message of every robot, kept in arrival order.
+class FleetManager {
+ public:
+  explicit FleetManager(const std::string& uri)
+      : client_(uri, "fleet-manager-" + std::to_string(getpid())) {
+    client_.set_message_callback([this](mqtt::const_message_ptr m) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (m->to_string().empty()) return;
+      messages_.push_back({m->get_topic(), Json::parse(m->to_string(), nullptr, false)});
+    });
+    client_.set_connected_handler(
+        [this](const std::string&) { client_.subscribe("uagv/v2/mmh/#", 1); });
+    mqtt::connect_options o;
+    o.set_clean_session(true);
+    o.set_automatic_reconnect(1, 2);
+    for (int i = 0; i < 100; ++i) {
+      try {
+        client_.connect(o)->wait();
+        break;
+      } catch (const mqtt::exception&) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+    }
+  }
+  ~FleetManager() {
+    try {
+      client_.disconnect()->wait_for(std::chrono::seconds(2));
+    } catch (const mqtt::exception&) {
+    }
+  }
+  void send(const std::string& serial, const std::string& topic, const std::string& payload) {
+    for (int i = 0; i < 100; ++i) {  // the broker may be restarting
+      try {
+        client_.publish("uagv/v2/mmh/" + serial + "/" + topic, payload, 1, false)->wait();
+        return;
+      } catch (const mqtt::exception&) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+    }
+    ADD_FAILURE() << "cannot publish to " << serial << "/" << topic;
+  }
+  /// Waits (up to timeout_s of wall time: a hang, not a speed figure) for a message of `serial`
+  /// on `topic` after the index `from` for which `pred` holds; returns its index.
+  std::optional<std::size_t> waitFor(const std::string& serial, const std::string& topic,
+                                     const std::function<bool(const Json&)>& pred,
+                                     std::size_t from = 0, double timeout_s = 300.0) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    const std::string t = "uagv/v2/mmh/" + serial + "/" + topic;
+    while (std::chrono::steady_clock::now() < end) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        for (std::size_t i = from; i < messages_.size(); ++i) {
+          if (messages_[i].first == t && pred(messages_[i].second)) return i;
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return std::nullopt;
+  }
+  Json message(std::size_t i) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return messages_.at(i).second;
+  }
+  std::size_t count() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return messages_.size();
+  }
+
+ private:
+  mqtt::async_client client_;
+  std::mutex mutex_;
+  std::vector<std::pair<std::string, Json>> messages_;
+};
+
+std::string actionStatus(const Json& state, const std::string& id) {
+  for (const Json& a : state["actionStates"]) {
+    if (a["actionId"] == id) return a["actionStatus"];
+  }
+  return "";
+}
+
+Process serve(const std::string& uri, const std::string& serial, const fs::path& dir) {
+  return Process({MMH_BINARY, "serve", "--broker", uri, "--sim",
+                  MMH_CONFIG_DIR "/scenarios/transfer_loop.yaml", "--serial", serial, "--out",
+                  (dir / serial).string(), "--state-every", "1", "--quiet"},
+                 (dir / (serial + ".log")).string());
+}
+
+const auto isConnection = [](const char* state) {
+  return [state](const Json& m) { return m.value("connectionState", "") == state; };
+};
+
+/// 50 malformed messages of the kinds a fleet manager gets wrong, each answered by one error.
+std::vector<std::pair<std::string, std::string>> malformed() {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (int i = 0; i < 10; ++i)
+    out.push_back({"order", "{\"headerId\": " + std::to_string(i)});  // not JSON
+  for (int i = 0; i < 10; ++i) {
+    Json o = order("bad-schema", 0, {{"station_a"}, {"station_b"}}, 0, "robot-1");
+    o["headerId"] = 100 + i;
+    if (i % 2)
+      o.erase("orderUpdateId");
+    else
+      o["nodes"][0]["released"] = "yes";
+    out.push_back({"order", o.dump()});
+  }
+  for (int i = 0; i < 10; ++i) {
+    out.push_back({"order", order("bad-node-" + std::to_string(i), 0,
+                                  {{"station_a"}, {"station_q"}}, 0, "robot-1")
+                                .dump()});
+  }
+  for (int i = 0; i < 10; ++i) {  // the marks run A -> B, not A -> C
+    out.push_back({"order", order("bad-edge-" + std::to_string(i), 0,
+                                  {{"station_a"}, {"station_c"}}, 0, "robot-1")
+                                .dump()});
+  }
+  for (int i = 0; i < 5; ++i) {
+    out.push_back(
+        {"order",
+         order("not-mine-" + std::to_string(i), 0, {{"station_a"}}, 0, "someone-else").dump()});
+  }
+  for (int i = 0; i < 5; ++i) {
+    Json a = test::instantAction(200 + i, "stateRequest", "s", Json::array(), "robot-1");
+    a["actions"][0].erase("blockingType");
+    out.push_back({"instantActions", a.dump()});
+  }
+  return out;
+}
+
+TEST(MmhServe, TwoRobotsTakeTransportOrdersOverMqttThroughMalformedMessagesAndABrokerRestart) {
+  const fs::path dir = fs::temp_directory_path() / ("mmh_serve_test_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  Broker broker(dir);
+  FleetManager fm(broker.uri());
+  Process r1 = serve(broker.uri(), "robot-1", dir);
+  Process r2 = serve(broker.uri(), "robot-2", dir);
+  for (const char* serial : {"robot-1", "robot-2"}) {
+    ASSERT_TRUE(fm.waitFor(serial, "connection", isConnection("ONLINE"))) << serial;
+    ASSERT_TRUE(fm.waitFor(serial, "factsheet", [](const Json& m) {
+      return m["typeSpecification"]["agvKinematic"] == "DIFF";
+    }));
+  }
+  // Robot 1: 50 malformed messages, each rejected with its error; the next good order is taken.
+  const std::size_t before = fm.count();
+  for (const auto& [topic, payload] : malformed()) fm.send("robot-1", topic, payload);
+  const auto rejected = fm.waitFor(
+      "robot-1", "state", [](const Json& s) { return s["errors"].size() == 50; }, before);
+  ASSERT_TRUE(rejected) << "the robot did not report 50 errors";
+  std::map<std::string, int> types;
+  const Json rejecting = fm.message(*rejected);
+  for (const Json& e : rejecting["errors"]) ++types[e["errorType"].get<std::string>()];
+  EXPECT_EQ(types["validationError"], 30);  // not JSON, off the schema, not addressed to it
+  EXPECT_EQ(types["orderError"], 10);       // an unknown node
+  EXPECT_EQ(types["noRouteError"], 10);     // an edge the marks do not run
+  // Both robots: A -> pick, over B, C -> drop (robot 2's order names the node positions).
+  Json o1 = order(
+      "transfer-1", 0,
+      {{"station_a", true, {{"pick", "p1"}}}, {"station_b"}, {"station_c", true, {{"drop", "d1"}}}},
+      0, "robot-1");
+  Json o2 = order(
+      "transfer-2", 0,
+      {{"station_a", true, {{"pick", "p2"}}}, {"station_b"}, {"station_c", true, {{"drop", "d2"}}}},
+      0, "robot-2");
+  o2["nodes"][1]["nodePosition"] = {{"x", 6.8}, {"y", 4.0}, {"mapId", "loop"}};
+  fm.send("robot-1", "order", o1.dump());
+  fm.send("robot-2", "order", o2.dump());
+  const auto taken = fm.waitFor(
+      "robot-1", "state",
+      [](const Json& s) { return s["orderId"] == "transfer-1" && s["errors"].empty(); }, *rejected);
+  ASSERT_TRUE(taken) << "the good order after the malformed ones was not taken";
+  // Mid-order (robot 1 past B, its workpiece on the deck): the broker dies and comes back.
+  ASSERT_TRUE(fm.waitFor(
+      "robot-1", "state", [](const Json& s) { return s["lastNodeId"] == "station_b"; }, *taken));
+  const std::size_t at_kill = fm.count();
+  broker.kill();
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  broker.start();
+  for (const char* serial : {"robot-1", "robot-2"}) {
+    EXPECT_TRUE(fm.waitFor(serial, "connection", isConnection("ONLINE"), at_kill))
+        << serial << " did not reconnect";
+    EXPECT_TRUE(fm.waitFor(
+        serial, "state", [](const Json&) { return true; }, at_kill))
+        << serial;
+  }
+  // Both orders end: every node reached, every action finished.
+  for (const auto& [serial, id] :
+       {std::pair<std::string, std::string>{"robot-1", "1"}, {"robot-2", "2"}}) {
+    const auto done = fm.waitFor(serial, "state", [&](const Json& s) {
+      return s["lastNodeId"] == "station_c" && actionStatus(s, "d" + id) == "FINISHED";
+    });
+    ASSERT_TRUE(done) << serial << " did not finish its order";
+  }
+  // Ground truth (the simulator's, in each robot's order report): on C's fixture, no collision.
+  for (const auto& [serial, id] :
+       {std::pair<std::string, std::string>{"robot-1", "transfer-1"}, {"robot-2", "transfer-2"}}) {
+    const fs::path report = dir / serial / "orders" / (id + ".json");
+    for (int i = 0; i < 100 && !fs::exists(report); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::ifstream in(report);
+    ASSERT_TRUE(in) << report;
+    const Json r = Json::parse(in);
+    EXPECT_EQ(r["outcome"], "finished");
+    EXPECT_EQ(r["truth"]["collisions"], 0);
+    ASSERT_EQ(r["truth"]["releases"].size(), 2u);  // onto the deck, onto C's fixture
+    EXPECT_EQ(r["truth"]["releases"][1]["support"], "fixture_c");
+    EXPECT_LT(r["truth"]["releases"][1]["position_error_m"].get<double>(), 0.003);
+  }
+  // A clean exit says OFFLINE; a robot that dies leaves its last will.
+  const std::size_t at_exit = fm.count();
+  EXPECT_EQ(r1.stop(SIGTERM), 0);
+  EXPECT_TRUE(fm.waitFor("robot-1", "connection", isConnection("OFFLINE"), at_exit, 30.0));
+  r2.stop(SIGKILL);
+  EXPECT_TRUE(fm.waitFor("robot-2", "connection", isConnection("CONNECTIONBROKEN"), at_exit, 60.0));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace mmh::fleet
