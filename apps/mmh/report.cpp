@@ -694,6 +694,23 @@ cv::Mat featureErrorPlot(const sim::RunResult& r) {
   return img;
 }
 
+cv::Mat memoryPlot(const std::vector<double>& rss_mb) {
+  cv::Mat img(360, 640, CV_8UC3, cv::Scalar(255, 255, 255));
+  double top = 1.0;
+  for (const double m : rss_mb) top = std::max(top, m);
+  top = std::ceil(top * 1.2 / 50.0) * 50.0;
+  const double n = std::max<double>(1.0, static_cast<double>(rss_mb.size()));
+  const Axes a{cv::Rect(70, 40, 540, 260), 0.0, n, 0.0, top};
+  drawAxes(img, a, "mmh serve: resident memory after each order", "orders finished", "MB",
+           std::max(1.0, std::ceil(n / 10.0)), top / 5.0);
+  std::vector<cv::Point2d> pts;
+  for (std::size_t i = 0; i < rss_mb.size(); ++i)
+    pts.push_back({static_cast<double>(i + 1), rss_mb[i]});
+  polyline(img, a, pts, cv::Scalar(200, 80, 30), 2);
+  for (const cv::Point2d& p : pts) cv::circle(img, a.map(p.x, p.y), 3, cv::Scalar(200, 80, 30), -1);
+  return img;
+}
+
 cv::Mat trajectoryPlot(const sim::Scenario& sc, const sim::RunResult& r) {
   cv::Mat img(580, 1200, CV_8UC3, cv::Scalar(255, 255, 255));
   drawFloorPanel(img, sc, r);

@@ -32,6 +32,8 @@ cv::Mat dockPlot(const sim::Scenario& sc, const sim::RunResult& r);
 cv::Mat approachSheet(const sim::RunResult& r);
 /// The six feature errors over the looks, each relative to its fine threshold's scale.
 cv::Mat featureErrorPlot(const sim::RunResult& r);
+/// A serving robot's resident memory (MB) after each order it finished: the soak's plot.
+cv::Mat memoryPlot(const std::vector<double>& rss_mb);
 
 /// The paper's Fig. 4: the polar obstacle histogram's free distance per sector (base frame,
 /// -180..180 deg, 0 ahead), the Schmitt trigger's tau_high and tau_low, the binary state below

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <fstream>
 #include <thread>
 
 #include "mmh/common/error.hpp"
@@ -16,6 +17,7 @@
 #include "mmh/scenario/run.hpp"
 #include "mmh/scenario/scenario.hpp"
 #include "mmh/sim/simulator.hpp"
+#include "report.hpp"
 #include "version.hpp"
 
 namespace mmh::app {
@@ -24,6 +26,16 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 void onSignal(int) { g_stop = true; }
+
+/// This process's resident memory (VmRSS), MB; 0 where /proc does not say.
+double rssMb() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return 0.0;
+}
 
 double wallNow_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -138,8 +150,12 @@ int serveCommand(const ServeArgs& a, const std::string& config_dir) {
                          {"manufacturer", a.manufacturer},
                          {"serialNumber", a.serial},
                          {"orders", fleet::Json::array()}};
+  std::vector<double> rss_mb;
+  std::string memory_csv = "order,orderId,outcome,robot_time_s,wall_time_s,rss_mb\n";
   agv.on_order_end = [&](fleet::Json* report) {
     (*report)["truth"] = truthOf(world, releases_before, collisions_before);
+    rss_mb.push_back(rssMb());
+    (*report)["rss_mb"] = rss_mb.back();
     (*report)["wall_time_s"] = wallNow_s() - wall_order0;
     releases_before = world.releases().size();
     collisions_before = world.collisionCount();
@@ -152,6 +168,14 @@ int serveCommand(const ServeArgs& a, const std::string& config_dir) {
                                  {"outcome", (*report)["outcome"]},
                                  {"file", "orders/" + name + ".json"}});
     writeFileAtomic(a.out + "/serve.json", summary.dump(2) + "\n");
+    char row[256];
+    std::snprintf(row, sizeof row, "%zu,%s,%s,%.2f,%.2f,%.1f\n", rss_mb.size(), name.c_str(),
+                  (*report)["outcome"].get<std::string>().c_str(),
+                  (*report)["robot_time_end_s"].get<double>(),
+                  (*report)["wall_time_s"].get<double>(), rss_mb.back());
+    memory_csv += row;
+    writeFileAtomic(a.out + "/memory.csv", memory_csv);
+    writeImageAtomic(a.out + "/memory.png", memoryPlot(rss_mb));
     ++orders_ended;
     if (!a.quiet) {
       std::fprintf(stderr, "mmh serve: order %s %s (robot time %.1f s)\n", name.c_str(),

@@ -1,7 +1,8 @@
 // `mmh serve` on a real broker: a mosquitto started on a free localhost port, two robots (each
 // `mmh serve` with its own simulator), and this test as the scripted fleet manager over Paho.
-// Transport orders end to end, 50 malformed messages rejected one by one, the broker killed and
-// restarted mid-order, the clean exit (OFFLINE) and the broken link (the last will).
+// Transport orders end to end on the ring world (robot 1: A -> C, C -> B, B -> C), 50 malformed
+// messages rejected one by one, the broker killed and restarted mid-order, the clean exit
+// (OFFLINE) and the broken link (the last will).
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -19,6 +20,7 @@
 #include <functional>
 #include <mutex>
 #include <thread>
+#include <tuple>
 
 #include "vda_messages.hpp"
 
@@ -172,10 +174,10 @@ std::string actionStatus(const Json& state, const std::string& id) {
 }
 
 Process serve(const std::string& uri, const std::string& serial, const fs::path& dir) {
-  return Process({MMH_BINARY, "serve", "--broker", uri, "--sim",
-                  MMH_CONFIG_DIR "/scenarios/transfer_loop.yaml", "--serial", serial, "--out",
-                  (dir / serial).string(), "--state-every", "1", "--quiet"},
-                 (dir / (serial + ".log")).string());
+  return Process(
+      {MMH_BINARY, "serve", "--broker", uri, "--sim", MMH_CONFIG_DIR "/scenarios/serve_ring.yaml",
+       "--serial", serial, "--out", (dir / serial).string(), "--state-every", "1", "--quiet"},
+      (dir / (serial + ".log")).string());
 }
 
 const auto isConnection = [](const char* state) {
@@ -254,7 +256,7 @@ TEST(MmhServe, TwoRobotsTakeTransportOrdersOverMqttThroughMalformedMessagesAndAB
       "transfer-2", 0,
       {{"station_a", true, {{"pick", "p2"}}}, {"station_b"}, {"station_c", true, {{"drop", "d2"}}}},
       0, "robot-2");
-  o2["nodes"][1]["nodePosition"] = {{"x", 6.8}, {"y", 4.0}, {"mapId", "loop"}};
+  o2["nodes"][1]["nodePosition"] = {{"x", 6.8}, {"y", 4.0}, {"mapId", "ring"}};
   fm.send("robot-1", "order", o1.dump());
   fm.send("robot-2", "order", o2.dump());
   const auto taken = fm.waitFor(
@@ -283,21 +285,52 @@ TEST(MmhServe, TwoRobotsTakeTransportOrdersOverMqttThroughMalformedMessagesAndAB
     });
     ASSERT_TRUE(done) << serial << " did not finish its order";
   }
-  // Ground truth (the simulator's, in each robot's order report): on C's fixture, no collision.
-  for (const auto& [serial, id] :
-       {std::pair<std::string, std::string>{"robot-1", "transfer-1"}, {"robot-2", "transfer-2"}}) {
+  // Robot 1 goes on: the workpiece from C's fixture round the ring past A to B's, and back to C.
+  const auto finished = [&](const std::string& serial, const std::string& drop,
+                            const std::string& at) {
+    return fm.waitFor(serial, "state", [&](const Json& st) {
+      return st["lastNodeId"] == at && actionStatus(st, drop) == "FINISHED" &&
+             st["nodeStates"].empty();
+    });
+  };
+  fm.send("robot-1", "order",
+          order("transfer-3", 0,
+                {{"station_c", true, {{"pick", "p3"}}},
+                 {"station_a"},
+                 {"station_b", true, {{"drop", "d3"}}}},
+                0, "robot-1")
+              .dump());
+  ASSERT_TRUE(finished("robot-1", "d3", "station_b"));
+  fm.send("robot-1", "order",
+          order("transfer-4", 0,
+                {{"station_b", true, {{"pick", "p4"}}}, {"station_c", true, {{"drop", "d4"}}}}, 0,
+                "robot-1")
+              .dump());
+  ASSERT_TRUE(finished("robot-1", "d4", "station_c"));
+  // Ground truth (the simulator's, in each robot's order report): on the fixture, no collision.
+  std::vector<double> rss_mb;
+  for (const auto& [serial, id, fixture] :
+       {std::tuple<std::string, std::string, std::string>{"robot-2", "transfer-2", "fixture_c"},
+        {"robot-1", "transfer-1", "fixture_c"},
+        {"robot-1", "transfer-3", "fixture_b"},
+        {"robot-1", "transfer-4", "fixture_c"}}) {
     const fs::path report = dir / serial / "orders" / (id + ".json");
     for (int i = 0; i < 100 && !fs::exists(report); ++i)
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     std::ifstream in(report);
     ASSERT_TRUE(in) << report;
     const Json r = Json::parse(in);
-    EXPECT_EQ(r["outcome"], "finished");
-    EXPECT_EQ(r["truth"]["collisions"], 0);
-    ASSERT_EQ(r["truth"]["releases"].size(), 2u);  // onto the deck, onto C's fixture
-    EXPECT_EQ(r["truth"]["releases"][1]["support"], "fixture_c");
-    EXPECT_LT(r["truth"]["releases"][1]["position_error_m"].get<double>(), 0.003);
+    EXPECT_EQ(r["outcome"], "finished") << id;
+    EXPECT_EQ(r["truth"]["collisions"], 0) << id;
+    ASSERT_EQ(r["truth"]["releases"].size(), 2u) << id;  // onto the deck, onto the fixture
+    EXPECT_EQ(r["truth"]["releases"][1]["support"], fixture) << id;
+    EXPECT_LT(r["truth"]["releases"][1]["position_error_m"].get<double>(), 0.003) << id;
+    if (serial == "robot-1") rss_mb.push_back(r["rss_mb"].get<double>());
   }
+  // Its memory stays bounded from order to order (scripts/soak.sh: README, "Joining a fleet").
+  ASSERT_EQ(rss_mb.size(), 3u);
+  EXPECT_LT(rss_mb[2] - rss_mb[0], 20.0)
+      << "RSS grew from " << rss_mb[0] << " to " << rss_mb[2] << " MB";
   // A clean exit says OFFLINE; a robot that dies leaves its last will.
   const std::size_t at_exit = fm.count();
   EXPECT_EQ(r1.stop(SIGTERM), 0);
