@@ -5,7 +5,8 @@ include(GoogleTest)
 # the simulator as a test helper); only the CLI and app tests link the app.
 # Every test carries one ctest label (README, "Tests"): `unit` (one function or module on
 # hand-made or rendered input, seconds at most), `closed_loop` (one mission in the simulator),
-# `campaign` (the same missions again: other seeds, the same run twice), `cli` and `install`.
+# `campaign` (the same missions again: other seeds, the same run twice), `cli`, `install` and
+# `fleet` (mmh serve on a real MQTT broker).
 # The sanitizer build runs `unit` and a fixed sample of short `closed_loop` runs
 # (scripts/sanitize.sh); the main build runs everything.
 function(mmh_test name)

@@ -763,6 +763,9 @@ int main(int argc, char** argv) {
                     "start_before is the node the robot meets first, its jobs' stations are "
                     "commissioned (plus every station with a fixture)");
   serve->add_option("--hardware", sa.hardware, "A real robot's drivers file (not yet)");
+  serve->add_option("--site", sa.site,
+                    "The robot's site file (stations, junctions, graph, map_id, ring positions) "
+                    "in place of the scenario's site_file");
   serve->add_option("--out", sa.out, "Output folder: serve.json, orders/ORDER.json")
       ->capture_default_str();
   serve->add_option("--schemas", sa.schemas,

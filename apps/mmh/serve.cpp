@@ -102,12 +102,29 @@ int serveCommand(const ServeArgs& a, const std::string& config_dir) {
   sim::Scenario sc = sim::loadScenario(a.sim);
   if (a.seed >= 0) sc.sim.seed = static_cast<uint64_t>(a.seed);
   if (a.varied) sc = sim::varied(sc, sc.sim.seed);
+  if (!a.site.empty()) sc.robot.site = navigation::loadSiteFile(a.site);
   const mission::RobotConfig& robot = sc.robot;
   if (!robot.site.hasGraph()) {
     throw InputError(sc.file +
                      ": site: mmh serve needs a site graph (edges): orders name its nodes");
   }
   const fleet::MessageValidator validator(a.schemas.empty() ? config_dir + "/vda5050" : a.schemas);
+  const std::string prefix = "uagv/v2/" + a.manufacturer + "/" + a.serial;
+  // The broker first: a wrong address is said at once, before the commissioning's seconds. The
+  // last will is the connection message of headerId 0 (the robot's own count starts after it).
+  const fleet::Json will = {{"headerId", 0},
+                            {"timestamp", fleet::isoTimestamp()},
+                            {"version", fleet::kVdaVersion},
+                            {"manufacturer", a.manufacturer},
+                            {"serialNumber", a.serial},
+                            {"connectionState", "CONNECTIONBROKEN"}};
+  auto link = std::make_unique<fleet::MqttLink>(
+      a.broker, prefix, "mmh-" + a.manufacturer + "-" + a.serial, will.dump());
+  std::atomic<int> connected_events{0};
+  if (!link->connect(a.connect_timeout_s, [&] { ++connected_events; })) {
+    throw InputError("--broker " + a.broker + ": no MQTT broker answers there (tried for " +
+                     std::to_string(static_cast<int>(a.connect_timeout_s)) + " s)");
+  }
   ensureDir(a.out + "/orders");
   if (!a.quiet)
     std::fprintf(stderr, "mmh serve: commissioning %s (taught views, dock offset)\n",
@@ -118,7 +135,6 @@ int serveCommand(const ServeArgs& a, const std::string& config_dir) {
   world.setGripper(robot.gripper);
   SimClock clock(world, a.realtime);
 
-  const std::string prefix = "uagv/v2/" + a.manufacturer + "/" + a.serial;
   fleet::AgvRobot r;
   r.config = &robot;
   r.camera = &world.camera();
@@ -128,7 +144,6 @@ int serveCommand(const ServeArgs& a, const std::string& config_dir) {
   r.clock = &clock;
   r.arm_pose = sc.task.arm_pose;
   r.commission = [&](mission::RobotLoop& loop) { taught.apply(loop); };
-  std::unique_ptr<fleet::MqttLink> link;
   int bad_outgoing = 0;
   auto publish = [&](const std::string& topic, const fleet::Json& msg, int qos, bool retained) {
     if (const std::string why = validator.check(topic, msg); !why.empty()) {
@@ -141,6 +156,7 @@ int serveCommand(const ServeArgs& a, const std::string& config_dir) {
   fleet::Agv agv(r, fleet::OrderBook(robot.site, sc.task.start_before), {a.manufacturer, a.serial},
                  validator, publish);
   agv.state_every_s = a.state_every_s;
+  (void)agv.connection("CONNECTIONBROKEN");  // headerId 0: the last will's
   int orders_ended = 0;
   std::size_t releases_before = 0;
   int collisions_before = 0;
@@ -184,14 +200,6 @@ int serveCommand(const ServeArgs& a, const std::string& config_dir) {
                        (*report)["robot_time_start_s"].get<double>());
     }
   };
-  link =
-      std::make_unique<fleet::MqttLink>(a.broker, prefix, "mmh-" + a.manufacturer + "-" + a.serial,
-                                        agv.connection("CONNECTIONBROKEN").dump());
-  std::atomic<int> connected_events{0};
-  if (!link->connect(a.connect_timeout_s, [&] { ++connected_events; })) {
-    throw InputError("--broker " + a.broker + ": no MQTT broker answers there (tried for " +
-                     std::to_string(static_cast<int>(a.connect_timeout_s)) + " s)");
-  }
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   if (!a.quiet) {

@@ -10,6 +10,7 @@ struct ServeArgs {
   std::string serial = "mmh-0001";
   std::string sim;       ///< scenario of the simulated robot and its world
   std::string hardware;  ///< a real robot's drivers (not yet)
+  std::string site;      ///< the robot's site file, in place of the scenario's
   std::string out = "out/serve";
   std::string schemas;  ///< the VDA 5050 JSON Schemas (default: CONFIG/vda5050)
   long seed = -1;

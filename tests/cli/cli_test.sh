@@ -281,5 +281,14 @@ sed 's/reference_area: {u: \[0.05, 0.95\], v: \[0.80, 1.00\], core_u: \[0.30, 0.
 expect empty_reference_area 2 "the floor reference area .* holds [0-9]+ usable floor pixels, fewer than obstacles.min_reference_px" -- "$MMH" perceive "$OBF" --camera "$TMP/config/perceive_camera.yaml" --perception "$TMP/config/perception_tiny_ref.yaml" --out "$TMP/po4"
 check no_outputs_on_empty_reference -- test ! -e "$TMP/po4/obstacles.json"
 
+# mmh serve's bad input: no simulator, real drivers (not yet), no broker, a site without a graph,
+# a schema folder without the schemas: each exit 2 naming what is wrong, nothing served.
+expect serve_no_sim 2 "serve: --sim SCENARIO is required" -- "$MMH" serve --out "$TMP/sv"
+expect serve_hardware 2 "error: --hardware robot.yaml: not available yet" -- "$MMH" serve --hardware robot.yaml --out "$TMP/sv"
+expect serve_no_broker 2 "error: --broker tcp://127.0.0.1:9: no MQTT broker answers there" -- "$MMH" serve --sim "$S/serve_ring.yaml" --broker tcp://127.0.0.1:9 --connect-timeout 1 --quiet --out "$TMP/sv"
+expect serve_no_graph 2 "mmh serve needs a site graph" -- "$MMH" serve --sim "$S/turn90.yaml" --quiet --out "$TMP/sv"
+expect serve_no_schemas 2 "nope/order.schema.json: cannot open" -- "$MMH" serve --sim "$S/serve_ring.yaml" --schemas "$TMP/nope" --quiet --out "$TMP/sv"
+check serve_wrote_nothing -- test ! -e "$TMP/sv/serve.json"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
