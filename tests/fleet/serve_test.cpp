@@ -327,10 +327,12 @@ TEST(MmhServe, TwoRobotsTakeTransportOrdersOverMqttThroughMalformedMessagesAndAB
     EXPECT_LT(r["truth"]["releases"][1]["position_error_m"].get<double>(), 0.003) << id;
     if (serial == "robot-1") rss_mb.push_back(r["rss_mb"].get<double>());
   }
-  // Its memory stays bounded from order to order (scripts/soak.sh: README, "Joining a fleet").
+  // Its memory stays bounded from order to order: the first orders of each kind warm its caches
+  // (the first fixture pick and the place at B), then an order adds less than 5 MB
+  // (scripts/soak.sh, README "Joining a fleet": 173 MB after the 9th order, 170 after the 5th).
   ASSERT_EQ(rss_mb.size(), 3u);
-  EXPECT_LT(rss_mb[2] - rss_mb[0], 20.0)
-      << "RSS grew from " << rss_mb[0] << " to " << rss_mb[2] << " MB";
+  EXPECT_LT(rss_mb[2] - rss_mb[1], 10.0)
+      << "RSS after the orders: " << rss_mb[0] << ", " << rss_mb[1] << ", " << rss_mb[2] << " MB";
   // A clean exit says OFFLINE; a robot that dies leaves its last will.
   const std::size_t at_exit = fm.count();
   EXPECT_EQ(r1.stop(SIGTERM), 0);
