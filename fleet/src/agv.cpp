@@ -93,18 +93,22 @@ void Agv::onOrder(const Json& msg) {
     case OrderBook::Decision::Kind::kIgnored:
       return;
     case OrderBook::Decision::Kind::kNewOrder:
+    case OrderBook::Decision::Kind::kUpdate: {
+      const bool update = d.kind == OrderBook::Decision::Kind::kUpdate;
       errors_.clear();
-      report_ = {{"orderId", book_.orderId()},
-                 {"received", isoTimestamp()},
-                 {"robot_time_start_s", robot_time_s_},
-                 {"updates", Json::array({msg.at("orderUpdateId")})}};
-      run(std::move(d.steps), false);
-      break;
-    case OrderBook::Decision::Kind::kUpdate:
-      errors_.clear();
+      if (report_.is_null()) {
+        // A new order, or an update of one that had ended (its report written): a report anew.
+        report_ = {{"orderId", book_.orderId()},
+                   {"received", isoTimestamp()},
+                   {"robot_time_start_s", robot_time_s_},
+                   {"updates", Json::array()}};
+      }
       report_["updates"].push_back(msg.at("orderUpdateId"));
-      run(std::move(d.steps), loop_ && !loop_->finished());
+      run(std::move(d.steps), update && loop_ && !loop_->finished());
+      // Nothing to drive or do (the order names only where the robot stands): ended at once.
+      if (!book_.active()) endOrder("finished");
       break;
+    }
   }
   state_dirty_ = true;
   publishState();

@@ -188,6 +188,20 @@ TEST_F(AgvOnLoop, PausedTheRobotHoldsStillAndGoesOnWhenResumed) {
   ASSERT_TRUE(runUntil([&] { return !agv_->book().active(); }, 120.0));
   EXPECT_EQ(agv_->state()["lastNodeId"], "station_a");
   EXPECT_EQ(actionStatus("s1"), "FINISHED");
+  // An order of only the node where the robot stands: nothing to do, ended at once; then an
+  // update of that ended order releases the way on to B.
+  send(order("o2", 0, {{"station_a"}}));
+  ASSERT_EQ(reports_.size(), 2u);
+  EXPECT_EQ(reports_[1]["orderId"], "o2");
+  EXPECT_EQ(reports_[1]["outcome"], "finished");
+  send(order("o2", 1, {{"station_a"}, {"station_b"}}));
+  EXPECT_TRUE(agv_->book().active());
+  ASSERT_TRUE(runUntil([&] { return !agv_->book().active(); }, 120.0));
+  EXPECT_EQ(agv_->state()["lastNodeId"], "station_b");
+  ASSERT_EQ(reports_.size(), 3u);
+  EXPECT_EQ(reports_[2]["orderId"], "o2");
+  EXPECT_EQ(reports_[2]["updates"], Json::array({1}));
+  EXPECT_EQ(world_->collisionCount(), 0);
 }
 
 }  // namespace
