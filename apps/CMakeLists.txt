@@ -8,7 +8,7 @@ add_library(mmh_app STATIC mmh/report.cpp mmh/perceive.cpp mmh/campaign_report.c
                            ${mmh_version_cpp})
 add_dependencies(mmh_app mmh_version)
 target_include_directories(mmh_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/mmh)
-target_link_libraries(mmh_app PUBLIC mmh::scenario mmh::fleet nlohmann_json::nlohmann_json)
+target_link_libraries(mmh_app PUBLIC mmh::scenario mmh::fleet mmh::ros2 nlohmann_json::nlohmann_json)
 mmh_warnings(mmh_app)
 
 add_executable(mmh mmh/main.cpp)

@@ -7,6 +7,7 @@ set -euo pipefail
 PKGS=(build-essential cmake ninja-build ccache pkg-config clang-format
   libeigen3-dev libopencv-dev libpcl-dev liboctomap-dev libfcl-dev liborocos-kdl-dev liburdfdom-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libpaho-mqttpp-dev libvalijson-dev
+  cyclonedds-dev cyclonedds-tools
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev)  # the sanitizer build and the libFuzzer harnesses (scripts/sanitize.sh)
 [ "${1:-}" = "--tests" ] && PKGS+=(opencv-doc parallel liburdfdom-tools mosquitto mosquitto-clients)

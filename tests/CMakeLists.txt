@@ -41,6 +41,9 @@ mmh_test(navigation_test
 mmh_test(mission_test SOURCES mission/plan_test.cpp mission/robot_loop_test.cpp mission/config_defaults_test.cpp mission/gaze_test.cpp mission/detour_collision_test.cpp
   LIBS mmh::mission)
 mmh_test(fleet_test SOURCES fleet/order_book_test.cpp fleet/messages_test.cpp LIBS mmh::fleet)
+find_package(CycloneDDS REQUIRED)
+mmh_test(ros2_test SOURCES ros2/ros2_publisher_test.cpp LIBS mmh::ros2 CycloneDDS::ddsc)
+target_include_directories(ros2_test PRIVATE ${PROJECT_BINARY_DIR}/ros2)
 mmh_test(mapping_test SOURCES mapping/obstacle_map_test.cpp LIBS mmh::mapping mmh_pcl mmh_octomap yaml-cpp)
 mmh_test(manipulation_test SOURCES manipulation/camera_motion_test.cpp manipulation/neural_fuzzy_test.cpp manipulation/ibvs_test.cpp manipulation/visual_servo_test.cpp manipulation/stages_test.cpp LIBS mmh::manipulation mmh::perception mmh::common)
 mmh_test(campaign_test SOURCES scenarios/campaign_test.cpp LIBS mmh::scenario)
@@ -53,7 +56,9 @@ mmh_test(agv_test LABEL closed_loop SOURCES fleet/agv_test.cpp LIBS mmh::fleet m
 # `mmh serve` processes and this test as their fleet manager.
 find_program(MMH_MOSQUITTO mosquitto PATHS /usr/sbin REQUIRED)
 find_package(PahoMqttCpp REQUIRED)
-mmh_test(serve_test LABEL fleet SOURCES fleet/serve_test.cpp LIBS mmh::fleet PahoMqttCpp::paho-mqttpp3)
+mmh_test(serve_test LABEL fleet SOURCES fleet/serve_test.cpp
+  LIBS mmh::fleet mmh::ros2 PahoMqttCpp::paho-mqttpp3 CycloneDDS::ddsc)
+target_include_directories(serve_test PRIVATE ${PROJECT_BINARY_DIR}/ros2)
 target_compile_definitions(serve_test PRIVATE MMH_BINARY="$<TARGET_FILE:mmh>" MMH_MOSQUITTO="${MMH_MOSQUITTO}")
 add_dependencies(serve_test mmh)
 mmh_test(sweep_test LABEL campaign SOURCES scenarios/sweep_test.cpp LIBS mmh::scenario)

@@ -786,6 +786,12 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   serve->add_flag("--quiet", sa.quiet, "No progress lines");
+  serve->add_flag("--dds", sa.dds,
+                  "Also publish ROS 2 topics over DDS (rt/odom, rt/tf, rt/joint_states, "
+                  "rt/cmd_vel; Cyclone DDS, ROS 2's names and types on the wire)");
+  serve->add_option("--dds-domain", sa.dds_domain, "DDS domain (ROS_DOMAIN_ID)")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
   MapArgs ma;
   CLI::App *map_info = nullptr, *map_render = nullptr, *map_diff = nullptr, *map_poh = nullptr;
   addMap(app, ma, &map_info, &map_render, &map_diff, &map_poh);

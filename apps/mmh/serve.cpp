@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <thread>
 
 #include "mmh/common/error.hpp"
@@ -13,6 +14,7 @@
 #include "mmh/common/io.hpp"
 #include "mmh/fleet/agv.hpp"
 #include "mmh/fleet/mqtt_link.hpp"
+#include "mmh/ros2/publisher.hpp"
 #include "mmh/scenario/campaign.hpp"
 #include "mmh/scenario/run.hpp"
 #include "mmh/scenario/scenario.hpp"
@@ -206,6 +208,8 @@ int serveCommand(const ServeArgs& a, const std::string& config_dir) {
     std::fprintf(stderr, "mmh serve: %s on %s, site map '%s', first node '%s'\n", prefix.c_str(),
                  a.broker.c_str(), robot.site.map_id.c_str(), sc.task.start_before.c_str());
   }
+  std::optional<ros2::Ros2Publisher> dds;
+  if (a.dds) dds.emplace(a.dds_domain);
   int seen_connections = 0;
   bool was_active = false;
   while (!g_stop && (a.max_orders <= 0 || orders_ended < a.max_orders)) {
@@ -219,7 +223,22 @@ int serveCommand(const ServeArgs& a, const std::string& config_dir) {
     for (const auto& [topic, payload] : link->poll()) agv.receive(topic, payload);
     if (!was_active && agv.book().active()) wall_order0 = wallNow_s();
     was_active = agv.book().active();
-    if (!agv.step(wallNow_s())) {
+    const bool worked = agv.step(wallNow_s());
+    if (worked && dds) {
+      ros2::RobotSnapshot snap;
+      const drivers::Odometry odom = world.base().odometry();
+      snap.stamp_s = odom.stamp_s;
+      snap.X_OB = odom.X_OB;
+      snap.v_mps = odom.v_mps;
+      snap.omega_radps = odom.omega_radps;
+      snap.cmd_v_mps = agv.commandedSpeed();
+      snap.cmd_omega_radps = agv.commandedTurnRate();
+      snap.joint_names = ros2::urdfJointNames();
+      snap.q = world.arm().state().q;
+      snap.X_BC = robot.arm.cameraPose(snap.q);
+      dds->publish(snap);
+    }
+    if (!worked) {
       clock.resync();
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }

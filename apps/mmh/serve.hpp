@@ -20,6 +20,8 @@ struct ServeArgs {
   double connect_timeout_s = 30.0;
   double state_every_s = 30.0;
   bool quiet = false;
+  bool dds = false;    ///< also publish ROS 2 topics over DDS (mmh::ros2)
+  int dds_domain = 0;  ///< ROS_DOMAIN_ID
 };
 
 /// `mmh serve`: the robot as a VDA 5050 v2.0 AGV on an MQTT broker, its loop running in the

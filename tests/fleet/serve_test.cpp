@@ -4,6 +4,7 @@
 // messages rejected one by one, the broker killed and restarted mid-order, the clean exit
 // (OFFLINE) and the broken link (the last will).
 #include <arpa/inet.h>
+#include <dds/dds.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <mqtt/async_client.h>
@@ -22,6 +23,7 @@
 #include <thread>
 #include <tuple>
 
+#include "ros2_msgs.h"
 #include "vda_messages.hpp"
 
 extern char** environ;
@@ -173,12 +175,64 @@ std::string actionStatus(const Json& state, const std::string& id) {
   return "";
 }
 
-Process serve(const std::string& uri, const std::string& serial, const fs::path& dir) {
-  return Process(
-      {MMH_BINARY, "serve", "--broker", uri, "--sim", MMH_CONFIG_DIR "/scenarios/serve_ring.yaml",
-       "--serial", serial, "--out", (dir / serial).string(), "--state-every", "1", "--quiet"},
-      (dir / (serial + ".log")).string());
+Process serve(const std::string& uri, const std::string& serial, const fs::path& dir,
+              std::vector<std::string> more = {}) {
+  std::vector<std::string> argv = {MMH_BINARY,      "serve",
+                                   "--broker",      uri,
+                                   "--sim",         MMH_CONFIG_DIR "/scenarios/serve_ring.yaml",
+                                   "--serial",      serial,
+                                   "--out",         (dir / serial).string(),
+                                   "--state-every", "1",
+                                   "--quiet"};
+  argv.insert(argv.end(), more.begin(), more.end());
+  return Process(argv, (dir / (serial + ".log")).string());
 }
+
+/// DDS on the loopback interface with unicast discovery (no multicast needed), for this process
+/// and the robots it starts.
+int ddsOnLoopback() {
+  setenv("CYCLONEDDS_URI",
+         "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
+         "<AllowMulticast>false</AllowMulticast></General><Discovery><Peers><Peer "
+         "address=\"127.0.0.1\"/></Peers><ParticipantIndex>auto</ParticipantIndex>"
+         "</Discovery></Domain></CycloneDDS>",
+         1);
+  return 100 + static_cast<int>(getpid() % 100);
+}
+
+/// A plain Cyclone DDS reader of robot 2's rt/odom (ROS 2's nav_msgs/Odometry on the wire).
+struct OdomReader {
+  dds_entity_t participant, topic, reader;
+  explicit OdomReader(int domain) {
+    participant = dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr);
+    topic = dds_create_topic(participant, &nav_msgs_msg_dds__Odometry__desc, "rt/odom", nullptr,
+                             nullptr);
+    dds_qos_t* qos = dds_create_qos();
+    dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 10);
+    reader = dds_create_reader(participant, topic, qos, nullptr);
+    dds_delete_qos(qos);
+  }
+  ~OdomReader() { dds_delete(participant); }
+  /// The samples received since the last call, and the last one's frames and x.
+  int take(std::string* frame, std::string* child, double* x) {
+    int got = 0;
+    for (;;) {
+      void* samples[1] = {nullptr};
+      dds_sample_info_t info[1];
+      const int n = dds_take(reader, samples, info, 1, 1);
+      if (n <= 0) return got;
+      if (info[0].valid_data) {
+        const auto* m = static_cast<const nav_msgs_msg_dds__Odometry_*>(samples[0]);
+        *frame = m->header.frame_id;
+        *child = m->child_frame_id;
+        *x = m->pose.pose.position.x;
+        ++got;
+      }
+      dds_return_loan(reader, samples, n);
+    }
+  }
+};
 
 const auto isConnection = [](const char* state) {
   return [state](const Json& m) { return m.value("connectionState", "") == state; };
@@ -227,8 +281,12 @@ TEST(MmhServe, TwoRobotsTakeTransportOrdersOverMqttThroughMalformedMessagesAndAB
   fs::create_directories(dir);
   Broker broker(dir);
   FleetManager fm(broker.uri());
+  const int domain = ddsOnLoopback();
+  OdomReader odom(domain);
   Process r1 = serve(broker.uri(), "robot-1", dir);
-  Process r2 = serve(broker.uri(), "robot-2", dir);
+  // Robot 2 also speaks ROS 2 over DDS (mmh serve --dds).
+  Process r2 =
+      serve(broker.uri(), "robot-2", dir, {"--dds", "--dds-domain", std::to_string(domain)});
   for (const char* serial : {"robot-1", "robot-2"}) {
     ASSERT_TRUE(fm.waitFor(serial, "connection", isConnection("ONLINE"))) << serial;
     ASSERT_TRUE(fm.waitFor(serial, "factsheet", [](const Json& m) {
@@ -285,6 +343,13 @@ TEST(MmhServe, TwoRobotsTakeTransportOrdersOverMqttThroughMalformedMessagesAndAB
     });
     ASSERT_TRUE(done) << serial << " did not finish its order";
   }
+  // Robot 2's odometry came over DDS as ROS 2's nav_msgs/Odometry, odom -> base_link, driven.
+  std::string frame, child;
+  double x = 0.0;
+  EXPECT_GT(odom.take(&frame, &child, &x), 0) << "no rt/odom sample from robot 2";
+  EXPECT_EQ(frame, "odom");
+  EXPECT_EQ(child, "base_link");
+  EXPECT_GT(x, 1.0);  // it drove on from its start
   // Robot 1 goes on: the workpiece from C's fixture round the ring past A to B's, and back to C.
   const auto finished = [&](const std::string& serial, const std::string& drop,
                             const std::string& at) {

@@ -64,6 +64,9 @@ class Agv {
   const OrderBook& book() const { return book_; }
   const mission::RobotLoop* loop() const { return loop_.get(); }
   bool paused() const { return paused_; }
+  /// The base's command of the last cycle (m/s, rad/s); zero while idle, paused or stopped.
+  double commandedSpeed() const { return v_mps_; }
+  double commandedTurnRate() const { return omega_radps_; }
   /// Each order's end (finished, failed or cancelled): its report, and the loops it ran.
   std::function<void(Json* report)> on_order_end;
   double state_every_s = 30.0;
