@@ -5,7 +5,7 @@
 set -u
 SRC=$1
 fail=0
-for m in common perception mapping navigation manipulation mission drivers fleet; do
+for m in common perception mapping navigation manipulation mission drivers fleet ros2; do
   if grep -rnE '#include "mmh/sim/' "$SRC/$m"; then
     echo "FAIL $m includes a simulator header"; fail=1
   fi
