@@ -290,6 +290,7 @@ TEST(ShippedScenarios, EveryScenarioFileIsUnderTest) {
                         "transfer_two_jobs", "transfer_loop"}) {
     tested.push_back(t);  // transfer_test
   }
+  tested.push_back("serve_ring");  // tests/fleet/serve_test.cpp (mmh serve's world)
   std::sort(tested.begin(), tested.end());
   EXPECT_EQ(found, tested);
 }
