@@ -336,12 +336,13 @@ TEST(MmhServe, TwoRobotsTakeTransportOrdersOverMqttThroughMalformedMessagesAndAB
         << serial;
   }
   // Both orders end: every node reached, every action finished.
-  for (const auto& [serial, id] :
+  for (const auto& robot :
        {std::pair<std::string, std::string>{"robot-1", "1"}, {"robot-2", "2"}}) {
-    const auto done = fm.waitFor(serial, "state", [&](const Json& s) {
-      return s["lastNodeId"] == "station_c" && actionStatus(s, "d" + id) == "FINISHED";
+    const std::string drop = "d" + robot.second;  // (a lambda may not capture a binding in C++17)
+    const auto done = fm.waitFor(robot.first, "state", [&](const Json& s) {
+      return s["lastNodeId"] == "station_c" && actionStatus(s, drop) == "FINISHED";
     });
-    ASSERT_TRUE(done) << serial << " did not finish its order";
+    ASSERT_TRUE(done) << robot.first << " did not finish its order";
   }
   // Robot 2's odometry came over DDS as ROS 2's nav_msgs/Odometry, odom -> base_link, driven.
   std::string frame, child;
