@@ -469,6 +469,53 @@ CLI::App* addCampaign(CLI::App& app, CampaignArgs& a) {
   return c;
 }
 
+CLI::App* addServe(CLI::App& app, mmh::app::ServeArgs& a) {
+  auto* serve = app.add_subcommand(
+      "serve",
+      "Be a VDA 5050 v2.0 AGV on an MQTT broker: take transport orders (pick, drop) from a fleet "
+      "manager, publish state, visualization, connection and factsheet; the robot runs in the "
+      "built-in simulator (--sim)");
+  serve->add_option("--broker", a.broker, "MQTT broker URI")->capture_default_str();
+  serve->add_option("--manufacturer", a.manufacturer, "VDA 5050 manufacturer (topic and header)")
+      ->capture_default_str();
+  serve->add_option("--serial", a.serial, "VDA 5050 serialNumber (topic and header)")
+      ->capture_default_str();
+  serve->add_option("--sim", a.sim,
+                    "Scenario YAML: the simulated robot, its world and site graph; its task's "
+                    "start_before is the node the robot meets first, its jobs' stations are "
+                    "commissioned (plus every station with a fixture)");
+  serve->add_option("--hardware", a.hardware, "A real robot's drivers file (not yet)");
+  serve->add_option("--site", a.site,
+                    "The robot's site file (stations, junctions, graph, map_id, ring positions) "
+                    "in place of the scenario's site_file");
+  serve->add_option("--out", a.out, "Output folder: serve.json, orders/ORDER.json")
+      ->capture_default_str();
+  serve->add_option("--schemas", a.schemas, "Folder of the VDA 5050 JSON Schemas (CONFIG/vda5050)");
+  serve->add_option("--seed", a.seed, "Override the scenario's seed")
+      ->check(CLI::NonNegativeNumber);
+  serve->add_flag("--varied", a.varied, "Draw the scenario's variations from the seed");
+  serve->add_flag("--realtime", a.realtime,
+                  "Run the simulated robot no faster than the wall clock");
+  serve
+      ->add_option("--max-orders", a.max_orders,
+                   "Exit (OFFLINE) after N orders ended (0: on SIGINT/SIGTERM)")
+      ->check(CLI::NonNegativeNumber);
+  serve->add_option("--connect-timeout", a.connect_timeout_s, "Seconds to wait for the broker")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  serve->add_option("--state-every", a.state_every_s, "State at least every S seconds")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  serve->add_flag("--quiet", a.quiet, "No progress lines");
+  serve->add_flag("--dds", a.dds,
+                  "Also publish ROS 2 topics over DDS (rt/odom, rt/tf, rt/joint_states, "
+                  "rt/cmd_vel; Cyclone DDS, ROS 2's names and types on the wire)");
+  serve->add_option("--dds-domain", a.dds_domain, "DDS domain (ROS_DOMAIN_ID)")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+  return serve;
+}
+
 CLI::App* addRun(CLI::App& app, RunArgs& a) {
   auto* run = app.add_subcommand("run", "Run a scenario's mission in the built-in simulator");
   run->add_option("scenario", a.scenario, "Scenario YAML (config/scenarios/*.yaml)")->required();
@@ -748,50 +795,7 @@ int main(int argc, char** argv) {
                     "The station of a place, fixture-pick or dock view (default: the first job's "
                     "place; for dock, the first station the task docks at)");
   mmh::app::ServeArgs sa;
-  auto* serve = app.add_subcommand(
-      "serve",
-      "Be a VDA 5050 v2.0 AGV on an MQTT broker: take transport orders (pick, drop) from a fleet "
-      "manager, publish state, visualization, connection and factsheet; the robot runs in the "
-      "built-in simulator (--sim)");
-  serve->add_option("--broker", sa.broker, "MQTT broker URI")->capture_default_str();
-  serve->add_option("--manufacturer", sa.manufacturer, "VDA 5050 manufacturer (topic and header)")
-      ->capture_default_str();
-  serve->add_option("--serial", sa.serial, "VDA 5050 serialNumber (topic and header)")
-      ->capture_default_str();
-  serve->add_option("--sim", sa.sim,
-                    "Scenario YAML: the simulated robot, its world and site graph; its task's "
-                    "start_before is the node the robot meets first, its jobs' stations are "
-                    "commissioned (plus every station with a fixture)");
-  serve->add_option("--hardware", sa.hardware, "A real robot's drivers file (not yet)");
-  serve->add_option("--site", sa.site,
-                    "The robot's site file (stations, junctions, graph, map_id, ring positions) "
-                    "in place of the scenario's site_file");
-  serve->add_option("--out", sa.out, "Output folder: serve.json, orders/ORDER.json")
-      ->capture_default_str();
-  serve->add_option("--schemas", sa.schemas,
-                    "Folder of the VDA 5050 JSON Schemas (CONFIG/vda5050)");
-  serve->add_option("--seed", sa.seed, "Override the scenario's seed")
-      ->check(CLI::NonNegativeNumber);
-  serve->add_flag("--varied", sa.varied, "Draw the scenario's variations from the seed");
-  serve->add_flag("--realtime", sa.realtime,
-                  "Run the simulated robot no faster than the wall clock");
-  serve
-      ->add_option("--max-orders", sa.max_orders,
-                   "Exit (OFFLINE) after N orders ended (0: on SIGINT/SIGTERM)")
-      ->check(CLI::NonNegativeNumber);
-  serve->add_option("--connect-timeout", sa.connect_timeout_s, "Seconds to wait for the broker")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  serve->add_option("--state-every", sa.state_every_s, "State at least every S seconds")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  serve->add_flag("--quiet", sa.quiet, "No progress lines");
-  serve->add_flag("--dds", sa.dds,
-                  "Also publish ROS 2 topics over DDS (rt/odom, rt/tf, rt/joint_states, "
-                  "rt/cmd_vel; Cyclone DDS, ROS 2's names and types on the wire)");
-  serve->add_option("--dds-domain", sa.dds_domain, "DDS domain (ROS_DOMAIN_ID)")
-      ->check(CLI::Range(0, 232))
-      ->capture_default_str();
+  auto* serve = addServe(app, sa);
   MapArgs ma;
   CLI::App *map_info = nullptr, *map_render = nullptr, *map_diff = nullptr, *map_poh = nullptr;
   addMap(app, ma, &map_info, &map_render, &map_diff, &map_poh);

@@ -1,8 +1,6 @@
 #include "mmh/fleet/agv.hpp"
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 namespace mmh::fleet {
 
@@ -211,22 +209,13 @@ void Agv::finishCancel() {
   robot_.base->command(0.0, 0.0);
   if (driving) robot_.clock->wait(kSettleS);
   v_mps_ = omega_radps_ = 0.0;
-  const std::string ahead = docked ? "" : nodeAhead();
+  const std::string ahead = docked ? "" : book_.nextReleasedNode();
   book_.cancel(ahead, docked);
   book_.setActionStatus(*cancel_pending_, ActionStatus::kFinished);
   cancel_pending_.reset();
   loop_.reset();
   tags_.clear();
   endOrder("cancelled");
-}
-
-std::string Agv::nodeAhead() const {
-  Json s;
-  book_.fillState(&s);
-  for (const Json& n : s["nodeStates"]) {
-    if (n["released"]) return n["nodeId"];
-  }
-  return "";
 }
 
 void Agv::track() {
@@ -236,17 +225,13 @@ void Agv::track() {
   // Via nodes passed on the way: the robot's centre past their ring.
   if (!loop_->finished() && now < tags_.size() &&
       tags_[now].step.kind == mission::StepKind::kNavigate && last_X_OB_) {
-    Json s;
-    book_.fillState(&s);
     for (const navigation::RingTrack& r : loop_->approach().rings()) {
       for (const uint32_t seq : tags_[now].via_sequence_ids) {
-        for (const Json& n : s["nodeStates"]) {
-          if (n["sequenceId"] != seq || n["nodeId"] != r.station) continue;
-          if (last_X_OB_->inverse().apply(r.p_OK).x() < 0.0) {
-            book_.nodeReached(seq);
-            distance_since_node_m_ = 0.0;
-            state_dirty_ = true;
-          }
+        if (!book_.pending(seq, r.station)) continue;
+        if (last_X_OB_->inverse().apply(r.p_OK).x() < 0.0) {
+          book_.nodeReached(seq);
+          distance_since_node_m_ = 0.0;
+          state_dirty_ = true;
         }
       }
     }
@@ -338,13 +323,9 @@ bool Agv::step(double now_s) {
   return worked;
 }
 
-Json Agv::changeKey() const {
-  Json s;
-  book_.fillState(&s);
-  s["driving"] = std::abs(v_mps_) > 1e-4 || std::abs(omega_radps_) > 1e-4;
-  s["paused"] = paused_;
-  s["errors"] = errors_.size();
-  return s;
+Agv::ChangeKey Agv::changeKey() const {
+  return {book_.revision(), std::abs(v_mps_) > 1e-4 || std::abs(omega_radps_) > 1e-4, paused_,
+          errors_.size()};
 }
 
 Json Agv::visualization() const {

@@ -285,6 +285,7 @@ OrderBook::Decision OrderBook::receive(const Json& order) {
     nodes.erase(nodes.begin());
   }
   order_update_id_ = update;
+  ++revision_;
   for (const Node& n : nodes) {
     for (const Json& a : n.actions) {
       if (n.released)
@@ -309,10 +310,24 @@ bool OrderBook::active() const {
   return false;
 }
 
+bool OrderBook::pending(uint32_t sequence_id, const std::string& node_id) const {
+  return std::any_of(nodes_.begin(), nodes_.end(), [&](const Node& n) {
+    return n.released && n.seq == sequence_id && n.id == node_id;
+  });
+}
+
+std::string OrderBook::nextReleasedNode() const {
+  for (const Node& n : nodes_) {
+    if (n.released) return n.id;
+  }
+  return "";
+}
+
 void OrderBook::nodeReached(uint32_t sequence_id) {
   const auto it = std::find_if(nodes_.begin(), nodes_.end(),
                                [&](const Node& n) { return n.seq == sequence_id; });
   if (it == nodes_.end()) return;
+  ++revision_;
   last_node_id_ = it->id;
   last_node_seq_ = it->seq;
   node_ahead_.clear();
@@ -327,6 +342,7 @@ void OrderBook::setActionStatus(const std::string& action_id, ActionStatus s,
                                 const std::string& result) {
   for (ActionEntry& a : actions_) {
     if (a.id != action_id) continue;
+    revision_ += a.status != s || a.result != result;
     a.status = s;
     a.result = result;
     if (s == ActionStatus::kFinished && (a.type == "pick" || a.type == "drop")) {
@@ -339,6 +355,7 @@ void OrderBook::setActionStatus(const std::string& action_id, ActionStatus s,
 void OrderBook::addInstantAction(const std::string& id, const std::string& type, ActionStatus s,
                                  const std::string& result) {
   actions_.push_back({id, type, s, result});
+  ++revision_;
 }
 
 bool OrderBook::cancel(const std::string& node_ahead, bool docked) {
@@ -351,6 +368,7 @@ bool OrderBook::cancel(const std::string& node_ahead, bool docked) {
   }
   nodes_.clear();
   edges_.clear();
+  ++revision_;
   node_ahead_ = node_ahead;
   docked_ = docked;
   failed_ = false;

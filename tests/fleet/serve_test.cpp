@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -390,7 +391,9 @@ TEST(MmhServe, TwoRobotsTakeTransportOrdersOverMqttThroughMalformedMessagesAndAB
     EXPECT_EQ(r["truth"]["collisions"], 0) << id;
     ASSERT_EQ(r["truth"]["releases"].size(), 2u) << id;  // onto the deck, onto the fixture
     EXPECT_EQ(r["truth"]["releases"][1]["support"], fixture) << id;
-    EXPECT_LT(r["truth"]["releases"][1]["position_error_m"].get<double>(), 0.003) << id;
+    // The soak of the same orders on the same world: 0.37 mm / 0.20 deg at most (README).
+    EXPECT_LT(r["truth"]["releases"][1]["position_error_m"].get<double>(), 0.00075) << id;
+    EXPECT_LT(std::abs(r["truth"]["releases"][1]["yaw_error_deg"].get<double>()), 0.4) << id;
     if (serial == "robot-1") rss_mb.push_back(r["rss_mb"].get<double>());
   }
   // Its memory stays bounded from order to order: the first orders of each kind warm its caches

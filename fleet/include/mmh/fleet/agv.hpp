@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "mmh/fleet/messages.hpp"
@@ -84,9 +85,9 @@ class Agv {
   void stopOrder(const std::string& cause);
   void finishCancel();
   void endOrder(const std::string& outcome);
-  /// The next released node not reached yet ("" when none).
-  std::string nodeAhead() const;
-  Json changeKey() const;
+  /// What a state reports that changes it: the book's revision, driving, paused, errors.
+  using ChangeKey = std::tuple<uint64_t, bool, bool, std::size_t>;
+  ChangeKey changeKey() const;
 
   AgvRobot robot_;
   OrderBook book_;
@@ -103,7 +104,7 @@ class Agv {
   std::optional<Pose2> X_MO_;  ///< from initPosition: the odometry frame on the site's map
   mutable std::vector<uint32_t> header_ids_ = std::vector<uint32_t>(8, 0);
   double last_state_s_ = -1e9, last_vis_s_ = -1e9;
-  Json last_key_;
+  ChangeKey last_key_{};
   bool state_dirty_ = true;
   double odometer_m_ = 0.0, distance_since_node_m_ = 0.0, robot_time_s_ = 0.0;
   std::optional<Pose2> last_X_OB_;

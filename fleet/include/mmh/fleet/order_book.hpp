@@ -61,6 +61,12 @@ class OrderBook {
   void fail() { failed_ = true; }
 
   bool hasOrder() const { return !order_id_.empty(); }
+  /// Counts every change of what fillState reports: the state is due again when it moved.
+  uint64_t revision() const { return revision_; }
+  /// The node of this sequence id is released and not reached yet, and is `node_id`.
+  bool pending(uint32_t sequence_id, const std::string& node_id) const;
+  /// The first released node not reached yet ("" when none).
+  std::string nextReleasedNode() const;
   /// Released nodes not reached yet or node actions not ended: the order runs.
   bool active() const;
   bool failed() const { return failed_; }
@@ -119,6 +125,7 @@ class OrderBook {
   uint32_t last_node_seq_ = 0;
   std::string node_ahead_;  ///< the robot stands before it (not reached); "" : at last_node_id_
   bool docked_ = false, loaded_ = false, failed_ = false;
+  uint64_t revision_ = 0;
   /// The base's last released node and what the robot will be there: docked, loaded.
   std::string base_end_id_;
   uint32_t base_end_seq_ = 0;
