@@ -5,6 +5,7 @@
 #include <octomap/OcTree.h>
 
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "mmh/common/geometry.hpp"
 #include "mmh/mapping/obstacle_map.hpp"
@@ -12,6 +13,7 @@
 #include "mmh/perception/obstacles.hpp"
 #include "mmh/scenario/scenario.hpp"
 #include "mmh/sim/renderer.hpp"
+#include "stock_pipeline.hpp"
 
 namespace {
 
@@ -50,10 +52,13 @@ void BM_ObstacleSegmentationAndFeet(benchmark::State& state) {
   const mmh::perception::GroundProjector proj(f.k, f.X_BC);
   marks.detect(f.frame, proj);
   obstacles.detect(marks.filtered(), marks.markMask(pc.obstacles.mark_margin_px), proj);
+  // The fused pass folds in the learnt model's table: the frame's classes hold its floor bits.
+  marks.detect(f.frame, proj, &obstacles.floorModel());
   int feet = 0;
   for (auto _ : state) {
     const auto& cols =
-        obstacles.detect(marks.filtered(), marks.markMask(pc.obstacles.mark_margin_px), proj);
+        obstacles.detect(marks.filtered(), marks.markMask(pc.obstacles.mark_margin_px), proj,
+                         marks.classes(), marks.classesFloorRevision());
     feet = 0;
     for (const auto& c : cols) feet += c.hasFoot();
     benchmark::DoNotOptimize(cols.data());
@@ -62,6 +67,95 @@ void BM_ObstacleSegmentationAndFeet(benchmark::State& state) {
 }
 // Argument: the floor model adapts every n-th frame (15 shipped; 0 never).
 BENCHMARK(BM_ObstacleSegmentationAndFeet)->Arg(15)->Arg(0)->Unit(benchmark::kMillisecond);
+
+/// What a driving frame costs perception, as the robot loop runs it: the fused pass (filter, mark
+/// colour and floor in one table), the marks (morphology, blobs, validation, ground projection),
+/// the mark mask, the obstacle segmentation from the same classes and the feet on the floor.
+void BM_DrivingPerception(benchmark::State& state) {
+  cv::setNumThreads(1);
+  Fixture& f = fixture();
+  const auto& pc = f.sc.robot.perception;
+  mmh::perception::LandmarkDetector marks(pc.landmarks);
+  mmh::perception::ObstacleDetector obstacles(pc.obstacles);
+  const mmh::perception::GroundProjector proj(f.k, f.X_BC);
+  const auto frame = [&] {
+    const auto lms = marks.detect(f.frame, proj, &obstacles.floorModel());
+    const auto& cols =
+        obstacles.detect(marks.filtered(), marks.markMask(pc.obstacles.mark_margin_px), proj,
+                         marks.classes(), marks.classesFloorRevision());
+    return std::make_pair(lms.size(), cols.size());
+  };
+  frame();
+  std::size_t n = 0;
+  uint64_t revision = obstacles.floorModel().revision();
+  int rebuilds = 0;
+  for (auto _ : state) {
+    n = frame().first;
+    rebuilds += obstacles.floorModel().revision() != revision;
+    revision = obstacles.floorModel().revision();
+  }
+  state.counters["landmarks"] = static_cast<double>(n);
+  state.counters["model_changes"] =
+      benchmark::Counter(rebuilds, benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_DrivingPerception)->Unit(benchmark::kMillisecond);
+
+/// The same frame the stock way: the stock OpenCV landmark pipeline (GaussianBlur 3x3, cvtColor
+/// HSV, inRange, open, close, connectedComponentsWithStats, findContours), then the textbook
+/// appearance-based obstacle segmentation with OpenCV (a hue-saturation histogram of the reference
+/// area, calcBackProject, threshold, minus the marks), each column's lowest obstacle run, and its
+/// foot projected to the floor with perspectiveTransform.
+void BM_StockDrivingPerception(benchmark::State& state) {
+  cv::setNumThreads(1);
+  Fixture& f = fixture();
+  const auto& pc = f.sc.robot.perception;
+  const mmh::perception::GroundProjector proj(f.k, f.X_BC);
+  // The floor homography from four pixels' exact floor points.
+  std::vector<cv::Point2f> img, floor;
+  for (const cv::Point2f p :
+       {cv::Point2f(0, 479), cv::Point2f(639, 479), cv::Point2f(100, 250), cv::Point2f(540, 250)}) {
+    const auto g = proj.pixelToGround(cv::Point2d(p.x, p.y));
+    if (!g) state.SkipWithError("homography pixel above the horizon");
+    img.push_back(p);
+    floor.emplace_back(static_cast<float>(g->x()), static_cast<float>(g->y()));
+  }
+  const cv::Mat H = cv::getPerspectiveTransform(img, floor);
+  const cv::Rect ref = pc.obstacles.reference.rect(f.frame.size());
+  mmh::bench::StockLandmarkPipeline stock;
+  cv::Mat hist, back, obstacle, grown;
+  const cv::Mat kernel5 = cv::getStructuringElement(cv::MORPH_RECT, {5, 5});
+  std::vector<cv::Point2f> feet_px(640), feet_floor;
+  const int channels[] = {0, 1};
+  const int bins[] = {30, 32};
+  const float hue_range[] = {0, 180}, sat_range[] = {0, 256};
+  const float* ranges[] = {hue_range, sat_range};
+  for (auto _ : state) {
+    stock.run(f.frame);
+    const cv::Mat& hsv = stock.hsv;
+    const cv::Mat ref_hsv = hsv(ref);
+    cv::calcHist(&ref_hsv, 1, channels, cv::Mat(), hist, 2, bins, ranges);
+    cv::normalize(hist, hist, 0, 255, cv::NORM_MINMAX);
+    cv::calcBackProject(&hsv, 1, channels, hist, back, ranges);
+    cv::threshold(back, obstacle, 10, 255, cv::THRESH_BINARY_INV);
+    cv::dilate(stock.mask, grown, kernel5);
+    obstacle.setTo(0, grown);
+    for (int u = 0; u < obstacle.cols; ++u) {
+      int run = 0, foot = 0;
+      for (int v = obstacle.rows - 1; v >= 0; --v) {
+        run = obstacle.at<uint8_t>(v, u) ? run + 1 : 0;
+        if (run == pc.obstacles.min_run_px) {
+          foot = v + run - 1;
+          break;
+        }
+      }
+      feet_px[static_cast<std::size_t>(u)] =
+          cv::Point2f(static_cast<float>(u), static_cast<float>(foot));
+    }
+    cv::perspectiveTransform(feet_px, feet_floor, H);
+    benchmark::DoNotOptimize(feet_floor.data());
+  }
+}
+BENCHMARK(BM_StockDrivingPerception)->Unit(benchmark::kMillisecond);
 
 /// The mark mask alone (part of the time above).
 void BM_MarkMask(benchmark::State& state) {

@@ -8,8 +8,10 @@
 
 #include "mmh/common/geometry.hpp"
 #include "mmh/perception/landmarks.hpp"
+#include "mmh/perception/pixel_classes.hpp"
 #include "mmh/scenario/scenario.hpp"
 #include "mmh/sim/renderer.hpp"
+#include "stock_pipeline.hpp"
 
 namespace {
 
@@ -64,19 +66,11 @@ BENCHMARK(BM_MmhLandmarkPipelineWithoutValidation)->Unit(benchmark::kMillisecond
 void BM_StockOpenCvPipeline(benchmark::State& state) {
   cv::setNumThreads(1);
   Fixture& f = fixture();
-  cv::Mat blur, hsv, mask, tmp, labels, stats, centroids;
-  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
-  std::vector<std::vector<cv::Point>> contours;
+  mmh::bench::StockLandmarkPipeline stock;
   int n = 0;
   for (auto _ : state) {
-    cv::GaussianBlur(f.frame, blur, {3, 3}, 0);
-    cv::cvtColor(blur, hsv, cv::COLOR_BGR2HSV);
-    cv::inRange(hsv, cv::Scalar(3, 100, 25), cv::Scalar(22, 255, 255), mask);
-    cv::morphologyEx(mask, tmp, cv::MORPH_OPEN, kernel);
-    cv::morphologyEx(tmp, mask, cv::MORPH_CLOSE, kernel);
-    n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-    cv::findContours(mask, contours, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE);
-    benchmark::DoNotOptimize(contours.data());
+    n = stock.run(f.frame);
+    benchmark::DoNotOptimize(stock.contours.data());
   }
   state.counters["components"] = n - 1;
 }
@@ -89,6 +83,15 @@ void BM_Stage_WeightedAverage(benchmark::State& state) {
   for (auto _ : state) mmh::perception::weightedAverageFilter(fixture().frame, out);
 }
 BENCHMARK(BM_Stage_WeightedAverage)->Unit(benchmark::kMicrosecond);
+
+/// The fused first pass: the weighted average filter, and per pixel one table lookup for floor and
+/// mark colour (the exact band test only in the table's unsure cells).
+void BM_Stage_FusedFilterAndClasses(benchmark::State& state) {
+  mmh::perception::PixelClassTable table(fixture().sc.robot.perception.landmarks.band);
+  cv::Mat filtered, classes;
+  for (auto _ : state) mmh::perception::classifyPixels(fixture().frame, table, filtered, classes);
+}
+BENCHMARK(BM_Stage_FusedFilterAndClasses)->Unit(benchmark::kMicrosecond);
 
 void BM_Stage_HsiThreshold(benchmark::State& state) {
   cv::setNumThreads(1);
@@ -128,6 +131,14 @@ void BM_Stage_OpenClose(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Stage_OpenClose)->Unit(benchmark::kMicrosecond);
+
+void BM_Stage_OwnOpenClose(benchmark::State& state) {
+  cv::Mat mask, out, a, b;
+  mmh::perception::thresholdHsi(fixture().frame, fixture().sc.robot.perception.landmarks.band,
+                                mask);
+  for (auto _ : state) mmh::perception::openCloseSquare(mask, 3, out, a, b);
+}
+BENCHMARK(BM_Stage_OwnOpenClose)->Unit(benchmark::kMicrosecond);
 
 void BM_Stage_LabelAndMeasure(benchmark::State& state) {
   cv::setNumThreads(1);

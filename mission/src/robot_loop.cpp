@@ -181,7 +181,7 @@ void RobotLoop::perceive(const Pose2& X_OB) {
     perceiveDockingMark(projector);
     return;
   }
-  landmarks_ = detector_.detect(frame_.bgr, projector);
+  landmarks_ = detector_.detect(frame_.bgr, projector, &obstacles_.floorModel());
   report_.frame_trusted = true;
   // Obstacles: every pixel that is neither floor nor mark; each column's foot and the free floor
   // before it go into the map in O.
@@ -191,9 +191,9 @@ void RobotLoop::perceive(const Pose2& X_OB) {
   const auto lane_far = projector.pixelToGround({lane.x + 0.5 * lane.width, 1.0 * lane.y});
   obstacles_.setLaneKnownFree(!lane_far || avoidance_.freeAheadM() + config_.base.frontEdgeX() >
                                                lane_far->x() + 0.1);
-  const auto& columns =
-      obstacles_.detect(detector_.filtered(),
-                        detector_.markMask(config_.perception.obstacles.mark_margin_px), projector);
+  const auto& columns = obstacles_.detect(
+      detector_.filtered(), detector_.markMask(config_.perception.obstacles.mark_margin_px),
+      projector, detector_.classes(), detector_.classesFloorRevision());
   rays_.clear();
   for (const perception::ColumnFoot& c : columns) {
     if (!c.has_floor) continue;

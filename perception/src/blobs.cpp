@@ -4,6 +4,8 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "mmh/perception/pixel_classes.hpp"
+
 namespace mmh::perception {
 
 namespace {
@@ -15,28 +17,35 @@ constexpr double kPi = 3.14159265358979323846;
 std::vector<Blob> extractBlobs(const cv::Mat& mask, const BlobOptions& options, cv::Mat& labels) {
   CV_Assert(mask.type() == CV_8UC1);
   // A landmark frame is mostly background: find each 8-connected region by its outer border
-  // (findContours skips empty runs fast), then label and measure only inside its bounding box.
-  // This is several times cheaper than labeling the whole frame with statistics.
+  // (findContours skips empty runs fast), then flood-fill and measure only inside its bounding
+  // box. This is several times cheaper than labeling the whole frame with statistics, or even the
+  // box with cv::connectedComponents.
+  // Only the box around the mask's nonzero pixels is traced (findContours pads it itself).
+  const cv::Rect used = nonzeroBox(mask);
+  if (used.empty()) return {};
   std::vector<std::vector<cv::Point>> outlines;
-  cv::findContours(mask, outlines, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  cv::findContours(mask(used), outlines, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, used.tl());
   std::vector<Blob> blobs;
-  cv::Mat own, bg_labels, stats, centroids;
+  cv::Mat& own = labels;  // the blob's box, padded by one pixel so the outside is connected
+  constexpr uint8_t kRegion = 128, kOutside = 64, kHole = 32;
   for (auto& outline : outlines) {
     const cv::Rect roi = cv::boundingRect(outline);
     if (roi.area() < options.min_area_px) continue;
-    cv::connectedComponents(mask(roi), labels, 8, CV_32S);
-    const int k = labels.at<int>(outline[0] - roi.tl());
-    // The region alone, padded by one pixel so the outside background is connected.
     own.create(roi.height + 2, roi.width + 2, CV_8UC1);
     own.setTo(0);
+    cv::compare(mask(roi), 0, own(cv::Rect(1, 1, roi.width, roi.height)), cv::CMP_NE);
+    // The region: the 8-connected pixels of the outline's first point (other regions may reach
+    // into its box, and islands into its holes).
+    cv::floodFill(own, outline[0] - roi.tl() + cv::Point(1, 1), kRegion, nullptr, 0, 0, 8);
     int64_t n = 0, su = 0, sv = 0, suu = 0, suv = 0, svv = 0;
     for (int y = 0; y < roi.height; ++y) {
-      const int* l = labels.ptr<int>(y);
       uint8_t* o = own.ptr<uint8_t>(y + 1) + 1;
       const int v = roi.y + y;
       for (int x = 0; x < roi.width; ++x) {
-        if (l[x] != k) continue;
-        o[x] = 255;
+        if (o[x] != kRegion) {
+          o[x] = 0;  // background for the holes below
+          continue;
+        }
         const int u = roi.x + x;
         ++n;
         su += u;
@@ -64,15 +73,17 @@ std::vector<Blob> extractBlobs(const cv::Mat& mask, const BlobOptions& options, 
     b.aspect_ratio = std::sqrt(l1 / l2);
     b.major_length_px = std::sqrt(12.0 * l1);
     // Holes: background regions (4-connected, the dual of 8-connected foreground) other than the
-    // outside one.
-    const int nb =
-        cv::connectedComponentsWithStats(255 - own, bg_labels, stats, centroids, 4, CV_32S);
-    const int outside = bg_labels.at<int>(0, 0);
+    // outside one, which the padding connects.
+    cv::floodFill(own, cv::Point(0, 0), kOutside, nullptr, 0, 0, 4);
     int hole_area = 0;
-    for (int i = 1; i < nb; ++i) {
-      if (i == outside) continue;
-      hole_area += stats.at<int>(i, cv::CC_STAT_AREA);
-      if (stats.at<int>(i, cv::CC_STAT_AREA) >= options.min_hole_area_px) ++b.holes;
+    for (int y = 1; y <= roi.height; ++y) {
+      const uint8_t* o = own.ptr<uint8_t>(y);
+      for (int x = 1; x <= roi.width; ++x) {
+        if (o[x] != 0) continue;
+        const int area = cv::floodFill(own, cv::Point(x, y), kHole, nullptr, 0, 0, 4);
+        hole_area += area;
+        if (area >= options.min_hole_area_px) ++b.holes;
+      }
     }
     // Roundness 4 pi A / P^2 of the filled outline. The pixel staircase would inflate the
     // perimeter (by about 5% on a circle): measure it on a polygon fitted within one pixel, and

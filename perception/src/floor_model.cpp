@@ -1,6 +1,7 @@
 #include "mmh/perception/floor_model.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <numeric>
@@ -318,6 +319,8 @@ bool FloorModel::isFloor(const Hsi& p) const {
 }
 
 void FloorModel::rebuildTable() {
+  static std::atomic<uint64_t> revisions{0};
+  revision_ = ++revisions;
   const CellHsi& t = cellHsi();
   std::fill(table_.begin(), table_.end(), 0);
   const float k = static_cast<float>(options_.k_sigma);

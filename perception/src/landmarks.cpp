@@ -13,6 +13,9 @@ LandmarkOptions loadLandmarkOptions(const ConfigNode& node) {
   LandmarkOptions o;
   o.band = loadHsiBand(node.child("mark_color"));
   o.morph_kernel_px = node.integer("morph_kernel_px", 1, 15);
+  if (o.morph_kernel_px % 2 == 0) {
+    node.fail("morph_kernel_px", "must be odd (a square about its centre pixel)");
+  }
   o.blobs.min_area_px = node.integer("min_area_px", 1, 1000000);
   o.blobs.min_hole_area_px = node.integer("min_hole_area_px", 1, 100000);
   o.ring_roundness_min = node.number("ring_roundness_min", 0.0, 1.0);
@@ -45,18 +48,21 @@ PerceptionConfig loadPerceptionFile(const std::string& path) {
 
 const char* toString(LandmarkType t) { return t == LandmarkType::kRing ? "ring" : "strip"; }
 
-LandmarkDetector::LandmarkDetector(const LandmarkOptions& options) : options_(options) {
-  kernel_ = cv::getStructuringElement(cv::MORPH_RECT,
-                                      cv::Size(options_.morph_kernel_px, options_.morph_kernel_px));
-}
+LandmarkDetector::LandmarkDetector(const LandmarkOptions& options)
+    : options_(options), table_(options.band) {}
 
-std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr,
-                                               const GroundProjector& projector) {
-  weightedAverageFilter(bgr, filtered_);
-  thresholdHsi(filtered_, options_.band, mask_);
+std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr, const GroundProjector& projector,
+                                               const FloorModel* floor) {
+  const uint64_t revision = floor != nullptr ? floor->revision() : 0;
+  if (revision != table_.floorRevision()) {
+    table_.setFloor(floor != nullptr && !floor->empty() ? floor->table() : nullptr, revision);
+  }
+  classifyPixels(bgr, table_, filtered_, classes_);
   if (options_.morph_kernel_px > 1) {
-    cv::morphologyEx(mask_, scratch_, cv::MORPH_OPEN, kernel_);
-    cv::morphologyEx(scratch_, mask_, cv::MORPH_CLOSE, kernel_);
+    classMask(classes_, kMarkPixel, raw_);
+    openCloseSquare(raw_, options_.morph_kernel_px, mask_, scratch_, scratch2_);
+  } else {
+    classMask(classes_, kMarkPixel, mask_);
   }
   std::vector<Landmark> out;
   mark_contours_.clear();
@@ -237,16 +243,16 @@ Eigen::Vector2d LandmarkDetector::surround(const Blob& blob) {
 
 const cv::Mat& LandmarkDetector::markMask(int margin_px) {
   // Every mark-coloured pixel but those of the large blobs, grown by the margin.
-  mask_.copyTo(scratch_);
+  const cv::Mat* marks = &mask_;
   if (!mark_contours_.empty()) {
+    mask_.copyTo(scratch_);
     cv::drawContours(scratch_, mark_contours_, -1, cv::Scalar(0), cv::FILLED);
+    marks = &scratch_;
   }
   if (margin_px > 0) {
-    const cv::Mat k =
-        cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * margin_px + 1, 2 * margin_px + 1));
-    cv::dilate(scratch_, marks_, k);
+    dilateSquare(*marks, 2 * margin_px + 1, marks_, scratch2_);
   } else {
-    scratch_.copyTo(marks_);
+    marks->copyTo(marks_);
   }
   return marks_;
 }

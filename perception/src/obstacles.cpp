@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mmh/perception/pixel_classes.hpp"
+#include "simd.hpp"
+
 namespace mmh::perception {
 
 cv::Rect ReferenceArea::rect(cv::Size image) const {
@@ -56,32 +59,54 @@ int ObstacleDetector::learnFloor(const cv::Mat& bgr, const cv::Mat& marks) {
                       options_.min_reference_px, options_.reference.core(bgr.size()));
 }
 
-void ObstacleDetector::segment(const cv::Mat& bgr, const cv::Mat& marks) {
+namespace {
+
+/// One row of the bottom-up scan: the row's obstacle mask from its floor bits (`floor`, nonzero =
+/// floor) and marks, each column's run of obstacle pixels, and its foot where the run first
+/// reaches min_run pixels (at = the row the run started in).
+MMH_SIMD_CLONES void scanRow(const uint8_t* __restrict floor, uint8_t floor_bit,
+                             const uint8_t* __restrict mk, int mk_step, uint8_t* __restrict out,
+                             int16_t* __restrict run, int16_t* __restrict foot, int16_t at,
+                             int16_t min_run, int width) {
+  for (int u = 0; u < width; ++u) {
+    const bool obstacle = ((floor[u] & floor_bit) | mk[u * mk_step]) == 0;
+    out[u] = obstacle ? 255 : 0;
+    const auto r = static_cast<int16_t>(obstacle ? run[u] + 1 : 0);
+    run[u] = std::min(r, min_run);
+    foot[u] = (r == min_run && foot[u] < 0) ? at : foot[u];
+  }
+}
+
+}  // namespace
+
+void ObstacleDetector::segment(const cv::Mat& bgr, const cv::Mat& marks, const cv::Mat& classes) {
   const int W = bgr.cols, H = bgr.rows;
   mask_.create(bgr.size(), CV_8UC1);
   CV_Assert(H < 32000);
   run_.assign(static_cast<std::size_t>(W), 0);
   foot_row_.assign(static_cast<std::size_t>(W), -1);
+  floor_row_.resize(static_cast<std::size_t>(W));
   const uint8_t* table = model_.table();
-  const int min_run = std::max(1, options_.min_run_px);
+  const auto min_run = static_cast<int16_t>(std::clamp(options_.min_run_px, 1, 32000));
   // Bottom-up, so that each column's first run of min_run obstacle pixels starts at its foot.
   static const uint8_t kNoMarks[1] = {0};
   for (int v = H - 1; v >= 0; --v) {
-    const uint8_t* px = bgr.ptr<uint8_t>(v);
     const uint8_t* mk = marks.empty() ? kNoMarks : marks.ptr<uint8_t>(v);
     const int mk_step = marks.empty() ? 0 : 1;
-    uint8_t* out = mask_.ptr<uint8_t>(v);
-    int16_t* run = run_.data();
-    int16_t* foot = foot_row_.data();
-    const auto at = static_cast<int16_t>(v + min_run - 1);
-    const auto min_run16 = static_cast<int16_t>(std::min(min_run, 32000));
-    for (int u = 0; u < W; ++u) {
-      const bool obstacle = (table[FloorModel::cellOf(px + 3 * u)] | mk[u * mk_step]) == 0;
-      out[u] = obstacle ? 255 : 0;
-      const auto r = static_cast<int16_t>(obstacle ? run[u] + 1 : 0);
-      run[u] = std::min(r, min_run16);
-      foot[u] = (r == min_run16 && foot[u] < 0) ? at : foot[u];
+    const uint8_t* floor = nullptr;
+    uint8_t floor_bit = 1;
+    if (!classes.empty()) {
+      floor = classes.ptr<uint8_t>(v);
+      floor_bit = kFloorPixel;
+    } else {
+      const uint8_t* px = bgr.ptr<uint8_t>(v);
+      for (int u = 0; u < W; ++u) {
+        floor_row_[static_cast<std::size_t>(u)] = table[FloorModel::cellOf(px + 3 * u)];
+      }
+      floor = floor_row_.data();
     }
+    scanRow(floor, floor_bit, mk, mk_step, mask_.ptr<uint8_t>(v), run_.data(), foot_row_.data(),
+            static_cast<int16_t>(v + min_run - 1), min_run, W);
   }
   foot_.assign(foot_row_.begin(), foot_row_.end());
 }
@@ -216,7 +241,9 @@ void ObstacleDetector::project(const cv::Size& size, const GroundProjector& proj
 }
 
 const std::vector<ColumnFoot>& ObstacleDetector::detect(const cv::Mat& bgr, const cv::Mat& marks,
-                                                        const GroundProjector& projector) {
+                                                        const GroundProjector& projector,
+                                                        const cv::Mat& classes,
+                                                        uint64_t classes_revision) {
   CV_Assert(bgr.type() == CV_8UC3);
   CV_Assert(marks.empty() || (marks.type() == CV_8UC1 && marks.size() == bgr.size()));
   if (model_.empty()) learnFloor(bgr, marks);
@@ -227,7 +254,9 @@ const std::vector<ColumnFoot>& ObstacleDetector::detect(const cv::Mat& bgr, cons
     reference_floor_share_ = 0.0;
     return columns_;
   }
-  segment(bgr, marks);
+  const bool use_classes = !classes.empty() && classes_revision == model_.revision();
+  CV_Assert(!use_classes || (classes.type() == CV_8UC1 && classes.size() == bgr.size()));
+  segment(bgr, marks, use_classes ? classes : cv::Mat());
   project(bgr.size(), projector);
   ++frames_;
   if (lane_known_free_) maintainModel(bgr, marks);

@@ -84,6 +84,9 @@ class FloorModel {
   /// kTableCells bytes indexed by cellOf(): 1 floor, 0 not.
   const uint8_t* table() const { return table_.data(); }
   bool isFloorBgr(const uint8_t* bgr) const { return table_[cellOf(bgr)] != 0; }
+  /// Names the table's contents: a new value, unique in the process, each time the table is
+  /// rebuilt (0: never built). A copy keeps it, since it has the same table.
+  uint64_t revision() const { return revision_; }
 
   /// Saves the classes as YAML (version, options, classes); atomic. InputError on failure.
   void save(const std::string& path) const;
@@ -105,6 +108,7 @@ class FloorModel {
   std::vector<float> scratch_, scratch_core_;
   std::vector<FloorClass> classes_;
   std::vector<uint8_t> table_;
+  uint64_t revision_ = 0;
 };
 
 FloorModelOptions loadFloorModelOptions(const ConfigNode& node);

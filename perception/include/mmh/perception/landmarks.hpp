@@ -10,6 +10,7 @@
 #include "mmh/perception/ground_projection.hpp"
 #include "mmh/perception/hsi.hpp"
 #include "mmh/perception/obstacles.hpp"
+#include "mmh/perception/pixel_classes.hpp"
 
 namespace mmh::perception {
 
@@ -100,11 +101,19 @@ struct RejectedCandidate {
 
 /// The landmark pipeline of §III.A: weighted average filter, HSI band, opening and closing,
 /// 8-connected labels, blob features, ring and strip recognition; then §III.B ground projection.
+/// The filter and the band test run as one pass that also classifies floor (classifyPixels), so
+/// that the obstacle segmentation of the same frame reads its classes instead of the pixels.
 /// Holds scratch images so that a frame allocates nothing once sizes settle.
 class LandmarkDetector {
  public:
   explicit LandmarkDetector(const LandmarkOptions& options);
-  std::vector<Landmark> detect(const cv::Mat& bgr, const GroundProjector& projector);
+  /// `floor`: the floor model whose table the pass folds in (classes()); nullptr: none.
+  std::vector<Landmark> detect(const cv::Mat& bgr, const GroundProjector& projector,
+                               const FloorModel* floor = nullptr);
+  /// The class byte (PixelClassBit) of every pixel of the last detect()'s filtered frame, and the
+  /// floor table revision (FloorModel::revision()) its floor bits come from.
+  const cv::Mat& classes() const { return classes_; }
+  uint64_t classesFloorRevision() const { return table_.floorRevision(); }
   /// The candidates the last detect() rejected, with the reason.
   const std::vector<RejectedCandidate>& rejected() const { return rejected_; }
   /// The binary mask after opening and closing of the last detect() call.
@@ -118,7 +127,8 @@ class LandmarkDetector {
 
  private:
   LandmarkOptions options_;
-  cv::Mat kernel_, filtered_, mask_, scratch_, labels_, marks_;
+  PixelClassTable table_;
+  cv::Mat filtered_, classes_, raw_, mask_, scratch_, scratch2_, labels_, marks_;
   /// Outlines of the last frame's mark-coloured blobs too large to be marks (obstacles).
   std::vector<std::vector<cv::Point>> mark_contours_;
   std::vector<Eigen::Vector2d> floor_polygon_;

@@ -88,8 +88,13 @@ class ObstacleDetector {
   /// Segments `bgr` (CV_8UC3; the weighted-average-filtered frame) and extracts one ColumnFoot per
   /// image column. Learns the floor model on the first frame, adapts it every adapt_every_frames.
   /// Without a floor model (the reference area held too few pixels) every column is unknown.
+  /// `classes` (optional): the frame's class bytes from the fused pass (LandmarkDetector::
+  /// classes()) with the floor table revision they were made with; used when it is the model's
+  /// current one, else the floor is looked up from `bgr`.
   const std::vector<ColumnFoot>& detect(const cv::Mat& bgr, const cv::Mat& marks,
-                                        const GroundProjector& projector);
+                                        const GroundProjector& projector,
+                                        const cv::Mat& classes = cv::Mat(),
+                                        uint64_t classes_revision = 0);
 
   /// 255 where the last detect() saw an obstacle pixel.
   const cv::Mat& mask() const { return mask_; }
@@ -98,7 +103,7 @@ class ObstacleDetector {
   double referenceFloorShare() const { return reference_floor_share_; }
 
  private:
-  void segment(const cv::Mat& bgr, const cv::Mat& marks);
+  void segment(const cv::Mat& bgr, const cv::Mat& marks, const cv::Mat& classes);
   void project(const cv::Size& size, const GroundProjector& projector);
   void rejectSilhouettes(const GroundProjector& projector);
   void maintainModel(const cv::Mat& bgr, const cv::Mat& marks);
@@ -107,6 +112,7 @@ class ObstacleDetector {
   FloorModel model_;
   cv::Mat mask_, exclude_;
   std::vector<int16_t> run_, foot_row_;  ///< per column, while segmenting (rows fit 16 bits)
+  std::vector<uint8_t> floor_row_;       ///< the row's floor table entries (without classes)
   std::vector<int> foot_, silhouette_;
   std::vector<ColumnFoot> columns_;
   std::vector<cv::Point2d> px_;

@@ -1,0 +1,379 @@
+#include "mmh/perception/pixel_classes.hpp"
+
+#include <cmath>
+
+#include "simd.hpp"
+#if MMH_X86_DISPATCH
+// GCC 12's AVX-512 headers start vectors as _mm512_undefined_*, which -Wmaybe-uninitialized
+// reports once they are inlined (a known false positive).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+#endif
+#include <opencv2/imgproc.hpp>
+
+#include "mmh/common/geometry.hpp"
+#include "mmh/perception/floor_model.hpp"
+
+namespace mmh::perception {
+
+namespace {
+
+double ccwWidth(double from_deg, double to_deg) {
+  double w = std::fmod(to_deg - from_deg, 360.0);
+  return w < 0.0 ? w + 360.0 : w;
+}
+
+constexpr int kCellBits = FloorModel::kTableBits;
+constexpr int kCellShift = 8 - kCellBits;
+constexpr int kCellSide = 1 << kCellShift;  // colours per channel in one cell
+constexpr int kCells = FloorModel::kTableCells;
+
+}  // namespace
+
+MarkBandTest::MarkBandTest(const HsiBand& band) {
+  // Chromaticity vector c = (a, b') with a = 2R - G - B, b' = sqrt(3) (G - B); its angle is the HSI
+  // hue. Scaled to integers (x 2^10).
+  constexpr double kScale = 1024.0;
+  const double sqrt3 = std::sqrt(3.0);
+  const double w = ccwWidth(band.hue_min_deg, band.hue_max_deg);
+  // For an interval wider than 180 deg, test the complement and invert.
+  invert_ = w > 180.0;
+  const double lo = deg2rad(invert_ ? band.hue_max_deg : band.hue_min_deg);
+  const double hi = deg2rad(invert_ ? band.hue_min_deg : band.hue_max_deg);
+  // cross(dir_lo, c) >= 0  <=>  cos(lo) b' - sin(lo) a >= 0 ; cross(c, dir_hi) >= 0 likewise.
+  lo_b_ = static_cast<int32_t>(std::lround(std::cos(lo) * sqrt3 * kScale));
+  lo_a_ = static_cast<int32_t>(std::lround(std::sin(lo) * kScale));
+  hi_a_ = static_cast<int32_t>(std::lround(std::sin(hi) * kScale));
+  hi_b_ = static_cast<int32_t>(std::lround(std::cos(hi) * sqrt3 * kScale));
+  sat_k_ = static_cast<int32_t>(std::lround((1.0 - band.sat_min) * kScale));
+  sum_lo_ = static_cast<int32_t>(std::ceil(band.int_min * 765.0));
+  sum_hi_ = static_cast<int32_t>(std::floor(band.int_max * 765.0));
+}
+
+int MarkBandTest::boxVerdict(int r0, int g0, int b0, int n) const {
+  const int m = n - 1;
+  const int smin = r0 + g0 + b0, smax = smin + 3 * m;
+  if (smax < sum_lo_ || smin > sum_hi_) return 0;
+  const bool sum_all = smin >= sum_lo_ && smax <= sum_hi_;
+  int64_t f_max = INT64_MIN, h1_min = INT64_MAX, h1_max = INT64_MIN, h2_min = INT64_MAX,
+          h2_max = INT64_MIN;
+  for (int corner = 0; corner < 8; ++corner) {
+    const int64_t r = r0 + ((corner & 1) ? m : 0), g = g0 + ((corner & 2) ? m : 0),
+                  b = b0 + ((corner & 4) ? m : 0);
+    // Passes saturation when f = sat_k (R + G + B) - 3072 min(R, G, B) > 0.
+    f_max = std::max(f_max, sat_k_ * (r + g + b) - 3072 * std::min(r, std::min(g, b)));
+    const int64_t a = 2 * r - g - b, bb = g - b;
+    const int64_t h1 = lo_b_ * bb - lo_a_ * a, h2 = hi_a_ * a - hi_b_ * bb;
+    h1_min = std::min(h1_min, h1);
+    h1_max = std::max(h1_max, h1);
+    h2_min = std::min(h2_min, h2);
+    h2_max = std::max(h2_max, h2);
+  }
+  if (f_max <= 0) return 0;
+  const bool sat_all =
+      int64_t{sat_k_} * smin - 3072 * (int64_t{std::min(r0, std::min(g0, b0))} + m) > 0;
+  // The tested hue region (the band, or its complement when inverted): all, none or unsure.
+  int hue = -1;
+  if (h1_min >= 0 && h2_min >= 0) hue = 1;
+  if (h1_max < 0 || h2_max < 0) hue = 0;
+  if (hue >= 0 && invert_) hue = 1 - hue;
+  if (hue == 0) return 0;
+  return (sum_all && sat_all && hue == 1) ? 1 : -1;
+}
+
+PixelClassTable::PixelClassTable(const HsiBand& band) : test_(band), mark_(kCells), table_(kCells) {
+  constexpr int kMaskBits = (1 << kCellBits) - 1;
+  for (int c = 0; c < kCells; ++c) {
+    const int r0 = ((c >> (2 * kCellBits)) & kMaskBits) << kCellShift;
+    const int g0 = ((c >> kCellBits) & kMaskBits) << kCellShift;
+    const int b0 = (c & kMaskBits) << kCellShift;
+    const int v = test_.boxVerdict(r0, g0, b0, kCellSide);
+    mark_[static_cast<std::size_t>(c)] = v == 1 ? kMarkPixel : (v == 0 ? 0 : kMarkUnsure);
+  }
+  setFloor(nullptr, 0);
+}
+
+void PixelClassTable::setFloor(const uint8_t* floor_table, uint64_t revision) {
+  for (int c = 0; c < kCells; ++c) {
+    const auto i = static_cast<std::size_t>(c);
+    const bool floor = floor_table != nullptr && floor_table[i] != 0;
+    table_[i] = static_cast<uint8_t>(mark_[i] | (floor ? kFloorPixel : 0));
+  }
+  floor_revision_ = revision;
+}
+
+namespace {
+
+/// One row of the 3x3 binomial filter on interleaved BGR: n = 3 x width bytes, rows above and
+/// below given (the same pointer at the border: replicated).
+MMH_SIMD_CLONES void filterRow(const uint8_t* __restrict p0, const uint8_t* __restrict p1,
+                               const uint8_t* __restrict p2, uint16_t* __restrict t,
+                               uint8_t* __restrict out, int n) {
+  for (int i = 0; i < n; ++i) {
+    t[i] = static_cast<uint16_t>(p0[i] + 2 * p1[i] + p2[i]);
+  }
+  for (int i = 0; i < 3; ++i) out[i] = static_cast<uint8_t>((3 * t[i] + t[i + 3] + 8) >> 4);
+  for (int i = 3; i < n - 3; ++i) {
+    out[i] = static_cast<uint8_t>((t[i - 3] + 2 * t[i] + t[i + 3] + 8) >> 4);
+  }
+  for (int i = n - 3; i < n; ++i) {
+    out[i] = static_cast<uint8_t>((t[i - 3] + 3 * t[i] + 8) >> 4);
+  }
+}
+
+/// The table cell of every pixel of a filtered BGR row.
+MMH_SIMD_CLONES void cellRow(const uint8_t* __restrict f, uint16_t* __restrict cell, int width) {
+  for (int x = 0; x < width; ++x) {
+    cell[x] = static_cast<uint16_t>(((f[3 * x + 2] >> kCellShift) << (2 * kCellBits)) |
+                                    ((f[3 * x + 1] >> kCellShift) << kCellBits) |
+                                    (f[3 * x] >> kCellShift));
+  }
+}
+
+/// The exact band test for the pixels of the row whose cell is unsure.
+void fixUnsure(const uint8_t* f, const MarkBandTest& test, uint8_t* out, int width) {
+  for (int x = 0; x < width; ++x) {
+    const uint8_t c = out[x];
+    if (c & PixelClassTable::kMarkUnsure) {
+      const uint8_t* p = f + 3 * x;
+      out[x] = static_cast<uint8_t>((c & kFloorPixel) |
+                                    (test.contains(p[0], p[1], p[2]) ? kMarkPixel : 0));
+    }
+  }
+}
+
+/// out[x] = table[cell[x]]; whether any came out unsure.
+bool lookupRow(const uint16_t* cell, const uint8_t* table, uint8_t* out, int width) {
+  uint8_t any = 0;
+  for (int x = 0; x < width; ++x) {
+    out[x] = table[cell[x]];
+    any = static_cast<uint8_t>(any | out[x]);
+  }
+  return (any & PixelClassTable::kMarkUnsure) != 0;
+}
+
+#if MMH_X86_DISPATCH
+/// The same with AVX-512 gathers, 16 pixels at a time (the table is padded by 3 bytes, so that a
+/// 32-bit gather at its last cell stays inside).
+__attribute__((target("avx512f,avx512bw,avx512vl"))) bool lookupRowAvx512(const uint16_t* cell,
+                                                                          const uint8_t* table,
+                                                                          uint8_t* out, int width) {
+  int x = 0;
+  __m128i any = _mm_setzero_si128();
+  for (; x + 16 <= width; x += 16) {
+    const __m512i idx =
+        _mm512_cvtepu16_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(cell + x)));
+    const __m512i v = _mm512_i32gather_epi32(idx, table, 1);
+    const __m128i b = _mm512_cvtepi32_epi8(v);
+    any = _mm_or_si128(any, b);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + x), b);
+  }
+  bool unsure = (_mm_movemask_epi8(_mm_slli_epi16(any, 5)) & 0xFFFF) != 0;
+  if (x < width) unsure = lookupRow(cell + x, table, out + x, width - x) || unsure;
+  return unsure;
+}
+
+bool hasAvx512() {
+  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+                          __builtin_cpu_supports("avx512vl");
+  return yes;
+}
+#endif
+
+void classRow(const uint8_t* f, const uint16_t* cell, const uint8_t* table,
+              const MarkBandTest& test, uint8_t* out, int width) {
+#if MMH_X86_DISPATCH
+  const bool unsure =
+      hasAvx512() ? lookupRowAvx512(cell, table, out, width) : lookupRow(cell, table, out, width);
+#else
+  const bool unsure = lookupRow(cell, table, out, width);
+#endif
+  if (unsure) fixUnsure(f, test, out, width);
+}
+
+MMH_SIMD_CLONES void maskRow(const uint8_t* __restrict cls, uint8_t bit, uint8_t* __restrict out,
+                             int width) {
+  for (int x = 0; x < width; ++x) out[x] = (cls[x] & bit) ? 255 : 0;
+}
+
+}  // namespace
+
+void classifyPixels(const cv::Mat& bgr, const PixelClassTable& table, cv::Mat& filtered,
+                    cv::Mat& classes) {
+  CV_Assert(bgr.type() == CV_8UC3);
+  const int W = bgr.cols, H = bgr.rows;
+  filtered.create(bgr.size(), CV_8UC3);
+  classes.create(bgr.size(), CV_8UC1);
+  if (W < 2) {
+    // Too narrow for the row filter's borders: the reference filter.
+    weightedAverageFilter(bgr, filtered);
+  }
+  thread_local std::vector<uint16_t> t, cell;
+  t.resize(static_cast<std::size_t>(3 * W));
+  cell.resize(static_cast<std::size_t>(W));
+  for (int v = 0; v < H; ++v) {
+    if (W >= 2) {
+      filterRow(bgr.ptr<uint8_t>(std::max(0, v - 1)), bgr.ptr<uint8_t>(v),
+                bgr.ptr<uint8_t>(std::min(H - 1, v + 1)), t.data(), filtered.ptr<uint8_t>(v),
+                3 * W);
+    }
+    const uint8_t* f = filtered.ptr<uint8_t>(v);
+    cellRow(f, cell.data(), W);
+    classRow(f, cell.data(), table.data(), table.band(), classes.ptr<uint8_t>(v), W);
+  }
+}
+
+void classMask(const cv::Mat& classes, uint8_t bit, cv::Mat& mask) {
+  CV_Assert(classes.type() == CV_8UC1);
+  mask.create(classes.size(), CV_8UC1);
+  for (int v = 0; v < classes.rows; ++v) {
+    maskRow(classes.ptr<uint8_t>(v), bit, mask.ptr<uint8_t>(v), classes.cols);
+  }
+}
+
+namespace {
+
+/// out = the min (erode) or max (dilate) of in over [x - 1, x + 1] within the row.
+template <bool kMin>
+__attribute__((always_inline)) inline uint8_t pick(uint8_t a, uint8_t b) {
+  if constexpr (kMin) {
+    return a < b ? a : b;
+  } else {
+    return a > b ? a : b;
+  }
+}
+
+/// One radius-1 pass of the square: the vertical min/max of three rows (the same pointer at the
+/// border), then the horizontal one within the row. Returns whether the output row has a nonzero.
+template <bool kMin>
+__attribute__((always_inline)) inline bool squareRow3(const uint8_t* __restrict a,
+                                                      const uint8_t* __restrict b,
+                                                      const uint8_t* __restrict c,
+                                                      uint8_t* __restrict t,
+                                                      uint8_t* __restrict out, int w) {
+  for (int x = 0; x < w; ++x) t[x] = pick<kMin>(pick<kMin>(a[x], b[x]), c[x]);
+  if (w == 1) {
+    out[0] = t[0];
+    return out[0] != 0;
+  }
+  out[0] = pick<kMin>(t[0], t[1]);
+  uint8_t any = out[0];
+  for (int x = 1; x < w - 1; ++x) {
+    out[x] = pick<kMin>(pick<kMin>(t[x - 1], t[x]), t[x + 1]);
+    any = static_cast<uint8_t>(any | out[x]);
+  }
+  out[w - 1] = pick<kMin>(t[w - 2], t[w - 1]);
+  return (any | out[w - 1]) != 0;
+}
+
+MMH_SIMD_CLONES bool erodeRow3(const uint8_t* a, const uint8_t* b, const uint8_t* c, uint8_t* t,
+                               uint8_t* out, int w) {
+  return squareRow3<true>(a, b, c, t, out, w);
+}
+MMH_SIMD_CLONES bool dilateRow3(const uint8_t* a, const uint8_t* b, const uint8_t* c, uint8_t* t,
+                                uint8_t* out, int w) {
+  return squareRow3<false>(a, b, c, t, out, w);
+}
+
+MMH_SIMD_CLONES bool anyNonzero(const uint8_t* p, int w) {
+  uint8_t any = 0;
+  for (int x = 0; x < w; ++x) any = static_cast<uint8_t>(any | p[x]);
+  return any != 0;
+}
+
+MMH_SIMD_CLONES void orInto(const uint8_t* __restrict p, uint8_t* __restrict acc, int w) {
+  for (int x = 0; x < w; ++x) acc[x] = static_cast<uint8_t>(acc[x] | p[x]);
+}
+
+/// One radius-1 pass over the image, src != dst. `nonzero` says which rows of src have a nonzero
+/// pixel and is replaced by the same for dst. Rows that come out zero (for the erosion, the rows
+/// next to a zero row too) are written without the arithmetic: a mark mask is mostly empty.
+void square3(const cv::Mat& src, bool erode, cv::Mat& dst, std::vector<uint8_t>& nonzero) {
+  const int W = src.cols, H = src.rows;
+  dst.create(src.size(), CV_8UC1);
+  thread_local std::vector<uint8_t> t, out_nonzero;
+  t.resize(static_cast<std::size_t>(W));
+  out_nonzero.assign(static_cast<std::size_t>(H), 0);
+  for (int v = 0; v < H; ++v) {
+    const int up = std::max(0, v - 1), down = std::min(H - 1, v + 1);
+    const bool nz_up = nonzero[static_cast<std::size_t>(up)] != 0,
+               nz = nonzero[static_cast<std::size_t>(v)] != 0,
+               nz_down = nonzero[static_cast<std::size_t>(down)] != 0;
+    const bool zero = erode ? !(nz_up && nz && nz_down) : !(nz_up || nz || nz_down);
+    uint8_t* out = dst.ptr(v);
+    bool any = false;
+    if (zero) {
+      std::fill(out, out + W, uint8_t{0});
+    } else if (erode) {
+      any = erodeRow3(src.ptr(up), src.ptr(v), src.ptr(down), t.data(), out, W);
+    } else {
+      any = dilateRow3(src.ptr(up), src.ptr(v), src.ptr(down), t.data(), out, W);
+    }
+    out_nonzero[static_cast<std::size_t>(v)] = any ? 1 : 0;
+  }
+  nonzero.swap(out_nonzero);
+}
+
+void squareMorph(const cv::Mat& src, int k, bool erode, cv::Mat& dst, cv::Mat& scratch) {
+  CV_Assert(src.type() == CV_8UC1 && k >= 1 && k % 2 == 1);
+  const int passes = k / 2;
+  if (passes == 0) {
+    src.copyTo(dst);
+    return;
+  }
+  thread_local std::vector<uint8_t> nonzero;
+  nonzero.resize(static_cast<std::size_t>(src.rows));
+  for (int v = 0; v < src.rows; ++v) {
+    nonzero[static_cast<std::size_t>(v)] = anyNonzero(src.ptr(v), src.cols) ? 1 : 0;
+  }
+  // A (2r + 1) square is r radius-1 squares in turn (the image is a box, so clipping at its
+  // border commutes). Ping-pong between dst and scratch, ending in dst.
+  const cv::Mat* in = &src;
+  for (int p = 0; p < passes; ++p) {
+    cv::Mat& out = ((passes - p) % 2 == 1) ? dst : scratch;
+    square3(*in, erode, out, nonzero);
+    in = &out;
+  }
+}
+
+}  // namespace
+
+cv::Rect nonzeroBox(const cv::Mat& mask) {
+  CV_Assert(mask.type() == CV_8UC1);
+  const int W = mask.cols;
+  thread_local std::vector<uint8_t> columns;
+  columns.assign(static_cast<std::size_t>(W), 0);
+  int v0 = -1, v1 = -1;
+  for (int v = 0; v < mask.rows; ++v) {
+    if (!anyNonzero(mask.ptr(v), W)) continue;
+    if (v0 < 0) v0 = v;
+    v1 = v;
+    orInto(mask.ptr(v), columns.data(), W);
+  }
+  if (v0 < 0) return {};
+  int u0 = 0, u1 = W - 1;
+  while (columns[static_cast<std::size_t>(u0)] == 0) ++u0;
+  while (columns[static_cast<std::size_t>(u1)] == 0) --u1;
+  return {u0, v0, u1 - u0 + 1, v1 - v0 + 1};
+}
+
+void erodeSquare(const cv::Mat& src, int k, cv::Mat& dst, cv::Mat& scratch) {
+  CV_Assert(src.data != dst.data);
+  squareMorph(src, k, true, dst, scratch);
+}
+
+void dilateSquare(const cv::Mat& src, int k, cv::Mat& dst, cv::Mat& scratch) {
+  CV_Assert(src.data != dst.data);
+  squareMorph(src, k, false, dst, scratch);
+}
+
+void openCloseSquare(const cv::Mat& mask, int k, cv::Mat& dst, cv::Mat& scratch,
+                     cv::Mat& scratch2) {
+  erodeSquare(mask, k, dst, scratch);
+  dilateSquare(dst, k, scratch2, scratch);
+  dilateSquare(scratch2, k, dst, scratch);
+  erodeSquare(dst, k, scratch2, scratch);
+  std::swap(dst, scratch2);
+}
+
+}  // namespace mmh::perception
