@@ -196,6 +196,21 @@ void PathCurve::build(const std::vector<PathKnot>& knots, double back_m, double 
     while (j + 2 < dense.size() && dense[j + 1].s_m < s) ++j;
     samples_.push_back(lerp(dense[j], dense[j + 1], s));
   }
+  blocks_.clear();
+  for (std::size_t b = 0; b + 1 < samples_.size(); b += kBlockSegments) {
+    const std::size_t e = std::min(samples_.size() - 1, b + kBlockSegments);
+    Eigen::Vector2d lo = samples_[b].p, hi = samples_[b].p;
+    for (std::size_t i = b; i <= e; ++i) {
+      lo = lo.cwiseMin(samples_[i].p);
+      hi = hi.cwiseMax(samples_[i].p);
+    }
+    Block blk;
+    blk.centre = 0.5 * (lo + hi);
+    for (std::size_t i = b; i <= e; ++i) {
+      blk.radius = std::max(blk.radius, (samples_[i].p - blk.centre).norm());
+    }
+    blocks_.push_back(blk);
+  }
 }
 
 std::size_t PathCurve::indexAt(double s_m) const {
@@ -219,19 +234,35 @@ CurveProjection PathCurve::project(const Eigen::Vector2d& p, double s_hint, doub
     hi = indexAt(s_hint + window_m);
   }
   double best = std::numeric_limits<double>::infinity();
+  std::size_t best_i = lo;
+  double best_t = 0.0;
   // The closest point on the polyline of the samples (chords of 1 cm: within 0.1 mm of the curve
   // for radii above 0.1 m).
-  for (std::size_t i = lo; i < hi; ++i) {
-    const Eigen::Vector2d a = samples_[i].p, ab = samples_[i + 1].p - a;
-    const double len2 = ab.squaredNorm();
-    const double t = len2 > 1e-18 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    const double d2 = (p - (a + t * ab)).squaredNorm();
-    if (d2 < best) {
-      best = d2;
-      out.at = lerp(samples_[i], samples_[i + 1], samples_[i].s_m + t * ds_);
+  // In order of the samples, as a plain scan would; a block whose circle lies farther than the
+  // best point so far (by more than rounding) cannot hold a strictly closer one.
+  for (std::size_t i = lo; i < hi;) {
+    const Block& blk = blocks_[i / kBlockSegments];
+    const std::size_t end = std::min(hi, (i / kBlockSegments + 1) * kBlockSegments);
+    const double gap = (p - blk.centre).norm() - blk.radius;
+    if (gap > 0.0 && gap * gap > best * (1.0 + 1e-9) + 1e-12) {
+      i = end;
+      continue;
+    }
+    for (; i < end; ++i) {
+      const Eigen::Vector2d a = samples_[i].p, ab = samples_[i + 1].p - a;
+      const double len2 = ab.squaredNorm();
+      const double t = len2 > 1e-18 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+      const double d2 = (p - (a + t * ab)).squaredNorm();
+      if (d2 < best) {
+        best = d2;
+        best_i = i;
+        best_t = t;
+      }
     }
   }
-  if (lo == hi) out.at = samples_[lo];
+  out.at = lo == hi
+               ? samples_[lo]
+               : lerp(samples_[best_i], samples_[best_i + 1], samples_[best_i].s_m + best_t * ds_);
   out.d_m = cross(dir(out.at.theta_rad), p - out.at.p);
   return out;
 }

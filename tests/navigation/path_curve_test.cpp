@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "mmh/common/geometry.hpp"
 #include "mmh/navigation/path_tracker.hpp"
@@ -79,6 +80,35 @@ TEST(PathCurve, AProjectionSeeksNearItsHintSoAnotherBranchOfTheCurveIsNotTaken) 
   const CurveProjection q = c.project({std::sin(1.0) * 1.1, 1.0 - std::cos(1.0) * 1.1});
   EXPECT_NEAR(q.d_m, -0.1, 0.002);  // outside the left turn: right of the path
   EXPECT_NEAR(q.at.theta_rad, 1.0, 0.01);
+}
+
+TEST(PathCurve, AProjectionFindsTheClosestPointOfEverySample) {
+  // Independent truth: the closest of 4001 points along the window (a brute force, no pruning). The
+  // projection skips far blocks of samples.
+  std::vector<PathKnot> k = arcKnots(0.8, 0.4, 1.5 * kPi);
+  const PathCurve c(k, 1.0, 1.0);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> x(-1.5, 2.5), y(-1.0, 2.5), hint(0.0, c.length());
+  for (int n = 0; n < 300; ++n) {
+    const Eigen::Vector2d p(x(rng), y(rng));
+    const double s_hint = n % 2 ? hint(rng) : -1.0;
+    const CurveProjection got = c.project(p, s_hint, 0.8);
+    // The window ends on samples (1 cm apart): it covers the inner range and no more than the
+    // outer one (the brute force's own step, 0.4-1.5 mm, overestimates a near point's distance
+    // by up to 0.1 mm).
+    const auto closest = [&](double margin_m) {
+      const double s_lo = s_hint < 0 ? 0.0 : std::max(0.0, s_hint - 0.8 - margin_m);
+      const double s_hi = s_hint < 0 ? c.length() : std::min(c.length(), s_hint + 0.8 + margin_m);
+      double best = 1e9;
+      for (int i = 0; i <= 4000; ++i) {
+        best = std::min(best, (c.at(s_lo + (s_hi - s_lo) * i / 4000.0).p - p).norm());
+      }
+      return best;
+    };
+    const double d = (got.at.p - p).norm();
+    EXPECT_LE(d, closest(-0.02) + 1e-5) << "point " << p.transpose() << " hint " << s_hint;
+    EXPECT_GE(d, closest(0.02) - 1e-4) << "point " << p.transpose() << " hint " << s_hint;
+  }
 }
 
 /// Pose at arc length s of a line of `line_m` from the origin along +x, then an arc of radius r

@@ -78,6 +78,14 @@ class PathCurve {
   std::size_t indexAt(double s_m) const;
   std::vector<CurvePoint> samples_;
   std::vector<CurvePoint> dense_;  ///< scratch of build()
+  /// A circle around every kBlockSegments consecutive segments of the samples: project() skips
+  /// the blocks that cannot hold a closer point than the best found.
+  static constexpr std::size_t kBlockSegments = 16;
+  struct Block {
+    Eigen::Vector2d centre{0, 0};
+    double radius = 0.0;
+  };
+  std::vector<Block> blocks_;
   double s_first_knot_ = 0.0, s_last_knot_ = 0.0, ds_ = 0.01;
   double end_curvature_ = 0.0;
 };
