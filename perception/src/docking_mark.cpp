@@ -5,23 +5,16 @@
 
 namespace mmh::perception {
 
-DockingMarkDetector::DockingMarkDetector(const DockingMarkOptions& options) : o_(options) {
-  kernel_ =
-      cv::getStructuringElement(cv::MORPH_RECT, cv::Size(o_.morph_kernel_px, o_.morph_kernel_px));
-}
+DockingMarkDetector::DockingMarkDetector(const DockingMarkOptions& options)
+    : o_(options), seg_(options.band, options.morph_kernel_px) {}
 
 DockingMarkMeasurement DockingMarkDetector::measure(const cv::Mat& bgr,
                                                     const GroundProjector& projector) {
   DockingMarkMeasurement m;
-  weightedAverageFilter(bgr, filtered_);
-  thresholdHsi(filtered_, o_.band, mask_);
-  if (o_.morph_kernel_px > 1) {
-    cv::morphologyEx(mask_, scratch_, cv::MORPH_OPEN, kernel_);
-    cv::morphologyEx(scratch_, mask_, cv::MORPH_CLOSE, kernel_);
-  }
+  const cv::Mat& mask = seg_.segment(bgr);
   BlobOptions bo;
   bo.min_area_px = o_.min_area_px;
-  std::vector<Blob> blobs = extractBlobs(mask_, bo, labels_);
+  std::vector<Blob> blobs = extractBlobs(mask, bo, labels_);
   const Blob* best = nullptr;
   for (const Blob& b : blobs) {
     if (!best || b.area_px > best->area_px) best = &b;
@@ -61,7 +54,7 @@ DockingMarkMeasurement DockingMarkDetector::measure(const cv::Mat& bgr,
   double mark_sum = 0.0, floor_sum = 0.0;
   int mark_n = 0, floor_n = 0;
   for (int v = 0; v < roi.height; ++v) {
-    const uint8_t* px = filtered_.ptr<uint8_t>(roi.y + v) + 3 * roi.x;
+    const uint8_t* px = seg_.filtered().ptr<uint8_t>(roi.y + v) + 3 * roi.x;
     const uint8_t* in = inner.ptr<uint8_t>(v);
     const uint8_t* out = ring_out.ptr<uint8_t>(v);
     for (int u = 0; u < roi.width; ++u) {

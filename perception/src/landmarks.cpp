@@ -49,21 +49,11 @@ PerceptionConfig loadPerceptionFile(const std::string& path) {
 const char* toString(LandmarkType t) { return t == LandmarkType::kRing ? "ring" : "strip"; }
 
 LandmarkDetector::LandmarkDetector(const LandmarkOptions& options)
-    : options_(options), table_(options.band) {}
+    : options_(options), seg_(options.band, options.morph_kernel_px) {}
 
 std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr, const GroundProjector& projector,
                                                const FloorModel* floor) {
-  const uint64_t revision = floor != nullptr ? floor->revision() : 0;
-  if (revision != table_.floorRevision()) {
-    table_.setFloor(floor != nullptr && !floor->empty() ? floor->table() : nullptr, revision);
-  }
-  classifyPixels(bgr, table_, filtered_, classes_);
-  if (options_.morph_kernel_px > 1) {
-    classMask(classes_, kMarkPixel, raw_);
-    openCloseSquare(raw_, options_.morph_kernel_px, mask_, scratch_, scratch2_);
-  } else {
-    classMask(classes_, kMarkPixel, mask_);
-  }
+  const cv::Mat& mask = seg_.segment(bgr, floor);
   std::vector<Landmark> out;
   mark_contours_.clear();
   rejected_.clear();
@@ -83,7 +73,7 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr, const GroundP
     c.blob = std::move(b);
     rejected_.push_back(std::move(c));
   };
-  for (Blob& blob : extractBlobs(mask_, options_.blobs, labels_)) {
+  for (Blob& blob : extractBlobs(mask, options_.blobs, labels_)) {
     const cv::Rect& r = blob.bbox;
     if (options_.reject_border_blobs &&
         (r.x <= 0 || r.y <= 0 || r.x + r.width >= bgr.cols || r.y + r.height >= bgr.rows)) {
@@ -177,7 +167,8 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr, const GroundP
 
 Eigen::Vector2d LandmarkDetector::surround(const Blob& blob) {
   constexpr int kIn = 2, kOut = 5;  // the band: 2 to 5 px outside the outline
-  const cv::Rect image(0, 0, filtered_.cols, filtered_.rows);
+  const cv::Mat& filtered = seg_.filtered();
+  const cv::Rect image(0, 0, filtered.cols, filtered.rows);
   const cv::Rect roi = (blob.bbox + cv::Size(2 * kOut, 2 * kOut) - cv::Point(kOut, kOut)) & image;
   blob_mask_ = cv::Mat::zeros(roi.size(), CV_8UC1);
   std::vector<std::vector<cv::Point>> c{blob.contour};
@@ -199,7 +190,7 @@ Eigen::Vector2d LandmarkDetector::surround(const Blob& blob) {
   for (int y = 0; y < roi.height; ++y) {
     const uint8_t* in = band_inner_.ptr<uint8_t>(y);
     const uint8_t* out = band_outer_.ptr<uint8_t>(y);
-    const uint8_t* px = filtered_.ptr<uint8_t>(roi.y + y) + 3 * roi.x;
+    const uint8_t* px = filtered.ptr<uint8_t>(roi.y + y) + 3 * roi.x;
     for (int x = 0; x < roi.width; ++x) {
       if (!out[x] || in[x]) continue;
       const double b = px[3 * x], g = px[3 * x + 1], r = px[3 * x + 2];
@@ -243,9 +234,9 @@ Eigen::Vector2d LandmarkDetector::surround(const Blob& blob) {
 
 const cv::Mat& LandmarkDetector::markMask(int margin_px) {
   // Every mark-coloured pixel but those of the large blobs, grown by the margin.
-  const cv::Mat* marks = &mask_;
+  const cv::Mat* marks = &seg_.mask();
   if (!mark_contours_.empty()) {
-    mask_.copyTo(scratch_);
+    seg_.mask().copyTo(scratch_);
     cv::drawContours(scratch_, mark_contours_, -1, cv::Scalar(0), cv::FILLED);
     marks = &scratch_;
   }

@@ -204,23 +204,56 @@ void classifyPixels(const cv::Mat& bgr, const PixelClassTable& table, cv::Mat& f
   const int W = bgr.cols, H = bgr.rows;
   filtered.create(bgr.size(), CV_8UC3);
   classes.create(bgr.size(), CV_8UC1);
-  if (W < 2) {
-    // Too narrow for the row filter's borders: the reference filter.
-    weightedAverageFilter(bgr, filtered);
-  }
+  if (H == 0 || W == 0) return;
+  // A submatrix is filtered with its real neighbours where the whole image has them (as
+  // cv::GaussianBlur does without BORDER_ISOLATED), replicated at the whole image's border.
+  cv::Size whole;
+  cv::Point at;
+  bgr.locateROI(whole, at);
+  const int left = std::min(1, at.x), right = std::min(1, whole.width - at.x - W);
+  const int top = std::min(1, at.y), bottom = std::min(1, whole.height - at.y - H);
+  cv::Mat src = bgr;
+  src.adjustROI(top, bottom, left, right);
+  const int SW = src.cols;
+  if (SW < 2) weightedAverageFilter(bgr, filtered);  // too narrow for the row filter's borders
   thread_local std::vector<uint16_t> t, cell;
-  t.resize(static_cast<std::size_t>(3 * W));
+  thread_local std::vector<uint8_t> row;
+  t.resize(static_cast<std::size_t>(3 * SW));
+  row.resize(static_cast<std::size_t>(3 * SW));
   cell.resize(static_cast<std::size_t>(W));
+  const bool direct = left == 0 && right == 0;
   for (int v = 0; v < H; ++v) {
-    if (W >= 2) {
-      filterRow(bgr.ptr<uint8_t>(std::max(0, v - 1)), bgr.ptr<uint8_t>(v),
-                bgr.ptr<uint8_t>(std::min(H - 1, v + 1)), t.data(), filtered.ptr<uint8_t>(v),
-                3 * W);
+    const int sv = v + top;
+    if (SW >= 2) {
+      uint8_t* out = direct ? filtered.ptr<uint8_t>(v) : row.data();
+      filterRow(src.ptr<uint8_t>(std::max(0, sv - 1)), src.ptr<uint8_t>(sv),
+                src.ptr<uint8_t>(std::min(src.rows - 1, sv + 1)), t.data(), out, 3 * SW);
+      if (!direct) std::copy(out + 3 * left, out + 3 * (left + W), filtered.ptr<uint8_t>(v));
     }
     const uint8_t* f = filtered.ptr<uint8_t>(v);
     cellRow(f, cell.data(), W);
     classRow(f, cell.data(), table.data(), table.band(), classes.ptr<uint8_t>(v), W);
   }
+}
+
+BandSegmenter::BandSegmenter(const HsiBand& band, int morph_kernel_px)
+    : table_(band), kernel_px_(morph_kernel_px) {
+  CV_Assert(morph_kernel_px >= 1 && morph_kernel_px % 2 == 1);
+}
+
+const cv::Mat& BandSegmenter::segment(const cv::Mat& bgr, const FloorModel* floor) {
+  const uint64_t revision = floor != nullptr ? floor->revision() : 0;
+  if (revision != table_.floorRevision()) {
+    table_.setFloor(floor != nullptr && !floor->empty() ? floor->table() : nullptr, revision);
+  }
+  classifyPixels(bgr, table_, filtered_, classes_);
+  if (kernel_px_ > 1) {
+    classMask(classes_, kMarkPixel, raw_);
+    openCloseSquare(raw_, kernel_px_, mask_, scratch_, scratch2_);
+  } else {
+    classMask(classes_, kMarkPixel, mask_);
+  }
+  return mask_;
 }
 
 void classMask(const cv::Mat& classes, uint8_t bit, cv::Mat& mask) {

@@ -268,10 +268,8 @@ std::array<double, 6> featureErrors(const QuadrangleFeatures& f, const Quadrangl
           wrapHalfTurn(f.angle_rad - r.angle_rad)};
 }
 
-QuadrangleDetector::QuadrangleDetector(const QuadrangleOptions& options) : o_(options) {
-  kernel_ =
-      cv::getStructuringElement(cv::MORPH_RECT, cv::Size(o_.morph_kernel_px, o_.morph_kernel_px));
-}
+QuadrangleDetector::QuadrangleDetector(const QuadrangleOptions& options)
+    : o_(options), seg_(options.band, options.morph_kernel_px) {}
 
 std::optional<Quadrangle> QuadrangleDetector::detect(const cv::Mat& bgr) {
   const cv::Rect frame(0, 0, bgr.cols, bgr.rows);
@@ -313,12 +311,12 @@ double QuadrangleDetector::fillOf(const Quadrangle& q) {
     poly.emplace_back(static_cast<int>(std::lround(c.x)) - last_offset_.x,
                       static_cast<int>(std::lround(c.y)) - last_offset_.y);
   }
-  inside_.create(mask_.size(), CV_8U);
+  inside_.create(seg_.mask().size(), CV_8U);
   inside_.setTo(0);
   cv::fillConvexPoly(inside_, poly, 255);
   const int area = cv::countNonZero(inside_);
   if (area == 0) return 0.0;
-  cv::bitwise_and(inside_, mask_, inside_);
+  cv::bitwise_and(inside_, seg_.mask(), inside_);
   return static_cast<double>(cv::countNonZero(inside_)) / area;
 }
 
@@ -329,15 +327,10 @@ std::optional<Quadrangle> QuadrangleDetector::detectIn(const cv::Mat& full, cons
   const cv::Mat bgr = full(window);
   const cv::Point off = window.tl();
   last_offset_ = off;
-  weightedAverageFilter(bgr, filtered_);
-  thresholdHsi(filtered_, o_.band, mask_);
-  if (o_.morph_kernel_px > 1) {
-    cv::morphologyEx(mask_, scratch_, cv::MORPH_OPEN, kernel_);
-    cv::morphologyEx(scratch_, mask_, cv::MORPH_CLOSE, kernel_);
-  }
+  const cv::Mat& mask = seg_.segment(bgr);
   // The largest outline (the blob features' holes and roundness are not needed here).
   contours_.clear();
-  cv::findContours(mask_, contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  cv::findContours(mask, contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   const std::vector<cv::Point>* best = nullptr;
   double best_area = o_.min_area_px;
   for (const auto& c : contours_) {

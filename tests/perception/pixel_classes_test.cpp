@@ -118,6 +118,30 @@ TEST(PixelClasses, RandomImagesAndBandsMatchTheExactTest) {
   }
 }
 
+TEST(PixelClasses, AWindowIsFilteredWithItsRealNeighbours) {
+  // The pick's look segments a window of the frame: its filtered pixels are the whole frame's
+  // filtered pixels in the window (the neighbours outside it are real; replicated only at the
+  // frame's own border). cv::GaussianBlur on a submatrix gives neither this nor the isolated
+  // window's result at the window's edge (OpenCV 4.6), so the truth is the whole frame blurred,
+  // then cut.
+  const cv::Mat img = randomImage({200, 150}, 42);
+  cv::Mat whole;
+  weightedAverageFilter(img, whole);
+  const HsiBand band;
+  PixelClassTable table(band);
+  for (const cv::Rect w :
+       {cv::Rect(0, 0, 50, 40), cv::Rect(30, 20, 60, 70), cv::Rect(150, 110, 50, 40),
+        cv::Rect(199, 10, 1, 30), cv::Rect(5, 149, 100, 1), cv::Rect(0, 0, 200, 150)}) {
+    SCOPED_TRACE(::testing::Message() << w);
+    cv::Mat filtered, classes, mark, mark_ref;
+    classifyPixels(img(w), table, filtered, classes);
+    EXPECT_EQ(differing(filtered, whole(w)), 0);
+    thresholdHsi(whole(w), band, mark_ref);
+    classMask(classes, kMarkPixel, mark);
+    EXPECT_EQ(differing(mark, mark_ref), 0);
+  }
+}
+
 TEST(PixelClasses, CellVerdictsHoldForEveryColourOfTheCell) {
   // Independent truth: the exact test on all 512 colours of the cell. A verdict of "all" or "none"
   // must hold for every one; "unsure" is allowed anywhere (it only costs the exact test).

@@ -8,6 +8,7 @@
 #include "mmh/perception/blobs.hpp"
 #include "mmh/perception/ground_projection.hpp"
 #include "mmh/perception/hsi.hpp"
+#include "mmh/perception/pixel_classes.hpp"
 
 namespace mmh::perception {
 
@@ -44,7 +45,8 @@ class DockingMarkDetector {
 
  private:
   DockingMarkOptions o_;
-  cv::Mat kernel_, filtered_, mask_, scratch_, labels_;
+  BandSegmenter seg_;
+  cv::Mat labels_;
   std::vector<Eigen::Vector2d> polygon_;
 };
 

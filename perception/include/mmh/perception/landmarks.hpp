@@ -112,14 +112,14 @@ class LandmarkDetector {
                                const FloorModel* floor = nullptr);
   /// The class byte (PixelClassBit) of every pixel of the last detect()'s filtered frame, and the
   /// floor table revision (FloorModel::revision()) its floor bits come from.
-  const cv::Mat& classes() const { return classes_; }
-  uint64_t classesFloorRevision() const { return table_.floorRevision(); }
+  const cv::Mat& classes() const { return seg_.classes(); }
+  uint64_t classesFloorRevision() const { return seg_.floorRevision(); }
   /// The candidates the last detect() rejected, with the reason.
   const std::vector<RejectedCandidate>& rejected() const { return rejected_; }
   /// The binary mask after opening and closing of the last detect() call.
-  const cv::Mat& mask() const { return mask_; }
+  const cv::Mat& mask() const { return seg_.mask(); }
   /// The weighted-average-filtered frame of the last detect() call.
-  const cv::Mat& filtered() const { return filtered_; }
+  const cv::Mat& filtered() const { return seg_.filtered(); }
   /// 255 on the pixels of the last detect()'s marks, grown by margin_px: every mark-coloured pixel
   /// except those of blobs that cover more floor than max_mark_area_m2 (or reach above the
   /// horizon). These pixels are never obstacles.
@@ -127,14 +127,14 @@ class LandmarkDetector {
 
  private:
   LandmarkOptions options_;
-  PixelClassTable table_;
-  cv::Mat filtered_, classes_, raw_, mask_, scratch_, scratch2_, labels_, marks_;
+  BandSegmenter seg_;
+  cv::Mat scratch_, scratch2_, labels_, marks_;
   /// Outlines of the last frame's mark-coloured blobs too large to be marks (obstacles).
   std::vector<std::vector<cv::Point>> mark_contours_;
   std::vector<Eigen::Vector2d> floor_polygon_;
   std::vector<RejectedCandidate> rejected_;
   cv::Mat blob_mask_, band_inner_, band_outer_;
-  /// Standard deviations of intensity and chromaticity in the band around the blob (filtered_).
+  /// Standard deviations of intensity and chromaticity in the band around the blob (filtered()).
   Eigen::Vector2d surround(const Blob& blob);
 };
 

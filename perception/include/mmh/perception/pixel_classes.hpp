@@ -66,6 +66,8 @@ class PixelClassTable {
 /// The fused first pass over a BGR frame: the paper's weighted average filter (3x3 [1 2 1]^T
 /// [1 2 1] / 16, borders replicated, rounded as cv::GaussianBlur rounds: the same bytes) into
 /// `filtered`, and per pixel of the filtered frame its class byte (PixelClassBit) into `classes`.
+/// A submatrix (a window of a frame) is filtered with its real neighbours outside it, as
+/// cv::GaussianBlur filters one.
 void classifyPixels(const cv::Mat& bgr, const PixelClassTable& table, cv::Mat& filtered,
                     cv::Mat& classes);
 
@@ -82,5 +84,28 @@ void erodeSquare(const cv::Mat& src, int k, cv::Mat& dst, cv::Mat& scratch);
 void dilateSquare(const cv::Mat& src, int k, cv::Mat& dst, cv::Mat& scratch);
 /// Opening then closing (erode, dilate, dilate, erode): what the landmark pipeline does.
 void openCloseSquare(const cv::Mat& mask, int k, cv::Mat& dst, cv::Mat& scratch, cv::Mat& scratch2);
+
+class FloorModel;
+
+/// The mark-colour mask as every detector of the marks and the workpiece makes it (§III.A): the
+/// fused pass (filter, the band, and the floor when a floor model is given), then opening and
+/// closing with a square of morph_kernel_px (odd). Holds its scratch images.
+class BandSegmenter {
+ public:
+  BandSegmenter(const HsiBand& band, int morph_kernel_px);
+  /// The mask of `bgr` (a window of a frame reads its real neighbours); `floor`: the floor model
+  /// whose table the pass folds in (classes()' floor bits), nullptr for none.
+  const cv::Mat& segment(const cv::Mat& bgr, const FloorModel* floor = nullptr);
+  const cv::Mat& mask() const { return mask_; }
+  const cv::Mat& filtered() const { return filtered_; }
+  const cv::Mat& classes() const { return classes_; }
+  /// The floor table revision (FloorModel::revision()) of classes()' floor bits.
+  uint64_t floorRevision() const { return table_.floorRevision(); }
+
+ private:
+  PixelClassTable table_;
+  int kernel_px_;
+  cv::Mat filtered_, classes_, raw_, mask_, scratch_, scratch2_;
+};
 
 }  // namespace mmh::perception

@@ -7,6 +7,7 @@
 
 #include "mmh/perception/blobs.hpp"
 #include "mmh/perception/hsi.hpp"
+#include "mmh/perception/pixel_classes.hpp"
 
 namespace mmh::perception {
 
@@ -74,7 +75,7 @@ class QuadrangleDetector {
   /// Forgets the last face's window (the next detect() looks at the whole frame).
   void reset() { window_.reset(); }
   /// The mask of the last window looked at (after opening and closing).
-  const cv::Mat& mask() const { return mask_; }
+  const cv::Mat& mask() const { return seg_.mask(); }
 
  private:
   std::optional<Quadrangle> detectIn(const cv::Mat& bgr, const cv::Rect& window, bool* at_edge);
@@ -83,7 +84,7 @@ class QuadrangleDetector {
   cv::Point last_offset_{0, 0};
   cv::Mat inside_;
   QuadrangleOptions o_;
-  cv::Mat kernel_, filtered_, mask_, scratch_;
+  BandSegmenter seg_;
   std::vector<std::vector<cv::Point>> contours_;
   std::optional<cv::Rect> window_;
 };
