@@ -23,9 +23,6 @@ option(MMH_SANITIZE "AddressSanitizer + UndefinedBehaviorSanitizer build (script
 option(MMH_BUILD_FUZZERS "libFuzzer harnesses (clang; implies MMH_SANITIZE)" OFF)
 option(MMH_SIMD_DISPATCH
        "Compile the hot perception loops for x86-64-v4, -v3 and baseline, picked at run time" ON)
-if(NOT MMH_SIMD_DISPATCH)
-  add_compile_definitions(MMH_NO_CLONES)
-endif()
 
 if(MMH_SANITIZE OR MMH_BUILD_FUZZERS)
   set(mmh_san "-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer")

@@ -182,10 +182,10 @@ Recording& recording() {
 }
 
 /// One iteration = one cycle of the loop on the tape; the loop starts again at the tape's end.
-/// Counters: the median and 99th percentile of the cycles' own times, and how many cycles saw an
-/// obstacle pixel.
+/// Counters: the median, 99th percentile and maximum of the cycles' own (wall) times. Argument:
+/// threads the OpenCV pool may use (2: the fused pass splits a frame's rows over both cores).
 void BM_Cycle(benchmark::State& state) {
-  cv::setNumThreads(1);
+  cv::setNumThreads(static_cast<int>(state.range(0)));
   Recording& rec = recording();
   std::unique_ptr<Replay> replay;
   std::unique_ptr<ReplayCamera> camera;
@@ -235,8 +235,16 @@ void BM_Cycle(benchmark::State& state) {
   state.counters["p99_ms"] = at(0.99);
   state.counters["max_ms"] = times_ms.empty() ? 0.0 : times_ms.back();
   state.counters["tape_cycles"] = rec.cycles;
+  state.counters["cv_threads"] = cv::getNumThreads();
+  cv::setNumThreads(1);
 }
-BENCHMARK(BM_Cycle)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_Cycle)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(3.0)
+    ->UseRealTime();
 
 }  // namespace
 

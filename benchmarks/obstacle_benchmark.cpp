@@ -56,6 +56,13 @@ void BM_ObstacleSegmentationAndFeet(benchmark::State& state) {
   marks.detect(f.frame, proj, &obstacles.floorModel());
   int feet = 0;
   for (auto _ : state) {
+    if (marks.classesFloorRevision() != obstacles.floorModel().revision()) {
+      // The model adapted on the last frame: the next frame's fused pass (the landmark part,
+      // not timed here) folds in its new table, as the robot loop's does.
+      state.PauseTiming();
+      marks.detect(f.frame, proj, &obstacles.floorModel());
+      state.ResumeTiming();
+    }
     const auto& cols =
         obstacles.detect(marks.filtered(), marks.markMask(pc.obstacles.mark_margin_px), proj,
                          marks.classes(), marks.classesFloorRevision());

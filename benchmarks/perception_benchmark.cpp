@@ -86,12 +86,20 @@ BENCHMARK(BM_Stage_WeightedAverage)->Unit(benchmark::kMicrosecond);
 
 /// The fused first pass: the weighted average filter, and per pixel one table lookup for floor and
 /// mark colour (the exact band test only in the table's unsure cells).
+/// Argument: threads (rows split over the OpenCV pool with 2).
 void BM_Stage_FusedFilterAndClasses(benchmark::State& state) {
+  cv::setNumThreads(static_cast<int>(state.range(0)));
   mmh::perception::PixelClassTable table(fixture().sc.robot.perception.landmarks.band);
   cv::Mat filtered, classes;
   for (auto _ : state) mmh::perception::classifyPixels(fixture().frame, table, filtered, classes);
+  cv::setNumThreads(1);
 }
-BENCHMARK(BM_Stage_FusedFilterAndClasses)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Stage_FusedFilterAndClasses)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 
 void BM_Stage_HsiThreshold(benchmark::State& state) {
   cv::setNumThreads(1);

@@ -9,6 +9,7 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <immintrin.h>
 #endif
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "mmh/common/geometry.hpp"
@@ -27,6 +28,7 @@ constexpr int kCellBits = FloorModel::kTableBits;
 constexpr int kCellShift = 8 - kCellBits;
 constexpr int kCellSide = 1 << kCellShift;  // colours per channel in one cell
 constexpr int kCells = FloorModel::kTableCells;
+constexpr int kParallelPixels = 100000;  // a 320x320 window or more
 
 }  // namespace
 
@@ -216,23 +218,32 @@ void classifyPixels(const cv::Mat& bgr, const PixelClassTable& table, cv::Mat& f
   src.adjustROI(top, bottom, left, right);
   const int SW = src.cols;
   if (SW < 2) weightedAverageFilter(bgr, filtered);  // too narrow for the row filter's borders
-  thread_local std::vector<uint16_t> t, cell;
-  thread_local std::vector<uint8_t> row;
-  t.resize(static_cast<std::size_t>(3 * SW));
-  row.resize(static_cast<std::size_t>(3 * SW));
-  cell.resize(static_cast<std::size_t>(W));
   const bool direct = left == 0 && right == 0;
-  for (int v = 0; v < H; ++v) {
-    const int sv = v + top;
-    if (SW >= 2) {
-      uint8_t* out = direct ? filtered.ptr<uint8_t>(v) : row.data();
-      filterRow(src.ptr<uint8_t>(std::max(0, sv - 1)), src.ptr<uint8_t>(sv),
-                src.ptr<uint8_t>(std::min(src.rows - 1, sv + 1)), t.data(), out, 3 * SW);
-      if (!direct) std::copy(out + 3 * left, out + 3 * (left + W), filtered.ptr<uint8_t>(v));
+  const auto rows = [&](const cv::Range& range) {
+    thread_local std::vector<uint16_t> t, cell;
+    thread_local std::vector<uint8_t> row;
+    t.resize(static_cast<std::size_t>(3 * SW));
+    row.resize(static_cast<std::size_t>(3 * SW));
+    cell.resize(static_cast<std::size_t>(W));
+    for (int v = range.start; v < range.end; ++v) {
+      const int sv = v + top;
+      if (SW >= 2) {
+        uint8_t* out = direct ? filtered.ptr<uint8_t>(v) : row.data();
+        filterRow(src.ptr<uint8_t>(std::max(0, sv - 1)), src.ptr<uint8_t>(sv),
+                  src.ptr<uint8_t>(std::min(src.rows - 1, sv + 1)), t.data(), out, 3 * SW);
+        if (!direct) std::copy(out + 3 * left, out + 3 * (left + W), filtered.ptr<uint8_t>(v));
+      }
+      const uint8_t* f = filtered.ptr<uint8_t>(v);
+      cellRow(f, cell.data(), W);
+      classRow(f, cell.data(), table.data(), table.band(), classes.ptr<uint8_t>(v), W);
     }
-    const uint8_t* f = filtered.ptr<uint8_t>(v);
-    cellRow(f, cell.data(), W);
-    classRow(f, cell.data(), table.data(), table.band(), classes.ptr<uint8_t>(v), W);
+  };
+  // A full frame gains from a second core (rows are independent: the same bytes either way);
+  // a small window does not pay for waking it.
+  if (cv::getNumThreads() > 1 && W * H >= kParallelPixels) {
+    cv::parallel_for_(cv::Range(0, H), rows, 2.0);
+  } else {
+    rows(cv::Range(0, H));
   }
 }
 
