@@ -7,6 +7,7 @@ landmarks:
     sat_min: 0.40
     int_min: 0.10
     int_max: 1.00
+  weighted_average: true  # the paper's 3x3 filter before the colour test (false: the raw frame)
   morph_kernel_px: 3      # opening then closing
   min_area_px: 60
   min_hole_area_px: 6

@@ -12,6 +12,7 @@ namespace mmh::perception {
 LandmarkOptions loadLandmarkOptions(const ConfigNode& node) {
   LandmarkOptions o;
   o.band = loadHsiBand(node.child("mark_color"));
+  o.weighted_average = node.boolean("weighted_average");
   o.morph_kernel_px = node.integer("morph_kernel_px", 1, 15);
   if (o.morph_kernel_px % 2 == 0) {
     node.fail("morph_kernel_px", "must be odd (a square about its centre pixel)");
@@ -49,7 +50,7 @@ PerceptionConfig loadPerceptionFile(const std::string& path) {
 const char* toString(LandmarkType t) { return t == LandmarkType::kRing ? "ring" : "strip"; }
 
 LandmarkDetector::LandmarkDetector(const LandmarkOptions& options)
-    : options_(options), seg_(options.band, options.morph_kernel_px) {}
+    : options_(options), seg_(options.band, options.morph_kernel_px, options.weighted_average) {}
 
 std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr, const GroundProjector& projector,
                                                const FloorModel* floor) {

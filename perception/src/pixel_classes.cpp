@@ -201,7 +201,7 @@ MMH_SIMD_CLONES void maskRow(const uint8_t* __restrict cls, uint8_t bit, uint8_t
 }  // namespace
 
 void classifyPixels(const cv::Mat& bgr, const PixelClassTable& table, cv::Mat& filtered,
-                    cv::Mat& classes) {
+                    cv::Mat& classes, bool filter) {
   CV_Assert(bgr.type() == CV_8UC3);
   const int W = bgr.cols, H = bgr.rows;
   filtered.create(bgr.size(), CV_8UC3);
@@ -217,7 +217,12 @@ void classifyPixels(const cv::Mat& bgr, const PixelClassTable& table, cv::Mat& f
   cv::Mat src = bgr;
   src.adjustROI(top, bottom, left, right);
   const int SW = src.cols;
-  if (SW < 2) weightedAverageFilter(bgr, filtered);  // too narrow for the row filter's borders
+  const bool row_filter = filter && SW >= 2;
+  if (!filter) {
+    bgr.copyTo(filtered);
+  } else if (SW < 2) {
+    weightedAverageFilter(bgr, filtered);  // too narrow for the row filter's borders
+  }
   const bool direct = left == 0 && right == 0;
   const auto rows = [&](const cv::Range& range) {
     thread_local std::vector<uint16_t> t, cell;
@@ -227,7 +232,7 @@ void classifyPixels(const cv::Mat& bgr, const PixelClassTable& table, cv::Mat& f
     cell.resize(static_cast<std::size_t>(W));
     for (int v = range.start; v < range.end; ++v) {
       const int sv = v + top;
-      if (SW >= 2) {
+      if (row_filter) {
         uint8_t* out = direct ? filtered.ptr<uint8_t>(v) : row.data();
         filterRow(src.ptr<uint8_t>(std::max(0, sv - 1)), src.ptr<uint8_t>(sv),
                   src.ptr<uint8_t>(std::min(src.rows - 1, sv + 1)), t.data(), out, 3 * SW);
@@ -247,8 +252,8 @@ void classifyPixels(const cv::Mat& bgr, const PixelClassTable& table, cv::Mat& f
   }
 }
 
-BandSegmenter::BandSegmenter(const HsiBand& band, int morph_kernel_px)
-    : table_(band), kernel_px_(morph_kernel_px) {
+BandSegmenter::BandSegmenter(const HsiBand& band, int morph_kernel_px, bool weighted_average)
+    : table_(band), kernel_px_(morph_kernel_px), filter_(weighted_average) {
   CV_Assert(morph_kernel_px >= 1 && morph_kernel_px % 2 == 1);
 }
 
@@ -257,7 +262,7 @@ const cv::Mat& BandSegmenter::segment(const cv::Mat& bgr, const FloorModel* floo
   if (revision != table_.floorRevision()) {
     table_.setFloor(floor != nullptr && !floor->empty() ? floor->table() : nullptr, revision);
   }
-  classifyPixels(bgr, table_, filtered_, classes_);
+  classifyPixels(bgr, table_, filtered_, classes_, filter_);
   if (kernel_px_ > 1) {
     classMask(classes_, kMarkPixel, raw_);
     openCloseSquare(raw_, kernel_px_, mask_, scratch_, scratch2_);

@@ -108,6 +108,7 @@ TEST(ConfigDefaults, PerceptionStructsMatchPerceptionYaml) {
   EXPECT_DOUBLE_EQ(y.band.sat_min, d.band.sat_min);
   EXPECT_DOUBLE_EQ(y.band.int_min, d.band.int_min);
   EXPECT_DOUBLE_EQ(y.band.int_max, d.band.int_max);
+  EXPECT_EQ(y.weighted_average, d.weighted_average);
   EXPECT_EQ(y.morph_kernel_px, d.morph_kernel_px);
   EXPECT_EQ(y.blobs.min_area_px, d.blobs.min_area_px);
   EXPECT_EQ(y.blobs.min_hole_area_px, d.blobs.min_hole_area_px);

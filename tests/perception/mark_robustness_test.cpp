@@ -108,11 +108,18 @@ bool inView(const Rig& rig, const FloorMark& m) {
   return true;
 }
 
-TEST(MarkRobustness, FoundUnderExposureBlurJpegVignettingAndShadowNeverOnObjects) {
-  Rig rig;
-  const GroundProjector proj(rig.k, rig.X_BC);
+/// The suite's outcome for one set of options: marks in view, found (type right, within 2 cm and
+/// 1 deg), marks reported where none lies, and the found marks' errors.
+struct Robustness {
   int marks = 0, found = 0, false_marks = 0;
-  double worst_pos = 0, worst_ang = 0;
+  double worst_pos = 0, worst_ang = 0, sum_pos = 0, sum_ang = 0;
+  int strips = 0;
+};
+
+/// Runs every scene under every degradation; `expect`: a missed or false mark is a test failure.
+Robustness runRobustness(const Rig& rig, const LandmarkOptions& options, bool expect) {
+  const GroundProjector proj(rig.k, rig.X_BC);
+  Robustness out;
   uint64_t frame = 0;
   for (const sim::World& w : scenes()) {
     sim::Renderer r(w);
@@ -121,12 +128,12 @@ TEST(MarkRobustness, FoundUnderExposureBlurJpegVignettingAndShadowNeverOnObjects
     for (const Degradation& d : degradations()) {
       cv::Mat img = base.clone();
       d.apply(img);
-      LandmarkDetector det(rig.options);
+      LandmarkDetector det(options);
       const auto lms = det.detect(img, proj);
       std::vector<bool> used(lms.size(), false);
       for (const FloorMark& m : w.marks) {
         if (!inView(rig, m)) continue;
-        ++marks;
+        ++out.marks;
         const LandmarkType want =
             m.shape == FloorMark::Shape::kRing ? LandmarkType::kRing : LandmarkType::kStrip;
         bool ok = false;
@@ -138,27 +145,59 @@ TEST(MarkRobustness, FoundUnderExposureBlurJpegVignettingAndShadowNeverOnObjects
             ang = std::abs(wrapAngle(lms[i].orientation_B_rad - m.X_WK.yaw));
             ang = rad2deg(std::min(ang, kPi - ang));
             if (ang > 1.0) continue;
+            out.sum_ang += ang;
+            ++out.strips;
           }
           ok = true;
           used[i] = true;
-          worst_pos = std::max(worst_pos, pos);
-          worst_ang = std::max(worst_ang, ang);
+          out.worst_pos = std::max(out.worst_pos, pos);
+          out.worst_ang = std::max(out.worst_ang, ang);
+          out.sum_pos += pos;
         }
-        found += ok;
-        EXPECT_TRUE(ok) << d.name << ": " << toString(want) << " at (" << m.X_WK.x << ", "
-                        << m.X_WK.y << ") not found within 2 cm / 1 deg";
+        out.found += ok;
+        if (expect) {
+          EXPECT_TRUE(ok) << d.name << ": " << toString(want) << " at (" << m.X_WK.x << ", "
+                          << m.X_WK.y << ") not found within 2 cm / 1 deg";
+        }
       }
       for (std::size_t i = 0; i < lms.size(); ++i) {
         if (used[i]) continue;
-        ++false_marks;
-        ADD_FAILURE() << d.name << ": a " << toString(lms[i].type) << " at "
-                      << lms[i].p_BK.transpose() << " where no mark lies";
+        ++out.false_marks;
+        if (expect) {
+          ADD_FAILURE() << d.name << ": a " << toString(lms[i].type) << " at "
+                        << lms[i].p_BK.transpose() << " where no mark lies";
+        }
       }
     }
   }
-  std::printf("%d of %d marks found (worst %.1f mm, %.2f deg), %d false marks\n", found, marks,
-              1e3 * worst_pos, worst_ang, false_marks);
-  EXPECT_GE(marks, 90);
+  std::printf(
+      "%s: %d of %d marks found (mean %.2f mm, worst %.1f mm; strips mean %.3f, worst %.2f "
+      "deg), %d false marks\n",
+      options.weighted_average ? "with the weighted average filter" : "without it", out.found,
+      out.marks, 1e3 * out.sum_pos / std::max(1, out.found), 1e3 * out.worst_pos,
+      out.sum_ang / std::max(1, out.strips), out.worst_ang, out.false_marks);
+  return out;
+}
+
+TEST(MarkRobustness, FoundUnderExposureBlurJpegVignettingAndShadowNeverOnObjects) {
+  Rig rig;
+  const Robustness r = runRobustness(rig, rig.options, true);
+  EXPECT_GE(r.marks, 90);
+}
+
+TEST(MarkRobustness, WhatThePapersWeightedAverageFilterChanges) {
+  // The same suite with the filter and without it (the raw frame classified): what the paper's
+  // filter buys on these renders, measured (README, the fused pass).
+  Rig rig;
+  LandmarkOptions raw = rig.options;
+  raw.weighted_average = false;
+  const Robustness with = runRobustness(rig, rig.options, false);
+  const Robustness without = runRobustness(rig, raw, false);
+  EXPECT_EQ(with.marks, without.marks);
+  EXPECT_EQ(with.found, with.marks);
+  EXPECT_EQ(with.false_marks, 0);
+  // The filter never loses a mark the raw frame finds.
+  EXPECT_GE(with.found, without.found);
 }
 
 TEST(MarkValidation, MarksOfAnotherSizeAreRejectedWithTheReasonAndTheirMeasures) {

@@ -40,7 +40,10 @@ struct MarkValidation {
 };
 
 struct LandmarkOptions {
-  HsiBand band;             ///< the orange of the marks
+  HsiBand band;  ///< the orange of the marks
+  /// The paper's weighted average filter before the colour test; false: the raw frame is
+  /// classified (and is what the obstacle segmentation and the surround test read).
+  bool weighted_average = true;
   int morph_kernel_px = 3;  ///< opening then closing with a square kernel of this side
   BlobOptions blobs;
   double ring_roundness_min = 0.70;    ///< ring: round ...

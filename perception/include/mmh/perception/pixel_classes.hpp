@@ -68,8 +68,9 @@ class PixelClassTable {
 /// `filtered`, and per pixel of the filtered frame its class byte (PixelClassBit) into `classes`.
 /// A submatrix (a window of a frame) is filtered with its real neighbours outside it, as
 /// cv::GaussianBlur filters one.
+/// `filter` false: no filter (`filtered` is a copy of `bgr`; the raw pixels are classified).
 void classifyPixels(const cv::Mat& bgr, const PixelClassTable& table, cv::Mat& filtered,
-                    cv::Mat& classes);
+                    cv::Mat& classes, bool filter = true);
 
 /// 255 where (classes & bit) != 0, else 0.
 void classMask(const cv::Mat& classes, uint8_t bit, cv::Mat& mask);
@@ -92,7 +93,8 @@ class FloorModel;
 /// closing with a square of morph_kernel_px (odd). Holds its scratch images.
 class BandSegmenter {
  public:
-  BandSegmenter(const HsiBand& band, int morph_kernel_px);
+  /// `weighted_average` false: the raw frame is classified.
+  BandSegmenter(const HsiBand& band, int morph_kernel_px, bool weighted_average = true);
   /// The mask of `bgr` (a window of a frame reads its real neighbours); `floor`: the floor model
   /// whose table the pass folds in (classes()' floor bits), nullptr for none.
   const cv::Mat& segment(const cv::Mat& bgr, const FloorModel* floor = nullptr);
@@ -105,6 +107,7 @@ class BandSegmenter {
  private:
   PixelClassTable table_;
   int kernel_px_;
+  bool filter_;
   cv::Mat filtered_, classes_, raw_, mask_, scratch_, scratch2_;
 };
 
