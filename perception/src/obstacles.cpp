@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mmh/common/simd.hpp"
 #include "mmh/perception/pixel_classes.hpp"
-#include "simd.hpp"
 
 namespace mmh::perception {
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "simd.hpp"
+#include "mmh/common/simd.hpp"
 #if MMH_X86_DISPATCH
 // GCC 12's AVX-512 headers start vectors as _mm512_undefined_*, which -Wmaybe-uninitialized
 // reports once they are inlined (a known false positive).

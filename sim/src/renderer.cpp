@@ -11,6 +11,8 @@
 #include <random>
 #include <vector>
 
+#include "mmh/common/simd.hpp"
+
 namespace mmh::sim {
 
 namespace {
@@ -628,6 +630,85 @@ void Renderer::Frame::expose(const float col[3], const float* noise, int u, int 
   px[2] = cv::saturate_cast<uint8_t>(g * col[0] + n + nc);
 }
 
+namespace {
+
+/// What one row's floor rays share: the plane's normal in the camera frame (a), its offset (num),
+/// the rotation's first two rows and the camera's position.
+struct FloorRayRow {
+  float a0, a1, a2, num, r00, r01, r02, r10, r11, r12, ox, oy;
+};
+
+// The row loops below are compiled for several instruction sets (mmh/common/simd.hpp); with
+// -ffp-contract=off (CMakeLists) every clone gives the same floats, so a frame's bytes do not
+// depend on the CPU.
+
+/// Each pixel's floor hit: ray length (infinity where the ray misses the floor) and point.
+MMH_SIMD_CLONES void floorHitsRow(const FloorRayRow& f, const float* __restrict px,
+                                  const float* __restrict py, float* __restrict T,
+                                  float* __restrict X, float* __restrict Y, int W) {
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  const FloorRayRow c = f;
+  for (int u = 0; u < W; ++u) {
+    const float den = c.a0 * px[u] + c.a1 * py[u] + c.a2;
+    const float t = c.num / den;
+    const bool hit = den < -1e-7f && t > 0.0f;
+    T[u] = hit ? t : kInf;
+    const float tt = hit ? t : 0.0f;
+    X[u] = c.ox + tt * (c.r00 * px[u] + c.r01 * py[u] + c.r02);
+    Y[u] = c.oy + tt * (c.r10 * px[u] + c.r11 * py[u] + c.r12);
+  }
+}
+
+/// The texture cell of each floor point.
+MMH_SIMD_CLONES void textureCellsRow(const float* __restrict X, const float* __restrict Y,
+                                     float inv_cell, int32_t* __restrict cell, int W) {
+  for (int u = 0; u < W; ++u) {
+    const float sx = X[u] * inv_cell, sy = Y[u] * inv_cell;
+    auto ix = static_cast<int32_t>(sx), iy = static_cast<int32_t>(sy);
+    ix -= static_cast<float>(ix) > sx ? 1 : 0;  // floor
+    iy -= static_cast<float>(iy) > sy ? 1 : 0;
+    cell[u] = (iy & (kTextureSide - 1)) * kTextureSide + (ix & (kTextureSide - 1));
+  }
+}
+
+/// Colour planes R, G, B of W each: the floor's colour plus its texture.
+MMH_SIMD_CLONES void floorColourRow(float fr, float fg, float fb, const float* __restrict tex,
+                                    float* __restrict col, int W) {
+  float* __restrict cr = col;
+  float* __restrict cg = col + W;
+  float* __restrict cb = col + 2 * W;
+  for (int u = 0; u < W; ++u) {
+    cr[u] = fr + tex[u];
+    cg[u] = fg + tex[u];
+    cb[u] = fb + tex[u];
+  }
+}
+
+/// Gain, vignetting and noise on one row's colour planes; BGR bytes out (as cv::saturate_cast
+/// rounds: clamp, add one half, truncate).
+MMH_SIMD_CLONES void exposeRowLoop(float gain, float vig, float cx, float dv2, float sigma,
+                                   float half_sigma, const float* __restrict noise,
+                                   const float* __restrict noise_c, const float* __restrict col,
+                                   uint8_t* __restrict out, int W) {
+  const float* __restrict cr = col;
+  const float* __restrict cg = col + W;
+  const float* __restrict cb = col + 2 * W;
+  for (int u = 0; u < W; ++u) {
+    const float du = static_cast<float>(u) - cx;
+    const float g = gain * (1.0f - vig * (du * du + dv2));
+    const float n = sigma * noise[u];
+    const float c = half_sigma * noise_c[u];
+    const float b = std::min(std::max(g * cb[u] + n - c, 0.0f), 255.0f) + 0.5f;
+    const float gg = std::min(std::max(g * cg[u] + n, 0.0f), 255.0f) + 0.5f;
+    const float r = std::min(std::max(g * cr[u] + n + c, 0.0f), 255.0f) + 0.5f;
+    out[3 * u + 0] = static_cast<uint8_t>(static_cast<int>(b));
+    out[3 * u + 1] = static_cast<uint8_t>(static_cast<int>(gg));
+    out[3 * u + 2] = static_cast<uint8_t>(static_cast<int>(r));
+  }
+}
+
+}  // namespace
+
 void Renderer::shadeRow(const Frame& f, int v, float* col, uint16_t* ids) const {
   // The floor is a plane: per pixel its ray's hit (one division) and a texture lookup, in loops
   // the compiler vectorises. Marks, shadows and solids are then painted over the few pixels they
@@ -651,55 +732,21 @@ void Renderer::shadeRow(const Frame& f, int v, float* col, uint16_t* ids) const 
   const float a0 = nR.x(), a1 = nR.y(), a2 = nR.z();
   const float r00 = R(0, 0), r01 = R(0, 1), r02 = R(0, 2), r10 = R(1, 0), r11 = R(1, 1),
               r12 = R(1, 2);
-  constexpr float kInf = std::numeric_limits<float>::infinity();
-  {
-    float* __restrict Tr = T;
-    float* __restrict Xr = X;
-    float* __restrict Yr = Y;
-    const float* __restrict px = rx;
-    const float* __restrict py = ry;
-    for (int u = 0; u < W; ++u) {
-      const float den = a0 * px[u] + a1 * py[u] + a2;
-      const float t = num / den;
-      const bool hit = den < -1e-7f && t > 0.0f;
-      Tr[u] = hit ? t : kInf;
-      const float tt = hit ? t : 0.0f;
-      Xr[u] = ox + tt * (r00 * px[u] + r01 * py[u] + r02);
-      Yr[u] = oy + tt * (r10 * px[u] + r11 * py[u] + r12);
-    }
-  }
+  const FloorRayRow fr{a0, a1, a2, num, r00, r01, r02, r10, r11, r12, ox, oy};
+  floorHitsRow(fr, rx, ry, T, X, Y, W);
   {
     thread_local std::vector<int32_t> cell_buf;
     cell_buf.resize(static_cast<std::size_t>(W));
     int32_t* __restrict cell = cell_buf.data();
-    const float* __restrict Xr = X;
-    const float* __restrict Yr = Y;
-    for (int u = 0; u < W; ++u) {
-      const float sx = Xr[u] * inv_cell, sy = Yr[u] * inv_cell;
-      auto ix = static_cast<int32_t>(sx), iy = static_cast<int32_t>(sy);
-      ix -= static_cast<float>(ix) > sx ? 1 : 0;  // floor
-      iy -= static_cast<float>(iy) > sy ? 1 : 0;
-      cell[u] = (iy & (kTextureSide - 1)) * kTextureSide + (ix & (kTextureSide - 1));
-    }
+    textureCellsRow(X, Y, inv_cell, cell, W);
     const float* __restrict texture = texture_.data();
     float* __restrict tr = tex;
     for (int u = 0; u < W; ++u) tr[u] = texture[cell[u]] * amp;
   }
-  const float fr = static_cast<float>(fl.color[0]), fg = static_cast<float>(fl.color[1]),
-              fb = static_cast<float>(fl.color[2]);
-  {
-    // Colour planes R, G, B of W each.
-    float* __restrict cr = col;
-    float* __restrict cg = col + W;
-    float* __restrict cb = col + 2 * W;
-    const float* __restrict tr = tex;
-    for (int u = 0; u < W; ++u) {
-      cr[u] = fr + tr[u];
-      cg[u] = fg + tr[u];
-      cb[u] = fb + tr[u];
-    }
-  }
-  for (int u = 0; u < W; ++u) ids[u] = T[u] < kInf ? kFloorId : kWallId;
+  floorColourRow(static_cast<float>(fl.color[0]), static_cast<float>(fl.color[1]),
+                 static_cast<float>(fl.color[2]), tex, col, W);
+  for (int u = 0; u < W; ++u)
+    ids[u] = T[u] < std::numeric_limits<float>::infinity() ? kFloorId : kWallId;
   for (int u = 0; u < W; ++u) {
     if (ids[u] != kWallId) continue;
     for (int ch = 0; ch < 3; ++ch) col[ch * W + u] = static_cast<float>(world_.wall_color[ch]);
@@ -751,26 +798,9 @@ void Renderer::exposeRow(const Frame& f, int v, const float* col, uint8_t* out) 
   const float gain = f.gain, vig = f.vignette * f.inv_r2, cx = f.cx;
   const float dv = static_cast<float>(v) - f.cy, dv2 = dv * dv;
   const float sigma = f.sigma, half_sigma = 0.5f * f.sigma;
-  using Row = Eigen::Array<float, Eigen::Dynamic, 1>;
-  using Map = Eigen::Map<const Row>;
-  thread_local Row du2, g, n, c, b, gg, r;
-  du2 = (Row::LinSpaced(W, 0.0f, static_cast<float>(W - 1)) - cx).square();
-  // Eigen's packet math: the row is exposed four pixels at a time.
-  const std::size_t start = base;  // the tables run W samples past kNoisePairs
-  g = gain * (1.0f - vig * (du2 + dv2));
-  n = sigma * Map(noise + start, W);
-  c = half_sigma * Map(noise + kNoiseStride + start, W);
-  b = (g * Map(col + 2 * W, W) + n - c).max(0.0f).min(255.0f) + 0.5f;
-  gg = (g * Map(col + W, W) + n).max(0.0f).min(255.0f) + 0.5f;
-  r = (g * Map(col, W) + n + c).max(0.0f).min(255.0f) + 0.5f;
-  const Eigen::Array<int, Eigen::Dynamic, 1> bi = b.cast<int>(), gi = gg.cast<int>(),
-                                             ri = r.cast<int>();
-  uint8_t* __restrict o = out;
-  for (int u = 0; u < W; ++u) {
-    o[3 * u + 0] = static_cast<uint8_t>(bi[u]);
-    o[3 * u + 1] = static_cast<uint8_t>(gi[u]);
-    o[3 * u + 2] = static_cast<uint8_t>(ri[u]);
-  }
+  // The tables run W samples past kNoisePairs.
+  exposeRowLoop(gain, vig, cx, dv2, sigma, half_sigma, noise + base, noise + kNoiseStride + base,
+                col, out, W);
 }
 
 void Renderer::referenceRow(const Frame& f, int v, float* col, uint16_t* ids) const {
