@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <memory>
@@ -465,16 +466,6 @@ bool discRect(const Eigen::Isometry3d& X_CW, const CameraIntrinsics& k, double x
       rect);
 }
 
-bool insideMark(const MarkView& m, float x, float y) {
-  const float ex = x - m.cx, ey = y - m.cy;
-  if (m.ring) {
-    const float r2 = ex * ex + ey * ey;
-    return r2 <= m.a && r2 >= m.b;
-  }
-  const float kx = m.c * ex + m.s * ey, ky = -m.s * ex + m.c * ey;
-  return std::abs(kx) <= m.a && std::abs(ky) <= m.b;
-}
-
 const Eigen::Vector3f kLight = Eigen::Vector3f(0.3f, 0.2f, 0.93f).normalized();
 
 /// Ray o + t d against the culled solids seen at pixel (u, v): when one is nearer than *t_best,
@@ -707,6 +698,73 @@ MMH_SIMD_CLONES void exposeRowLoop(float gain, float vig, float cx, float dv2, f
   }
 }
 
+/// A mark (or a dirt spot: `dirt`, painted over marks too) over the pixels [u0, u1] of one row
+/// whose floor point lies inside it; branch-free, so that the loop vectorises (the rotated box or
+/// annulus test, the same floats).
+/// `ok ? x : old`, bit for bit, as an unconditional store the compiler vectorises (a conditional
+/// one becomes a masked store, for which it loses the pointers' restrict).
+__attribute__((always_inline)) inline float selectBits(bool ok, float x, float old) {
+  uint32_t xb, ob;
+  std::memcpy(&xb, &x, sizeof xb);
+  std::memcpy(&ob, &old, sizeof ob);
+  const uint32_t m = 0u - static_cast<uint32_t>(ok);
+  const uint32_t r = (xb & m) | (ob & ~m);
+  float out;
+  std::memcpy(&out, &r, sizeof out);
+  return out;
+}
+
+template <bool kRing>
+__attribute__((always_inline)) inline void paintMarkSpanImpl(
+    const MarkView& mv, bool dirt, const float* __restrict X, const float* __restrict Y,
+    const float* __restrict tex, uint16_t* __restrict ids, float* __restrict cr,
+    float* __restrict cg, float* __restrict cb, int u0, int u1) {
+  const float cx = mv.cx, cy = mv.cy, c = mv.c, s = mv.s, a = mv.a, b = mv.b;
+  const float mr = mv.r, mg = mv.g, mb = mv.bl;
+  const uint16_t mid = mv.id;
+  for (int u = u0; u < u1 + 1; ++u) {
+    const float ex = X[u] - cx, ey = Y[u] - cy;
+    bool inside;
+    if constexpr (kRing) {
+      const float r2 = ex * ex + ey * ey;
+      inside = (r2 <= a) & (r2 >= b);
+    } else {
+      const float kx = c * ex + s * ey, ky = -s * ex + c * ey;
+      inside = (std::abs(kx) <= a) & (std::abs(ky) <= b);
+    }
+    const uint16_t id = ids[u];
+    const bool ok = inside & (id != kWallId) & (dirt | (id == kFloorId));
+    const auto mk = static_cast<uint16_t>(0u - static_cast<unsigned>(ok));
+    ids[u] = static_cast<uint16_t>((mid & mk) | (id & ~mk));
+    const float t = 0.4f * tex[u];
+    cr[u] = selectBits(ok, mr + t, cr[u]);
+    cg[u] = selectBits(ok, mg + t, cg[u]);
+    cb[u] = selectBits(ok, mb + t, cb[u]);
+  }
+}
+
+MMH_SIMD_CLONES void paintRingSpan(const MarkView& m, bool dirt, const float* X, const float* Y,
+                                   const float* tex, uint16_t* ids, float* col, int u0, int u1,
+                                   int W) {
+  paintMarkSpanImpl<true>(m, dirt, X, Y, tex, ids, col, col + W, col + 2 * W, u0, u1);
+}
+
+MMH_SIMD_CLONES void paintStripSpan(const MarkView& m, bool dirt, const float* X, const float* Y,
+                                    const float* tex, uint16_t* ids, float* col, int u0, int u1,
+                                    int W) {
+  paintMarkSpanImpl<false>(m, dirt, X, Y, tex, ids, col, col + W, col + 2 * W, u0, u1);
+}
+
+template <bool kRing>
+void paintMarkSpan(const MarkView& m, bool dirt, const float* X, const float* Y, const float* tex,
+                   uint16_t* ids, float* col, int u0, int u1, int W) {
+  if constexpr (kRing) {
+    paintRingSpan(m, dirt, X, Y, tex, ids, col, u0, u1, W);
+  } else {
+    paintStripSpan(m, dirt, X, Y, tex, ids, col, u0, u1, W);
+  }
+}
+
 }  // namespace
 
 void Renderer::shadeRow(const Frame& f, int v, float* col, uint16_t* ids) const {
@@ -756,13 +814,10 @@ void Renderer::shadeRow(const Frame& f, int v, float* col, uint16_t* ids) const 
     if (v < sp.v0 || v > sp.v1) continue;
     const MarkView& m = sp.mark;
     const bool dirt = m.id >= kDirtId;
-    for (int u = sp.u0; u <= sp.u1; ++u) {
-      if (ids[u] == kWallId || (!dirt && ids[u] != kFloorId)) continue;
-      if (!insideMark(m, X[u], Y[u])) continue;
-      ids[u] = m.id;
-      col[u] = m.r + 0.4f * tex[u];
-      col[W + u] = m.g + 0.4f * tex[u];
-      col[2 * W + u] = m.bl + 0.4f * tex[u];
+    if (m.ring) {
+      paintMarkSpan<true>(m, dirt, X, Y, tex, ids, col, sp.u0, sp.u1, W);
+    } else {
+      paintMarkSpan<false>(m, dirt, X, Y, tex, ids, col, sp.u0, sp.u1, W);
     }
   }
   // Contact shadows, only inside the image rectangles of their reach.
