@@ -730,7 +730,8 @@ __attribute__((always_inline)) inline void paintMarkSpanImpl(
       inside = (r2 <= a) & (r2 >= b);
     } else {
       const float kx = c * ex + s * ey, ky = -s * ex + c * ey;
-      inside = (std::abs(kx) <= a) & (std::abs(ky) <= b);
+      const bool in_x = std::abs(kx) <= a, in_y = std::abs(ky) <= b;
+      inside = in_x & in_y;
     }
     const uint16_t id = ids[u];
     const bool ok = inside & (id != kWallId) & (dirt | (id == kFloorId));
