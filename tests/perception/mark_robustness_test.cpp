@@ -198,6 +198,11 @@ TEST(MarkRobustness, WhatThePapersWeightedAverageFilterChanges) {
   EXPECT_EQ(with.false_marks, 0);
   // The filter never loses a mark the raw frame finds.
   EXPECT_GE(with.found, without.found);
+  // The README's figures, within twice: mean position error 0.58 mm with the filter, 0.61 mm
+  // without; 99 of 100 marks found without it.
+  EXPECT_LE(1e3 * with.sum_pos / with.found, 2 * 0.58);
+  EXPECT_LE(1e3 * without.sum_pos / std::max(1, without.found), 2 * 0.61);
+  EXPECT_GE(without.found, without.marks - 2);
 }
 
 TEST(MarkValidation, MarksOfAnotherSizeAreRejectedWithTheReasonAndTheirMeasures) {
