@@ -4,9 +4,11 @@
 # show no marks, tests/perception/real_photos_test.cpp) and GNU parallel (the sharded campaign's
 # test, tests/cli/cli_test.sh) and check_urdf (liburdfdom-tools, the shipped URDF's check).
 set -euo pipefail
+# libpaho-mqtt-dev: the C client's headers and CMake module that PahoMqttCpp's config needs;
+# libpaho-mqttpp-dev does not depend on it.
 PKGS=(build-essential cmake ninja-build ccache pkg-config clang-format
   libeigen3-dev libopencv-dev libpcl-dev liboctomap-dev libfcl-dev liborocos-kdl-dev liburdfdom-dev
-  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libpaho-mqttpp-dev libvalijson-dev
+  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libpaho-mqtt-dev libpaho-mqttpp-dev libvalijson-dev
   cyclonedds-dev cyclonedds-tools
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev)  # the sanitizer build and the libFuzzer harnesses (scripts/sanitize.sh)
