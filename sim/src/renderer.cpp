@@ -555,6 +555,31 @@ float shadowFactor(const ShadowCaster* first, const ShadowCaster* last, float x,
   return light;
 }
 
+/// The footprint distance `shadowFactor` uses, over a span of floor points, vectorised (-1 beyond
+/// the caster's reach): a box's by hypot as glibc's hypotf computes it (in double: the squares
+/// exact, one rounding each for the sum, the root and the float), a disc's by sqrtf.
+MMH_SIMD_CLONES void shadowDistSpan(const ShadowCaster& sc, const float* __restrict X,
+                                    const float* __restrict Y, float* __restrict dist, int n) {
+  const float cx = sc.cx, cy = sc.cy, c = sc.c, s = sc.s, hx = sc.hx, hy = sc.hy;
+  const float r2 = sc.reach * sc.reach;
+  if (hy < 0.0f) {
+    for (int i = 0; i < n; ++i) {
+      const float ex = X[i] - cx, ey = Y[i] - cy;
+      const float d = std::max(0.0f, std::sqrt(ex * ex + ey * ey) - hx);
+      dist[i] = ex * ex + ey * ey > r2 ? -1.0f : d;
+    }
+    return;
+  }
+  for (int i = 0; i < n; ++i) {
+    const float ex = X[i] - cx, ey = Y[i] - cy;
+    const float mx = std::max(std::abs(c * ex + s * ey) - hx, 0.0f);
+    const float my = std::max(std::abs(-s * ex + c * ey) - hy, 0.0f);
+    const auto d =
+        static_cast<float>(std::sqrt(static_cast<double>(mx) * mx + static_cast<double>(my) * my));
+    dist[i] = ex * ex + ey * ey > r2 ? -1.0f : d;
+  }
+}
+
 }  // namespace
 
 /// What every pixel of one (sub-)frame shares.
@@ -651,27 +676,35 @@ MMH_SIMD_CLONES void floorHitsRow(const FloorRayRow& f, const float* __restrict 
 }
 
 /// The texture cell of each floor point.
-MMH_SIMD_CLONES void textureCellsRow(const float* __restrict X, const float* __restrict Y,
-                                     float inv_cell, int32_t* __restrict cell, int W) {
+MMH_SIMD_CLONES void textureRow(const float* __restrict X, const float* __restrict Y,
+                                float inv_cell, const float* __restrict texture, float amp,
+                                float* __restrict tex, int W) {
   for (int u = 0; u < W; ++u) {
     const float sx = X[u] * inv_cell, sy = Y[u] * inv_cell;
     auto ix = static_cast<int32_t>(sx), iy = static_cast<int32_t>(sy);
     ix -= static_cast<float>(ix) > sx ? 1 : 0;  // floor
     iy -= static_cast<float>(iy) > sy ? 1 : 0;
-    cell[u] = (iy & (kTextureSide - 1)) * kTextureSide + (ix & (kTextureSide - 1));
+    tex[u] = texture[(iy & (kTextureSide - 1)) * kTextureSide + (ix & (kTextureSide - 1))] * amp;
   }
 }
 
-/// Colour planes R, G, B of W each: the floor's colour plus its texture.
-MMH_SIMD_CLONES void floorColourRow(float fr, float fg, float fb, const float* __restrict tex,
-                                    float* __restrict col, int W) {
+/// Colour planes R, G, B of W each: the floor's colour plus its texture where the ray hits the
+/// floor (T finite), the wall's colour where it does not; the surface ids to match.
+MMH_SIMD_CLONES void floorColourRow(const float* __restrict floor_rgb,
+                                    const float* __restrict wall_rgb, const float* __restrict T,
+                                    const float* __restrict tex, float* __restrict col,
+                                    uint16_t* __restrict ids, int W) {
   float* __restrict cr = col;
   float* __restrict cg = col + W;
   float* __restrict cb = col + 2 * W;
+  const float fr = floor_rgb[0], fg = floor_rgb[1], fb = floor_rgb[2];
+  const float wr = wall_rgb[0], wg = wall_rgb[1], wb = wall_rgb[2];
   for (int u = 0; u < W; ++u) {
-    cr[u] = fr + tex[u];
-    cg[u] = fg + tex[u];
-    cb[u] = fb + tex[u];
+    const bool floor = T[u] < std::numeric_limits<float>::infinity();
+    cr[u] = floor ? fr + tex[u] : wr;
+    cg[u] = floor ? fg + tex[u] : wg;
+    cb[u] = floor ? fb + tex[u] : wb;
+    ids[u] = floor ? kFloorId : kWallId;
   }
 }
 
@@ -766,6 +799,221 @@ void paintMarkSpan(const MarkView& m, bool dirt, const float* X, const float* Y,
   }
 }
 
+/// The world directions of one row span's rays, d = R (x, y, 1), summed as Eigen's 3x3 product
+/// sums (a0 + (a1 + a2)): the same floats as the per-pixel `R * Vector3f(x, y, 1)`.
+MMH_SIMD_CLONES void rayDirectionsSpan(const float* __restrict R, const float* __restrict px,
+                                       const float* __restrict py, float* __restrict dx,
+                                       float* __restrict dy, float* __restrict dz, int n) {
+  const float r00 = R[0], r01 = R[1], r02 = R[2], r10 = R[3], r11 = R[4], r12 = R[5], r20 = R[6],
+              r21 = R[7], r22 = R[8];
+  for (int i = 0; i < n; ++i) {
+    dx[i] = r00 * px[i] + (r01 * py[i] + r02);
+    dy[i] = r10 * px[i] + (r11 * py[i] + r12);
+    dz[i] = r20 * px[i] + (r21 * py[i] + r22);
+  }
+}
+
+/// The same directions in a solid's frame (a rotation about z by yaw: c = cos, s = sin), in place.
+MMH_SIMD_CLONES void yawRaysSpan(float c, float s, float* __restrict dx, float* __restrict dy,
+                                 int n) {
+  for (int i = 0; i < n; ++i) {
+    const float x = dx[i], y = dy[i];
+    dx[i] = c * x + s * y;
+    dy[i] = -s * x + c * y;
+  }
+}
+
+/// ... or in a workpiece's frame P (R_PW row-major), in place, summed as Eigen sums.
+MMH_SIMD_CLONES void rotateRaysSpan(const float* __restrict P, float* __restrict dx,
+                                    float* __restrict dy, float* __restrict dz, int n) {
+  for (int i = 0; i < n; ++i) {
+    const float x = dx[i], y = dy[i], z = dz[i];
+    dx[i] = P[0] * x + (P[1] * y + P[2] * z);
+    dy[i] = P[3] * x + (P[4] * y + P[5] * z);
+    dz[i] = P[6] * x + (P[7] * y + P[8] * z);
+  }
+}
+
+/// `rayBox` over a span, branch-free: where the ray from o (box frame) along d meets the box
+/// [lo, hi] nearer than T[i], T[i] becomes that distance and face[i] the face (2 axis + 1 for the
+/// + side); face[i] = -1 elsewhere. The same comparisons and quotients as `rayBox`.
+/// Eight floats / eight lane masks (GCC's vector extension: the clones lower it to AVX-512, AVX2
+/// or SSE2). Never passed or returned by value (the ABI differs between those).
+using Floats8 = float __attribute__((vector_size(32)));
+using Masks8 = int32_t __attribute__((vector_size(32)));
+
+/// One slab of `rayBox` on eight rays (d: their components along the axis), branch-free, with
+/// `rayBox`'s comparisons and quotients: `code_a` is the face code of the slab's - side (+1 for
+/// the + side); `outside`: the origin is outside the slab, so a ray parallel to it misses.
+inline void slab8(float o, float lo, float hi, const Floats8& d, float code_a, bool outside,
+                  Floats8& t0, Floats8& t1, Floats8& code, Masks8& miss) {
+  const Masks8 parallel = (d < 1e-9f) & (d > -1e-9f);  // |d| < 1e-9
+  const Floats8 ta = (lo - o) / d, tb = (hi - o) / d;
+  const Masks8 swap = ta > tb;
+  const Floats8 near = swap ? tb : ta, far = swap ? ta : tb;
+  const Floats8 c = swap ? Floats8{} + (code_a + 1.0f) : Floats8{} + code_a;
+  const Masks8 take = ~parallel & (near > t0);
+  code = take ? c : code;
+  t0 = take ? near : t0;
+  t1 = (~parallel & (far < t1)) ? far : t1;
+  if (outside) miss |= parallel;
+  miss |= ~parallel & (t0 > t1);
+}
+
+/// `rayBox` over a span of n rays (n a multiple of 8; the buffers padded to it): where the ray
+/// from o (box frame) along d meets the box [lo, hi] nearer than T[i], T[i] becomes that distance
+/// and face[i] the face (2 axis + 1 for the + side); face[i] = -1 elsewhere.
+MMH_SIMD_CLONES void boxSpan(const float* __restrict o, const float* __restrict lo,
+                             const float* __restrict hi, const float* __restrict dx,
+                             const float* __restrict dy, const float* __restrict dz,
+                             float* __restrict T, float* __restrict face, int n) {
+  bool outside[3];
+  for (int a = 0; a < 3; ++a) outside[a] = o[a] < lo[a] || o[a] > hi[a];
+  for (int i = 0; i < n; i += 8) {
+    Floats8 t_max, d[3];
+    std::memcpy(&t_max, T + i, sizeof t_max);
+    std::memcpy(&d[0], dx + i, sizeof d[0]);
+    std::memcpy(&d[1], dy + i, sizeof d[1]);
+    std::memcpy(&d[2], dz + i, sizeof d[2]);
+    Floats8 t0 = Floats8{}, t1 = t_max, code = Floats8{} - 1.0f;
+    Masks8 miss = Masks8{};
+    for (int a = 0; a < 3; ++a) {
+      slab8(o[a], lo[a], hi[a], d[a], 2.0f * static_cast<float>(a), outside[a], t0, t1, code, miss);
+    }
+    const Masks8 hit = ~miss & (code >= 0.0f) & (t0 < t_max);
+    const Floats8 t_out = hit ? t0 : t_max, face_out = hit ? code : Floats8{} - 1.0f;
+    std::memcpy(T + i, &t_out, sizeof t_out);
+    std::memcpy(face + i, &face_out, sizeof face_out);
+  }
+}
+
+/// `rayCylinder` (radius r, height h, side and top cap) over a span, branch-free, as `boxSpan`:
+/// face 0 the side, 1 the cap.
+MMH_SIMD_CLONES void cylinderSpan(const float* __restrict o, float r, float h,
+                                  const float* __restrict dx, const float* __restrict dy,
+                                  const float* __restrict dz, float* __restrict T,
+                                  float* __restrict face, int n) {
+  const float inf = std::numeric_limits<float>::infinity();
+  const float ox = o[0], oy = o[1], oz = o[2];
+  const float C = ox * ox + oy * oy - r * r;
+  for (int i = 0; i < n; ++i) {
+    const float A = dx[i] * dx[i] + dy[i] * dy[i], B = ox * dx[i] + oy * dy[i];
+    const float disc = B * B - A * C;
+    const bool side_ok = A > 1e-12f && disc >= 0.0f;
+    const float t_side = (-B - std::sqrt(side_ok ? disc : 0.0f)) / A;
+    const float z = oz + t_side * dz[i];
+    const bool side = side_ok && t_side > 0.0f && z >= 0.0f && z <= h;
+    float t_hit = side ? t_side : inf;
+    const float t_cap = (h - oz) / dz[i];
+    const float x = ox + t_cap * dx[i], y = oy + t_cap * dy[i];
+    const bool cap =
+        std::fabs(dz[i]) > 1e-9f && t_cap > 0.0f && t_cap < t_hit && x * x + y * y <= r * r;
+    t_hit = cap ? t_cap : t_hit;
+    const bool hit = (side || cap) && t_hit < T[i];
+    T[i] = hit ? t_hit : T[i];
+    face[i] = hit ? (cap ? 1.0f : 0.0f) : -1.0f;
+  }
+}
+
+/// Colour of a solid's face under the light: (0.55 + 0.45 |n . light|) times `rgb`.
+void shadeFace(const Eigen::Vector3f& n_W, const Rgb& rgb, float col[3]) {
+  const float shade = 0.55f + 0.45f * std::abs(n_W.dot(kLight));
+  for (int ch = 0; ch < 3; ++ch) col[ch] = static_cast<float>(rgb[ch]) * shade;
+}
+
+/// One solid's pixels on a row (rays rx, ry of W pixels from the camera at o turned by R): hits
+/// nearer than T, colours and ids where they hit (the same values as `traceSolids` per pixel).
+void traceSolidSpan(const Eigen::Matrix3f& R_WC, const Eigen::Vector3f& o, const float* rx,
+                    const float* ry, int W, const SolidView& sv, uint16_t id, float* T, float* col,
+                    uint16_t* ids) {
+  const int u0 = std::max(sv.u0, 0), u1 = std::min(sv.u1, W - 1);
+  const int n = u1 - u0 + 1;
+  if (n <= 0) return;
+  // Padded to whole groups of eight: rays along +z, T = 0 (nothing is nearer).
+  const int n8 = (n + 7) / 8 * 8;
+  thread_local std::vector<float> buf;
+  buf.assign(5 * static_cast<std::size_t>(n8), 0.0f);
+  float *dx = buf.data(), *dy = dx + n8, *dz = dy + n8, *Tn = dz + n8, *face = Tn + n8;
+  std::fill(dz + n, dz + n8, 1.0f);
+  const float R[9] = {R_WC(0, 0), R_WC(0, 1), R_WC(0, 2), R_WC(1, 0), R_WC(1, 1),
+                      R_WC(1, 2), R_WC(2, 0), R_WC(2, 1), R_WC(2, 2)};
+  rayDirectionsSpan(R, rx + u0, ry + u0, dx, dy, dz, n);
+  std::copy(T + u0, T + u0 + n, Tn);
+  Eigen::Vector3f o_L;
+  if (sv.workpiece) {
+    const Workpiece& wp = *sv.workpiece;
+    o_L = sv.R_PW * (o - sv.p_WP);
+    float P[9];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) P[3 * r + c] = sv.R_PW(r, c);
+    rotateRaysSpan(P, dx, dy, dz, n8);
+    const float hi[3] = {static_cast<float>(0.5 * wp.size_m.x()),
+                         static_cast<float>(0.5 * wp.size_m.y()),
+                         static_cast<float>(wp.size_m.z())};
+    const float lo[3] = {-hi[0], -hi[1], 0.0f};
+    boxSpan(o_L.data(), lo, hi, dx, dy, dz, Tn, face, n8);
+    float face_col[6][3];
+    for (int k = 0; k < 6; ++k) {
+      Eigen::Vector3f n_P = Eigen::Vector3f::Zero();
+      n_P[k / 2] = (k & 1) ? 1.0f : -1.0f;
+      shadeFace(sv.R_PW.transpose() * n_P, n_P.z() > 0.5f ? wp.top_color : wp.color, face_col[k]);
+    }
+    for (int i = 0; i < n; ++i) {
+      if (face[i] < 0) continue;
+      ids[u0 + i] = id;
+      T[u0 + i] = Tn[i];
+      for (int ch = 0; ch < 3; ++ch) col[ch * W + u0 + i] = face_col[static_cast<int>(face[i])][ch];
+    }
+    return;
+  }
+  const Solid& s = *sv.solid;
+  const float px = o.x() - sv.cx, py = o.y() - sv.cy;
+  o_L = Eigen::Vector3f(sv.c * px + sv.s * py, -sv.s * px + sv.c * py, o.z());
+  yawRaysSpan(sv.c, sv.s, dx, dy, n8);
+  const auto world = [&](const Eigen::Vector3f& n_S) {
+    return Eigen::Vector3f(sv.c * n_S.x() - sv.s * n_S.y(), sv.s * n_S.x() + sv.c * n_S.y(),
+                           n_S.z());
+  };
+  if (s.shape == Solid::Shape::kBox) {
+    const float hi[3] = {static_cast<float>(0.5 * s.size_m.x()),
+                         static_cast<float>(0.5 * s.size_m.y()), static_cast<float>(s.size_m.z())};
+    const float lo[3] = {-hi[0], -hi[1], 0.0f};
+    boxSpan(o_L.data(), lo, hi, dx, dy, dz, Tn, face, n8);
+    float face_col[6][3];
+    for (int k = 0; k < 6; ++k) {
+      Eigen::Vector3f n_S = Eigen::Vector3f::Zero();
+      n_S[k / 2] = (k & 1) ? 1.0f : -1.0f;
+      shadeFace(world(n_S), s.color, face_col[k]);
+    }
+    for (int i = 0; i < n; ++i) {
+      if (face[i] < 0) continue;
+      ids[u0 + i] = id;
+      T[u0 + i] = Tn[i];
+      for (int ch = 0; ch < 3; ++ch) col[ch * W + u0 + i] = face_col[static_cast<int>(face[i])][ch];
+    }
+    return;
+  }
+  const auto r = static_cast<float>(s.radius_m);
+  cylinderSpan(o_L.data(), r, static_cast<float>(s.height_m), dx, dy, dz, Tn, face, n);
+  float cap_col[3];
+  shadeFace(world(Eigen::Vector3f(0, 0, 1)), s.color, cap_col);
+  for (int i = 0; i < n; ++i) {
+    if (face[i] < 0) continue;
+    ids[u0 + i] = id;
+    T[u0 + i] = Tn[i];
+    float c[3];
+    if (face[i] == 0) {
+      const float t = Tn[i];
+      const Eigen::Vector3f n_S =
+          Eigen::Vector3f(o_L.x() + t * dx[i], o_L.y() + t * dy[i], 0.0f) / r;
+      shadeFace(world(n_S), s.color, c);
+    } else {
+      std::copy(cap_col, cap_col + 3, c);
+    }
+    for (int ch = 0; ch < 3; ++ch) col[ch * W + u0 + i] = c[ch];
+  }
+}
+
 }  // namespace
 
 void Renderer::shadeRow(const Frame& f, int v, float* col, uint16_t* ids) const {
@@ -774,7 +1022,6 @@ void Renderer::shadeRow(const Frame& f, int v, float* col, uint16_t* ids) const 
   // cover.
   const float* rx = rays_x_.ptr<float>(v);
   const float* ry = rays_y_.ptr<float>(v);
-  const cv::Point2f* ray = rays_.ptr<cv::Point2f>(v);
   const int W = rays_.cols;
   thread_local std::vector<float> t_buf, x_buf, y_buf, tex_buf;
   for (auto* b : {&t_buf, &x_buf, &y_buf, &tex_buf}) b->resize(static_cast<std::size_t>(W));
@@ -793,23 +1040,13 @@ void Renderer::shadeRow(const Frame& f, int v, float* col, uint16_t* ids) const 
               r12 = R(1, 2);
   const FloorRayRow fr{a0, a1, a2, num, r00, r01, r02, r10, r11, r12, ox, oy};
   floorHitsRow(fr, rx, ry, T, X, Y, W);
-  {
-    thread_local std::vector<int32_t> cell_buf;
-    cell_buf.resize(static_cast<std::size_t>(W));
-    int32_t* __restrict cell = cell_buf.data();
-    textureCellsRow(X, Y, inv_cell, cell, W);
-    const float* __restrict texture = texture_.data();
-    float* __restrict tr = tex;
-    for (int u = 0; u < W; ++u) tr[u] = texture[cell[u]] * amp;
-  }
-  floorColourRow(static_cast<float>(fl.color[0]), static_cast<float>(fl.color[1]),
-                 static_cast<float>(fl.color[2]), tex, col, W);
-  for (int u = 0; u < W; ++u)
-    ids[u] = T[u] < std::numeric_limits<float>::infinity() ? kFloorId : kWallId;
-  for (int u = 0; u < W; ++u) {
-    if (ids[u] != kWallId) continue;
-    for (int ch = 0; ch < 3; ++ch) col[ch * W + u] = static_cast<float>(world_.wall_color[ch]);
-  }
+  textureRow(X, Y, inv_cell, texture_.data(), amp, tex, W);
+  const float floor_rgb[3] = {static_cast<float>(fl.color[0]), static_cast<float>(fl.color[1]),
+                              static_cast<float>(fl.color[2])};
+  const float wall_rgb[3] = {static_cast<float>(world_.wall_color[0]),
+                             static_cast<float>(world_.wall_color[1]),
+                             static_cast<float>(world_.wall_color[2])};
+  floorColourRow(floor_rgb, wall_rgb, T, tex, col, ids, W);
   // Marks, then dirt over them, only inside their image rectangles.
   for (const MarkSpan& sp : f.spans) {
     if (v < sp.v0 || v > sp.v1) continue;
@@ -821,29 +1058,36 @@ void Renderer::shadeRow(const Frame& f, int v, float* col, uint16_t* ids) const 
       paintMarkSpan<false>(m, dirt, X, Y, tex, ids, col, sp.u0, sp.u1, W);
     }
   }
-  // Contact shadows, only inside the image rectangles of their reach.
+  // Contact shadows, only inside the image rectangles of their reach: the light left at a floor
+  // point is that of its nearest footprint (the least over the casters, as `shadowFactor`).
   const float inv_len = 1.0f / static_cast<float>(effects_.shadow_length_m);
   const auto depth = static_cast<float>(effects_.shadow_depth);
+  thread_local std::vector<float> light_buf, dist_buf;
+  int lit_lo = W, lit_hi = -1;  // the columns some caster reaches
   for (const ShadowCaster& sc : f.shadows) {
     if (v < sc.v0 || v > sc.v1) continue;
-    for (int u = sc.u0; u <= sc.u1; ++u) {
-      if (ids[u] == kWallId) continue;
-      const float light = shadowFactor(&sc, &sc + 1, X[u], Y[u], inv_len, depth);
-      for (int ch = 0; ch < 3; ++ch) col[ch * W + u] *= light;
+    const int u0 = std::max(sc.u0, 0), count = std::min(sc.u1, W - 1) - u0 + 1;
+    if (count <= 0) continue;
+    if (lit_hi < 0) light_buf.assign(static_cast<std::size_t>(W), 1.0f);
+    lit_lo = std::min(lit_lo, u0);
+    lit_hi = std::max(lit_hi, u0 + count - 1);
+    dist_buf.resize(static_cast<std::size_t>(count));
+    float* dist = dist_buf.data();
+    shadowDistSpan(sc, X + u0, Y + u0, dist, count);
+    float* light = light_buf.data() + u0;
+    for (int i = 0; i < count; ++i) {
+      if (dist[i] < 0.0f) continue;  // beyond reach
+      light[i] = std::min(light[i], 1.0f - depth * std::exp(-dist[i] * inv_len));
     }
+  }
+  for (int u = lit_lo; u <= lit_hi; ++u) {
+    if (ids[u] == kWallId) continue;
+    for (int ch = 0; ch < 3; ++ch) col[ch * W + u] *= light_buf[u];
   }
   for (std::size_t i = 0; i < f.solids.size(); ++i) {
     const SolidView& sv = f.solids[i];
     if (v < sv.v0 || v > sv.v1) continue;
-    for (int u = sv.u0; u <= sv.u1; ++u) {
-      const Eigen::Vector3f d = R * Eigen::Vector3f(ray[u].x, ray[u].y, 1.0f);
-      float c[3];
-      const uint16_t id = traceSolids(&sv, 1, i, u, v, f.o, d, &T[u], c);
-      if (id != kFloorId) {
-        ids[u] = id;
-        for (int ch = 0; ch < 3; ++ch) col[ch * W + u] = c[ch];
-      }
-    }
+    traceSolidSpan(R, f.o, rx, ry, W, sv, static_cast<uint16_t>(kSolidId + i), T, col, ids);
   }
 }
 

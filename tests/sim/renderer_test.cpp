@@ -94,6 +94,52 @@ TEST(Renderer, TheFastFloorMatchesThePerPixelRayCast) {
   EXPECT_GT(cv::countNonZero(cv::Mat(a.reshape(1) != 124)), 0);
 }
 
+TEST(Renderer, SolidsAndWorkpiecesMatchThePerPixelRayCast) {
+  // Boxes, a cylinder seen from above its cap and from its side, and a workpiece tilted in 3D
+  // (its full pose), overlapping in the image: the span tracers against the per-pixel one.
+  World w = flatWorld();
+  Solid box;
+  box.X_WS = {1.3, 0.25, 0.4};
+  box.size_m = {0.3, 0.2, 0.5};
+  w.solids.push_back(box);
+  Solid low = box;
+  low.X_WS = {0.9, -0.3, -0.7};
+  low.size_m = {0.25, 0.25, 0.1};
+  w.solids.push_back(low);
+  Solid drum;
+  drum.shape = Solid::Shape::kCylinder;
+  drum.X_WS = {1.5, -0.2, 0.0};
+  drum.radius_m = 0.15;
+  drum.height_m = 0.6;
+  w.solids.push_back(drum);
+  Workpiece wp;
+  wp.X_WP = makePose({1.0, 0.05, 0.2}, deg2rad(12), deg2rad(-20), deg2rad(35));
+  wp.size_m = {0.2, 0.12, 0.08};
+  w.workpieces.push_back(wp);
+  RenderEffects fx;
+  fx.soft_shadows = true;
+  Renderer fast(w, fx);
+  fx.reference = true;
+  Renderer reference(w, fx);
+  RenderRequest r = still(makePose({0.0, 0.0, 1.2}, 0, 0, deg2rad(3)) *
+                          makePose({0, 0, 0}, 0, deg2rad(40), 0) * opticalInBody());
+  cv::Mat a, b, sa, sb;
+  fast.render(r, a);
+  fast.surfaces(sa);
+  reference.render(r, b);
+  reference.surfaces(sb);
+  // Each kind of surface is in view, and every pixel sees the same one.
+  for (uint8_t surface : {Renderer::kFloor, Renderer::kSolid}) {
+    EXPECT_GT(cv::countNonZero(sa == surface), 2000) << int(surface);
+  }
+  EXPECT_EQ(cv::countNonZero(sa != sb), 0);
+  cv::Mat diff;
+  cv::absdiff(a, b, diff);
+  double max_diff = 0.0;
+  cv::minMaxLoc(diff.reshape(1), nullptr, &max_diff);
+  EXPECT_LE(max_diff, 1.0);  // float rounding only
+}
+
 TEST(Renderer, MotionBlurWidensAnEdgeByTheImageMotion) {
   World w = flatWorld();
   w.marks = {strip(0.3, 0.0, 0, 0.6, 0.8)};  // its left edge at x = 0: a vertical image edge
