@@ -52,11 +52,12 @@ BENCHMARK(BM_RenderFrame)
     ->Unit(benchmark::kMillisecond);
 
 /// turn90 as `mmh run` runs it (mode 0: the default realistic camera), with an ideal camera on
-/// the fast floor (1), and with the ideal camera on the per-pixel ray cast (2, the old renderer).
-void BM_Mission(benchmark::State& state) {
-  mmh::sim::Scenario sc = turn90();
-  const int mode = static_cast<int>(state.range(0));
-  if (mode >= 1) {
+/// the fast floor (1), with the ideal camera on the per-pixel ray cast (2, the old renderer), and
+/// the realistic camera with one frame of latency, each frame drawn on the render thread while
+/// the loop perceives the one before (3) or at its exposure on OpenCV's pool (4).
+mmh::sim::Scenario missionScenario(const mmh::sim::Scenario& base, int mode) {
+  mmh::sim::Scenario sc = base;
+  if (mode == 1 || mode == 2) {
     mmh::sim::SensorOptions& s = sc.sim.sensor;
     s.supersampling = 1;
     s.exposure_s = 0.0;
@@ -65,6 +66,14 @@ void BM_Mission(benchmark::State& state) {
     s.soft_shadows = false;
   }
   sc.sim.reference_renderer = mode == 2;
+  if (mode >= 3) {
+    sc.sim.plant.camera.latency_frames = 1;
+    sc.sim.render_thread = mode == 3;
+  }
+  return sc;
+}
+
+void runMissions(benchmark::State& state, const mmh::sim::Scenario& sc) {
   double sim = 0, wall = 0;
   for (auto _ : state) {
     const auto r = mmh::sim::runScenario(sc);
@@ -73,11 +82,28 @@ void BM_Mission(benchmark::State& state) {
   }
   state.counters["realtime_factor"] = sim / wall;
 }
+
+void BM_Mission(benchmark::State& state) {
+  runMissions(state, missionScenario(turn90(), static_cast<int>(state.range(0))));
+}
 BENCHMARK(BM_Mission)
+    ->DenseRange(0, 4)
+    ->ArgName("realistic0_ideal1_oldrenderer2_latencythread3_latencyinline4")
+    ->Unit(benchmark::kSecond)
+    ->Iterations(2);
+
+/// obstacles_beside (boxes and cylinders beside the path, their contact shadows) with the
+/// realistic camera (mode 0) and with the ideal camera on the per-pixel ray cast (2), as
+/// BM_Mission.
+void BM_MissionObstacles(benchmark::State& state) {
+  static const mmh::sim::Scenario sc =
+      mmh::sim::loadScenario(std::string(MMH_CONFIG_DIR) + "/scenarios/obstacles_beside.yaml");
+  runMissions(state, missionScenario(sc, static_cast<int>(state.range(0))));
+}
+BENCHMARK(BM_MissionObstacles)
     ->Arg(0)
-    ->Arg(1)
     ->Arg(2)
-    ->ArgName("realistic0_ideal1_oldrenderer2")
+    ->ArgName("realistic0_oldrenderer2")
     ->Unit(benchmark::kSecond)
     ->Iterations(2);
 

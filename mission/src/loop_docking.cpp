@@ -9,6 +9,7 @@ void RobotLoop::perceiveDockingMark(const perception::GroundProjector& projector
   report_.frame_trusted = true;
   dock_mark_ = dock_detector_.measure(frame_.bgr, projector);
   dock_mark_fresh_ = dock_mark_.found;
+  dock_mark_stamp_s_ = frame_.stamp_s;
   report_.dock_mark_seen = dock_mark_.found;
   if (dock_mark_.found) {
     dock_frame_ = frame_.bgr.clone();
@@ -74,10 +75,10 @@ void RobotLoop::dock(const drivers::Odometry& odom) {
   in.p_B_nadir = look_down_->X_BC.translation().head<2>();
   if (docking_->stage() == navigation::DockStage::kCheck && arm_request_sent_ &&
       arm_request_ == navigation::ArmRequest::kDrive && !tracker_.curve().empty()) {
-    in.X_OD_check = positioningDockPose(odom.X_OB);
+    in.X_OD_check = positioningDockPose(X_OB_frame_);  // the marks' frame's pose
   }
   if (dock_mark_fresh_) {
-    in.mark = navigation::MarkSighting{dock_mark_.p_BD, dock_mark_.yaw_B_rad};
+    in.mark = navigation::MarkSighting{dock_mark_.p_BD, dock_mark_.yaw_B_rad, dock_mark_stamp_s_};
     dock_mark_fresh_ = false;
   }
   const std::size_t events = docking_->events().size();

@@ -34,8 +34,8 @@ void RobotLoop::navigate(const drivers::Odometry& odom) {
   for (const auto& lm : landmarks_) obs.push_back(toObservation(lm));
   const bool had_rays = tracker_.acquired();
   const bool had_goal = approach_.goal() != nullptr;
-  tracker_.observe(X_OB, obs);
-  approach_.observe(X_OB, obs);
+  tracker_.observe(X_OB_frame_, obs);  // the marks are relative to the base at the exposure
+  approach_.observe(X_OB_frame_, obs);
   for (const auto& o : obs) {
     if (o.type == navigation::MarkObservation::Type::kRing) tracker_.markSeen();
   }

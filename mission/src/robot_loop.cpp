@@ -305,6 +305,7 @@ const CycleReport& RobotLoop::cycle() {
     arm_.commandJoints(q_drive_);
   }
   report_ = CycleReport{};
+  odometry_.add(odom0);
   report_.frame_ok = !finished() && grabFrame(odom0.stamp_s);
   // Joints are read after the grab, so the history brackets the frame's exposure.
   joints_.add(arm_.state());
@@ -313,7 +314,10 @@ const CycleReport& RobotLoop::cycle() {
   } else if (!arm_still_since_s_) {
     arm_still_since_s_ = odom0.stamp_s;
   }
-  if (report_.frame_ok) perceive(odom0.X_OB);
+  if (report_.frame_ok) {
+    X_OB_frame_ = odometry_.at(frame_.stamp_s).value_or(odom0.X_OB);
+    perceive(X_OB_frame_);
+  }
   const drivers::Odometry odom = base_.odometry();
   if (!finished()) decide(odom, report_.frame_ok);
   const Mode m = supervisor_.mode();

@@ -120,6 +120,7 @@ void AvoidanceController::followDetour(const AvoidanceInput& in, const Blockage&
     return;
   }
   if (block.blocked) return;
+  if (detour_->past_O && s_robot < path_.project(*detour_->past_O, s_robot, 3.0).at.s_m) return;
   // Past the obstacle (the path's corridor is clear): back onto the path the shortest safe way,
   // if that is shorter than the rest of the detour (the path may have been refitted since the
   // detour was planned, e.g. in a turn whose marks the obstacle hid). So is a detour whose end no

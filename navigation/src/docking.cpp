@@ -125,6 +125,7 @@ bool DockingController::collect(const DockInput& in) {
     checks_.clear();
   } else {
     if (!in.mark) return false;
+    if (in.mark->stamp_s && *in.mark->stamp_s < *still_since_s_) return false;  // exposed moving
     sightings_.push_back(*in.mark);
     if (static_cast<int>(sightings_.size()) < o_.frames) return false;
     MarkSighting m;

@@ -239,6 +239,16 @@ std::string outOfTolerance(const Scenario& sc, const RunResult& r) {
 
 namespace {
 
+/// The next frame the simulated camera delivers, grabbing a frame period apart (a camera with
+/// latency delivers nothing for its first grabs; the teaching's scene is still meanwhile).
+void nextFrame(Simulator& sim, double frame_rate_hz, drivers::Frame& frame) {
+  for (int i = 0; i < 30; ++i) {
+    if (sim.camera().grab(frame)) return;
+    sim.step(1.0 / frame_rate_hz);
+  }
+  throw std::runtime_error("teaching: the simulated camera delivered no frame in 30 grabs");
+}
+
 /// What a teaching person sets up: the world as they leave it, the base where it stands, the
 /// true tool point's target location, and what the camera looks at there.
 struct TeachSetup {
@@ -301,7 +311,7 @@ manipulation::ServoReference teachView(const Scenario& sc, const TeachSetup& t,
   r.cy = k.cy;
   // One frame's corners (the face must be wholly in view).
   const auto corners = [&]() {
-    sim.camera().grab(frame);
+    nextFrame(sim, robot.camera.frame_rate_hz, frame);
     sim.step(1.0 / robot.camera.frame_rate_hz);
     const auto quad = det.detect(frame.bgr);
     if (!quad) {
@@ -522,7 +532,7 @@ DockTeaching teachDockOffset(const Scenario& sc, const std::string& station) {
     for (int i = 0; i < 2000 && sim.arm().moving(); ++i) sim.step(0.01);
     sim.step(robot.navigation.docking.settle_s + 0.3);  // settled, the exposure too
     for (int i = 0; i < robot.navigation.docking.frames; ++i) {
-      sim.camera().grab(frame);
+      nextFrame(sim, robot.camera.frame_rate_hz, frame);
       looks.push_back({frame.bgr.clone(), sim.arm().state().q, frame.zoom, reversed});
       sim.step(1.0 / robot.camera.frame_rate_hz);
     }

@@ -1245,16 +1245,24 @@ int Renderer::subframesFor(const RenderRequest& r) const {
   return std::clamp(static_cast<int>(std::ceil(shift - 0.01)), 1, effects_.max_subframes);
 }
 
-void Renderer::render(const RenderRequest& r, cv::Mat& bgr) {
+/// A frame taken from the world as it was when `begin` ran: its sub-frames' poses, culled solids
+/// (their poses copied), marks and shadows; drawing it reads nothing the world changes.
+struct Renderer::Job {
+  RenderRequest request;
+  std::vector<std::unique_ptr<Frame>> frames;
+};
+
+void Renderer::JobDeleter::operator()(Job* job) const { delete job; }
+
+Renderer::JobPtr Renderer::begin(const RenderRequest& r) {
   updateRays(r.k);
   if (!noise_ || noise_seed_ != r.seed) {
     noise_ = noiseTable(r.seed);
     noise_seed_ = r.seed;
   }
-  bgr.create(r.k.height, r.k.width, CV_8UC3);
-  ids_.create(r.k.height, r.k.width, CV_16U);
+  JobPtr job(new Job);
+  job->request = r;
   const int n = subframesFor(r);
-  std::vector<std::unique_ptr<Frame>> frames;
   for (int j = 0; j < n; ++j) {
     Eigen::Isometry3d X = r.X_WC;
     if (n > 1) {  // sub-frames at the middles of n equal parts of the exposure
@@ -1263,9 +1271,18 @@ void Renderer::render(const RenderRequest& r, cv::Mat& bgr) {
       X.linear() = q0.slerp(s, q1).toRotationMatrix();
       X.translation() = (1.0 - s) * r.X_WC_start->translation() + s * r.X_WC.translation();
     }
-    frames.push_back(std::make_unique<Frame>());
-    prepare(r, X, *frames.back());
+    job->frames.push_back(std::make_unique<Frame>());
+    prepare(r, X, *job->frames.back());
   }
+  return job;
+}
+
+void Renderer::finish(const Job& job, cv::Mat& bgr) {
+  const RenderRequest& r = job.request;
+  const auto& frames = job.frames;
+  const int n = static_cast<int>(frames.size());
+  bgr.create(r.k.height, r.k.width, CV_8UC3);
+  ids_.create(r.k.height, r.k.width, CV_16U);
   const int W = r.k.width;
   cv::parallel_for_(cv::Range(0, r.k.height), [&](const cv::Range& rows) {
     std::vector<float> col(3 * static_cast<std::size_t>(W)), sum;
@@ -1291,6 +1308,8 @@ void Renderer::render(const RenderRequest& r, cv::Mat& bgr) {
   last_supersampled_ =
       n == 1 && effects_.supersampling > 1 ? supersampleEdges(*frames.back(), bgr) : 0;
 }
+
+void Renderer::render(const RenderRequest& r, cv::Mat& bgr) { finish(*begin(r), bgr); }
 
 void Renderer::surfaces(cv::Mat& out) const {
   out.create(ids_.size(), CV_8UC1);

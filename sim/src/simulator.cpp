@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <thread>
 
 namespace mmh::sim {
 
@@ -285,6 +286,7 @@ Simulator::Simulator(World world, const drivers::BaseConfig& base, const drivers
       gripper_(std::make_unique<SimGripper>(*this)),
       collision_(std::make_unique<Collision>()) {
   arm_model_.checkSize(q0, "Simulator: q0");
+  render_thread_ = options_.render_thread.value_or(std::thread::hardware_concurrency() >= 4);
   const ArmPlant& ap = options_.plant.arm;
   if (!ap.joint_zero_offset_rad.empty() &&
       static_cast<int>(ap.joint_zero_offset_rad.size()) != arm_model_.dof()) {
@@ -318,7 +320,11 @@ Simulator::Simulator(World world, const drivers::BaseConfig& base, const drivers
   checkCollision();
 }
 
-Simulator::~Simulator() = default;
+Simulator::~Simulator() {
+  for (InFlight& f : in_flight_) {
+    if (f.drawing.valid()) f.drawing.wait();  // the render thread uses the renderer and f
+  }
+}
 
 drivers::Camera& Simulator::camera() { return *camera_; }
 drivers::MobileBase& Simulator::base() { return *base_; }
@@ -348,20 +354,17 @@ Eigen::Isometry3d Simulator::cameraPoseAt(double ago) const {
          options_.hand_eye_error;
 }
 
-bool Simulator::grabFrame(drivers::Frame& frame, double zoom) {
+bool Simulator::exposureLost() {
   const SensorOptions& so = options_.sensor;
-  const uint64_t index = frames_++;
   for (const CameraStall& st : so.stalls) {
-    if (t_ >= st.at_s && t_ < st.at_s + st.duration_s) {
-      ++frames_dropped_;
-      return false;
-    }
+    if (t_ >= st.at_s && t_ < st.at_s + st.duration_s) return true;
   }
-  if (so.frame_drop_rate > 0.0 &&
-      std::uniform_real_distribution<double>(0.0, 1.0)(camera_rng_) < so.frame_drop_rate) {
-    ++frames_dropped_;
-    return false;
-  }
+  return so.frame_drop_rate > 0.0 &&
+         std::uniform_real_distribution<double>(0.0, 1.0)(camera_rng_) < so.frame_drop_rate;
+}
+
+RenderRequest Simulator::exposureRequest(double zoom, uint64_t index) const {
+  const SensorOptions& so = options_.sensor;
   RenderRequest r;
   r.X_WC = X_WC();
   if (so.exposure_s > 0.0) r.X_WC_start = cameraPoseAt(so.exposure_s);
@@ -375,24 +378,73 @@ bool Simulator::grabFrame(drivers::Frame& frame, double zoom) {
   r.seed = options_.seed;
   r.frame_index = index;
   r.p_W_pivot = {X_WB_.x, X_WB_.y};
-  renderer_.render(r, frame.bgr);
-  frame.stamp_s = t_ - 0.5 * so.exposure_s;  // mid-exposure
-  frame.zoom = zoom;
-  if (so.auto_exposure_tau_s > 0.0) {
-    // First-order lag in log exposure towards the gain that gives the target mean intensity.
-    double sum = 0.0;
-    int n = 0;
-    for (int v = 4; v < frame.bgr.rows; v += 8) {
-      const uint8_t* row = frame.bgr.ptr<uint8_t>(v);
-      for (int u = 4; u < frame.bgr.cols; u += 8, ++n) sum += row[3 * u + 1];
-    }
-    const double mean = n ? sum / n / 255.0 : 0.5;
-    const double dt = 1.0 / cam_cfg_.frame_rate_hz;
-    const double want = exposure_gain_ * so.auto_exposure_target / std::max(mean, 0.02);
-    const double a = 1.0 - std::exp(-dt / so.auto_exposure_tau_s);
-    exposure_gain_ =
-        std::clamp(std::exp((1.0 - a) * std::log(exposure_gain_) + a * std::log(want)), 0.1, 10.0);
+  return r;
+}
+
+void Simulator::adaptExposure(const cv::Mat& bgr) {
+  const SensorOptions& so = options_.sensor;
+  if (so.auto_exposure_tau_s <= 0.0) return;
+  // First-order lag in log exposure towards the gain that gives the target mean intensity.
+  double sum = 0.0;
+  int n = 0;
+  for (int v = 4; v < bgr.rows; v += 8) {
+    const uint8_t* row = bgr.ptr<uint8_t>(v);
+    for (int u = 4; u < bgr.cols; u += 8, ++n) sum += row[3 * u + 1];
   }
+  const double mean = n ? sum / n / 255.0 : 0.5;
+  const double dt = 1.0 / cam_cfg_.frame_rate_hz;
+  const double want = exposure_gain_ * so.auto_exposure_target / std::max(mean, 0.02);
+  const double a = 1.0 - std::exp(-dt / so.auto_exposure_tau_s);
+  exposure_gain_ =
+      std::clamp(std::exp((1.0 - a) * std::log(exposure_gain_) + a * std::log(want)), 0.1, 10.0);
+}
+
+bool Simulator::grabFrame(drivers::Frame& frame, double zoom) {
+  const SensorOptions& so = options_.sensor;
+  const uint64_t index = frames_++;
+  const std::size_t latency = static_cast<std::size_t>(options_.plant.camera.latency_frames);
+  if (latency == 0) {
+    if (exposureLost()) {
+      ++frames_dropped_;
+      return false;
+    }
+    renderer_.render(exposureRequest(zoom, index), frame.bgr);
+    frame.stamp_s = t_ - 0.5 * so.exposure_s;  // mid-exposure
+    frame.zoom = zoom;
+    adaptExposure(frame.bgr);
+    return true;
+  }
+  // A camera with latency: the frame exposed now arrives `latency` grabs later. It is drawn on
+  // the render thread while the robot works on the frames before it; the exposure control sees
+  // each frame as it is read out, before the next exposure starts (as without latency).
+  if (!in_flight_.empty() && in_flight_.back().drawing.valid()) {
+    in_flight_.back().drawing.get();
+    adaptExposure(in_flight_.back().bgr);
+  }
+  in_flight_.emplace_back();
+  InFlight& f = in_flight_.back();
+  f.lost = exposureLost();
+  if (f.lost) {
+    ++frames_dropped_;
+  } else {
+    f.stamp_s = t_ - 0.5 * so.exposure_s;
+    f.zoom = zoom;
+    f.job = renderer_.begin(exposureRequest(zoom, index));
+    if (render_thread_) {
+      f.drawing = std::async(std::launch::async, [this, &f] { renderer_.finish(*f.job, f.bgr); });
+    } else {
+      renderer_.finish(*f.job, f.bgr);
+      adaptExposure(f.bgr);
+    }
+  }
+  if (in_flight_.size() <= latency) return false;  // nothing has arrived yet
+  InFlight arrived = std::move(in_flight_.front());
+  in_flight_.pop_front();
+  if (arrived.lost) return false;
+  if (arrived.drawing.valid()) arrived.drawing.get();
+  frame.bgr = arrived.bgr;
+  frame.stamp_s = arrived.stamp_s;
+  frame.zoom = arrived.zoom;
   return true;
 }
 

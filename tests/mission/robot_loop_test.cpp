@@ -384,6 +384,25 @@ TEST(JointHistory, InterpolatesAtTheExposureTime) {
   EXPECT_FALSE(JointHistory().at(0.0).has_value());
 }
 
+TEST(PoseHistory, InterpolatesTheBaseAtTheExposureTimeAcrossTheHeadingsWrap) {
+  PoseHistory h;
+  EXPECT_FALSE(h.at(0.0).has_value());
+  drivers::Odometry a, b;
+  a.X_OB = {1.0, 2.0, deg2rad(170.0)};
+  a.stamp_s = 1.0;
+  b.X_OB = {2.0, 4.0, deg2rad(-170.0)};  // 20 deg on, across +-180
+  b.stamp_s = 1.1;
+  h.add(a);
+  h.add(b);
+  const Pose2 m = *h.at(1.025);
+  EXPECT_NEAR(m.x, 1.25, 1e-12);
+  EXPECT_NEAR(m.y, 2.5, 1e-12);
+  EXPECT_NEAR(m.yaw, deg2rad(175.0), 1e-12);
+  EXPECT_NEAR(h.at(1.075)->yaw, deg2rad(-175.0), 1e-12);
+  EXPECT_EQ(h.at(0.5)->x, 1.0);  // before the first: the first
+  EXPECT_EQ(h.at(2.0)->x, 2.0);  // after the last: the last
+}
+
 TEST(JointHistory, RatesAreTheDifferenceQuotientsOfTheBracketingStates) {
   JointHistory h;
   h.add({Eigen::Vector2d(0.0, 1.0), 1.0});

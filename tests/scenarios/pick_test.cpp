@@ -153,7 +153,8 @@ manipulation::Corners lookAt(const Scenario& sc, const Eigen::Isometry3d& X_WE, 
     perception::QuadrangleDetector det({robot.pick.face_band, 3, 300});
     for (int i = 0; i < frames; ++i) {
       drivers::Frame f;
-      sim.camera().grab(f);
+      while (!sim.camera().grab(f))
+        sim.step(0.05);  // a camera with latency: the first arrives late
       sim.step(0.05);
       const auto quad = det.detect(f.bgr);
       EXPECT_TRUE(quad);

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
+
 #include "mmh/common/geometry.hpp"
 
 namespace mmh::sim {
@@ -37,8 +39,11 @@ struct Parts {
   }
   std::unique_ptr<Simulator> make(World w, double slip = 0.0, uint64_t seed = 1,
                                   const SensorOptions& sensor = ideal(),
-                                  const BodyOptions& body = {}) {
+                                  const BodyOptions& body = {}, int latency_frames = 0,
+                                  std::optional<bool> render_thread = {}) {
     SimOptions o;
+    o.plant.camera.latency_frames = latency_frames;
+    o.render_thread = render_thread;
     o.seed = seed;
     o.wheel_slip_sigma = slip;
     o.sensor = sensor;
@@ -281,6 +286,51 @@ TEST(Simulator, DroppedFramesAreReportedAsDropped) {
     sim->step(1.0 / 30.0);
   }
   EXPECT_EQ(during, 0);
+}
+
+TEST(Simulator, ACameraWithLatencyDeliversEachFrameOneGrabLaterWithItsExposureStamp) {
+  // The same world and commands with and without one frame of latency: every frame the camera
+  // with latency delivers is, byte for byte and stamp for stamp, the one the other delivered a
+  // grab before, drawn on the render thread meanwhile or at its exposure; drops and the exposure
+  // control included.
+  Parts p;
+  World w;
+  FloorMark m;
+  m.X_WK = {1.0, 0.1, 0.4};
+  w.marks.push_back(m);
+  Solid box;
+  box.X_WS = {1.6, -0.3, 0.2};
+  box.size_m = {0.3, 0.3, 0.4};
+  w.solids.push_back(box);
+  w.light_steps = {{0.5, 1.4}};
+  SensorOptions s;  // the realistic camera: motion blur, auto exposure, shadows, supersampling
+  s.frame_drop_rate = 0.2;
+  for (const bool thread : {true, false}) {
+    auto now = p.make(w, 0.0, 5, s, {}, 0);
+    auto late = p.make(w, 0.0, 5, s, {}, 1, thread);
+    Frame a, b;
+    std::optional<Frame> previous;
+    int compared = 0;
+    for (int i = 0; i < 40; ++i) {
+      const bool got_now = now->camera().grab(a);
+      const bool got_late = late->camera().grab(b);
+      EXPECT_EQ(got_late, previous.has_value()) << "grab " << i;
+      if (got_late && previous) {
+        EXPECT_EQ(b.stamp_s, previous->stamp_s);
+        EXPECT_EQ(b.zoom, previous->zoom);
+        EXPECT_EQ(cv::countNonZero(cv::Mat(b.bgr.reshape(1) != previous->bgr.reshape(1))), 0);
+        ++compared;
+      }
+      previous.reset();
+      if (got_now) previous = Frame{a.bgr.clone(), a.stamp_s, a.zoom};
+      for (auto* sim : {now.get(), late.get()}) {
+        sim->base().command(0.3, 0.4);
+        sim->step(1.0 / 30.0);
+      }
+    }
+    EXPECT_GT(compared, 20) << thread;
+    EXPECT_EQ(late->framesDropped(), now->framesDropped()) << thread;
+  }
 }
 
 TEST(Simulator, WrongJointVectorSizesAreProgrammingErrors) {

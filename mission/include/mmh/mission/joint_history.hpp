@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "mmh/drivers/arm.hpp"
+#include "mmh/drivers/base.hpp"
 
 namespace mmh::mission {
 
@@ -20,6 +21,19 @@ class JointHistory {
 
  private:
   std::deque<drivers::JointState> states_;
+};
+
+/// Odometry polled every cycle, to read where the base was when a frame was exposed (a camera
+/// delivers its frames late: what a frame shows is relative to the base at its stamp).
+class PoseHistory {
+ public:
+  void add(const drivers::Odometry& odom);
+  /// X_OB at t_s, interpolated between the bracketing readings (position linearly, heading along
+  /// the shorter way); the nearest end outside them; nullopt when empty.
+  std::optional<Pose2> at(double t_s) const;
+
+ private:
+  std::deque<drivers::Odometry> readings_;
 };
 
 }  // namespace mmh::mission

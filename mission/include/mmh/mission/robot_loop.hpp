@@ -216,6 +216,10 @@ class RobotLoop {
   navigation::StationApproach approach_;
   Supervisor supervisor_;
   JointHistory joints_;
+  PoseHistory odometry_;
+  /// The base at the last perceived frame's exposure (its stamp), in O: what that frame's marks,
+  /// obstacles and rays are relative to (the frame arrives late; the base has moved on since).
+  Pose2 X_OB_frame_;
   Eigen::VectorXd q_drive_;
   std::optional<WaistGaze> gaze_;
   navigation::AvoidanceController avoidance_;
@@ -231,7 +235,8 @@ class RobotLoop {
   double look_down_zoom_ = 1.0;
   perception::DockingMarkMeasurement dock_mark_;
   bool dock_mark_fresh_ = false;
-  bool dock_still_ = false;  ///< base and arm at rest in the last docking cycle
+  double dock_mark_stamp_s_ = 0.0;  ///< the exposure of the frame dock_mark_ is from
+  bool dock_still_ = false;         ///< base and arm at rest in the last docking cycle
   cv::Mat dock_frame_;
   // The pick.
   drivers::Gripper* gripper_ = nullptr;

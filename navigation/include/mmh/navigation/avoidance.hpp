@@ -89,6 +89,10 @@ struct Detour {
   Eigen::Vector2d subgoal_O{0, 0}, rejoin_O{0, 0};
   double s_start_m = 0.0, s_rejoin_m = 0.0;  ///< on `curve`
   double path_s_rejoin_m = 0.0;              ///< on the path
+  /// On the path 0.3 m past the far end of the obstacle it goes round (unset for the way back):
+  /// until the robot is past it, a clear corridor is no sign that the obstacle is passed (the
+  /// mapped gap between two obstacles can be as wide as the corridor until more of it is seen).
+  std::optional<Eigen::Vector2d> past_O;
 };
 
 /// The detours for every candidate direction of the open sectors, cheapest first (VFH+ cost).

@@ -70,6 +70,9 @@ const char* toString(DockStage s);
 struct MarkSighting {
   Eigen::Vector2d p_BD{0, 0};
   double yaw_B_rad = 0.0;
+  /// The frame's exposure time: a sighting exposed before the robot came to rest (a camera
+  /// delivers its frames late) is not used.
+  std::optional<double> stamp_s;
 };
 
 struct DockInput {

@@ -50,6 +50,10 @@ struct CameraPlant {
   /// Each change of zoom lands the true focal length off the commanded one by up to this
   /// (relative, uniform): a zoom lens does not return exactly to the same focal length.
   double zoom_repeatability = 0.0;
+  /// Frames between an exposure and its arrival at the robot (read-out and transfer, as every
+  /// real camera has): the frame exposed at one grab is delivered, stamped with its exposure's
+  /// middle, this many grabs later; the first grabs deliver nothing.
+  int latency_frames = 0;
 };
 
 struct Plant {

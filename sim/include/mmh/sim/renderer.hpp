@@ -49,6 +49,17 @@ class Renderer {
   ~Renderer();
 
   void render(const RenderRequest& request, cv::Mat& bgr);
+  /// `render` in two halves, for drawing on another thread while the world moves on: `begin`
+  /// takes all it needs from the world now (poses of the solids and workpieces, culled); `finish`
+  /// draws the pixels and reads nothing the simulation changes. No other call may run between a
+  /// `begin` and the end of its `finish` (they share the renderer's ray and noise tables).
+  struct Job;
+  struct JobDeleter {
+    void operator()(Job* job) const;
+  };
+  using JobPtr = std::unique_ptr<Job, JobDeleter>;
+  JobPtr begin(const RenderRequest& request);
+  void finish(const Job& job, cv::Mat& bgr);
   /// The ideal camera: a still, no effects, gain = the world's illumination.
   void render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k, double noise_sigma,
               uint64_t seed, uint64_t frame_index, cv::Mat& bgr);

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <deque>
+#include <future>
 #include <memory>
 #include <optional>
 #include <random>
@@ -58,6 +60,11 @@ struct SimOptions {
   /// The true physics, apart from the nominal model the drivers report (defaults: the model).
   Plant plant;
   bool reference_renderer = false;  ///< ray-cast every pixel on its own (slow; for comparisons)
+  /// With camera latency (plant.camera.latency_frames), draw each frame on a render thread while
+  /// the robot works on the ones before it; else draw it at its exposure, on OpenCV's pool. The
+  /// frames are the same bytes either way (test). Unset: the thread when the machine has 4 or
+  /// more hardware threads (on 2, the renderer's own row split over both is faster).
+  std::optional<bool> render_thread;
   /// In transit: the workpiece riding on the deck slides off onto the floor beside the base at
   /// this time (a fault; unset: never).
   std::optional<double> workpiece_falls_off_at_s;
@@ -167,6 +174,11 @@ class Simulator {
   struct Collision;
   void stepBase(double dt);
   bool grabFrame(drivers::Frame& frame, double zoom);
+  /// Whether the exposure starting now is lost (a stall, a random drop).
+  bool exposureLost();
+  RenderRequest exposureRequest(double zoom, uint64_t index) const;
+  /// Auto exposure: the gain of the next exposure from the frame just read out.
+  void adaptExposure(const cv::Mat& bgr);
   Eigen::Isometry3d cameraPoseAt(double seconds_ago) const;
   /// The true link angles for link angles q after the backlash (zero offsets and sag added).
   Eigen::VectorXd trueAngles(const Eigen::VectorXd& q_link) const;
@@ -201,6 +213,17 @@ class Simulator {
   double exposure_gain_ = 1.0;
   std::mt19937_64 camera_rng_;
   uint64_t frames_ = 0;
+  /// Frames exposed and not yet delivered (plant.camera.latency_frames), oldest first; the last
+  /// may still be drawing on the render thread.
+  struct InFlight {
+    bool lost = false;
+    double stamp_s = 0.0, zoom = 1.0;
+    Renderer::JobPtr job;
+    cv::Mat bgr;
+    std::future<void> drawing;
+  };
+  std::deque<InFlight> in_flight_;
+  bool render_thread_ = false;
   int collisions_ = 0;
   std::vector<bool> in_contact_;  ///< per solid
   std::vector<std::string> collided_with_;
