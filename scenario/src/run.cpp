@@ -239,11 +239,12 @@ std::string outOfTolerance(const Scenario& sc, const RunResult& r) {
 
 namespace {
 
-/// The next frame the simulated camera delivers, grabbing a frame period apart (a camera with
-/// latency delivers nothing for its first grabs; the teaching's scene is still meanwhile).
-void nextFrame(Simulator& sim, double frame_rate_hz, drivers::Frame& frame) {
+/// The next frame the simulated camera delivers stamped at or after `not_before_s` (the stamp of
+/// an exposure that ends when the teaching's scene is at rest: a camera with latency still holds
+/// frames exposed before), grabbing a frame period apart.
+void nextFrame(Simulator& sim, double frame_rate_hz, double not_before_s, drivers::Frame& frame) {
   for (int i = 0; i < 30; ++i) {
-    if (sim.camera().grab(frame)) return;
+    if (sim.camera().grab(frame) && frame.stamp_s >= not_before_s) return;
     sim.step(1.0 / frame_rate_hz);
   }
   throw std::runtime_error("teaching: the simulated camera delivered no frame in 30 grabs");
@@ -301,6 +302,8 @@ manipulation::ServoReference teachView(const Scenario& sc, const TeachSetup& t,
   const Eigen::VectorXd q_taught = sim.arm().state().q;
   sim.camera().setZoom(robot.pick.top_zoom);
   sim.step(0.2);  // let the auto-exposure settle a little; nothing moves
+  const double half_exposure_s = 0.5 * o.sensor.exposure_s;
+  double still_since_s = sim.time() - half_exposure_s;
   drivers::Frame frame;
   perception::QuadrangleDetector det({t.band, 3, 300, t.occluded_inside});
   manipulation::ServoReference r;
@@ -311,7 +314,7 @@ manipulation::ServoReference teachView(const Scenario& sc, const TeachSetup& t,
   r.cy = k.cy;
   // One frame's corners (the face must be wholly in view).
   const auto corners = [&]() {
-    nextFrame(sim, robot.camera.frame_rate_hz, frame);
+    nextFrame(sim, robot.camera.frame_rate_hz, still_since_s, frame);
     sim.step(1.0 / robot.camera.frame_rate_hz);
     const auto quad = det.detect(frame.bgr);
     if (!quad) {
@@ -354,6 +357,7 @@ manipulation::ServoReference teachView(const Scenario& sc, const TeachSetup& t,
       sim.arm().commandJoints(*qr);
       for (int i = 0; i < 2000 && sim.arm().moving(); ++i) sim.step(0.01);
       sim.step(robot.pick.settle_s);
+      still_since_s = sim.time() - half_exposure_s;
     }
     // The corners averaged over 10 frames (the teaching box holds still), seen as the servo's
     // looks see the face: with the camera turned -/+ the dither about its nominal optical axis.
@@ -531,8 +535,9 @@ DockTeaching teachDockOffset(const Scenario& sc, const std::string& station) {
     sim.arm().commandJoints(reversed ? look_down->q_reversed : look_down->q);
     for (int i = 0; i < 2000 && sim.arm().moving(); ++i) sim.step(0.01);
     sim.step(robot.navigation.docking.settle_s + 0.3);  // settled, the exposure too
+    const double still_since_s = sim.time() - 0.5 * o.sensor.exposure_s;
     for (int i = 0; i < robot.navigation.docking.frames; ++i) {
-      nextFrame(sim, robot.camera.frame_rate_hz, frame);
+      nextFrame(sim, robot.camera.frame_rate_hz, still_since_s, frame);
       looks.push_back({frame.bgr.clone(), sim.arm().state().q, frame.zoom, reversed});
       sim.step(1.0 / robot.camera.frame_rate_hz);
     }

@@ -259,6 +259,23 @@ TEST(PickScenario, TheDefaultMissionFollowsTheMarksDocksAndPicks) {
   RecordProperty("sim_time_s", std::to_string(r.sim_time_s));
 }
 
+TEST(PickScenario, WithOneFrameOfCameraLatencyTheDefaultMissionHoldsTheSameTolerances) {
+  // Every frame arrives a frame period (33 ms) after its exposure: the loop places what each
+  // frame shows by the odometry and joints at its stamp, docks on sightings exposed at rest and
+  // looks only at frames exposed after the arm's settle time; the teaching takes frames exposed
+  // after each move. The same bounds as without latency.
+  Scenario sc = loadScenario(scenarioPath("mission_turn90_pick"));
+  sc.sim.plant.camera.latency_frames = 1;
+  const RunResult r = runScenario(sc);
+  expectGrasped(r, 60);
+  EXPECT_TRUE(r.dock.success) << r.dock.failure;
+  EXPECT_LT(std::abs(r.dock.longitudinal_error_m), 0.005);
+  EXPECT_LT(std::abs(r.dock.lateral_error_m), 0.010);
+  EXPECT_LT(std::abs(r.dock.yaw_error_deg), 0.3);
+  EXPECT_LT(r.grasp.angle_error_deg, 0.7);
+  RecordProperty("grasp_angle_error_deg", std::to_string(r.grasp.angle_error_deg));
+}
+
 TEST(PickScenario, OnADrawnSeedWhoseFaceLinesUpWithThePixelGridTheGraspIsWithinHalfADegree) {
   const RunResult r = runScenario(varied(loadScenario(scenarioPath("pick_workpiece")), 12));
   expectGrasped(r, 60);
