@@ -580,6 +580,21 @@ MMH_SIMD_CLONES void shadowDistSpan(const ShadowCaster& sc, const float* __restr
   }
 }
 
+/// The contact shadows' light on a row's floor colour planes over [u0, u1) (not on the wall:
+/// there the factor is 1, exactly).
+MMH_SIMD_CLONES void applyLightSpan(const uint16_t* __restrict ids, const float* __restrict light,
+                                    float* __restrict col, int W, int u0, int u1) {
+  float* __restrict cr = col;
+  float* __restrict cg = col + W;
+  float* __restrict cb = col + 2 * W;
+  for (int u = u0; u < u1; ++u) {
+    const float l = ids[u] == kWallId ? 1.0f : light[u];
+    cr[u] *= l;
+    cg[u] *= l;
+    cb[u] *= l;
+  }
+}
+
 }  // namespace
 
 /// What every pixel of one (sub-)frame shares.
@@ -893,25 +908,59 @@ MMH_SIMD_CLONES void cylinderSpan(const float* __restrict o, float r, float h,
                                   const float* __restrict dx, const float* __restrict dy,
                                   const float* __restrict dz, float* __restrict T,
                                   float* __restrict face, int n) {
+  // Each condition of `rayCylinder` one select on a float (GCC does not vectorise the loop with
+  // the conditions combined as booleans): a side or cap hit that fails one is at infinity.
   const float inf = std::numeric_limits<float>::infinity();
   const float ox = o[0], oy = o[1], oz = o[2];
   const float C = ox * ox + oy * oy - r * r;
   for (int i = 0; i < n; ++i) {
     const float A = dx[i] * dx[i] + dy[i] * dy[i], B = ox * dx[i] + oy * dy[i];
     const float disc = B * B - A * C;
-    const bool side_ok = A > 1e-12f && disc >= 0.0f;
-    const float t_side = (-B - std::sqrt(side_ok ? disc : 0.0f)) / A;
+    const float t_side = (-B - std::sqrt(disc >= 0.0f ? disc : 0.0f)) / A;
     const float z = oz + t_side * dz[i];
-    const bool side = side_ok && t_side > 0.0f && z >= 0.0f && z <= h;
-    float t_hit = side ? t_side : inf;
+    float ts = A > 1e-12f ? t_side : inf;
+    ts = disc >= 0.0f ? ts : inf;
+    ts = t_side > 0.0f ? ts : inf;
+    ts = z >= 0.0f ? ts : inf;
+    ts = z <= h ? ts : inf;
     const float t_cap = (h - oz) / dz[i];
     const float x = ox + t_cap * dx[i], y = oy + t_cap * dy[i];
-    const bool cap =
-        std::fabs(dz[i]) > 1e-9f && t_cap > 0.0f && t_cap < t_hit && x * x + y * y <= r * r;
-    t_hit = cap ? t_cap : t_hit;
-    const bool hit = (side || cap) && t_hit < T[i];
-    T[i] = hit ? t_hit : T[i];
-    face[i] = hit ? (cap ? 1.0f : 0.0f) : -1.0f;
+    float tc = std::fabs(dz[i]) > 1e-9f ? t_cap : inf;
+    tc = t_cap > 0.0f ? tc : inf;
+    tc = x * x + y * y <= r * r ? tc : inf;
+    const float t_hit = tc < ts ? tc : ts;
+    const float f = tc < ts ? 1.0f : 0.0f;
+    face[i] = t_hit < T[i] ? f : -1.0f;
+    T[i] = t_hit < T[i] ? t_hit : T[i];
+  }
+}
+
+/// A box's hits over a span: each pixel whose face (0..5, -1: none) is hit takes that face's
+/// colour and the hit's distance Tn (col: three planes W apart, from the span's first pixel).
+MMH_SIMD_CLONES void paintFacesSpan(const float* __restrict face, const float (*face_col)[3],
+                                    const float* __restrict Tn, int n, float* __restrict T,
+                                    float* __restrict col, int W) {
+  float* __restrict cr = col;
+  float* __restrict cg = col + W;
+  float* __restrict cb = col + 2 * W;
+  float c[6][3];  // a local copy: no store in the loop can change it
+  for (int k = 0; k < 6; ++k)
+    for (int ch = 0; ch < 3; ++ch) c[k][ch] = face_col[k][ch];
+  for (int i = 0; i < n; ++i) {
+    const float f = face[i];
+    // The six faces' selects written out (a loop over them is not unrolled before vectorising).
+    const auto pick = [&](float v, int ch) {
+      v = f == 0.0f ? c[0][ch] : v;
+      v = f == 1.0f ? c[1][ch] : v;
+      v = f == 2.0f ? c[2][ch] : v;
+      v = f == 3.0f ? c[3][ch] : v;
+      v = f == 4.0f ? c[4][ch] : v;
+      return f == 5.0f ? c[5][ch] : v;
+    };
+    cr[i] = pick(cr[i], 0);
+    cg[i] = pick(cg[i], 1);
+    cb[i] = pick(cb[i], 2);
+    T[i] = f >= 0.0f ? Tn[i] : T[i];
   }
 }
 
@@ -958,11 +1007,9 @@ void traceSolidSpan(const Eigen::Matrix3f& R_WC, const Eigen::Vector3f& o, const
       n_P[k / 2] = (k & 1) ? 1.0f : -1.0f;
       shadeFace(sv.R_PW.transpose() * n_P, n_P.z() > 0.5f ? wp.top_color : wp.color, face_col[k]);
     }
+    paintFacesSpan(face, face_col, Tn, n, T + u0, col + u0, W);
     for (int i = 0; i < n; ++i) {
-      if (face[i] < 0) continue;
-      ids[u0 + i] = id;
-      T[u0 + i] = Tn[i];
-      for (int ch = 0; ch < 3; ++ch) col[ch * W + u0 + i] = face_col[static_cast<int>(face[i])][ch];
+      if (face[i] >= 0.0f) ids[u0 + i] = id;
     }
     return;
   }
@@ -985,11 +1032,9 @@ void traceSolidSpan(const Eigen::Matrix3f& R_WC, const Eigen::Vector3f& o, const
       n_S[k / 2] = (k & 1) ? 1.0f : -1.0f;
       shadeFace(world(n_S), s.color, face_col[k]);
     }
+    paintFacesSpan(face, face_col, Tn, n, T + u0, col + u0, W);
     for (int i = 0; i < n; ++i) {
-      if (face[i] < 0) continue;
-      ids[u0 + i] = id;
-      T[u0 + i] = Tn[i];
-      for (int ch = 0; ch < 3; ++ch) col[ch * W + u0 + i] = face_col[static_cast<int>(face[i])][ch];
+      if (face[i] >= 0.0f) ids[u0 + i] = id;
     }
     return;
   }
@@ -1080,10 +1125,7 @@ void Renderer::shadeRow(const Frame& f, int v, float* col, uint16_t* ids) const 
       light[i] = std::min(light[i], 1.0f - depth * std::exp(-dist[i] * inv_len));
     }
   }
-  for (int u = lit_lo; u <= lit_hi; ++u) {
-    if (ids[u] == kWallId) continue;
-    for (int ch = 0; ch < 3; ++ch) col[ch * W + u] *= light_buf[u];
-  }
+  if (lit_hi >= lit_lo) applyLightSpan(ids, light_buf.data(), col, W, lit_lo, lit_hi + 1);
   for (std::size_t i = 0; i < f.solids.size(); ++i) {
     const SolidView& sv = f.solids[i];
     if (v < sv.v0 || v > sv.v1) continue;
