@@ -15,6 +15,7 @@
 #include "mmh/mission/robot_loop.hpp"
 #include "mmh/scenario/run.hpp"
 #include "mmh/scenario/scenario.hpp"
+#include "mmh/scenario/sim_clock.hpp"
 #include "mmh/sim/simulator.hpp"
 
 namespace {
@@ -162,15 +163,7 @@ struct Recording {
     RecordingArm arm(sim->arm(), tape);
     mmh::mission::RobotLoop loop(robot, sc.task, camera, base, arm);
     mmh::sim::commission(sc).apply(loop);
-    class SimClock final : public mmh::mission::Clock {
-     public:
-      explicit SimClock(mmh::sim::Simulator& s) : s_(s) {}
-      double now_s() const override { return s_.time(); }
-      void wait(double dt_s) override { s_.step(dt_s); }
-
-     private:
-      mmh::sim::Simulator& s_;
-    } clock(*sim);
+    mmh::sim::SimulatorClock clock(*sim);
     mmh::mission::execute(loop, clock, 1.0 / robot.camera.frame_rate_hz, sc.max_time_s,
                           [&](const mmh::mission::CycleReport&) { ++cycles; });
   }

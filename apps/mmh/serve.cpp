@@ -18,6 +18,7 @@
 #include "mmh/scenario/campaign.hpp"
 #include "mmh/scenario/run.hpp"
 #include "mmh/scenario/scenario.hpp"
+#include "mmh/scenario/sim_clock.hpp"
 #include "mmh/sim/simulator.hpp"
 #include "report.hpp"
 #include "version.hpp"
@@ -42,31 +43,6 @@ double rssMb() {
 double wallNow_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
-
-/// The simulator's clock for the loop: each period is physics; with `realtime` no faster than
-/// the wall clock.
-class SimClock final : public mission::Clock {
- public:
-  SimClock(sim::Simulator& sim, bool realtime)
-      : sim_(sim), realtime_(realtime), wall0_s_(wallNow_s()), sim0_s_(sim.time()) {}
-  double now_s() const override { return sim_.time(); }
-  void wait(double dt_s) override {
-    sim_.step(dt_s);
-    if (!realtime_) return;
-    const double ahead = (sim_.time() - sim0_s_) - (wallNow_s() - wall0_s_);
-    if (ahead > 0) std::this_thread::sleep_for(std::chrono::duration<double>(ahead));
-  }
-  /// Idle time passes on the wall clock, not in the world (the robot stands).
-  void resync() {
-    wall0_s_ = wallNow_s();
-    sim0_s_ = sim_.time();
-  }
-
- private:
-  sim::Simulator& sim_;
-  bool realtime_;
-  double wall0_s_, sim0_s_;
-};
 
 /// The ground truth of an order's run: collisions, where each workpiece let go came to rest
 /// against the fixture it rests on, and the base's true pose.
@@ -135,7 +111,7 @@ int serveCommand(const ServeArgs& a, const std::string& config_dir) {
   sim::Simulator world(sc.world, robot.base, robot.arm, robot.camera, sc.sim, sc.X_WB0,
                        robot.arm.namedPose(sc.start_arm_pose));
   world.setGripper(robot.gripper);
-  SimClock clock(world, a.realtime);
+  sim::SimulatorClock clock(world, a.realtime);
 
   fleet::AgvRobot r;
   r.config = &robot;

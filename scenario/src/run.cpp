@@ -8,6 +8,7 @@
 
 #include "mmh/mission/dock_teaching.hpp"
 #include "mmh/mission/executor.hpp"
+#include "mmh/scenario/sim_clock.hpp"
 
 namespace mmh::sim {
 
@@ -639,15 +640,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
                     robot.navigation.approach.stop_distance_m);
   observer.recordClearance(sim.clearance());
   // The robot's executor on the simulator's clock: each cycle's period is physics.
-  class SimClock final : public mission::Clock {
-   public:
-    explicit SimClock(Simulator& sim) : sim_(sim) {}
-    double now_s() const override { return sim_.time(); }
-    void wait(double dt_s) override { sim_.step(dt_s); }
-
-   private:
-    Simulator& sim_;
-  } clock(sim);
+  SimulatorClock clock(sim);
   int cycles = 0;
   const mission::Outcome outcome = mission::execute(
       loop, clock, 1.0 / robot.camera.frame_rate_hz, sc.max_time_s,

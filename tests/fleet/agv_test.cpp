@@ -8,6 +8,7 @@
 
 #include "mmh/scenario/run.hpp"
 #include "mmh/scenario/scenario.hpp"
+#include "mmh/scenario/sim_clock.hpp"
 #include "mmh/sim/simulator.hpp"
 #include "vda_messages.hpp"
 
@@ -16,16 +17,6 @@ namespace {
 
 using test::N;
 using test::order;
-
-class SimClock final : public mission::Clock {
- public:
-  explicit SimClock(sim::Simulator& s) : sim_(s) {}
-  double now_s() const override { return sim_.time(); }
-  void wait(double dt_s) override { sim_.step(dt_s); }
-
- private:
-  sim::Simulator& sim_;
-};
 
 /// The transfer_loop world with an AGV on it; every message it publishes is kept (and checked
 /// against its schema).
@@ -39,7 +30,7 @@ class AgvOnLoop : public ::testing::Test {
         std::make_unique<sim::Simulator>(sc_.world, robot.base, robot.arm, robot.camera, sc_.sim,
                                          sc_.X_WB0, robot.arm.namedPose(sc_.start_arm_pose));
     world_->setGripper(robot.gripper);
-    clock_ = std::make_unique<SimClock>(*world_);
+    clock_ = std::make_unique<sim::SimulatorClock>(*world_);
     AgvRobot r;
     r.config = &sc_.robot;
     r.camera = &world_->camera();
@@ -101,7 +92,7 @@ class AgvOnLoop : public ::testing::Test {
   sim::Scenario sc_;
   sim::Commissioning taught_;
   std::unique_ptr<sim::Simulator> world_;
-  std::unique_ptr<SimClock> clock_;
+  std::unique_ptr<sim::SimulatorClock> clock_;
   std::unique_ptr<MessageValidator> validator_;
   std::unique_ptr<Agv> agv_;
   std::vector<Json> states_, reports_;
