@@ -304,7 +304,7 @@ manipulation::ServoReference teachView(const Scenario& sc, const TeachSetup& t,
   sim.camera().setZoom(robot.pick.top_zoom);
   sim.step(0.2);  // let the auto-exposure settle a little; nothing moves
   const double half_exposure_s = 0.5 * o.sensor.exposure_s;
-  double still_since_s = sim.time() - half_exposure_s;
+  double exposed_after_s = sim.time() - half_exposure_s;
   drivers::Frame frame;
   perception::QuadrangleDetector det({t.band, 3, 300, t.occluded_inside});
   manipulation::ServoReference r;
@@ -315,7 +315,7 @@ manipulation::ServoReference teachView(const Scenario& sc, const TeachSetup& t,
   r.cy = k.cy;
   // One frame's corners (the face must be wholly in view).
   const auto corners = [&]() {
-    nextFrame(sim, robot.camera.frame_rate_hz, still_since_s, frame);
+    nextFrame(sim, robot.camera.frame_rate_hz, exposed_after_s, frame);
     sim.step(1.0 / robot.camera.frame_rate_hz);
     const auto quad = det.detect(frame.bgr);
     if (!quad) {
@@ -358,7 +358,7 @@ manipulation::ServoReference teachView(const Scenario& sc, const TeachSetup& t,
       sim.arm().commandJoints(*qr);
       for (int i = 0; i < 2000 && sim.arm().moving(); ++i) sim.step(0.01);
       sim.step(robot.pick.settle_s);
-      still_since_s = sim.time() - half_exposure_s;
+      exposed_after_s = sim.time() - half_exposure_s;
     }
     // The corners averaged over 10 frames (the teaching box holds still), seen as the servo's
     // looks see the face: with the camera turned -/+ the dither about its nominal optical axis.
@@ -536,9 +536,9 @@ DockTeaching teachDockOffset(const Scenario& sc, const std::string& station) {
     sim.arm().commandJoints(reversed ? look_down->q_reversed : look_down->q);
     for (int i = 0; i < 2000 && sim.arm().moving(); ++i) sim.step(0.01);
     sim.step(robot.navigation.docking.settle_s + 0.3);  // settled, the exposure too
-    const double still_since_s = sim.time() - 0.5 * o.sensor.exposure_s;
+    const double exposed_after_s = sim.time() - 0.5 * o.sensor.exposure_s;
     for (int i = 0; i < robot.navigation.docking.frames; ++i) {
-      nextFrame(sim, robot.camera.frame_rate_hz, still_since_s, frame);
+      nextFrame(sim, robot.camera.frame_rate_hz, exposed_after_s, frame);
       looks.push_back({frame.bgr.clone(), sim.arm().state().q, frame.zoom, reversed});
       sim.step(1.0 / robot.camera.frame_rate_hz);
     }

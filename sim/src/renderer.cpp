@@ -105,6 +105,10 @@ struct SolidView {
   const Workpiece* workpiece = nullptr;  // instead of `solid`: a box with a full 3D pose
   Eigen::Matrix3f R_PW = Eigen::Matrix3f::Identity();
   Eigen::Vector3f p_WP = Eigen::Vector3f::Zero();
+  // Set once per frame (setSpanShape): a box's extent in its frame, or a cylinder's.
+  bool cylinder = false;
+  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // box: [lo, hi]; cylinder: hi = (r, r, h)
+  float face_col[6][3] = {};  // box: each face's colour (2 axis + 1 for +); cylinder: 1 the cap
 };
 
 }  // namespace
@@ -972,6 +976,41 @@ void shadeFace(const Eigen::Vector3f& n_W, const Rgb& rgb, float col[3]) {
 
 /// One solid's pixels on a row (rays rx, ry of W pixels from the camera at o turned by R): hits
 /// nearer than T, colours and ids where they hit (the same values as `traceSolids` per pixel).
+/// A solid's extent and face colours in its frame (what `traceSolidSpan` needs on every row).
+void setSpanShape(SolidView& sv) {
+  const auto world = [&](const Eigen::Vector3f& n_S) {
+    return Eigen::Vector3f(sv.c * n_S.x() - sv.s * n_S.y(), sv.s * n_S.x() + sv.c * n_S.y(),
+                           n_S.z());
+  };
+  if (!sv.workpiece && sv.solid->shape == Solid::Shape::kCylinder) {
+    sv.cylinder = true;
+    const auto r = static_cast<float>(sv.solid->radius_m);
+    sv.hi[0] = sv.hi[1] = r;
+    sv.hi[2] = static_cast<float>(sv.solid->height_m);
+    shadeFace(world(Eigen::Vector3f(0, 0, 1)), sv.solid->color, sv.face_col[1]);
+    return;
+  }
+  const Eigen::Vector3d size = sv.workpiece ? sv.workpiece->size_m : sv.solid->size_m;
+  sv.hi[0] = static_cast<float>(0.5 * size.x());
+  sv.hi[1] = static_cast<float>(0.5 * size.y());
+  sv.hi[2] = static_cast<float>(size.z());
+  sv.lo[0] = -sv.hi[0];
+  sv.lo[1] = -sv.hi[1];
+  for (int k = 0; k < 6; ++k) {
+    Eigen::Vector3f n_L = Eigen::Vector3f::Zero();
+    n_L[k / 2] = (k & 1) ? 1.0f : -1.0f;
+    if (sv.workpiece) {
+      const Workpiece& wp = *sv.workpiece;
+      shadeFace(sv.R_PW.transpose() * n_L, n_L.z() > 0.5f ? wp.top_color : wp.color,
+                sv.face_col[k]);
+    } else {
+      shadeFace(world(n_L), sv.solid->color, sv.face_col[k]);
+    }
+  }
+}
+
+/// One solid's pixels on a row (rays rx, ry of W pixels from the camera at o turned by R): hits
+/// nearer than T, colours and ids where they hit (the same values as `traceSolids` per pixel).
 void traceSolidSpan(const Eigen::Matrix3f& R_WC, const Eigen::Vector3f& o, const float* rx,
                     const float* ry, int W, const SolidView& sv, uint16_t id, float* T, float* col,
                     uint16_t* ids) {
@@ -988,72 +1027,43 @@ void traceSolidSpan(const Eigen::Matrix3f& R_WC, const Eigen::Vector3f& o, const
                       R_WC(1, 2), R_WC(2, 0), R_WC(2, 1), R_WC(2, 2)};
   rayDirectionsSpan(R, rx + u0, ry + u0, dx, dy, dz, n);
   std::copy(T + u0, T + u0 + n, Tn);
+  // The rays in the solid's frame: a workpiece's full pose, a solid's yaw.
   Eigen::Vector3f o_L;
   if (sv.workpiece) {
-    const Workpiece& wp = *sv.workpiece;
     o_L = sv.R_PW * (o - sv.p_WP);
     float P[9];
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) P[3 * r + c] = sv.R_PW(r, c);
     rotateRaysSpan(P, dx, dy, dz, n8);
-    const float hi[3] = {static_cast<float>(0.5 * wp.size_m.x()),
-                         static_cast<float>(0.5 * wp.size_m.y()),
-                         static_cast<float>(wp.size_m.z())};
-    const float lo[3] = {-hi[0], -hi[1], 0.0f};
-    boxSpan(o_L.data(), lo, hi, dx, dy, dz, Tn, face, n8);
-    float face_col[6][3];
-    for (int k = 0; k < 6; ++k) {
-      Eigen::Vector3f n_P = Eigen::Vector3f::Zero();
-      n_P[k / 2] = (k & 1) ? 1.0f : -1.0f;
-      shadeFace(sv.R_PW.transpose() * n_P, n_P.z() > 0.5f ? wp.top_color : wp.color, face_col[k]);
-    }
-    paintFacesSpan(face, face_col, Tn, n, T + u0, col + u0, W);
+  } else {
+    const float px = o.x() - sv.cx, py = o.y() - sv.cy;
+    o_L = Eigen::Vector3f(sv.c * px + sv.s * py, -sv.s * px + sv.c * py, o.z());
+    yawRaysSpan(sv.c, sv.s, dx, dy, n8);
+  }
+  if (!sv.cylinder) {
+    boxSpan(o_L.data(), sv.lo, sv.hi, dx, dy, dz, Tn, face, n8);
+    paintFacesSpan(face, sv.face_col, Tn, n, T + u0, col + u0, W);
     for (int i = 0; i < n; ++i) {
       if (face[i] >= 0.0f) ids[u0 + i] = id;
     }
     return;
   }
-  const Solid& s = *sv.solid;
-  const float px = o.x() - sv.cx, py = o.y() - sv.cy;
-  o_L = Eigen::Vector3f(sv.c * px + sv.s * py, -sv.s * px + sv.c * py, o.z());
-  yawRaysSpan(sv.c, sv.s, dx, dy, n8);
-  const auto world = [&](const Eigen::Vector3f& n_S) {
-    return Eigen::Vector3f(sv.c * n_S.x() - sv.s * n_S.y(), sv.s * n_S.x() + sv.c * n_S.y(),
-                           n_S.z());
-  };
-  if (s.shape == Solid::Shape::kBox) {
-    const float hi[3] = {static_cast<float>(0.5 * s.size_m.x()),
-                         static_cast<float>(0.5 * s.size_m.y()), static_cast<float>(s.size_m.z())};
-    const float lo[3] = {-hi[0], -hi[1], 0.0f};
-    boxSpan(o_L.data(), lo, hi, dx, dy, dz, Tn, face, n8);
-    float face_col[6][3];
-    for (int k = 0; k < 6; ++k) {
-      Eigen::Vector3f n_S = Eigen::Vector3f::Zero();
-      n_S[k / 2] = (k & 1) ? 1.0f : -1.0f;
-      shadeFace(world(n_S), s.color, face_col[k]);
-    }
-    paintFacesSpan(face, face_col, Tn, n, T + u0, col + u0, W);
-    for (int i = 0; i < n; ++i) {
-      if (face[i] >= 0.0f) ids[u0 + i] = id;
-    }
-    return;
-  }
-  const auto r = static_cast<float>(s.radius_m);
-  cylinderSpan(o_L.data(), r, static_cast<float>(s.height_m), dx, dy, dz, Tn, face, n);
-  float cap_col[3];
-  shadeFace(world(Eigen::Vector3f(0, 0, 1)), s.color, cap_col);
+  const float r = sv.hi[0];
+  cylinderSpan(o_L.data(), r, sv.hi[2], dx, dy, dz, Tn, face, n);
   for (int i = 0; i < n; ++i) {
     if (face[i] < 0) continue;
     ids[u0 + i] = id;
     T[u0 + i] = Tn[i];
     float c[3];
-    if (face[i] == 0) {
+    if (face[i] == 0) {  // the side: its normal varies along the span
       const float t = Tn[i];
       const Eigen::Vector3f n_S =
           Eigen::Vector3f(o_L.x() + t * dx[i], o_L.y() + t * dy[i], 0.0f) / r;
-      shadeFace(world(n_S), s.color, c);
+      shadeFace(Eigen::Vector3f(sv.c * n_S.x() - sv.s * n_S.y(), sv.s * n_S.x() + sv.c * n_S.y(),
+                                n_S.z()),
+                sv.solid->color, c);
     } else {
-      std::copy(cap_col, cap_col + 3, c);
+      std::copy(sv.face_col[1], sv.face_col[1] + 3, c);
     }
     for (int ch = 0; ch < 3; ++ch) col[ch * W + u0 + i] = c[ch];
   }
@@ -1208,6 +1218,7 @@ void Renderer::prepare(const RenderRequest& r, const Eigen::Isometry3d& X_WC, Fr
   const Footprint fp = viewFootprint(rays_, f.R, f.o, f.plane);
   f.grid = std::make_unique<MarkGrid>(world_, fp);
   f.solids = cullSolids(world_, X_WC, r.k);
+  for (SolidView& sv : f.solids) setSpanShape(sv);
   {
     const Eigen::Isometry3d X_CW = X_WC.inverse();
     // Tilted floor: a point at distance D from the pivot is at most D tan(tilt) off z = 0.
