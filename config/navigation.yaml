@@ -55,6 +55,21 @@ avoidance:
   obstacle_depth_m: 0.4    # an obstacle seen only by its front face is taken to be this deep
   stop_margin_m: 0.10      # the speed lets the robot stop this short of contact
   blocked_after_s: 3.0     # stopped with no open detour this long: the mission ends `blocked`
+  backups: 2               # ... unless it stands on floor the camera cannot see: back up, look again
+  backup_speed_mps: 0.10
+# A safety scanner's protective field on the camera's obstacle feet of the latest frame: the floor
+# the driving outline sweeps along its arc before it could stop. A foot in it (a person stepping
+# out, faster than the map confirms a cell) stops the robot at once; it drives on once the field
+# at the speed it would drive has been clear for clear_s.
+protective_field:
+  enabled: true
+  brake_decel_mps2: 0.8    # the base's braking (its wheel acceleration limit is 1.0)
+  reaction_s: 0.15         # the frame's age and one control period, driven before braking
+  margin_m: 0.05           # ahead, on top of the stopping distance
+  side_margin_m: 0.02      # beside the outline (detours pass obstacles 0.15 m clear)
+  min_feet: 6              # image columns with a foot in the field before it trips (not a speck)
+  clear_s: 1.0             # clear this long before driving on
+  blocked_after_s: 10.0    # held this long: the mission ends blocked
 # Positioning and docking at the station (§III.E, Fig. 9), when the task says `dock: true`: the
 # lateral check at the stop behind the positioning mark (retry: back up, come again), the camera
 # turned to look straight down at the docking mark, its mounting error measured (the mark from the

@@ -3,6 +3,6 @@
 # handed to the mission's executor, graded in ground truth. Its own target: neither the onboard
 # modules nor mmh::sim depend on it.
 mmh_module(scenario
-  SOURCES src/scenario.cpp src/run.cpp src/campaign.cpp
+  SOURCES src/scenario.cpp src/run.cpp src/campaign.cpp src/faults.cpp
   PUBLIC_DEPS mmh::sim mmh::mission
   PRIVATE_DEPS Threads::Threads)

@@ -32,11 +32,12 @@ mmh_test(perception_test
   LIBS mmh::perception mmh::sim mmh::scenario)
 mmh_test(drivers_test SOURCES drivers/arm_test.cpp drivers/cameras_test.cpp LIBS mmh::drivers)
 mmh_test(sim_test SOURCES sim/simulator_test.cpp sim/observer_test.cpp sim/renderer_test.cpp
-          sim/plant_test.cpp
+          sim/plant_test.cpp sim/faults_test.cpp
   LIBS mmh::sim)
 mmh_test(navigation_test
   SOURCES navigation/steering_test.cpp navigation/path_tracker_test.cpp navigation/path_curve_test.cpp navigation/polar_histogram_test.cpp navigation/avoidance_test.cpp navigation/avoidance_controller_test.cpp
           navigation/station_approach_test.cpp navigation/docking_test.cpp navigation/site_test.cpp
+          navigation/protective_field_test.cpp
   LIBS mmh::navigation)
 mmh_test(mission_test SOURCES mission/plan_test.cpp mission/robot_loop_test.cpp mission/config_defaults_test.cpp mission/gaze_test.cpp mission/detour_collision_test.cpp
   LIBS mmh::mission)
@@ -46,7 +47,8 @@ mmh_test(ros2_test SOURCES ros2/ros2_publisher_test.cpp LIBS mmh::ros2 CycloneDD
 target_include_directories(ros2_test PRIVATE ${PROJECT_BINARY_DIR}/ros2)
 mmh_test(mapping_test SOURCES mapping/obstacle_map_test.cpp LIBS mmh::mapping mmh_pcl mmh_octomap yaml-cpp)
 mmh_test(manipulation_test SOURCES manipulation/camera_motion_test.cpp manipulation/neural_fuzzy_test.cpp manipulation/ibvs_test.cpp manipulation/visual_servo_test.cpp manipulation/stages_test.cpp LIBS mmh::manipulation mmh::perception mmh::common)
-mmh_test(campaign_test SOURCES scenarios/campaign_test.cpp LIBS mmh::scenario)
+mmh_test(campaign_test SOURCES scenarios/campaign_test.cpp scenarios/faults_profile_test.cpp
+  LIBS mmh::scenario)
 mmh_test(scenario_test LABEL closed_loop
   SOURCES scenarios/scenario_test.cpp scenarios/map_test.cpp scenarios/dock_test.cpp
           scenarios/pick_test.cpp scenarios/transfer_test.cpp

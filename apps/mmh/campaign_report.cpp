@@ -9,9 +9,10 @@
 namespace mmh::app {
 
 std::string rerunCommand(const std::string& scenario_file, uint64_t seed, const std::string& out,
-                         const std::string& navigation) {
+                         const std::string& navigation, const std::string& faults) {
   return "mmh run " + scenario_file + (navigation.empty() ? "" : " --navigation " + navigation) +
-         " --seed " + std::to_string(seed) + " --varied --out " + out;
+         (faults.empty() ? "" : " --faults " + faults) + " --seed " + std::to_string(seed) +
+         " --varied --out " + out;
 }
 
 std::string safeName(const std::string& name) {
@@ -65,6 +66,9 @@ nlohmann::json runRecordJson(const sim::CampaignRun& run) {
           {"robot_success", r.robot_success},
           {"outcome", r.outcome},
           {"collisions", r.collisions},
+          {"walked_into", r.walked_into},
+          {"protective_stops", r.protective_stops},
+          {"faults", r.faults},
           {"sim_time_s", r.sim_time_s},
           {"strips_unseen", r.strips_unseen},
           {"scores",
@@ -107,6 +111,9 @@ sim::CampaignRun runRecordFromJson(const nlohmann::json& j) {
   r.robot_success = j.at("robot_success").get<bool>();
   r.outcome = j.at("outcome").get<std::string>();
   r.collisions = j.at("collisions").get<int>();
+  r.walked_into = j.at("walked_into").get<int>();
+  r.protective_stops = j.at("protective_stops").get<int>();
+  r.faults = j.at("faults").get<std::string>();
   r.sim_time_s = j.at("sim_time_s").get<double>();
   r.strips_unseen = j.at("strips_unseen").get<int>();
   const nlohmann::json& sc = j.at("scores");
@@ -173,6 +180,7 @@ nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats, const 
   j["seeds"] = info.seeds;
   j["first_seed"] = info.first_seed;
   if (info.shard_count > 1) j["shard"] = {{"index", info.shard_index}, {"count", info.shard_count}};
+  if (!info.faults_file.empty()) j["faults_file"] = info.faults_file;
   j["scenario_order"] = info.scenarios;
   int runs = 0, failed = 0, collided = 0;
   nlohmann::json arr = nlohmann::json::array();
@@ -184,7 +192,8 @@ nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats, const 
     for (uint64_t seed : s.failed_seeds) {
       f.push_back({{"seed", seed},
                    {"report", failedDir(s.name, seed)},
-                   {"rerun", rerunCommand(s.file, seed, rerunDir(s.name, seed), s.navigation)}});
+                   {"rerun", rerunCommand(s.file, seed, rerunDir(s.name, seed), s.navigation,
+                                          info.faults_file)}});
     }
     arr.push_back(
         {{"scenario", s.name},
@@ -197,6 +206,9 @@ nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats, const 
          {"outcomes", s.outcomes},
          {"runs_with_collision", s.runs_with_collision},
          {"collisions", s.collisions},
+         {"walked_into", s.walked_into},
+         {"protective_stops", s.protective_stops},
+         {"runs_with_faults", s.runs_with_faults},
          {"min_clearance_m", {{"p5", s.clearance_p5_m}, {"p50", s.clearance_p50_m}}},
          {"rms_lateral_error_m",
           {{"p50", s.lateral_rms_p50_m},
@@ -387,12 +399,25 @@ std::string campaignMarkdown(const std::vector<sim::ScenarioStats>& stats,
       }
     }
   }
+  if (!info.faults_file.empty()) {
+    os << "\nFaults drawn per seed from " << info.faults_file
+       << ": runs with a fault, the protective field's stops, and contacts people made with a "
+          "robot that stood or moved away (not in the collisions above, which the robot's motion "
+          "caused):\n\n"
+       << "| scenario | runs with faults | protective stops | walked into the robot |\n"
+       << "|---|---|---|---|\n";
+    for (const auto& s : stats) {
+      os << "| " << s.name << " | " << s.runs_with_faults << "/" << s.runs << " | "
+         << s.protective_stops << " | " << s.walked_into << " |\n";
+    }
+  }
   bool any = false;
   for (const auto& s : stats) {
     for (uint64_t seed : s.failed_seeds) {
       if (!any) os << "\nFailed runs (reports kept; each re-runs with its command):\n\n";
       any = true;
-      os << "- `" << rerunCommand(s.file, seed, rerunDir(s.name, seed), s.navigation)
+      os << "- `"
+         << rerunCommand(s.file, seed, rerunDir(s.name, seed), s.navigation, info.faults_file)
          << "` (report kept in " << failedDir(s.name, seed) << ")\n";
     }
   }

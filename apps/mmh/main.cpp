@@ -69,7 +69,7 @@ const std::string& configDir() {
 std::string defaultConfig(const std::string& name) { return configDir() + "/" + name; }
 
 struct RunArgs {
-  std::string scenario, out = "out", navigation;
+  std::string scenario, out = "out", navigation, faults;
   bool quiet = false;
   bool varied = false;
   int frame_every = 0;
@@ -89,7 +89,7 @@ struct MapArgs {
 
 struct CampaignArgs {
   std::vector<std::string> scenarios, navigation;
-  std::string out = "out/campaign";
+  std::string out = "out/campaign", faults;
   std::string shard;               ///< "I/N", or empty: the whole campaign
   std::vector<std::string> merge;  ///< `campaign merge DIR...`
   CLI::App* merge_cmd = nullptr;
@@ -228,6 +228,9 @@ int runCommand(const RunArgs& a) {
   mmh::sim::Scenario sc = mmh::sim::loadScenario(a.scenario);
   if (a.seed >= 0) sc.sim.seed = static_cast<uint64_t>(a.seed);
   if (a.varied) sc = mmh::sim::varied(sc, sc.sim.seed);
+  if (!a.faults.empty()) {
+    sc = mmh::sim::withFaults(sc, mmh::sim::loadFaultProfile(a.faults), sc.sim.seed);
+  }
   if (!a.navigation.empty()) sc = mmh::sim::withNavigationFile(sc, a.navigation);
   mmh::ensureDir(a.out);
   const bool tty = isatty(fileno(stderr)) != 0;
@@ -339,6 +342,7 @@ int campaignMergeCommand(const CampaignArgs& a) {
   info.seeds = first["seeds"].get<int>();
   info.first_seed = first["first_seed"].get<uint64_t>();
   info.scenarios = first["scenario_order"].get<std::vector<std::string>>();
+  info.faults_file = first.value("faults_file", std::string());
   info.out_dir = a.out;
   const auto rank = [&](const mmh::sim::CampaignRun& r) {
     const auto it = std::find(info.scenarios.begin(), info.scenarios.end(), r.scenario);
@@ -397,7 +401,10 @@ int campaignCommand(const CampaignArgs& a) {
   const auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
+  std::optional<mmh::sim::FaultProfile> faults;
+  if (!a.faults.empty()) faults = mmh::sim::loadFaultProfile(a.faults);
   mmh::sim::CampaignOptions o;
+  o.faults = faults ? &*faults : nullptr;
   o.seeds = a.seeds;
   o.first_seed = static_cast<uint64_t>(a.first_seed);
   o.jobs = a.jobs;
@@ -428,6 +435,7 @@ int campaignCommand(const CampaignArgs& a) {
   for (const auto& sc : scenarios) info.scenarios.push_back(sc.name);
   info.shard_index = shard_index;
   info.shard_count = shard_count;
+  info.faults_file = a.faults;
   const auto j = mmh::app::campaignJson(stats, info, runs);
   const std::string md = mmh::app::campaignMarkdown(stats, info);
   mmh::writeFileAtomic(a.out + "/timing.json", mmh::app::timingJson(stats, info).dump(2) + "\n");
@@ -460,6 +468,9 @@ CLI::App* addCampaign(CLI::App& app, CampaignArgs& a) {
   c->add_option("--navigation", a.navigation,
                 "Run each scenario with this navigation file instead of its own (repeatable: "
                 "one table row per file)")
+      ->check(CLI::ExistingFile);
+  c->add_option("--faults", a.faults,
+                "Fault profile (config/faults.yaml): faults drawn per seed into every scenario")
       ->check(CLI::ExistingFile);
   a.merge_cmd = c->add_subcommand(
       "merge", "Merge the folders of a sharded campaign's shards into one campaign's table");
@@ -531,6 +542,9 @@ CLI::App* addRun(CLI::App& app, RunArgs& a) {
       ->check(CLI::NonNegativeNumber);
   run->add_option("--navigation", a.navigation,
                   "Navigation file to use instead of the scenario's (path model, gaze, speeds)")
+      ->check(CLI::ExistingFile);
+  run->add_option("--faults", a.faults,
+                  "Fault profile (config/faults.yaml): the seed's faults drawn into the scenario")
       ->check(CLI::ExistingFile);
   run->add_flag("--varied", a.varied,
                 "Draw the scenario's variations from the seed, as mmh campaign does");

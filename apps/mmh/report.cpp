@@ -60,9 +60,17 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
   j["outcome"] = r.outcome;
   j["collisions"] = r.collisions;
   j["collided_with"] = r.collided_with;
+  j["walked_into"] = r.walked_into;
+  j["protective_stops"] = r.protective_stops;
+  j["faults"] = r.faults;
   j["contacts"] = nlohmann::json::array();
   for (const sim::Contact& c : r.contacts) {
-    j["contacts"].push_back({{"t_s", c.t_s}, {"solid", c.solid}, {"part", c.part}});
+    j["contacts"].push_back({{"t_s", c.t_s},
+                             {"solid", c.solid},
+                             {"part", c.part},
+                             {"by_robot", c.by_robot},
+                             {"robot_closing_mps", c.robot_closing_mps},
+                             {"walker_closing_mps", c.walker_closing_mps}});
   }
   j["sim_time_s"] = r.sim_time_s;
   j["wall_time_s"] = r.wall_time_s;

@@ -63,19 +63,73 @@ void RobotLoop::navigate(const drivers::Odometry& odom) {
     // On a detour: the mode stays until the path is rejoined (avoid() decides).
   } else if (appr.goal_known) {
     if (!had_goal) {
-      supervisor_.request(
+      requestDriveMode(
           Mode::kApproach, t,
           "ring of '" + station +
               format("' identified (outer radius %.3f m)", approach_.goal()->outer_radius_m));
     }
   } else if (track.status == navigation::TrackStatus::kTracking && !had_rays) {
-    supervisor_.request(Mode::kFollow, t, "first strip mark");
+    requestDriveMode(Mode::kFollow, t, "first strip mark");
   }
   if (track.status == navigation::TrackStatus::kTracking) avoid(t, X_OB, &track, appr.goal_known);
   if (isTerminal(supervisor_.mode())) return;
   report_.v_mps = appr.goal_known ? approach_.update(X_OB, track.v_mps).v_mps : track.v_mps;
   report_.omega_radps = track.omega_radps;
   report_.on_detour = avoidance_.onDetour();
+  protect(odom);
+}
+
+void RobotLoop::requestDriveMode(Mode m, double t_s, const std::string& cause) {
+  if (supervisor_.mode() == Mode::kProtectiveStop) {
+    field_resume_ = m;
+    return;
+  }
+  supervisor_.request(m, t_s, cause);
+}
+
+void RobotLoop::protect(const drivers::Odometry& odom) {
+  const double t = odom.stamp_s;
+  const Mode m = supervisor_.mode();
+  const bool stopped = m == Mode::kProtectiveStop;
+  if (!stopped && m != Mode::kSearch && m != Mode::kFollow && m != Mode::kApproach &&
+      m != Mode::kAvoid) {
+    return;
+  }
+  std::vector<Eigen::Vector2d> feet_B;
+  feet_B.reserve(feet_O_.size());
+  const Pose2 X_BO = odom.X_OB.inverse();
+  for (const Eigen::Vector2d& p : feet_O_) feet_B.push_back(X_BO.apply(p));
+  const navigation::ProtectiveFieldOptions& o = field_.options();
+  if (!stopped) {
+    // The field of the speed the base has or is sent to, along the arc it is sent on.
+    const double v = std::max(odom.v_mps, report_.v_mps);
+    const auto foot = field_.intrusion(feet_B, v, report_.omega_radps);
+    if (!foot) return;
+    field_resume_ = m;
+    field_stop_s_ = t;
+    field_clear_since_s_.reset();
+    report_.v_mps = report_.omega_radps = 0.0;
+    supervisor_.request(Mode::kProtectiveStop, t,
+                        format("an obstacle's foot %.2f m ahead, %+.2f m aside, in the protective "
+                               "field (%.2f m at %.2f m/s)",
+                               foot->x(), foot->y(), field_.reachM(v), v));
+    return;
+  }
+  // Stopped: clear means the field of the command it would drive on holds no foot.
+  const auto foot = field_.intrusion(feet_B, report_.v_mps, report_.omega_radps);
+  report_.v_mps = report_.omega_radps = 0.0;
+  if (foot) {
+    field_clear_since_s_.reset();
+  } else if (!field_clear_since_s_) {
+    field_clear_since_s_ = t;
+  }
+  if (field_clear_since_s_ && t - *field_clear_since_s_ >= o.clear_s) {
+    supervisor_.request(field_resume_, t,
+                        format("the protective field clear for %.1f s", t - *field_clear_since_s_));
+  } else if (t - field_stop_s_ > o.blocked_after_s) {
+    supervisor_.request(Mode::kBlocked, t,
+                        format("held by the protective field for %.1f s", t - field_stop_s_));
+  }
 }
 
 void RobotLoop::followRoute(double t_s) {
@@ -104,6 +158,7 @@ void RobotLoop::avoid(double t_s, const Pose2& X_OB, navigation::TrackCommand* c
   in.goal_known = goal_known;
   in.map = &map_;
   in.track = *cmd;
+  in.blind_m = blind_m_;
   const navigation::AvoidanceCommand out = avoidance_.update(in);
   *cmd = out.track;
   report_.free_ahead_m = out.free_ahead_m;
@@ -120,6 +175,9 @@ void RobotLoop::avoid(double t_s, const Pose2& X_OB, navigation::TrackCommand* c
       break;
     case navigation::AvoidanceEvent::kBlocked:
       supervisor_.request(Mode::kBlocked, t_s, out.cause);
+      break;
+    case navigation::AvoidanceEvent::kBackUp:
+      backups_.push_back({t_s, out.cause});  // the mode stays: backing up is part of it
       break;
   }
 }

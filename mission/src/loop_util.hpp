@@ -9,10 +9,11 @@
 
 namespace mmh::mission::detail {
 
-/// printf-style text for a mode switch's cause (one or two numbers).
-inline std::string format(const char* fmt, double a, double b = 0.0) {
-  char buf[160];
-  std::snprintf(buf, sizeof(buf), fmt, a, b);
+/// printf-style text for a mode switch's cause (up to four numbers).
+inline std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0,
+                          double d = 0.0) {
+  char buf[200];
+  std::snprintf(buf, sizeof(buf), fmt, a, b, c, d);
   return buf;
 }
 

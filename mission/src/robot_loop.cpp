@@ -15,6 +15,8 @@ using detail::format;
 namespace {
 
 constexpr double kRateProbeS = 0.01;  ///< camera turn rate: the rotation over this time
+constexpr int kBottomRowsCut = 2;     ///< an obstacle pixel this near the bottom row: cut off
+constexpr double kMovingMps = 0.05;   ///< the base drives (for the map's cut-off columns)
 
 std::string firstStation(const std::vector<Step>& plan) {
   return plan.empty() ? std::string() : plan.front().station;
@@ -23,6 +25,17 @@ std::string firstStation(const std::vector<Step>& plan) {
 bool hasStep(const std::vector<Step>& plan, StepKind k) {
   for (const Step& s : plan) {
     if (s.kind == k) return true;
+  }
+  return false;
+}
+
+/// Whether an obstacle's lowest pixel (u, v) is of the marks' colour (or one of the two above it
+/// is): a strip or ring that runs out of the view is not a valid mark, so it stands among the
+/// obstacle pixels, but it lies flat on the floor; the protective field leaves it out.
+bool markColoured(const cv::Mat& classes, int u, int v) {
+  if (classes.empty() || u < 0 || u >= classes.cols) return false;
+  for (int r = std::max(0, v - 2); r <= std::min(v, classes.rows - 1); ++r) {
+    if (classes.at<uint8_t>(r, u) & perception::kMarkPixel) return true;
   }
   return false;
 }
@@ -91,6 +104,7 @@ RobotLoop::RobotLoop(const RobotConfig& config, const Task& task, std::vector<St
       approach_(config.navigation.approach, config.site, firstStation(plan_)),
       avoidance_(config.navigation.avoidance, config.navigation.tracking, footprintOf(config),
                  config.map.resolution_m),
+      field_(config.navigation.protective_field, footprintOf(config)),
       dock_detector_(dockingMarkOptions(config)),
       quad_detector_(perception::QuadrangleOptions{config.pick.face_band, 3, 300}),
       fixture_detector_(perception::QuadrangleOptions{config.place.fixture_band, 3, 300, true}) {
@@ -161,7 +175,7 @@ bool RobotLoop::grabFrame(double now_s) {
   return ok;
 }
 
-void RobotLoop::perceive(const Pose2& X_OB) {
+void RobotLoop::perceive(const Pose2& X_OB, bool base_moving) {
   landmarks_.clear();
   report_.frame_trusted = false;
   const auto q_exposure = joints_.at(frame_.stamp_s);
@@ -195,11 +209,30 @@ void RobotLoop::perceive(const Pose2& X_OB) {
       detector_.filtered(), detector_.markMask(config_.perception.obstacles.mark_margin_px),
       projector, detector_.classes(), detector_.classesFloorRevision());
   rays_.clear();
+  feet_O_.clear();
+  // A column whose obstacle runs out of the image's bottom shows no foot: the obstacle stands on
+  // the floor before the view. Its lowest pixel goes to the protective field (nearer than that it
+  // cannot be) and, while the base drives past or towards it, into the map (the floor there is
+  // hidden behind or under it). Not while the base stands: a person who stood before the stopped
+  // robot would leave cells at the view's near edge that, once the robot drives on, it never sees
+  // again (a detour it cannot plan, blocked).
+  const int cut_v = base_moving ? frame_.bgr.rows : frame_.bgr.rows - 1 - kBottomRowsCut;
+  double near_ahead = -1.0;
   for (const perception::ColumnFoot& c : columns) {
     if (!c.has_floor) continue;
+    if (c.hasFoot() && !markColoured(detector_.classes(), c.u, c.foot_v)) {
+      feet_O_.push_back(X_OB.apply(c.p_B_far));
+    }
+    // The farthest the view's near edge lies before the outline, within the robot's width
+    // (with the gaze turned, the bottom row meets the floor ahead at a slant).
+    if (std::abs(c.p_B_near.y()) <= 0.5 * config_.base.width_m) {
+      near_ahead = std::max(near_ahead, c.p_B_near.x() - field_.frontEdgeX());
+    }
+    if (c.hasFoot() && c.foot_v >= cut_v) continue;
     rays_.push_back({X_OB.apply(c.p_B_near), X_OB.apply(c.p_B_far), c.hasFoot()});
     report_.feet_in_view += c.hasFoot();
   }
+  if (near_ahead >= 0.0) blind_m_ = near_ahead;
   // The floor under the robot is free (it stands there): whatever was mapped there (a misplaced
   // foot seen before the robot drove over it) is cleared, so that a detour can start from here.
   const drivers::BaseConfig& b = config_.base;
@@ -316,7 +349,7 @@ const CycleReport& RobotLoop::cycle() {
   }
   if (report_.frame_ok) {
     X_OB_frame_ = odometry_.at(frame_.stamp_s).value_or(odom0.X_OB);
-    perceive(X_OB_frame_);
+    perceive(X_OB_frame_, std::abs(odom0.v_mps) >= kMovingMps);
   }
   const drivers::Odometry odom = base_.odometry();
   if (!finished()) decide(odom, report_.frame_ok);

@@ -18,6 +18,8 @@ const char* toString(Mode m) {
       return "blocked";
     case Mode::kCameraStall:
       return "camera_stall";
+    case Mode::kProtectiveStop:
+      return "protective_stop";
     case Mode::kArrived:
       return "arrived";
     case Mode::kLost:

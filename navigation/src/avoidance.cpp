@@ -41,6 +41,8 @@ AvoidanceOptions loadAvoidanceOptions(const ConfigNode& node, double robot_half_
   o.obstacle_depth_m = node.number("obstacle_depth_m", 0.0, 10.0);
   o.stop_margin_m = node.number("stop_margin_m", 0.0, 2.0);
   o.blocked_after_s = node.number("blocked_after_s", 0.0, 600.0);
+  o.backups = node.integer("backups", 0, 10);
+  o.backup_speed_mps = node.number("backup_speed_mps", 0.01, 1.0);
   if (const auto e = o.validate(); !e.empty()) node.fail("noise_band_m", e);
   return o;
 }

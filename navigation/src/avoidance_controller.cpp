@@ -54,6 +54,8 @@ void AvoidanceController::reset() {
   last_vfh_B_.reset();
   last_vfh_single_B_.reset();
   stopped_since_s_.reset();
+  backing_from_.reset();
+  backups_done_ = 0;
   free_ahead_m_ = std::numeric_limits<double>::infinity();
 }
 
@@ -208,12 +210,27 @@ void AvoidanceController::capSpeed(const AvoidanceInput& in, const Blockage& blo
   if (cmd.v_mps < 1e-3 && (block.blocked || ahead.blocked) && !detour_) {
     if (!stopped_since_s_) stopped_since_s_ = in.t_s;
     if (in.t_s - *stopped_since_s_ > o_.blocked_after_s) {
+      if (free_ahead < in.blind_m && backups_done_ < o_.backups) {
+        // What blocks lies on floor the camera cannot see: it may have gone (a person who
+        // walked on). Back up until the camera sees that floor again.
+        ++backups_done_;
+        backing_from_ = in.X_OB;
+        backing_m_ = in.blind_m - free_ahead + 2.0 * cell_m_;
+        stopped_since_s_.reset();
+        out->event = AvoidanceEvent::kBackUp;
+        out->cause = format(
+            "the obstacle %.2f m ahead is on floor the camera cannot see; backing "
+            "up %.2f m to see it again",
+            free_ahead, backing_m_);
+        return;
+      }
       out->event = AvoidanceEvent::kBlocked;
       out->cause = format("no open detour for %.1f s; the obstacle %.2f m ahead",
                           in.t_s - *stopped_since_s_, free_ahead);
     }
   } else {
     stopped_since_s_.reset();
+    if (!block.blocked && !ahead.blocked) backups_done_ = 0;
   }
 }
 
@@ -221,6 +238,17 @@ AvoidanceCommand AvoidanceController::update(const AvoidanceInput& in) {
   AvoidanceCommand out;
   out.track = in.track;
   if (!o_.enabled || !in.tracked || in.tracked->empty() || !in.map) return out;
+  if (backing_from_) {
+    // Straight back on odometry over the floor just driven, then look again.
+    const double backed = std::hypot(in.X_OB.x - backing_from_->x, in.X_OB.y - backing_from_->y);
+    if (backed < backing_m_) {
+      out.track.v_mps = -o_.backup_speed_mps;
+      out.track.omega_radps = 0.0;
+      out.free_ahead_m = free_ahead_m_;
+      return out;
+    }
+    backing_from_.reset();
+  }
   const Eigen::Vector2d p_OB(in.X_OB.x, in.X_OB.y);
   const double radius = o_.poh.window_m + o_.poh.robot_radius_m;
   const auto cells_O = in.map->occupiedCells(p_OB, radius);

@@ -31,6 +31,9 @@ NavigationConfig loadNavigationFile(const std::string& path, const RobotShape& r
   c.avoidance =
       loadAvoidanceOptions(root.child("avoidance"), robot.half_width_m, robot.front_edge_x_m);
   c.docking = loadDockingOptions(root.child("docking"));
+  if (root.has("protective_field")) {
+    c.protective_field = loadProtectiveFieldOptions(root.child("protective_field"));
+  }
   if (c.approach.creep_speed_mps > c.tracking.steering.v_max_mps) {
     root.child("station_approach")
         .fail("creep_speed_mps", "must not exceed path_following.v_max_mps");

@@ -143,7 +143,8 @@ std::vector<CampaignRun> runCampaign(const std::vector<Scenario>& scenarios,
   const auto worker = [&] {
     for (std::size_t i = next++; i < runs.size(); i = next++) {
       const Scenario& sc = scenarios[scenario_of[i]];
-      const Scenario v = varied(sc, runs[i].seed);
+      const Scenario v = o.faults ? withFaults(varied(sc, runs[i].seed), *o.faults, runs[i].seed)
+                                  : varied(sc, runs[i].seed);
       RunResult r = runScenario(v);
       const std::lock_guard<std::mutex> lock(mutex);
       if (o.on_result) o.on_result(v, r);
@@ -191,6 +192,9 @@ std::vector<ScenarioStats> summarize(const std::vector<CampaignRun>& runs) {
     ++s.outcomes[r.outcome];
     if (r.collisions > 0) ++s.runs_with_collision;
     s.collisions += r.collisions;
+    s.walked_into += r.walked_into;
+    s.protective_stops += r.protective_stops;
+    s.runs_with_faults += !r.faults.empty();
     s.wall_time_s += r.wall_time_s;
     clearance[run.scenario].push_back(r.scores.min_clearance_m);
     rms[run.scenario].push_back(r.scores.rms_lateral_error_m);

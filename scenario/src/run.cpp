@@ -673,6 +673,11 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   res.collisions = sim.collisionCount();
   res.collided_with = sim.collidedWith();
   res.contacts = sim.contacts();
+  res.walked_into = sim.walkedIntoCount();
+  res.faults = sc.faults_injected;
+  for (const mission::ModeSwitch& m : loop.modeSwitches()) {
+    res.protective_stops += m.to == mission::Mode::kProtectiveStop;
+  }
   if (res.collisions > 0) res.outcome = "collision";
   const std::string wanted = mission::toString(mission::wantedOutcome(sc.task));
   res.robot_success = outcome == mission::wantedOutcome(sc.task);

@@ -11,7 +11,7 @@ namespace mmh::sim {
 
 namespace {
 
-void loadFaults(const ConfigNode& root, SimOptions* sim) {
+void loadFaults(const ConfigNode& root, int dof, SimOptions* sim) {
   if (!root.has("faults")) return;
   const ConfigNode f = root.child("faults");
   sim->wheel_slip_sigma = f.numberOr("wheel_slip_sigma", sim->wheel_slip_sigma, 0.0, 0.5);
@@ -19,6 +19,24 @@ void loadFaults(const ConfigNode& root, SimOptions* sim) {
   sim->hand_eye_error = f.poseOr("hand_eye_error", sim->hand_eye_error);
   if (f.has("workpiece_falls_off_at_s")) {
     sim->workpiece_falls_off_at_s = f.number("workpiece_falls_off_at_s", 0.0, 1e5);
+  }
+  if (f.has("slip_bursts")) {
+    for (const ConfigNode& b : f.list("slip_bursts")) {
+      sim->slip_bursts.push_back({b.number("at_s", 0.0, 1e5), b.number("duration_s", 0.0, 1e5),
+                                  b.numberOr("sigma", 0.3, 0.0, 0.5)});
+    }
+  }
+  if (f.has("stuck_wheels")) {
+    for (const ConfigNode& b : f.list("stuck_wheels")) {
+      sim->stuck_wheels.push_back({b.number("at_s", 0.0, 1e5), b.number("duration_s", 0.0, 1e5),
+                                   b.choice("wheel", {"left", "right"}) == "left"});
+    }
+  }
+  if (f.has("joint_stalls")) {
+    for (const ConfigNode& b : f.list("joint_stalls")) {
+      sim->joint_stalls.push_back({b.number("at_s", 0.0, 1e5), b.number("duration_s", 0.0, 1e5),
+                                   b.integer("joint", 0, dof - 1)});
+    }
   }
 }
 
@@ -291,14 +309,6 @@ void checkDock(const ConfigNode& root, const Scenario& s, const std::string& goa
   task.fail("dock", "the station '" + goal + "' is not in world.stations");
 }
 
-Range loadRange(const ConfigNode& n, const std::string& key, double lo, double hi) {
-  Range r;
-  if (!n.has(key)) return r;
-  const auto v = n.numbers(key, 2, lo, hi);
-  if (v[1] < v[0]) n.fail(key, "must be [low, high] with low <= high");
-  return {true, v[0], v[1]};
-}
-
 void loadVariations(const ConfigNode& root, Variations* v) {
   if (!root.has("variations")) return;
   const ConfigNode n = root.child("variations");
@@ -322,6 +332,14 @@ void loadVariations(const ConfigNode& root, Variations* v) {
 }
 
 }  // namespace
+
+Range loadRange(const ConfigNode& n, const std::string& key, double lo, double hi) {
+  Range r;
+  if (!n.has(key)) return r;
+  const auto v = n.numbers(key, 2, lo, hi);
+  if (v[1] < v[0]) n.fail(key, "must be [low, high] with low <= high");
+  return {true, v[0], v[1]};
+}
 
 Scenario loadScenario(const std::string& path) {
   const ConfigNode root = ConfigNode::loadFile(path);
@@ -372,7 +390,7 @@ Scenario loadScenario(const std::string& path) {
     checkDock(root, s, j.place_station);
   }
   s.sim.seed = static_cast<uint64_t>(root.integer("seed", 0, 2147483647));
-  loadFaults(root, &s.sim);
+  loadFaults(root, s.robot.arm.dof(), &s.sim);
   // The plant file first (config/plant.yaml unless the scenario names another), then the
   // scenario's own `plant:` keys over it.
   s.files_plant = root.pathOr("plant_file", "../plant.yaml");

@@ -260,10 +260,31 @@ struct Simulator::BodyPart {
   fcl::Transform3d X_W;
 };
 
+namespace {
+/// The world with a solid per walker at its end (at the walker's start, upright cylinders).
+World withWalkerSolids(World w) {
+  for (const Walker& k : w.walkers) {
+    Solid s;
+    s.shape = Solid::Shape::kCylinder;
+    s.name = k.name;
+    s.X_WS = {k.from_W.x(), k.from_W.y(), 0.0};
+    s.radius_m = k.radius_m;
+    s.height_m = k.height_m;
+    s.color = k.color;
+    w.solids.push_back(s);
+  }
+  return w;
+}
+
+bool active(double t_s, double at_s, double duration_s) {
+  return t_s >= at_s && t_s < at_s + duration_s;
+}
+}  // namespace
+
 Simulator::Simulator(World world, const drivers::BaseConfig& base, const drivers::ArmModel& arm,
                      const CameraConfig& camera, const SimOptions& options, const Pose2& X_WB0,
                      const Eigen::VectorXd& q0)
-    : world_(std::move(world)),
+    : world_(withWalkerSolids(std::move(world))),
       base_cfg_(base),
       arm_model_(arm),
       arm_true_(trueArm(arm, options.plant.arm)),
@@ -314,6 +335,15 @@ Simulator::Simulator(World world, const drivers::BaseConfig& base, const drivers
     collision_->solids.back()->computeAABB();
     collision_->boxes.push_back(collision_->solids.back()->getAABB());
     collision_->names.push_back(s.name.empty() ? (s.is_station ? "station" : "obstacle") : s.name);
+  }
+  walker_solid0_ = world_.solids.size() - world_.walkers.size();
+  walker_start_s_.assign(world_.walkers.size(), std::nullopt);
+  for (const JointStall& j : options_.joint_stalls) {
+    if (j.joint < 0 || j.joint >= arm_model_.dof()) {
+      throw std::invalid_argument("Simulator: joint_stalls: joint " + std::to_string(j.joint) +
+                                  " (the arm has " + std::to_string(arm_model_.dof()) +
+                                  " joints, from 0)");
+    }
   }
   buildBody();
   in_contact_.assign(collision_->solids.size(), false);
@@ -457,6 +487,11 @@ void Simulator::stepBase(double dt) {
   double target_r = cmd_v_ + cmd_w_ * half;
   if (std::abs(target_l) < plant.deadband_mps) target_l = 0.0;
   if (std::abs(target_r) < plant.deadband_mps) target_r = 0.0;
+  bool stuck_l = false, stuck_r = false;
+  for (const StuckWheel& f : options_.stuck_wheels) {
+    if (!active(t_, f.at_s, f.duration_s)) continue;
+    (f.left ? stuck_l : stuck_r) = true;
+  }
   // Saturate both wheels by the same factor so the commanded curvature is kept.
   const double peak = std::max(std::abs(target_l), std::abs(target_r));
   if (peak > base_cfg_.max_wheel_speed_mps) {
@@ -465,8 +500,8 @@ void Simulator::stepBase(double dt) {
     target_r *= k;
   }
   const double dv = base_cfg_.max_wheel_accel_mps2 * dt;
-  wheel_l_ += std::clamp(target_l - wheel_l_, -dv, dv);
-  wheel_r_ += std::clamp(target_r - wheel_r_, -dv, dv);
+  wheel_l_ = stuck_l ? 0.0 : wheel_l_ + std::clamp(target_l - wheel_l_, -dv, dv);
+  wheel_r_ = stuck_r ? 0.0 : wheel_r_ + std::clamp(target_r - wheel_r_, -dv, dv);
   // Encoders see the wheel speeds (odometry by the nominal radii and separation); the floor sees
   // them by the true radii and separation, with slip.
   const auto integrate = [&](Pose2& X, double vl, double vr, double separation) {
@@ -477,10 +512,12 @@ void Simulator::stepBase(double dt) {
     X.yaw = wrapAngle(X.yaw + w * dt);
   };
   integrate(X_OB_, wheel_l_, wheel_r_, base_cfg_.wheel_separation_m);
-  const double sl =
-      (1.0 + plant.wheel_radius_error_left) * (1.0 + options_.wheel_slip_sigma * slip_(rng_));
-  const double sr =
-      (1.0 + plant.wheel_radius_error_right) * (1.0 + options_.wheel_slip_sigma * slip_(rng_));
+  double sigma = options_.wheel_slip_sigma;
+  for (const SlipBurst& b : options_.slip_bursts) {
+    if (active(t_, b.at_s, b.duration_s)) sigma = b.sigma;
+  }
+  const double sl = (1.0 + plant.wheel_radius_error_left) * (1.0 + sigma * slip_(rng_));
+  const double sr = (1.0 + plant.wheel_radius_error_right) * (1.0 + sigma * slip_(rng_));
   integrate(X_WB_, wheel_l_ * sl, wheel_r_ * sr,
             base_cfg_.wheel_separation_m * (1.0 + plant.wheel_separation_error));
 }
@@ -490,6 +527,9 @@ void Simulator::stepArm(double dt) {
   // arm's does: a straight line in joint space, each joint at the speed that makes it arrive with
   // the slowest (a joint at its own top speed would bend the tool's path: a 10 cm lift dipped
   // 6 mm into the table first).
+  for (const JointStall& j : options_.joint_stalls) {
+    if (active(t_, j.at_s, j.duration_s)) return;  // the move halts; the links rest
+  }
   const Eigen::VectorXd d = q_target_ - q_;
   double steps = 0.0;  // periods of dt the slowest joint needs
   for (int i = 0; i < d.size(); ++i) {
@@ -515,11 +555,15 @@ void Simulator::step(double dt_s) {
     stepGripper(dt);
     t_ += dt;
     left -= dt;
+    stepWalkers();
     checkCollision();
   }
 }
 
 namespace {
+/// A walker is hit by the robot when the robot closes on it faster than this at the contact.
+constexpr double kClosingMps = 0.02;
+
 fcl::Transform3d robotTransform(const Pose2& X_WB, const drivers::BaseConfig& b) {
   fcl::Transform3d X = fcl::Transform3d::Identity();
   X.linear() = Eigen::AngleAxisd(X_WB.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -608,27 +652,97 @@ void Simulator::checkCollision() {
   bodyParts(arm_near, parts);
   for (std::size_t i = 0; i < c.solids.size(); ++i) {
     std::string part;
+    Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
+    const bool walker = i >= walker_solid0_;
     for (const BodyPart& bp : parts) {
       const fcl::CollisionObjectd robot(bp.geometry, bp.X_W);
       fcl::CollisionRequestd request;
+      request.enable_contact = walker && !in_contact_[i];  // where, to tell who closed the gap
       fcl::CollisionResultd result;
       fcl::collide(&robot, c.solids[i].get(), request, result);
       if (result.isCollision()) {
         part = bp.name;
+        if (result.numContacts() > 0) p_W = result.getContact(0).pos;
         break;
       }
     }
     const bool now = !part.empty();
     if (now && !in_contact_[i]) {
-      ++collisions_;
       const std::string& n = c.names[i];
-      contacts_.push_back({t_, n, part});
-      if (std::find(collided_with_.begin(), collided_with_.end(), n) == collided_with_.end()) {
-        collided_with_.push_back(n);
+      Contact contact{t_, n, part};
+      if (walker) {
+        const auto [robot, person] = closingSpeeds(i, p_W);
+        contact.robot_closing_mps = robot;
+        contact.walker_closing_mps = person;
+        contact.by_robot = robot > kClosingMps && robot >= person;
+      }
+      contacts_.push_back(contact);
+      if (contact.by_robot) {
+        ++collisions_;
+        if (std::find(collided_with_.begin(), collided_with_.end(), n) == collided_with_.end()) {
+          collided_with_.push_back(n);
+        }
+      } else {
+        ++walked_into_;
       }
     }
     in_contact_[i] = now;
   }
+}
+
+std::pair<double, double> Simulator::closingSpeeds(std::size_t i,
+                                                   const Eigen::Vector3d& p_W) const {
+  // The base's velocity over the last physics step, at the contact point; towards the walker's
+  // axis (horizontal).
+  const double dt = std::max(1e-9, step_dt_);
+  const Eigen::Vector2d v_B((X_WB_.x - X_WB_prev_.x) / dt, (X_WB_.y - X_WB_prev_.y) / dt);
+  const double w = wrapAngle(X_WB_.yaw - X_WB_prev_.yaw) / dt;
+  const Eigen::Vector2d r(p_W.x() - X_WB_.x, p_W.y() - X_WB_.y);
+  const Eigen::Vector2d v_p = v_B + w * Eigen::Vector2d(-r.y(), r.x());
+  const Pose2& X_WS = world_.solids[i].X_WS;
+  Eigen::Vector2d n(X_WS.x - p_W.x(), X_WS.y - p_W.y());
+  if (n.norm() < 1e-6) n = Eigen::Vector2d(X_WS.x - X_WB_.x, X_WS.y - X_WB_.y);
+  n.normalize();
+  // The walker's own velocity, while it walks.
+  const std::size_t k = i - walker_solid0_;
+  const Walker& wk = world_.walkers[k];
+  Eigen::Vector2d v_w = Eigen::Vector2d::Zero();
+  if (walker_start_s_[k]) {
+    const double walked = t_ - *walker_start_s_[k];
+    const Eigen::Vector2d d = wk.to_W - wk.from_W;
+    if (d.norm() > 1e-9 && wk.speed_mps * walked < d.norm()) v_w = wk.speed_mps * d.normalized();
+  }
+  return {v_p.dot(n), -v_w.dot(n)};
+}
+
+void Simulator::stepWalkers() {
+  for (std::size_t k = 0; k < world_.walkers.size(); ++k) {
+    const Walker& wk = world_.walkers[k];
+    if (!walker_start_s_[k]) {
+      const bool go = wk.trigger_W ? (Eigen::Vector2d(X_WB_.x, X_WB_.y) - *wk.trigger_W).norm() <=
+                                         wk.trigger_radius_m
+                                   : t_ >= wk.start_s;
+      if (!go) continue;
+      walker_start_s_[k] = t_;
+    }
+    const Eigen::Vector2d p = wk.at(t_ - *walker_start_s_[k]);
+    const Eigen::Vector2d d = wk.to_W - wk.from_W;
+    const std::size_t i = walker_solid0_ + k;
+    world_.solids[i].X_WS = {p.x(), p.y(), std::atan2(d.y(), d.x())};
+    fcl::CollisionObjectd& o = *collision_->solids[i];
+    o.setTranslation(Eigen::Vector3d(p.x(), p.y(), 0.5 * wk.height_m));
+    o.computeAABB();
+    collision_->boxes[i] = o.getAABB();
+  }
+}
+
+std::vector<Eigen::Vector2d> Simulator::walkerPositions() const {
+  std::vector<Eigen::Vector2d> out;
+  for (std::size_t k = 0; k < world_.walkers.size(); ++k) {
+    const Pose2& X = world_.solids[walker_solid0_ + k].X_WS;
+    out.emplace_back(X.x, X.y);
+  }
+  return out;
 }
 
 double Simulator::clearance() const {

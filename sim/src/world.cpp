@@ -158,6 +158,13 @@ double World::illuminationAt(double t_s) const {
   return v;
 }
 
+Eigen::Vector2d Walker::at(double walked_s) const {
+  const Eigen::Vector2d d = to_W - from_W;
+  const double len = d.norm();
+  if (len < 1e-9 || walked_s <= 0.0) return walked_s <= 0.0 ? from_W : to_W;
+  return from_W + std::min(1.0, speed_mps * walked_s / len) * d;
+}
+
 World loadWorld(const ConfigNode& node, const MarkDefaults& defaults) {
   World w;
   if (node.has("floor")) {
@@ -188,6 +195,30 @@ World loadWorld(const ConfigNode& node, const MarkDefaults& defaults) {
       if (step.at_s < last) l.fail("at_s", "light steps must be in time order");
       last = step.at_s;
       w.light_steps.push_back(step);
+    }
+  }
+  if (node.has("walkers")) {
+    for (const ConfigNode& n : node.list("walkers")) {
+      Walker k;
+      k.name = n.stringOr("name", "walker " + std::to_string(w.walkers.size() + 1));
+      const auto from = n.numbers("from", 2, -1e4, 1e4);
+      const auto to = n.numbers("to", 2, -1e4, 1e4);
+      k.from_W = {from[0], from[1]};
+      k.to_W = {to[0], to[1]};
+      k.speed_mps = n.numberOr("speed_mps", k.speed_mps, 0.01, 5.0);
+      if (n.has("trigger")) {
+        if (n.has("start_s")) n.fail("start_s", "a walker sets off at start_s or by its trigger");
+        const ConfigNode t = n.child("trigger");
+        const auto xy = t.numbers("xy", 2, -1e4, 1e4);
+        k.trigger_W = Eigen::Vector2d(xy[0], xy[1]);
+        k.trigger_radius_m = t.numberOr("radius_m", k.trigger_radius_m, 0.01, 100.0);
+      } else {
+        k.start_s = n.numberOr("start_s", k.start_s, 0.0, 1e5);
+      }
+      k.radius_m = n.numberOr("radius_m", k.radius_m, 0.05, 2.0);
+      k.height_m = n.numberOr("height_m", k.height_m, 0.1, 3.0);
+      k.color = readColor(n, "color_rgb", k.color);
+      w.walkers.push_back(k);
     }
   }
   w.wall_color = readColor(node, "wall_color_rgb", w.wall_color);

@@ -290,9 +290,36 @@ TEST(ShippedScenarios, EveryScenarioFileIsUnderTest) {
                         "transfer_two_jobs", "transfer_loop"}) {
     tested.push_back(t);  // transfer_test
   }
-  tested.push_back("serve_ring");  // tests/fleet/serve_test.cpp (mmh serve's world)
+  tested.push_back("serve_ring");       // tests/fleet/serve_test.cpp (mmh serve's world)
+  tested.push_back("people_crossing");  // below
   std::sort(tested.begin(), tested.end());
   EXPECT_EQ(found, tested);
+}
+
+// A person steps out 1.5 m ahead at 1.2 m/s: the protective field stops the robot before them
+// (no contact: the ground truth's FCL check), the cells their feet left before the camera's view
+// are backed away from and seen free, and the robot drives on; a second person who reaches the
+// path as the robot's front arrives walks into its side (counted apart: the person closed the
+// gap, not the robot). The robot arrives at the ring as the plain straight run does.
+TEST(PeopleCrossing, TheRobotStopsForAPersonSteppingOutAndArrivesWithoutHittingAnyone) {
+  const Scenario sc = loadScenario(scenarioPath("people_crossing"));
+  ASSERT_EQ(sc.world.walkers.size(), 2u);
+  const RunResult r = runScenario(sc);
+  EXPECT_TRUE(r.success) << r.outcome << " " << r.out_of_tolerance;
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_GE(r.protective_stops, 1);
+  double stopped_at_s = -1.0;
+  for (const mission::ModeSwitch& m : r.mode_switches) {
+    if (m.to == mission::Mode::kProtectiveStop && stopped_at_s < 0) stopped_at_s = m.t_s;
+  }
+  ASSERT_GT(stopped_at_s, 0.0);
+  for (const Contact& c : r.contacts) {
+    EXPECT_FALSE(c.by_robot) << c.solid << " at " << c.t_s << " s";
+    EXPECT_NE(c.solid, "person_1");  // stopped before the one who stepped out ahead
+    EXPECT_GT(c.walker_closing_mps, c.robot_closing_mps);
+  }
+  EXPECT_LE(r.walked_into, 1);
+  EXPECT_LT(std::abs(r.scores.stop_error_m), 0.05);
 }
 
 TEST(OffsetStart, ConvergesOntoThePathWithinTwoAndAHalfMetres) {

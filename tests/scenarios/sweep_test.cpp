@@ -81,3 +81,36 @@ TEST(Campaign, SameSeedsGiveTheSameTableWhateverTheNumberOfJobs) {
 
 }  // namespace
 }  // namespace mmh::sim
+
+namespace mmh::sim {
+namespace {
+
+// The fault campaign in small (the README's table is `mmh campaign ... --faults`): people
+// crossing, frame stalls, light steps, slip bursts, a stuck wheel and a stalled joint drawn per
+// seed into three shipped scenarios. The robot causes no collision (it stops or waits); every run
+// ends with a named outcome.
+TEST(FaultCampaign, DrawnFaultsAndPeopleCrossingCauseNoCollisionOfTheRobot) {
+  const FaultProfile p = loadFaultProfile(std::string(MMH_CONFIG_DIR) + "/faults.yaml");
+  const std::vector<Scenario> scs = {loadScenario(scenarioPath("straight")),
+                                     loadScenario(scenarioPath("obstacle_on_path")),
+                                     loadScenario(scenarioPath("people_crossing"))};
+  CampaignOptions o;
+  o.seeds = 6;
+  o.first_seed = 1;
+  o.faults = &p;
+  const auto runs = runCampaign(scs, o);
+  ASSERT_EQ(runs.size(), 18u);
+  int faulted = 0, walkers = 0;
+  for (const CampaignRun& run : runs) {
+    const RunResult& r = run.result;
+    EXPECT_EQ(r.collisions, 0) << run.scenario << " seed " << run.seed << ": " << r.faults;
+    EXPECT_FALSE(r.outcome.empty());
+    faulted += !r.faults.empty();
+    walkers += r.faults.find("person") != std::string::npos;
+  }
+  EXPECT_GE(faulted, 12);
+  EXPECT_GE(walkers, 4);
+}
+
+}  // namespace
+}  // namespace mmh::sim

@@ -22,6 +22,7 @@
 #include "mmh/navigation/avoidance_controller.hpp"
 #include "mmh/navigation/docking.hpp"
 #include "mmh/navigation/path_tracker.hpp"
+#include "mmh/navigation/protective_field.hpp"
 #include "mmh/navigation/station_approach.hpp"
 #include "mmh/perception/docking_mark.hpp"
 #include "mmh/perception/ground_projection.hpp"
@@ -146,6 +147,12 @@ class RobotLoop {
     Eigen::Vector2d p_OJ{0, 0};  ///< the junction's ring, in O
   };
   const std::vector<BranchTaken>& branchesTaken() const { return branches_; }
+  /// The avoidance backed up from an obstacle on floor the camera could not see, and why.
+  struct BackUp {
+    double t_s = 0.0;
+    std::string cause;
+  };
+  const std::vector<BackUp>& backUps() const { return backups_; }
   /// The step running now (the last one once the plan is done).
   const Step& step() const;
   std::size_t stepIndex() const { return step_; }
@@ -155,7 +162,8 @@ class RobotLoop {
 
  private:
   bool grabFrame(double now_s);
-  void perceive(const Pose2& X_OB);
+  /// This frame's percepts; X_OB: the base at its exposure; base_moving: driving at it.
+  void perceive(const Pose2& X_OB, bool base_moving);
   void decide(const drivers::Odometry& odom, bool camera_ok);
   const perception::GroundProjector& projectorFor(const Eigen::VectorXd& q);
   /// How fast the arm turned the camera (rad/s) at t_s; infinite when unknown and moving.
@@ -171,6 +179,11 @@ class RobotLoop {
   /// The docking mark in a look-down frame (instead of landmarks and obstacles).
   void perceiveDockingMark(const perception::GroundProjector& projector);
   void navigate(const drivers::Odometry& odom);
+  /// The protective field on the last frame's feet: stops the command of a driving mode when a
+  /// foot is in it, and drives on once it has been clear for its clear_s.
+  void protect(const drivers::Odometry& odom);
+  /// A driving mode the navigate step asks for; while stopped by the field, the one it resumes in.
+  void requestDriveMode(Mode m, double t_s, const std::string& cause);
   void leave(double t_s);
   /// The route's next junction, once its ring is identified: the tracker takes its branch.
   void followRoute(double t_s);
@@ -223,6 +236,14 @@ class RobotLoop {
   Eigen::VectorXd q_drive_;
   std::optional<WaistGaze> gaze_;
   navigation::AvoidanceController avoidance_;
+  navigation::ProtectiveField field_;
+  std::vector<Eigen::Vector2d> feet_O_;  ///< the last driving frame's obstacle feet, in O
+  /// The floor before the driving outline's front edge the camera does not see (last frame).
+  double blind_m_ = 0.0;
+  std::vector<BackUp> backups_;
+  std::optional<double> field_clear_since_s_;
+  double field_stop_s_ = 0.0;
+  Mode field_resume_ = Mode::kFollow;
   std::optional<double> last_look_s_;
   // Positioning and docking.
   std::optional<navigation::DockingController> docking_;

@@ -9,23 +9,24 @@ namespace mmh::mission {
 
 /// The robot's modes. Manipulate joins in a later stage of the mission.
 enum class Mode {
-  kPrepare,        ///< the arm moves the camera to the driving pose; the base waits
-  kSearch,         ///< no path yet: straight ahead slowly until the first strip mark
-  kFollow,         ///< path tracking along the strip marks (eqs. 5-7)
-  kApproach,       ///< the goal station's ring is known: braking to the stop point
-  kAvoid,          ///< an obstacle blocks the path's corridor: on a detour that rejoins the path
-  kCameraStall,    ///< no camera frame for too long: protective stop until frames return
-  kArrived,        ///< stopped at the goal station (terminal, success)
-  kLost,           ///< no mark for too long (terminal)
-  kCameraFault,    ///< no camera frame for the timeout (terminal)
-  kBlocked,        ///< stopped before an obstacle with no open detour (terminal)
-  kPosition,       ///< stopped behind the positioning mark: lateral check, back up and retry
-  kDock,           ///< camera looking down at the docking mark: angle, then longitudinal alignment
-  kDocked,         ///< docked at the goal station (terminal, success)
-  kDockFailed,     ///< the retries or alignments were used up, or a mark was lost (terminal)
-  kManipulate,     ///< docked: the arm's look-and-move servo onto the workpiece, then Catch
-  kGrasped,        ///< the workpiece is held and lifted (terminal, success)
-  kGraspFailed,    ///< the servo did not converge, the face was lost, or the fingers closed empty
+  kPrepare,         ///< the arm moves the camera to the driving pose; the base waits
+  kSearch,          ///< no path yet: straight ahead slowly until the first strip mark
+  kFollow,          ///< path tracking along the strip marks (eqs. 5-7)
+  kApproach,        ///< the goal station's ring is known: braking to the stop point
+  kAvoid,           ///< an obstacle blocks the path's corridor: on a detour that rejoins the path
+  kCameraStall,     ///< no camera frame for too long: protective stop until frames return
+  kProtectiveStop,  ///< an obstacle's foot in the protective field: stopped until it is clear
+  kArrived,         ///< stopped at the goal station (terminal, success)
+  kLost,            ///< no mark for too long (terminal)
+  kCameraFault,     ///< no camera frame for the timeout (terminal)
+  kBlocked,         ///< stopped before an obstacle with no open detour (terminal)
+  kPosition,        ///< stopped behind the positioning mark: lateral check, back up and retry
+  kDock,            ///< camera looking down at the docking mark: angle, then longitudinal alignment
+  kDocked,          ///< docked at the goal station (terminal, success)
+  kDockFailed,      ///< the retries or alignments were used up, or a mark was lost (terminal)
+  kManipulate,      ///< docked: the arm's look-and-move servo onto the workpiece, then Catch
+  kGrasped,         ///< the workpiece is held and lifted (terminal, success)
+  kGraspFailed,     ///< the servo did not converge, the face was lost, or the fingers closed empty
   kLeave,          ///< leaving a station: the arm back to the driving pose, then on along the marks
   kCompleted,      ///< every step of the plan done (terminal, success): the jobs' workpieces placed
   kPlaceFailed,    ///< the place's servo or a move of it failed (terminal)

@@ -45,6 +45,11 @@ struct AvoidanceOptions {
   double obstacle_depth_m = 0.4;
   double stop_margin_m = 0.10;   ///< the speed lets the robot stop this short of contact
   double blocked_after_s = 3.0;  ///< stopped with no detour this long: `blocked`
+  /// Stopped so, before an obstacle on floor the camera cannot see (nearer than its view's near
+  /// edge: a person who walked away, mapped while the robot braked), the robot first backs up
+  /// this many times at backup_speed_mps until it sees that floor again, then looks again.
+  int backups = 2;
+  double backup_speed_mps = 0.10;
   SectorChoiceOptions choice;
 
   std::string validate() const;

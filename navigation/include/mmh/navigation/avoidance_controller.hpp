@@ -47,6 +47,9 @@ struct AvoidanceInput {
   bool goal_known = false;             ///< the curve ends at the goal's stop point
   const mapping::ObstacleMap* map = nullptr;
   TrackCommand track;  ///< path following's command this cycle
+  /// The floor before the outline's front edge the camera does not see (to its view's near
+  /// edge), m: a blockage nearer than this is backed away from (AvoidanceOptions::backups).
+  double blind_m = 0.0;
 };
 
 /// What happened this cycle, for the supervisor.
@@ -55,6 +58,7 @@ enum class AvoidanceEvent {
   kDetourPlanned,  ///< an obstacle in the corridor: on a detour now
   kRejoined,       ///< back on the path past the obstacle
   kBlocked,        ///< stopped before an obstacle with no open detour for blocked_after_s
+  kBackUp,         ///< ... with the obstacle on unseen floor: backing up to see it again
 };
 
 struct AvoidanceCommand {
@@ -120,6 +124,9 @@ class AvoidanceController {
   std::optional<double> last_vfh_B_, last_vfh_single_B_;
   double free_ahead_m_ = std::numeric_limits<double>::infinity();
   std::optional<double> stopped_since_s_;
+  std::optional<Pose2> backing_from_;  ///< backing up from here (odometry)
+  double backing_m_ = 0.0;             ///< ... this far
+  int backups_done_ = 0;               ///< since the corridor was last clear
   int cycles_on_detour_ = 0;
   std::vector<PlannedDetour> detours_;
 };

@@ -5,6 +5,7 @@
 #include "mmh/navigation/avoidance.hpp"
 #include "mmh/navigation/docking.hpp"
 #include "mmh/navigation/path_tracker.hpp"
+#include "mmh/navigation/protective_field.hpp"
 #include "mmh/navigation/station_approach.hpp"
 
 namespace mmh::navigation {
@@ -31,6 +32,7 @@ struct NavigationConfig {
   GazeOptions gaze;
   AvoidanceOptions avoidance;
   DockingOptions docking;
+  ProtectiveFieldOptions protective_field;  ///< `protective_field` (optional: these defaults)
 };
 
 /// What navigation needs of the robot's footprint (B to its front edge, its circumscribed radius

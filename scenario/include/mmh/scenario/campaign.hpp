@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "mmh/scenario/faults.hpp"
 #include "mmh/scenario/run.hpp"
 #include "mmh/scenario/scenario.hpp"
 
@@ -40,6 +41,8 @@ struct CampaignOptions {
   /// One of shard_count disjoint slices of the seeds: the i-th seed of each scenario (from 0)
   /// runs when i % shard_count == shard_index. Shards of one campaign merge into its table.
   int shard_index = 0, shard_count = 1;
+  /// Faults drawn per seed into every scenario (on top of its variations); nullptr: none.
+  const FaultProfile* faults = nullptr;
   /// After each run (from the worker that ran it, one call at a time): the run's varied scenario
   /// and its full result, e.g. to keep the reports of failed runs.
   std::function<void(const Scenario&, const RunResult&)> on_result;
@@ -63,6 +66,9 @@ struct ScenarioStats {
   std::map<std::string, int> outcomes;
   int runs_with_collision = 0;
   int collisions = 0;
+  int walked_into = 0;       ///< contacts people made with a robot that stood or moved away
+  int protective_stops = 0;  ///< summed over the runs
+  int runs_with_faults = 0;  ///< runs a fault profile injected something into
   /// Percentiles over the runs: p5/p50 of clearance; p50/p95/max of the others.
   double clearance_p5_m = 0, clearance_p50_m = 0;
   double lateral_rms_p50_m = 0, lateral_rms_p95_m = 0, lateral_rms_max_m = 0;

@@ -17,6 +17,9 @@ struct Range {
   double lo = 0.0, hi = 0.0;
 };
 
+/// `key: [lo, hi]` of a node (lo <= hi, each within [lo_limit, hi_limit]); unset when absent.
+Range loadRange(const ConfigNode& node, const std::string& key, double lo_limit, double hi_limit);
+
 /// `variations:` of a scenario: what `mmh campaign` (and `mmh run --varied`) draws per seed.
 /// Jitters are half-ranges of a uniform draw; ranges replace the nominal value.
 struct Variations {
@@ -102,6 +105,8 @@ struct Scenario {
   std::optional<manipulation::ServoReference> deck_view;
   /// The docking's taught offset from the task's file; without it the run teaches it.
   std::optional<Eigen::Vector2d> dock_offset_B;
+  /// What a fault profile added to it (withFaults), one clause each; empty without.
+  std::string faults_injected;
 };
 
 /// The paper's teaching box, in the simulator: the arm put at the true target location (the

@@ -7,6 +7,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mmh/common/camera_model.hpp"
@@ -36,6 +37,28 @@ struct SensorOptions {
   bool soft_shadows = true;            ///< contact shadows at the feet of obstacles
   double frame_drop_rate = 0.0;        ///< probability that a frame is lost
   std::vector<CameraStall> stalls;
+};
+
+/// The wheels lose their grip for a while (a wet or oily patch): the slip's relative sigma is
+/// `sigma` instead of SimOptions::wheel_slip_sigma.
+struct SlipBurst {
+  double at_s = 0.0, duration_s = 0.0;
+  double sigma = 0.3;
+};
+
+/// A wheel that does not turn for a while (debris jammed in it, a brake that sticks): it stands,
+/// and its encoder with it; the other wheel goes on as commanded.
+struct StuckWheel {
+  double at_s = 0.0, duration_s = 0.0;
+  bool left = true;
+};
+
+/// An arm joint whose drive stalls (an overcurrent, a brake that does not release): the arm's
+/// controller halts the whole move on the following error and resumes it when the joint frees,
+/// as an industrial arm's axis group does.
+struct JointStall {
+  double at_s = 0.0, duration_s = 0.0;
+  int joint = 0;  ///< from 0 at the base
 };
 
 /// The robot's body in the ground truth's collision check, beyond the base's box: the arm's links
@@ -68,14 +91,23 @@ struct SimOptions {
   /// In transit: the workpiece riding on the deck slides off onto the floor beside the base at
   /// this time (a fault; unset: never).
   std::optional<double> workpiece_falls_off_at_s;
+  std::vector<SlipBurst> slip_bursts;
+  std::vector<StuckWheel> stuck_wheels;
+  std::vector<JointStall> joint_stalls;
   BodyOptions body;
 };
 
-/// A contact begun between a part of the robot and a solid of the world.
+/// A contact begun between a part of the robot and a solid of the world (or a walker).
 struct Contact {
   double t_s = 0.0;
   std::string solid;
   std::string part;  ///< "base", "arm link N" (1 = from the mount), "tool", "workpiece"
+  /// The robot's own motion closed the gap: at the contact point, its speed towards the other body
+  /// (m/s) is above 2 cm/s and at least the walker's towards it. A walker that walks into a robot
+  /// standing, moving away, or moving past slower than the walker closes in, has not been hit by
+  /// the robot; a solid that does not move always has.
+  bool by_robot = true;
+  double robot_closing_mps = 0.0, walker_closing_mps = 0.0;
 };
 
 /// The built-in simulator: differential-drive base with wheel speed and acceleration limits and
@@ -152,8 +184,12 @@ class Simulator {
   double exposureGain() const { return exposure_gain_; }
   /// Number of contacts begun between the robot (the base's box, the arm, the tool housing, the
   /// held or carried workpiece: BodyOptions) and a solid (each solid counts its own contacts, also
-  /// while the robot already touches another).
+  /// while the robot already touches another) that the robot's motion caused (Contact::by_robot).
   int collisionCount() const { return collisions_; }
+  /// Contacts a walker made with the robot that the robot's motion did not cause.
+  int walkedIntoCount() const { return walked_into_; }
+  /// Where each walker is now (world().walkers' order).
+  std::vector<Eigen::Vector2d> walkerPositions() const;
   bool inCollision() const;
   /// Names of the solids the robot has touched, in the order of first contact.
   const std::vector<std::string>& collidedWith() const { return collided_with_; }
@@ -184,6 +220,10 @@ class Simulator {
   Eigen::VectorXd trueAngles(const Eigen::VectorXd& q_link) const;
   void stepArm(double dt);
   void checkCollision();
+  void stepWalkers();
+  /// At the contact point p_W with the walker of solid i (m/s): the robot's speed towards the
+  /// walker, and the walker's towards the robot.
+  std::pair<double, double> closingSpeeds(std::size_t i, const Eigen::Vector3d& p_W) const;
   /// The robot's parts in W for the collision check (the arm's only when arm_near).
   struct BodyPart;
   void bodyParts(bool arm_near, std::vector<BodyPart>& out) const;
@@ -224,8 +264,12 @@ class Simulator {
   };
   std::deque<InFlight> in_flight_;
   bool render_thread_ = false;
-  int collisions_ = 0;
+  int collisions_ = 0, walked_into_ = 0;
   std::vector<bool> in_contact_;  ///< per solid
+  /// The walkers are the last solids of world_ (from walker_solid0_), in world_.walkers' order;
+  /// each sets off at its walker_start_s_ (unset: not yet).
+  std::size_t walker_solid0_ = 0;
+  std::vector<std::optional<double>> walker_start_s_;
   std::vector<std::string> collided_with_;
   std::vector<Contact> contacts_;
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -99,6 +100,23 @@ struct LightStep {
   double illumination = 1.0;
 };
 
+/// A person walking across the hall (a moving obstacle the map has never seen): an upright
+/// cylinder walking a straight line from `from_W` to `to_W` at `speed_mps`, where it stands
+/// still. It sets off at `start_s`, or, with a trigger, when the robot's true base first comes
+/// within `trigger_radius_m` of `trigger_W` (a person who steps out as the robot comes by).
+struct Walker {
+  std::string name = "walker";
+  Eigen::Vector2d from_W{0, 0}, to_W{0, 0};
+  double speed_mps = 1.2;
+  double start_s = 0.0;
+  std::optional<Eigen::Vector2d> trigger_W;
+  double trigger_radius_m = 2.0;
+  double radius_m = 0.25, height_m = 1.75;
+  Rgb color{45, 55, 90};  ///< workwear navy
+  /// Where the walker is `walked_s` seconds after setting off.
+  Eigen::Vector2d at(double walked_s) const;
+};
+
 /// The curve a scenario's marks were laid along (`world.path`): lines and circular arcs from a
 /// start pose, sampled about every 5 mm. The ground truth paths are graded against.
 struct DesignatedPath {
@@ -126,6 +144,7 @@ struct World {
   /// Scales the light from every surface (1: as configured; 0.5: a dim hall; 1.3: bright light).
   double illumination = 1.0;
   std::vector<LightStep> light_steps;  ///< in time order
+  std::vector<Walker> walkers;  ///< people crossing (the simulator moves them; not in `solids`)
 
   const FloorMark* findMark(const std::string& name) const;
   /// The station named so; nullptr when none is.
@@ -138,8 +157,10 @@ struct World {
 
 /// Reads `floor` (with `tilt_deg: [about x, about y]`), `marks` (type strip|ring), `obstacles`
 /// (type box|cylinder), `stations` (boxes), `dirt`, `wall_color_rgb`, `illumination`,
-/// `light_steps`, and `path`: ... A station may have `dock: {pose: {xy, yaw_deg}, mark: {xy,
-/// yaw_deg}}`: its docking mark is drawn from `MarkDefaults` docking size. `workpieces`: each
+/// `light_steps`, `walkers` (each `{name, from, to, speed_mps, start_s | trigger: {xy,
+/// radius_m}, radius_m, height_m, color_rgb}`), and `path`: ... A station may have `dock: {pose:
+/// {xy, yaw_deg}, mark: {xy, yaw_deg}}`: its docking mark is drawn from `MarkDefaults` docking
+/// size. `workpieces`: each
 /// `{name, xyz, rpy_deg, size_m, color_rgb, top_color_rgb}` (the bottom face's centre).
 /// `fixtures`: each `{name, station, xyz, yaw_deg, size_m, color_rgb}` (the plate's bottom face's
 /// centre on the station's top). `path`:

@@ -55,6 +55,8 @@ avoidance:
   obstacle_depth_m: 0.4    # an obstacle seen only by its front face is taken to be this deep
   stop_margin_m: 0.10      # the speed lets the robot stop this short of contact
   blocked_after_s: 3.0     # stopped with no open detour this long: the mission ends `blocked`
+  backups: 2               # ... unless it stands on floor the camera cannot see: back up, look again
+  backup_speed_mps: 0.10
 # Positioning and docking at the station (§III.E, Fig. 9), when the task says `dock: true`: the
 # lateral check at the stop behind the positioning mark (retry: back up, come again), the camera
 # turned to look straight down at the docking mark, its mounting error measured (the mark from the

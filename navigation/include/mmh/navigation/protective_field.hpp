@@ -1,0 +1,53 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+#include "mmh/common/config.hpp"
+#include "mmh/mapping/obstacle_map.hpp"
+
+namespace mmh::navigation {
+
+/// A safety scanner's protective field, on the camera's obstacle feet of the latest frame: the
+/// floor the robot's driving outline sweeps along its current arc before it could stop. A foot
+/// inside it stops the robot at once, whatever the map says (the map needs several sightings to
+/// mark a cell, and a person walking at 1.2 m/s is in a cell for one or two frames); the robot
+/// drives on once the field at its cruising speed has been clear for `clear_s`.
+struct ProtectiveFieldOptions {
+  bool enabled = true;
+  double brake_decel_mps2 = 0.8;  ///< the base's braking (at most its wheel acceleration limit)
+  double reaction_s = 0.15;       ///< frame age and one control period: driven before braking
+  double margin_m = 0.05;         ///< ahead, on top of the stopping distance
+  double side_margin_m = 0.02;    ///< beside the outline (the detours pass 0.15 m clear)
+  /// Feet (image columns) in the field before it trips: a speck of misclassified floor is one or
+  /// two columns; a person's leg at 2 m spans dozens.
+  int min_feet = 6;
+  double clear_s = 1.0;           ///< the field clear this long before driving on
+  double blocked_after_s = 10.0;  ///< stopped by it this long: the mission ends blocked
+};
+
+ProtectiveFieldOptions loadProtectiveFieldOptions(const ConfigNode& node);
+
+class ProtectiveField {
+ public:
+  /// The driving outline (mission::footprintOf), in B.
+  ProtectiveField(const ProtectiveFieldOptions& options, const mapping::Footprint& outline);
+
+  /// How far past the outline's front edge the field reaches at speed v (m).
+  double reachM(double v_mps) const;
+  /// The nearest of the feet (floor points in B, now) inside the field of a robot driving at v_mps
+  /// along the arc of turn rate omega_radps (its outline swept along the arc for reachM(v), less
+  /// the floor it stands on), when at least min_feet are; none when the field is clear or the
+  /// robot is not driving forward.
+  std::optional<Eigen::Vector2d> intrusion(const std::vector<Eigen::Vector2d>& feet_B, double v_mps,
+                                           double omega_radps) const;
+  const ProtectiveFieldOptions& options() const { return o_; }
+  double frontEdgeX() const { return x_front_; }  ///< the outline's, in B
+
+ private:
+  ProtectiveFieldOptions o_;
+  double x_back_, x_front_, half_width_;
+};
+
+}  // namespace mmh::navigation

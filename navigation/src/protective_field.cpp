@@ -1,0 +1,70 @@
+#include "mmh/navigation/protective_field.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mmh::navigation {
+
+ProtectiveFieldOptions loadProtectiveFieldOptions(const ConfigNode& node) {
+  ProtectiveFieldOptions o;
+  o.enabled = node.boolean("enabled");
+  o.brake_decel_mps2 = node.number("brake_decel_mps2", 0.05, 10.0);
+  o.reaction_s = node.number("reaction_s", 0.0, 2.0);
+  o.margin_m = node.number("margin_m", 0.0, 1.0);
+  o.side_margin_m = node.number("side_margin_m", 0.0, 0.5);
+  o.min_feet = node.integer("min_feet", 1, 640);
+  o.clear_s = node.number("clear_s", 0.0, 10.0);
+  o.blocked_after_s = node.number("blocked_after_s", 0.5, 600.0);
+  if (o.blocked_after_s <= o.clear_s) {
+    node.fail("blocked_after_s", "must be longer than clear_s");
+  }
+  return o;
+}
+
+ProtectiveField::ProtectiveField(const ProtectiveFieldOptions& options,
+                                 const mapping::Footprint& outline)
+    : o_(options),
+      x_back_(outline.center_x_m - 0.5 * outline.length_m),
+      x_front_(outline.center_x_m + 0.5 * outline.length_m),
+      half_width_(0.5 * outline.width_m + options.side_margin_m) {}
+
+double ProtectiveField::reachM(double v_mps) const {
+  const double v = std::max(0.0, v_mps);
+  return v * o_.reaction_s + v * v / (2.0 * o_.brake_decel_mps2) + o_.margin_m;
+}
+
+std::optional<Eigen::Vector2d> ProtectiveField::intrusion(
+    const std::vector<Eigen::Vector2d>& feet_B, double v_mps, double omega_radps) const {
+  if (!o_.enabled || v_mps <= 0.0) return std::nullopt;
+  const double reach = reachM(v_mps);
+  const double kappa = omega_radps / v_mps;  // the arc's curvature, left positive
+  // The outline at poses along the arc every 2 cm up to the reach; a foot is in the field when
+  // one of them holds it ahead of where the outline stands now.
+  constexpr double kStepM = 0.02;
+  const int n = static_cast<int>(std::ceil(reach / kStepM));
+  int inside = 0;
+  std::optional<Eigen::Vector2d> nearest;
+  for (const Eigen::Vector2d& p : feet_B) {
+    const bool under_now = p.x() >= x_back_ && p.x() <= x_front_ && std::abs(p.y()) <= half_width_;
+    if (under_now) continue;  // a foot seen under the outline is a misprojection, not ahead
+    bool in = false;
+    for (int i = 1; i <= n && !in; ++i) {
+      const double s = std::min(reach, i * kStepM);
+      // The pose after arc length s: heading kappa s, position on the circle (or the line).
+      const double th = kappa * s;
+      const double x = std::abs(kappa) < 1e-9 ? s : std::sin(th) / kappa;
+      const double y = std::abs(kappa) < 1e-9 ? 0.0 : (1.0 - std::cos(th)) / kappa;
+      const double c = std::cos(th), sn = std::sin(th);
+      const double dx = p.x() - x, dy = p.y() - y;
+      const double u = c * dx + sn * dy, w = -sn * dx + c * dy;
+      in = u >= x_back_ && u <= x_front_ && std::abs(w) <= half_width_;
+    }
+    if (!in) continue;
+    ++inside;
+    if (!nearest || p.x() < nearest->x()) nearest = p;
+  }
+  if (inside < o_.min_feet) return std::nullopt;
+  return nearest;
+}
+
+}  // namespace mmh::navigation

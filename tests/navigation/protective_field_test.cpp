@@ -1,0 +1,96 @@
+// The protective field on hand-made feet: its reach is the stopping distance computed by hand,
+// a foot just inside it (ahead, or on the arc the robot turns along) stops the robot, one just
+// outside or beside it does not, and a robot that stands or backs up has no field ahead.
+#include "mmh/navigation/protective_field.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace mmh::navigation {
+namespace {
+
+ProtectiveFieldOptions options() {
+  ProtectiveFieldOptions o;
+  o.brake_decel_mps2 = 0.8;
+  o.reaction_s = 0.15;
+  o.margin_m = 0.05;
+  o.side_margin_m = 0.02;
+  o.min_feet = 1;
+  return o;
+}
+
+/// An outline from x = -0.40 to +0.50 (the tool 10 cm before the base), 0.60 wide.
+mapping::Footprint outline() { return {0.90, 0.60, 0.80, 0.05}; }
+
+TEST(ProtectiveField, ReachIsTheDistanceDrivenBeforeBrakingPlusTheBrakingDistanceAndTheMargin) {
+  const ProtectiveField f(options(), outline());
+  // 0.4 m/s: 0.4 * 0.15 + 0.16 / 1.6 + 0.05 = 0.06 + 0.10 + 0.05.
+  EXPECT_NEAR(f.reachM(0.4), 0.21, 1e-12);
+  EXPECT_NEAR(f.reachM(0.0), 0.05, 1e-12);
+  EXPECT_NEAR(f.reachM(-0.2), 0.05, 1e-12);  // backing up: no speed ahead
+}
+
+TEST(ProtectiveField, AFootJustInsideTheReachAheadStopsTheRobotAndOneJustBeyondDoesNot) {
+  const ProtectiveField f(options(), outline());
+  const double front = 0.50, reach = f.reachM(0.4);
+  // The outline is swept in 2 cm steps: the last pose is the reach itself.
+  EXPECT_TRUE(f.intrusion({{front + reach - 0.005, 0.0}}, 0.4, 0.0));
+  EXPECT_FALSE(f.intrusion({{front + reach + 0.005, 0.0}}, 0.4, 0.0));
+  // Beside the field: the half width 0.30 plus the 0.02 side margin.
+  EXPECT_TRUE(f.intrusion({{front + 0.1, 0.315}}, 0.4, 0.0));
+  EXPECT_FALSE(f.intrusion({{front + 0.1, 0.325}}, 0.4, 0.0));
+  EXPECT_FALSE(f.intrusion({{front + 0.1, -0.325}}, 0.4, 0.0));
+}
+
+TEST(ProtectiveField, ARobotThatStandsOrBacksUpHasNoFieldAhead) {
+  const ProtectiveField f(options(), outline());
+  EXPECT_FALSE(f.intrusion({{0.52, 0.0}}, 0.0, 0.0));
+  EXPECT_FALSE(f.intrusion({{0.52, 0.0}}, -0.3, 0.0));
+  ProtectiveFieldOptions off = options();
+  off.enabled = false;
+  EXPECT_FALSE(ProtectiveField(off, outline()).intrusion({{0.52, 0.0}}, 0.4, 0.0));
+}
+
+TEST(ProtectiveField, OnAnArcTheFieldFollowsTheTurn) {
+  const ProtectiveField f(options(), outline());
+  // Turning left at 0.4 m/s and 0.8 rad/s (curvature 2/m): after the reach s the base stands at
+  // (sin(2s)/2, (1 - cos(2s))/2), turned by 2s. A point 1 cm inside that pose's front-left corner
+  // (0.50, 0.32) is in the arc's field and, 0.53 m to the left, not in the straight one.
+  const double s = f.reachM(0.4), th = 2.0 * s;
+  const Eigen::Vector2d pose(std::sin(th) / 2.0, (1.0 - std::cos(th)) / 2.0);
+  const Eigen::Vector2d corner(0.49, 0.31);
+  const Eigen::Vector2d p =
+      pose + Eigen::Vector2d(std::cos(th) * corner.x() - std::sin(th) * corner.y(),
+                             std::sin(th) * corner.x() + std::cos(th) * corner.y());
+  EXPECT_GT(p.y(), 0.5);
+  EXPECT_TRUE(f.intrusion({p}, 0.4, 0.8));
+  EXPECT_FALSE(f.intrusion({p}, 0.4, 0.0));
+  // Straight ahead of the front's right corner within the reach: the straight field holds it;
+  // the left turn takes the right edge away from it (worked through by hand: where the swept
+  // front passes x = 0.70 its right edge is left of y = -0.31).
+  const Eigen::Vector2d ahead_right(0.50 + s - 0.01, -0.31);
+  EXPECT_TRUE(f.intrusion({ahead_right}, 0.4, 0.0));
+  EXPECT_FALSE(f.intrusion({ahead_right}, 0.4, 0.8));
+}
+
+TEST(ProtectiveField, ItTripsOnMinFeetInsideNotOnASpeck) {
+  ProtectiveFieldOptions o = options();
+  o.min_feet = 3;
+  const ProtectiveField f(o, outline());
+  const std::vector<Eigen::Vector2d> two = {{0.55, 0.0}, {0.56, 0.01}, {0.9, 0.0}};
+  EXPECT_FALSE(f.intrusion(two, 0.4, 0.0));  // two inside, one beyond the reach
+  std::vector<Eigen::Vector2d> three = two;
+  three.emplace_back(0.60, -0.1);
+  const auto hit = f.intrusion(three, 0.4, 0.0);
+  ASSERT_TRUE(hit);
+  EXPECT_DOUBLE_EQ(hit->x(), 0.55);  // the nearest of them
+}
+
+TEST(ProtectiveField, AFootUnderTheOutlineNowIsNotAhead) {
+  const ProtectiveField f(options(), outline());
+  EXPECT_FALSE(f.intrusion({{0.3, 0.0}, {-0.2, 0.1}}, 0.4, 0.0));
+}
+
+}  // namespace
+}  // namespace mmh::navigation
