@@ -63,6 +63,10 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
   j["walked_into"] = r.walked_into;
   j["protective_stops"] = r.protective_stops;
   j["faults"] = r.faults;
+  j["back_ups"] = nlohmann::json::array();
+  for (const mission::RobotLoop::BackUp& b : r.back_ups) {
+    j["back_ups"].push_back({{"t_s", b.t_s}, {"cause", b.cause}});
+  }
   j["contacts"] = nlohmann::json::array();
   for (const sim::Contact& c : r.contacts) {
     j["contacts"].push_back({{"t_s", c.t_s},

@@ -211,9 +211,9 @@ void RobotLoop::perceive(const Pose2& X_OB, bool base_moving) {
   rays_.clear();
   feet_O_.clear();
   // A column whose obstacle runs out of the image's bottom shows no foot: the obstacle stands on
-  // the floor before the view. Its lowest pixel goes to the protective field (nearer than that it
-  // cannot be) and, while the base drives past or towards it, into the map (the floor there is
-  // hidden behind or under it). Not while the base stands: a person who stood before the stopped
+  // the floor before the view. It goes to the protective field at the outline's front edge (the
+  // nearest it can be) and, while the base drives past or towards it, into the map (the floor there
+  // is hidden behind or under it). Not while the base stands: a person who stood before the stopped
   // robot would leave cells at the view's near edge that, once the robot drives on, it never sees
   // again (a detour it cannot plan, blocked).
   const int cut_v = base_moving ? frame_.bgr.rows : frame_.bgr.rows - 1 - kBottomRowsCut;
@@ -221,7 +221,11 @@ void RobotLoop::perceive(const Pose2& X_OB, bool base_moving) {
   for (const perception::ColumnFoot& c : columns) {
     if (!c.has_floor) continue;
     if (c.hasFoot() && !markColoured(detector_.classes(), c.u, c.foot_v)) {
-      feet_O_.push_back(X_OB.apply(c.p_B_far));
+      // Cut off by the image's bottom, the obstacle stands somewhere on the floor before the
+      // view: for the field, as near as it can be (at the outline's front edge).
+      const bool cut = c.foot_v >= frame_.bgr.rows - 1 - kBottomRowsCut;
+      feet_O_.push_back(X_OB.apply(cut ? Eigen::Vector2d(field_.frontEdgeX() + 0.01, c.p_B_near.y())
+                                       : c.p_B_far));
     }
     // The farthest the view's near edge lies before the outline, within the robot's width
     // (with the gaze turned, the bottom row meets the floor ahead at a slant).

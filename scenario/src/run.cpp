@@ -675,6 +675,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   res.contacts = sim.contacts();
   res.walked_into = sim.walkedIntoCount();
   res.faults = sc.faults_injected;
+  res.back_ups = loop.backUps();
   for (const mission::ModeSwitch& m : loop.modeSwitches()) {
     res.protective_stops += m.to == mission::Mode::kProtectiveStop;
   }

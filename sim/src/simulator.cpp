@@ -748,7 +748,8 @@ std::vector<Eigen::Vector2d> Simulator::walkerPositions() const {
 double Simulator::clearance() const {
   const fcl::CollisionObjectd robot(collision_->robot_geom, robotTransform(X_WB_, base_cfg_));
   double best = 1e9;
-  for (const auto& s : collision_->solids) {
+  for (std::size_t i = 0; i < walker_solid0_; ++i) {  // the solids that stand still
+    const auto& s = collision_->solids[i];
     fcl::DistanceRequestd request;
     fcl::DistanceResultd result;
     fcl::distance(&robot, s.get(), request, result);

@@ -120,6 +120,7 @@ struct RunResult {
   int walked_into = 0;           ///< contacts a walker made with a robot that stood or moved away
   int protective_stops = 0;      ///< times the protective field stopped the robot
   std::string faults;            ///< what a fault profile injected (Scenario::faults_injected)
+  std::vector<mission::RobotLoop::BackUp> back_ups;  ///< the avoidance's back-ups, and why
   std::vector<std::string> collided_with;
   std::vector<Contact> contacts;  ///< each contact begun, with the robot's part that made it
   double sim_time_s = 0.0;

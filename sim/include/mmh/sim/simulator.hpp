@@ -196,7 +196,8 @@ class Simulator {
   /// Every contact begun, with the part of the robot that made it.
   const std::vector<Contact>& contacts() const { return contacts_; }
   const World& world() const { return world_; }
-  /// Signed distance (m) from the robot footprint to the nearest solid, by FCL; large when none.
+  /// Signed distance (m) from the robot footprint to the nearest solid that stands still (not the
+  /// walkers, whose contacts are counted apart), by FCL; large when none.
   double clearance() const;
 
  private:
