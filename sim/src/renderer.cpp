@@ -186,7 +186,8 @@ Renderer::~Renderer() = default;
 
 namespace {
 
-constexpr float kGridCell = 0.1f;  ///< m, cell of the mark lookup grid on the floor
+constexpr float kGridCell = 0.1f;        ///< m, cell of the mark lookup grid on the floor
+constexpr float kMaxFootprintM = 40.0f;  ///< a view's floor wider than this: no grid, no culling
 
 /// The floor plane n . p = c (tilted about the pivot below the robot) and ray hits on it.
 struct FloorPlane {
@@ -229,6 +230,10 @@ Footprint viewFootprint(const cv::Mat& rays, const Eigen::Matrix3f& R, const Eig
       ymax = std::max(ymax, o.y() + t * d.y());
     }
   }
+  // A view that reaches nearly to the horizon (a camera tilted up while the arm moves or stalls)
+  // is taken as unbounded: its footprint's mark grid would need a cell every 10 cm out to
+  // kilometres (a stalled joint's frames asked for 24 GB).
+  if (xmax - xmin > kMaxFootprintM || ymax - ymin > kMaxFootprintM) return f;
   // A margin for the subsamples and the motion of a blurred frame.
   return {true, xmin - 0.05f, xmax + 0.05f, ymin - 0.05f, ymax + 0.05f};
 }

@@ -94,6 +94,31 @@ TEST(Renderer, TheFastFloorMatchesThePerPixelRayCast) {
   EXPECT_GT(cv::countNonZero(cv::Mat(a.reshape(1) != 124)), 0);
 }
 
+TEST(Renderer, AViewReachingNearlyToTheHorizonIsDrawnWithoutAGridOfItsFloor) {
+  // The camera 1.2 m up, its top row 0.05 deg below the horizon: that row meets the floor 1.4 km
+  // away. The marks' lookup grid over such a footprint (a cell every 10 cm) once asked for
+  // gigabytes per frame (a stalled arm joint held the camera there); the view is now unbounded
+  // and drawn as the per-pixel ray cast draws it.
+  World w = flatWorld();
+  w.marks = {strip(2.0, 0.0, 10, 0.3, 0.05), strip(6.0, 0.5, -20, 0.3, 0.05)};
+  const CameraIntrinsics k = pinhole();
+  const double half_fov = std::atan(k.cy / k.fy);
+  RenderEffects fx;
+  Renderer fast(w, fx);
+  fx.reference = true;
+  Renderer reference(w, fx);
+  RenderRequest r = still(makePose({0.0, 0.0, 1.2}, 0, 0, 0) *
+                          makePose({0, 0, 0}, 0, half_fov + deg2rad(0.05), 0) * opticalInBody());
+  cv::Mat a, b, diff;
+  fast.render(r, a);
+  reference.render(r, b);
+  cv::absdiff(a, b, diff);
+  double max_diff = 0.0;
+  cv::minMaxLoc(diff.reshape(1), nullptr, &max_diff);
+  EXPECT_LE(max_diff, 1.0);
+  EXPECT_GT(cv::countNonZero(cv::Mat(a.reshape(1) != 124)), 0);  // the marks are in view
+}
+
 TEST(Renderer, SolidsAndWorkpiecesMatchThePerPixelRayCast) {
   // Boxes, a cylinder seen from above its cap and from its side, and a workpiece tilted in 3D
   // (its full pose), overlapping in the image: the span tracers against the per-pixel one.
