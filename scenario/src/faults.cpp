@@ -137,7 +137,7 @@ Scenario withFaults(const Scenario& sc, const FaultProfile& p, uint64_t seed) {
     const bool from_left = d.happens(0.5);
     const std::vector<Pose2> where = crossings(s.world);
     const int i = d.index(std::max<int>(1, static_cast<int>(where.size())));
-    if (on && p.walker_probability > 0.0 && !where.empty()) {
+    if (on && !where.empty()) {
       const Pose2& X = where[static_cast<std::size_t>(i)];
       const Eigen::Vector2d c(X.x, X.y), n(-std::sin(X.yaw), std::cos(X.yaw));
       Walker w;

@@ -23,7 +23,6 @@ struct Robot {
     camera = loadCameraFile(std::string(MMH_CONFIG_DIR) + "/camera.yaml");
   }
   std::unique_ptr<Simulator> make(World w, SimOptions o, const Pose2& X_WB0 = {}) const {
-    o.wheel_slip_sigma = o.wheel_slip_sigma < 0 ? 0.0 : o.wheel_slip_sigma;
     o.body.arm = false;  // the base's box alone: the contacts below are the base's
     return std::make_unique<Simulator>(std::move(w), base, arm, camera, o, X_WB0,
                                        arm.namedPose("navigate"));
