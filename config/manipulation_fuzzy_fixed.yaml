@@ -29,6 +29,15 @@ carry:
   deck_look_height_m: 0.25  # the deck's top location: the camera this far above the workpiece's top
   deck_view_tolerance: 0.25 # the face seen at the deck's look within this share of the taught size (centre and
                             # size) of the deck's view, else it is not on the deck: workpiece_lost
+  # A plate of the fixtures' colour (place.fixture_color) fixed on the deck beside the slot. Before
+  # each pick and place the camera looks at it from the deck's look and must see its corners
+  # within max_shift_px of where commissioning saw them, else the camera has moved on its mount
+  # since teaching (knocked): camera_moved, and nothing is picked or placed 2 mm off.
+  check_plate:
+    xy_m: [-0.22, 0.05]     # its centre on the deck's top, in B: 1.5 cm beside the slot's workpiece
+    size_m: [0.03, 0.03]
+    color_rgb: [60, 160, 80]
+    max_shift_px: 2.5
 place:
   top_drop_m: 0.12          # the place's top location: the pick's (site docking.pick_top_xyz_m) this much lower
   retreat_m: 0.10           # after opening, back along the fingers

@@ -736,6 +736,16 @@ int teachCommand(const std::string& file, const std::string& view, std::string s
                 station.c_str(), 1e3 * t.offset_B->x(), 1e3 * t.offset_B->y(), out.c_str());
     return kExitOk;
   }
+  if (view == "check") {
+    const auto r = mmh::sim::teachCheckView(sc);
+    if (!r) throw mmh::InputError(file + ": teach: the robot has no carry.check_plate");
+    mmh::writeFileAtomic(out, mmh::mission::referenceYaml(*r));
+    std::printf(
+        "mmh: taught the camera check's view of the deck's check plate: %.1f px at "
+        "(%.1f, %.1f) px, written to %s\n",
+        r->features[2], r->features[0], r->features[1], out.c_str());
+    return kExitOk;
+  }
   if (view != "pick" && view != "deck" && station.empty()) {
     if (sc.task.jobs.empty()) {
       throw mmh::InputError(file + ": task: a " + view + " view needs --station (no jobs)");
@@ -802,8 +812,9 @@ int main(int argc, char** argv) {
           "--view", teach_view,
           "pick (the workpiece on its station), deck (on the base's deck), place (held "
           "over a station's fixture), fixture-pick (resting on a station's fixture), dock (the "
-          "docking's look-down offset, the base on a station's docking pose)")
-      ->check(CLI::IsMember({"pick", "deck", "place", "fixture-pick", "dock"}))
+          "docking's look-down offset, the base on a station's docking pose), check (the deck's "
+          "check plate from the deck's look: the camera check before each pick and place)")
+      ->check(CLI::IsMember({"pick", "deck", "place", "fixture-pick", "dock", "check"}))
       ->capture_default_str();
   teach->add_option("--station", teach_station,
                     "The station of a place, fixture-pick or dock view (default: the first job's "

@@ -170,6 +170,7 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
           {"position_error_mm", 1e3 * g.teaching_position_error_m},
           {"angle_error_deg", g.teaching_angle_error_deg}}},
         {"failure", g.failure},
+        {"camera_check_px", g.camera_check_px ? nlohmann::json(*g.camera_check_px) : nullptr},
         {"feature_errors",
          {{"order", {"xg_px", "yg_px", "size_px", "ratio_along", "ratio_across", "angle_rad"}},
           {"steps", errors}}}};
@@ -235,6 +236,7 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
         {"teaching",
          {{"position_error_mm", 1e3 * p.teaching_position_error_m},
           {"angle_error_deg", p.teaching_angle_error_deg}}},
+        {"camera_check_px", p.camera_check_px ? nlohmann::json(*p.camera_check_px) : nullptr},
         {"failure", p.failure}};
   }
   j["rings_seen"] = ringsJson(r);

@@ -1,5 +1,6 @@
 #include "mmh/manipulation/stages.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <utility>
@@ -83,6 +84,7 @@ void ManipulationTask::enter(const StageInput& in, StageCommand* out) {
                    out->gripper = s.close ? GripperRequest::kClose : GripperRequest::kOpen;
                  },
                  [&](const CheckFixtureFree&) { waiting_since_s_ = in.t_s; },
+                 [&](const CheckCamera&) { waiting_since_s_ = in.t_s; },
                  [&](const ServoToView& s) {
                    servo_.emplace(servo_options_, s.reference, features_);
                    waiting_since_s_ = in.t_s;
@@ -193,6 +195,40 @@ bool ManipulationTask::runCheck(const CheckFixtureFree& s, const StageInput& in,
   return true;
 }
 
+bool ManipulationTask::runCameraCheck(const CheckCamera& s, const StageInput& in,
+                                      StageCommand* out) {
+  out->wants_looks = true;
+  out->look_target = LookTarget::kCheckPlate;
+  if (!in.arm_settled || !in.look) return false;
+  if (last_look_stamp_s_ && in.look->stamp_s <= *last_look_stamp_s_) return false;
+  last_look_stamp_s_ = in.look->stamp_s;
+  if (in.look->status != FaceLook::Status::kSeen) {
+    if (in.t_s - waiting_since_s_ > s.timeout_s) {
+      fail(TaskFailure::kCameraMoved,
+           std::string("the deck's check plate is ") +
+               (in.look->status == FaceLook::Status::kCutByBorder ? "cut by the image border"
+                                                                  : "not in view") +
+               " from the deck's look: the camera has moved on its mount since teaching",
+           out);
+    }
+    return false;
+  }
+  const Corners c = inOrderOf(s.taught_px, in.look->corners_px);
+  double shift_px = 0.0;
+  for (int k = 0; k < 4; ++k) shift_px = std::max(shift_px, (c[k] - s.taught_px[k]).norm());
+  out->camera_check_px = shift_px;
+  if (shift_px > s.max_shift_px) {
+    char b[200];
+    std::snprintf(b, sizeof(b),
+                  "the camera has moved on its mount since teaching: the deck's check plate is "
+                  "seen %.1f px from its taught view (at most %.1f px); re-teach",
+                  shift_px, s.max_shift_px);
+    fail(TaskFailure::kCameraMoved, b, out);
+    return false;
+  }
+  return true;
+}
+
 bool ManipulationTask::run(const StageInput& in, StageCommand* out) {
   return std::visit(Overloaded{
                         [&](const MoveToJoints&) { return in.arm_settled; },
@@ -208,6 +244,7 @@ bool ManipulationTask::run(const StageInput& in, StageCommand* out) {
                         },
                         [&](const ServoToView& s) { return runServo(s, in, out); },
                         [&](const CheckFixtureFree& s) { return runCheck(s, in, out); },
+                        [&](const CheckCamera& s) { return runCameraCheck(s, in, out); },
                     },
                     stages_[index_]);
 }
@@ -241,6 +278,12 @@ std::vector<Stage> checkFixtureStages(const Eigen::VectorXd& q_top, double top_z
                                       double min_fill) {
   return {MoveToJoints{"to the place's top location, empty", q_top, top_zoom},
           CheckFixtureFree{"the fixture free", min_fill, 2.0}};
+}
+
+std::vector<Stage> checkCameraStages(const Eigen::VectorXd& q_look, double zoom,
+                                     const Corners& taught_px, double max_shift_px) {
+  return {MoveToJoints{"to the deck's look, for the camera check", q_look, zoom},
+          CheckCamera{"the camera check", taught_px, max_shift_px, 2.0}};
 }
 
 std::vector<Stage> pickStages(const Eigen::VectorXd& q_top, double top_zoom,

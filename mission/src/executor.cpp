@@ -34,6 +34,8 @@ const char* toString(Outcome o) {
       return "workpiece_lost";
     case Outcome::kPlaceBlocked:
       return "place_blocked";
+    case Outcome::kCameraMoved:
+      return "camera_moved";
     case Outcome::kTimeout:
       return "timeout";
   }
@@ -66,6 +68,8 @@ Outcome outcomeOf(Mode m) {
       return Outcome::kWorkpieceLost;
     case Mode::kPlaceBlocked:
       return Outcome::kPlaceBlocked;
+    case Mode::kCameraMoved:
+      return Outcome::kCameraMoved;
     default:
       return Outcome::kTimeout;
   }

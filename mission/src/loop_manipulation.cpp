@@ -30,7 +30,9 @@ void RobotLoop::perceiveFace() {
     return;
   }
   perception::QuadrangleDetector& detector =
-      look_target_ == manipulation::LookTarget::kFixture ? fixture_detector_ : quad_detector_;
+      look_target_ == manipulation::LookTarget::kFixture      ? fixture_detector_
+      : look_target_ == manipulation::LookTarget::kCheckPlate ? check_detector_
+                                                              : quad_detector_;
   const auto q = detector.detect(frame_.bgr);
   if (!q || q->touches_border) {
     manipulation::FaceLook look;
@@ -98,6 +100,15 @@ const RobotLoop::ManipulationPoses* RobotLoop::manipulationPoses() {
   return *manipulation_poses_ ? &**manipulation_poses_ : nullptr;
 }
 
+std::vector<manipulation::Stage> RobotLoop::cameraCheckStages() {
+  const manipulation::ServoReference* check = taughtView(TaughtView::kCheck, "");
+  const ManipulationPoses* poses = manipulationPoses();
+  if (!check || !poses || !config_.carry.check_plate) return {};
+  return manipulation::checkCameraStages(poses->deck.q_look, config_.pick.top_zoom,
+                                         check->corners_px,
+                                         config_.carry.check_plate->max_shift_px);
+}
+
 void RobotLoop::startPick(double t_s, const std::string& cause) {
   supervisor_.request(Mode::kManipulate, t_s, cause);
   if (!gripper_) return failPick(t_s, "no gripper driver");
@@ -106,8 +117,12 @@ void RobotLoop::startPick(double t_s, const std::string& cause) {
   const ManipulationPoses* poses = manipulationPoses();  // validateTask checked them
   if (!poses) return failPick(t_s, "the pick's or the deck's pose is out of the arm's reach");
   const PickOptions& p = config_.pick;
-  auto stages = manipulation::pickStages(poses->pick_top, p.top_zoom, *ref, p.max_iterations,
-                                         p.target_offset_m, p.lift_m);
+  // The camera checked first: a camera moved since teaching would servo the fingers off the
+  // grasp with every feature converged.
+  auto stages = cameraCheckStages();
+  const auto pick = manipulation::pickStages(poses->pick_top, p.top_zoom, *ref, p.max_iterations,
+                                             p.target_offset_m, p.lift_m);
+  stages.insert(stages.end(), pick.begin(), pick.end());
   if (carry_) {
     // A job: the workpiece onto the deck for the drive (CarryOptions).
     auto stow = manipulation::stowStages(poses->deck.q_above, config_.carry.approach_m, q_drive_,
@@ -137,6 +152,10 @@ void RobotLoop::startPlace(double t_s, const std::string& cause) {
   auto unstow =
       manipulation::unstowStages(poses->deck.q_look, p.top_zoom, *deck, p.max_iterations,
                                  p.target_offset_m, p.lift_m, config_.carry.deck_view_tolerance);
+  // The camera checked at the deck's look, where the pick-up from the deck goes anyway (the
+  // check plate lies beside the workpiece).
+  const auto check = cameraCheckStages();
+  if (!check.empty()) unstow.insert(unstow.begin() + 2, check.begin() + 1, check.end());
   stages.insert(stages.end(), unstow.begin(), unstow.end());
   auto place = manipulation::placeStages(poses->place_top, p.top_zoom, *ref, p.max_iterations,
                                          p.target_offset_m, config_.place.retreat_m);
@@ -179,6 +198,7 @@ void RobotLoop::manipulate(double t_s) {
     log.steps.push_back(*cmd.servo_step);
     log.views.push_back(thumb());
   }
+  if (cmd.camera_check_px) log.camera_check_px = *cmd.camera_check_px;
   if (cmd.servo_converged) {
     log.converged = true;
     log.catch_view = thumb();
@@ -186,6 +206,10 @@ void RobotLoop::manipulate(double t_s) {
   if (cmd.status == manipulation::TaskStatus::kFailed) {
     // The failure names its stage ("servo onto the deck's view: ..."): a place runs several.
     const std::string why = cmd.stage.empty() ? cmd.cause : cmd.stage + ": " + cmd.cause;
+    if (cmd.failure == manipulation::TaskFailure::kCameraMoved) {
+      log.failure = why;
+      return supervisor_.request(Mode::kCameraMoved, t_s, "camera moved: " + why);
+    }
     if (step().kind == StepKind::kPlace) {
       place_log_.failure = why;
       // The pick-up from the deck closing on nothing, or the deck's look not finding the

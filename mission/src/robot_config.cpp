@@ -36,6 +36,17 @@ void loadManipulationFile(const std::string& path, RobotConfig* c) {
   co.approach_m = cn.number("approach_m", 0.0, 1.0);
   co.deck_look_height_m = cn.number("deck_look_height_m", 0.05, 2.0);
   co.deck_view_tolerance = cn.number("deck_view_tolerance", 0.01, 1.0);
+  if (cn.has("check_plate")) {
+    const ConfigNode cp = cn.child("check_plate");
+    CarryOptions::CheckPlate plate;
+    const auto xy = cp.numbers("xy_m", 2, -5.0, 5.0), size = cp.numbers("size_m", 2, 0.005, 1.0);
+    plate.xy_B_m = {xy[0], xy[1]};
+    plate.size_m = {size[0], size[1]};
+    const auto rgb = cp.numbers("color_rgb", 3, 0.0, 255.0);
+    for (int i = 0; i < 3; ++i) plate.color_rgb[i] = static_cast<int>(std::lround(rgb[i]));
+    plate.max_shift_px = cp.number("max_shift_px", 0.1, 100.0);
+    co.check_plate = plate;
+  }
   const ConfigNode pl = root.child("place");
   PlaceOptions& po = c->place;
   po.top_drop_m = pl.number("top_drop_m", 0.0, 1.0);

@@ -107,7 +107,8 @@ RobotLoop::RobotLoop(const RobotConfig& config, const Task& task, std::vector<St
       field_(config.navigation.protective_field, footprintOf(config)),
       dock_detector_(dockingMarkOptions(config)),
       quad_detector_(perception::QuadrangleOptions{config.pick.face_band, 3, 300}),
-      fixture_detector_(perception::QuadrangleOptions{config.place.fixture_band, 3, 300, true}) {
+      fixture_detector_(perception::QuadrangleOptions{config.place.fixture_band, 3, 300, true}),
+      check_detector_(perception::QuadrangleOptions{config.place.fixture_band, 3, 300}) {
   q_drive_ = config_.arm.namedPose(task_.arm_pose);
   if (hasStep(plan_, StepKind::kDock)) {
     look_down_ = lookDownPoses(config_);  // validateTask checked that it exists

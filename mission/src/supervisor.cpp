@@ -50,6 +50,8 @@ const char* toString(Mode m) {
       return "workpiece_lost";
     case Mode::kPlaceBlocked:
       return "place_blocked";
+    case Mode::kCameraMoved:
+      return "camera_moved";
   }
   return "?";
 }
@@ -58,7 +60,8 @@ bool isTerminal(Mode m) {
   return m == Mode::kArrived || m == Mode::kLost || m == Mode::kCameraFault ||
          m == Mode::kBlocked || m == Mode::kDocked || m == Mode::kDockFailed ||
          m == Mode::kGrasped || m == Mode::kGraspFailed || m == Mode::kCompleted ||
-         m == Mode::kPlaceFailed || m == Mode::kWorkpieceLost || m == Mode::kPlaceBlocked;
+         m == Mode::kPlaceFailed || m == Mode::kWorkpieceLost || m == Mode::kPlaceBlocked ||
+         m == Mode::kCameraMoved;
 }
 
 std::string SupervisorOptions::validate() const {

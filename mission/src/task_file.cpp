@@ -31,7 +31,8 @@ void readJobs(const ConfigNode& task, const RobotConfig& robot, Task* t) {
   t->goal_station = t->jobs.back().place_station;
 }
 
-/// `taught_views: {pick: {STATION: FILE}, deck: FILE, place: {STATION: FILE}}`: each station one
+/// `taught_views: {pick: {STATION: FILE}, deck: FILE, place: {STATION: FILE}, check: FILE, dock:
+/// FILE}`: each station one
 /// of the jobs picks (or places) at.
 void readTaughtViews(const ConfigNode& views, TaskFile* f) {
   const auto stations = [&](const std::string& kind,
@@ -50,6 +51,7 @@ void readTaughtViews(const ConfigNode& views, TaskFile* f) {
   stations("pick", &f->pick_views);
   stations("place", &f->place_views);
   if (views.has("deck")) f->deck_view = loadReference(views.pathOf("deck"));
+  if (views.has("check")) f->check_view = loadReference(views.pathOf("check"));
   if (views.has("dock")) f->dock_offset_B = loadDockOffset(views.pathOf("dock"));
   views.finish();
 }
@@ -74,6 +76,7 @@ TaskFile readTask(const ConfigNode& task, const RobotConfig& robot) {
     if (task.has("dock_offset_file")) {
       f.dock_offset_B = loadDockOffset(task.pathOf("dock_offset_file"));
     }
+    if (task.has("check_view_file")) f.check_view = loadReference(task.pathOf("check_view_file"));
   }
   if (const TaskProblem e = validateTask(t, robot)) task.fail(e.key, e.message);
   return f;

@@ -54,7 +54,10 @@ void collectDock(const Scenario& sc, const mission::RobotLoop& loop, const Pose2
 
 void collectGrasp(const Scenario& sc, const mission::RobotLoop& loop, const Simulator& sim,
                   GraspResult* g) {
-  if ((!sc.task.pick && sc.task.jobs.empty()) || !loop.servo()) return;
+  if (!sc.task.pick && sc.task.jobs.empty()) return;
+  g->camera_check_px = loop.pickLog().camera_check_px;
+  g->failure = loop.pickLog().failure;
+  if (!loop.servo()) return;
   g->attempted = true;
   g->method = manipulation::toString(sc.robot.servo.method);
   const manipulation::VisualServo& vs = *loop.servo();
@@ -92,6 +95,7 @@ void collectPlace(const Scenario& sc, const mission::RobotLoop& loop, const Simu
   const std::string& station = sc.task.jobs.back().place_station;
   p->station = station;
   p->failure = loop.placeLog().failure;
+  p->camera_check_px = loop.placeLog().camera_check_px;
   p->looks = static_cast<int>(loop.placeLog().steps.size());
   p->views = loop.placeLog().views;
   p->attempted =
@@ -267,6 +271,17 @@ struct TeachSetup {
   bool occluded_inside = false;  ///< the face seen around something in front of it
 };
 
+/// A reference view's intrinsics: the calibrated camera's at the pick's zoom.
+manipulation::ServoReference atTopZoom(const mission::RobotConfig& robot) {
+  manipulation::ServoReference r;
+  const CameraIntrinsics k = robot.camera.atZoom(robot.pick.top_zoom);
+  r.fx = k.fx;
+  r.fy = k.fy;
+  r.cx = k.cx;
+  r.cy = k.cy;
+  return r;
+}
+
 manipulation::ServoReference teachView(const Scenario& sc, const TeachSetup& t,
                                        TeachingTruth* truth) {
   const mission::RobotConfig& robot = sc.robot;
@@ -277,6 +292,7 @@ manipulation::ServoReference teachView(const Scenario& sc, const TeachSetup& t,
   SimOptions o = sc.sim;
   o.sensor.frame_drop_rate = 0.0;
   o.sensor.stalls.clear();
+  o.camera_knock.reset();  // taught before the knock
   Simulator sim(t.world, robot.base, robot.arm, robot.camera, o, t.X_WB, *q);
   // The person guides the true fingers onto the target location (the plant's arm and tool point,
   // not the model's); the teaching box records the encoders where the arm was left.
@@ -307,12 +323,7 @@ manipulation::ServoReference teachView(const Scenario& sc, const TeachSetup& t,
   double exposed_after_s = sim.time() - half_exposure_s;
   drivers::Frame frame;
   perception::QuadrangleDetector det({t.band, 3, 300, t.occluded_inside});
-  manipulation::ServoReference r;
-  const CameraIntrinsics k = robot.camera.atZoom(robot.pick.top_zoom);
-  r.fx = k.fx;
-  r.fy = k.fy;
-  r.cx = k.cx;
-  r.cy = k.cy;
+  manipulation::ServoReference r = atTopZoom(robot);
   // One frame's corners (the face must be wholly in view).
   const auto corners = [&]() {
     nextFrame(sim, robot.camera.frame_rate_hz, exposed_after_s, frame);
@@ -472,6 +483,47 @@ manipulation::ServoReference teachDeckView(const Scenario& sc, TeachingTruth* tr
   return teachView(sc, t, truth);
 }
 
+std::optional<manipulation::ServoReference> teachCheckView(const Scenario& sc) {
+  const mission::RobotConfig& robot = sc.robot;
+  if (!robot.carry.check_plate) return std::nullopt;
+  const auto deck = mission::deckPoses(robot);
+  if (!deck) throw InputError(sc.file + ": teach: the arm cannot reach the deck's look");
+  SimOptions o = sc.sim;
+  o.sensor.frame_drop_rate = 0.0;
+  o.sensor.stalls.clear();
+  o.camera_knock.reset();
+  Simulator sim(sc.world, robot.base, robot.arm, robot.camera, o, sc.X_WB0, deck->q_look);
+  sim.camera().setZoom(robot.pick.top_zoom);
+  sim.step(0.2);  // the auto-exposure settles a little; nothing moves
+  double exposed_after_s = sim.time() - 0.5 * o.sensor.exposure_s;
+  perception::QuadrangleDetector det({robot.place.fixture_band, 3, 300, false});
+  manipulation::ServoReference r = atTopZoom(robot);
+  constexpr int kFrames = 10;
+  std::optional<manipulation::Corners> first;
+  manipulation::Corners sum;
+  for (auto& c : sum) c.setZero();
+  drivers::Frame frame;
+  for (int i = 0; i < kFrames; ++i) {
+    nextFrame(sim, robot.camera.frame_rate_hz, exposed_after_s, frame);
+    sim.step(1.0 / robot.camera.frame_rate_hz);
+    const auto quad = det.detect(frame.bgr);
+    if (!quad || quad->touches_border) {
+      throw InputError(sc.file + ": teach: the deck's check plate (carry.check_plate) is not " +
+                       (quad ? "wholly " : "") + "in view from the deck's look");
+    }
+    manipulation::Corners c;
+    for (int n = 0; n < 4; ++n) c[n] = {quad->corners[n].x, quad->corners[n].y};
+    if (first)
+      c = manipulation::inOrderOf(*first, c);
+    else
+      first = c;
+    for (int n = 0; n < 4; ++n) sum[n] += c[n];
+  }
+  for (int n = 0; n < 4; ++n) r.corners_px[n] = sum[n] / kFrames;
+  r.features = mission::servoFeatures(r.corners_px);
+  return r;
+}
+
 manipulation::ServoReference teachPlaceView(const Scenario& sc, const std::string& station,
                                             TeachingTruth* truth) {
   const mission::RobotConfig& robot = sc.robot;
@@ -526,6 +578,7 @@ DockTeaching teachDockOffset(const Scenario& sc, const std::string& station) {
   SimOptions o = sc.sim;
   o.sensor.frame_drop_rate = 0.0;
   o.sensor.stalls.clear();
+  o.camera_knock.reset();  // taught before the knock
   Simulator sim(sc.world, robot.base, robot.arm, robot.camera, o, st->X_WB_dock * out.placing,
                 look_down->q);
   const double zoom = robot.navigation.docking.look_down_zoom;
@@ -553,6 +606,7 @@ void Commissioning::apply(mission::RobotLoop& loop) const {
   for (const auto& [station, v] : pick_views) loop.setTaughtView(View::kPick, station, v);
   for (const auto& [station, v] : place_views) loop.setTaughtView(View::kPlace, station, v);
   if (deck_view) loop.setTaughtView(View::kDeck, "", *deck_view);
+  if (check_view) loop.setTaughtView(View::kCheck, "", *check_view);
 }
 
 Commissioning commission(const Scenario& sc, bool every_station) {
@@ -564,6 +618,8 @@ Commissioning commission(const Scenario& sc, bool every_station) {
     c.dock_offset_B = taught.offset_B;
     c.dock_teaching_failure = taught.failure;
   }
+  if (!sc.task.jobs.empty() || sc.task.pick)
+    c.check_view = sc.check_view ? sc.check_view : teachCheckView(sc);
   if (sc.task.jobs.empty()) {
     if (!sc.task.pick) return c;
     if (sc.reference) {

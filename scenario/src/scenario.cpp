@@ -32,6 +32,16 @@ void loadFaults(const ConfigNode& root, int dof, SimOptions* sim) {
                                    b.choice("wheel", {"left", "right"}) == "left"});
     }
   }
+  if (f.has("camera_knock")) {
+    // `camera_knock: {at_s, xyz: [m], rpy_deg: [deg]}`: the mount's error from at_s on, in C.
+    const ConfigNode k = f.child("camera_knock");
+    CameraKnock knock;
+    knock.at_s = k.numberOr("at_s", 0.0, 0.0, 1e5);
+    const auto xyz = k.numbers("xyz", 3, -0.1, 0.1), rpy = k.numbers("rpy_deg", 3, -30.0, 30.0);
+    knock.error = makePose(Eigen::Vector3d(xyz[0], xyz[1], xyz[2]), deg2rad(rpy[0]),
+                           deg2rad(rpy[1]), deg2rad(rpy[2]));
+    sim->camera_knock = knock;
+  }
   if (f.has("joint_stalls")) {
     for (const ConfigNode& b : f.list("joint_stalls")) {
       sim->joint_stalls.push_back({b.number("at_s", 0.0, 1e5), b.number("duration_s", 0.0, 1e5),
@@ -182,6 +192,7 @@ void loadTask(const ConfigNode& root, Scenario* s) {
   s->pick_views = f.pick_views;
   s->place_views = f.place_views;
   s->deck_view = f.deck_view;
+  s->check_view = f.check_view;
   s->dock_offset_B = f.dock_offset_B;
   if (!s->task.jobs.empty()) {
     checkJobsInWorld(task, *s);
@@ -382,6 +393,14 @@ Scenario loadScenario(const std::string& path) {
   }
   // The simulator's body is the robot file's (its links, its tool housing).
   s.sim.body.geometry = s.robot.body;
+  // ... and its deck's check plate, painted as the robot file says.
+  if (const auto& plate = s.robot.carry.check_plate) {
+    DeckPlate d;
+    d.p_B = Eigen::Vector3d(plate->xy_B_m.x(), plate->xy_B_m.y(), s.robot.carry.p_B_deck_slot.z());
+    d.size_m = Eigen::Vector3d(plate->size_m.x(), plate->size_m.y(), 0.002);
+    d.color = Rgb(plate->color_rgb[0], plate->color_rgb[1], plate->color_rgb[2]);
+    s.sim.deck_plate = d;
+  }
   loadTask(root, &s);
   checkJunctions(root, s);
   if (s.task.dock) checkDock(root, s, s.task.goal_station);

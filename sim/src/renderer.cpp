@@ -438,6 +438,7 @@ std::vector<SolidView> cullSolids(const World& world, const Eigen::Isometry3d& X
   std::vector<const Workpiece*> boxes;  // the workpieces and the fixtures' plates
   for (const Workpiece& wp : world.workpieces) boxes.push_back(&wp);
   for (const PlaceFixture& f : world.fixtures) boxes.push_back(&f.plate);
+  for (const Workpiece& b : world.on_base) boxes.push_back(&b);
   for (const Workpiece* box : boxes) {
     const Workpiece& wp = *box;
     SolidView sv{nullptr, 0, 0, 1, 0, 0, 0, k.width - 1, k.height - 1};

@@ -337,6 +337,14 @@ Simulator::Simulator(World world, const drivers::BaseConfig& base, const drivers
     collision_->names.push_back(s.name.empty() ? (s.is_station ? "station" : "obstacle") : s.name);
   }
   walker_solid0_ = world_.solids.size() - world_.walkers.size();
+  if (options_.deck_plate) {
+    Workpiece plate;
+    plate.name = "check plate";
+    plate.size_m = options_.deck_plate->size_m;
+    plate.color = plate.top_color = options_.deck_plate->color;
+    world_.on_base.push_back(plate);
+    moveOnBase();
+  }
   walker_start_s_.assign(world_.walkers.size(), std::nullopt);
   for (const JointStall& j : options_.joint_stalls) {
     if (j.joint < 0 || j.joint >= arm_model_.dof()) {
@@ -380,8 +388,12 @@ Eigen::Isometry3d Simulator::cameraPoseAt(double ago) const {
     X_WB = X_WB_ * Pose2{-w * step.x, -w * step.y, -w * step.yaw};
     q = q_link_ - w * (q_link_ - q_link_prev_);
   }
-  return X_WB.to3d() * arm_true_.forward(trueAngles(q)) * arm_model_.X_EC() *
-         options_.hand_eye_error;
+  Eigen::Isometry3d X_WC =
+      X_WB.to3d() * arm_true_.forward(trueAngles(q)) * arm_model_.X_EC() * options_.hand_eye_error;
+  if (options_.camera_knock && t_ - ago >= options_.camera_knock->at_s) {
+    X_WC = X_WC * options_.camera_knock->error;
+  }
+  return X_WC;
 }
 
 bool Simulator::exposureLost() {
@@ -543,6 +555,13 @@ void Simulator::stepArm(double dt) {
   }
 }
 
+void Simulator::moveOnBase() {
+  if (world_.on_base.empty()) return;
+  Eigen::Isometry3d X_BP = Eigen::Isometry3d::Identity();
+  X_BP.translation() = options_.deck_plate->p_B;
+  world_.on_base.front().X_WP = X_WB_.to3d() * X_BP;
+}
+
 void Simulator::step(double dt_s) {
   double left = dt_s;
   while (left > 1e-12) {
@@ -551,6 +570,7 @@ void Simulator::step(double dt_s) {
     q_link_prev_ = q_link_;
     step_dt_ = dt;
     stepBase(dt);
+    moveOnBase();
     stepArm(dt);
     stepGripper(dt);
     t_ += dt;

@@ -12,6 +12,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "mmh/common/config.hpp"
+#include "mmh/common/geometry.hpp"
 #include "mmh/perception/quadrangle.hpp"
 
 namespace mmh::manipulation {
@@ -212,6 +213,76 @@ TEST(ManipulationTask, AFixtureWithSomethingOnItFailsTheCheckAsOccupiedAndAFreeO
   EXPECT_EQ(occupied.failure, TaskFailure::kOccupied);
   EXPECT_NE(occupied.cause.find("65% of its plate seen"), std::string::npos) << occupied.cause;
   EXPECT_EQ(checkWithFill(0.97).status, TaskStatus::kDone);
+}
+
+/// The camera check on looks projected by OpenCV: the check plate (the scene's face) seen by the
+/// camera of the check's joints, its mount turned by knock_deg about its x axis after teaching.
+StageCommand cameraCheck(double knock_deg, bool in_view = true) {
+  const Scene s;
+  ManipulationTask task("the pick", checkCameraStages(s.q_target, 1.0, s.seen(s.q_target), 2.5),
+                        s.r.arm, s.r.gripper.X_EG, &features, ServoOptions{}, s.q_start);
+  StageInput in;
+  StageCommand c = task.update(in);  // to the deck's look
+  EXPECT_TRUE(c.q);
+  EXPECT_TRUE(c.q->isApprox(s.q_target));
+  in.arm_settled = true;
+  in.t_s = 1.0;
+  c = task.update(in);  // there: the check begins
+  EXPECT_EQ(c.stage, "the camera check");
+  // The knocked camera: X_BC * R_x(knock); the plate's corners in it, projected.
+  const Eigen::Isometry3d X_CB =
+      (s.r.arm.cameraPose(s.q_target) *
+       Eigen::AngleAxisd(knock_deg * kPi / 180.0, Eigen::Vector3d::UnitX()))
+          .inverse();
+  std::vector<cv::Point3d> obj;
+  for (const auto& p : s.corners_B) {
+    const Eigen::Vector3d q = X_CB * p;
+    obj.emplace_back(q.x(), q.y(), q.z());
+  }
+  std::vector<cv::Point2d> img;
+  cv::projectPoints(obj, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0),
+                    cv::Matx33d(s.fx, 0, s.cx, 0, s.fy, s.cy, 0, 0, 1), cv::noArray(), img);
+  FaceLook look;
+  look.status = in_view ? FaceLook::Status::kSeen : FaceLook::Status::kNotInView;
+  // Seen in another corner order: the check matches them to the taught ones.
+  for (int k = 0; k < 4; ++k) look.corners_px[(k + 1) % 4] = {img[k].x, img[k].y};
+  for (int i = 0; i < 40; ++i) {
+    look.stamp_s = in.t_s;
+    in.look = look;
+    in.t_s += 0.1;
+    c = task.update(in);
+    EXPECT_TRUE(c.wants_looks);
+    EXPECT_EQ(c.look_target, LookTarget::kCheckPlate);
+    if (c.status != TaskStatus::kRunning) break;
+  }
+  return c;
+}
+
+TEST(ManipulationTask, TheCameraCheckPassesTheTaughtViewAndRefusesAKnockedMount) {
+  const StageCommand same = cameraCheck(0.0);
+  EXPECT_EQ(same.status, TaskStatus::kDone);
+  ASSERT_TRUE(same.camera_check_px);
+  EXPECT_LT(*same.camera_check_px, 1e-9);
+  // 0.1 deg: 700 px * tan(0.1 deg) = 1.22 px at the image centre, more off it; within 2.5.
+  const StageCommand small = cameraCheck(0.1);
+  EXPECT_EQ(small.status, TaskStatus::kDone);
+  ASSERT_TRUE(small.camera_check_px);
+  EXPECT_NEAR(*small.camera_check_px, 700.0 * std::tan(0.1 * kPi / 180.0), 0.15);
+  // 0.3 deg: 3.67 px, beyond it.
+  const StageCommand knocked = cameraCheck(0.3);
+  EXPECT_EQ(knocked.status, TaskStatus::kFailed);
+  EXPECT_EQ(knocked.failure, TaskFailure::kCameraMoved);
+  ASSERT_TRUE(knocked.camera_check_px);
+  EXPECT_NEAR(*knocked.camera_check_px, 700.0 * std::tan(0.3 * kPi / 180.0), 0.4);
+  EXPECT_NE(knocked.cause.find("the camera has moved on its mount"), std::string::npos)
+      << knocked.cause;
+}
+
+TEST(ManipulationTask, TheCameraCheckFailsWhenThePlateIsNotInViewForItsTimeout) {
+  const StageCommand c = cameraCheck(0.0, false);
+  EXPECT_EQ(c.status, TaskStatus::kFailed);
+  EXPECT_EQ(c.failure, TaskFailure::kCameraMoved);
+  EXPECT_NE(c.cause.find("not in view"), std::string::npos) << c.cause;
 }
 
 TEST(ManipulationTask, AFaceOutOfViewFailsTheServoAfterItsTimeout) {

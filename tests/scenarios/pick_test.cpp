@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <opencv2/calib3d.hpp>
 
 #include "mmh/mission/robot_config.hpp"
 #include "mmh/mission/robot_loop.hpp"
@@ -40,6 +41,9 @@ void expectGrasped(const RunResult& r, int max_iterations) {
   EXPECT_LT(r.grasp.angle_error_deg, kPickAngleDeg);
   EXPECT_TRUE(r.robot_success);  // the robot's verdict agrees with the grade
   EXPECT_GT(r.grasp.lifted_m, 0.05);
+  // The camera check before it passed, at under half its 2.5 px bound.
+  ASSERT_TRUE(r.grasp.camera_check_px);
+  EXPECT_LT(*r.grasp.camera_check_px, 1.25);
 }
 
 TEST(PickScenario, TheFuzzyServoGraspsTheTiltedWorkpieceWithAWrongHandEyePose) {
@@ -101,6 +105,49 @@ TEST(PickScenario, TheTaughtViewIsTheFaceSeenFromTheTargetLocationAndRoundTripsT
   EXPECT_EQ(mission::loadReference(path).dither_roll_rad, 0.0);
 }
 
+TEST(PickScenario, TheCheckViewIsThePlateSeenFromTheDecksLookAndRoundTripsThroughItsFile) {
+  const Scenario sc = loadScenario(scenarioPath("pick_workpiece"));
+  const auto r = teachCheckView(sc);
+  ASSERT_TRUE(r);
+  // Independent truth: the plate's top corners (carry.check_plate on the deck, 2 mm thick)
+  // through the true camera at the deck's look (the plant's arm, mount and lens), by OpenCV.
+  const mission::RobotConfig& robot = sc.robot;
+  const auto deck = mission::deckPoses(robot);
+  ASSERT_TRUE(deck);
+  Simulator sim(sc.world, robot.base, robot.arm, robot.camera, sc.sim, sc.X_WB0, deck->q_look);
+  sim.camera().setZoom(robot.pick.top_zoom);
+  sim.step(0.2);
+  const Eigen::Isometry3d X_CW = sim.X_WC().inverse();
+  const auto& plate = *robot.carry.check_plate;
+  std::vector<cv::Point3d> obj;
+  for (const auto& [sx, sy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+    const Eigen::Vector2d p_B =
+        plate.xy_B_m + 0.5 * Eigen::Vector2d(sx * plate.size_m.x(), sy * plate.size_m.y());
+    const Eigen::Vector3d p_W =
+        sc.X_WB0.to3d() * Eigen::Vector3d(p_B.x(), p_B.y(), robot.carry.p_B_deck_slot.z() + 0.002);
+    const Eigen::Vector3d p_C = X_CW * p_W;
+    obj.emplace_back(p_C.x(), p_C.y(), p_C.z());
+  }
+  const CameraIntrinsics k =
+      trueCamera(robot.camera, sc.sim.plant.camera).atZoom(robot.pick.top_zoom);
+  std::vector<cv::Point2d> img;
+  cv::projectPoints(obj, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0),
+                    cv::Matx33d(k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1),
+                    std::vector<double>(k.distortion.begin(), k.distortion.end()), img);
+  manipulation::Corners truth;
+  for (int i = 0; i < 4; ++i) truth[i] = {img[i].x, img[i].y};
+  for (int i = 0; i < 4; ++i) {  // each true corner's nearest taught one
+    double d = 1e9;
+    for (int j = 0; j < 4; ++j) d = std::min(d, (r->corners_px[j] - truth[i]).norm());
+    EXPECT_LT(d, 0.6) << i;
+  }
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "mmh_check_view.yaml").string();
+  std::ofstream(path) << mission::referenceYaml(*r);
+  const manipulation::ServoReference back = mission::loadReference(path);
+  for (int i = 0; i < 4; ++i) EXPECT_LT((back.corners_px[i] - r->corners_px[i]).norm(), 1e-3);
+}
+
 TEST(PickScenario, TheTeachingPersonsPlacingErrorIsDrawnAtItsSizeAndMovesTheTaughtView) {
   Scenario sc = loadScenario(scenarioPath("pick_workpiece"));
   TeachingTruth truth;
@@ -115,6 +162,33 @@ TEST(PickScenario, TheTeachingPersonsPlacingErrorIsDrawnAtItsSizeAndMovesTheTaug
   // 0.5 mm and 0.2 deg at 0.23 m: the face's centroid moves by up to about
   // fx (0.0005 + 0.23 * 0.0035) / 0.23 px, several tenths of a pixel at least in one feature.
   EXPECT_GT((placed.features - ideal.features).cwiseAbs().maxCoeff(), 0.05);
+}
+
+TEST(PickScenario, ACameraKnockedAfterTeachingIsRefusedBeforeThePickNotGraspedOffTheGrasp) {
+  // The camera turned 0.5 deg about its x axis on the mount after teaching (the review's case:
+  // without the check the pick ended 2.07 mm / 0.52 deg off and reported success).
+  Scenario sc = loadScenario(scenarioPath("pick_workpiece"));
+  CameraKnock knock;
+  knock.error = makePose(Eigen::Vector3d::Zero(), deg2rad(0.5), 0.0, 0.0);
+  sc.sim.camera_knock = knock;
+  const RunResult r = runScenario(sc);
+  EXPECT_EQ(r.outcome, "camera_moved");
+  EXPECT_FALSE(r.success);
+  EXPECT_FALSE(r.robot_success);
+  EXPECT_FALSE(r.grasp.attempted);  // no servo step, no close
+  ASSERT_TRUE(r.grasp.camera_check_px);
+  // 0.5 deg at the deck's look (fx 719 px at the wide end): about 6 px; at least 2.5.
+  EXPECT_GT(*r.grasp.camera_check_px, 4.0);
+  EXPECT_NE(r.grasp.failure.find("the camera has moved on its mount"), std::string::npos)
+      << r.grasp.failure;
+  // The same knock with no check plate: the servo converges on the moved camera and the fingers
+  // close off the true grasp, by more than half the task's 2 mm.
+  sc.robot.carry.check_plate.reset();
+  sc.sim.deck_plate.reset();
+  const RunResult unchecked = runScenario(sc);
+  EXPECT_EQ(unchecked.outcome, "grasped");
+  EXPECT_GT(unchecked.grasp.position_error_m, 0.001);
+  EXPECT_FALSE(unchecked.grasp.camera_check_px);
 }
 
 TEST(PickScenario, AFaceOutOfViewAtTheTopLocationIsGraspFailedWithItsCause) {

@@ -271,6 +271,29 @@ TEST(TransferScenario, AWorkpieceThatFallsOffTheDeckInTransitIsWorkpieceLostNotA
   EXPECT_FALSE(r.place.success);
 }
 
+TEST(TransferScenario, ACameraKnockedInTransitIsRefusedAtTheDeckBeforeThePlace) {
+  // 75 s in, on the way from A to C, the camera is turned 0.5 deg on its mount (a bump): the
+  // pick at A passed its camera check, the place at C must not servo on the moved camera.
+  const Scenario sc = loadScenario(
+      variantOf("transfer_line", "  camera_noise_sigma: 2.0\n",
+                "  camera_noise_sigma: 2.0\n"
+                "  camera_knock: {at_s: 75.0, xyz: [0, 0, 0], rpy_deg: [0.5, 0, 0]}\n"));
+  const RunResult r = runScenario(sc);
+  EXPECT_EQ(r.outcome, "camera_moved");
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_TRUE(r.grasp.success);
+  ASSERT_TRUE(r.grasp.camera_check_px);
+  EXPECT_LT(*r.grasp.camera_check_px, 2.5);
+  ASSERT_TRUE(r.place.camera_check_px);
+  EXPECT_GT(*r.place.camera_check_px, 2.5);
+  EXPECT_NE(r.place.failure.find("the camera has moved on its mount"), std::string::npos)
+      << r.place.failure;
+  // Ground truth: the workpiece was let go once, onto the deck, and stays there.
+  EXPECT_EQ(r.place.rested_on, (std::vector<std::string>{"deck"}));
+  EXPECT_FALSE(r.place.success);
+}
+
 TEST(TransferScenario, AJobNamingAnUnknownStationIsRefusedNamingTheKey) {
   const std::string e = loadError(
       variantOf("transfer_line", "place: {station: station_c}", "place: {station: station_q}"));

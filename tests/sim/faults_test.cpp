@@ -162,5 +162,63 @@ TEST(SimulatorFaults, ARobotDrivingIntoAStandingPersonIsItsCollision) {
   EXPECT_NEAR(sim->contacts()[0].robot_closing_mps, 0.3, 0.01);
 }
 
+TEST(SimulatorFaults, ACameraKnockTurnsTheTrueMountFromItsTimeOn) {
+  const Robot r;
+  SimOptions o = noSlip();
+  CameraKnock knock;
+  knock.at_s = 1.0;
+  knock.error = makePose(Eigen::Vector3d(0.001, 0.0, 0.0), deg2rad(0.5), 0.0, 0.0);
+  o.camera_knock = knock;
+  auto sim = r.make(World{}, o);
+  sim->step(0.5);
+  const Eigen::Isometry3d before = sim->X_WC();
+  sim->step(1.0);  // nothing moves: only the mount changed, by the knock (in C)
+  const Eigen::Isometry3d d = before.inverse() * sim->X_WC();
+  EXPECT_NEAR((d.translation() - Eigen::Vector3d(0.001, 0, 0)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(Eigen::AngleAxisd(d.linear()).angle(), deg2rad(0.5), 1e-9);
+  EXPECT_NEAR(d.linear()(2, 1), std::sin(deg2rad(0.5)), 1e-9);  // about x_C
+}
+
+TEST(SimulatorFaults, TheDecksCheckPlateRidesOnTheBaseAndIsDrawnWhereItIs) {
+  const Robot r;
+  SimOptions o = noSlip();
+  DeckPlate plate;
+  plate.p_B = {-0.22, 0.09, 0.80};
+  plate.size_m = {0.04, 0.04, 0.002};
+  o.deck_plate = plate;
+  auto sim = r.make(World{}, o, Pose2{1.0, 2.0, 0.5});
+  sim->base().command(0.3, 0.2);
+  sim->step(2.0);
+  ASSERT_EQ(sim->world().on_base.size(), 1u);
+  const Workpiece& w = sim->world().on_base.front();
+  // Where B carries it: X_WB * p_B, by hand.
+  const Pose2 X_WB = sim->X_WB();
+  const Eigen::Vector2d p_W = X_WB.apply({-0.22, 0.09});
+  EXPECT_NEAR((w.X_WP.translation() - Eigen::Vector3d(p_W.x(), p_W.y(), 0.80)).norm(), 0.0, 1e-9);
+  // Drawn: a camera 0.3 m above the plate, looking down, sees the plate at the image centre and
+  // the floor (0.8 m lower) 3 cm beyond its edge.
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.translation() = Eigen::Vector3d(p_W.x(), p_W.y(), 0.80 + 0.002 + 0.30);
+  X_WC.linear() = Eigen::AngleAxisd(X_WB.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                  Eigen::Vector3d(1, -1, -1).asDiagonal();  // image x along x_B
+  CameraIntrinsics k;
+  k.fx = k.fy = 600.0;
+  k.cx = 320.0;
+  k.cy = 240.0;
+  Renderer renderer(sim->world());
+  cv::Mat bgr, surfaces;
+  renderer.render(X_WC, k, 0.0, 1, 0, bgr);
+  renderer.surfaces(surfaces);
+  EXPECT_EQ(surfaces.at<uint8_t>(240, 320), Renderer::kSolid);
+  // 2 cm + 3 cm from the centre along x_B at 0.302 m: 600 * 0.05 / 0.302 = 99 px.
+  EXPECT_EQ(surfaces.at<uint8_t>(240, 320 + 99), Renderer::kFloor);
+  const cv::Vec3b c = bgr.at<cv::Vec3b>(240, 320);
+  EXPECT_GT(c[1], c[0] + 40);  // green (the plate's 60, 160, 80)
+  EXPECT_GT(c[1], c[2] + 40);
+  // Its edge: 600 * 0.02 / 0.302 = 39.7 px from the centre.
+  EXPECT_EQ(surfaces.at<uint8_t>(240, 320 + 37), Renderer::kSolid);
+  EXPECT_EQ(surfaces.at<uint8_t>(240, 320 + 43), Renderer::kFloor);
+}
+
 }  // namespace
 }  // namespace mmh::sim

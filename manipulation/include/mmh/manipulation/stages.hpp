@@ -33,8 +33,9 @@ struct StageInput {
 
 enum class GripperRequest { kNone, kOpen, kClose };
 
-/// What a servo's looks see: the workpiece's top face, or the place fixture.
-enum class LookTarget { kWorkpiece, kFixture };
+/// What a servo's looks see: the workpiece's top face, the place fixture, or the deck's check
+/// plate (of the fixtures' colour).
+enum class LookTarget { kWorkpiece, kFixture, kCheckPlate };
 
 enum class TaskStatus { kRunning, kDone, kFailed };
 
@@ -47,6 +48,7 @@ enum class TaskFailure {
   kClosedOnNothing,   ///< the fingers closed without holding
   kOccupied,          ///< the place fixture has something on it
   kWorkpieceMissing,  ///< the workpiece is not in view where it was set down (the deck)
+  kCameraMoved,       ///< the check plate is not seen where it was taught: the mount moved
 };
 
 /// What the task asks of the arm, the camera and the gripper this cycle.
@@ -59,6 +61,8 @@ struct StageCommand {
   double look_dither_rad = 0.0;                     ///< ... looked at as taught
   std::optional<ServoStep> servo_step;              ///< a look-and-move step taken this cycle
   bool servo_converged = false;  ///< this cycle's step converged: the catch follows
+  /// A camera check's look this cycle: its largest corner shift from the taught view, px.
+  std::optional<double> camera_check_px;
   TaskStatus status = TaskStatus::kRunning;
   TaskFailure failure = TaskFailure::kNone;
   std::string cause;  ///< of kDone / kFailed
@@ -110,7 +114,20 @@ struct CheckFixtureFree {
   double timeout_s = 2.0;
 };
 
-using Stage = std::variant<MoveToJoints, MoveAlongTool, Gripper, ServoToView, CheckFixtureFree>;
+/// One look at the check plate on the robot's own deck (from a fixed joint pose, so the arm and
+/// the base put the camera where they put it at teaching): every corner within max_shift_px of
+/// the taught view's, or the camera has moved on its mount since teaching (kCameraMoved). What
+/// the servo drives onto is the taught view, so a camera turned 0.5 deg on its mount would
+/// take the fingers 2 mm off the grasp with every feature converged; the check refuses first.
+struct CheckCamera {
+  std::string name;
+  Corners taught_px = zeroCorners();
+  double max_shift_px = 2.5;
+  double timeout_s = 2.0;
+};
+
+using Stage =
+    std::variant<MoveToJoints, MoveAlongTool, Gripper, ServoToView, CheckFixtureFree, CheckCamera>;
 
 /// An ordered list of stages run one after the other: the pick and the place are two of them.
 /// Pure logic on its inputs (the caller owns the drivers): unit-tested without the loop.
@@ -137,6 +154,7 @@ class ManipulationTask {
   bool run(const StageInput& in, StageCommand* out);
   bool runServo(const ServoToView& s, const StageInput& in, StageCommand* out);
   bool runCheck(const CheckFixtureFree& s, const StageInput& in, StageCommand* out);
+  bool runCameraCheck(const CheckCamera& s, const StageInput& in, StageCommand* out);
   bool turnForLook(double roll_rad, StageCommand* out);
   bool moveRelative(const Eigen::Isometry3d& dX_E, StageCommand* out);
   /// False (and the stage failed) when the face c is beyond the stage's max_offset_share.
@@ -179,6 +197,10 @@ std::vector<Stage> placeStages(const Eigen::VectorXd& q_top, double top_zoom,
 /// empty, one look: the fixture must be free.
 std::vector<Stage> checkFixtureStages(const Eigen::VectorXd& q_top, double top_zoom,
                                       double min_fill);
+/// The camera's check: the arm to the deck's look (q_look, zoom), one look at the check plate
+/// against its taught corners.
+std::vector<Stage> checkCameraStages(const Eigen::VectorXd& q_look, double zoom,
+                                     const Corners& taught_px, double max_shift_px);
 /// The held workpiece onto the base's deck: over the slot, down along the fingers, open, back up,
 /// and the arm to the driving pose (joint poses of the nominal arm: the deck rides on the base).
 std::vector<Stage> stowStages(const Eigen::VectorXd& q_above, double approach_m,

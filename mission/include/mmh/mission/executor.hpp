@@ -20,6 +20,7 @@ enum class Outcome {
   kPlaceFailed,
   kWorkpieceLost,
   kPlaceBlocked,
+  kCameraMoved,
   kTimeout,
 };
 const char* toString(Outcome o);  ///< "arrived", "dock_failed", ... as in summary.json

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -53,6 +54,16 @@ struct CarryOptions {
   /// The face seen at the deck's look must be within this share of the taught view's size from
   /// its centre and size, else it is not on the deck (workpiece_lost).
   double deck_view_tolerance = 0.25;
+  /// A flat plate fixed on the deck beside the slot, of the place fixtures' colour
+  /// (place.fixture_color): before each pick and place the camera looks at it from the deck's
+  /// look and must see it where it was taught, else the camera has moved on its mount.
+  struct CheckPlate {
+    Eigen::Vector2d xy_B_m{-0.22, 0.05};  ///< its centre on the deck, in B
+    Eigen::Vector2d size_m{0.03, 0.03};
+    std::array<int, 3> color_rgb{60, 160, 80};  ///< as it is painted (drawn by the simulator)
+    double max_shift_px = 2.5;  ///< a corner seen farther from its taught place: camera_moved
+  };
+  std::optional<CheckPlate> check_plate;  ///< unset: no plate, no check
 };
 
 /// `place:` of config/manipulation.yaml: the place onto a station's fixture.

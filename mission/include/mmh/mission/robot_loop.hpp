@@ -73,6 +73,9 @@ struct PickLog {
   cv::Mat catch_view;          ///< the last frame before the fingers closed, 160 x 120
   bool converged = false;
   std::string failure;
+  /// The camera check's look before it (carry.check_plate): the check plate's largest corner
+  /// shift from its taught view, px; unset when no check was looked at.
+  std::optional<double> camera_check_px;
 };
 
 using navigation::PlannedDetour;
@@ -119,9 +122,10 @@ class RobotLoop {
   /// The gripper for the pick (a task with `pick` needs one before the pick starts).
   void setGripper(drivers::Gripper* gripper) { gripper_ = gripper; }
   /// The taught views the servo drives the camera onto (`mmh teach`, or the simulator's
-  /// teaching): the pick's from a station's top, the deck's, the place fixture's. A view taught
+  /// teaching): the pick's from a station's top, the deck's, the place fixture's, and the camera
+  /// check's (the deck's check plate, station ""; without it no check is made). A view taught
   /// for the station "" serves every station without one of its own.
-  enum class TaughtView { kPick, kDeck, kPlace };
+  enum class TaughtView { kPick, kDeck, kPlace, kCheck };
   void setTaughtView(TaughtView view, const std::string& station,
                      const manipulation::ServoReference& reference) {
     taught_[static_cast<int>(view)][station] = reference;
@@ -205,6 +209,8 @@ class RobotLoop {
   /// One cycle of the running manipulation task (its stages on this cycle's look).
   void manipulate(double t_s);
   void failPick(double t_s, const std::string& why);
+  /// The camera check's stages before a pick or a place (none without a taught check view).
+  std::vector<manipulation::Stage> cameraCheckStages();
   /// The face the servo looks at, in a frame of the resting arm, into face_look_.
   void perceiveFace();
 
@@ -261,12 +267,12 @@ class RobotLoop {
   cv::Mat dock_frame_;
   // The pick.
   drivers::Gripper* gripper_ = nullptr;
-  std::array<std::map<std::string, manipulation::ServoReference>, 3> taught_;
+  std::array<std::map<std::string, manipulation::ServoReference>, 4> taught_;
   std::deque<manipulation::ManipulationTask> manip_tasks_;  ///< every one run (pointers stay)
   manipulation::ManipulationTask* manip_ = nullptr;         ///< the running one
   bool manip_wants_looks_ = false;
   manipulation::LookTarget look_target_ = manipulation::LookTarget::kWorkpiece;
-  perception::QuadrangleDetector quad_detector_, fixture_detector_;
+  perception::QuadrangleDetector quad_detector_, fixture_detector_, check_detector_;
   std::optional<double> arm_still_since_s_;
   std::optional<manipulation::FaceLook> face_look_;
   double quad_fill_ = 1.0;  ///< the least fill of the look's frames so far

@@ -32,6 +32,7 @@ enum class Mode {
   kPlaceFailed,    ///< the place's servo or a move of it failed (terminal)
   kWorkpieceLost,  ///< in transit: the fingers found no workpiece on the deck (terminal)
   kPlaceBlocked,   ///< the place fixture is occupied: seen, not placed on (terminal)
+  kCameraMoved,    ///< the deck's check plate not where taught: the camera's mount moved (terminal)
 };
 
 const char* toString(Mode m);

@@ -21,6 +21,10 @@ struct TaskFile {
   /// FILE}}`, files `mmh teach --view` writes), read; a view not given is taught in the run.
   std::map<std::string, manipulation::ServoReference> pick_views, place_views;
   std::optional<manipulation::ServoReference> deck_view;
+  /// The camera check's view of the deck's check plate (`taught_views: {check: FILE}` with jobs,
+  /// `check_view_file` without; `mmh teach --view check` writes it); taught in the run when not
+  /// given.
+  std::optional<manipulation::ServoReference> check_view;
   /// The docking's taught offset (`taught_views: {dock: FILE}` with jobs, `dock_offset_file`
   /// without; `mmh teach --view dock` writes it); taught in the run when not given.
   std::optional<Eigen::Vector2d> dock_offset_B;
@@ -28,10 +32,10 @@ struct TaskFile {
 
 /// Reads a `task:` node: `jobs: [{pick: {station}, place: {station}}, ...]` (a later job picks
 /// where the one before placed; the goal station is the last place) or `goal_station`, `dock`,
-/// `pick`, `start_docked`, `reference_file`, `dock_offset_file`; `arm_pose`, `start_before`,
-/// `max_time_s`; with jobs, `taught_views` (each pick or place view for a station a job picks or
-/// places at). Checked against the robot's configuration and site graph (validateTask: stations,
-/// poses, a route for every leg). Throws InputError naming the file, line and key
+/// `pick`, `start_docked`, `reference_file`, `dock_offset_file`, `check_view_file`; `arm_pose`,
+/// `start_before`, `max_time_s`; with jobs, `taught_views` (each pick or place view for a station a
+/// job picks or places at). Checked against the robot's configuration and site graph (validateTask:
+/// stations, poses, a route for every leg). Throws InputError naming the file, line and key
 /// (`task.jobs[1].pick`).
 TaskFile readTask(const ConfigNode& task, const RobotConfig& robot);
 

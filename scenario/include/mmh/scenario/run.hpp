@@ -77,6 +77,8 @@ struct GraspResult {
   bool taught_in_run = false;
   double teaching_position_error_m = 0.0, teaching_angle_error_deg = 0.0;
   std::string failure;
+  /// The camera check before the pick: the deck's check plate's largest corner shift, px.
+  std::optional<double> camera_check_px;
   std::vector<manipulation::ServoStep> steps;
   std::vector<cv::Mat> views;
   cv::Mat catch_view;
@@ -97,6 +99,7 @@ struct PlaceResult {
   std::vector<std::string> rested_on;
   std::string failure;
   double teaching_position_error_m = 0.0, teaching_angle_error_deg = 0.0;
+  std::optional<double> camera_check_px;  ///< the camera check before the (last) place
   std::vector<cv::Mat> views;
 };
 
@@ -170,6 +173,7 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options = {});
 struct Commissioning {
   std::map<std::string, manipulation::ServoReference> pick_views, place_views;  ///< by station
   std::optional<manipulation::ServoReference> deck_view;
+  std::optional<manipulation::ServoReference> check_view;  ///< the deck's check plate
   std::optional<Eigen::Vector2d> dock_offset_B;
   std::string dock_teaching_failure;            ///< why there is no taught offset
   bool pick_taught_in_run = false;              ///< the first pick's view taught here (no file)

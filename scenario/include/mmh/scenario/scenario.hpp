@@ -103,6 +103,7 @@ struct Scenario {
   /// A job's views from `task.taught_views` (`mmh teach --view`); the rest are taught in the run.
   std::map<std::string, manipulation::ServoReference> pick_views, place_views;
   std::optional<manipulation::ServoReference> deck_view;
+  std::optional<manipulation::ServoReference> check_view;  ///< `taught_views.check`, read
   /// The docking's taught offset from the task's file; without it the run teaches it.
   std::optional<Eigen::Vector2d> dock_offset_B;
   /// What a fault profile added to it (withFaults), one clause each; empty without.
@@ -122,6 +123,11 @@ manipulation::ServoReference teachReference(const Scenario& scenario,
 /// true fingers target_offset back from its grasp.
 manipulation::ServoReference teachDeckView(const Scenario& scenario,
                                            TeachingTruth* truth = nullptr);
+/// The camera check's view (carry.check_plate): the deck's check plate seen from the deck's look
+/// with the deck empty, its corners averaged over 10 frames (the robot does this itself at
+/// commissioning; no person guides the arm). None when the robot has no check plate. Throws
+/// InputError when the plate is not wholly in view there.
+std::optional<manipulation::ServoReference> teachCheckView(const Scenario& scenario);
 /// A place station's view: the workpiece held at its grasp target_offset above its designated
 /// pose on the station's fixture, the base at the station's dock pose; the fixture's plate seen
 /// around it.

@@ -61,6 +61,22 @@ struct JointStall {
   int joint = 0;  ///< from 0 at the base
 };
 
+/// The camera knocked on its mount (a bump against a rack, a loosened screw): from at_s on, the
+/// true mount is the one before times `error` (in the camera's frame). The teaching before the
+/// run never sees it.
+struct CameraKnock {
+  double at_s = 0.0;
+  Eigen::Isometry3d error = Eigen::Isometry3d::Identity();
+};
+
+/// A flat plate fixed on the robot's deck (the check plate the camera's mount is verified on):
+/// its bottom face's centre in B, its size and colour.
+struct DeckPlate {
+  Eigen::Vector3d p_B{-0.22, 0.05, 0.80};
+  Eigen::Vector3d size_m{0.03, 0.03, 0.002};
+  Rgb color{60, 160, 80};
+};
+
 /// The robot's body in the ground truth's collision check, beyond the base's box: the arm's links
 /// (capsules between successive joint origins of the true arm), the camera and gripper housing on
 /// the flange (the robot file's `body:`), and the workpiece the gripper holds or the deck carries
@@ -94,6 +110,9 @@ struct SimOptions {
   std::vector<SlipBurst> slip_bursts;
   std::vector<StuckWheel> stuck_wheels;
   std::vector<JointStall> joint_stalls;
+  std::optional<CameraKnock> camera_knock;
+  /// Drawn on the deck (the robot file's carry.check_plate; unset: none).
+  std::optional<DeckPlate> deck_plate;
   BodyOptions body;
 };
 
@@ -270,6 +289,8 @@ class Simulator {
   /// The walkers are the last solids of world_ (from walker_solid0_), in world_.walkers' order;
   /// each sets off at its walker_start_s_ (unset: not yet).
   std::size_t walker_solid0_ = 0;
+  /// world_.on_base's boxes to where the base carries them now.
+  void moveOnBase();
   std::vector<std::optional<double>> walker_start_s_;
   std::vector<std::string> collided_with_;
   std::vector<Contact> contacts_;

@@ -145,6 +145,9 @@ struct World {
   double illumination = 1.0;
   std::vector<LightStep> light_steps;  ///< in time order
   std::vector<Walker> walkers;  ///< people crossing (the simulator moves them; not in `solids`)
+  /// Boxes that ride on the robot's base (the deck's check plate): drawn, not solids of the
+  /// ground truth's check; the simulator moves them with the base.
+  std::vector<Workpiece> on_base;
 
   const FloorMark* findMark(const std::string& name) const;
   /// The station named so; nullptr when none is.
