@@ -12,10 +12,19 @@ plant:
     encoder_resolution_deg: 0.0055   # 16 bits a turn
     backlash_deg: 0.02               # about an arc minute, a harmonic drive's
     sag_deg_per_m: 0.02              # gravity: horizontal joints give way with reach
+    tracking_lag_s: 0.004            # the links follow the motors this far behind (a drive's following error)
+    ring_deg: 0.02                   # a joint stopping from full speed rings at this amplitude ...
+    ring_hz: 8.0                     # ... this frequency ...
+    ring_decay_s: 0.06               # ... decaying with this time constant
   base:
     wheel_radius_errors: [0.002, -0.0015]   # relative, left and right
     wheel_separation_error: 0.004           # relative
     deadband_mps: 0.002                     # a wheel commanded slower than this does not turn
+    tilt_deg_per_m: 0.05                    # the suspension gives: tilted towards the flange per m of reach
+    # After a reversal the casters swivel round, turning the base (0.2 deg is what a base of this
+    # kind does; it is 0 here because the docking's twist measurement takes it in: README).
+    caster_swivel_deg: 0.0
+    caster_swivel_m: 0.03                   # ... over this much travel
   camera:
     focal_error: 0.003                      # true fx, fy = calibrated * (1 + this)
     principal_point_error_px: [1.2, -0.8]   # true cx, cy - calibrated

@@ -24,10 +24,17 @@ plant:
     encoder_resolution_deg: 0.0055
     backlash_deg: 0.02
     sag_deg_per_m: 0.02
+    tracking_lag_s: 0.004
+    ring_deg: 0.02
+    ring_hz: 8.0
+    ring_decay_s: 0.06
   base:
     wheel_radius_errors: [0.002, -0.0015]   # relative, left and right
     wheel_separation_error: 0.004
     deadband_mps: 0.002
+    tilt_deg_per_m: 0.05
+    caster_swivel_deg: 0.0
+    caster_swivel_m: 0.03
   camera:
     focal_error: 0.003
     principal_point_error_px: [1.2, -0.8]

@@ -71,6 +71,10 @@ void loadPlant(const ConfigNode& root, int dof, Plant* p) {
         deg2rad(a.numberOr("backlash_deg", rad2deg(p->arm.backlash_rad), 0.0, 2.0));
     p->arm.sag_rad_per_m =
         deg2rad(a.numberOr("sag_deg_per_m", rad2deg(p->arm.sag_rad_per_m), 0.0, 2.0));
+    p->arm.tracking_lag_s = a.numberOr("tracking_lag_s", p->arm.tracking_lag_s, 0.0, 1.0);
+    p->arm.ring_rad = deg2rad(a.numberOr("ring_deg", rad2deg(p->arm.ring_rad), 0.0, 2.0));
+    p->arm.ring_hz = a.numberOr("ring_hz", p->arm.ring_hz, 0.1, 100.0);
+    p->arm.ring_decay_s = a.numberOr("ring_decay_s", p->arm.ring_decay_s, 0.001, 5.0);
   }
   if (n.has("base")) {
     const ConfigNode b = n.child("base");
@@ -82,6 +86,11 @@ void loadPlant(const ConfigNode& root, int dof, Plant* p) {
     p->base.wheel_separation_error =
         b.numberOr("wheel_separation_error", p->base.wheel_separation_error, -0.1, 0.1);
     p->base.deadband_mps = b.numberOr("deadband_mps", p->base.deadband_mps, 0.0, 0.1);
+    p->base.tilt_rad_per_m =
+        deg2rad(b.numberOr("tilt_deg_per_m", rad2deg(p->base.tilt_rad_per_m), 0.0, 5.0));
+    p->base.caster_swivel_rad =
+        deg2rad(b.numberOr("caster_swivel_deg", rad2deg(p->base.caster_swivel_rad), -10.0, 10.0));
+    p->base.caster_swivel_m = b.numberOr("caster_swivel_m", p->base.caster_swivel_m, 0.001, 1.0);
   }
   if (n.has("camera")) {
     const ConfigNode c = n.child("camera");

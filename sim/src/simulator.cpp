@@ -107,8 +107,27 @@ Eigen::Isometry3d Simulator::toolPose() const {
   return X_WB_.to3d() * trueFlangeInBase() * gripper_cfg_.X_EG * options_.plant.tool_error;
 }
 
-Eigen::Isometry3d Simulator::trueFlangeInBase() const {
-  return arm_true_.forward(trueAngles(q_link_));
+Eigen::Isometry3d Simulator::trueFlangeInBase() const { return flangeAt(q_link_); }
+
+Eigen::Isometry3d Simulator::suspensionTilt(const Eigen::Isometry3d& X_BE) const {
+  const double k = options_.plant.base.tilt_rad_per_m;
+  if (k == 0.0) return Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d& p_mount = p_B_mount_;
+  Eigen::Vector3d r = X_BE.translation() - p_mount;
+  r.z() = 0.0;
+  const double reach = r.norm();
+  if (reach < 1e-9) return Eigen::Isometry3d::Identity();
+  // About z x r: a positive turn takes the reach's side down.
+  const Eigen::Vector3d axis = Eigen::Vector3d::UnitZ().cross(r / reach);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::AngleAxisd(k * reach, axis).toRotationMatrix();
+  X.translation() = p_mount - X.linear() * p_mount;
+  return X;
+}
+
+Eigen::Isometry3d Simulator::flangeAt(const Eigen::VectorXd& q_link) const {
+  const Eigen::Isometry3d X_BE = arm_true_.forward(trueAngles(q_link));
+  return suspensionTilt(X_BE) * X_BE;
 }
 
 Eigen::VectorXd Simulator::trueAngles(const Eigen::VectorXd& q_link) const {
@@ -125,14 +144,23 @@ bool Simulator::placeFlange(const Eigen::Isometry3d& X_BE) {
   const ArmPlant& p = options_.plant.arm;
   // Solve on the true geometry for the true angles, then take off the zero offsets and the sag
   // (the sag at the solution: the person holds the flange there, the gears settle at it).
-  const auto q_true = arm_true_.inverse(X_BE, trueAngles(q_link_));
+  // The suspension's tilt depends on where the flange is: a few fixed-point steps.
+  Eigen::Isometry3d target = X_BE;
+  std::optional<Eigen::VectorXd> q_true;
+  for (int it = 0; it < 4; ++it) {
+    q_true = arm_true_.inverse(target, q_true ? *q_true : trueAngles(q_link_));
+    if (!q_true) return false;
+    target = suspensionTilt(arm_true_.forward(*q_true)).inverse() * X_BE;
+  }
+  q_true = arm_true_.inverse(target, *q_true);
   if (!q_true) return false;
   Eigen::VectorXd q = *q_true;
   if (p.sag_rad_per_m != 0.0) q -= gravitySag(arm_true_, *q_true, p.sag_rad_per_m);
   for (std::size_t i = 0; i < p.joint_zero_offset_rad.size(); ++i) {
     q[static_cast<int>(i)] -= p.joint_zero_offset_rad[i];
   }
-  q_ = q_target_ = q_link_ = q_link_prev_ = q;
+  q_ = q_target_ = q_link_ = q_link_prev_ = q_follow_ = q_play_ = q;
+  ring_amp_.setZero();
   return true;
 }
 
@@ -299,6 +327,11 @@ Simulator::Simulator(World world, const drivers::BaseConfig& base, const drivers
       q_target_(q0),
       q_link_(q0),
       q_link_prev_(q0),
+      q_follow_(q0),
+      q_play_(q0),
+      ring_amp_(Eigen::VectorXd::Zero(q0.size())),
+      ring_t0_(Eigen::VectorXd::Zero(q0.size())),
+      moving_dq_(Eigen::VectorXd::Zero(q0.size())),
       X_WB_prev_(X_WB0),
       camera_rng_(options.seed ^ 0x63616d657261ULL),
       camera_(std::make_unique<SimCamera>(*this)),
@@ -308,6 +341,7 @@ Simulator::Simulator(World world, const drivers::BaseConfig& base, const drivers
       collision_(std::make_unique<Collision>()) {
   arm_model_.checkSize(q0, "Simulator: q0");
   render_thread_ = options_.render_thread.value_or(std::thread::hardware_concurrency() >= 4);
+  p_B_mount_ = arm_true_.jointFrames(Eigen::VectorXd::Zero(q0.size())).front().translation();
   const ArmPlant& ap = options_.plant.arm;
   if (!ap.joint_zero_offset_rad.empty() &&
       static_cast<int>(ap.joint_zero_offset_rad.size()) != arm_model_.dof()) {
@@ -388,8 +422,7 @@ Eigen::Isometry3d Simulator::cameraPoseAt(double ago) const {
     X_WB = X_WB_ * Pose2{-w * step.x, -w * step.y, -w * step.yaw};
     q = q_link_ - w * (q_link_ - q_link_prev_);
   }
-  Eigen::Isometry3d X_WC =
-      X_WB.to3d() * arm_true_.forward(trueAngles(q)) * arm_model_.X_EC() * options_.hand_eye_error;
+  Eigen::Isometry3d X_WC = X_WB.to3d() * flangeAt(q) * arm_model_.X_EC() * options_.hand_eye_error;
   if (options_.camera_knock && t_ - ago >= options_.camera_knock->at_s) {
     X_WC = X_WC * options_.camera_knock->error;
   }
@@ -532,6 +565,18 @@ void Simulator::stepBase(double dt) {
   const double sr = (1.0 + plant.wheel_radius_error_right) * (1.0 + sigma * slip_(rng_));
   integrate(X_WB_, wheel_l_ * sl, wheel_r_ * sr,
             base_cfg_.wheel_separation_m * (1.0 + plant.wheel_separation_error));
+  // The casters swivel round after a reversal, dragging the base's heading with them.
+  const double v = 0.5 * (wheel_l_ + wheel_r_);
+  if (std::abs(v) > 1e-4) {
+    const int sign = v > 0.0 ? 1 : -1;
+    if (travel_sign_ != 0 && sign != travel_sign_) swivel_left_m_ = plant.caster_swivel_m;
+    travel_sign_ = sign;
+  }
+  if (swivel_left_m_ > 0.0 && plant.caster_swivel_rad != 0.0) {
+    const double ds = std::min(std::abs(v) * dt, swivel_left_m_);
+    X_WB_.yaw = wrapAngle(X_WB_.yaw + plant.caster_swivel_rad * ds / plant.caster_swivel_m);
+    swivel_left_m_ -= ds;
+  }
 }
 
 void Simulator::stepArm(double dt) {
@@ -547,11 +592,40 @@ void Simulator::stepArm(double dt) {
   for (int i = 0; i < d.size(); ++i) {
     steps = std::max(steps, std::abs(d[i]) / (arm_model_.maxSpeed()[i] * dt));
   }
-  q_ += steps > 1.0 ? Eigen::VectorXd(d / steps) : d;
-  // The link follows the motor once the play between them is taken up.
-  const double half = 0.5 * options_.plant.arm.backlash_rad;
+  const Eigen::VectorXd step = steps > 1.0 ? Eigen::VectorXd(d / steps) : d;
+  q_ += step;
+  const ArmPlant& p = options_.plant.arm;
+  // The links behind the motors by the drives' following error, ringing after a stop.
+  if (p.tracking_lag_s > 0.0) {
+    // The first-order lag's exact step for a motor moving at a constant speed through the step
+    // (it does: point to point at constant joint speeds): a ramp is followed speed * lag behind.
+    const double a = std::exp(-dt / p.tracking_lag_s);
+    const Eigen::VectorXd lead = step * (p.tracking_lag_s / dt);
+    q_follow_ = q_ - lead + (q_follow_ - (q_ - step) + lead) * a;
+  } else {
+    q_follow_ = q_;
+  }
+  const double t_end = t_ + dt;
   for (int i = 0; i < q_.size(); ++i) {
-    q_link_[i] = std::clamp(q_link_[i], q_[i] - half, q_[i] + half);
+    if (step[i] != 0.0) {
+      if (steps > 1.0) moving_dq_[i] = std::abs(step[i]) / dt;
+    } else if (moving_dq_[i] > 0.0) {  // stopped in the step before
+      ring_amp_[i] = p.ring_rad * std::min(1.0, moving_dq_[i] / arm_model_.maxSpeed()[i]);
+      ring_t0_[i] = t_;
+      moving_dq_[i] = 0.0;
+    }
+  }
+  // The link follows once the play between them is taken up; the ring is the link's own.
+  const double half = 0.5 * p.backlash_rad;
+  for (int i = 0; i < q_.size(); ++i) {
+    double ring = 0.0;
+    if (ring_amp_[i] != 0.0) {
+      const double age = t_end - ring_t0_[i];
+      ring = ring_amp_[i] * std::exp(-age / p.ring_decay_s) * std::sin(2.0 * kPi * p.ring_hz * age);
+      if (age > 20.0 * p.ring_decay_s) ring_amp_[i] = 0.0;
+    }
+    q_play_[i] = std::clamp(q_play_[i], q_follow_[i] - half, q_follow_[i] + half);
+    q_link_[i] = q_play_[i] + ring;
   }
 }
 
@@ -642,12 +716,14 @@ void Simulator::bodyParts(bool arm_near, std::vector<BodyPart>& parts) const {
   if (arm_near && !c.links.empty()) {
     const Eigen::VectorXd q = trueAngles(q_link_);
     const std::vector<Eigen::Isometry3d> F = arm_true_.jointFrames(q);
-    const Eigen::Isometry3d X_WE = X_WB3 * arm_true_.forward(q);
+    const Eigen::Isometry3d X_BE = arm_true_.forward(q);
+    const Eigen::Isometry3d X_WA = X_WB3 * suspensionTilt(X_BE);  // the tilted arm's base
+    const Eigen::Isometry3d X_WE = X_WA * X_BE;
     for (std::size_t i = 0; i < F.size(); ++i) {
       if (!c.links[i]) continue;
-      const Eigen::Vector3d a = X_WB3 * F[i].translation();
+      const Eigen::Vector3d a = X_WA * F[i].translation();
       const Eigen::Vector3d b =
-          i + 1 < F.size() ? Eigen::Vector3d(X_WB3 * F[i + 1].translation()) : X_WE.translation();
+          i + 1 < F.size() ? Eigen::Vector3d(X_WA * F[i + 1].translation()) : X_WE.translation();
       parts.push_back({c.link_names[i], c.links[i], segmentTransform(a, b)});
     }
     fcl::Transform3d X_tool = X_WE;

@@ -117,6 +117,97 @@ TEST(Plant, BacklashLetsTheMotorTurnBackWithoutTheLink) {
   EXPECT_NEAR(rad2deg(sim->arm().state().q[0]), 9.7, 1e-9);  // the encoder is on the motor
 }
 
+TEST(Plant, ALaggingDriveFollowsTheMotorBySpeedTimesTheLag) {
+  Rig rig;
+  Plant p;
+  p.arm.tracking_lag_s = 0.02;
+  const Eigen::VectorXd home = rig.robot.arm.namedPose("home");
+  auto sim = rig.make(p, World{}, &home);
+  Eigen::VectorXd q = home;
+  q[0] += deg2rad(40.0);
+  sim->arm().commandJoints(q);
+  sim->step(0.2);  // moving at the waist's top speed, long past the lag
+  const double w = rig.robot.arm.maxSpeed()[0];
+  // A first-order lag follows a ramp at speed * lag behind (the start's transient decayed to
+  // e^-10 of it).
+  EXPECT_NEAR(sim->arm().state().q[0] - sim->trueLinkAngles()[0], w * 0.02, 1e-4 * w * 0.02);
+  sim->step(3.0);  // arrived and at rest: no lag left
+  EXPECT_NEAR(sim->trueLinkAngles()[0], q[0], 1e-9);
+}
+
+TEST(Plant, AJointThatStopsFromFullSpeedRingsAtItsAmplitudeAndDecays) {
+  Rig rig;
+  Plant p;
+  p.arm.ring_rad = deg2rad(0.1);
+  p.arm.ring_hz = 6.0;
+  p.arm.ring_decay_s = 0.08;
+  const Eigen::VectorXd home = rig.robot.arm.namedPose("home");
+  auto sim = rig.make(p, World{}, &home);
+  Eigen::VectorXd q = home;
+  q[0] += deg2rad(40.0);
+  sim->arm().commandJoints(q);
+  while (sim->arm().moving()) sim->step(0.005);
+  EXPECT_NEAR(sim->trueLinkAngles()[0], q[0], 1e-9);  // the stop: the ring starts at rest
+  double peak = 0.0;
+  for (int i = 0; i < 40; ++i) {  // 0.2 s: over its first period
+    sim->step(0.005);
+    peak = std::max(peak, std::abs(sim->trueLinkAngles()[0] - q[0]));
+  }
+  // A e^(-t/T) sin(2 pi f t) peaks where tan(2 pi f t) = 2 pi f T: at 0.627 A for 6 Hz, 0.08 s
+  // (sampled every 5 ms: within 0.5% of it).
+  const double wT = 2.0 * kPi * 6.0 * 0.08, t_peak = std::atan(wT) / (2.0 * kPi * 6.0);
+  const double expected = deg2rad(0.1) * std::exp(-t_peak / 0.08) * std::sin(std::atan(wT));
+  EXPECT_NEAR(peak, expected, 0.01 * expected);
+  EXPECT_NEAR(expected / deg2rad(0.1), 0.627, 0.001);
+  sim->step(1.0);  // 12 decay times later
+  EXPECT_LT(std::abs(sim->trueLinkAngles()[0] - q[0]), 1e-8);
+  EXPECT_EQ(sim->arm().state().q[0], q[0]);  // the encoder is on the motor: it never rang
+}
+
+TEST(Plant, TheSuspensionTiltsTheArmTowardsItsReach) {
+  Rig rig;
+  Plant flat, soft;
+  soft.base.tilt_rad_per_m = deg2rad(0.2);
+  const Eigen::VectorXd q = rig.robot.arm.namedPose("navigate");
+  auto a = rig.make(flat, World{}, &q);
+  auto b = rig.make(soft, World{}, &q);
+  const Eigen::Isometry3d X_BE = a->trueFlangeInBase();
+  // The reach: the flange's horizontal distance from the first joint (KDL's chain, not the tilt).
+  Eigen::Vector3d r =
+      X_BE.translation() -
+      rig.robot.arm.jointFrames(Eigen::VectorXd::Zero(q.size())).front().translation();
+  r.z() = 0.0;
+  const Eigen::Isometry3d d = b->trueFlangeInBase() * X_BE.inverse();
+  const Eigen::AngleAxisd turn(d.linear());
+  EXPECT_NEAR(turn.angle(), deg2rad(0.2) * r.norm(), 1e-9);
+  EXPECT_NEAR(std::abs(turn.axis().dot(Eigen::Vector3d::UnitZ().cross(r.normalized()))), 1.0, 1e-9);
+  // The flange goes down (the reach's side sinks): by about angle * reach.
+  EXPECT_NEAR(b->trueFlangeInBase().translation().z() - X_BE.translation().z(),
+              -deg2rad(0.2) * r.norm() * r.norm(), 2e-5);
+  // The camera rides on it: turned by the same.
+  EXPECT_NEAR(Eigen::AngleAxisd((b->X_WC() * a->X_WC().inverse()).linear()).angle(),
+              deg2rad(0.2) * r.norm(), 1e-9);
+}
+
+TEST(Plant, TheCastersSwivelTheBaseAroundAfterAReversal) {
+  Rig rig;
+  Plant p;
+  p.base.caster_swivel_rad = deg2rad(0.5);
+  p.base.caster_swivel_m = 0.03;
+  auto sim = rig.make(p);
+  sim->base().command(0.1, 0.0);
+  sim->step(2.0);
+  EXPECT_EQ(sim->X_WB().yaw, 0.0);  // the first start is no reversal
+  sim->base().command(-0.1, 0.0);
+  sim->step(0.4);  // reversing: a few cm into the swivel's 3 cm
+  const double mid = sim->X_WB().yaw;
+  EXPECT_GT(mid, 0.0);
+  EXPECT_LT(mid, deg2rad(0.5));
+  sim->step(2.0);  // 20 cm back: swivelled round
+  EXPECT_NEAR(sim->X_WB().yaw, deg2rad(0.5), 1e-9);
+  EXPECT_EQ(sim->base().odometry().X_OB.yaw, 0.0);  // the encoders never saw it
+}
+
 TEST(Plant, EncodersReadMultiplesOfTheirResolution) {
   Rig rig;
   Plant p;

@@ -27,6 +27,14 @@ struct ArmPlant {
   /// Gravity sag: each joint whose axis is horizontal gives way by this much (rad) per metre of
   /// the flange's horizontal reach beyond it, as a real arm's gears and links deflect.
   double sag_rad_per_m = 0.0;
+  /// The links follow the motors with this first-order lag (s): a servo drive's following
+  /// error, speed * lag while a joint moves (0: none).
+  double tracking_lag_s = 0.0;
+  /// A joint that stops rings: the link swings about its rest as A e^(-t/decay) sin(2 pi f t),
+  /// A = ring_rad times the share of its top speed the joint stopped from (0: none).
+  double ring_rad = 0.0;
+  double ring_hz = 6.0;
+  double ring_decay_s = 0.08;
 };
 
 struct BasePlant {
@@ -39,6 +47,13 @@ struct BasePlant {
   /// and the motor driver's deadband). With the wheel acceleration limit it sets the smallest
   /// move the base makes.
   double deadband_mps = 0.0;
+  /// The base's suspension gives under the arm: it tilts towards the flange by this (rad) per
+  /// metre of the flange's horizontal reach from the arm's mount, about the mount.
+  double tilt_rad_per_m = 0.0;
+  /// The casters swivel round when the base reverses: over the first caster_swivel_m of travel
+  /// after a reversal the base turns by caster_swivel_rad (signed: which way they drag it).
+  double caster_swivel_rad = 0.0;
+  double caster_swivel_m = 0.03;
 };
 
 struct CameraPlant {

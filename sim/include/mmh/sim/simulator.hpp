@@ -267,6 +267,13 @@ class Simulator {
   double wheel_l_ = 0.0, wheel_r_ = 0.0;  // achieved wheel surface speeds, m/s
   Eigen::VectorXd q_, q_target_;          ///< motor angles, as the encoders see them
   Eigen::VectorXd q_link_, q_link_prev_;  ///< after the backlash
+  Eigen::VectorXd q_follow_;              ///< the motors' angles through the tracking lag
+  Eigen::VectorXd q_play_;                ///< ... and the backlash (q_link_ less the ring)
+  Eigen::VectorXd ring_amp_, ring_t0_;    ///< each joint's ring after its last stop
+  Eigen::VectorXd moving_dq_;             ///< each joint's speed in its last full-speed step
+  int travel_sign_ = 0;                   ///< the base's direction of travel (0: not yet)
+  Eigen::Vector3d p_B_mount_ = Eigen::Vector3d::Zero();  ///< the arm's first joint origin
+  double swivel_left_m_ = 0.0;                           ///< travel left in a caster swivel
   Pose2 X_WB_prev_;  ///< one physics step ago: the camera's motion during the exposure
   double step_dt_ = 0.0;
   int frames_dropped_ = 0;
@@ -291,6 +298,11 @@ class Simulator {
   std::size_t walker_solid0_ = 0;
   /// world_.on_base's boxes to where the base carries them now.
   void moveOnBase();
+  /// The arm's mount tilted by the suspension (plant.base.tilt_rad_per_m) under a flange at
+  /// X_BE of the untilted arm: the transform applied to the whole arm in B.
+  Eigen::Isometry3d suspensionTilt(const Eigen::Isometry3d& X_BE) const;
+  /// The true flange in B at link angles q_link (zeros, sag, the suspension's tilt).
+  Eigen::Isometry3d flangeAt(const Eigen::VectorXd& q_link) const;
   std::vector<std::optional<double>> walker_start_s_;
   std::vector<std::string> collided_with_;
   std::vector<Contact> contacts_;
