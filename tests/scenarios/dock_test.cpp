@@ -26,9 +26,10 @@ void expectDocked(const RunResult& r) {
   EXPECT_EQ(r.collisions, 0);
   EXPECT_TRUE(r.dock.attempted);
   EXPECT_TRUE(r.dock.success);
-  // The tolerances against the designated pose (5 mm, 10 mm: within twice the README's
-  // campaign max on the plant, 5.3 mm and 10.9 mm); the yaw at twice its 0.19 deg.
-  EXPECT_LE(std::abs(r.dock.longitudinal_error_m), 0.005);
+  // Against the designated pose: along at twice the README's campaign max on the plant (2.11
+  // mm, stop 33), across at the 10 mm (twice the max, 5.69 mm, would be looser); the yaw
+  // at 0.38 deg (twice the max, 0.218 deg, would be 0.44).
+  EXPECT_LE(std::abs(r.dock.longitudinal_error_m), 0.0042);
   EXPECT_LE(std::abs(r.dock.lateral_error_m), 0.010);
   EXPECT_LE(std::abs(r.dock.yaw_error_deg), 0.38);
   EXPECT_FALSE(r.dock.look_down_image.empty());
