@@ -41,9 +41,10 @@ void expectGrasped(const RunResult& r, int max_iterations) {
   EXPECT_LT(r.grasp.angle_error_deg, kPickAngleDeg);
   EXPECT_TRUE(r.robot_success);  // the robot's verdict agrees with the grade
   EXPECT_GT(r.grasp.lifted_m, 0.05);
-  // The camera check before it passed, at under half its 2.5 px bound.
+  // The camera check before it passed: within twice the README's 0.53 px (the seeds looked at
+  // there: 0.44-0.53 px; the check refuses beyond 2.5).
   ASSERT_TRUE(r.grasp.camera_check_px);
-  EXPECT_LT(*r.grasp.camera_check_px, 1.25);
+  EXPECT_LT(*r.grasp.camera_check_px, 1.06);
 }
 
 TEST(PickScenario, TheFuzzyServoGraspsTheTiltedWorkpieceWithAWrongHandEyePose) {
