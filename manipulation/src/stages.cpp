@@ -114,14 +114,19 @@ bool ManipulationTask::nearTheView(const ServoToView& s, const Corners& c, Stage
   return false;
 }
 
+bool ManipulationTask::freshLook(const StageInput& in) {
+  // A look: the target in frames exposed after the arm settled, each look used once.
+  if (!in.arm_settled || !in.look) return false;
+  if (last_look_stamp_s_ && in.look->stamp_s <= *last_look_stamp_s_) return false;
+  last_look_stamp_s_ = in.look->stamp_s;
+  return true;
+}
+
 bool ManipulationTask::runServo(const ServoToView& s, const StageInput& in, StageCommand* out) {
   out->wants_looks = true;
   out->look_target = s.look_target;
   out->look_dither_rad = s.reference.dither_roll_rad;
-  // A look: the face in frames exposed after the arm settled, each look used once.
-  if (!in.arm_settled || !in.look) return false;
-  if (last_look_stamp_s_ && in.look->stamp_s <= *last_look_stamp_s_) return false;
-  last_look_stamp_s_ = in.look->stamp_s;
+  if (!freshLook(in)) return false;
   if (in.look->status != FaceLook::Status::kSeen) {
     if (in.t_s - waiting_since_s_ > s.face_timeout_s) {
       fail(s.not_in_view,
@@ -175,9 +180,7 @@ bool ManipulationTask::runCheck(const CheckFixtureFree& s, const StageInput& in,
                                 StageCommand* out) {
   out->wants_looks = true;
   out->look_target = LookTarget::kFixture;
-  if (!in.arm_settled || !in.look) return false;
-  if (last_look_stamp_s_ && in.look->stamp_s <= *last_look_stamp_s_) return false;
-  last_look_stamp_s_ = in.look->stamp_s;
+  if (!freshLook(in)) return false;
   if (in.look->status != FaceLook::Status::kSeen) {
     if (in.t_s - waiting_since_s_ > s.timeout_s) {
       fail(TaskFailure::kNotInView, "the place fixture is not in view", out);
@@ -199,9 +202,7 @@ bool ManipulationTask::runCameraCheck(const CheckCamera& s, const StageInput& in
                                       StageCommand* out) {
   out->wants_looks = true;
   out->look_target = LookTarget::kCheckPlate;
-  if (!in.arm_settled || !in.look) return false;
-  if (last_look_stamp_s_ && in.look->stamp_s <= *last_look_stamp_s_) return false;
-  last_look_stamp_s_ = in.look->stamp_s;
+  if (!freshLook(in)) return false;
   if (in.look->status != FaceLook::Status::kSeen) {
     if (in.t_s - waiting_since_s_ > s.timeout_s) {
       fail(TaskFailure::kCameraMoved,

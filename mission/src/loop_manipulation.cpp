@@ -100,13 +100,11 @@ const RobotLoop::ManipulationPoses* RobotLoop::manipulationPoses() {
   return *manipulation_poses_ ? &**manipulation_poses_ : nullptr;
 }
 
-std::vector<manipulation::Stage> RobotLoop::cameraCheckStages() {
+std::optional<manipulation::CheckCamera> RobotLoop::cameraCheck() const {
   const manipulation::ServoReference* check = taughtView(TaughtView::kCheck, "");
-  const ManipulationPoses* poses = manipulationPoses();
-  if (!check || !poses || !config_.carry.check_plate) return {};
-  return manipulation::checkCameraStages(poses->deck.q_look, config_.pick.top_zoom,
-                                         check->corners_px,
-                                         config_.carry.check_plate->max_shift_px);
+  if (!check || !config_.carry.check_plate) return std::nullopt;
+  return manipulation::CheckCamera{"the camera check", check->corners_px,
+                                   config_.carry.check_plate->max_shift_px, 2.0};
 }
 
 void RobotLoop::startPick(double t_s, const std::string& cause) {
@@ -119,7 +117,11 @@ void RobotLoop::startPick(double t_s, const std::string& cause) {
   const PickOptions& p = config_.pick;
   // The camera checked first: a camera moved since teaching would servo the fingers off the
   // grasp with every feature converged.
-  auto stages = cameraCheckStages();
+  std::vector<manipulation::Stage> stages;
+  if (const auto check = cameraCheck()) {
+    stages = manipulation::checkCameraStages(poses->deck.q_look, p.top_zoom, check->taught_px,
+                                             check->max_shift_px);
+  }
   const auto pick = manipulation::pickStages(poses->pick_top, p.top_zoom, *ref, p.max_iterations,
                                              p.target_offset_m, p.lift_m);
   stages.insert(stages.end(), pick.begin(), pick.end());
@@ -154,8 +156,7 @@ void RobotLoop::startPlace(double t_s, const std::string& cause) {
                                  p.target_offset_m, p.lift_m, config_.carry.deck_view_tolerance);
   // The camera checked at the deck's look, where the pick-up from the deck goes anyway (the
   // check plate lies beside the workpiece).
-  const auto check = cameraCheckStages();
-  if (!check.empty()) unstow.insert(unstow.begin() + 2, check.begin() + 1, check.end());
+  if (const auto check = cameraCheck()) unstow.insert(unstow.begin() + 2, *check);
   stages.insert(stages.end(), unstow.begin(), unstow.end());
   auto place = manipulation::placeStages(poses->place_top, p.top_zoom, *ref, p.max_iterations,
                                          p.target_offset_m, config_.place.retreat_m);

@@ -279,7 +279,6 @@ struct Simulator::Collision {
   std::vector<std::string> link_names;  ///< "arm link N", made once (the check runs every step)
   std::shared_ptr<fcl::Boxd> tool, workpiece;
   double reach_m = 0.0;  ///< from the mount, farthest any arm part gets
-  Eigen::Vector3d p_B_mount = Eigen::Vector3d::Zero();
 };
 
 struct Simulator::BodyPart {
@@ -682,7 +681,6 @@ void Simulator::buildBody() {
   // Successive joint origins are fixed transforms apart: the links' lengths do not change.
   const std::vector<Eigen::Isometry3d> F = arm_true_.jointFrames(Eigen::VectorXd::Zero(q_.size()));
   const Eigen::Isometry3d X_BE = arm_true_.forward(Eigen::VectorXd::Zero(q_.size()));
-  c.p_B_mount = F.front().translation();
   for (std::size_t i = 0; i < F.size(); ++i) {
     const Eigen::Vector3d next = i + 1 < F.size() ? F[i + 1].translation() : X_BE.translation();
     const double len = (next - F[i].translation()).norm();
@@ -741,7 +739,7 @@ void Simulator::bodyParts(bool arm_near, std::vector<BodyPart>& parts) const {
 void Simulator::checkCollision() {
   const Collision& c = *collision_;
   // The arm's parts only where a solid is within the arm's reach of its mount.
-  const Eigen::Vector3d p_W_mount = X_WB_.to3d() * c.p_B_mount;
+  const Eigen::Vector3d p_W_mount = X_WB_.to3d() * p_B_mount_;
   bool arm_near = false;
   for (const fcl::AABBd& box : c.boxes) arm_near |= distanceToBox(p_W_mount, box) < c.reach_m;
   std::vector<BodyPart> parts;

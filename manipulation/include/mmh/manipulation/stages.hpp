@@ -152,6 +152,8 @@ class ManipulationTask {
   void enter(const StageInput& in, StageCommand* out);
   /// true when the running stage has finished (the next one is entered).
   bool run(const StageInput& in, StageCommand* out);
+  /// true when in.look is a look not yet used, taken with the arm settled (it is then used).
+  bool freshLook(const StageInput& in);
   bool runServo(const ServoToView& s, const StageInput& in, StageCommand* out);
   bool runCheck(const CheckFixtureFree& s, const StageInput& in, StageCommand* out);
   bool runCameraCheck(const CheckCamera& s, const StageInput& in, StageCommand* out);

@@ -209,8 +209,8 @@ class RobotLoop {
   /// One cycle of the running manipulation task (its stages on this cycle's look).
   void manipulate(double t_s);
   void failPick(double t_s, const std::string& why);
-  /// The camera check's stages before a pick or a place (none without a taught check view).
-  std::vector<manipulation::Stage> cameraCheckStages();
+  /// The camera check at the deck's look (none without a check plate and its taught view).
+  std::optional<manipulation::CheckCamera> cameraCheck() const;
   /// The face the servo looks at, in a frame of the resting arm, into face_look_.
   void perceiveFace();
 
