@@ -27,7 +27,7 @@ edges:
   - {from: junction_1, to: station_a, length_m: 10.657, turn: straight}
   - {from: junction_1, to: station_d, length_m: 3.893, turn: right}
   # Out of the spur, merging with the loop (a merge has no ring: the loop's marks lead on).
-  - {from: station_d, to: station_a, length_m: 7.350}
+  - {from: station_d, to: station_a, length_m: 7.350, merge: true}
 docking:
   ring_ahead_m: 1.00
   mark_xy_m: [0.15, -0.50]

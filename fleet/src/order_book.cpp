@@ -146,6 +146,7 @@ OrderBook::Planned OrderBook::stepsFor(const std::vector<Node>& nodes, bool reac
   while (last + 1 < nodes.size() && nodes[last + 1].released) ++last;
   Planned out;
   std::vector<navigation::RouteTurn> turns;
+  bool merges = false;
   std::vector<uint32_t> via;
   std::string docked_at = docked ? nodes.front().id : "";
   const auto leave = [&] {
@@ -157,6 +158,10 @@ OrderBook::Planned OrderBook::stepsFor(const std::vector<Node>& nodes, bool reac
     const Node& n = nodes[i];
     const bool at = i == 0 && reached;
     const bool junction = site_.findNode(n.id)->kind == navigation::NodeKind::kJunction;
+    for (const navigation::SiteEdge* g :
+         i > 0 ? site_.outgoing(nodes[i - 1].id) : std::vector<const navigation::SiteEdge*>{}) {
+      if (g->to == n.id && g->merges) merges = true;
+    }
     if (!at && n.actions.empty() && i < last) {
       via.push_back(n.seq);
     } else if (!at && junction) {
@@ -166,8 +171,9 @@ OrderBook::Planned OrderBook::stepsFor(const std::vector<Node>& nodes, bool reac
       return {};
     } else if (!at) {
       leave();
-      out.steps.push_back({{mission::StepKind::kNavigate, n.id, turns}, via, n.seq, ""});
+      out.steps.push_back({{mission::StepKind::kNavigate, n.id, turns, merges}, via, n.seq, ""});
       turns.clear();
+      merges = false;
       via.clear();
     }
     for (const Json& a : n.actions) {

@@ -134,6 +134,7 @@ void RobotLoop::protect(const drivers::Odometry& odom) {
 
 void RobotLoop::followRoute(double t_s) {
   const std::vector<navigation::RouteTurn>& turns = step().turns;
+  tracker_.setMerging(step().merges);
   const double split = config_.site.branch_split_rad;
   for (const navigation::RingTrack& r : approach_.rings()) {
     if (turn_ > 0 && r.station == turns[turn_ - 1].junction) {

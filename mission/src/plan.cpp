@@ -25,7 +25,10 @@ void addRoutes(const Task& task, const navigation::Site& site, std::vector<Step>
   std::string from = task.start_before;
   for (Step& st : *plan) {
     if (st.kind != StepKind::kNavigate) continue;
-    if (const auto r = site.route(from, st.station)) st.turns = r->turns;
+    if (const auto r = site.route(from, st.station)) {
+      st.turns = r->turns;
+      st.merges = r->merges;
+    }
     from = st.station;
   }
 }

@@ -17,6 +17,13 @@ constexpr double kRefitMoveM = 2e-4;
 /// A junction's corner is driven as an arc of this tangent length (0.12 m radius at 45 deg, 10 mm
 /// inside the corner): slow, but on the tape.
 constexpr double kCornerTangentM = 0.05;
+/// A strip continues the path when the chord to it lies within this of the fan between the
+/// directions of the strip before it and its own (continuesSmoothly), or within kChordSlackM.
+constexpr double kChordToleranceRad = 15.0 * kPi / 180.0;
+constexpr double kChordSlackM = 0.05;
+/// A kink: consecutive strips turning by this or more, their lines crossing this unevenly.
+constexpr double kKinkMinRad = 35.0 * kPi / 180.0;
+constexpr double kKinkTangentRatio = 1.5;
 
 /// The kink between knots a and b (where a branch turns off): a short arc at the intersection of
 /// their lines, as two knots; nothing when the lines do not meet between them.
@@ -34,6 +41,65 @@ void addCorner(const PathKnot& a, const PathKnot& b, std::vector<PathKnot>* knot
   const double nan = std::numeric_limits<double>::quiet_NaN();
   knots->push_back({X - t * La, a.theta_rad, nan});
   knots->push_back({X + t * Lb, b.theta_rad, nan});
+}
+
+/// Where two strips' lines cross: the arc lengths along a's line (from a) and along b's line (to
+/// b); nullopt when they are nearly parallel.
+std::optional<std::pair<double, double>> crossing(const PathKnot& a, const PathKnot& b) {
+  const Eigen::Vector2d La(std::cos(a.theta_rad), std::sin(a.theta_rad));
+  const Eigen::Vector2d Lb(std::cos(b.theta_rad), std::sin(b.theta_rad));
+  const double c = La.x() * Lb.y() - La.y() * Lb.x();
+  if (std::abs(c) < 0.1) return std::nullopt;
+  const Eigen::Vector2d ab = b.p - a.p;
+  const double ta = (ab.x() * Lb.y() - ab.y() * Lb.x()) / c;
+  return std::make_pair(ta, (b.p - (a.p + ta * La)).dot(Lb));
+}
+
+/// Whether the tape kinks between consecutive strips a and b (a corner without an arc): they turn
+/// by kKinkMinRad or more, and their lines cross between them unevenly (an arc through both would
+/// be tangent to both lines at the same distance from the crossing; a line running into an arc
+/// seen by sparse strips can look the same, and is then cut by at most the arc's bulge).
+bool kinks(const PathKnot& a, const PathKnot& b) {
+  if (std::abs(wrapAngle(b.theta_rad - a.theta_rad)) < kKinkMinRad) return false;
+  const auto x = crossing(a, b);
+  if (!x || x->first < 0.05 || x->second < 0.05) return false;
+  return std::max(x->first, x->second) > kKinkTangentRatio * std::min(x->first, x->second);
+}
+
+/// The nearest of `rays` that `ray` lies ahead of, within 2 m and 50 deg of its direction: the
+/// strip it would continue.
+const PathRay* stripBefore(const std::vector<PathRay>& rays, const PathRay& ray) {
+  const PathRay* before = nullptr;
+  double best = std::numeric_limits<double>::infinity();
+  for (const PathRay& r : rays) {
+    const Eigen::Vector2d L(std::cos(r.theta_O_rad), std::sin(r.theta_O_rad));
+    const Eigen::Vector2d d = ray.p_OK - r.p_OK;
+    const double ahead = d.dot(L);
+    const double across = std::abs(L.x() * d.y() - L.y() * d.x());
+    if (ahead < 0.05 || d.norm() > 2.0 || std::atan2(across, ahead) > deg2rad(50.0)) continue;
+    if (d.norm() < best) {
+      best = d.norm();
+      before = &r;
+    }
+  }
+  return before;
+}
+
+double distanceBetween(const PathRay& a, const PathRay& b) { return (a.p_OK - b.p_OK).norm(); }
+
+/// Whether `ray` runs beside one of `rays`: nearly parallel to it (within 30 deg), level with it
+/// (within 0.6 m along) and 0.3-1.5 m to its side: a line laid next to the path, not the path.
+bool besidePath(const std::vector<PathRay>& rays, const PathRay& ray) {
+  for (const PathRay& r : rays) {
+    const Eigen::Vector2d L(std::cos(r.theta_O_rad), std::sin(r.theta_O_rad));
+    const Eigen::Vector2d d = ray.p_OK - r.p_OK;
+    const double across = std::abs(L.x() * d.y() - L.y() * d.x());
+    if (std::abs(d.dot(L)) < 0.6 && across > 0.3 && across < 1.5 &&
+        std::abs(wrapAngle(ray.theta_O_rad - r.theta_O_rad)) < deg2rad(30.0)) {
+      return true;
+    }
+  }
+  return false;
 }
 }  // namespace
 
@@ -142,7 +208,7 @@ void PathTracker::addStrip(const Pose2& X_OB, const MarkObservation& m) {
   ray.theta_O_rad = std::atan2(dir.y(), dir.x());
   ray.observations = 1;
   ray.weight = w_new;
-  if (offBranch(&ray)) {
+  if (offPath(&ray)) {
     ignored_.push_back(ray);
     return;
   }
@@ -156,50 +222,92 @@ void PathTracker::takeBranch(const Eigen::Vector2d& p_OJ, Turn turn, double bran
     branch_->p_OJ = p_OJ;
     return;
   }
-  // The way in: the followed curve's direction at the ring (else the last mark's).
+  // The way in: the direction in which the path runs into the ring from the last mark behind it
+  // (out of that mark's bend, when it lies on one: a ring just past a corner is met along the
+  // line leaving the corner, not along the curve's extension of the corner's last strip).
   double theta = rays_.empty() ? 0.0 : rays_.back().theta_O_rad;
   if (!curve_.empty()) theta = curve_.project(p_OJ).at.theta_rad;
+  std::vector<PathKnot> marks;
+  for (const PathRay& r : rays_) marks.push_back({r.p_OK, r.theta_O_rad});
+  estimateCurvatures(&marks);
+  const Eigen::Vector2d L0(std::cos(theta), std::sin(theta));
+  const PathKnot* behind = nullptr;
+  for (const PathKnot& k : marks) {
+    if ((k.p - p_OJ).dot(L0) < -0.05) behind = &k;
+  }
+  if (behind) theta = exitDirection(*behind, p_OJ);
   branch_ = Branching{p_OJ, theta, turn, branch_split_rad};
   for (PathRay& r : rays_) r.on_branch = false;  // a new junction: its branches start afresh
 }
 
-bool PathTracker::offBranch(PathRay* ray_io) const {
-  if (!branch_) return false;
+bool continuesSmoothly(const PathRay& before, const PathRay& ray) {
+  // A smooth path (a line, an arc, a line into an arc or out of one) from `before` turns by
+  // dtheta to `ray`, and the chord between them runs at an angle between 0 and dtheta from
+  // before's direction. A strip of another line seen from the side (a merging line pointing onto
+  // the path, a parallel line beside it) lies off that fan: beside the path, or on the side away
+  // from its turn.
+  const Eigen::Vector2d L(std::cos(before.theta_O_rad), std::sin(before.theta_O_rad));
+  const Eigen::Vector2d d = ray.p_OK - before.p_OK;
+  const double ahead = d.dot(L);
+  const double across = L.x() * d.y() - L.y() * d.x();
+  const double turn = wrapAngle(ray.theta_O_rad - before.theta_O_rad);
+  const double chord = std::atan2(across, ahead);
+  const double lo = std::min(0.0, turn) - kChordToleranceRad;
+  const double hi = std::max(0.0, turn) + kChordToleranceRad;
+  const double outside = chord < lo ? lo - chord : (chord > hi ? chord - hi : 0.0);
+  // A short chord's angle is noisy: 5 cm across the fan's edge are always within.
+  return d.norm() * std::sin(std::min(outside, 0.5 * kPi)) < kChordSlackM;
+}
+
+std::optional<PathKnot> PathTracker::joinPoint(const PathRay& before, const PathRay& line,
+                                               const PathRay& ray) {
+  // The way on runs into `line` where their lines cross, ahead of both strips and before `ray`.
+  const PathKnot a{before.p_OK, before.theta_O_rad};
+  const PathKnot g{line.p_OK, line.theta_O_rad};
+  const auto x = crossing(a, g);
+  if (!x || x->first < 0.05 || x->second > -0.05) return std::nullopt;  // X ahead of both
+  const Eigen::Vector2d X =
+      a.p + x->first * Eigen::Vector2d(std::cos(a.theta_rad), std::sin(a.theta_rad));
+  const Eigen::Vector2d Lg(std::cos(g.theta_rad), std::sin(g.theta_rad));
+  if ((ray.p_OK - X).dot(Lg) < 0.05) return std::nullopt;
+  return PathKnot{X, g.theta_rad, 0.0};
+}
+
+bool PathTracker::offPath(PathRay* ray_io) const {
   PathRay& ray = *ray_io;
-  // The strip it continues: the nearest remembered strip it lies ahead of, within 2 m and 50 deg
-  // of that strip's direction.
-  const PathRay* before = nullptr;
-  bool before_ignored = false;
-  double best = std::numeric_limits<double>::infinity();
-  const auto consider = [&](const std::vector<PathRay>& rays, bool ignored) {
-    for (const PathRay& r : rays) {
-      const Eigen::Vector2d L(std::cos(r.theta_O_rad), std::sin(r.theta_O_rad));
-      const Eigen::Vector2d d = ray.p_OK - r.p_OK;
-      const double ahead = d.dot(L);
-      const double across = std::abs(L.x() * d.y() - L.y() * d.x());
-      if (ahead < 0.05 || d.norm() > 2.0 || std::atan2(across, ahead) > deg2rad(50.0)) continue;
-      if (d.norm() < best) {
-        best = d.norm();
-        before = &r;
-        before_ignored = ignored;
-      }
-    }
-  };
-  consider(rays_, false);
-  consider(ignored_, true);
-  if (before_ignored) return true;
-  const Branching& b = *branch_;
-  const Eigen::Vector2d L_in(std::cos(b.theta_in_rad), std::sin(b.theta_in_rad));
-  if ((ray.p_OK - b.p_OJ).dot(L_in) <= 0.0) return false;  // the way in
-  if (before && before->on_branch) {
+  const PathRay* before = stripBefore(rays_, ray);
+  const PathRay* before_ignored = stripBefore(ignored_, ray);
+  const bool past_junction =
+      branch_ && (ray.p_OK - branch_->p_OJ)
+                         .dot(Eigen::Vector2d(std::cos(branch_->theta_in_rad),
+                                              std::sin(branch_->theta_in_rad))) > 0.0;
+  const auto startsBranch = [&] {
+    // The first strip past a junction's ring: its branch told apart by its direction.
+    const Turn turn =
+        turnOfAngle(wrapAngle(ray.theta_O_rad - branch_->theta_in_rad), branch_->split_rad);
+    if (turn != branch_->turn) return true;
     ray.on_branch = true;
+    ray.corner_before = turn != Turn::kStraight;
+    return false;
+  };
+  if (past_junction && before && !before->on_branch) {
+    // Ahead of the way in: a branch starts here, unless the strip continues one not taken.
+    if (before_ignored && distanceBetween(*before_ignored, ray) < distanceBetween(*before, ray)) {
+      return true;
+    }
+    return startsBranch();
+  }
+  if (before && continuesSmoothly(*before, ray)) {
+    ray.on_branch = past_junction;
+    if (merging_ && before_ignored && continuesSmoothly(*before_ignored, ray)) {
+      ray.join_before = joinPoint(*before, *before_ignored, ray);
+    }
     return false;
   }
-  const Turn turn = turnOfAngle(wrapAngle(ray.theta_O_rad - b.theta_in_rad), b.split_rad);
-  if (turn != b.turn) return true;
-  ray.on_branch = true;
-  ray.corner_before = turn != Turn::kStraight;
-  return false;
+  // Beside the path ahead (a line merging from the side, a parallel one), or continuing a strip
+  // not followed: not the way on.
+  if (before || before_ignored || besidePath(rays_, ray)) return true;
+  return past_junction && startsBranch();
 }
 
 void PathTracker::setGoalPoint(const Eigen::Vector2d& p_OK) {
@@ -327,7 +435,15 @@ void PathTracker::followCurve(const Pose2& X_OB, TrackCommand* cmd) {
     }
     std::vector<PathKnot> knots;
     for (std::size_t i = 0; i < marks.size(); ++i) {
-      if (i > 0 && rays_[first + i].corner_before) addCorner(knots.back(), marks[i], &knots);
+      const PathRay& ray = rays_[first + i];
+      if (i > 0 && ray.join_before) {
+        // Merging: the way on kinks onto the line it joins there, then runs along it.
+        const PathKnot& X = *ray.join_before;
+        const Eigen::Vector2d Lg(std::cos(X.theta_rad), std::sin(X.theta_rad));
+        addCorner(knots.back(), {X.p + (marks[i].p - X.p).dot(Lg) * Lg, X.theta_rad}, &knots);
+      } else if (i > 0 && (ray.corner_before || kinks(knots.back(), marks[i]))) {
+        addCorner(knots.back(), marks[i], &knots);
+      }
       knots.push_back(marks[i]);
       if (i == ring_after) {
         knots.push_back({branch_->p_OJ, exitDirection(marks[i], branch_->p_OJ), 0.0});

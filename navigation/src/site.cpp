@@ -112,6 +112,7 @@ std::optional<Route> Site::route(const std::string& from, const std::string& to)
   r.nodes.push_back(from);
   for (auto it = path.rbegin(); it != path.rend(); ++it) {
     if ((*it)->turn) r.turns.push_back({(*it)->from, *(*it)->turn});
+    r.merges = r.merges || (*it)->merges;
     r.nodes.push_back((*it)->to);
   }
   return r;
@@ -223,6 +224,7 @@ Site loadSiteFile(const std::string& path) {
       e.to = n.string("to");
       e.length_m = n.number("length_m", 0.01, 1e5);
       if (n.has("turn")) e.turn = turnOf(n.choice("turn", {"left", "straight", "right"}));
+      e.merges = n.booleanOr("merge", false);
       site.edges.push_back(e);
     }
   }

@@ -95,6 +95,20 @@ TEST(OrderBook, ARouteOverTheJunctionTakesTheBranchOfTheOrdersEdge) {
   ASSERT_EQ(d2.steps.size(), 1u);
   ASSERT_EQ(d2.steps[0].step.turns.size(), 1u);
   EXPECT_EQ(d2.steps[0].step.turns[0].turn, navigation::Turn::kStraight);
+  EXPECT_FALSE(d.steps[0].step.merges);
+  EXPECT_FALSE(d2.steps[0].step.merges);  // passes the spur's merge on the loop
+  // Out of the spur: D -> A is the edge that merges with the loop (loop.yaml's `merge: true`);
+  // driving on to B after A does not carry it over to the next step.
+  OrderBook book3(loopSite(), "station_d");
+  const auto d3 = book3.receive(order("o3", 0,
+                                      {{"station_d"},
+                                       {"station_a", true, {{"pick", "p1"}}},
+                                       {"station_b", true, {{"drop", "d1"}}}}));
+  ASSERT_EQ(kinds(d3.steps),
+            "navigate:station_a dock:station_a pick:station_a leave:station_a navigate:station_b "
+            "dock:station_b place:station_b");
+  EXPECT_TRUE(d3.steps[0].step.merges);
+  EXPECT_FALSE(d3.steps[4].step.merges);
 }
 
 /// Rejected: the errors, and the book as it was.

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <vector>
+
 #include "mmh/common/geometry.hpp"
 
 namespace mmh::navigation {
@@ -213,6 +216,34 @@ TEST(PathTrackerJunction, StraightOnTheTurningBranchIsIgnoredAndTheCurveStaysALi
   }
 }
 
+TEST(PathTrackerJunction, ARingJustPastACornerIsMetAlongTheLineLeavingTheCorner) {
+  // The loop site's junction: the way in is a 90 deg corner of r 0.8 (strips at 22.5, 45 and
+  // 67.5 deg of it, centre (0, 0.8)), the corner ends at (0.8, 0.8) heading 90 deg and the ring
+  // lies 0.6 m on. Straight on: strips at y = 2.25 and 2.85; right: 45 deg at the split (0.8,
+  // 1.8). The way in at the ring is the corner's exit (90 deg), not the last strip's 67.5 deg:
+  // taken from it, the straight branch's strips (at 90 deg) would be 22.5 deg to the left, past
+  // the 20 deg split, and ignored.
+  PathTracker f(curveOpts());
+  const Pose2 X_OB{0.0, 0.0, 0.0};
+  std::vector<MarkObservation> corner;
+  for (const double phi : {22.5, 45.0, 67.5}) {
+    const double a = deg2rad(phi);
+    corner.push_back(stripSeenFrom(X_OB, {0.8 * std::sin(a), 0.8 * (1 - std::cos(a))}, a));
+  }
+  f.observe(X_OB, corner);
+  f.update(X_OB);
+  f.takeBranch({0.8, 1.4}, Turn::kStraight, deg2rad(20));
+  const Eigen::Vector2d right(std::cos(deg2rad(45)), std::sin(deg2rad(45)));
+  f.observe(X_OB,
+            {stripSeenFrom(X_OB, {0.8, 2.25}, kPi / 2), stripSeenFrom(X_OB, {0.8, 2.85}, kPi / 2),
+             stripSeenFrom(X_OB, Eigen::Vector2d(0.8, 1.8) + 0.45 * right, deg2rad(45))});
+  f.update(X_OB);
+  ASSERT_EQ(f.rays().size(), 5u);
+  EXPECT_NEAR(f.rays()[4].p_OK.y(), 2.85, 1e-9);
+  ASSERT_EQ(f.ignored().size(), 1u);
+  EXPECT_NEAR(f.ignored()[0].theta_O_rad, deg2rad(45), 1e-9);
+}
+
 TEST(PathTrackerJunction, WithoutAJunctionEveryStripIsFollowedAndTheCurveZigzags) {
   // What the junction's ring is for: with both branches remembered as one path the curve runs
   // between them, far off either.
@@ -223,6 +254,127 @@ TEST(PathTrackerJunction, WithoutAJunctionEveryStripIsFollowedAndTheCurveZigzags
   f.update(X_OB);
   EXPECT_EQ(f.rays().size(), 8u);
   EXPECT_TRUE(f.ignored().empty());
+}
+
+/// Distance of p from a tape laid as a polyline.
+double fromPolyline(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& tape) {
+  double best = 1e9;
+  for (std::size_t i = 0; i + 1 < tape.size(); ++i) {
+    const Eigen::Vector2d ab = tape[i + 1] - tape[i];
+    const double t = std::clamp((p - tape[i]).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (p - (tape[i] + t * ab)).norm());
+  }
+  return best;
+}
+
+/// The worst distance from the tape of the tracker's curve between two points on it.
+double worstFromTape(const PathCurve& c, const Eigen::Vector2d& from, const Eigen::Vector2d& to,
+                     const std::vector<Eigen::Vector2d>& tape) {
+  double worst = 0.0;
+  for (double s = c.project(from).at.s_m; s < c.project(to).at.s_m; s += 0.005) {
+    worst = std::max(worst, fromPolyline(c.at(s).p, tape));
+  }
+  return worst;
+}
+
+TEST(PathTrackerMerge, AStripOfALineMergingFromTheSideIsNotFollowed) {
+  // The way on along x (strips every 0.6 m); a line comes in from the right at 45 deg and joins
+  // it at (2.6, 0): its last strip lies 0.45 m before the join along its line, pointing onto the
+  // way on (as the loop site's spur, seen while passing it on the loop). A line of strips runs
+  // parallel 0.7 m to the left. All of it in view of a robot at the origin.
+  const Eigen::Vector2d u(std::cos(deg2rad(45)), std::sin(deg2rad(45)));
+  const Pose2 X_OB{0.0, 0.0, 0.0};
+  std::vector<MarkObservation> m;
+  for (const double x : {0.6, 1.2, 1.8, 2.4, 3.0}) m.push_back(stripSeenFrom(X_OB, {x, 0}, 0));
+  m.push_back(stripSeenFrom(X_OB, Eigen::Vector2d(2.6, 0.0) - 0.45 * u, deg2rad(45)));
+  for (const double x : {1.3, 1.9, 2.5}) m.push_back(stripSeenFrom(X_OB, {x, 0.7}, 0));
+  PathTracker f(curveOpts());
+  f.observe(X_OB, m);
+  f.update(X_OB);
+  ASSERT_EQ(f.rays().size(), 5u);
+  for (const PathRay& r : f.rays()) EXPECT_NEAR(r.p_OK.y(), 0.0, 1e-9);
+  EXPECT_EQ(f.ignored().size(), 4u);
+  const PathCurve& c = f.curve();
+  for (double s = c.project({0.6, 0.0}).at.s_m; s < c.project({3.0, 0.0}).at.s_m; s += 0.01) {
+    EXPECT_NEAR(c.at(s).p.y(), 0.0, 1e-6);
+  }
+}
+
+TEST(PathTrackerMerge, ContinuesSmoothlyTakesArcsAndLinesAndRefusesStripsOffTheirFan) {
+  const auto ray = [](double x, double y, double theta_deg) {
+    PathRay r;
+    r.p_OK = {x, y};
+    r.theta_O_rad = deg2rad(theta_deg);
+    return r;
+  };
+  const PathRay a = ray(0.0, 0.0, 0.0);
+  // On a circle of r 0.8 through a, 22.5 and 64 deg on (hand: (r sin phi, r (1 - cos phi))).
+  EXPECT_TRUE(continuesSmoothly(a, ray(0.306, 0.061, 22.5)));
+  EXPECT_TRUE(continuesSmoothly(a, ray(0.719, 0.449, 64.0)));
+  EXPECT_TRUE(continuesSmoothly(a, ray(0.6, 0.0, 0.0)));  // a line
+  // A line, then a 45 deg arc of r 0.8: the chord (0.6 + 0.566, 0.234) runs at 11.3 deg.
+  EXPECT_TRUE(continuesSmoothly(a, ray(1.166, 0.234, 45.0)));
+  // Parallel, 0.7 m to the side, 1.2 m on: the chord at 30 deg, outside [-15, 15] deg.
+  EXPECT_FALSE(continuesSmoothly(a, ray(1.2, 0.7, 0.0)));
+  // Turning left but lying to the right (a line merging onto the path): chord -33 deg.
+  EXPECT_FALSE(continuesSmoothly(a, ray(0.482, -0.318, 45.0)));
+  // Within 5 cm across the fan's edge: a short chord's noise.
+  EXPECT_TRUE(continuesSmoothly(a, ray(0.3, -0.12, 0.0)));
+}
+
+TEST(PathTrackerMerge, MergingTheWayOnKinksOntoTheLineItJoinsAndKeepsToTheTape) {
+  // The way on runs at -45 deg and joins a line along x at J = (2, 0) (the loop site's spur
+  // running into the loop): its strips 1.05 and 0.45 m before J, the joined line's strips at
+  // x = 1.4 (beside the way on, before J) and 2.5, 3.1 (after it). The tape as laid: the way on
+  // to J, then along x.
+  const Eigen::Vector2d u(std::cos(deg2rad(-45)), std::sin(deg2rad(-45)));
+  const Eigen::Vector2d J(2.0, 0.0), p1 = J - 1.05 * u, p2 = J - 0.45 * u;
+  const Pose2 X_OB{p1.x() - 0.5 * u.x(), p1.y() - 0.5 * u.y(), deg2rad(-45)};
+  std::vector<MarkObservation> m = {stripSeenFrom(X_OB, p1, deg2rad(-45)),
+                                    stripSeenFrom(X_OB, p2, deg2rad(-45))};
+  for (const double x : {1.4, 2.5, 3.1}) m.push_back(stripSeenFrom(X_OB, {x, 0.0}, 0.0));
+  const std::vector<Eigen::Vector2d> tape = {p1, J, {3.1, 0.0}};
+  for (const bool merging : {true, false}) {
+    PathTracker f(curveOpts());
+    f.setMerging(merging);
+    f.observe(X_OB, m);
+    f.update(X_OB);
+    // Followed: the way on and the joined line after J; the strip beside the way on is not.
+    ASSERT_EQ(f.rays().size(), 4u);
+    ASSERT_EQ(f.ignored().size(), 1u);
+    EXPECT_NEAR(f.ignored()[0].p_OK.x(), 1.4, 1e-9);
+    const double worst = worstFromTape(f.curve(), p1, {3.1, 0.0}, tape);
+    if (merging) {
+      // The join at the lines' crossing, the kink rounded by the corner's arc (hand, as at a
+      // junction: r = 0.05 / tan(22.5 deg), its middle 9.9 mm inside the corner).
+      ASSERT_TRUE(f.rays()[2].join_before);
+      EXPECT_NEAR((f.rays()[2].join_before->p - J).norm(), 0.0, 1e-9);
+      EXPECT_LT(worst, 0.0105);
+    } else {
+      // Not told it merges: a smooth curve from the way on into the line, cutting the kink.
+      EXPECT_FALSE(f.rays()[2].join_before);
+      EXPECT_GT(worst, 0.02);
+    }
+  }
+}
+
+TEST(PathTrackerMerge, AKinkBetweenUnevenlySpacedStripsIsTurnedWhereTheirLinesCross) {
+  // Strips along x at 0.4 and 1.0, the tape kinking right by 45 deg at K = (1.9, 0), strips
+  // 0.45 and 1.05 m past K along the new line (0.9 against 0.45 m to the crossing: no arc is
+  // tangent to both lines there).
+  const Eigen::Vector2d u(std::cos(deg2rad(-45)), std::sin(deg2rad(-45)));
+  const Eigen::Vector2d K(1.9, 0.0);
+  const Pose2 X_OB{0.0, 0.0, 0.0};
+  PathTracker f(curveOpts());
+  f.observe(X_OB, {stripSeenFrom(X_OB, {0.4, 0.0}, 0.0), stripSeenFrom(X_OB, {1.0, 0.0}, 0.0),
+                   stripSeenFrom(X_OB, K + 0.45 * u, deg2rad(-45)),
+                   stripSeenFrom(X_OB, K + 1.05 * u, deg2rad(-45))});
+  f.update(X_OB);
+  ASSERT_EQ(f.rays().size(), 4u);
+  const double worst =
+      worstFromTape(f.curve(), {0.4, 0.0}, K + 1.05 * u, {{0.4, 0.0}, K, K + 1.05 * u});
+  EXPECT_LT(worst, 0.0105);
+  EXPECT_GT(worst, 0.005);  // rounded, not a point
 }
 
 }  // namespace

@@ -139,6 +139,11 @@ TEST(SiteGraph, OnTheShippedLoopSiteEveryStationIsReachedFromEveryOtherByDriving
   EXPECT_EQ(db->nodes, (std::vector<std::string>{"station_d", "station_a", "station_b"}));
   EXPECT_NEAR(db->length_m, 7.350 + 7.857, 1e-9);
   EXPECT_TRUE(db->turns.empty());
+  // Only the spur's way out merges (its edge says `merge: true`); C -> A passes the merge.
+  EXPECT_TRUE(db->merges);
+  EXPECT_FALSE(ca->merges);
+  EXPECT_FALSE(cd->merges);
+  EXPECT_FALSE(ac->merges);
 }
 
 }  // namespace

@@ -286,8 +286,9 @@ TEST(ShippedScenarios, EveryScenarioFileIsUnderTest) {
                         "mission_turn90_pick"}) {
     tested.push_back(p);  // pick_test.cpp
   }
-  for (const char* t : {"transfer_turn90", "transfer_line", "transfer_junction",
-                        "transfer_two_jobs", "transfer_loop"}) {
+  for (const char* t :
+       {"transfer_turn90", "transfer_line", "transfer_junction", "transfer_two_jobs",
+        "transfer_loop", "transfer_merge", "transfer_loop_west"}) {
     tested.push_back(t);  // transfer_test
   }
   tested.push_back("serve_ring");       // tests/fleet/serve_test.cpp (mmh serve's world)

@@ -36,8 +36,18 @@ std::vector<std::string> modes(const RunResult& r) {
   return m;
 }
 
+/// How close the true base centre came to p_W over the run.
+double nearestApproach(const RunResult& r, const Eigen::Vector2d& p_W) {
+  double best = 1e9;
+  for (const auto& s : r.samples) {
+    best = std::min(best, std::hypot(s.X_WB_true.x - p_W.x(), s.X_WB_true.y - p_W.y()));
+  }
+  return best;
+}
+
 void expectTransferred(const Scenario& sc, const RunResult& r, double place_angle_deg,
-                       double place_position_m = kPlacePositionM) {
+                       double place_position_m = kPlacePositionM,
+                       const std::string& place_station = "station_c") {
   EXPECT_TRUE(r.success) << r.outcome << ": " << r.out_of_tolerance << r.place.failure;
   EXPECT_EQ(r.outcome, "completed");
   EXPECT_TRUE(r.robot_success);
@@ -66,7 +76,7 @@ void expectTransferred(const Scenario& sc, const RunResult& r, double place_angl
   // fixture, within the task's goal of its designated pose.
   ASSERT_EQ(r.place.rested_on.size(), 2u);
   EXPECT_EQ(r.place.rested_on[0], "deck");
-  EXPECT_EQ(r.place.rested_on[1], sc.world.findFixture("station_c")->name);
+  EXPECT_EQ(r.place.rested_on[1], sc.world.findFixture(place_station)->name);
   EXPECT_TRUE(r.place.success);
   EXPECT_LT(r.place.position_error_m, place_position_m);
   EXPECT_LT(std::abs(r.place.yaw_error_deg), place_angle_deg);
@@ -132,16 +142,57 @@ TEST(TransferScenario, OnTheLoopSiteTheRobotPassesBOnItsWayFromAToC) {
   // both corners within twice the README's 19.6 mm of the tape.
   const FloorMark* ring_b = sc.world.findMark("station_b");
   ASSERT_NE(ring_b, nullptr);
-  double nearest_b = 1e9;
-  for (const auto& s : r.samples) {
-    nearest_b = std::min(
-        nearest_b, std::hypot(s.X_WB_true.x - ring_b->X_WK.x, s.X_WB_true.y - ring_b->X_WK.y));
-  }
-  EXPECT_LT(nearest_b, 0.03);
+  EXPECT_LT(nearestApproach(r, {ring_b->X_WK.x, ring_b->X_WK.y}), 0.03);
   EXPECT_LT(r.scores.max_lateral_error_m, 0.039);
   ASSERT_EQ(r.legs.size(), 2u);
   EXPECT_EQ(r.legs[1].from, "station_a");
   EXPECT_EQ(r.legs[1].to, "station_c");
+}
+
+TEST(TransferScenario, OutOfTheSpurTheRobotKinksOntoTheLoopWhereItMergesAndPlacesAtA) {
+  const Scenario sc = loadScenario(scenarioPath("transfer_merge"));
+  // The routes: right at the junction onto the spur to D, then out of the spur through its merge
+  // (the site graph's edge says so) to A.
+  const auto to_d = sc.robot.site.route("junction_1", "station_d");
+  const auto to_a = sc.robot.site.route("station_d", "station_a");
+  ASSERT_TRUE(to_d && to_a);
+  ASSERT_EQ(to_d->turns.size(), 1u);
+  EXPECT_EQ(to_d->turns[0].turn, navigation::Turn::kRight);
+  EXPECT_FALSE(to_d->merges);
+  EXPECT_TRUE(to_a->merges);
+  const RunResult r = runScenario(sc);
+  // The single run (stop 34): placed 0.35 mm / 0.08 deg.
+  expectTransferred(sc, r, 0.2, kPlacePositionM, "station_a");
+  ASSERT_EQ(r.branches.size(), 1u);
+  EXPECT_EQ(r.branches[0].turn.turn, navigation::Turn::kRight);
+  // Ground truth: it drove over D's ring and out past the spur's last strip (the way on), not
+  // along the loop's strips beside the spur (0.71 m to its side).
+  EXPECT_LT(nearestApproach(r, {-3.507, 2.0}), 0.05);    // D's ring
+  EXPECT_LT(nearestApproach(r, {-3.118, 1.211}), 0.05);  // the spur's last strip, before the merge
+  // Along the whole route (the junction's kink, the spur's two kinks, the merge's), within the
+  // README's 45 mm of the tape held at 1.5x.
+  EXPECT_LT(r.scores.max_lateral_error_m, 0.068);
+  RecordProperty("max_lateral_error_mm", std::to_string(1e3 * r.scores.max_lateral_error_m));
+}
+
+TEST(TransferScenario, PassingTheSpursMergeOnTheLoopTheRobotKeepsToTheLoopAndPlacesAtB) {
+  const Scenario sc = loadScenario(scenarioPath("transfer_loop_west"));
+  const auto to_a = sc.robot.site.route("junction_1", "station_a");
+  ASSERT_TRUE(to_a);
+  ASSERT_EQ(to_a->turns.size(), 1u);
+  EXPECT_EQ(to_a->turns[0].turn, navigation::Turn::kStraight);
+  EXPECT_FALSE(to_a->merges);
+  const RunResult r = runScenario(sc);
+  // The single run (stop 34): placed 0.70 mm / 0.04 deg.
+  expectTransferred(sc, r, 0.2, kPlacePositionM, "station_b");
+  ASSERT_EQ(r.branches.size(), 1u);
+  EXPECT_EQ(r.branches[0].turn.turn, navigation::Turn::kStraight);
+  // Ground truth: the spur's last strip (pointing onto the loop from beside it, 0.32 m off the
+  // loop's line) was never followed: the robot kept to the loop's line past it.
+  EXPECT_GT(nearestApproach(r, {-3.118, 1.211}), 0.25);
+  // The README's 20.3 mm at most, held at twice that.
+  EXPECT_LT(r.scores.max_lateral_error_m, 0.041);
+  RecordProperty("max_lateral_error_mm", std::to_string(1e3 * r.scores.max_lateral_error_m));
 }
 
 TEST(TransferScenario, AJobRunsOnViewsTaughtOnceAndReadFromTheirFiles) {

@@ -22,6 +22,9 @@ struct Step {
   std::string station;
   /// navigate on a site graph: the branch to take at each junction on the way, in order.
   std::vector<navigation::RouteTurn> turns;
+  /// navigate on a site graph: the route ends by merging into another line
+  /// (PathTracker::setMerging).
+  bool merges = false;
 };
 
 /// The plan of a task. Jobs: for each, navigate to the pick station, dock, pick (onto the deck),

@@ -62,6 +62,9 @@ struct PathRay {
   /// The first strip of a branch that turns off at a junction: the tape kinks (a corner without
   /// an arc) between the way in and this strip's line.
   bool corner_before = false;
+  /// Merging (PathTracker::setMerging): where the way on ran into another line before this strip
+  /// (the crossing of the lines, with the joined line's direction).
+  std::optional<PathKnot> join_before;
 };
 
 enum class TrackStatus {
@@ -82,6 +85,11 @@ struct TrackCommand {
   double s_m = 0.0;              ///< arc length of the closest point (curve model)
   double speed_cap_mps = 0.0;    ///< the curvature cap (infinite on a line)
 };
+
+/// Whether `ray` continues the path from `before` as a smooth line or curve would: the chord
+/// between them runs between their two directions (15 deg of slack, or 5 cm across). A strip of a
+/// line merging from the side, or of one running beside the path, does not.
+bool continuesSmoothly(const PathRay& before, const PathRay& ray);
 
 /// Eqs. (5)-(7) against a curve: the closest point near *s_hint (updated; a global search when
 /// negative), the curvature fed forward, the speed capped on curves. The path tracker's curve
@@ -117,6 +125,11 @@ class PathTracker {
   /// way in (straight within branch_split_rad, else left or right); the strips of the other
   /// branches, and every strip that continues one of them, are ignored.
   void takeBranch(const Eigen::Vector2d& p_OJ, Turn turn, double branch_split_rad);
+  /// The leg ends by merging into another line from the side (the site graph's edge says so): a
+  /// strip that continues both the way on and a line not followed marks where the two join, and
+  /// the path kinks onto the joined line there. Without it a line merging into the way on (from
+  /// the side, seen while passing) is only ignored.
+  void setMerging(bool merging) { merging_ = merging; }
   /// Any other mark that proves the robot is still on its path (a ring) resets the lost distance.
   void markSeen() { travelled_since_mark_m_ = 0.0; }
   /// Steering and speed at X_OB; also advances the travelled distance.
@@ -138,9 +151,12 @@ class PathTracker {
 
  private:
   void addStrip(const Pose2& X_OB, const MarkObservation& m);
-  /// Whether a new strip (not yet remembered) belongs to a branch not taken; marks it on_branch
-  /// when it starts or continues the branch taken.
-  bool offBranch(PathRay* ray) const;
+  /// Whether a new strip (not yet remembered) is not the way on: it belongs to a branch not
+  /// taken, or it lies ahead beside the path without continuing it smoothly (a line merging from
+  /// the side, a parallel one). Marks it on_branch when it starts or continues the branch taken.
+  bool offPath(PathRay* ray) const;
+  static std::optional<PathKnot> joinPoint(const PathRay& before, const PathRay& line,
+                                           const PathRay& ray);
   bool shouldSwitch(int i, const Eigen::Vector2d& p_OB) const;
   void insertRay(const PathRay& ray);
   void followRays(const Pose2& X_OB, TrackCommand* cmd);
@@ -165,6 +181,7 @@ class PathTracker {
   double travelled_since_mark_m_ = 0.0;
   std::optional<Pose2> last_pose_;
   bool lost_ = false;
+  bool merging_ = false;
 };
 
 }  // namespace mmh::navigation

@@ -39,6 +39,9 @@ struct SiteEdge {
   std::string from, to;
   double length_m = 0.0;
   std::optional<Turn> turn;  ///< set exactly when `from` is a junction
+  /// The edge's marks end by merging into another line from the side (`merge: true`): there the
+  /// robot kinks onto the line it joins (a merge has no ring).
+  bool merges = false;
 };
 
 /// Take `turn` at `junction` (a route's decision, in driving order).
@@ -52,6 +55,7 @@ struct Route {
   std::vector<std::string> nodes;  ///< from the first node met to the goal, both included
   double length_m = 0.0;
   std::vector<RouteTurn> turns;  ///< at every junction on the way (the goal's excluded)
+  bool merges = false;           ///< an edge on the way merges into another line
 };
 
 /// What is wrong with a site: the file's key and why (empty when nothing is).
@@ -107,7 +111,7 @@ struct Site {
   SiteProblem validate() const;
 };
 
-/// Reads config/site.yaml (`stations`, `junctions`, `edges: [{from, to, length_m, turn}]`);
+/// Reads config/site.yaml (`stations`, `junctions`, `edges: [{from, to, length_m, turn, merge}]`);
 /// InputError naming the key when a value or the graph is wrong.
 Site loadSiteFile(const std::string& path);
 
