@@ -11,6 +11,7 @@ landmarks:
   morph_kernel_px: 3      # opening then closing
   min_area_px: 60
   min_hole_area_px: 6
+  min_hole_share: 0.08    # a hole is a ring's (a quarter of its disc), not a worn mark's scuff
   ring_roundness_min: 0.70
   strip_aspect_min: 2.5
   axis_offset_fraction: 0.25   # offset along the principal axis, times the blob's length

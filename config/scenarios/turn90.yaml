@@ -70,6 +70,7 @@ variations:
   plant_wheel_separation: 0.005    # relative
   plant_focal: 0.005               # relative
   plant_principal_point_px: 2.0    # each axis
+  # mark_wear: [0.0, 0.1]          # the marks' wear (world.mark_wear), drawn per seed
 # A run succeeds when the robot's outcome is the task's and, in the simulator's ground truth, these
 # held (the defaults; the robot's own verdict is reported beside the grade).
 tolerances:
@@ -94,6 +95,9 @@ task:
   max_time_s: 90
 world:
   floor: {color_rgb: [128, 128, 124], texture_amplitude: 10, texture_cell_m: 0.02}
+  # Worn tape: the share of each strip's and ring's area scuffed through to the floor (4-10 mm
+  # bites drawn per run), half of it the share its colour fades towards the floor's. 0: new tape.
+  mark_wear: 0.0
   # The curve the marks below were laid along (the run is graded against it, not the chords).
   path:
     start: {xy: [0.0, 0.0], yaw_deg: 0.0}

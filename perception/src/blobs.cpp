@@ -76,20 +76,33 @@ std::vector<Blob> extractBlobs(const cv::Mat& mask, const BlobOptions& options, 
     // outside one, which the padding connects.
     cv::floodFill(own, cv::Point(0, 0), kOutside, nullptr, 0, 0, 4);
     int hole_area = 0;
+    std::vector<int> hole_areas;
     for (int y = 1; y <= roi.height; ++y) {
       const uint8_t* o = own.ptr<uint8_t>(y);
       for (int x = 1; x <= roi.width; ++x) {
         if (o[x] != 0) continue;
         const int area = cv::floodFill(own, cv::Point(x, y), kHole, nullptr, 0, 0, 4);
         hole_area += area;
-        if (area >= options.min_hole_area_px) ++b.holes;
+        hole_areas.push_back(area);
       }
+    }
+    const double min_hole =
+        std::max(static_cast<double>(options.min_hole_area_px),
+                 options.min_hole_share * static_cast<double>(b.area_px + hole_area));
+    for (const int area : hole_areas) {
+      if (area < min_hole) continue;
+      ++b.holes;
+      b.largest_hole_px = std::max(b.largest_hole_px, area);
     }
     // Roundness 4 pi A / P^2 of the filled outline. The pixel staircase would inflate the
     // perimeter (by about 5% on a circle): measure it on a polygon fitted within one pixel, and
     // add the half pixel between the pixel-centre contour and the region's true edge (2 pi 0.5).
-    std::vector<cv::Point> poly;
-    cv::approxPolyDP(outline, poly, 1.0, true);
+    // The outline's convex hull: a worn mark's scuffs bite notches into its edge that would
+    // lengthen the perimeter (a ring scuffed on a fifth of its area: 0.44 on its outline, 0.8 on
+    // its hull), and for a convex outline the hull is the outline.
+    std::vector<cv::Point> hull, poly;
+    cv::convexHull(outline, hull);
+    cv::approxPolyDP(hull, poly, 1.0, true);
     const double perimeter = cv::arcLength(poly, true) + kPi;
     b.roundness = 4.0 * kPi * (b.area_px + hole_area) / (perimeter * perimeter);
     b.contour = std::move(outline);

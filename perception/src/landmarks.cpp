@@ -19,6 +19,7 @@ LandmarkOptions loadLandmarkOptions(const ConfigNode& node) {
   }
   o.blobs.min_area_px = node.integer("min_area_px", 1, 1000000);
   o.blobs.min_hole_area_px = node.integer("min_hole_area_px", 1, 100000);
+  o.blobs.min_hole_share = node.number("min_hole_share", 0.0, 0.5);
   o.ring_roundness_min = node.number("ring_roundness_min", 0.0, 1.0);
   o.strip_aspect_min = node.number("strip_aspect_min", 1.0, 100.0);
   o.axis_offset_fraction = node.number("axis_offset_fraction", 0.01, 0.5);
@@ -106,9 +107,10 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr, const GroundP
     // The size on the floor must be a mark's.
     if (lm.type == LandmarkType::kRing) {
       lm.outer_radius_m = std::sqrt(polygonArea(floor_polygon_) / kPi);
-      // The hole's share of the outline's area is kept by the projection (locally affine).
+      // The hole's share of the outline's area is kept by the projection (locally affine); the
+      // ring's one hole, not a worn ring's scuffs.
       const double outline_px = cv::contourArea(blob.contour);
-      const double hole = outline_px > 0 ? std::max(0.0, 1.0 - blob.area_px / outline_px) : 0.0;
+      const double hole = outline_px > 0 ? std::min(1.0, blob.largest_hole_px / outline_px) : 0.0;
       lm.inner_radius_m = lm.outer_radius_m * std::sqrt(hole);
       measured.outer_radius_m = lm.outer_radius_m;
       measured.inner_radius_m = lm.inner_radius_m;
@@ -232,13 +234,14 @@ Eigen::Vector2d LandmarkDetector::surround(const Blob& blob) {
 }
 
 const cv::Mat& LandmarkDetector::markMask(int margin_px) {
-  // Every mark-coloured pixel but those of the large blobs, grown by the margin.
-  const cv::Mat* marks = &seg_.mask();
+  // Every mark-coloured pixel but those of the large blobs, grown by the margin: the mask's,
+  // and the band's before the opening (the slivers it takes off a worn mark between its scuffs
+  // are the mark's, not an obstacle's).
+  cv::bitwise_or(seg_.mask(), seg_.rawMask(), scratch_);
   if (!mark_contours_.empty()) {
-    seg_.mask().copyTo(scratch_);
     cv::drawContours(scratch_, mark_contours_, -1, cv::Scalar(0), cv::FILLED);
-    marks = &scratch_;
   }
+  const cv::Mat* marks = &scratch_;
   if (margin_px > 0) {
     dilateSquare(*marks, 2 * margin_px + 1, marks_, scratch2_);
   } else {

@@ -95,6 +95,8 @@ Scenario varied(const Scenario& sc, uint64_t seed) {
     const double cy = jitter(rng, var.plant_principal_point_px);
     p.camera.principal_point_error_px = {cx, cy};
   }
+  // The marks' wear last of all (the scuffs themselves are drawn from the run's seed).
+  v.world.mark_wear = within(rng, var.mark_wear, v.world.mark_wear);
   return v;
 }
 

@@ -349,6 +349,7 @@ void loadVariations(const ConfigNode& root, Variations* v) {
   v->plant_wheel_separation = n.numberOr("plant_wheel_separation", 0.0, 0.0, 0.1);
   v->plant_focal = n.numberOr("plant_focal", 0.0, 0.0, 0.1);
   v->plant_principal_point_px = n.numberOr("plant_principal_point_px", 0.0, 0.0, 50.0);
+  v->mark_wear = loadRange(n, "mark_wear", 0.0, 0.5);
 }
 
 }  // namespace

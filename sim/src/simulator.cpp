@@ -311,7 +311,7 @@ bool active(double t_s, double at_s, double duration_s) {
 Simulator::Simulator(World world, const drivers::BaseConfig& base, const drivers::ArmModel& arm,
                      const CameraConfig& camera, const SimOptions& options, const Pose2& X_WB0,
                      const Eigen::VectorXd& q0)
-    : world_(withWalkerSolids(std::move(world))),
+    : world_(wornMarks(withWalkerSolids(std::move(world)), options.seed)),
       base_cfg_(base),
       arm_model_(arm),
       arm_true_(trueArm(arm, options.plant.arm)),

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 namespace mmh::sim {
 
@@ -178,6 +179,7 @@ World loadWorld(const ConfigNode& node, const MarkDefaults& defaults) {
       w.floor.tilt_y_rad = deg2rad(t[1]);
     }
   }
+  w.mark_wear = node.numberOr("mark_wear", 0.0, 0.0, 0.5);
   if (node.has("dirt")) {
     for (const ConfigNode& d : node.list("dirt")) {
       Dirt dirt;
@@ -319,6 +321,44 @@ World loadWorld(const ConfigNode& node, const MarkDefaults& defaults) {
     for (const ConfigNode& b : node.list("branches")) {
       w.branches.push_back(readPathSegments(b));
       readStrips(b, w.branches.back(), defaults, &w);
+    }
+  }
+  return w;
+}
+
+World wornMarks(World w, uint64_t seed) {
+  if (w.mark_wear <= 0.0) return w;
+  std::mt19937_64 rng(seed ^ 0x776561724d61726bULL);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double fade = 0.5 * w.mark_wear;
+  for (FloorMark& m : w.marks) {
+    if (m.docking) continue;
+    m.color = (1.0 - fade) * m.color + fade * w.floor.color;
+    const bool ring = m.shape == FloorMark::Shape::kRing;
+    const double area =
+        ring ? kPi * (m.outer_radius_m * m.outer_radius_m - m.inner_radius_m * m.inner_radius_m)
+             : m.length_m * m.width_m;
+    // A point inside the mark, uniform over its area (the ring's by rejection).
+    const auto inside = [&]() -> Eigen::Vector2d {
+      if (!ring) {
+        return {(unit(rng) - 0.5) * m.length_m, (unit(rng) - 0.5) * m.width_m};
+      }
+      for (;;) {
+        const Eigen::Vector2d p((2.0 * unit(rng) - 1.0) * m.outer_radius_m,
+                                (2.0 * unit(rng) - 1.0) * m.outer_radius_m);
+        if (p.norm() <= m.outer_radius_m && p.norm() >= m.inner_radius_m) return p;
+      }
+    };
+    for (double scuffed = 0.0; scuffed < w.mark_wear * area;) {
+      Dirt d;
+      d.radius_m = 0.004 + 0.006 * unit(rng);
+      const Eigen::Vector2d p_K = inside();
+      const Pose2 X_KP{p_K.x(), p_K.y(), 0.0};
+      const Pose2 X_WP = m.X_WK * X_KP;
+      d.p_W = {X_WP.x, X_WP.y};
+      d.color = w.floor.color;
+      w.dirt.push_back(d);
+      scuffed += kPi * d.radius_m * d.radius_m;
     }
   }
   return w;

@@ -112,6 +112,7 @@ TEST(ConfigDefaults, PerceptionStructsMatchPerceptionYaml) {
   EXPECT_EQ(y.morph_kernel_px, d.morph_kernel_px);
   EXPECT_EQ(y.blobs.min_area_px, d.blobs.min_area_px);
   EXPECT_EQ(y.blobs.min_hole_area_px, d.blobs.min_hole_area_px);
+  EXPECT_DOUBLE_EQ(y.blobs.min_hole_share, d.blobs.min_hole_share);
   EXPECT_DOUBLE_EQ(y.ring_roundness_min, d.ring_roundness_min);
   EXPECT_DOUBLE_EQ(y.strip_aspect_min, d.strip_aspect_min);
   EXPECT_DOUBLE_EQ(y.axis_offset_fraction, d.axis_offset_fraction);

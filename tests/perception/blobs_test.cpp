@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "mmh/common/geometry.hpp"
@@ -81,6 +82,44 @@ TEST(Blobs, CountsSeveralHolesAndIgnoresSpecks) {
   const auto b = blobsOf(m);
   ASSERT_EQ(b.size(), 1u);
   EXPECT_EQ(b[0].holes, 3);
+}
+
+TEST(Blobs, HolesSmallerThanTheirShareOfTheOutlineAreScuffsNotHoles) {
+  // A ring (outer 40, inner 20 px: the hole 1257 px of the 5027 px disc, 25%) bitten by three
+  // scuff holes of r 4 px (~50 px each, 1%): with min_hole_share 0.08 only the ring's hole counts,
+  // and it is the largest.
+  cv::Mat m(120, 120, CV_8UC1, cv::Scalar(0));
+  cv::circle(m, {60, 60}, 40, 255, cv::FILLED);
+  cv::circle(m, {60, 60}, 20, 0, cv::FILLED);
+  for (const cv::Point c : {cv::Point(60, 30), cv::Point(90, 60), cv::Point(60, 90)}) {
+    cv::circle(m, c, 4, 0, cv::FILLED);
+  }
+  cv::Mat labels;
+  BlobOptions o;
+  EXPECT_EQ(extractBlobs(m, o, labels).at(0).holes, 4);
+  o.min_hole_share = 0.08;
+  const auto b = extractBlobs(m, o, labels);
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_EQ(b[0].holes, 1);
+  EXPECT_NEAR(b[0].largest_hole_px, kPi * 20 * 20, 0.05 * kPi * 20 * 20);
+}
+
+TEST(Blobs, TheRoundnessOfADiscBittenAtItsEdgeIsTakenOnItsHull) {
+  // A disc of r 40 px with eight notches of r 6 px bitten into its edge: on the outline the
+  // notches lengthen the perimeter, on the convex hull they do not (hand: 4 pi A / P^2 with the
+  // hull's perimeter ~ 2 pi 40 and the area less the notches' insides, > 0.85).
+  cv::Mat m(120, 120, CV_8UC1, cv::Scalar(0));
+  cv::circle(m, {60, 60}, 40, 255, cv::FILLED);
+  for (int i = 0; i < 8; ++i) {
+    const double a = i * kPi / 4;
+    cv::circle(m,
+               {static_cast<int>(60 + 40 * std::cos(a)), static_cast<int>(60 + 40 * std::sin(a))},
+               6, 0, cv::FILLED);
+  }
+  const auto b = blobsOf(m);
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_GT(b[0].roundness, 0.85);
+  EXPECT_LT(b[0].roundness, 1.0);
 }
 
 TEST(Blobs, EightConnectivityJoinsDiagonalNeighbours) {

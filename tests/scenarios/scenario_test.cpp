@@ -297,6 +297,20 @@ TEST(ShippedScenarios, EveryScenarioFileIsUnderTest) {
   EXPECT_EQ(found, tested);
 }
 
+// Worn tape (sim::wornMarks): the default route's strips and rings scuffed through on a tenth
+// and a fifth of their area. The robot arrives as on new tape; the README's max lateral errors
+// (20.9 and 31.4 mm) held at twice. At 0.3 it runs past its goal's ring (README).
+TEST(WornMarks, TheRouteIsDrivenAndTheGoalsRingFoundOnMarksScuffedOnAFifthOfTheirArea) {
+  for (const auto& [wear, max_lateral_m] : {std::pair{0.1, 0.042}, std::pair{0.2, 0.063}}) {
+    Scenario sc = loadScenario(scenarioPath("turn90"));
+    sc.world.mark_wear = wear;
+    const RunResult r = runScenario(sc);
+    EXPECT_TRUE(r.success) << wear << ": " << r.outcome << " " << r.out_of_tolerance;
+    EXPECT_EQ(r.collisions, 0);
+    EXPECT_LT(r.scores.max_lateral_error_m, max_lateral_m) << wear;
+  }
+}
+
 // A person steps out 1.5 m ahead at 1.2 m/s: the protective field stops the robot before them
 // (no contact: the ground truth's FCL check), the cells their feet left before the camera's view
 // are backed away from and seen free, and the robot drives on; a second person who reaches the

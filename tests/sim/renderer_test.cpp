@@ -235,6 +235,60 @@ TEST(Renderer, DirtHidesThePartOfAMarkItCovers) {
   EXPECT_NEAR(beside[2], 235, 2);
 }
 
+TEST(WornMarks, AMarksScuffsCoverItsWearInsideItAndItsColourFadesHalfAsFar) {
+  World w = flatWorld();
+  w.floor.color = Rgb(128, 128, 124);
+  FloorMark ring;
+  ring.shape = FloorMark::Shape::kRing;
+  ring.X_WK = {1.0, 0.5, 0.0};
+  ring.outer_radius_m = 0.17;
+  ring.inner_radius_m = 0.085;
+  FloorMark dock = strip(2.0, 0.0, 0, 0.16, 0.10);
+  dock.docking = true;
+  w.marks = {strip(0.0, 0.0, 30, 0.30, 0.05), ring, dock};
+  // New tape: nothing changes.
+  const World fresh = wornMarks(w, 7);
+  EXPECT_TRUE(fresh.dirt.empty());
+  EXPECT_EQ(fresh.marks[0].color, w.marks[0].color);
+  w.mark_wear = 0.2;
+  const World worn = wornMarks(w, 7);
+  // Faded a tenth of the way to the floor (by hand: 235 - 0.1 (235 - 128) = 224.3, ...); the
+  // docking mark kept clean.
+  EXPECT_NEAR(worn.marks[0].color.x(), 224.3, 1e-9);
+  EXPECT_NEAR(worn.marks[0].color.z(), 30 + 0.1 * (124 - 30), 1e-9);
+  EXPECT_EQ(worn.marks[2].color, w.marks[2].color);
+  // Each scuff: the floor's colour, 4-10 mm, centred inside its mark; their areas add up to the
+  // wear of the mark's area (less than one scuff over).
+  double strip_sum = 0.0, ring_sum = 0.0;
+  for (const Dirt& d : worn.dirt) {
+    EXPECT_EQ(d.color, w.floor.color);
+    EXPECT_GE(d.radius_m, 0.004);
+    EXPECT_LE(d.radius_m, 0.010);
+    const Pose2 X_KD = w.marks[0].X_WK.inverse() * Pose2{d.p_W.x(), d.p_W.y(), 0.0};
+    const double r_ring = (d.p_W - Eigen::Vector2d(1.0, 0.5)).norm();
+    if (std::abs(X_KD.x) <= 0.15 && std::abs(X_KD.y) <= 0.025) {
+      strip_sum += kPi * d.radius_m * d.radius_m;
+    } else {
+      EXPECT_GE(r_ring, 0.085);
+      EXPECT_LE(r_ring, 0.17);
+      ring_sum += kPi * d.radius_m * d.radius_m;
+    }
+  }
+  const double strip_area = 0.30 * 0.05, ring_area = kPi * (0.17 * 0.17 - 0.085 * 0.085);
+  EXPECT_GE(strip_sum, 0.2 * strip_area);
+  EXPECT_LT(strip_sum, 0.2 * strip_area + kPi * 1e-4);
+  EXPECT_GE(ring_sum, 0.2 * ring_area);
+  EXPECT_LT(ring_sum, 0.2 * ring_area + kPi * 1e-4);
+  // Drawn: the renderer's surface at a scuff's centre is the floor's colour, not the mark's.
+  Renderer r(worn);
+  cv::Mat img;
+  const Dirt& d0 = worn.dirt.front();
+  r.render(still(lookingDown(d0.p_W.x(), d0.p_W.y())), img);
+  EXPECT_NEAR(img.at<cv::Vec3b>(120, 160)[2], 128, 2);
+  // Another seed, other scuffs.
+  EXPECT_NE(wornMarks(w, 8).dirt.front().p_W, d0.p_W);
+}
+
 TEST(Renderer, ContactShadowsDarkenTheFloorAtTheFootOfASolid) {
   World w = flatWorld();
   Solid box;

@@ -17,12 +17,16 @@ struct Blob {
   // Shape measures, only filled for blobs that pass the minimum area (see extractBlobs).
   double roundness = 0.0;          ///< 4 pi A / P^2 of the outer contour; 1 for a disc
   int holes = 0;                   ///< 4-connected background regions enclosed by the blob
+  int largest_hole_px = 0;         ///< the largest such region's area (0 without holes)
   std::vector<cv::Point> contour;  ///< outer contour, image coordinates
 };
 
 struct BlobOptions {
   int min_area_px = 60;      ///< smaller regions are dropped
   int min_hole_area_px = 6;  ///< smaller enclosed gaps are noise, not holes
+  /// ... and so are gaps smaller than this share of the filled outline's area: a worn mark's
+  /// scuffs (a few percent each), not a ring's hole (a quarter of its disc).
+  double min_hole_share = 0.0;
 };
 
 /// Labels `mask` (CV_8U, nonzero = foreground) with 8-connectivity and measures every region of at

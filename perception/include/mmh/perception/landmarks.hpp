@@ -45,7 +45,8 @@ struct LandmarkOptions {
   /// classified (and is what the obstacle segmentation and the surround test read).
   bool weighted_average = true;
   int morph_kernel_px = 3;  ///< opening then closing with a square kernel of this side
-  BlobOptions blobs;
+  /// A ring's hole is a quarter of its disc; a worn mark's scuffs are not holes.
+  BlobOptions blobs{60, 6, 0.08};
   double ring_roundness_min = 0.70;    ///< ring: round ...
   int ring_holes = 1;                  ///< ... with exactly one hole
   double strip_aspect_min = 2.5;       ///< strip: elongated, no hole

@@ -99,6 +99,8 @@ class BandSegmenter {
   /// whose table the pass folds in (classes()' floor bits), nullptr for none.
   const cv::Mat& segment(const cv::Mat& bgr, const FloorModel* floor = nullptr);
   const cv::Mat& mask() const { return mask_; }
+  /// The band's pixels before the opening and closing (mask() when there is none).
+  const cv::Mat& rawMask() const { return kernel_px_ > 1 ? raw_ : mask_; }
   const cv::Mat& filtered() const { return filtered_; }
   const cv::Mat& classes() const { return classes_; }
   /// The floor table revision (FloorModel::revision()) of classes()' floor bits.

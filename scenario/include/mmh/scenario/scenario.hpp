@@ -42,6 +42,7 @@ struct Variations {
   double plant_wheel_separation = 0.0;    ///< the relative separation error
   double plant_focal = 0.0;               ///< the relative focal length error
   double plant_principal_point_px = 0.0;  ///< each axis of the principal point's error
+  Range mark_wear;                        ///< the world's marks' wear (World::mark_wear)
 };
 
 /// What a run must meet in the simulator's ground truth to count as a success: the task's

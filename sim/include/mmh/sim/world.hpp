@@ -143,6 +143,10 @@ struct World {
   std::vector<Dirt> dirt;
   /// Scales the light from every surface (1: as configured; 0.5: a dim hall; 1.3: bright light).
   double illumination = 1.0;
+  /// How worn the path's strips and rings are (0: new tape; `mark_wear`): the share of each
+  /// mark's area scuffed through to the floor, and half of it the share its colour has faded
+  /// towards the floor's. The scuffs are drawn per run (wornMarks).
+  double mark_wear = 0.0;
   std::vector<LightStep> light_steps;  ///< in time order
   std::vector<Walker> walkers;  ///< people crossing (the simulator moves them; not in `solids`)
   /// Boxes that ride on the robot's base (the deck's check plate): drawn, not solids of the
@@ -158,8 +162,15 @@ struct World {
   double illuminationAt(double t_s) const;
 };
 
+/// The world with its marks worn as `mark_wear` says: each strip and ring (not the stations'
+/// docking marks, kept clean at the station) faded towards the floor's colour by mark_wear / 2
+/// and scuffed through to the floor (dirt discs of the floor's colour, 4-10 mm in radius,
+/// centred inside the mark) until the discs' areas add up to mark_wear of the mark's. Drawn
+/// from `seed`; the world as it is when mark_wear is 0.
+World wornMarks(World world, uint64_t seed);
+
 /// Reads `floor` (with `tilt_deg: [about x, about y]`), `marks` (type strip|ring), `obstacles`
-/// (type box|cylinder), `stations` (boxes), `dirt`, `wall_color_rgb`, `illumination`,
+/// (type box|cylinder), `stations` (boxes), `dirt`, `wall_color_rgb`, `illumination`, `mark_wear`,
 /// `light_steps`, `walkers` (each `{name, from, to, speed_mps, start_s | trigger: {xy,
 /// radius_m}, radius_m, height_m, color_rgb}`), and `path`: ... A station may have `dock: {pose:
 /// {xy, yaw_deg}, mark: {xy, yaw_deg}}`: its docking mark is drawn from `MarkDefaults` docking
