@@ -161,7 +161,7 @@ TEST(TransferScenario, OutOfTheSpurTheRobotKinksOntoTheLoopWhereItMergesAndPlace
   EXPECT_FALSE(to_d->merges);
   EXPECT_TRUE(to_a->merges);
   const RunResult r = runScenario(sc);
-  // The single run (stop 34): placed 0.35 mm / 0.08 deg.
+  // The single run (stop 34): placed 0.43 mm / 0.07 deg.
   expectTransferred(sc, r, 0.2, kPlacePositionM, "station_a");
   ASSERT_EQ(r.branches.size(), 1u);
   EXPECT_EQ(r.branches[0].turn.turn, navigation::Turn::kRight);
