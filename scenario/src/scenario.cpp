@@ -106,6 +106,7 @@ void loadPlant(const ConfigNode& root, int dof, Plant* p) {
     p->camera.zoom_repeatability =
         c.numberOr("zoom_repeatability", p->camera.zoom_repeatability, 0.0, 0.1);
     p->camera.latency_frames = c.integerOr("latency_frames", p->camera.latency_frames, 0, 3);
+    p->camera.response_gamma = c.numberOr("response_gamma", p->camera.response_gamma, 0.5, 2.0);
   }
   p->tool_error = n.poseOr("tool_error", p->tool_error);
 }

@@ -1366,6 +1366,16 @@ void Renderer::finish(const Job& job, cv::Mat& bgr) {
   // A blurred frame's edges are smooth already; a still's are re-cast with subsamples.
   last_supersampled_ =
       n == 1 && effects_.supersampling > 1 ? supersampleEdges(*frames.back(), bgr) : 0;
+  if (effects_.response_gamma != 1.0) {
+    if (response_lut_.empty()) {
+      response_lut_.create(1, 256, CV_8U);
+      for (int i = 0; i < 256; ++i) {
+        response_lut_.at<uint8_t>(i) =
+            cv::saturate_cast<uint8_t>(255.0 * std::pow(i / 255.0, 1.0 / effects_.response_gamma));
+      }
+    }
+    cv::LUT(bgr, response_lut_, bgr);
+  }
 }
 
 void Renderer::render(const RenderRequest& r, cv::Mat& bgr) { finish(*begin(r), bgr); }

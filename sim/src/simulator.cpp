@@ -19,6 +19,7 @@ RenderEffects effectsOf(const SimOptions& o) {
   fx.vignetting = o.sensor.vignetting;
   fx.soft_shadows = o.sensor.soft_shadows;
   fx.reference = o.reference_renderer;
+  fx.response_gamma = o.plant.camera.response_gamma;
   return fx;
 }
 }  // namespace

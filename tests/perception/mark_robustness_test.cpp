@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -189,7 +190,7 @@ TEST(MarkRobustness, FoundUnderExposureBlurJpegVignettingAndShadowNeverOnObjects
   EXPECT_GE(r.marks, 90);
 }
 
-TEST(MarkRobustness, WornMarksAreFoundWithAFifthOfTheirAreaScuffedThrough) {
+TEST(MarkRobustness, WornMarksAreFoundWithATenthOfTheirAreaScuffedThrough) {
   // Every scene's strips and rings worn (sim::wornMarks): faded 5% towards the floor and scuffed
   // through on a tenth of their area (4-10 mm bites, holes and notches), four draws each, under
   // the exposures and the blur. Every mark is found, of its type, within 2 cm and 1 deg; the
@@ -210,6 +211,32 @@ TEST(MarkRobustness, WornMarksAreFoundWithAFifthOfTheirAreaScuffedThrough) {
   EXPECT_GE(r.marks, 4 * 6 * 10);
   EXPECT_EQ(r.false_marks, 0);
   EXPECT_LE(1e3 * r.sum_pos / std::max(1, r.found), 2 * 4.02);
+}
+
+TEST(MarkRobustness, FoundWhenTheSensorsResponseIsNotTheOneTunedOn) {
+  // A camera whose response curve differs from the renderer's (gamma 0.8 darkens the mid-tones,
+  // 1.25 brightens them and pulls the colours towards grey): every mark found, no false one,
+  // under each exposure.
+  Rig rig;
+  std::vector<Degradation> curves;
+  for (const double g : {0.8, 1.25}) {
+    for (const double e : {0.7, 1.0, 1.3}) {
+      curves.push_back(
+          {"gamma " + std::to_string(g) + " exposure " + std::to_string(e), [g, e](cv::Mat& img) {
+             img.convertTo(img, -1, e);
+             cv::Mat lut(1, 256, CV_8U);
+             for (int i = 0; i < 256; ++i) {
+               lut.at<uint8_t>(i) =
+                   cv::saturate_cast<uint8_t>(255.0 * std::pow(i / 255.0, 1.0 / g));
+             }
+             cv::LUT(img, lut, img);
+           }});
+    }
+  }
+  const Robustness r = runRobustness(rig, rig.options, true, scenes(), curves);
+  EXPECT_GE(r.marks, 6 * 10);
+  EXPECT_EQ(r.found, r.marks);
+  EXPECT_EQ(r.false_marks, 0);
 }
 
 TEST(MarkRobustness, WhatThePapersWeightedAverageFilterChanges) {

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "mmh/common/geometry.hpp"
@@ -233,6 +234,36 @@ TEST(Renderer, DirtHidesThePartOfAMarkItCovers) {
   const cv::Vec3b beside = img.at<cv::Vec3b>(120, 160 + 40);  // 15 cm along the strip
   EXPECT_NEAR(under[2], 90, 2);
   EXPECT_NEAR(beside[2], 235, 2);
+}
+
+TEST(Renderer, TheSensorsResponseGammaMapsEveryByteByItsCurve) {
+  // The same frame (a strip on a textured floor, noise on) with the response linear and with
+  // gamma 1.25: every byte b becomes round(255 (b / 255)^0.8) (by hand: 128 -> 147, 30 -> 55).
+  World w = flatWorld();
+  w.floor.texture_amplitude = 10.0;
+  w.marks = {strip(0.0, 0.0, 20, 0.3, 0.05)};
+  RenderEffects fx;
+  Renderer linear(w, fx);
+  fx.response_gamma = 1.25;
+  Renderer curved(w, fx);
+  RenderRequest r = still(lookingDown(0, 0));
+  r.noise_sigma = 2.0;
+  cv::Mat a, b;
+  linear.render(r, a);
+  curved.render(r, b);
+  int checked = 0;
+  for (int v = 0; v < a.rows; ++v) {
+    for (int u = 0; u < a.cols; ++u) {
+      for (int c = 0; c < 3; ++c) {
+        const int in = a.at<cv::Vec3b>(v, u)[c];
+        const int want = static_cast<int>(std::lround(255.0 * std::pow(in / 255.0, 0.8)));
+        ASSERT_EQ(b.at<cv::Vec3b>(v, u)[c], want) << u << "," << v;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_EQ(checked, 320 * 240 * 3);
+  EXPECT_EQ(std::lround(255.0 * std::pow(128 / 255.0, 0.8)), 147);
 }
 
 TEST(WornMarks, AMarksScuffsCoverItsWearInsideItAndItsColourFadesHalfAsFar) {

@@ -69,6 +69,9 @@ struct CameraPlant {
   /// real camera has): the frame exposed at one grab is delivered, stamped with its exposure's
   /// middle, this many grabs later; the first grabs deliver nothing.
   int latency_frames = 0;
+  /// The sensor's response against the one perception was tuned on: out = 255 (in /
+  /// 255)^(1 / gamma) on every byte (RenderEffects::response_gamma).
+  double response_gamma = 1.0;
 };
 
 struct Plant {

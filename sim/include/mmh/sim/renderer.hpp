@@ -20,6 +20,9 @@ struct RenderEffects {
   double shadow_length_m = 0.06;  ///< how far a contact shadow reaches (e-folding), m
   double shadow_depth = 0.45;     ///< light lost at the foot of a solid
   int max_subframes = 4;          ///< motion blur: at most this many renders per exposure
+  /// The sensor's response curve on the final bytes: out = 255 (in / 255)^(1 / gamma) (1: the
+  /// bytes as shaded; above 1 brightens the mid-tones, as a camera's gamma encoding does).
+  double response_gamma = 1.0;
   /// Ray-cast every pixel on its own (the slow reference the fast floor is tested against).
   bool reference = false;
 };
@@ -92,6 +95,7 @@ class Renderer {
   cv::Mat rays_;             ///< CV_32FC2: normalized undistorted coordinates (x, y) of each pixel
   cv::Mat ids_;              ///< CV_16U: the surface each pixel sees (edges are where it changes)
   cv::Mat rays_x_, rays_y_;  ///< the same as two planes, for loops the compiler vectorises
+  cv::Mat response_lut_;     ///< 256 bytes: RenderEffects::response_gamma's curve (made once)
   std::vector<float> texture_;  ///< kTextureSide^2 floor cell values in [-1, 1]
   /// Unit Gaussian samples for one seed: kNoisePairs for intensity, then as many for colour.
   std::shared_ptr<const std::vector<float>> noise_;
