@@ -166,6 +166,29 @@ void RobotLoop::startPlace(double t_s, const std::string& cause) {
   startManipulation("the place", std::move(stages), *deck);
 }
 
+void RobotLoop::manipulationFailed(double t_s, const manipulation::StageCommand& cmd,
+                                   PickLog& log) {
+  // The failure names its stage ("servo onto the deck's view: ..."): a place runs several.
+  const std::string why = cmd.stage.empty() ? cmd.cause : cmd.stage + ": " + cmd.cause;
+  if (cmd.failure == manipulation::TaskFailure::kCameraMoved) {
+    log.failure = why;
+    return supervisor_.request(Mode::kCameraMoved, t_s, "camera moved: " + why);
+  }
+  if (step().kind == StepKind::kPlace) {
+    place_log_.failure = why;
+    // The pick-up from the deck closing on nothing, or the deck's look not finding the
+    // workpiece: it was lost on the way.
+    const bool lost = cmd.failure == manipulation::TaskFailure::kClosedOnNothing ||
+                      cmd.failure == manipulation::TaskFailure::kWorkpieceMissing;
+    if (cmd.failure == manipulation::TaskFailure::kOccupied) {
+      return supervisor_.request(Mode::kPlaceBlocked, t_s, "place blocked: " + why);
+    }
+    return supervisor_.request(lost ? Mode::kWorkpieceLost : Mode::kPlaceFailed, t_s,
+                               lost ? "workpiece lost: " + why : why);
+  }
+  failPick(t_s, why);
+}
+
 void RobotLoop::manipulate(double t_s) {
   manipulation::StageInput in;
   in.t_s = t_s;
@@ -204,27 +227,7 @@ void RobotLoop::manipulate(double t_s) {
     log.converged = true;
     log.catch_view = thumb();
   }
-  if (cmd.status == manipulation::TaskStatus::kFailed) {
-    // The failure names its stage ("servo onto the deck's view: ..."): a place runs several.
-    const std::string why = cmd.stage.empty() ? cmd.cause : cmd.stage + ": " + cmd.cause;
-    if (cmd.failure == manipulation::TaskFailure::kCameraMoved) {
-      log.failure = why;
-      return supervisor_.request(Mode::kCameraMoved, t_s, "camera moved: " + why);
-    }
-    if (step().kind == StepKind::kPlace) {
-      place_log_.failure = why;
-      // The pick-up from the deck closing on nothing, or the deck's look not finding the
-      // workpiece: it was lost on the way.
-      const bool lost = cmd.failure == manipulation::TaskFailure::kClosedOnNothing ||
-                        cmd.failure == manipulation::TaskFailure::kWorkpieceMissing;
-      if (cmd.failure == manipulation::TaskFailure::kOccupied) {
-        return supervisor_.request(Mode::kPlaceBlocked, t_s, "place blocked: " + why);
-      }
-      return supervisor_.request(lost ? Mode::kWorkpieceLost : Mode::kPlaceFailed, t_s,
-                                 lost ? "workpiece lost: " + why : why);
-    }
-    return failPick(t_s, why);
-  }
+  if (cmd.status == manipulation::TaskStatus::kFailed) return manipulationFailed(t_s, cmd, log);
   if (cmd.status == manipulation::TaskStatus::kDone) {
     const int looks = manip_->servo() ? manip_->servo()->iterations() : 0;
     const std::string done = step().kind == StepKind::kPlace ? "workpiece placed"

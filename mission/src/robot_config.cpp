@@ -9,26 +9,8 @@
 namespace mmh::mission {
 
 namespace {
-void loadManipulationFile(const std::string& path, RobotConfig* c) {
-  const ConfigNode root = ConfigNode::loadFile(path);
-  const ConfigNode p = root.child("pick");
-  PickOptions& o = c->pick;
-  o.target_offset_m = p.number("target_offset_m", 0.0, 1.0);
-  o.grasp_depth_m = p.number("grasp_depth_m", 0.0, 0.5);
-  o.settle_s = p.number("settle_s", 0.0, 10.0);
-  const std::vector<double> dither = p.numbers("dither_roll_deg", 2, 0.0, 20.0);
-  if (dither[0] > dither[1]) p.fail("dither_roll_deg", "needs [min, max] with min <= max");
-  if (dither[0] == 0.0 && dither[1] > 0.0) {
-    p.fail("dither_roll_deg", "a dither needs a positive minimum ([0, 0] turns it off)");
-  }
-  o.dither_roll_min_rad = deg2rad(dither[0]);
-  o.dither_roll_max_rad = deg2rad(dither[1]);
-  o.max_iterations = p.integer("max_iterations", 1, 10000);
-  o.lift_m = p.number("lift_m", 0.0, 1.0);
-  o.top_zoom = p.number("top_zoom", 1.0, 100.0);
-  o.face_band = perception::loadHsiBand(p.child("face_color"));
-  const ConfigNode cn = root.child("carry");
-  CarryOptions& co = c->carry;
+void loadCarry(const ConfigNode& cn, CarryOptions* out) {
+  CarryOptions& co = *out;
   const auto slot = cn.numbers("deck_slot_xyz_m", 3, -5.0, 5.0);
   co.p_B_deck_slot = Eigen::Vector3d(slot[0], slot[1], slot[2]);
   co.workpiece_height_m = cn.number("workpiece_height_m", 0.001, 1.0);
@@ -47,14 +29,10 @@ void loadManipulationFile(const std::string& path, RobotConfig* c) {
     plate.max_shift_px = cp.number("max_shift_px", 0.1, 100.0);
     co.check_plate = plate;
   }
-  const ConfigNode pl = root.child("place");
-  PlaceOptions& po = c->place;
-  po.top_drop_m = pl.number("top_drop_m", 0.0, 1.0);
-  po.retreat_m = pl.number("retreat_m", 0.0, 1.0);
-  po.min_free_fill = pl.number("min_free_fill", 0.05, 1.0);
-  po.fixture_band = perception::loadHsiBand(pl.child("fixture_color"));
-  const ConfigNode sv = root.child("servo");
-  manipulation::ServoOptions& s = c->servo;
+}
+
+void loadServo(const ConfigNode& sv, manipulation::ServoOptions* out) {
+  manipulation::ServoOptions& s = *out;
   const std::string m = sv.choice("method", {"fuzzy", "fuzzy_fixed", "ibvs"});
   s.method = m == "fuzzy"         ? manipulation::ServoMethod::kFuzzy
              : m == "fuzzy_fixed" ? manipulation::ServoMethod::kFuzzyFixed
@@ -79,6 +57,34 @@ void loadManipulationFile(const std::string& path, RobotConfig* c) {
   s.max_rotation_rad = deg2rad(sv.number("max_rotation_deg", 0.01, 90.0));
   s.max_roll_rad = deg2rad(sv.number("max_roll_deg", 0.01, 90.0));
   s.ibvs_gain = sv.number("ibvs_gain", 1e-3, 10.0);
+}
+
+void loadManipulationFile(const std::string& path, RobotConfig* c) {
+  const ConfigNode root = ConfigNode::loadFile(path);
+  const ConfigNode p = root.child("pick");
+  PickOptions& o = c->pick;
+  o.target_offset_m = p.number("target_offset_m", 0.0, 1.0);
+  o.grasp_depth_m = p.number("grasp_depth_m", 0.0, 0.5);
+  o.settle_s = p.number("settle_s", 0.0, 10.0);
+  const std::vector<double> dither = p.numbers("dither_roll_deg", 2, 0.0, 20.0);
+  if (dither[0] > dither[1]) p.fail("dither_roll_deg", "needs [min, max] with min <= max");
+  if (dither[0] == 0.0 && dither[1] > 0.0) {
+    p.fail("dither_roll_deg", "a dither needs a positive minimum ([0, 0] turns it off)");
+  }
+  o.dither_roll_min_rad = deg2rad(dither[0]);
+  o.dither_roll_max_rad = deg2rad(dither[1]);
+  o.max_iterations = p.integer("max_iterations", 1, 10000);
+  o.lift_m = p.number("lift_m", 0.0, 1.0);
+  o.top_zoom = p.number("top_zoom", 1.0, 100.0);
+  o.face_band = perception::loadHsiBand(p.child("face_color"));
+  loadCarry(root.child("carry"), &c->carry);
+  const ConfigNode pl = root.child("place");
+  PlaceOptions& po = c->place;
+  po.top_drop_m = pl.number("top_drop_m", 0.0, 1.0);
+  po.retreat_m = pl.number("retreat_m", 0.0, 1.0);
+  po.min_free_fill = pl.number("min_free_fill", 0.05, 1.0);
+  po.fixture_band = perception::loadHsiBand(pl.child("fixture_color"));
+  loadServo(root.child("servo"), &c->servo);
   root.finish();
 }
 }  // namespace

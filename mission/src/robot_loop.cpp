@@ -198,6 +198,11 @@ void RobotLoop::perceive(const Pose2& X_OB, bool base_moving) {
   }
   landmarks_ = detector_.detect(frame_.bgr, projector, &obstacles_.floorModel());
   report_.frame_trusted = true;
+  perceiveObstacles(X_OB, projector, base_moving);
+}
+
+void RobotLoop::perceiveObstacles(const Pose2& X_OB, const perception::GroundProjector& projector,
+                                  bool base_moving) {
   // Obstacles: every pixel that is neither floor nor mark; each column's foot and the free floor
   // before it go into the map in O.
   // The floor model learns from the lane just ahead only while the map shows it free: the robot

@@ -168,6 +168,9 @@ class RobotLoop {
   bool grabFrame(double now_s);
   /// This frame's percepts; X_OB: the base at its exposure; base_moving: driving at it.
   void perceive(const Pose2& X_OB, bool base_moving);
+  /// The driving view's obstacles: the map's free rays and feet, the protective field's feet.
+  void perceiveObstacles(const Pose2& X_OB, const perception::GroundProjector& projector,
+                         bool base_moving);
   void decide(const drivers::Odometry& odom, bool camera_ok);
   const perception::GroundProjector& projectorFor(const Eigen::VectorXd& q);
   /// How fast the arm turned the camera (rad/s) at t_s; infinite when unknown and moving.
@@ -208,6 +211,8 @@ class RobotLoop {
   const ManipulationPoses* manipulationPoses();
   /// One cycle of the running manipulation task (its stages on this cycle's look).
   void manipulate(double t_s);
+  /// A failed manipulation step's mode, named by its stage and cause.
+  void manipulationFailed(double t_s, const manipulation::StageCommand& cmd, PickLog& log);
   void failPick(double t_s, const std::string& why);
   /// The camera check at the deck's look (none without a check plate and its taught view).
   std::optional<manipulation::CheckCamera> cameraCheck() const;
