@@ -98,7 +98,7 @@ std::vector<Blob> extractBlobs(const cv::Mat& mask, const BlobOptions& options, 
     // perimeter (by about 5% on a circle): measure it on a polygon fitted within one pixel, and
     // add the half pixel between the pixel-centre contour and the region's true edge (2 pi 0.5).
     // The outline's convex hull: a worn mark's scuffs bite notches into its edge that would
-    // lengthen the perimeter (a ring scuffed on a fifth of its area: 0.44 on its outline, 0.8 on
+    // lengthen the perimeter (a ring scuffed on a fifth of its area: 0.44 on its outline, 0.87 on
     // its hull), and for a convex outline the hull is the outline.
     std::vector<cv::Point> hull, poly;
     cv::convexHull(outline, hull);

@@ -211,6 +211,15 @@ TEST(MarkRobustness, WornMarksAreFoundWithATenthOfTheirAreaScuffedThrough) {
   EXPECT_GE(r.marks, 4 * 6 * 10);
   EXPECT_EQ(r.false_marks, 0);
   EXPECT_LE(1e3 * r.sum_pos / std::max(1, r.found), 2 * 4.02);
+  // At twice the wear: the README's 134 of 240, held within a factor of two.
+  std::vector<sim::World> worse;
+  for (sim::World w : scenes()) {
+    w.mark_wear = 0.2;
+    for (const uint64_t seed : {1u, 2u, 3u, 4u}) worse.push_back(sim::wornMarks(w, seed));
+  }
+  const Robustness r2 = runRobustness(rig, rig.options, false, worse, some);
+  EXPECT_EQ(r2.marks, r.marks);
+  EXPECT_GE(r2.found, 134 / 2);
 }
 
 TEST(MarkRobustness, FoundWhenTheSensorsResponseIsNotTheOneTunedOn) {
@@ -237,6 +246,8 @@ TEST(MarkRobustness, FoundWhenTheSensorsResponseIsNotTheOneTunedOn) {
   EXPECT_GE(r.marks, 6 * 10);
   EXPECT_EQ(r.found, r.marks);
   EXPECT_EQ(r.false_marks, 0);
+  // The README's mean 0.59 mm (0.58 with the tuned response), held at twice.
+  EXPECT_LE(1e3 * r.sum_pos / std::max(1, r.found), 2 * 0.59);
 }
 
 TEST(MarkRobustness, WhatThePapersWeightedAverageFilterChanges) {
