@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include "campaign_report.hpp"
@@ -23,11 +24,14 @@
 #include "mmh/mission/task_file.hpp"
 #include "mmh/navigation/avoidance_controller.hpp"
 #include "mmh/navigation/polar_histogram.hpp"
+#include "mmh/ros2/publisher.hpp"
 #include "mmh/scenario/campaign.hpp"
 #include "mmh/scenario/run.hpp"
 #include "mmh/scenario/scenario.hpp"
 #include "perceive.hpp"
 #include "report.hpp"
+#include "robot_link.hpp"
+#include "ros2_glue.hpp"
 #include "serve.hpp"
 #include "version.hpp"
 
@@ -75,6 +79,8 @@ struct RunArgs {
   int frame_every = 0;
   int map_every = 0;
   long long seed = -1;
+  bool dds = false;    ///< publish the robot's ROS 2 topics over DDS while it runs
+  int dds_domain = 0;  ///< ROS_DOMAIN_ID
 };
 
 /// mmh map info | render | diff.
@@ -257,6 +263,15 @@ int runCommand(const RunArgs& a) {
       char stem[64];
       std::snprintf(stem, sizeof(stem), "/maps/cycle_%05d", cycle);
       mmh::app::writeMapDumps(loop.map(), a.out + stem);
+    };
+  }
+  std::optional<mmh::ros2::Ros2Publisher> dds;
+  if (a.dds) {
+    dds.emplace(a.dds_domain);
+    opt.on_loop = [&](const mmh::mission::RobotLoop& loop, const mmh::mission::CycleReport& c,
+                      const mmh::drivers::Odometry& odom, const mmh::drivers::JointState& js) {
+      mmh::app::publishCycle(*dds, loop, c, odom, js, sc.robot.camera.atZoom(loop.lastFrame().zoom),
+                             sc.robot.arm);
     };
   }
   std::vector<std::string> map_files;
@@ -480,6 +495,53 @@ CLI::App* addCampaign(CLI::App& app, CampaignArgs& a) {
   return c;
 }
 
+CLI::App* addSimRobot(CLI::App& app, mmh::app::SimRobotArgs& a) {
+  auto* sub = app.add_subcommand(
+      "sim-robot",
+      "Be a ROS 2 robot on DDS: the built-in simulator's drivers on rt/odom, rt/joint_states, "
+      "rt/camera/*, rt/gripper/state, rt/clock, its commands from rt/cmd_vel, "
+      "rt/forward_position_controller/commands, rt/gripper/command, rt/camera/zoom; writes the "
+      "commissioning's taught views and OUT/task.yaml for mmh drive, and OUT/truth.json");
+  sub->add_option("scenario", a.scenario, "Scenario YAML: the world, the robot and its task")
+      ->required();
+  sub->add_option("--out", a.out, "Output folder (task.yaml, taught views, truth.json)")
+      ->capture_default_str();
+  sub->add_option("--seed", a.seed, "Override the scenario's seed")->check(CLI::NonNegativeNumber);
+  sub->add_flag("--varied", a.varied, "Draw the scenario's variations from the seed");
+  sub->add_option("--domain", a.domain, "DDS domain (ROS_DOMAIN_ID)")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+  sub->add_flag("--lockstep", a.lockstep,
+                "Step the world only when the robot asks (rt/mmh/sim/step): deterministic, as "
+                "fast as both processes go");
+  sub->add_option("--timeout", a.timeout_s,
+                  "Lock-step: seconds to wait for the robot before ending")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_option("--max-time", a.max_time_s,
+                  "Real time: end after this much simulated time (0: at SIGINT / SIGTERM)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--quiet", a.quiet, "No progress lines");
+  return sub;
+}
+
+CLI::App* addDrive(CLI::App& app, mmh::app::DriveArgs& a) {
+  auto* sub = app.add_subcommand(
+      "drive",
+      "Run a task on a robot's drivers (a hardware file: a ROS 2 robot's topics over DDS), no "
+      "simulator in this process; writes OUT/summary.json with the robot's own verdict");
+  sub->add_option("--hardware", a.hardware,
+                  "Hardware file: the system files and `drivers:` (config/hardware/*.yaml)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--task", a.task, "Task file (task: jobs or goal_station, taught views)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--out", a.out, "Output folder for summary.json")->capture_default_str();
+  sub->add_flag("--quiet", a.quiet, "No progress lines");
+  return sub;
+}
+
 CLI::App* addServe(CLI::App& app, mmh::app::ServeArgs& a) {
   auto* serve = app.add_subcommand(
       "serve",
@@ -548,6 +610,12 @@ CLI::App* addRun(CLI::App& app, RunArgs& a) {
       ->check(CLI::ExistingFile);
   run->add_flag("--varied", a.varied,
                 "Draw the scenario's variations from the seed, as mmh campaign does");
+  run->add_flag("--dds", a.dds,
+                "Publish the robot's ROS 2 topics over DDS (rt/odom, rt/tf, rt/joint_states, "
+                "rt/cmd_vel, rt/camera/*, rt/map, rt/mmh/status)");
+  run->add_option("--dds-domain", a.dds_domain, "DDS domain (ROS_DOMAIN_ID) for --dds")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
   return run;
 }
 
@@ -821,6 +889,10 @@ int main(int argc, char** argv) {
                     "place; for dock, the first station the task docks at)");
   mmh::app::ServeArgs sa;
   auto* serve = addServe(app, sa);
+  mmh::app::SimRobotArgs sra;
+  auto* sim_robot = addSimRobot(app, sra);
+  mmh::app::DriveArgs da;
+  auto* drive = addDrive(app, da);
   MapArgs ma;
   CLI::App *map_info = nullptr, *map_render = nullptr, *map_diff = nullptr, *map_poh = nullptr;
   addMap(app, ma, &map_info, &map_render, &map_diff, &map_poh);
@@ -855,6 +927,8 @@ int main(int argc, char** argv) {
     if (*map_diff) return mapDiffCommand(ma);
     if (*map_poh) return mapPohCommand(ma);
     if (*serve) return mmh::app::serveCommand(sa, configDir());
+    if (*sim_robot) return mmh::app::simRobotCommand(sra);
+    if (*drive) return mmh::app::driveCommand(da, configDir());
   } catch (const mmh::InputError& e) {
     std::fprintf(stderr, "mmh: error: %s\n", e.what());
     return kExitBadInput;

@@ -44,9 +44,12 @@ double wallNow_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+}  // namespace
+
 /// The ground truth of an order's run: collisions, where each workpiece let go came to rest
 /// against the fixture it rests on, and the base's true pose.
-fleet::Json truthOf(const sim::Simulator& sim, std::size_t releases_before, int collisions_before) {
+fleet::Json releaseTruth(const sim::Simulator& sim, std::size_t releases_before,
+                         int collisions_before) {
   fleet::Json t;
   t["collisions"] = sim.collisionCount() - collisions_before;
   t["releases"] = fleet::Json::array();
@@ -68,8 +71,6 @@ fleet::Json truthOf(const sim::Simulator& sim, std::size_t releases_before, int 
   t["holding"] = sim.graspTruth().holding;
   return t;
 }
-
-}  // namespace
 
 int serveCommand(const ServeArgs& a, const std::string& config_dir) {
   if (!a.hardware.empty()) {
@@ -147,7 +148,7 @@ int serveCommand(const ServeArgs& a, const std::string& config_dir) {
   std::vector<double> rss_mb;
   std::string memory_csv = "order,orderId,outcome,robot_time_s,wall_time_s,rss_mb\n";
   agv.on_order_end = [&](fleet::Json* report) {
-    (*report)["truth"] = truthOf(world, releases_before, collisions_before);
+    (*report)["truth"] = releaseTruth(world, releases_before, collisions_before);
     rss_mb.push_back(rssMb());
     (*report)["rss_mb"] = rss_mb.back();
     (*report)["wall_time_s"] = wallNow_s() - wall_order0;

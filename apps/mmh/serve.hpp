@@ -1,6 +1,12 @@
 #pragma once
 
+#include <cstddef>
+#include <nlohmann/json.hpp>
 #include <string>
+
+namespace mmh::sim {
+class Simulator;
+}
 
 namespace mmh::app {
 
@@ -27,5 +33,10 @@ struct ServeArgs {
 /// `mmh serve`: the robot as a VDA 5050 v2.0 AGV on an MQTT broker, its loop running in the
 /// built-in simulator (--sim). Returns the exit code; InputError for bad input.
 int serveCommand(const ServeArgs& args, const std::string& config_dir);
+
+/// The ground truth since the given counts: collisions, where each workpiece let go came to rest
+/// against the fixture it rests on, the base's true pose, whether the fingers hold it.
+nlohmann::json releaseTruth(const sim::Simulator& sim, std::size_t releases_before,
+                            int collisions_before);
 
 }  // namespace mmh::app

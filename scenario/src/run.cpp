@@ -718,6 +718,8 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
         res.samples.push_back(s);
         res.frames = loop.framesGrabbed();
         if (options.on_cycle) options.on_cycle(s, res);
+        if (options.on_loop)
+          options.on_loop(loop, report, sim.base().odometry(), sim.arm().state());
         if (options.map_every > 0 && options.on_map && cycles % options.map_every == 0) {
           options.on_map(cycles, loop);
         }

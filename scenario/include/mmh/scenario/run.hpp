@@ -159,6 +159,11 @@ struct RunOptions {
   /// Every N-th control cycle the loop is handed to on_map (0: never), e.g. to dump its map.
   int map_every = 0;
   std::function<void(int, const mission::RobotLoop&)> on_map;
+  /// Called after every control cycle with the loop and what its drivers read at the cycle's end
+  /// (the robot's odometry and joints: what a ROS 2 bridge publishes, `mmh run --dds`).
+  std::function<void(const mission::RobotLoop&, const mission::CycleReport&,
+                     const drivers::Odometry&, const drivers::JointState&)>
+      on_loop;
   /// Called once when the run ends, with the loop as it finished (the final map).
   std::function<void(const mission::RobotLoop&)> on_finish;
 };
