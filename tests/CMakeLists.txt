@@ -43,7 +43,8 @@ mmh_test(mission_test SOURCES mission/plan_test.cpp mission/robot_loop_test.cpp 
   LIBS mmh::mission)
 mmh_test(fleet_test SOURCES fleet/order_book_test.cpp fleet/messages_test.cpp LIBS mmh::fleet)
 find_package(CycloneDDS REQUIRED)
-mmh_test(ros2_test SOURCES ros2/ros2_publisher_test.cpp LIBS mmh::ros2 CycloneDDS::ddsc)
+mmh_test(ros2_test SOURCES ros2/ros2_publisher_test.cpp ros2/dds_drivers_test.cpp
+  LIBS mmh::ros2 CycloneDDS::ddsc)
 target_include_directories(ros2_test PRIVATE ${PROJECT_BINARY_DIR}/ros2)
 mmh_test(mapping_test SOURCES mapping/obstacle_map_test.cpp LIBS mmh::mapping mmh_pcl mmh_octomap yaml-cpp)
 mmh_test(manipulation_test SOURCES manipulation/camera_motion_test.cpp manipulation/neural_fuzzy_test.cpp manipulation/ibvs_test.cpp manipulation/visual_servo_test.cpp manipulation/stages_test.cpp LIBS mmh::manipulation mmh::perception mmh::common)
@@ -63,6 +64,11 @@ mmh_test(serve_test LABEL fleet SOURCES fleet/serve_test.cpp
 target_include_directories(serve_test PRIVATE ${PROJECT_BINARY_DIR}/ros2)
 target_compile_definitions(serve_test PRIVATE MMH_BINARY="$<TARGET_FILE:mmh>" MMH_MOSQUITTO="${MMH_MOSQUITTO}")
 add_dependencies(serve_test mmh)
+# The default mission over DDS: `mmh sim-robot` and `mmh drive` (two processes, lock-step).
+mmh_test(dds_mission_test LABEL closed_loop SOURCES ros2/dds_mission_test.cpp
+  LIBS nlohmann_json::nlohmann_json)
+target_compile_definitions(dds_mission_test PRIVATE MMH_BINARY="$<TARGET_FILE:mmh>")
+add_dependencies(dds_mission_test mmh)
 mmh_test(sweep_test LABEL campaign SOURCES scenarios/sweep_test.cpp LIBS mmh::scenario)
 mmh_test(app_test SOURCES app/perceive_test.cpp LIBS mmh_app mmh::sim)
 

@@ -219,6 +219,13 @@ class DdsCameraDriver final : public drivers::Camera {
       }
     }
     if (!r_.image_new) return false;
+    if (!r_.opt.lockstep) {
+      // Its camera_info may follow it on another topic: a moment for it.
+      for (int i = 0; i < 50 && !r_.info_fx.count(r_.image_ns); ++i) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        r_.pump();
+      }
+    }
     r_.image_new = false;
     r_.image.copyTo(frame.bgr);
     frame.stamp_s = r_.image_stamp_s;

@@ -24,15 +24,16 @@
 #include <thread>
 #include <tuple>
 
+#include "../ros2/dds_test_util.hpp"
 #include "ros2_msgs.h"
 #include "vda_messages.hpp"
-
-extern char** environ;
 
 namespace mmh::fleet {
 namespace {
 
 namespace fs = std::filesystem;
+using mmh::test::ddsOnLoopback;
+using mmh::test::Process;
 using test::N;
 using test::order;
 
@@ -48,32 +49,6 @@ int freePort() {
   close(s);
   return ntohs(a.sin_port);
 }
-
-/// A child process, its output in `log`.
-struct Process {
-  pid_t pid = -1;
-  Process(const std::vector<std::string>& argv, const std::string& log) {
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    if (posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ) != 0) pid = -1;
-    posix_spawn_file_actions_destroy(&fa);
-  }
-  /// The exit code after `sig` (-1 when killed by a signal).
-  int stop(int sig) {
-    if (pid <= 0) return -1;
-    kill(pid, sig);
-    int status = 0;
-    waitpid(pid, &status, 0);
-    pid = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  ~Process() { stop(SIGKILL); }
-};
 
 class Broker {
  public:
@@ -187,18 +162,6 @@ Process serve(const std::string& uri, const std::string& serial, const fs::path&
                                    "--quiet"};
   argv.insert(argv.end(), more.begin(), more.end());
   return Process(argv, (dir / (serial + ".log")).string());
-}
-
-/// DDS on the loopback interface with unicast discovery (no multicast needed), for this process
-/// and the robots it starts.
-int ddsOnLoopback() {
-  setenv("CYCLONEDDS_URI",
-         "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
-         "<AllowMulticast>false</AllowMulticast></General><Discovery><Peers><Peer "
-         "address=\"127.0.0.1\"/></Peers><ParticipantIndex>auto</ParticipantIndex>"
-         "</Discovery></Domain></CycloneDDS>",
-         1);
-  return 100 + static_cast<int>(getpid() % 100);
 }
 
 /// A plain Cyclone DDS reader of robot 2's rt/odom (ROS 2's nav_msgs/Odometry on the wire).

@@ -1,0 +1,93 @@
+// The default mission across two processes over DDS: `mmh sim-robot` (the simulator as a ROS 2
+// robot: its drivers' topics, its commissioning's taught views and task file) and `mmh drive`
+// (the robot loop on mmh::ros2::DdsRobot, no simulator in its process), lock-step. Graded by the
+// simulator's ground truth (truth.json) and the robot's own verdict (summary.json).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "dds_test_util.hpp"
+
+namespace mmh {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+Json readJson(const fs::path& p) {
+  std::ifstream in(p);
+  return Json::parse(in, nullptr, false);
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(DdsMission, TheTransferDrivenByARobotProcessOnDdsDriversPlacesTheWorkpiece) {
+  const int domain = test::ddsOnLoopback();
+  const fs::path dir = fs::temp_directory_path() / ("mmh_dds_mission_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string config = MMH_CONFIG_DIR;
+  std::ofstream(dir / "hardware.yaml")
+      << "robot_file: " << config << "/robot.yaml\ncamera_file: " << config
+      << "/camera.yaml\nperception_file: " << config
+      << "/perception.yaml\nnavigation_file: " << config
+      << "/navigation.yaml\nsite_file: " << config << "/site.yaml\nmission_file: " << config
+      << "/mission.yaml\nmapping_file: " << config << "/mapping.yaml\nmanipulation_file: " << config
+      << "/manipulation.yaml\ndrivers: {kind: ros2_dds, domain_id: " << domain
+      << ", lockstep: true, timeout_s: 120}\n";
+  test::Process sim({MMH_BINARY, "sim-robot", config + "/scenarios/transfer_turn90.yaml", "--out",
+                     (dir / "sim").string(), "--domain", std::to_string(domain), "--lockstep",
+                     "--timeout", "120", "--quiet"},
+                    (dir / "sim.log").string());
+  ASSERT_GT(sim.pid, 0);
+  // The commissioning writes the robot's task file before the simulator waits for the robot.
+  for (int i = 0; i < 1200 && !fs::exists(dir / "sim" / "task.yaml"); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_TRUE(fs::exists(dir / "sim" / "task.yaml")) << slurp(dir / "sim.log");
+  test::Process robot(
+      {MMH_BINARY, "drive", "--hardware", (dir / "hardware.yaml").string(), "--task",
+       (dir / "sim" / "task.yaml").string(), "--out", (dir / "robot").string(), "--quiet"},
+      (dir / "robot.log").string());
+  ASSERT_GT(robot.pid, 0);
+  EXPECT_EQ(robot.wait(), 0) << slurp(dir / "robot.log");
+  EXPECT_EQ(sim.wait(), 0) << slurp(dir / "sim.log");
+
+  // The robot's own verdict: the whole plan, completed.
+  const Json s = readJson(dir / "robot" / "summary.json");
+  ASSERT_TRUE(s.is_object()) << slurp(dir / "robot.log");
+  EXPECT_EQ(s["outcome"], "completed");
+  EXPECT_EQ(s["plan"],
+            "navigate(station_a), dock(station_a), pick(station_a), leave(station_a), "
+            "navigate(station_c), dock(station_c), place(station_c)");
+  EXPECT_GT(s["frames"].get<int>(), 3000);
+  // The world's truth: no collision, the workpiece picked and let go on the deck, then placed on
+  // fixture_c within twice the 1.12 mm / 0.12 deg measured (README); the robot said it was done.
+  const Json t = readJson(dir / "sim" / "truth.json");
+  ASSERT_TRUE(t.is_object()) << slurp(dir / "sim.log");
+  EXPECT_EQ(t["ended"], "finished");
+  EXPECT_EQ(t["collisions"], 0);
+  ASSERT_EQ(t["grasps"].size(), 2u);
+  EXPECT_TRUE(t["grasps"][0]["holding"].get<bool>());
+  ASSERT_EQ(t["releases"].size(), 2u);
+  EXPECT_EQ(t["releases"][0]["support"], "deck");
+  const Json& place = t["releases"][1];
+  EXPECT_EQ(place["support"], "fixture_c");
+  EXPECT_LT(place["position_error_m"].get<double>(), 2.3e-3);
+  EXPECT_LT(std::abs(place["yaw_error_deg"].get<double>()), 0.25);
+  EXPECT_FALSE(t["holding"].get<bool>());
+  RecordProperty("place_error_mm", std::to_string(1e3 * place["position_error_m"].get<double>()));
+  RecordProperty("robot_time_s", std::to_string(s["robot_time_s"].get<double>()));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace mmh
