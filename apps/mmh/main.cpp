@@ -518,6 +518,8 @@ CLI::App* addSimRobot(CLI::App& app, mmh::app::SimRobotArgs& a) {
                   "Lock-step: seconds to wait for the robot before ending")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  sub->add_flag("--every-station", a.every_station,
+                "Teach every station with a fixture (OUT/hardware.yaml: for mmh serve --hardware)");
   sub->add_option("--max-time", a.max_time_s,
                   "Real time: end after this much simulated time (0: at SIGINT / SIGTERM)")
       ->check(CLI::NonNegativeNumber);
@@ -557,7 +559,10 @@ CLI::App* addServe(CLI::App& app, mmh::app::ServeArgs& a) {
                     "Scenario YAML: the simulated robot, its world and site graph; its task's "
                     "start_before is the node the robot meets first, its jobs' stations are "
                     "commissioned (plus every station with a fixture)");
-  serve->add_option("--hardware", a.hardware, "A real robot's drivers file (not yet)");
+  serve->add_option("--hardware", a.hardware,
+                    "Hardware file: a robot's drivers (a ROS 2 robot over DDS), system files, "
+                    "taught views and first node (config/hardware/*.yaml; mmh sim-robot "
+                    "--every-station writes one)");
   serve->add_option("--site", a.site,
                     "The robot's site file (stations, junctions, graph, map_id, ring positions) "
                     "in place of the scenario's site_file");

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -36,14 +38,38 @@ constexpr int kExitOk = 0;
 constexpr int kExitMissionFailed = 1;
 constexpr double kSettleS = 0.5;  ///< after the robot is done, the base comes to rest
 
-/// The commissioning's taught views as the files `mmh teach` writes, and the scenario's task
-/// naming them: what the robot's own process reads (it never sees the simulator).
-std::string writeTaskFiles(const sim::Scenario& sc, const sim::Commissioning& c,
-                           const std::string& dir) {
-  const auto view = [&](const std::string& name, const manipulation::ServoReference& r) {
+/// The commissioning's taught views as the files `mmh teach` writes (in dir), and the YAML
+/// lines that name them (`  pick:` ... at the given indent), the stations limited to `used`
+/// when given.
+std::string writeViews(const sim::Commissioning& c, const std::string& dir,
+                       const std::string& indent,
+                       const std::function<bool(const std::string&, const std::string&)>& used) {
+  const auto file = [&](const std::string& name, const manipulation::ServoReference& r) {
     writeFileAtomic(dir + "/" + name, mission::referenceYaml(r));
     return name;
   };
+  std::string y;
+  for (const auto& [kind, views] : {std::pair{"pick", &c.pick_views}, {"place", &c.place_views}}) {
+    std::string lines;
+    for (const auto& [station, r] : *views) {
+      if (station.empty() || !used(kind, station)) continue;
+      lines += indent + "  " + station + ": " +
+               file(std::string(kind) + "_" + station + ".yaml", r) + "\n";
+    }
+    if (!lines.empty()) y += indent + kind + ":\n" + lines;
+  }
+  if (c.deck_view) y += indent + "deck: " + file("deck.yaml", *c.deck_view) + "\n";
+  if (c.check_view) y += indent + "check: " + file("check.yaml", *c.check_view) + "\n";
+  if (c.dock_offset_B) {
+    writeFileAtomic(dir + "/dock_offset.yaml", mission::dockOffsetYaml(*c.dock_offset_B));
+    y += indent + "dock: dock_offset.yaml\n";
+  }
+  return y;
+}
+
+/// The scenario's task for the robot's process, naming the taught views it needs.
+std::string writeTaskFile(const sim::Scenario& sc, const sim::Commissioning& c,
+                          const std::string& dir) {
   const mission::Task& t = sc.task;
   std::string y =
       "# Written by mmh sim-robot: the scenario's task, with the views its commissioning taught.\n"
@@ -51,40 +77,65 @@ std::string writeTaskFiles(const sim::Scenario& sc, const sim::Commissioning& c,
   y += "  max_time_s: " + std::to_string(sc.max_time_s) + "\n";
   y += "  arm_pose: " + t.arm_pose + "\n";
   if (!t.start_before.empty()) y += "  start_before: " + t.start_before + "\n";
-  if (c.dock_offset_B)
-    writeFileAtomic(dir + "/dock_offset.yaml", mission::dockOffsetYaml(*c.dock_offset_B));
   if (t.jobs.empty()) {
     y += "  goal_station: " + t.goal_station + "\n";
     y += std::string("  dock: ") + (t.dock ? "true" : "false") + "\n";
     y += std::string("  pick: ") + (t.pick ? "true" : "false") + "\n";
     y += std::string("  start_docked: ") + (t.start_docked ? "true" : "false") + "\n";
-    if (const auto it = c.pick_views.find(""); it != c.pick_views.end())
-      y += "  reference_file: " + view("pick.yaml", it->second) + "\n";
-    if (c.check_view) y += "  check_view_file: " + view("check.yaml", *c.check_view) + "\n";
-    if (c.dock_offset_B) y += "  dock_offset_file: dock_offset.yaml\n";
+    if (const auto it = c.pick_views.find(""); it != c.pick_views.end()) {
+      writeFileAtomic(dir + "/pick.yaml", mission::referenceYaml(it->second));
+      y += "  reference_file: pick.yaml\n";
+    }
+    if (c.check_view) {
+      writeFileAtomic(dir + "/check.yaml", mission::referenceYaml(*c.check_view));
+      y += "  check_view_file: check.yaml\n";
+    }
+    if (c.dock_offset_B) {
+      writeFileAtomic(dir + "/dock_offset.yaml", mission::dockOffsetYaml(*c.dock_offset_B));
+      y += "  dock_offset_file: dock_offset.yaml\n";
+    }
   } else {
     y += "  jobs:\n";
     for (const mission::Job& j : t.jobs) {
       y += "    - {pick: {station: " + j.pick_station + "}, place: {station: " + j.place_station +
            "}}\n";
     }
-    y += "  taught_views:\n";
-    for (const auto& [kind, views] :
-         {std::pair{"pick", &c.pick_views}, {"place", &c.place_views}}) {
-      if (views->empty()) continue;
-      y += std::string("    ") + kind + ":\n";
-      for (const auto& [station, r] : *views) {
-        y +=
-            "      " + station + ": " + view(std::string(kind) + "_" + station + ".yaml", r) + "\n";
-      }
-    }
-    if (c.deck_view) y += "    deck: " + view("deck.yaml", *c.deck_view) + "\n";
-    if (c.check_view) y += "    check: " + view("check.yaml", *c.check_view) + "\n";
-    if (c.dock_offset_B) y += "    dock: dock_offset.yaml\n";
+    y += "  taught_views:\n" +
+         writeViews(c, dir, "    ", [&](const std::string& kind, const std::string& station) {
+           for (const mission::Job& j : t.jobs) {
+             if ((kind == std::string("pick") ? j.pick_station : j.place_station) == station)
+               return true;
+           }
+           return false;
+         });
   }
   const std::string path = dir + "/task.yaml";
   writeFileAtomic(path, y);
   return path;
+}
+
+/// The hardware file of a robot process on this simulated robot: the scenario's system files,
+/// the DDS drivers, every view taught, where the marks lead first.
+void writeHardwareFile(const sim::Scenario& sc, const sim::Commissioning& c,
+                       const SimRobotArgs& a) {
+  namespace fs = std::filesystem;
+  const auto abs = [](const std::string& p) { return fs::absolute(p).lexically_normal().string(); };
+  const mission::RobotFiles& f = sc.files;
+  std::string y = "# Written by mmh sim-robot for " + sc.name +
+                  ": a robot process's hardware file on this simulated robot.\n";
+  y += "robot_file: " + abs(f.robot) + "\ncamera_file: " + abs(f.camera) +
+       "\nperception_file: " + abs(f.perception) + "\nnavigation_file: " + abs(f.navigation) +
+       "\nsite_file: " + abs(f.site) + "\nmission_file: " + abs(f.mission) +
+       "\nmapping_file: " + abs(f.mapping) + "\nmanipulation_file: " + abs(f.manipulation) + "\n";
+  y += "drivers: {kind: ros2_dds, domain_id: " + std::to_string(a.domain) +
+       ", lockstep: " + (a.lockstep ? "true" : "false") +
+       ", timeout_s: " + std::to_string(a.timeout_s) + "}\n";
+  if (!sc.task.start_before.empty()) y += "start_before: " + sc.task.start_before + "\n";
+  y += "arm_pose: " + sc.task.arm_pose + "\n";
+  const std::string views =
+      writeViews(c, a.out, "  ", [](const std::string&, const std::string&) { return true; });
+  if (!views.empty()) y += "taught_views:\n" + views;
+  writeFileAtomic(a.out + "/hardware.yaml", y);
 }
 
 /// The simulator's drivers' readings, on the wire: odometry, joints (with the motors' speed
@@ -135,7 +186,57 @@ Json truthJson(const sim::Scenario& sc, const sim::Simulator& sim, int steps, do
   return t;
 }
 
+std::map<std::string, manipulation::ServoReference> stationViews(const ConfigNode& views,
+                                                                 const std::string& kind,
+                                                                 const navigation::Site& site) {
+  std::map<std::string, manipulation::ServoReference> out;
+  if (!views.has(kind)) return out;
+  const ConfigNode n = views.child(kind);
+  for (const std::string& station : n.keys()) {
+    if (!site.find(station)) n.fail(station, "no station '" + station + "' in the site");
+    out[station] = mission::loadReference(n.pathOf(station));
+  }
+  return out;
+}
+
 }  // namespace
+
+HardwareFile loadHardwareFile(const std::string& path, const std::string& config_dir) {
+  const ConfigNode hw = ConfigNode::loadFile(path);
+  mission::RobotFiles files;
+  const auto file = [&](const char* key, const char* name) {
+    return hw.pathOr(key, config_dir + "/" + name);
+  };
+  files.robot = file("robot_file", "robot.yaml");
+  files.camera = file("camera_file", "camera.yaml");
+  files.perception = file("perception_file", "perception.yaml");
+  files.navigation = file("navigation_file", "navigation.yaml");
+  files.site = file("site_file", "site.yaml");
+  files.mission = file("mission_file", "mission.yaml");
+  files.mapping = file("mapping_file", "mapping.yaml");
+  files.manipulation = file("manipulation_file", "manipulation.yaml");
+  HardwareFile h;
+  h.drivers = ros2::loadDdsDriverOptions(hw.child("drivers"));
+  h.start_before = hw.stringOr("start_before", "");
+  h.arm_pose = hw.stringOr("arm_pose", h.arm_pose);
+  h.robot = mission::loadRobotConfig(files);
+  if (!h.start_before.empty() && !h.robot.site.findNode(h.start_before)) {
+    hw.fail("start_before", "no node '" + h.start_before + "' in the site");
+  }
+  if (!h.robot.arm.hasNamedPose(h.arm_pose)) {
+    hw.fail("arm_pose", "the arm has no named pose '" + h.arm_pose + "'");
+  }
+  if (hw.has("taught_views")) {
+    const ConfigNode v = hw.child("taught_views");
+    h.pick_views = stationViews(v, "pick", h.robot.site);
+    h.place_views = stationViews(v, "place", h.robot.site);
+    if (v.has("deck")) h.deck_view = mission::loadReference(v.pathOf("deck"));
+    if (v.has("check")) h.check_view = mission::loadReference(v.pathOf("check"));
+    if (v.has("dock")) h.dock_offset_B = mission::loadDockOffset(v.pathOf("dock"));
+  }
+  hw.finish();
+  return h;
+}
 
 int simRobotCommand(const SimRobotArgs& a) {
   const auto wall0 = std::chrono::steady_clock::now();
@@ -144,7 +245,9 @@ int simRobotCommand(const SimRobotArgs& a) {
   if (a.varied) sc = sim::varied(sc, sc.sim.seed);
   ensureDir(a.out);
   if (!a.quiet) std::fprintf(stderr, "mmh sim-robot: commissioning %s\n", sc.name.c_str());
-  const std::string task = writeTaskFiles(sc, sim::commission(sc), a.out);
+  const sim::Commissioning taught = sim::commission(sc, a.every_station);
+  writeHardwareFile(sc, taught, a);
+  const std::string task = writeTaskFile(sc, taught, a.out);
   const mission::RobotConfig& robot = sc.robot;
   sim::Simulator sim(sc.world, robot.base, robot.arm, robot.camera, sc.sim, sc.X_WB0,
                      robot.arm.namedPose(sc.start_arm_pose));
@@ -212,22 +315,9 @@ int simRobotCommand(const SimRobotArgs& a) {
 }
 
 int driveCommand(const DriveArgs& a, const std::string& config_dir) {
-  const ConfigNode hw = ConfigNode::loadFile(a.hardware);
-  mission::RobotFiles files;
-  const auto file = [&](const char* key, const char* name) {
-    return hw.pathOr(key, config_dir + "/" + name);
-  };
-  files.robot = file("robot_file", "robot.yaml");
-  files.camera = file("camera_file", "camera.yaml");
-  files.perception = file("perception_file", "perception.yaml");
-  files.navigation = file("navigation_file", "navigation.yaml");
-  files.site = file("site_file", "site.yaml");
-  files.mission = file("mission_file", "mission.yaml");
-  files.mapping = file("mapping_file", "mapping.yaml");
-  files.manipulation = file("manipulation_file", "manipulation.yaml");
-  const ros2::DdsDriverOptions opt = ros2::loadDdsDriverOptions(hw.child("drivers"));
-  hw.finish();
-  const mission::RobotConfig robot = mission::loadRobotConfig(files);
+  const HardwareFile hw = loadHardwareFile(a.hardware, config_dir);
+  const mission::RobotConfig& robot = hw.robot;
+  const ros2::DdsDriverOptions& opt = hw.drivers;
   const mission::TaskFile tf = mission::loadTaskFile(a.task, robot);
   ensureDir(a.out);
   ros2::DdsRobot dds(opt, robot.camera, robot.arm);
@@ -238,13 +328,9 @@ int driveCommand(const DriveArgs& a, const std::string& config_dir) {
                      ")");
   }
   mission::RobotLoop loop(robot, tf.task, dds.camera(), dds.base(), dds.arm());
-  using View = mission::RobotLoop::TaughtView;
-  if (tf.dock_offset_B) loop.setTaughtDockOffset(*tf.dock_offset_B);
-  if (tf.reference) loop.setTaughtView(View::kPick, "", *tf.reference);
-  for (const auto& [station, v] : tf.pick_views) loop.setTaughtView(View::kPick, station, v);
-  for (const auto& [station, v] : tf.place_views) loop.setTaughtView(View::kPlace, station, v);
-  if (tf.deck_view) loop.setTaughtView(View::kDeck, "", *tf.deck_view);
-  if (tf.check_view) loop.setTaughtView(View::kCheck, "", *tf.check_view);
+  hw.apply(loop);  // the hardware file's teaching, then the task's own views over it
+  tf.apply(loop);
+  if (tf.reference) loop.setTaughtView(mission::RobotLoop::TaughtView::kPick, "", *tf.reference);
   if (!tf.task.jobs.empty() || tf.task.pick) loop.setGripper(&dds.gripper());
   // What the loop adds on ROS 2: its status and map (the robot's drivers publish the rest).
   ros2::PublisherTopics topics;

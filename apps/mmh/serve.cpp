@@ -21,6 +21,7 @@
 #include "mmh/scenario/sim_clock.hpp"
 #include "mmh/sim/simulator.hpp"
 #include "report.hpp"
+#include "robot_link.hpp"
 #include "version.hpp"
 
 namespace mmh::app {
@@ -73,18 +74,27 @@ fleet::Json releaseTruth(const sim::Simulator& sim, std::size_t releases_before,
 }
 
 int serveCommand(const ServeArgs& a, const std::string& config_dir) {
-  if (!a.hardware.empty()) {
-    throw InputError("--hardware " + a.hardware +
-                     ": not available yet: mmh serve drives the built-in simulator (--sim)");
+  if (a.sim.empty() == a.hardware.empty()) {
+    throw InputError(
+        "serve: give one of --sim SCENARIO (the simulated robot) and --hardware FILE (a robot's "
+        "drivers)");
   }
-  if (a.sim.empty()) throw InputError("serve: --sim SCENARIO is required (the simulated robot)");
-  sim::Scenario sc = sim::loadScenario(a.sim);
-  if (a.seed >= 0) sc.sim.seed = static_cast<uint64_t>(a.seed);
-  if (a.varied) sc = sim::varied(sc, sc.sim.seed);
-  if (!a.site.empty()) sc.robot.site = navigation::loadSiteFile(a.site);
-  const mission::RobotConfig& robot = sc.robot;
+  // The robot: the simulator's (a scenario), or a real one's drivers (a hardware file).
+  std::optional<sim::Scenario> sc;
+  std::optional<HardwareFile> hw;
+  if (!a.sim.empty()) {
+    sc = sim::loadScenario(a.sim);
+    if (a.seed >= 0) sc->sim.seed = static_cast<uint64_t>(a.seed);
+    if (a.varied) sc = sim::varied(*sc, sc->sim.seed);
+    if (!a.site.empty()) sc->robot.site = navigation::loadSiteFile(a.site);
+  } else {
+    hw = loadHardwareFile(a.hardware, config_dir);
+    if (!a.site.empty()) hw->robot.site = navigation::loadSiteFile(a.site);
+  }
+  const mission::RobotConfig& robot = sc ? sc->robot : hw->robot;
+  const std::string& start_before = sc ? sc->task.start_before : hw->start_before;
   if (!robot.site.hasGraph()) {
-    throw InputError(sc.file +
+    throw InputError((sc ? sc->file : a.hardware) +
                      ": site: mmh serve needs a site graph (edges): orders name its nodes");
   }
   const fleet::MessageValidator validator(a.schemas.empty() ? config_dir + "/vda5050" : a.schemas);
@@ -105,24 +115,44 @@ int serveCommand(const ServeArgs& a, const std::string& config_dir) {
                      std::to_string(static_cast<int>(a.connect_timeout_s)) + " s)");
   }
   ensureDir(a.out + "/orders");
-  if (!a.quiet)
-    std::fprintf(stderr, "mmh serve: commissioning %s (taught views, dock offset)\n",
-                 sc.name.c_str());
-  const sim::Commissioning taught = sim::commission(sc, true);
-  sim::Simulator world(sc.world, robot.base, robot.arm, robot.camera, sc.sim, sc.X_WB0,
-                       robot.arm.namedPose(sc.start_arm_pose));
-  world.setGripper(robot.gripper);
-  sim::SimulatorClock clock(world, a.realtime);
-
   fleet::AgvRobot r;
   r.config = &robot;
-  r.camera = &world.camera();
-  r.base = &world.base();
-  r.arm = &world.arm();
-  r.gripper = &world.gripper();
-  r.clock = &clock;
-  r.arm_pose = sc.task.arm_pose;
-  r.commission = [&](mission::RobotLoop& loop) { taught.apply(loop); };
+  std::optional<sim::Commissioning> taught;
+  std::unique_ptr<sim::Simulator> world;
+  std::unique_ptr<sim::SimulatorClock> sim_clock;
+  std::unique_ptr<ros2::DdsRobot> dds_robot;
+  if (sc) {
+    if (!a.quiet)
+      std::fprintf(stderr, "mmh serve: commissioning %s (taught views, dock offset)\n",
+                   sc->name.c_str());
+    taught = sim::commission(*sc, true);
+    world =
+        std::make_unique<sim::Simulator>(sc->world, robot.base, robot.arm, robot.camera, sc->sim,
+                                         sc->X_WB0, robot.arm.namedPose(sc->start_arm_pose));
+    world->setGripper(robot.gripper);
+    sim_clock = std::make_unique<sim::SimulatorClock>(*world, a.realtime);
+    r.camera = &world->camera();
+    r.base = &world->base();
+    r.arm = &world->arm();
+    r.gripper = &world->gripper();
+    r.clock = sim_clock.get();
+    r.arm_pose = sc->task.arm_pose;
+    r.commission = [&](mission::RobotLoop& loop) { taught->apply(loop); };
+  } else {
+    dds_robot = std::make_unique<ros2::DdsRobot>(hw->drivers, robot.camera, robot.arm);
+    if (!dds_robot->connect()) {
+      throw InputError(a.hardware + ": drivers: no robot answers on DDS domain " +
+                       std::to_string(hw->drivers.domain_id) + " within " +
+                       std::to_string(hw->drivers.timeout_s) + " s");
+    }
+    r.camera = &dds_robot->camera();
+    r.base = &dds_robot->base();
+    r.arm = &dds_robot->arm();
+    r.gripper = &dds_robot->gripper();
+    r.clock = &dds_robot->clock();
+    r.arm_pose = hw->arm_pose;
+    r.commission = [&](mission::RobotLoop& loop) { hw->apply(loop); };
+  }
   int bad_outgoing = 0;
   auto publish = [&](const std::string& topic, const fleet::Json& msg, int qos, bool retained) {
     if (const std::string why = validator.check(topic, msg); !why.empty()) {
@@ -132,7 +162,7 @@ int serveCommand(const ServeArgs& a, const std::string& config_dir) {
     }
     if (link) link->publish(topic, msg.dump(), qos, retained);
   };
-  fleet::Agv agv(r, fleet::OrderBook(robot.site, sc.task.start_before), {a.manufacturer, a.serial},
+  fleet::Agv agv(r, fleet::OrderBook(robot.site, start_before), {a.manufacturer, a.serial},
                  validator, publish);
   agv.state_every_s = a.state_every_s;
   (void)agv.connection("CONNECTIONBROKEN");  // headerId 0: the last will's
@@ -141,19 +171,21 @@ int serveCommand(const ServeArgs& a, const std::string& config_dir) {
   int collisions_before = 0;
   double wall_order0 = wallNow_s();
   fleet::Json summary = {{"mmh", {{"version", version()}, {"commit", commit()}}},
-                         {"scenario", sc.file},
+                         {sc ? "scenario" : "hardware", sc ? sc->file : a.hardware},
                          {"manufacturer", a.manufacturer},
                          {"serialNumber", a.serial},
                          {"orders", fleet::Json::array()}};
   std::vector<double> rss_mb;
   std::string memory_csv = "order,orderId,outcome,robot_time_s,wall_time_s,rss_mb\n";
   agv.on_order_end = [&](fleet::Json* report) {
-    (*report)["truth"] = releaseTruth(world, releases_before, collisions_before);
+    if (world) (*report)["truth"] = releaseTruth(*world, releases_before, collisions_before);
     rss_mb.push_back(rssMb());
     (*report)["rss_mb"] = rss_mb.back();
     (*report)["wall_time_s"] = wallNow_s() - wall_order0;
-    releases_before = world.releases().size();
-    collisions_before = world.collisionCount();
+    if (world) {
+      releases_before = world->releases().size();
+      collisions_before = world->collisionCount();
+    }
     std::string name = (*report)["orderId"].get<std::string>();
     for (char& ch : name) {
       if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_') ch = '_';
@@ -183,7 +215,7 @@ int serveCommand(const ServeArgs& a, const std::string& config_dir) {
   std::signal(SIGTERM, onSignal);
   if (!a.quiet) {
     std::fprintf(stderr, "mmh serve: %s on %s, site map '%s', first node '%s'\n", prefix.c_str(),
-                 a.broker.c_str(), robot.site.map_id.c_str(), sc.task.start_before.c_str());
+                 a.broker.c_str(), robot.site.map_id.c_str(), start_before.c_str());
   }
   std::optional<ros2::Ros2Publisher> dds;
   if (a.dds) dds.emplace(a.dds_domain);
@@ -203,7 +235,7 @@ int serveCommand(const ServeArgs& a, const std::string& config_dir) {
     const bool worked = agv.step(wallNow_s());
     if (worked && dds) {
       ros2::RobotSnapshot snap;
-      const drivers::Odometry odom = world.base().odometry();
+      const drivers::Odometry odom = r.base->odometry();
       snap.stamp_s = odom.stamp_s;
       snap.X_OB = odom.X_OB;
       snap.v_mps = odom.v_mps;
@@ -211,17 +243,18 @@ int serveCommand(const ServeArgs& a, const std::string& config_dir) {
       snap.cmd_v_mps = agv.commandedSpeed();
       snap.cmd_omega_radps = agv.commandedTurnRate();
       snap.joint_names = ros2::urdfJointNames();
-      snap.q = world.arm().state().q;
+      snap.q = r.arm->state().q;
       snap.X_BC = robot.arm.cameraPose(snap.q);
       dds->publish(snap);
     }
     if (!worked) {
-      clock.resync();
+      if (sim_clock) sim_clock->resync();
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
   }
   publish("connection", agv.connection("OFFLINE"), 1, true);
   link->disconnect();
+  if (dds_robot) dds_robot->finish();
   writeFileAtomic(a.out + "/serve.json", summary.dump(2) + "\n");
   if (!a.quiet) std::fprintf(stderr, "mmh serve: offline after %d orders\n", orders_ended);
   return bad_outgoing > 0 ? 3 : 0;

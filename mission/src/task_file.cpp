@@ -58,6 +58,15 @@ void readTaughtViews(const ConfigNode& views, TaskFile* f) {
 
 }  // namespace
 
+void TaughtViews::apply(RobotLoop& loop) const {
+  using View = RobotLoop::TaughtView;
+  if (dock_offset_B) loop.setTaughtDockOffset(*dock_offset_B);
+  for (const auto& [station, v] : pick_views) loop.setTaughtView(View::kPick, station, v);
+  for (const auto& [station, v] : place_views) loop.setTaughtView(View::kPlace, station, v);
+  if (deck_view) loop.setTaughtView(View::kDeck, "", *deck_view);
+  if (check_view) loop.setTaughtView(View::kCheck, "", *check_view);
+}
+
 TaskFile readTask(const ConfigNode& task, const RobotConfig& robot) {
   TaskFile f;
   Task& t = f.task;

@@ -600,15 +600,6 @@ DockTeaching teachDockOffset(const Scenario& sc, const std::string& station) {
   return out;
 }
 
-void Commissioning::apply(mission::RobotLoop& loop) const {
-  using View = mission::RobotLoop::TaughtView;
-  if (dock_offset_B) loop.setTaughtDockOffset(*dock_offset_B);
-  for (const auto& [station, v] : pick_views) loop.setTaughtView(View::kPick, station, v);
-  for (const auto& [station, v] : place_views) loop.setTaughtView(View::kPlace, station, v);
-  if (deck_view) loop.setTaughtView(View::kDeck, "", *deck_view);
-  if (check_view) loop.setTaughtView(View::kCheck, "", *check_view);
-}
-
 Commissioning commission(const Scenario& sc, bool every_station) {
   Commissioning c;
   if (sc.dock_offset_B) {

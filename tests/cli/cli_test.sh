@@ -281,14 +281,29 @@ sed 's/reference_area: {u: \[0.05, 0.95\], v: \[0.80, 1.00\], core_u: \[0.30, 0.
 expect empty_reference_area 2 "the floor reference area .* holds [0-9]+ usable floor pixels, fewer than obstacles.min_reference_px" -- "$MMH" perceive "$OBF" --camera "$TMP/config/perceive_camera.yaml" --perception "$TMP/config/perception_tiny_ref.yaml" --out "$TMP/po4"
 check no_outputs_on_empty_reference -- test ! -e "$TMP/po4/obstacles.json"
 
-# mmh serve's bad input: no simulator, real drivers (not yet), no broker, a site without a graph,
-# a schema folder without the schemas: each exit 2 naming what is wrong, nothing served.
-expect serve_no_sim 2 "serve: --sim SCENARIO is required" -- "$MMH" serve --out "$TMP/sv"
-expect serve_hardware 2 "error: --hardware robot.yaml: not available yet" -- "$MMH" serve --hardware robot.yaml --out "$TMP/sv"
+# mmh serve's bad input: neither (or both) of a simulator and a hardware file, a hardware file that
+# is none, no broker, a site without a graph, a schema folder without the schemas: each exit 2
+# naming what is wrong, nothing served.
+expect serve_no_sim 2 "serve: give one of --sim SCENARIO .* and --hardware FILE" -- "$MMH" serve --out "$TMP/sv"
+expect serve_sim_and_hardware 2 "serve: give one of --sim SCENARIO" -- "$MMH" serve --sim "$S/serve_ring.yaml" --hardware "$TMP/config/hardware/ros2.yaml" --out "$TMP/sv"
+expect serve_hardware 2 "robot.yaml:[0-9]+: drivers: missing required key" -- "$MMH" serve --hardware "$TMP/config/robot.yaml" --out "$TMP/sv"
 expect serve_no_broker 2 "error: --broker tcp://127.0.0.1:9: no MQTT broker answers there" -- "$MMH" serve --sim "$S/serve_ring.yaml" --broker tcp://127.0.0.1:9 --connect-timeout 1 --quiet --out "$TMP/sv"
 expect serve_no_graph 2 "mmh serve needs a site graph" -- "$MMH" serve --sim "$S/turn90.yaml" --quiet --out "$TMP/sv"
 expect serve_no_schemas 2 "nope/order.schema.json: cannot open" -- "$MMH" serve --sim "$S/serve_ring.yaml" --schemas "$TMP/nope" --quiet --out "$TMP/sv"
 check serve_wrote_nothing -- test ! -e "$TMP/sv/serve.json"
+
+# mmh drive's bad input: a hardware file with an unknown driver kind or key, no robot on the DDS
+# domain (a 0.5 s timeout), a task for stations the site lacks: exit 2 naming it, no summary.
+sed 's/kind: ros2_dds/kind: can_bus/' "$TMP/config/hardware/ros2.yaml" >"$TMP/config/hardware/bad_kind.yaml"
+sed 's/  timeout_s: 5.0 .*/  timeout_s: 0.5\n  speed: 3/' "$TMP/config/hardware/ros2.yaml" >"$TMP/config/hardware/bad_key.yaml"
+sed 's/  timeout_s: 5.0 .*/  timeout_s: 0.5/; s/domain_id: 0 /domain_id: 231/' "$TMP/config/hardware/ros2.yaml" >"$TMP/config/hardware/nobody.yaml"
+printf 'task:\n  jobs:\n    - {pick: {station: station_a}, place: {station: station_c}}\n  max_time_s: 100\n' >"$TMP/task.yaml"
+printf 'task:\n  jobs:\n    - {pick: {station: station_x}, place: {station: station_c}}\n  max_time_s: 100\n' >"$TMP/task_x.yaml"
+expect drive_bad_kind 2 "bad_kind.yaml:[0-9]+: drivers.kind: unknown driver kind 'can_bus'" -- "$MMH" drive --hardware "$TMP/config/hardware/bad_kind.yaml" --task "$TMP/task.yaml" --out "$TMP/dv"
+expect drive_bad_key 2 "bad_key.yaml:[0-9]+: drivers.speed" -- "$MMH" drive --hardware "$TMP/config/hardware/bad_key.yaml" --task "$TMP/task.yaml" --out "$TMP/dv"
+expect drive_unknown_station 2 "task_x.yaml:[0-9]+: task.jobs.*station_x" -- "$MMH" drive --hardware "$TMP/config/hardware/nobody.yaml" --task "$TMP/task_x.yaml" --out "$TMP/dv"
+expect drive_no_robot 2 "nobody.yaml: drivers: no robot answers on DDS domain 231 within 0.5" -- "$MMH" drive --hardware "$TMP/config/hardware/nobody.yaml" --task "$TMP/task.yaml" --out "$TMP/dv"
+check drive_wrote_nothing -- test ! -e "$TMP/dv/summary.json"
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

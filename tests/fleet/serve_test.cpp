@@ -374,5 +374,61 @@ TEST(MmhServe, TwoRobotsTakeTransportOrdersOverMqttThroughMalformedMessagesAndAB
   fs::remove_all(dir);
 }
 
+TEST(MmhServe, OnAHardwareFileTheRobotTakesAnOrderThroughItsDdsDrivers) {
+  const fs::path dir = fs::temp_directory_path() / ("mmh_serve_hw_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  Broker broker(dir);
+  FleetManager fm(broker.uri());
+  const int domain = ddsOnLoopback();
+  // The robot: the simulator as a ROS 2 robot on DDS (its drivers' topics), lock-step; it writes
+  // the hardware file of a robot process on it (every station's taught views).
+  Process world({MMH_BINARY, "sim-robot", MMH_CONFIG_DIR "/scenarios/serve_ring.yaml", "--out",
+                 (dir / "world").string(), "--domain", std::to_string(domain), "--lockstep",
+                 "--every-station", "--timeout", "120", "--quiet"},
+                (dir / "world.log").string());
+  const fs::path hardware = dir / "world" / "hardware.yaml";
+  for (int i = 0; i < 1200 && !fs::exists(dir / "world" / "task.yaml"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_TRUE(fs::exists(hardware));
+  // mmh serve on that hardware file: no simulator in its process, the robot's drivers on DDS.
+  Process agv(
+      {MMH_BINARY, "serve", "--broker", broker.uri(), "--hardware", hardware.string(), "--serial",
+       "robot-hw", "--out", (dir / "robot-hw").string(), "--state-every", "1", "--quiet"},
+      (dir / "robot-hw.log").string());
+  ASSERT_TRUE(fm.waitFor("robot-hw", "connection", isConnection("ONLINE")));
+  fm.send("robot-hw", "order",
+          order("hw-1", 0,
+                {{"station_a", true, {{"pick", "p1"}}},
+                 {"station_b"},
+                 {"station_c", true, {{"drop", "d1"}}}},
+                0, "robot-hw")
+              .dump());
+  ASSERT_TRUE(fm.waitFor("robot-hw", "state", [](const Json& st) {
+    return st["lastNodeId"] == "station_c" && actionStatus(st, "d1") == "FINISHED";
+  })) << "the order over the DDS drivers did not finish";
+  const fs::path report = dir / "robot-hw" / "orders" / "hw-1.json";
+  for (int i = 0; i < 100 && !fs::exists(report); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::ifstream in(report);
+  ASSERT_TRUE(in) << report;
+  const Json r = Json::parse(in);
+  EXPECT_EQ(r["outcome"], "finished");
+  EXPECT_FALSE(r.contains("truth"));  // a robot on its drivers has no ground truth
+  EXPECT_EQ(agv.stop(SIGTERM), 0);    // the clean exit tells the simulator it is done
+  EXPECT_EQ(world.wait(), 0);
+  // The world's truth: no collision, onto the deck and then onto C's fixture, within the serve
+  // test's place bound (2x the soak's 0.37 mm / 0.20 deg).
+  std::ifstream tin(dir / "world" / "truth.json");
+  ASSERT_TRUE(tin);
+  const Json t = Json::parse(tin);
+  EXPECT_EQ(t["collisions"], 0);
+  ASSERT_EQ(t["releases"].size(), 2u);
+  EXPECT_EQ(t["releases"][1]["support"], "fixture_c");
+  EXPECT_LT(t["releases"][1]["position_error_m"].get<double>(), 0.00075);
+  EXPECT_LT(std::abs(t["releases"][1]["yaw_error_deg"].get<double>()), 0.4);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace mmh::fleet

@@ -10,24 +10,29 @@
 
 namespace mmh::mission {
 
-/// A task as the robot reads it: what to do (mission::Task), how long it may take, and the pick's
-/// taught view when the task names one. Nothing in it is about the world the robot works in:
-/// the same file drives the simulator and a real robot.
-struct TaskFile {
+class RobotLoop;
+
+/// What a robot was taught before it works (files `mmh teach` writes): each station's pick and
+/// place views, the deck's view, the camera check's view of the deck's check plate, the docking's
+/// offset. A view not given is taught in a simulated run (sim::commission).
+struct TaughtViews {
+  std::map<std::string, manipulation::ServoReference> pick_views, place_views;  ///< by station
+  std::optional<manipulation::ServoReference> deck_view;
+  std::optional<manipulation::ServoReference> check_view;
+  std::optional<Eigen::Vector2d> dock_offset_B;
+  /// Hands them to a loop (RobotLoop::setTaughtView, setTaughtDockOffset).
+  void apply(RobotLoop& loop) const;
+};
+
+/// A task as the robot reads it: what to do (mission::Task), how long it may take, and the views
+/// it names. Nothing in it is about the world the robot works in: the same file drives the
+/// simulator and a real robot. A job's views come from `taught_views: {pick: {STATION: FILE},
+/// deck: FILE, place: {STATION: FILE}, check: FILE, dock: FILE}`; without jobs the camera check's
+/// from `check_view_file`, the docking's offset from `dock_offset_file`.
+struct TaskFile : TaughtViews {
   Task task;
   double max_time_s = 0.0;
   std::optional<manipulation::ServoReference> reference;  ///< `reference_file`, read
-  /// A job's taught views (`taught_views: {pick: {STATION: FILE}, deck: FILE, place: {STATION:
-  /// FILE}}`, files `mmh teach --view` writes), read; a view not given is taught in the run.
-  std::map<std::string, manipulation::ServoReference> pick_views, place_views;
-  std::optional<manipulation::ServoReference> deck_view;
-  /// The camera check's view of the deck's check plate (`taught_views: {check: FILE}` with jobs,
-  /// `check_view_file` without; `mmh teach --view check` writes it); taught in the run when not
-  /// given.
-  std::optional<manipulation::ServoReference> check_view;
-  /// The docking's taught offset (`taught_views: {dock: FILE}` with jobs, `dock_offset_file`
-  /// without; `mmh teach --view dock` writes it); taught in the run when not given.
-  std::optional<Eigen::Vector2d> dock_offset_B;
 };
 
 /// Reads a `task:` node: `jobs: [{pick: {station}, place: {station}}, ...]` (a later job picks

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mmh/mission/robot_loop.hpp"
+#include "mmh/mission/task_file.hpp"
 #include "mmh/scenario/scenario.hpp"
 #include "mmh/sim/observer.hpp"
 
@@ -175,15 +176,10 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options = {});
 /// What commissioning gives the robot for a scenario's task: the taught views (from the task's
 /// files, else taught in the simulator, each station once) and the docking's taught offset;
 /// handed to every loop that runs the task.
-struct Commissioning {
-  std::map<std::string, manipulation::ServoReference> pick_views, place_views;  ///< by station
-  std::optional<manipulation::ServoReference> deck_view;
-  std::optional<manipulation::ServoReference> check_view;  ///< the deck's check plate
-  std::optional<Eigen::Vector2d> dock_offset_B;
+struct Commissioning : mission::TaughtViews {
   std::string dock_teaching_failure;            ///< why there is no taught offset
   bool pick_taught_in_run = false;              ///< the first pick's view taught here (no file)
   TeachingTruth pick_teaching, place_teaching;  ///< the first pick's, the last place's
-  void apply(mission::RobotLoop& loop) const;
 };
 /// `every_station`: besides the task's stations, every station with a place fixture (its place
 /// view and the pick from it): what a robot that takes a fleet manager's orders needs.
