@@ -66,7 +66,8 @@ target_compile_definitions(serve_test PRIVATE MMH_BINARY="$<TARGET_FILE:mmh>" MM
 add_dependencies(serve_test mmh)
 # The default mission over DDS: `mmh sim-robot` and `mmh drive` (two processes, lock-step).
 mmh_test(dds_mission_test LABEL closed_loop SOURCES ros2/dds_mission_test.cpp
-  LIBS nlohmann_json::nlohmann_json)
+  LIBS mmh::ros2 CycloneDDS::ddsc nlohmann_json::nlohmann_json)
+target_include_directories(dds_mission_test PRIVATE ${PROJECT_BINARY_DIR}/ros2)
 target_compile_definitions(dds_mission_test PRIVATE MMH_BINARY="$<TARGET_FILE:mmh>")
 add_dependencies(dds_mission_test mmh)
 mmh_test(sweep_test LABEL campaign SOURCES scenarios/sweep_test.cpp LIBS mmh::scenario)

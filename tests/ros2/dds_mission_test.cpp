@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "dds_test_util.hpp"
+#include "ros2_msgs.h"
 
 namespace mmh {
 namespace {
@@ -43,6 +44,10 @@ TEST(DdsMission, TheTransferDrivenByARobotProcessOnDdsDriversPlacesTheWorkpiece)
       << "/mission.yaml\nmapping_file: " << config << "/mapping.yaml\nmanipulation_file: " << config
       << "/manipulation.yaml\ndrivers: {kind: ros2_dds, domain_id: " << domain
       << ", lockstep: true, timeout_s: 120}\n";
+  // A viewer on the robot's own topics (what `mmh drive` adds: the loop's status and its map).
+  test::DdsPeer viewer(domain);
+  const dds_entity_t status = viewer.reader("rt/mmh/status", &mmh_msgs_msg_dds__RobotStatus__desc);
+  const dds_entity_t map = viewer.reader("rt/map", &nav_msgs_msg_dds__OccupancyGrid__desc);
   test::Process sim({MMH_BINARY, "sim-robot", config + "/scenarios/transfer_turn90.yaml", "--out",
                      (dir / "sim").string(), "--domain", std::to_string(domain), "--lockstep",
                      "--timeout", "120", "--quiet"},
@@ -84,6 +89,24 @@ TEST(DdsMission, TheTransferDrivenByARobotProcessOnDdsDriversPlacesTheWorkpiece)
   EXPECT_LT(place["position_error_m"].get<double>(), 2.3e-3);
   EXPECT_LT(std::abs(place["yaw_error_deg"].get<double>()), 0.25);
   EXPECT_FALSE(t["holding"].get<bool>());
+  // The viewer heard the loop: its last status says the plan completed, its map has the
+  // obstacles the transfer drove past and free floor, in the odom frame.
+  std::vector<mmh_msgs_msg_dds__RobotStatus_> last;
+  mmh_msgs_msg_dds__RobotStatus_ st{};
+  while (test::takeOne(status, &st, 1)) last.push_back(st);
+  ASSERT_FALSE(last.empty()) << "no rt/mmh/status heard";
+  EXPECT_TRUE(last.back().finished);
+  EXPECT_STREQ(last.back().outcome, "completed");
+  nav_msgs_msg_dds__OccupancyGrid_ g{};
+  ASSERT_TRUE(test::takeOne(map, &g, 1)) << "no rt/map heard";
+  EXPECT_STREQ(g.header.frame_id, "odom");
+  int occupied = 0, free_cells = 0;
+  for (uint32_t i = 0; i < g.data._length; ++i) {
+    occupied += g.data._buffer[i] == 100;
+    free_cells += g.data._buffer[i] == 0;
+  }
+  EXPECT_GT(occupied, 0);
+  EXPECT_GT(free_cells, 1000);
   RecordProperty("place_error_mm", std::to_string(1e3 * place["position_error_m"].get<double>()));
   RecordProperty("robot_time_s", std::to_string(s["robot_time_s"].get<double>()));
   fs::remove_all(dir);

@@ -107,10 +107,10 @@ inline bool matched(dds_entity_t writer) {
   return false;
 }
 
-/// Takes one sample into *out, waiting up to 10 s.
+/// Takes one sample into *out, trying `tries` times 10 ms apart (10 s by default).
 template <typename T>
-bool takeOne(dds_entity_t reader, T* out) {
-  for (int i = 0; i < 1000; ++i) {
+bool takeOne(dds_entity_t reader, T* out, int tries = 1000) {
+  for (int i = 0; i < tries; ++i) {
     void* samples[1] = {nullptr};
     dds_sample_info_t info[1];
     const int n = dds_take(reader, samples, info, 1, 1);
