@@ -42,6 +42,7 @@ obstacles:
     max_classes: 4
     adapt_rate: 0.2           # weight of a new frame's histogram when the model adapts
     light_tolerance: 0.05     # the intensity band grows by this share of the mean (vignetting, exposure)
+    glare_white: 0.0          # a glossy floor's highlights: floor plus up to this much white is floor (0: off)
   # The floor just ahead, as fractions of the image; a floor class must also show in the core
   # (the lane the robot drives onto), so that an object beside the lane is never learnt.
   reference_area: {u: [0.05, 0.95], v: [0.80, 1.00], core_u: [0.30, 0.70]}

@@ -96,6 +96,11 @@ task:
   max_time_s: 90
 world:
   floor: {color_rgb: [128, 128, 124], texture_amplitude: 10, texture_cell_m: 0.02}
+  # A glossy (epoxy) floor mirrors the ceiling's lights (strength: grey levels added at a
+  # highlight's centre before the exposure; the robot then needs perception.yaml's
+  # obstacles.floor_model.glare_white, else the highlights are mapped as obstacles):
+  # floor: {color_rgb: [128, 128, 124], texture_amplitude: 10, texture_cell_m: 0.02,
+  #         glare: {strength: 80, shininess: 300, light_spacing_m: 3.0, light_height_m: 4.5, light_origin_xy_m: [0, 0]}}
   # Worn tape: the share of each strip's and ring's area scuffed through to the floor (4-10 mm
   # bites drawn per run), half of it the share its colour fades towards the floor's. 0: new tape.
   mark_wear: 0.0

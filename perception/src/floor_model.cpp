@@ -117,6 +117,7 @@ std::string FloorModelOptions::validate() const {
   if (!(adapt_rate >= 0.0 && adapt_rate <= 1.0)) return "adapt_rate must be in [0, 1]";
   if (!(light_tolerance >= 0.0 && light_tolerance < 1.0))
     return "light_tolerance must be in [0, 1)";
+  if (!(glare_white >= 0.0 && glare_white < 1.0)) return "glare_white must be in [0, 1)";
   return {};
 }
 
@@ -131,6 +132,7 @@ FloorModelOptions loadFloorModelOptions(const ConfigNode& node) {
   o.max_classes = node.integer("max_classes", 1, 16);
   o.adapt_rate = node.number("adapt_rate", 0.0, 1.0);
   o.light_tolerance = node.number("light_tolerance", 0.0, 0.999);
+  o.glare_white = node.numberOr("glare_white", 0.0, 0.0, 0.999);
   return o;
 }
 
@@ -301,15 +303,34 @@ void FloorModel::extractClasses() {
   classes_ = std::move(found);
 }
 
+namespace {
+
+/// Whether a pixel of saturation s and intensity i is a class's (mean, half-width) in saturation
+/// and intensity once some white w in [0, white] is taken away: its chroma c = s i stays, its
+/// intensity is i - w, so the class holds it when [i - white, i] meets the class's intensity band
+/// and the band of intensities c / (sm +- ts) where its saturation is the class's.
+template <typename T>
+bool inClassLessWhite(T s, T i, T sm, T ts, T im, T ti, T white) {
+  if (white <= T(0)) return std::abs(s - sm) <= ts && std::abs(i - im) <= ti;
+  const T c = s * i;
+  T lo = std::max(im - ti, i - white), hi = std::min(im + ti, i);
+  lo = std::max(lo, c / (sm + ts));
+  if (sm - ts > T(0)) hi = std::min(hi, c / (sm - ts));
+  return lo <= hi && hi > T(0);
+}
+
+}  // namespace
+
 bool FloorModel::isFloor(const Hsi& p) const {
   const double k = options_.k_sigma;
   for (const FloorClass& c : classes_) {
     const double ts = k * std::max(c.sat_sigma, options_.min_sigma_sat);
     const double ti =
         k * std::max(c.int_sigma, options_.min_sigma_int) + options_.light_tolerance * c.int_mean;
-    if (std::abs(p.s - c.sat_mean) > ts || std::abs(p.i - c.int_mean) > ti) continue;
+    if (!inClassLessWhite(p.s, p.i, c.sat_mean, ts, c.int_mean, ti, options_.glare_white)) continue;
     if (c.chromatic) {
-      if (p.s < options_.chroma_sat_min) continue;  // no valid hue
+      if (p.s < options_.chroma_sat_min && options_.glare_white <= 0.0) continue;  // no valid hue
+      if (p.s * p.i <= 0.0) continue;
       const double th = k * std::max(c.hue_sigma_deg, options_.min_sigma_hue_deg);
       if (hueDistance(p.h_deg, c.hue_mean_deg) > th) continue;
     }
@@ -335,6 +356,24 @@ void FloorModel::rebuildTable() {
     const float* I = t.i.data();
     const float* H = t.h.data();
     uint8_t* out = table_.data();
+    const auto white = static_cast<float>(options_.glare_white);
+    if (white > 0.0f) {
+      // The glare's test (isFloor's, cell by cell: not the hot path, the table is rebuilt on
+      // learning and adapting only).
+      const float hm = static_cast<float>(c.hue_mean_deg);
+      const float th =
+          k * static_cast<float>(std::max(c.hue_sigma_deg, options_.min_sigma_hue_deg));
+      for (int x = 0; x < kCells; ++x) {
+        bool in = inClassLessWhite(S[x], I[x], sm, ts, im, ti, white);
+        if (in && c.chromatic) {
+          float d = std::abs(H[x] - hm);
+          d = std::min(d, 360.0f - d);
+          in = S[x] * I[x] > 0.0f && d <= th;
+        }
+        out[x] = static_cast<uint8_t>(out[x] | static_cast<uint8_t>(in));
+      }
+      continue;
+    }
     if (!c.chromatic) {
       for (int x = 0; x < kCells; ++x) {
         const bool in = std::abs(S[x] - sm) <= ts && std::abs(I[x] - im) <= ti;
@@ -415,6 +454,7 @@ void FloorModel::save(const std::string& path) const {
      << "  max_classes: " << options_.max_classes << "\n"
      << "  adapt_rate: " << options_.adapt_rate << "\n"
      << "  light_tolerance: " << options_.light_tolerance << "\n"
+     << "  glare_white: " << options_.glare_white << "\n"
      << "classes:\n";
   for (const FloorClass& c : classes_) {
     os << "  - {chromatic: " << (c.chromatic ? "true" : "false")

@@ -97,6 +97,7 @@ struct MarkView {
 };
 
 constexpr uint16_t kFloorId = 0, kDirtId = 10000, kSolidId = 20000, kWallId = 65535;
+constexpr int kGlareStep = 4;  ///< the glare is evaluated every 4th pixel each way
 
 struct SolidView {
   const Solid* solid;
@@ -605,10 +606,60 @@ MMH_SIMD_CLONES void applyLightSpan(const uint16_t* __restrict ids, const float*
   }
 }
 
+/// The hall's ceiling lights mirrored by a glossy floor (Floor::glare): Blinn-Phong with the
+/// floor's normal up, summed over the 3 x 3 lights of the grid around where the mirrored view ray
+/// meets the lights' plane (at a floor's shininess the others add less than a grey level).
+struct Glare {
+  float strength = 0.0f, shininess = 1.0f, spacing = 1.0f, inv_spacing = 1.0f, height = 1.0f;
+  float x0 = 0.0f, y0 = 0.0f;
+  float cos_min = 1.0f;  ///< below this a light's highlight adds under a quarter grey level
+
+  static Glare of(const Floor& f) {
+    Glare g;
+    g.strength = static_cast<float>(f.glare);
+    g.shininess = static_cast<float>(f.glare_shininess);
+    g.spacing = static_cast<float>(f.light_spacing_m);
+    g.inv_spacing = 1.0f / g.spacing;
+    g.height = static_cast<float>(f.light_height_m);
+    g.x0 = static_cast<float>(f.light_origin_xy_m.x());
+    g.y0 = static_cast<float>(f.light_origin_xy_m.y());
+    if (f.glare > 0.0) {
+      g.cos_min = static_cast<float>(std::pow(0.25 / f.glare, 1.0 / f.glare_shininess));
+    }
+    return g;
+  }
+  bool on() const { return strength > 0.0f; }
+  /// The white light (grey levels before the gain) the floor at (x, y) sends towards o.
+  float at(const Eigen::Vector3f& o, float x, float y) const {
+    const float vx = o.x() - x, vy = o.y() - y, vz = o.z();
+    if (vz <= 0.0f) return 0.0f;
+    const float iv = 1.0f / std::sqrt(vx * vx + vy * vy + vz * vz);
+    const float k = height / vz;
+    const float gx = (x - vx * k - x0) * inv_spacing, gy = (y - vy * k - y0) * inv_spacing;
+    const float i0 = std::floor(gx + 0.5f) - 1.0f, j0 = std::floor(gy + 0.5f) - 1.0f;
+    float sum = 0.0f;
+    for (int di = 0; di < 3; ++di) {
+      for (int dj = 0; dj < 3; ++dj) {
+        const float lx = x0 + spacing * (i0 + static_cast<float>(di)) - x;
+        const float ly = y0 + spacing * (j0 + static_cast<float>(dj)) - y;
+        const float il = 1.0f / std::sqrt(lx * lx + ly * ly + height * height);
+        const float hx = lx * il + vx * iv, hy = ly * il + vy * iv, hz = height * il + vz * iv;
+        const float c = hz / std::sqrt(hx * hx + hy * hy + hz * hz);
+        if (c > cos_min) sum += strength * std::exp(shininess * std::log(c));
+      }
+    }
+    return sum;
+  }
+};
+
 }  // namespace
 
 /// What every pixel of one (sub-)frame shares.
 struct Renderer::Frame {
+  Glare glare;
+  /// The glare at every kGlareStep-th pixel each way (the last row and column included), from
+  /// which a row's pixels interpolate: a highlight spans tens of pixels.
+  cv::Mat glare_grid;
   Eigen::Matrix3f R = Eigen::Matrix3f::Identity();
   Eigen::Vector3f o = Eigen::Vector3f::Zero();
   FloorPlane plane;
@@ -651,7 +702,8 @@ uint16_t Renderer::Frame::shade(const World& world, const float* texture, int u,
                          1.0f / static_cast<float>(fx.shadow_length_m),
                          static_cast<float>(fx.shadow_depth));
   }
-  for (int ch = 0; ch < 3; ++ch) col[ch] = (col[ch] + tex) * light;
+  const float spec = glare.on() ? glare.at(o, x, y) : 0.0f;
+  for (int ch = 0; ch < 3; ++ch) col[ch] = (col[ch] + tex) * light + spec;
   return id;
 }
 
@@ -1142,6 +1194,22 @@ void Renderer::shadeRow(const Frame& f, int v, float* col, uint16_t* ids) const 
     }
   }
   if (lit_hi >= lit_lo) applyLightSpan(ids, light_buf.data(), col, W, lit_lo, lit_hi + 1);
+  if (f.glare.on()) {
+    const int j = std::min(v, rays_.rows - 1) / kGlareStep;
+    const float tv = static_cast<float>(v - j * kGlareStep) / kGlareStep;
+    const float* g0 = f.glare_grid.ptr<float>(j);
+    const float* g1 = f.glare_grid.ptr<float>(j + 1);
+    for (int u = 0; u < W; ++u) {
+      if (ids[u] == kWallId) continue;
+      const int i = u / kGlareStep;
+      const float tu = static_cast<float>(u - i * kGlareStep) / kGlareStep;
+      const float a = g0[i] + tu * (g0[i + 1] - g0[i]), b = g1[i] + tu * (g1[i + 1] - g1[i]);
+      const float spec = a + tv * (b - a);
+      col[u] += spec;
+      col[W + u] += spec;
+      col[2 * W + u] += spec;
+    }
+  }
   for (std::size_t i = 0; i < f.solids.size(); ++i) {
     const SolidView& sv = f.solids[i];
     if (v < sv.v0 || v > sv.v1) continue;
@@ -1216,6 +1284,22 @@ int Renderer::supersampleEdges(const Frame& f, cv::Mat& bgr) const {
 void Renderer::prepare(const RenderRequest& r, const Eigen::Isometry3d& X_WC, Frame& f) const {
   f.R = X_WC.linear().cast<float>();
   f.o = X_WC.translation().cast<float>();
+  f.glare = Glare::of(world_.floor);
+  if (f.glare.on()) {
+    const int gw = (rays_.cols - 1) / kGlareStep + 2, gh = (rays_.rows - 1) / kGlareStep + 2;
+    f.glare_grid.create(gh, gw, CV_32F);
+    for (int j = 0; j < gh; ++j) {
+      const int v = std::min(j * kGlareStep, rays_.rows - 1);
+      for (int i = 0; i < gw; ++i) {
+        const int u = std::min(i * kGlareStep, rays_.cols - 1);
+        const cv::Point2f ray = rays_.at<cv::Point2f>(v, u);
+        const Eigen::Vector3f d = f.R * Eigen::Vector3f(ray.x, ray.y, 1.0f);
+        const float t = f.plane.hit(f.o, d);
+        f.glare_grid.at<float>(j, i) =
+            t > 0.0f ? f.glare.at(f.o, f.o.x() + t * d.x(), f.o.y() + t * d.y()) : 0.0f;
+      }
+    }
+  }
   const Eigen::Vector3d n = Eigen::AngleAxisd(world_.floor.tilt_x_rad, Eigen::Vector3d::UnitX()) *
                             Eigen::AngleAxisd(world_.floor.tilt_y_rad, Eigen::Vector3d::UnitY()) *
                             Eigen::Vector3d::UnitZ();

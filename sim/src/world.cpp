@@ -178,6 +178,17 @@ World loadWorld(const ConfigNode& node, const MarkDefaults& defaults) {
       w.floor.tilt_x_rad = deg2rad(t[0]);
       w.floor.tilt_y_rad = deg2rad(t[1]);
     }
+    if (f.has("glare")) {
+      const ConfigNode g = f.child("glare");
+      w.floor.glare = g.number("strength", 0.0, 255.0);
+      w.floor.glare_shininess = g.numberOr("shininess", w.floor.glare_shininess, 1.0, 10000.0);
+      w.floor.light_spacing_m = g.numberOr("light_spacing_m", w.floor.light_spacing_m, 0.5, 50.0);
+      w.floor.light_height_m = g.numberOr("light_height_m", w.floor.light_height_m, 2.0, 30.0);
+      if (g.has("light_origin_xy_m")) {
+        const auto o = g.numbers("light_origin_xy_m", 2, -1e4, 1e4);
+        w.floor.light_origin_xy_m = {o[0], o[1]};
+      }
+    }
   }
   w.mark_wear = node.numberOr("mark_wear", 0.0, 0.0, 0.5);
   if (node.has("dirt")) {

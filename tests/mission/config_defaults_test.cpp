@@ -144,6 +144,7 @@ TEST(ConfigDefaults, PerceptionStructsMatchPerceptionYaml) {
   EXPECT_EQ(oy.floor.max_classes, od.floor.max_classes);
   EXPECT_DOUBLE_EQ(oy.floor.adapt_rate, od.floor.adapt_rate);
   EXPECT_DOUBLE_EQ(oy.floor.light_tolerance, od.floor.light_tolerance);
+  EXPECT_DOUBLE_EQ(oy.floor.glare_white, od.floor.glare_white);
   EXPECT_DOUBLE_EQ(oy.reference.u_min, od.reference.u_min);
   EXPECT_DOUBLE_EQ(oy.reference.u_max, od.reference.u_max);
   EXPECT_DOUBLE_EQ(oy.reference.v_min, od.reference.v_min);

@@ -311,6 +311,28 @@ TEST(WornMarks, TheRouteIsDrivenAndTheGoalsRingFoundOnMarksScuffedOnAFifthOfThei
   }
 }
 
+// A glossy floor under a hall's ceiling lights (3 m apart at 4.5 m, highlights of 80 grey levels
+// at shininess 300): without a glare tolerance the floor model takes the highlights for obstacles
+// and the robot is blocked on an empty floor; with perception's glare_white 0.35 (floor plus up
+// to that much white light is floor) it drives the route as on a matte floor (21 mm at most from
+// the path, measured: twice that asserted).
+TEST(GlossyFloor, TheCeilingLightsHighlightsAreFloorWithTheFloorModelsGlareTolerance) {
+  Scenario sc = loadScenario(scenarioPath("turn90"));
+  sc.world.floor.glare = 80.0;
+  sc.world.floor.glare_shininess = 300.0;
+  sc.world.floor.light_spacing_m = 3.0;
+  sc.world.floor.light_height_m = 4.5;
+  const RunResult matte_model = runScenario(sc);
+  EXPECT_EQ(matte_model.outcome, "blocked");  // the highlights mapped as obstacles
+  EXPECT_EQ(matte_model.collisions, 0);
+  sc.robot.perception.obstacles.floor.glare_white = 0.35;
+  const RunResult r = runScenario(sc);
+  EXPECT_TRUE(r.success) << r.outcome << " " << r.out_of_tolerance;
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_LT(r.scores.max_lateral_error_m, 0.043);
+  EXPECT_LT(std::abs(r.scores.stop_error_m), 0.05);
+}
+
 // A person steps out 1.5 m ahead at 1.2 m/s: the protective field stops the robot before them
 // (no contact: the ground truth's FCL check), the cells their feet left before the camera's view
 // are backed away from and seen free, and the robot drives on; a second person who reaches the

@@ -266,6 +266,82 @@ TEST(Renderer, TheSensorsResponseGammaMapsEveryByteByItsCurve) {
   EXPECT_EQ(std::lround(255.0 * std::pow(128 / 255.0, 0.8)), 147);
 }
 
+/// Blinn-Phong by hand, in doubles: the light (grey levels) a glossy floor at (x, y, 0) mirrors
+/// towards o from every light of a grid `spacing` apart at `height` (7 x 7 of them around o).
+double glareByHand(const Eigen::Vector3d& o, double x, double y, double strength, double n,
+                   double spacing, double height) {
+  const Eigen::Vector3d p(x, y, 0.0), v = (o - p).normalized();
+  double sum = 0.0;
+  for (int i = -3; i <= 3; ++i) {
+    for (int j = -3; j <= 3; ++j) {
+      const Eigen::Vector3d light(spacing * (std::round(o.x() / spacing) + i),
+                                  spacing * (std::round(o.y() / spacing) + j), height);
+      const Eigen::Vector3d h = ((light - p).normalized() + v).normalized();
+      sum += strength * std::pow(h.z(), n);
+    }
+  }
+  return sum;
+}
+
+TEST(Renderer, AGlossyFloorMirrorsTheCeilingLightsAsBlinnPhongHighlights) {
+  // A grey floor (100) under lights 3 m apart at 4.5 m, glare 80 at shininess 300, seen straight
+  // down from 1.5 m above (-1.2, 0): the light above the origin is mirrored at x = -1.2 + 1.2 *
+  // 1.5 / 6 = -0.9 (image column 160 + 400 * 0.3 / 1.5 = 240), where the half-vector is the
+  // floor's normal: 100 + 80 = 180. Every pixel of the row against the formula by hand.
+  World w = flatWorld();
+  w.floor.color = Rgb(100, 100, 100);
+  w.floor.glare = 80.0;
+  w.floor.glare_shininess = 300.0;
+  w.floor.light_spacing_m = 3.0;
+  w.floor.light_height_m = 4.5;
+  Renderer r(w);
+  const Eigen::Isometry3d X_WC = lookingDown(-1.2, 0.0);
+  cv::Mat img;
+  r.render(still(X_WC), img);
+  int brightest = 160, dimmest = 255;
+  for (int u = 0; u < img.cols; ++u) {
+    const double x = -1.2 + (u - 160.0) / 400.0 * 1.5;
+    const double want = 100.0 + glareByHand(X_WC.translation(), x, 0.0, 80.0, 300.0, 3.0, 4.5);
+    const cv::Vec3b px = img.at<cv::Vec3b>(120, u);
+    ASSERT_NEAR(px[2], std::min(255.0, want), 1.0) << "column " << u;
+    EXPECT_EQ(px[0], px[2]) << "white light, column " << u;
+    if (u >= 160 && px[2] > img.at<cv::Vec3b>(120, brightest)[2]) brightest = u;
+    dimmest = std::min(dimmest, static_cast<int>(px[2]));
+  }
+  EXPECT_NEAR(brightest, 240, 5);  // a plateau of 180 over a few columns
+  EXPECT_NEAR(img.at<cv::Vec3b>(120, 240)[2], 180, 1);
+  // The light at x = -3 is mirrored at -1.65 (column 40); between the two highlights the floor
+  // falls back towards its matte grey.
+  EXPECT_NEAR(img.at<cv::Vec3b>(120, 40)[2], 180, 1);
+  EXPECT_LT(dimmest, 130);
+}
+
+TEST(Renderer, TheGlareOnTheFastFloorIsThatOfThePerPixelRayCast) {
+  World w = flatWorld();
+  w.floor.texture_amplitude = 10.0;
+  w.marks = {strip(0.2, 0.1, 20, 0.3, 0.05)};
+  w.floor.glare = 120.0;
+  w.floor.glare_shininess = 200.0;
+  w.floor.light_spacing_m = 2.0;
+  RenderEffects fast;
+  RenderEffects ref;
+  ref.reference = true;
+  Renderer a(w, fast), b(w, ref);
+  RenderRequest req = still(lookingDown(0.5, 0.3));
+  cv::Mat fa, fb;
+  a.render(req, fa);
+  b.render(req, fb);
+  cv::Mat diff;
+  cv::absdiff(fa, fb, diff);
+  double worst = 0.0;
+  cv::minMaxLoc(diff.reshape(1), nullptr, &worst);
+  EXPECT_LE(worst, 1.0);
+  // And it is there: some pixel of the floor is lifted well above its matte grey.
+  double brightest = 0.0;
+  cv::minMaxLoc(fa.reshape(1), nullptr, &brightest);
+  EXPECT_GT(brightest, 200.0);
+}
+
 TEST(WornMarks, AMarksScuffsCoverItsWearInsideItAndItsColourFadesHalfAsFar) {
   World w = flatWorld();
   w.floor.color = Rgb(128, 128, 124);

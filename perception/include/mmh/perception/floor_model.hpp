@@ -37,6 +37,12 @@ struct FloorModelOptions {
   /// camera's exposure following the scene): the intensity band is widened by this share of the
   /// class's mean intensity on each side.
   double light_tolerance = 0.05;
+  /// A glossy floor mirrors the ceiling's lights: a highlight adds white light w to the floor's
+  /// colour, which keeps its hue and its chroma (intensity minus the least channel, S * I) and
+  /// raises its intensity. A pixel is floor when taking away some white w in [0, glare_white]
+  /// (relative intensity) leaves it in a class. 0: no glare tolerance. A grey or white object
+  /// brighter than a grey floor by less than glare_white is then floor too (say so).
+  double glare_white = 0.0;
 
   /// Empty when valid, else what is wrong.
   std::string validate() const;

@@ -85,6 +85,15 @@ struct Floor {
   /// The floor ahead slopes: the plane through the point below the robot is rotated by these
   /// angles about x_W and y_W (rad; a real hall: up to 1 deg), while the robot stays level.
   double tilt_x_rad = 0.0, tilt_y_rad = 0.0;
+  /// A glossy floor (epoxy, as in fabs) mirrors the hall's ceiling lights: Blinn-Phong highlights
+  /// added in white to the floor and its marks, `glare` grey levels (before the exposure's gain)
+  /// at a highlight's centre, falling off as cos(angle to the half-vector)^glare_shininess. The
+  /// lights hang in a square grid `light_spacing_m` apart at `light_height_m`, one above
+  /// `light_origin_xy_m`. 0: a matte floor.
+  double glare = 0.0;
+  double glare_shininess = 300.0;
+  double light_spacing_m = 3.0, light_height_m = 4.5;
+  Eigen::Vector2d light_origin_xy_m{0.0, 0.0};
 };
 
 /// A patch of dirt on the floor (a disc drawn over the marks).
