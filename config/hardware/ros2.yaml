@@ -16,4 +16,4 @@ drivers:
   kind: ros2_dds
   domain_id: 0       # ROS_DOMAIN_ID
   lockstep: false    # true: a simulator that steps when the robot asks (mmh sim-robot --lockstep)
-  timeout_s: 5.0     # a grab waits this long for a frame; connecting this long for the robot
+  timeout_s: 5.0     # connecting waits this long for the robot (a grab: three frame periods at most)

@@ -211,8 +211,11 @@ class DdsCameraDriver final : public drivers::Camera {
   bool grab(drivers::Frame& frame) override {
     r_.pump();
     if (!r_.opt.lockstep) {
+      // At most three frame periods (a missing frame is the supervisor's to handle: the loop
+      // must not sit on the base's last command), and never past the timeout.
+      const double wait_s = std::min(r_.opt.timeout_s, 3.0 / std::max(r_.cam.frame_rate_hz, 1.0));
       const auto deadline =
-          std::chrono::steady_clock::now() + std::chrono::duration<double>(r_.opt.timeout_s);
+          std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
       while (!r_.image_new && std::chrono::steady_clock::now() < deadline) {
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
         r_.pump();

@@ -30,6 +30,7 @@ CameraConfig camera() {
   c.wide.cy = 1.0;
   c.zoom_min = 1.0;
   c.zoom_max = 10.0;
+  c.frame_rate_hz = 2.0;  // a grab waits three frame periods (1.5 s) for a frame
   return c;
 }
 
@@ -217,7 +218,7 @@ TEST(DdsRobot, GrabsFramesInTheirEncodingAndAtTheZoomTheirCameraInfoSays) {
   EXPECT_EQ(last[2], 70);
   EXPECT_DOUBLE_EQ(f.stamp_s, 10.25);
   EXPECT_DOUBLE_EQ(f.zoom, 3.0);
-  // No newer frame: a grab waits out its timeout and says so.
+  // No newer frame: a grab waits three frame periods and says so.
   EXPECT_FALSE(r.camera().grab(f));
 }
 

@@ -20,8 +20,8 @@ struct DdsDriverOptions {
   /// message it published; every topic reliable, keep all. Off: a ROS 2 robot that runs on its
   /// own, on ROS time (readers best effort, so they match reliable and sensor-data publishers).
   bool lockstep = false;
-  /// How long a grab waits for a frame (not lock-step), how long a step may take (lock-step), and
-  /// how long connect() waits for the robot's topics.
+  /// How long a step may take (lock-step) and how long connect() waits for the robot's topics;
+  /// not lock-step, a grab waits for a new frame three frame periods at most (and not longer).
   double timeout_s = 5.0;
   /// The arm's joint names as joint_states names them, in the chain's order (config/robot.urdf's).
   std::vector<std::string> joint_names;
