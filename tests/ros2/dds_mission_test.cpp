@@ -3,6 +3,7 @@
 // (the robot loop on mmh::ros2::DdsRobot, no simulator in its process), lock-step. Graded by the
 // simulator's ground truth (truth.json) and the robot's own verdict (summary.json).
 #include <gtest/gtest.h>
+#include <signal.h>
 
 #include <filesystem>
 #include <fstream>
@@ -109,6 +110,43 @@ TEST(DdsMission, TheTransferDrivenByARobotProcessOnDdsDriversPlacesTheWorkpiece)
   EXPECT_GT(free_cells, 1000);
   RecordProperty("place_error_mm", std::to_string(1e3 * place["position_error_m"].get<double>()));
   RecordProperty("robot_time_s", std::to_string(s["robot_time_s"].get<double>()));
+  fs::remove_all(dir);
+}
+
+// The same two processes on ROS 2's own timing: the simulator runs at real time and takes the
+// robot's commands as they come, the robot runs on ROS time with best-effort readers (what it
+// does on a real ROS 2 robot). The straight route: arrived at station B's stop, no collision.
+TEST(DdsMission, OnRealTimeTheRobotProcessDrivesTheStraightRouteToItsStop) {
+  const int domain = test::ddsOnLoopback();
+  const fs::path dir = fs::temp_directory_path() / ("mmh_dds_realtime_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string config = MMH_CONFIG_DIR;
+  test::Process sim(
+      {MMH_BINARY, "sim-robot", config + "/scenarios/straight.yaml", "--out",
+       (dir / "sim").string(), "--domain", std::to_string(domain), "--max-time", "60", "--quiet"},
+      (dir / "sim.log").string());
+  ASSERT_GT(sim.pid, 0);
+  for (int i = 0; i < 1200 && !fs::exists(dir / "sim" / "task.yaml"); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  // The hardware file mmh sim-robot wrote for it: not lock-step.
+  ASSERT_NE(slurp(dir / "sim" / "hardware.yaml").find("lockstep: false"), std::string::npos);
+  test::Process robot(
+      {MMH_BINARY, "drive", "--hardware", (dir / "sim" / "hardware.yaml").string(), "--task",
+       (dir / "sim" / "task.yaml").string(), "--out", (dir / "robot").string(), "--quiet"},
+      (dir / "robot.log").string());
+  EXPECT_EQ(robot.wait(), 0) << slurp(dir / "robot.log");
+  EXPECT_EQ(sim.stop(SIGTERM), 0) << slurp(dir / "sim.log");
+  const Json s = readJson(dir / "robot" / "summary.json");
+  ASSERT_TRUE(s.is_object()) << slurp(dir / "robot.log");
+  EXPECT_EQ(s["outcome"], "arrived");
+  const Json t = readJson(dir / "sim" / "truth.json");
+  ASSERT_TRUE(t.is_object()) << slurp(dir / "sim.log");
+  EXPECT_EQ(t["collisions"], 0);
+  // Station B's stop: its ring (x 7.4 m) 0.6 m ahead of the front edge, 0.4 m ahead of B.
+  EXPECT_NEAR(t["X_WB"][0].get<double>(), 6.4, 0.05);
+  EXPECT_NEAR(t["X_WB"][1].get<double>(), 0.0, 0.05);
   fs::remove_all(dir);
 }
 
