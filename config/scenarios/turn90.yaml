@@ -41,6 +41,7 @@ plant:
     distortion_residual: [0.004, 0.0, 0.0, 0.0, 0.0]
     zoom_repeatability: 0.001
     latency_frames: 0
+    rolling_shutter_s: 0.0
     response_gamma: 1.0
   tool_error: {xyz: [0.0005, -0.0003, 0.0004], rpy_deg: [0.1, -0.1, 0.05]}
 # The simulated camera. These are the defaults, a real hall's camera; 1, 0 or false turns an

@@ -107,6 +107,8 @@ void loadPlant(const ConfigNode& root, int dof, Plant* p) {
         c.numberOr("zoom_repeatability", p->camera.zoom_repeatability, 0.0, 0.1);
     p->camera.latency_frames = c.integerOr("latency_frames", p->camera.latency_frames, 0, 3);
     p->camera.response_gamma = c.numberOr("response_gamma", p->camera.response_gamma, 0.5, 2.0);
+    p->camera.rolling_shutter_s =
+        c.numberOr("rolling_shutter_s", p->camera.rolling_shutter_s, 0.0, 0.1);
   }
   p->tool_error = n.poseOr("tool_error", p->tool_error);
 }

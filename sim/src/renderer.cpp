@@ -1240,12 +1240,12 @@ void Renderer::referenceRow(const Frame& f, int v, float* col, uint16_t* ids) co
   }
 }
 
-int Renderer::supersampleEdges(const Frame& f, cv::Mat& bgr) const {
+int Renderer::supersampleEdges(const Frame& f, cv::Mat& bgr, int v_begin, int v_end) const {
   const int s = effects_.supersampling, W = rays_.cols, H = rays_.rows;
   const float inv_s = 1.0f / static_cast<float>(s);
   const float* noise = noise_->data();
   int count = 0;
-  for (int v = 0; v < H; ++v) {
+  for (int v = std::max(v_begin, 0); v < std::min(v_end, H); ++v) {
     const uint16_t* id = ids_.ptr<uint16_t>(v);
     const uint16_t* up = ids_.ptr<uint16_t>(std::max(0, v - 1));
     const uint16_t* down = ids_.ptr<uint16_t>(std::min(H - 1, v + 1));
@@ -1393,6 +1393,8 @@ int Renderer::subframesFor(const RenderRequest& r) const {
 struct Renderer::Job {
   RenderRequest request;
   std::vector<std::unique_ptr<Frame>> frames;
+  /// A rolling shutter: per band of rows, its last row + 1 and its first frame in `frames`.
+  std::vector<int> band_v_end, band_first;
 };
 
 void Renderer::JobDeleter::operator()(Job* job) const { delete job; }
@@ -1405,18 +1407,33 @@ Renderer::JobPtr Renderer::begin(const RenderRequest& r) {
   }
   JobPtr job(new Job);
   job->request = r;
-  const int n = subframesFor(r);
-  for (int j = 0; j < n; ++j) {
-    Eigen::Isometry3d X = r.X_WC;
-    if (n > 1) {  // sub-frames at the middles of n equal parts of the exposure
-      const double s = (j + 0.5) / n;
-      const Eigen::Quaterniond q0(r.X_WC_start->linear()), q1(r.X_WC.linear());
-      X.linear() = q0.slerp(s, q1).toRotationMatrix();
-      X.translation() = (1.0 - s) * r.X_WC_start->translation() + s * r.X_WC.translation();
+  const auto add = [&](const RenderRequest& band) {
+    const int n = subframesFor(band);
+    for (int j = 0; j < n; ++j) {
+      Eigen::Isometry3d X = band.X_WC;
+      if (n > 1) {  // sub-frames at the middles of n equal parts of the exposure
+        const double s = (j + 0.5) / n;
+        const Eigen::Quaterniond q0(band.X_WC_start->linear()), q1(band.X_WC.linear());
+        X.linear() = q0.slerp(s, q1).toRotationMatrix();
+        X.translation() = (1.0 - s) * band.X_WC_start->translation() + s * band.X_WC.translation();
+      }
+      job->frames.push_back(std::make_unique<Frame>());
+      prepare(band, X, *job->frames.back());
     }
-    job->frames.push_back(std::make_unique<Frame>());
-    prepare(r, X, *job->frames.back());
+  };
+  if (r.bands.empty()) {
+    add(r);
+    return job;
   }
+  for (const RenderRequest::RowBand& b : r.bands) {
+    RenderRequest band = r;
+    band.X_WC = b.X_WC;
+    band.X_WC_start = b.X_WC_start;
+    job->band_first.push_back(static_cast<int>(job->frames.size()));
+    job->band_v_end.push_back(b.v_end);
+    add(band);
+  }
+  job->band_first.push_back(static_cast<int>(job->frames.size()));
   return job;
 }
 
@@ -1428,28 +1445,50 @@ void Renderer::finish(const Job& job, cv::Mat& bgr) {
   ids_.create(r.k.height, r.k.width, CV_16U);
   const int W = r.k.width;
   cv::parallel_for_(cv::Range(0, r.k.height), [&](const cv::Range& rows) {
-    std::vector<float> col(3 * static_cast<std::size_t>(W)), sum;
-    if (n > 1) sum.resize(col.size());
+    std::vector<float> col(3 * static_cast<std::size_t>(W)), sum(col.size());
+    std::size_t band = 0;
     for (int v = rows.start; v < rows.end; ++v) {
+      // The frames this row is exposed in: all of them, or its band's (a rolling shutter).
+      int first = 0, last = n;
+      if (!job.band_v_end.empty()) {
+        while (band + 1 < job.band_v_end.size() && v >= job.band_v_end[band]) ++band;
+        first = job.band_first[band];
+        last = job.band_first[band + 1];
+      }
+      const int m = last - first;
       uint16_t* ids = ids_.ptr<uint16_t>(v);
-      if (n > 1) std::fill(sum.begin(), sum.end(), 0.0f);
-      for (const auto& f : frames) {
+      if (m > 1) std::fill(sum.begin(), sum.end(), 0.0f);
+      for (int k = first; k < last; ++k) {
+        const Frame& f = *frames[static_cast<std::size_t>(k)];
         if (effects_.reference) {
-          referenceRow(*f, v, col.data(), ids);
+          referenceRow(f, v, col.data(), ids);
         } else {
-          shadeRow(*f, v, col.data(), ids);
+          shadeRow(f, v, col.data(), ids);
         }
-        if (n == 1) break;
-        const float w = 1.0f / static_cast<float>(n);
+        if (m == 1) break;
+        const float w = 1.0f / static_cast<float>(m);
         for (std::size_t i = 0; i < sum.size(); ++i) sum[i] += w * col[i];
       }
-      exposeRow(*frames.back(), v, n > 1 ? sum.data() : col.data(), bgr.ptr<uint8_t>(v));
+      exposeRow(*frames[static_cast<std::size_t>(last - 1)], v, m > 1 ? sum.data() : col.data(),
+                bgr.ptr<uint8_t>(v));
     }
   });
   last_subframes_ = n;
-  // A blurred frame's edges are smooth already; a still's are re-cast with subsamples.
-  last_supersampled_ =
-      n == 1 && effects_.supersampling > 1 ? supersampleEdges(*frames.back(), bgr) : 0;
+  // A blurred frame's edges are smooth already; a still's are re-cast with subsamples (a rolling
+  // shutter's: each band that is a still, with its own pose).
+  last_supersampled_ = 0;
+  if (effects_.supersampling > 1) {
+    if (job.band_v_end.empty()) {
+      if (n == 1) last_supersampled_ = supersampleEdges(*frames.back(), bgr, 0, r.k.height);
+    } else {
+      for (std::size_t b = 0; b < job.band_v_end.size(); ++b) {
+        if (job.band_first[b + 1] - job.band_first[b] != 1) continue;
+        last_supersampled_ +=
+            supersampleEdges(*frames[static_cast<std::size_t>(job.band_first[b])], bgr,
+                             b == 0 ? 0 : job.band_v_end[b - 1], job.band_v_end[b]);
+      }
+    }
+  }
   if (effects_.response_gamma != 1.0) {
     if (response_lut_.empty()) {
       response_lut_.create(1, 256, CV_8U);

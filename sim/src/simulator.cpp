@@ -443,6 +443,20 @@ RenderRequest Simulator::exposureRequest(double zoom, uint64_t index) const {
   RenderRequest r;
   r.X_WC = X_WC();
   if (so.exposure_s > 0.0) r.X_WC_start = cameraPoseAt(so.exposure_s);
+  if (const double readout = options_.plant.camera.rolling_shutter_s; readout > 0.0) {
+    // The last row's exposure ends now, the first's `readout` before: each band of rows at the
+    // pose of its middle row's exposure.
+    constexpr int kBands = 8;
+    const int H = cam_true_.wide.height;
+    for (int b = 0; b < kBands; ++b) {
+      RenderRequest::RowBand band;
+      band.v_end = (b + 1) * H / kBands;
+      const double ago = readout * (1.0 - (b + 0.5) / kBands);
+      band.X_WC = cameraPoseAt(ago);
+      if (so.exposure_s > 0.0) band.X_WC_start = cameraPoseAt(ago + so.exposure_s);
+      r.bands.push_back(band);
+    }
+  }
   r.k = cam_true_.atZoom(zoom);  // the plant's lens, not the calibration
   if (zoom_focal_error_ != 0.0) {
     r.k.fx *= 1.0 + zoom_focal_error_;
@@ -484,7 +498,8 @@ bool Simulator::grabFrame(drivers::Frame& frame, double zoom) {
       return false;
     }
     renderer_.render(exposureRequest(zoom, index), frame.bgr);
-    frame.stamp_s = t_ - 0.5 * so.exposure_s;  // mid-exposure
+    frame.stamp_s =
+        t_ - 0.5 * (so.exposure_s + options_.plant.camera.rolling_shutter_s);  // mid-exposure
     frame.zoom = zoom;
     adaptExposure(frame.bgr);
     return true;
@@ -502,7 +517,7 @@ bool Simulator::grabFrame(drivers::Frame& frame, double zoom) {
   if (f.lost) {
     ++frames_dropped_;
   } else {
-    f.stamp_s = t_ - 0.5 * so.exposure_s;
+    f.stamp_s = t_ - 0.5 * (so.exposure_s + options_.plant.camera.rolling_shutter_s);
     f.zoom = zoom;
     f.job = renderer_.begin(exposureRequest(zoom, index));
     if (render_thread_) {

@@ -351,6 +351,25 @@ TEST(PickScenario, WithOneFrameOfCameraLatencyTheDefaultMissionHoldsTheSameToler
   RecordProperty("grasp_angle_error_deg", std::to_string(r.grasp.angle_error_deg));
 }
 
+TEST(PickScenario, WithARollingShutterTheDefaultMissionHoldsTheSameTolerances) {
+  // The rows exposed one after the other over 30 ms (a VGA CMOS sensor's read-out), the frame
+  // stamped at its middle row: while the base drives and the gaze turns the camera the marks are
+  // skewed across the rows; docking and the pick look at rest. The same bounds as a global
+  // shutter's.
+  Scenario sc = loadScenario(scenarioPath("mission_turn90_pick"));
+  sc.sim.plant.camera.rolling_shutter_s = 0.03;
+  const RunResult r = runScenario(sc);
+  expectGrasped(r, 60);
+  EXPECT_TRUE(r.dock.success) << r.dock.failure;
+  EXPECT_LT(std::abs(r.dock.longitudinal_error_m), 0.005);
+  EXPECT_LT(std::abs(r.dock.lateral_error_m), 0.010);
+  EXPECT_LT(std::abs(r.dock.yaw_error_deg), 0.3);
+  EXPECT_LT(r.grasp.angle_error_deg, 0.7);
+  EXPECT_LT(r.scores.max_lateral_error_m, 0.043);
+  RecordProperty("max_lateral_error_mm", std::to_string(1e3 * r.scores.max_lateral_error_m));
+  RecordProperty("grasp_error_mm", std::to_string(1e3 * r.grasp.position_error_m));
+}
+
 TEST(PickScenario, OnADrawnSeedWhoseFaceLinesUpWithThePixelGridTheGraspIsWithinHalfADegree) {
   const RunResult r = runScenario(varied(loadScenario(scenarioPath("pick_workpiece")), 12));
   expectGrasped(r, 60);

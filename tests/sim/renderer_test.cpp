@@ -342,6 +342,44 @@ TEST(Renderer, TheGlareOnTheFastFloorIsThatOfThePerPixelRayCast) {
   EXPECT_GT(brightest, 200.0);
 }
 
+TEST(Renderer, ARollingShuttersBandsOfRowsEachSeeTheWorldFromTheirOwnPose) {
+  // A strip along y_W (image rows run along -y_W) seen straight down from 1.5 m while the camera
+  // moves along x: band b of 8 (30 rows each) is exposed with the camera 1 cm further, so the
+  // strip's column there is 160 - 400 * 0.01 b / 1.5 (by hand: 2.67 px further left per band).
+  World w = flatWorld();
+  w.marks = {strip(0.0, 0.0, 90, 1.0, 0.05)};
+  Renderer r(w);
+  RenderRequest req = still(lookingDown(0.0, 0.0));
+  for (int b = 0; b < 8; ++b) {
+    RenderRequest::RowBand band;
+    band.v_end = (b + 1) * 30;
+    band.X_WC = lookingDown(0.01 * b, 0.0);
+    req.bands.push_back(band);
+  }
+  cv::Mat img;
+  r.render(req, img);
+  for (int b = 0; b < 8; ++b) {
+    for (const int v : {30 * b + 2, 30 * b + 15, 30 * b + 27}) {
+      // The strip's centre on the row: the centroid of its pixels (red well above blue; the
+      // floor's grey has 4 levels more red than blue).
+      double sum = 0.0, sum_u = 0.0;
+      for (int u = 0; u < img.cols; ++u) {
+        const cv::Vec3b px = img.at<cv::Vec3b>(v, u);
+        const double red = px[2] - px[0] > 50 ? 1.0 : 0.0;
+        sum += red;
+        sum_u += red * u;
+      }
+      ASSERT_GT(sum, 0.0) << "row " << v;
+      // Within the half pixel a strip's edges snap to (no supersampling across bands).
+      EXPECT_NEAR(sum_u / sum, 160.0 - 400.0 * 0.01 * b / 1.5, 0.6) << "band " << b << " row " << v;
+    }
+  }
+  // Without bands: one pose, the strip straight down the image.
+  cv::Mat global;
+  r.render(still(lookingDown(0.0, 0.0)), global);
+  EXPECT_EQ(cv::norm(global.rowRange(0, 30), img.rowRange(0, 30), cv::NORM_INF), 0.0);
+}
+
 TEST(WornMarks, AMarksScuffsCoverItsWearInsideItAndItsColourFadesHalfAsFar) {
   World w = flatWorld();
   w.floor.color = Rgb(128, 128, 124);

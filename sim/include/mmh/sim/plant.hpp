@@ -72,6 +72,10 @@ struct CameraPlant {
   /// The sensor's response against the one perception was tuned on: out = 255 (in /
   /// 255)^(1 / gamma) on every byte (RenderEffects::response_gamma).
   double response_gamma = 1.0;
+  /// A rolling shutter: the rows are exposed one after the other, the last this long after the
+  /// first (the read-out time; a CMOS sensor at VGA: ~10-30 ms), drawn in 8 bands of rows each
+  /// at its own pose; the frame is stamped at its middle row's mid-exposure. 0: a global shutter.
+  double rolling_shutter_s = 0.0;
 };
 
 struct Plant {

@@ -38,6 +38,14 @@ struct RenderRequest {
   double noise_sigma = 0.0;
   uint64_t seed = 1, frame_index = 0;
   Eigen::Vector2d p_W_pivot{0, 0};  ///< the tilted floor pivots about this point (below the robot)
+  /// A rolling shutter: bands of rows, top to bottom, each exposed at its own time (its own
+  /// poses; X_WC and X_WC_start above are then unused). Empty: a global shutter.
+  struct RowBand {
+    int v_end = 0;  ///< the band's rows run from the previous band's v_end to this one
+    Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+    std::optional<Eigen::Isometry3d> X_WC_start;
+  };
+  std::vector<RowBand> bands;
 };
 
 /// Ray-casts the camera's view of the world: one ray per pixel through the (distorted) pinhole,
@@ -85,7 +93,8 @@ class Renderer {
   void shadeRow(const Frame& f, int v, float* col, uint16_t* ids) const;
   void referenceRow(const Frame& f, int v, float* col, uint16_t* ids) const;
   void exposeRow(const Frame& f, int v, const float* col, uint8_t* out) const;
-  int supersampleEdges(const Frame& f, cv::Mat& bgr) const;
+  /// Re-casts the edge pixels of rows [v_begin, v_end) with subsamples; their count.
+  int supersampleEdges(const Frame& f, cv::Mat& bgr, int v_begin, int v_end) const;
   int subframesFor(const RenderRequest& r) const;
 
   const World& world_;
