@@ -9,8 +9,10 @@ include(GoogleTest)
 # `fleet` (mmh serve on a real MQTT broker).
 # The sanitizer build runs `unit` and a fixed sample of short `closed_loop` runs
 # (scripts/sanitize.sh); the main build runs everything.
+# SERIAL: the binary's tests run alone (ctest -j runs nothing beside them: they pace processes
+# on the wall clock).
 function(mmh_test name)
-  cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "SERIAL" "LABEL" "SOURCES;LIBS" ${ARGN})
   if(NOT T_LABEL)
     set(T_LABEL unit)
   endif()
@@ -18,7 +20,11 @@ function(mmh_test name)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE MMH_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
   mmh_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${T_LABEL})
+  if(T_SERIAL)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${T_LABEL} RUN_SERIAL TRUE)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${T_LABEL})
+  endif()
 endfunction()
 
 mmh_test(common_test
@@ -65,7 +71,7 @@ target_include_directories(serve_test PRIVATE ${PROJECT_BINARY_DIR}/ros2)
 target_compile_definitions(serve_test PRIVATE MMH_BINARY="$<TARGET_FILE:mmh>" MMH_MOSQUITTO="${MMH_MOSQUITTO}")
 add_dependencies(serve_test mmh)
 # The default mission over DDS: `mmh sim-robot` and `mmh drive` (two processes, lock-step).
-mmh_test(dds_mission_test LABEL closed_loop SOURCES ros2/dds_mission_test.cpp
+mmh_test(dds_mission_test SERIAL LABEL closed_loop SOURCES ros2/dds_mission_test.cpp
   LIBS mmh::ros2 CycloneDDS::ddsc nlohmann_json::nlohmann_json)
 target_include_directories(dds_mission_test PRIVATE ${PROJECT_BINARY_DIR}/ros2)
 target_compile_definitions(dds_mission_test PRIVATE MMH_BINARY="$<TARGET_FILE:mmh>")
