@@ -334,6 +334,17 @@ TEST(PickScenario, TheDefaultMissionFollowsTheMarksDocksAndPicks) {
   RecordProperty("sim_time_s", std::to_string(r.sim_time_s));
 }
 
+/// The default mission's bounds with a camera effect added: grasped, docked within 5 mm along,
+/// 10 mm across and 0.3 deg, the grasp within 0.7 deg.
+void expectDefaultMissionBounds(const RunResult& r) {
+  expectGrasped(r, 60);
+  EXPECT_TRUE(r.dock.success) << r.dock.failure;
+  EXPECT_LT(std::abs(r.dock.longitudinal_error_m), 0.005);
+  EXPECT_LT(std::abs(r.dock.lateral_error_m), 0.010);
+  EXPECT_LT(std::abs(r.dock.yaw_error_deg), 0.3);
+  EXPECT_LT(r.grasp.angle_error_deg, 0.7);
+}
+
 TEST(PickScenario, WithOneFrameOfCameraLatencyTheDefaultMissionHoldsTheSameTolerances) {
   // Every frame arrives a frame period (33 ms) after its exposure: the loop places what each
   // frame shows by the odometry and joints at its stamp, docks on sightings exposed at rest and
@@ -342,12 +353,7 @@ TEST(PickScenario, WithOneFrameOfCameraLatencyTheDefaultMissionHoldsTheSameToler
   Scenario sc = loadScenario(scenarioPath("mission_turn90_pick"));
   sc.sim.plant.camera.latency_frames = 1;
   const RunResult r = runScenario(sc);
-  expectGrasped(r, 60);
-  EXPECT_TRUE(r.dock.success) << r.dock.failure;
-  EXPECT_LT(std::abs(r.dock.longitudinal_error_m), 0.005);
-  EXPECT_LT(std::abs(r.dock.lateral_error_m), 0.010);
-  EXPECT_LT(std::abs(r.dock.yaw_error_deg), 0.3);
-  EXPECT_LT(r.grasp.angle_error_deg, 0.7);
+  expectDefaultMissionBounds(r);
   RecordProperty("grasp_angle_error_deg", std::to_string(r.grasp.angle_error_deg));
 }
 
@@ -359,12 +365,7 @@ TEST(PickScenario, WithARollingShutterTheDefaultMissionHoldsTheSameTolerances) {
   Scenario sc = loadScenario(scenarioPath("mission_turn90_pick"));
   sc.sim.plant.camera.rolling_shutter_s = 0.03;
   const RunResult r = runScenario(sc);
-  expectGrasped(r, 60);
-  EXPECT_TRUE(r.dock.success) << r.dock.failure;
-  EXPECT_LT(std::abs(r.dock.longitudinal_error_m), 0.005);
-  EXPECT_LT(std::abs(r.dock.lateral_error_m), 0.010);
-  EXPECT_LT(std::abs(r.dock.yaw_error_deg), 0.3);
-  EXPECT_LT(r.grasp.angle_error_deg, 0.7);
+  expectDefaultMissionBounds(r);
   EXPECT_LT(r.scores.max_lateral_error_m, 0.043);
   RecordProperty("max_lateral_error_mm", std::to_string(1e3 * r.scores.max_lateral_error_m));
   RecordProperty("grasp_error_mm", std::to_string(1e3 * r.grasp.position_error_m));
