@@ -56,3 +56,12 @@ obstacles:
   mark_margin_px: 2           # marks grown by this much are never obstacles
   max_range_m: 4.0            # feet and free floor farther from the camera are not used
   silhouette_angle_deg: 12.0  # an outline towards the nadir (vertical edges) is a silhouette, not a foot
+# The robot's own fingers in the view (robot.yaml gripper.fingers): neither floor, obstacle nor
+# mark. Learnt online within the fingers' nominal outline grown by search_margin_px (the camera's
+# mount is not calibrated against the tool point): the pixels that stay no floor over
+# learn_frames frames taken 3 cm of travel apart; the whole search region until then.
+self_mask:
+  enabled: true
+  search_margin_px: 40
+  learn_frames: 8
+  margin_px: 3

@@ -33,5 +33,9 @@ plant:
     latency_frames: 0                       # grabs from an exposure to its arrival (1: one frame period)
     rolling_shutter_s: 0.0                   # rows exposed one after the other over this read-out time (0: global shutter)
     response_gamma: 1.0                     # the sensor's response: out = 255 (in / 255)^(1 / this)
+  gripper:
+    fingers_in_view: true                   # the camera sees the fingers (robot.yaml gripper.fingers)
+    finger_rgb: [70, 72, 78]                # anodised aluminium
+    finger_size_error_m: [0.0003, -0.0002, 0.0005]   # thicker, narrower, longer than drawn
   # True tool point = nominal tcp * this: fingers off the flange's axis.
   tool_error: {xyz: [0.0005, -0.0003, 0.0004], rpy_deg: [0.1, -0.1, 0.05]}

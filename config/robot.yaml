@@ -26,6 +26,10 @@ gripper:
   tool_link: tool0            # G, fixed below the arm's tip_link in the URDF
   max_opening_m: 0.08
   close_time_s: 0.5
+  # Each finger a box (thickness along x_G, width along y_G, length along z_G), its inner face at
+  # half the opening from G, its tip this far beyond G: the camera sees them at the top and
+  # bottom of its view, and perception masks them out (perception.yaml self_mask).
+  fingers: {size_m: [0.012, 0.016, 0.07], tip_m: 0.01}
 # The arm's body for collision checks: links as capsules between successive joint origins, the
 # camera and gripper housing as a box from the flange along z_E (the fingers are not in it). The
 # map's footprint check takes the driving pose's outline over the gaze's swing; the simulator's

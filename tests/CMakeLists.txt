@@ -35,6 +35,7 @@ mmh_test(perception_test
   SOURCES perception/hsi_test.cpp perception/blobs_test.cpp perception/ground_projection_test.cpp
           perception/landmarks_test.cpp perception/obstacles_test.cpp perception/real_photos_test.cpp
           perception/mark_robustness_test.cpp perception/docking_mark_test.cpp perception/quadrangle_test.cpp perception/pixel_classes_test.cpp
+          perception/self_mask_test.cpp
   LIBS mmh::perception mmh::sim mmh::scenario)
 mmh_test(drivers_test SOURCES drivers/arm_test.cpp drivers/cameras_test.cpp LIBS mmh::drivers)
 mmh_test(sim_test SOURCES sim/simulator_test.cpp sim/observer_test.cpp sim/renderer_test.cpp

@@ -43,6 +43,10 @@ plant:
     latency_frames: 0
     rolling_shutter_s: 0.0
     response_gamma: 1.0
+  gripper:
+    fingers_in_view: true
+    finger_rgb: [70, 72, 78]
+    finger_size_error_m: [0.0003, -0.0002, 0.0005]
   tool_error: {xyz: [0.0005, -0.0003, 0.0004], rpy_deg: [0.1, -0.1, 0.05]}
 # The simulated camera. These are the defaults, a real hall's camera; 1, 0 or false turns an
 # effect off.

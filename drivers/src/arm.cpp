@@ -390,7 +390,25 @@ GripperConfig loadGripperConfig(const ConfigNode& node) {
   if (!node.has("tool_link")) g.X_EG = node.pose("tcp");
   g.max_opening_m = node.number("max_opening_m", 0.001, 1.0);
   g.close_time_s = node.number("close_time_s", 0.0, 10.0);
+  if (node.has("fingers")) {
+    const ConfigNode f = node.child("fingers");
+    const auto size = f.numbers("size_m", 3, 0.001, 0.5);
+    g.finger_size_m = {size[0], size[1], size[2]};
+    g.finger_tip_m = f.number("tip_m", -0.2, 0.2);
+  }
   return g;
+}
+
+std::array<GripperConfig::FingerBox, 2> GripperConfig::fingers(double opening_m) const {
+  std::array<FingerBox, 2> out;
+  const double half = 0.5 * std::max(0.0, opening_m) + 0.5 * finger_size_m.x();
+  for (int i = 0; i < 2; ++i) {
+    out[static_cast<std::size_t>(i)].X_GF =
+        Eigen::Translation3d(i == 0 ? half : -half, 0.0, finger_tip_m - finger_size_m.z()) *
+        Eigen::Isometry3d::Identity();
+    out[static_cast<std::size_t>(i)].size_m = finger_size_m;
+  }
+  return out;
 }
 
 const char* toString(GripperState s) {

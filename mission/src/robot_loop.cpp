@@ -99,6 +99,7 @@ RobotLoop::RobotLoop(const RobotConfig& config, const Task& task, std::vector<St
       arm_(arm),
       detector_(config.perception.landmarks),
       obstacles_(config.perception.obstacles),
+      self_mask_(config.perception.self_mask),
       map_(config.map),
       tracker_(config.navigation.tracking),
       approach_(config.navigation.approach, config.site, firstStation(plan_)),
@@ -196,9 +197,41 @@ void RobotLoop::perceive(const Pose2& X_OB, bool base_moving) {
     perceiveDockingMark(projector);
     return;
   }
+  updateSelfMask();
   landmarks_ = detector_.detect(frame_.bgr, projector, &obstacles_.floorModel());
   report_.frame_trusted = true;
   perceiveObstacles(X_OB, projector, base_moving);
+  if (learnSelfMask(X_OB)) {
+    // The fingers' outline moved in from the search region: the marks beside them count now.
+    updateSelfMask();
+    landmarks_ = detector_.detect(frame_.bgr, projector, &obstacles_.floorModel());
+  }
+}
+
+void RobotLoop::updateSelfMask() {
+  // The fingers where the robot's model has them: nominal camera mount and tool point, at the
+  // opening the gripper reports (open while driving: the load rides on the deck).
+  double opening = config_.gripper.max_opening_m;
+  if (gripper_ && gripper_->state() == drivers::GripperState::kClosed) opening = 0.0;
+  const Eigen::Isometry3d X_CG = config_.arm.X_EC().inverse() * config_.gripper.X_EG;
+  std::vector<perception::BodyBox> boxes;
+  for (const auto& f : config_.gripper.fingers(opening)) boxes.push_back({X_CG * f.X_GF, f.size_m});
+  self_mask_.setGeometry(boxes, camera_.intrinsics());
+  detector_.setSelfMask(self_mask_.touching());
+  obstacles_.setSelfMask(self_mask_.mask(), self_mask_.revision());
+}
+
+bool RobotLoop::learnSelfMask(const Pose2& X_OB) {
+  if (self_mask_.learnt() || self_mask_.mask().empty() || obstacles_.floorModel().empty()) {
+    return false;
+  }
+  if (self_learnt_at_O_) {
+    const Pose2 d = self_learnt_at_O_->inverse() * X_OB;
+    if (std::hypot(d.x, d.y) < 0.03 && std::abs(d.yaw) < 0.02) return false;
+  }
+  self_learnt_at_O_ = X_OB;
+  self_mask_.learn(detector_.filtered(), obstacles_.floorModel(), detector_.classes());
+  return true;
 }
 
 void RobotLoop::perceiveObstacles(const Pose2& X_OB, const perception::GroundProjector& projector,

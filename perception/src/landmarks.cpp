@@ -42,6 +42,7 @@ PerceptionConfig loadPerceptionFile(const std::string& path) {
   PerceptionConfig c;
   c.landmarks = loadLandmarkOptions(root.child("landmarks"));
   c.obstacles = loadObstacleOptions(root.child("obstacles"));
+  if (root.has("self_mask")) c.self_mask = loadSelfMaskOptions(root.child("self_mask"));
   const std::string m = root.choice("projection_model", {"exact", "paper"});
   c.projection = m == "paper" ? ProjectionModel::kPaper : ProjectionModel::kExact;
   root.finish();
@@ -49,6 +50,91 @@ PerceptionConfig loadPerceptionFile(const std::string& path) {
 }
 
 const char* toString(LandmarkType t) { return t == LandmarkType::kRing ? "ring" : "strip"; }
+
+std::optional<FloorCircle> LandmarkDetector::fitVisibleCircle(const std::vector<cv::Point>& contour,
+                                                              const GroundProjector& projector) {
+  // The outline's points away from the fingers and the image border, on the floor.
+  visible_px_.clear();
+  const int W = self_touching_.cols, H = self_touching_.rows;
+  for (const cv::Point& p : contour) {
+    if (p.x <= 1 || p.y <= 1 || p.x >= W - 2 || p.y >= H - 2) continue;
+    if (self_touching_.at<uint8_t>(p)) continue;
+    visible_px_.push_back(p);
+  }
+  if (visible_px_.size() < 20 || !projector.pixelsToGround(visible_px_, &visible_floor_)) {
+    return std::nullopt;
+  }
+  // Kasa's algebraic fit: x^2 + y^2 + D x + E y + F = 0, least squares.
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector2d& q : visible_floor_) {
+    const Eigen::Vector3d row(q.x(), q.y(), 1.0);
+    A += row * row.transpose();
+    b -= row * q.squaredNorm();
+  }
+  const Eigen::Vector3d x = A.ldlt().solve(b);
+  FloorCircle c;
+  c.centre = -0.5 * x.head<2>();
+  const double r2 = c.centre.squaredNorm() - x.z();
+  if (!(r2 > 0.0)) return std::nullopt;
+  c.radius_m = std::sqrt(r2);
+  // Round (a ring's outline within a few millimetres of the circle) and seen around most of it.
+  double ss = 0.0;
+  constexpr int kBins = 36;
+  std::array<bool, kBins> seen{};
+  for (const Eigen::Vector2d& q : visible_floor_) {
+    const Eigen::Vector2d d = q - c.centre;
+    const double e = d.norm() - c.radius_m;
+    ss += e * e;
+    const double a = std::atan2(d.y(), d.x()) + kPi;
+    seen[static_cast<std::size_t>(std::min(kBins - 1, static_cast<int>(a / (2.0 * kPi) * kBins)))] =
+        true;
+  }
+  const double rms = std::sqrt(ss / static_cast<double>(visible_floor_.size()));
+  const auto bins = std::count(seen.begin(), seen.end(), true);
+  if (rms > 0.05 * c.radius_m || bins < kBins / 2) return std::nullopt;
+  return c;
+}
+
+std::optional<LandmarkDetector::CutRing> LandmarkDetector::fitCutRing(
+    const Blob& blob, const GroundProjector& projector) {
+  // The outline's part on its convex hull: with the hole cut open, the outline runs round the
+  // hole's edge as well, inside the hull.
+  cv::convexHull(blob.contour, hull_);
+  on_hull_.clear();
+  for (const cv::Point& p : blob.contour) {
+    const double d = cv::pointPolygonTest(
+        hull_, cv::Point2f(static_cast<float>(p.x), static_cast<float>(p.y)), true);
+    if (d < 1.5) on_hull_.push_back(p);
+  }
+  const auto outer = fitVisibleCircle(on_hull_, projector);
+  if (!outer) return std::nullopt;
+  // The hole's outline: the fingers may cut into it too, so it is the hole of the mark and the
+  // fingers together, measured the same way on its visible part.
+  const cv::Mat& marks = seg_.mask();
+  const cv::Rect roi =
+      (blob.bbox + cv::Size(8, 8) - cv::Point(4, 4)) & cv::Rect(0, 0, marks.cols, marks.rows);
+  cv::bitwise_or(marks(roi), self_touching_(roi), cut_local_);
+  hole_contours_.clear();
+  hierarchy_.clear();
+  cv::findContours(cut_local_, hole_contours_, hierarchy_, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE,
+                   roi.tl());
+  const std::vector<cv::Point>* hole = nullptr;
+  double hole_area = 0.0;
+  for (std::size_t i = 0; i < hole_contours_.size(); ++i) {
+    if (hierarchy_[i][3] < 0) continue;  // an outer outline, not a hole
+    const double a = cv::contourArea(hole_contours_[i]);
+    if (a > hole_area) hole_area = a, hole = &hole_contours_[i];
+  }
+  if (!hole) return std::nullopt;
+  const std::vector<cv::Point> hole_outline = *hole;
+  const auto inner = fitVisibleCircle(hole_outline, projector);
+  if (!inner || inner->radius_m >= outer->radius_m ||
+      (inner->centre - outer->centre).norm() > 0.25 * outer->radius_m) {
+    return std::nullopt;
+  }
+  return CutRing{outer->centre, outer->radius_m, inner->radius_m};
+}
 
 LandmarkDetector::LandmarkDetector(const LandmarkOptions& options)
     : options_(options), seg_(options.band, options.morph_kernel_px, options.weighted_average) {}
@@ -82,8 +168,21 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr, const GroundP
       reject(blob, "border", false, {});  // its centre would be biased
       continue;
     }
+    // Cut by the fingers: a strip's centre would be biased, as at the border; a ring is measured
+    // by circles fitted on the floor to its outline's and its hole's visible parts.
+    std::optional<CutRing> cut;
+    if (!self_touching_.empty() && self_touching_.size() == bgr.size() &&
+        std::any_of(blob.contour.begin(), blob.contour.end(),
+                    [&](const cv::Point& p) { return self_touching_.at<uint8_t>(p) != 0; })) {
+      cut = fitCutRing(blob, projector);
+      if (!cut) {
+        reject(blob, "self", false, {});
+        continue;
+      }
+    }
     Landmark lm;
-    if (blob.holes == options_.ring_holes && blob.roundness >= options_.ring_roundness_min) {
+    if (cut ||
+        (blob.holes == options_.ring_holes && blob.roundness >= options_.ring_roundness_min)) {
       lm.type = LandmarkType::kRing;
     } else if (blob.holes == 0 && blob.aspect_ratio >= options_.strip_aspect_min) {
       lm.type = LandmarkType::kStrip;
@@ -98,7 +197,7 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr, const GroundP
       continue;
     }
     RejectedCandidate measured;
-    lm.p_BK = polygonCentroid(floor_polygon_);
+    lm.p_BK = cut ? cut->centre : polygonCentroid(floor_polygon_);
     measured.p_BK = lm.p_BK;
     if (val.enabled && (lm.p_BK - p_BC).norm() > val.max_range_m) {
       reject(blob, "range", true, measured);
@@ -106,12 +205,13 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr, const GroundP
     }
     // The size on the floor must be a mark's.
     if (lm.type == LandmarkType::kRing) {
-      lm.outer_radius_m = std::sqrt(polygonArea(floor_polygon_) / kPi);
+      lm.outer_radius_m = cut ? cut->outer_radius_m : std::sqrt(polygonArea(floor_polygon_) / kPi);
       // The hole's share of the outline's area is kept by the projection (locally affine); the
-      // ring's one hole, not a worn ring's scuffs.
+      // ring's one hole, not a worn ring's scuffs. A cut ring's whole outline: the visible one
+      // over the share of the disc it covers on the floor.
       const double outline_px = cv::contourArea(blob.contour);
       const double hole = outline_px > 0 ? std::min(1.0, blob.largest_hole_px / outline_px) : 0.0;
-      lm.inner_radius_m = lm.outer_radius_m * std::sqrt(hole);
+      lm.inner_radius_m = cut ? cut->inner_radius_m : lm.outer_radius_m * std::sqrt(hole);
       measured.outer_radius_m = lm.outer_radius_m;
       measured.inner_radius_m = lm.inner_radius_m;
       double code_error = 1e9;
@@ -192,8 +292,11 @@ Eigen::Vector2d LandmarkDetector::surround(const Blob& blob) {
     const uint8_t* in = band_inner_.ptr<uint8_t>(y);
     const uint8_t* out = band_outer_.ptr<uint8_t>(y);
     const uint8_t* px = filtered.ptr<uint8_t>(roi.y + y) + 3 * roi.x;
+    const uint8_t* self = self_touching_.size() == filtered.size()
+                              ? self_touching_.ptr<uint8_t>(roi.y + y) + roi.x
+                              : nullptr;
     for (int x = 0; x < roi.width; ++x) {
-      if (!out[x] || in[x]) continue;
+      if (!out[x] || in[x] || (self && self[x])) continue;  // the fingers are not around the mark
       const double b = px[3 * x], g = px[3 * x + 1], r = px[3 * x + 2];
       const double sum = std::max(1.0, r + g + b);
       const double i = (r + g + b) / 765.0, cr = r / sum, cg = g / sum;

@@ -153,6 +153,30 @@ void ObstacleDetector::maintainModel(const cv::Mat& bgr, const cv::Mat& marks) {
   model_intensity_ = intensity;
 }
 
+void ObstacleDetector::setSelfMask(const cv::Mat& self, uint64_t revision) {
+  if (self.empty()) {
+    self_.release();
+    self_near_.clear();
+    self_limit_.clear();
+    self_revision_ = ~0ULL;
+    return;
+  }
+  CV_Assert(self.type() == CV_8UC1);
+  if (revision == self_revision_ && !self_.empty() && self.size() == self_.size()) return;
+  self_ = self;
+  self_revision_ = revision;
+  const int W = self.cols, H = self.rows;
+  self_near_.assign(static_cast<std::size_t>(W), -1);
+  self_limit_.assign(static_cast<std::size_t>(W), 0);
+  for (int u = 0; u < W; ++u) {
+    int v = H - 1;
+    while (v >= 0 && self.at<uint8_t>(v, u)) --v;  // the body at the bottom hides the near floor
+    self_near_[static_cast<std::size_t>(u)] = v;
+    while (v >= 0 && !self.at<uint8_t>(v, u)) --v;  // ... and above, the body hides what is beyond
+    self_limit_[static_cast<std::size_t>(u)] = v + 1;
+  }
+}
+
 void ObstacleDetector::rejectSilhouettes(const GroundProjector& projector) {
   const int W = static_cast<int>(foot_.size());
   silhouette_.assign(foot_.size(), -1);
@@ -194,11 +218,25 @@ void ObstacleDetector::project(const cv::Size& size, const GroundProjector& proj
   rejectSilhouettes(projector);
   columns_.assign(static_cast<std::size_t>(W), ColumnFoot{});
   px_.clear();
-  for (int u = 0; u < W; ++u) px_.emplace_back(u, H - 1);
+  const bool self = !self_near_.empty() && static_cast<int>(self_near_.size()) == W;
+  const auto nearRow = [&](int u) {
+    return self ? self_near_[static_cast<std::size_t>(u)] : H - 1;
+  };
+  const auto limitRow = [&](int u) { return self ? self_limit_[static_cast<std::size_t>(u)] : 0; };
+  if (self) {
+    // A foot or silhouette beyond the body's upper part is not seen whole: the floor is known up
+    // to the body, unknown beyond.
+    for (int u = 0; u < W; ++u) {
+      const auto i = static_cast<std::size_t>(u);
+      if (foot_[i] >= 0 && foot_[i] < limitRow(u)) foot_[i] = -1;
+      if (silhouette_[i] >= 0 && silhouette_[i] < limitRow(u)) silhouette_[i] = -1;
+    }
+  }
+  for (int u = 0; u < W; ++u) px_.emplace_back(u, std::max(nearRow(u), 0));
   for (int u = 0; u < W; ++u) {
     const int f = foot_[static_cast<std::size_t>(u)];
     const int sil = silhouette_[static_cast<std::size_t>(u)];
-    px_.emplace_back(u, f >= 0 ? f : (sil >= 0 ? std::min(H - 1, sil + 1) : 0));
+    px_.emplace_back(u, f >= 0 ? f : (sil >= 0 ? std::min(H - 1, sil + 1) : limitRow(u)));
   }
   projector.pixelsToGroundEach(px_, &ground_);
   const Eigen::Vector2d p_BC = projector.X_BC().translation().head<2>();
@@ -206,6 +244,8 @@ void ObstacleDetector::project(const cv::Size& size, const GroundProjector& proj
   for (int u = 0; u < W; ++u) {
     ColumnFoot& c = columns_[static_cast<std::size_t>(u)];
     c.u = u;
+    c.near_v = nearRow(u);
+    if (c.near_v < 0) continue;  // the body hides the whole column
     const auto& near = ground_[static_cast<std::size_t>(u)];
     if (!near || (*near - p_BC).norm() > R) continue;  // the column shows no usable floor
     c.has_floor = true;
@@ -218,7 +258,7 @@ void ObstacleDetector::project(const cv::Size& size, const GroundProjector& proj
       // The foot or the top pixel lies above the horizon: the floor is seen up to the highest
       // pixel below it (the projection is monotonic along a column).
       f = -1;
-      int lo = 0, hi = H - 1;  // hi projects, lo does not
+      int lo = limitRow(u) - 1, hi = c.near_v;  // hi projects, lo does not
       while (hi - lo > 1) {
         const int mid = (lo + hi) / 2;
         (projector.pixelToGround(cv::Point2d(u, mid)) ? hi : lo) = mid;
@@ -240,13 +280,21 @@ void ObstacleDetector::project(const cv::Size& size, const GroundProjector& proj
   }
 }
 
+const cv::Mat& ObstacleDetector::withSelf(const cv::Mat& marks, cv::Size size) {
+  if (self_.empty() || self_.size() != size) return marks;
+  if (marks.empty()) return self_;
+  cv::bitwise_or(marks, self_, excluded_);
+  return excluded_;
+}
+
 const std::vector<ColumnFoot>& ObstacleDetector::detect(const cv::Mat& bgr, const cv::Mat& marks,
                                                         const GroundProjector& projector,
                                                         const cv::Mat& classes,
                                                         uint64_t classes_revision) {
   CV_Assert(bgr.type() == CV_8UC3);
   CV_Assert(marks.empty() || (marks.type() == CV_8UC1 && marks.size() == bgr.size()));
-  if (model_.empty()) learnFloor(bgr, marks);
+  const cv::Mat& excluded = withSelf(marks, bgr.size());
+  if (model_.empty()) learnFloor(bgr, excluded);
   if (model_.empty()) {
     mask_ = cv::Mat::zeros(bgr.size(), CV_8UC1);
     columns_.assign(static_cast<std::size_t>(bgr.cols), ColumnFoot{});
@@ -256,10 +304,10 @@ const std::vector<ColumnFoot>& ObstacleDetector::detect(const cv::Mat& bgr, cons
   }
   const bool use_classes = !classes.empty() && classes_revision == model_.revision();
   CV_Assert(!use_classes || (classes.type() == CV_8UC1 && classes.size() == bgr.size()));
-  segment(bgr, marks, use_classes ? classes : cv::Mat());
+  segment(bgr, excluded, use_classes ? classes : cv::Mat());
   project(bgr.size(), projector);
   ++frames_;
-  if (lane_known_free_) maintainModel(bgr, marks);
+  if (lane_known_free_) maintainModel(bgr, excluded);
   return columns_;
 }
 

@@ -340,6 +340,18 @@ std::optional<Quadrangle> QuadrangleDetector::detectIn(const cv::Mat& full, cons
   if (!best) return std::nullopt;
   Quadrangle q;
   q.area_px = static_cast<int>(best_area);
+  if (o_.occluded_inside) {
+    // Something in front may cut the plate into pieces (the held workpiece inside it, the fingers
+    // across its sides): its outline is that of every sizeable piece together.
+    merged_.clear();
+    for (const auto& c : contours_) {
+      const double a = cv::contourArea(c);
+      if (&c != best && (a < 0.05 * best_area || c.size() < 8)) continue;
+      merged_.insert(merged_.end(), c.begin(), c.end());
+      if (&c != best) q.area_px += static_cast<int>(a);
+    }
+    best = &merged_;
+  }
   const cv::Rect r = cv::boundingRect(*best);
   *at_edge = r.x <= 0 || r.y <= 0 || r.x + r.width >= bgr.cols || r.y + r.height >= bgr.rows;
   const cv::Rect in_frame = r + off;

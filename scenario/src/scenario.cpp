@@ -110,6 +110,18 @@ void loadPlant(const ConfigNode& root, int dof, Plant* p) {
     p->camera.rolling_shutter_s =
         c.numberOr("rolling_shutter_s", p->camera.rolling_shutter_s, 0.0, 0.1);
   }
+  if (n.has("gripper")) {
+    const ConfigNode g = n.child("gripper");
+    p->gripper.fingers_in_view = g.booleanOr("fingers_in_view", p->gripper.fingers_in_view);
+    if (g.has("finger_rgb")) {
+      const auto c = g.numbers("finger_rgb", 3, 0.0, 255.0);
+      p->gripper.finger_rgb = {c[0], c[1], c[2]};
+    }
+    if (g.has("finger_size_error_m")) {
+      const auto e = g.numbers("finger_size_error_m", 3, -0.01, 0.01);
+      p->gripper.finger_size_error_m = {e[0], e[1], e[2]};
+    }
+  }
   p->tool_error = n.poseOr("tool_error", p->tool_error);
 }
 

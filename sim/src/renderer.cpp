@@ -96,7 +96,8 @@ struct MarkView {
   uint16_t id;  // surface id: 1 + mark index, kDirtId + dirt index
 };
 
-constexpr uint16_t kFloorId = 0, kDirtId = 10000, kSolidId = 20000, kWallId = 65535;
+constexpr uint16_t kFloorId = 0, kDirtId = 10000, kSolidId = 20000, kSelfId = 30000,
+                   kWallId = 65535;
 constexpr int kGlareStep = 4;  ///< the glare is evaluated every 4th pixel each way
 
 struct SolidView {
@@ -104,6 +105,7 @@ struct SolidView {
   float cx, cy, c, s;
   int u0, v0, u1, v1;                    // image rectangle that holds the solid's projection
   const Workpiece* workpiece = nullptr;  // instead of `solid`: a box with a full 3D pose
+  uint16_t id = kSolidId;                // its surface id (kSolidId + i, or kSelfId + i)
   Eigen::Matrix3f R_PW = Eigen::Matrix3f::Identity();
   Eigen::Vector3f p_WP = Eigen::Vector3f::Zero();
   // Set once per frame (setSpanShape): a box's extent in its frame, or a cylinder's.
@@ -410,6 +412,25 @@ bool placeView(const Eigen::Isometry3d& X_CW, const CameraIntrinsics& k, CornerF
   return true;
 }
 
+/// Boxes with a full pose (workpieces, plates, the camera's attached boxes) culled to the image
+/// rectangle of their projected corners, appended to `views`.
+void cullBoxes(const std::vector<const Workpiece*>& boxes, const Eigen::Isometry3d& X_CW,
+               const CameraIntrinsics& k, std::vector<SolidView>* views) {
+  for (const Workpiece* box : boxes) {
+    const Workpiece& wp = *box;
+    SolidView sv{nullptr, 0, 0, 1, 0, 0, 0, k.width - 1, k.height - 1};
+    sv.workpiece = &wp;
+    sv.R_PW = wp.X_WP.linear().transpose().cast<float>();
+    sv.p_WP = wp.X_WP.translation().cast<float>();
+    const auto corner = [&](int c) {
+      return Eigen::Vector3d(wp.X_WP * Eigen::Vector3d((c & 1 ? 0.5 : -0.5) * wp.size_m.x(),
+                                                       (c & 2 ? 0.5 : -0.5) * wp.size_m.y(),
+                                                       (c & 4) ? wp.size_m.z() : 0.0));
+    };
+    if (placeView(X_CW, k, corner, &sv)) views->push_back(sv);
+  }
+}
+
 /// Solids and workpieces culled to the image rectangle of their projected bounding box (all
 /// pixels when a corner is behind the camera; a margin for lens distortion).
 std::vector<SolidView> cullSolids(const World& world, const Eigen::Isometry3d& X_WC,
@@ -440,18 +461,9 @@ std::vector<SolidView> cullSolids(const World& world, const Eigen::Isometry3d& X
   for (const Workpiece& wp : world.workpieces) boxes.push_back(&wp);
   for (const PlaceFixture& f : world.fixtures) boxes.push_back(&f.plate);
   for (const Workpiece& b : world.on_base) boxes.push_back(&b);
-  for (const Workpiece* box : boxes) {
-    const Workpiece& wp = *box;
-    SolidView sv{nullptr, 0, 0, 1, 0, 0, 0, k.width - 1, k.height - 1};
-    sv.workpiece = &wp;
-    sv.R_PW = wp.X_WP.linear().transpose().cast<float>();
-    sv.p_WP = wp.X_WP.translation().cast<float>();
-    const auto corner = [&](int c) {
-      return Eigen::Vector3d(wp.X_WP * Eigen::Vector3d((c & 1 ? 0.5 : -0.5) * wp.size_m.x(),
-                                                       (c & 2 ? 0.5 : -0.5) * wp.size_m.y(),
-                                                       (c & 4) ? wp.size_m.z() : 0.0));
-    };
-    if (placeView(X_CW, k, corner, &sv)) solids.push_back(sv);
+  cullBoxes(boxes, X_CW, k, &solids);
+  for (std::size_t i = 0; i < solids.size(); ++i) {
+    solids[i].id = static_cast<uint16_t>(kSolidId + i);
   }
   return solids;
 }
@@ -481,8 +493,8 @@ const Eigen::Vector3f kLight = Eigen::Vector3f(0.3f, 0.2f, 0.93f).normalized();
 
 /// Ray o + t d against the culled solids seen at pixel (u, v): when one is nearer than *t_best,
 /// its Lambert-shaded colour goes into col and its surface id is returned (else kFloorId).
-/// `solids` holds `count` views; the id of the i-th is kSolidId + first_id + i.
-uint16_t traceSolids(const SolidView* solids, std::size_t count, std::size_t first_id, int u, int v,
+/// `solids` holds `count` views, each with its id.
+uint16_t traceSolids(const SolidView* solids, std::size_t count, int u, int v,
                      const Eigen::Vector3f& o, const Eigen::Vector3f& d, float* t_best,
                      float col[3]) {
   uint16_t hit = kFloorId;
@@ -501,7 +513,7 @@ uint16_t traceSolids(const SolidView* solids, std::size_t count, std::size_t fir
       rayBox(half, o_P, d_P, *t_best, &t_hit, &n_P);
       if (t_hit < *t_best) {
         *t_best = t_hit;
-        hit = static_cast<uint16_t>(kSolidId + first_id + i);
+        hit = sv.id;
         const Eigen::Vector3f n = sv.R_PW.transpose() * n_P;
         const float shade = 0.55f + 0.45f * std::abs(n.dot(kLight));
         const Rgb& c = n_P.z() > 0.5f ? wp.top_color : wp.color;
@@ -527,7 +539,7 @@ uint16_t traceSolids(const SolidView* solids, std::size_t count, std::size_t fir
     }
     if (t_hit < *t_best) {
       *t_best = t_hit;
-      hit = static_cast<uint16_t>(kSolidId + first_id + i);
+      hit = sv.id;
       const Eigen::Vector3f n(sv.c * n_local.x() - sv.s * n_local.y(),
                               sv.s * n_local.x() + sv.c * n_local.y(), n_local.z());
       const float shade = 0.55f + 0.45f * std::abs(n.dot(kLight));
@@ -664,8 +676,9 @@ struct Renderer::Frame {
   Eigen::Vector3f o = Eigen::Vector3f::Zero();
   FloorPlane plane;
   std::unique_ptr<MarkGrid> grid;
-  std::vector<SolidView> solids;
-  std::vector<MarkSpan> spans;  ///< marks, then dirt, with the image rectangles they fall in
+  std::vector<SolidView> solids;      ///< the world's, then the camera's attached boxes
+  std::vector<Workpiece> attached_W;  ///< the request's attached boxes at this frame's pose
+  std::vector<MarkSpan> spans;        ///< marks, then dirt, with the image rectangles they fall in
   std::vector<ShadowCaster> shadows;
   float gain = 1.0f, sigma = 0.0f;
   float vignette = 0.0f, inv_r2 = 0.0f, cx = 0.0f, cy = 0.0f;
@@ -685,7 +698,7 @@ uint16_t Renderer::Frame::shade(const World& world, const float* texture, int u,
   for (int ch = 0; ch < 3; ++ch) col[ch] = static_cast<float>(world.wall_color[ch]);
   const float t_floor = plane.hit(o, d);
   if (t_floor > 0.0f) t_best = t_floor;
-  const uint16_t solid = traceSolids(solids.data(), solids.size(), 0, u, v, o, d, &t_best, col);
+  const uint16_t solid = traceSolids(solids.data(), solids.size(), u, v, o, d, &t_best, col);
   if (solid != kFloorId) return solid;
   if (t_floor <= 0.0f) return kWallId;
   const float x = o.x() + t_best * d.x(), y = o.y() + t_best * d.y();
@@ -1210,10 +1223,9 @@ void Renderer::shadeRow(const Frame& f, int v, float* col, uint16_t* ids) const 
       col[2 * W + u] += spec;
     }
   }
-  for (std::size_t i = 0; i < f.solids.size(); ++i) {
-    const SolidView& sv = f.solids[i];
+  for (const SolidView& sv : f.solids) {
     if (v < sv.v0 || v > sv.v1) continue;
-    traceSolidSpan(R, f.o, rx, ry, W, sv, static_cast<uint16_t>(kSolidId + i), T, col, ids);
+    traceSolidSpan(R, f.o, rx, ry, W, sv, sv.id, T, col, ids);
   }
 }
 
@@ -1308,6 +1320,20 @@ void Renderer::prepare(const RenderRequest& r, const Eigen::Isometry3d& X_WC, Fr
   const Footprint fp = viewFootprint(rays_, f.R, f.o, f.plane);
   f.grid = std::make_unique<MarkGrid>(world_, fp);
   f.solids = cullSolids(world_, X_WC, r.k);
+  {
+    // Boxes fixed to the camera (its gripper's fingers) go where the camera is at this frame.
+    f.attached_W = r.attached_C;
+    std::vector<const Workpiece*> boxes;
+    for (Workpiece& b : f.attached_W) {
+      b.X_WP = X_WC * b.X_WP;
+      boxes.push_back(&b);
+    }
+    const std::size_t first = f.solids.size();
+    cullBoxes(boxes, X_WC.inverse(), r.k, &f.solids);
+    for (std::size_t i = first; i < f.solids.size(); ++i) {
+      f.solids[i].id = static_cast<uint16_t>(kSelfId + (i - first));
+    }
+  }
   for (SolidView& sv : f.solids) setSpanShape(sv);
   {
     const Eigen::Isometry3d X_CW = X_WC.inverse();
@@ -1512,6 +1538,7 @@ void Renderer::surfaces(cv::Mat& out) const {
       const uint16_t i = id[u];
       o[u] = i == kFloorId   ? kFloor
              : i == kWallId  ? kBeyond
+             : i >= kSelfId  ? kSelf
              : i >= kSolidId ? kSolid
              : i >= kDirtId  ? kDirt
                              : kMark;

@@ -96,6 +96,7 @@ class Simulator::SimGripper final : public drivers::Gripper {
 
  private:
   void command(bool close) {
+    s_.gripper_opening_from_m_ = s_.fingerOpening();
     s_.gripper_closing_ = close;
     s_.gripper_busy_s_ = s_.gripper_cfg_.close_time_s;
     s_.gripper_state_ = drivers::GripperState::kMoving;
@@ -109,6 +110,71 @@ Eigen::Isometry3d Simulator::toolPose() const {
 }
 
 Eigen::Isometry3d Simulator::trueFlangeInBase() const { return flangeAt(q_link_); }
+
+Simulator::GraspTruth Simulator::graspNow() const {
+  GraspTruth g;
+  if (world_.workpieces.empty()) return g;
+  const Workpiece& wp = world_.workpieces.front();
+  const Eigen::Isometry3d X_err = wp.X_WGrasp().inverse() * toolPose();
+  g.p_error_m = X_err.translation();
+  const Eigen::Vector3d z = X_err.linear().col(2);
+  g.tilt_error_rad = std::acos(std::clamp(z.z(), -1.0, 1.0));
+  double yaw = std::atan2(X_err.linear()(1, 0), X_err.linear()(0, 0));
+  while (yaw > 0.5 * kPi) yaw -= kPi;
+  while (yaw <= -0.5 * kPi) yaw += kPi;
+  g.yaw_error_rad = yaw;
+  // The fingers close around the workpiece when they straddle its length and reach around its
+  // sides: within 8 mm, 5 deg, and opening wide enough.
+  const bool fits = gripper_cfg_.max_opening_m > wp.size_m.x() + 0.005;
+  g.holding = fits && std::abs(g.p_error_m.x()) < 0.008 && std::abs(g.p_error_m.y()) < 0.008 &&
+              std::abs(g.p_error_m.z()) < 0.008 && g.tilt_error_rad < deg2rad(5.0) &&
+              std::abs(g.yaw_error_rad) < deg2rad(5.0);
+  return g;
+}
+
+double Simulator::fingerOpening() const {
+  const double full = gripper_cfg_.max_opening_m;
+  const double held = world_.workpieces.empty() ? 0.0 : world_.workpieces.front().size_m.x();
+  switch (gripper_state_) {
+    case drivers::GripperState::kOpen:
+      return full;
+    case drivers::GripperState::kClosed:
+      return 0.0;
+    case drivers::GripperState::kHolding:
+      return held;
+    case drivers::GripperState::kMoving:
+      break;
+  }
+  const double T = std::max(gripper_cfg_.close_time_s, 1e-9);
+  const double done = std::clamp(1.0 - gripper_busy_s_ / T, 0.0, 1.0);
+  if (!gripper_closing_) return gripper_opening_from_m_ + done * (full - gripper_opening_from_m_);
+  const double o = gripper_opening_from_m_ * (1.0 - done);
+  // Closing on the workpiece: the fingers stop at its sides.
+  return graspNow().holding ? std::max(o, held) : o;
+}
+
+std::vector<Workpiece> Simulator::fingersInCamera(double ago) const {
+  const GripperPlant& gp = options_.plant.gripper;
+  if (!gp.fingers_in_view) return {};
+  // The true camera on the flange (its mount's error, a knock) and the true tool point.
+  Eigen::Isometry3d X_EC = arm_model_.X_EC() * options_.hand_eye_error;
+  if (options_.camera_knock && t_ - ago >= options_.camera_knock->at_s) {
+    X_EC = X_EC * options_.camera_knock->error;
+  }
+  const Eigen::Isometry3d X_CG = X_EC.inverse() * gripper_cfg_.X_EG * options_.plant.tool_error;
+  drivers::GripperConfig g = gripper_cfg_;
+  g.finger_size_m += gp.finger_size_error_m;
+  std::vector<Workpiece> out;
+  for (const auto& f : g.fingers(fingerOpening())) {
+    Workpiece box;
+    box.name = "finger";
+    box.X_WP = X_CG * f.X_GF;
+    box.size_m = f.size_m;
+    box.color = box.top_color = gp.finger_rgb;
+    out.push_back(box);
+  }
+  return out;
+}
 
 Eigen::Isometry3d Simulator::suspensionTilt(const Eigen::Isometry3d& X_BE) const {
   const double k = options_.plant.base.tilt_rad_per_m;
@@ -176,21 +242,8 @@ void Simulator::stepGripper(double dt) {
         grasp_.closed = true;
         if (!world_.workpieces.empty()) {
           const Workpiece& wp = world_.workpieces.front();
-          const Eigen::Isometry3d X_err = wp.X_WGrasp().inverse() * toolPose();
-          grasp_.p_error_m = X_err.translation();
-          const Eigen::Vector3d z = X_err.linear().col(2);
-          grasp_.tilt_error_rad = std::acos(std::clamp(z.z(), -1.0, 1.0));
-          double yaw = std::atan2(X_err.linear()(1, 0), X_err.linear()(0, 0));
-          while (yaw > 0.5 * kPi) yaw -= kPi;
-          while (yaw <= -0.5 * kPi) yaw += kPi;
-          grasp_.yaw_error_rad = yaw;
-          // The fingers close around the workpiece when they straddle its length and reach
-          // around its sides: within 8 mm, 5 deg, and opening wide enough.
-          const bool fits = gripper_cfg_.max_opening_m > wp.size_m.x() + 0.005;
-          grasp_.holding =
-              fits && std::abs(grasp_.p_error_m.x()) < 0.008 &&
-              std::abs(grasp_.p_error_m.y()) < 0.008 && std::abs(grasp_.p_error_m.z()) < 0.008 &&
-              grasp_.tilt_error_rad < deg2rad(5.0) && std::abs(grasp_.yaw_error_rad) < deg2rad(5.0);
+          grasp_ = graspNow();
+          grasp_.closed = true;
           grasp_history_.push_back(grasp_);
           if (grasp_.holding) {
             on_deck_ = false;
@@ -467,6 +520,7 @@ RenderRequest Simulator::exposureRequest(double zoom, uint64_t index) const {
   r.seed = options_.seed;
   r.frame_index = index;
   r.p_W_pivot = {X_WB_.x, X_WB_.y};
+  r.attached_C = fingersInCamera(0.0);
   return r;
 }
 

@@ -39,7 +39,8 @@ RobotConfig shippedConfig() {
   f.mission = cfg("mission.yaml");
   f.mapping = cfg("mapping.yaml");
   f.manipulation = cfg("manipulation.yaml");
-  return loadRobotConfig(f);
+  RobotConfig c = loadRobotConfig(f);
+  return c;
 }
 
 /// A base that integrates the commanded (v, omega) exactly and keeps its own clock.

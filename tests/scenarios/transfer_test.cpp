@@ -101,6 +101,21 @@ TEST(TransferScenario, TheDefaultJobCarriesTheWorkpieceFromAThroughTheTurnToC) {
   RecordProperty("place_yaw_error_deg", std::to_string(r.place.yaw_error_deg));
 }
 
+TEST(TransferScenario, TheFingersInViewStopTheRobotUnlessItMasksThemOut) {
+  // The plant draws the gripper's fingers at the top and bottom of the view (config/plant.yaml):
+  // unmasked, the bottom one stands in the lane the floor model learns from and is taken for an
+  // obstacle before the robot the moment the model adapts; the job does not get to the pick.
+  // The default job with the self mask is TheDefaultJobCarriesTheWorkpieceFromAThroughTheTurnToC.
+  Scenario sc = loadScenario(scenarioPath("transfer_turn90"));
+  ASSERT_TRUE(sc.sim.plant.gripper.fingers_in_view);
+  sc.robot.perception.self_mask.enabled = false;
+  const RunResult r = runScenario(sc);
+  EXPECT_FALSE(r.success);
+  EXPECT_FALSE(r.grasp.success);
+  EXPECT_EQ(r.collisions, 0);
+  RecordProperty("outcome", r.outcome);
+}
+
 TEST(TransferScenario, OnALineTheRobotLeavesAPastItsRingAndPlacesAtC) {
   const Scenario sc = loadScenario(scenarioPath("transfer_line"));
   const RunResult r = runScenario(sc);

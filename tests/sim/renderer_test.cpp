@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "mmh/common/geometry.hpp"
@@ -469,6 +470,68 @@ TEST(Renderer, ATiltedFloorShowsItsMarksWhereThePlaneIs) {
   };
   // The mark is 1.75 cm nearer (1 m x tan 1 deg): it looks (1.5 / 1.4825)^2 = 2.4% larger.
   EXPECT_NEAR(static_cast<double>(blobArea(tilted)) / blobArea(flat), 1.024, 0.03);
+}
+
+}  // namespace
+}  // namespace mmh::sim
+
+namespace mmh::sim {
+namespace {
+
+TEST(Renderer, ABoxAttachedToTheCameraIsWhereProjectPointsPutsItAndStandsStillInABlur) {
+  // A finger 0.12 m in front of the lens, off the axis: the pixels well inside the hull of its
+  // corners projected by OpenCV see it (kSelf), those well outside do not. With the camera moving
+  // 6 px of floor motion during the exposure the floor blurs, the finger does not.
+  World w = flatWorld();
+  w.marks = {strip(0.3, 0.0, 0, 0.6, 0.8)};
+  RenderEffects fx;
+  fx.max_subframes = 8;
+  Renderer r(w, fx);
+  RenderRequest req = still(lookingDown(0.0, 0.0));
+  Workpiece finger;
+  finger.X_WP = makePose({0.01, 0.02, 0.09}, 0.0, 0.0, deg2rad(10));  // X_CF: z along the axis
+  finger.size_m = {0.012, 0.016, 0.07};
+  finger.color = finger.top_color = {70, 72, 78};
+  req.attached_C = {finger};
+  req.X_WC_start = lookingDown(-0.0225, 0.0);
+  cv::Mat img, surfaces;
+  r.render(req, img);
+  r.surfaces(surfaces);
+  EXPECT_EQ(r.lastSubframes(), 6);
+  std::vector<cv::Point3d> corners;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d p =
+        finger.X_WP * Eigen::Vector3d((c & 1 ? 0.5 : -0.5) * 0.012, (c & 2 ? 0.5 : -0.5) * 0.016,
+                                      (c & 4) ? 0.07 : 0.0);
+    corners.emplace_back(p.x(), p.y(), p.z());
+  }
+  const CameraIntrinsics k = pinhole();
+  std::vector<cv::Point2d> px;
+  cv::projectPoints(corners, cv::Vec3d::all(0), cv::Vec3d::all(0),
+                    cv::Matx33d(k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1), cv::noArray(), px);
+  std::vector<cv::Point2f> pts(px.begin(), px.end()), hull;
+  cv::convexHull(pts, hull);
+  int inside = 0, outside = 0, wrong = 0;
+  for (int v = 0; v < k.height; ++v) {
+    for (int u = 0; u < k.width; ++u) {
+      const double d = cv::pointPolygonTest(
+          hull, cv::Point2f(static_cast<float>(u), static_cast<float>(v)), true);
+      const bool self = surfaces.at<uint8_t>(v, u) == Renderer::kSelf;
+      if (d > 1.5) {
+        ++inside;
+        wrong += !self;
+        // Not blurred: the finger's shade, not a mix with the floor or the mark.
+        const cv::Vec3b c = img.at<cv::Vec3b>(v, u);
+        EXPECT_LE(std::abs(c[2] - c[0]), 12) << u << "," << v;
+      } else if (d < -1.5) {
+        ++outside;
+        wrong += self;
+      }
+    }
+  }
+  EXPECT_GT(inside, 2000);
+  EXPECT_GT(outside, 50000);
+  EXPECT_EQ(wrong, 0);
 }
 
 }  // namespace

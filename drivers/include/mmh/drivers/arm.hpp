@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <array>
 #include <map>
 #include <memory>
 #include <optional>
@@ -110,6 +111,17 @@ struct GripperConfig {
   Eigen::Isometry3d X_EG = Eigen::Isometry3d::Identity();
   double max_opening_m = 0.08;
   double close_time_s = 0.5;
+  /// Each finger a box: thickness along x_G, width along y_G, length along z_G; its inner face
+  /// half the opening from G, its tip `finger_tip_m` beyond G along z_G. The camera sees them.
+  Eigen::Vector3d finger_size_m{0.012, 0.016, 0.07};
+  double finger_tip_m = 0.01;
+  /// The two fingers at an opening, as boxes in G: each box's frame at its base face's centre
+  /// (z along z_G towards the tip), its size.
+  struct FingerBox {
+    Eigen::Isometry3d X_GF = Eigen::Isometry3d::Identity();
+    Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+  };
+  std::array<FingerBox, 2> fingers(double opening_m) const;
 };
 GripperConfig loadGripperConfig(const ConfigNode& node);
 

@@ -169,6 +169,12 @@ class RobotLoop {
   /// This frame's percepts; X_OB: the base at its exposure; base_moving: driving at it.
   void perceive(const Pose2& X_OB, bool base_moving);
   /// The driving view's obstacles: the map's free rays and feet, the protective field's feet.
+  /// The fingers' mask for this frame (their nominal boxes at the gripper's opening) handed to
+  /// the landmark and obstacle detectors.
+  void updateSelfMask();
+  /// Learns the fingers from this driving frame when the base has moved on enough since the
+  /// last one it learnt from; whether it did.
+  bool learnSelfMask(const Pose2& X_OB);
   void perceiveObstacles(const Pose2& X_OB, const perception::GroundProjector& projector,
                          bool base_moving);
   void decide(const drivers::Odometry& odom, bool camera_ok);
@@ -234,6 +240,9 @@ class RobotLoop {
   drivers::Manipulator& arm_;
   perception::LandmarkDetector detector_;
   perception::ObstacleDetector obstacles_;
+  /// The fingers in the view, learnt while driving from frames 3 cm of travel apart.
+  perception::SelfMask self_mask_;
+  std::optional<Pose2> self_learnt_at_O_;
   mapping::ObstacleMap map_;
   std::vector<mapping::FloorRay> rays_;
   navigation::PathTracker tracker_;

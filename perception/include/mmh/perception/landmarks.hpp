@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include "mmh/perception/hsi.hpp"
 #include "mmh/perception/obstacles.hpp"
 #include "mmh/perception/pixel_classes.hpp"
+#include "mmh/perception/self_mask.hpp"
 
 namespace mmh::perception {
 
@@ -67,6 +69,7 @@ LandmarkOptions loadLandmarkOptions(const ConfigNode& node);
 struct PerceptionConfig {
   LandmarkOptions landmarks;
   ObstacleOptions obstacles;
+  SelfMaskOptions self_mask;
   ProjectionModel projection = ProjectionModel::kExact;
 };
 
@@ -92,7 +95,8 @@ struct Landmark {
 
 /// A mark-coloured blob that was not accepted, and why: "border" (cut by the image border),
 /// "shape" (neither ring nor strip), "horizon" (reaches above it), "range" (too far to trust),
-/// "size" (its size on the floor is no mark's), "surround" (what lies around it is no floor).
+/// "size" (its size on the floor is no mark's), "surround" (what lies around it is no floor),
+/// "self" (cut by the robot's own body in the view).
 struct RejectedCandidate {
   Blob blob;
   std::string reason;
@@ -101,6 +105,12 @@ struct RejectedCandidate {
   double length_m = 0.0, width_m = 0.0;               ///< as a strip
   double outer_radius_m = 0.0, inner_radius_m = 0.0;  ///< as a ring
   double surround_intensity_sigma = 0.0, surround_chroma_sigma = 0.0;
+};
+
+/// A circle on the floor (base frame).
+struct FloorCircle {
+  Eigen::Vector2d centre{0, 0};
+  double radius_m = 0.0;
 };
 
 /// The landmark pipeline of §III.A: weighted average filter, HSI band, opening and closing,
@@ -118,6 +128,9 @@ class LandmarkDetector {
   /// floor table revision (FloorModel::revision()) its floor bits come from.
   const cv::Mat& classes() const { return seg_.classes(); }
   uint64_t classesFloorRevision() const { return seg_.floorRevision(); }
+  /// The pixels next to the robot's own body in the view (SelfMask::touching(), or empty): a
+  /// blob that reaches them is cut by the body, as one at the image border is by the border.
+  void setSelfMask(const cv::Mat& touching) { self_touching_ = touching; }
   /// The candidates the last detect() rejected, with the reason.
   const std::vector<RejectedCandidate>& rejected() const { return rejected_; }
   /// The binary mask after opening and closing of the last detect() call.
@@ -138,6 +151,24 @@ class LandmarkDetector {
   std::vector<Eigen::Vector2d> floor_polygon_;
   std::vector<RejectedCandidate> rejected_;
   cv::Mat blob_mask_, band_inner_, band_outer_;
+  cv::Mat self_touching_;
+  /// A circle fitted on the floor to the outline's points away from the fingers and the border:
+  /// none when too few, not round, or seen around less than half of it.
+  std::optional<FloorCircle> fitVisibleCircle(const std::vector<cv::Point>& contour,
+                                              const GroundProjector& projector);
+  struct CutRing {
+    Eigen::Vector2d centre{0, 0};
+    double outer_radius_m = 0.0, inner_radius_m = 0.0;
+  };
+  /// A ring cut by the fingers from its outline's and hole's visible parts (none when either is
+  /// too little seen or not round, or they are not concentric).
+  std::optional<CutRing> fitCutRing(const Blob& blob, const GroundProjector& projector);
+  cv::Mat cut_local_;
+  std::vector<cv::Point> hull_, on_hull_;
+  std::vector<std::vector<cv::Point>> hole_contours_;
+  std::vector<cv::Vec4i> hierarchy_;
+  std::vector<cv::Point> visible_px_;
+  std::vector<Eigen::Vector2d> visible_floor_;
   /// Standard deviations of intensity and chromaticity in the band around the blob (filtered()).
   Eigen::Vector2d surround(const Blob& blob);
 };

@@ -55,6 +55,9 @@ ObstacleOptions loadObstacleOptions(const ConfigNode& node);
 /// near edge of the view and the foot. Everything beyond the foot is unknown.
 struct ColumnFoot {
   int u = 0;
+  /// The column's lowest row that sees the world (the bottom row, or the one above the robot's
+  /// own body where that hides the bottom: SelfMask).
+  int near_v = -1;
   int foot_v = -1;  ///< row of the foot pixel, -1 when the column shows no obstacle
   /// The lowest obstacle pixel when it lies on a silhouette (not a foot): the floor is free up to
   /// it and unknown beyond; -1 otherwise.
@@ -78,6 +81,11 @@ class ObstacleDetector {
   /// shows an obstacle there says no: the model is then neither adapted nor learnt again from the
   /// lane, which would teach it the obstacle's colours as floor.
   void setLaneKnownFree(bool free) { lane_known_free_ = free; }
+  /// The pixels where the camera sees the robot itself (SelfMask::mask(), CV_8U, or empty: none),
+  /// and that mask's revision (the columns' limits are worked out again when it changes). They
+  /// are neither obstacle nor floor: nothing is learnt from them, and a column sees the floor
+  /// from above the body at its bottom up to the body at its top (unknown beyond).
+  void setSelfMask(const cv::Mat& self, uint64_t revision);
   const FloorModel& floorModel() const { return model_; }
   const ObstacleOptions& options() const { return options_; }
 
@@ -107,12 +115,17 @@ class ObstacleDetector {
   void project(const cv::Size& size, const GroundProjector& projector);
   void rejectSilhouettes(const GroundProjector& projector);
   void maintainModel(const cv::Mat& bgr, const cv::Mat& marks);
+  /// The marks and the robot's own pixels (the marks alone without a self mask).
+  const cv::Mat& withSelf(const cv::Mat& marks, cv::Size size);
 
   ObstacleOptions options_;
   FloorModel model_;
   cv::Mat mask_, exclude_;
-  std::vector<int16_t> run_, foot_row_;  ///< per column, while segmenting (rows fit 16 bits)
-  std::vector<uint8_t> floor_row_;       ///< the row's floor table entries (without classes)
+  cv::Mat self_, excluded_;  ///< the robot's own pixels; marks and them
+  uint64_t self_revision_ = ~0ULL;
+  std::vector<int> self_near_, self_limit_;  ///< per column: the lowest row seen; the highest
+  std::vector<int16_t> run_, foot_row_;      ///< per column, while segmenting (rows fit 16 bits)
+  std::vector<uint8_t> floor_row_;           ///< the row's floor table entries (without classes)
   std::vector<int> foot_, silhouette_;
   std::vector<ColumnFoot> columns_;
   std::vector<cv::Point2d> px_;

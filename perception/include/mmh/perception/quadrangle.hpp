@@ -86,6 +86,7 @@ class QuadrangleDetector {
   QuadrangleOptions o_;
   BandSegmenter seg_;
   std::vector<std::vector<cv::Point>> contours_;
+  std::vector<cv::Point> merged_;  ///< the pieces' outlines together (occluded_inside)
   std::optional<cv::Rect> window_;
 };
 

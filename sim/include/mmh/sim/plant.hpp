@@ -78,10 +78,20 @@ struct CameraPlant {
   double rolling_shutter_s = 0.0;
 };
 
+/// The gripper's fingers as the camera sees them (their geometry is the robot file's, on the
+/// true tool point).
+struct GripperPlant {
+  bool fingers_in_view = false;            ///< drawn in the camera's view (false: invisible)
+  Eigen::Vector3d finger_rgb{70, 72, 78};  ///< anodised aluminium, 0..255 per channel
+  /// Each finger's true size against the robot file's (m, + thicker / wider / longer).
+  Eigen::Vector3d finger_size_error_m = Eigen::Vector3d::Zero();
+};
+
 struct Plant {
   ArmPlant arm;
   BasePlant base;
   CameraPlant camera;
+  GripperPlant gripper;
   /// True tool point = nominal X_EG * this (the fingers off the optical axis and the flange).
   Eigen::Isometry3d tool_error = Eigen::Isometry3d::Identity();
 };

@@ -46,6 +46,10 @@ struct RenderRequest {
     std::optional<Eigen::Isometry3d> X_WC_start;
   };
   std::vector<RowBand> bands;
+  /// Boxes fixed to the camera, each a Workpiece whose X_WP is its pose in the optical frame C
+  /// (X_CP): the gripper's fingers the camera looks past. Drawn at every sub-frame's and band's
+  /// own pose, so that they stand still in the image while the world blurs past.
+  std::vector<Workpiece> attached_C;
 };
 
 /// Ray-casts the camera's view of the world: one ray per pixel through the (distorted) pinhole,
@@ -82,7 +86,8 @@ class Renderer {
 
   /// What each pixel's centre saw in the last frame (its last sub-frame), the ground truth for
   /// segmentation tests.
-  enum Surface : uint8_t { kFloor = 0, kMark = 1, kDirt = 2, kSolid = 3, kBeyond = 4 };
+  /// kSelf: a box attached to the camera (RenderRequest::attached_C).
+  enum Surface : uint8_t { kFloor = 0, kMark = 1, kDirt = 2, kSolid = 3, kBeyond = 4, kSelf = 5 };
   /// CV_8U image of Surface values.
   void surfaces(cv::Mat& out) const;
 

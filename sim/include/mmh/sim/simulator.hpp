@@ -227,6 +227,10 @@ class Simulator {
   void stepGripper(double dt);
   void releaseWorkpiece();
   Eigen::Isometry3d toolPose() const;  ///< true X_WG
+  GraspTruth graspNow() const;         ///< the tool point against the grasp now (closed not set)
+  double fingerOpening() const;        ///< the fingers' true opening now, m
+  /// The fingers as boxes in the true camera frame `ago` seconds back (none when not in view).
+  std::vector<Workpiece> fingersInCamera(double ago) const;
   struct Collision;
   void stepBase(double dt);
   bool grabFrame(drivers::Frame& frame, double zoom);
@@ -315,6 +319,7 @@ class Simulator {
   drivers::GripperState gripper_state_ = drivers::GripperState::kOpen;
   double gripper_busy_s_ = 0.0;
   bool gripper_closing_ = false;
+  double gripper_opening_from_m_ = 0.0;  ///< where the fingers were when the last command came
   GraspTruth grasp_;
   std::vector<GraspTruth> grasp_history_;
   Eigen::Isometry3d X_GP_ = Eigen::Isometry3d::Identity();  ///< the held workpiece in G
