@@ -46,6 +46,10 @@ SelfMask::SelfMask(const SelfMaskOptions& options) : options_(options) {}
 
 void SelfMask::setGeometry(const std::vector<BodyBox>& boxes_C, const CameraIntrinsics& k) {
   if (has_geometry_ && sameIntrinsics(k, k_) && sameBoxes(boxes_C, boxes_)) return;
+  if (learnt_) {
+    learnt_cache_.push_back({boxes_, k_, learnt_mask_, touching_});
+    if (learnt_cache_.size() > 8) learnt_cache_.erase(learnt_cache_.begin());
+  }
   boxes_ = boxes_C;
   k_ = k;
   has_geometry_ = true;
@@ -58,6 +62,16 @@ void SelfMask::setGeometry(const std::vector<BodyBox>& boxes_C, const CameraIntr
   touching_.release();
   ++revision_;
   if (!options_.enabled || boxes_.empty()) return;
+  // Back at a geometry learnt before (the zoom or the opening returned): its mask as learnt.
+  for (auto it = learnt_cache_.begin(); it != learnt_cache_.end(); ++it) {
+    if (!sameIntrinsics(k, it->k) || !sameBoxes(boxes_C, it->boxes)) continue;
+    learnt_mask_ = it->mask;
+    touching_ = it->touching;
+    frames_ = options_.learn_frames;
+    learnt_ = true;
+    learnt_cache_.erase(it);
+    return;
+  }
   // Each box's outline: the convex hull of points along its edges (a box in front of the lens
   // projects to a convex polygon; along the edges, so that the lens' distortion bends it).
   const cv::Matx33d K(k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);

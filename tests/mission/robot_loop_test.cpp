@@ -39,8 +39,7 @@ RobotConfig shippedConfig() {
   f.mission = cfg("mission.yaml");
   f.mapping = cfg("mapping.yaml");
   f.manipulation = cfg("manipulation.yaml");
-  RobotConfig c = loadRobotConfig(f);
-  return c;
+  return loadRobotConfig(f);
 }
 
 /// A base that integrates the commanded (v, omega) exactly and keeps its own clock.

@@ -114,6 +114,31 @@ TEST(SelfMask, LearntAlongADriveItCoversTheFingersAndLittleElse) {
   EXPECT_GT(cv::countNonZero(missed_nominal), n_self / 20);
 }
 
+TEST(SelfMask, BackAtAZoomItLearntBeforeItTakesUpThatMaskAtOnce) {
+  test::NavigationRig rig;
+  SelfMask mask(rig.pc.self_mask);
+  mask.setGeometry(fingers(0.08), rig.k);
+  // The fingers where they are: a fixed patch at the bottom centre, no floor in every frame.
+  cv::Mat not_floor = cv::Mat::zeros(rig.k.height, rig.k.width, CV_8UC1);
+  not_floor(cv::Rect(280, 440, 80, 40)).setTo(255);
+  for (int i = 0; i < rig.pc.self_mask.learn_frames; ++i) mask.learn(not_floor);
+  ASSERT_TRUE(mask.learnt());
+  const cv::Mat learnt = mask.mask().clone();
+  // Zoomed in, the fingers are out of view: no mask. Back at the wide end: the mask learnt there.
+  CameraIntrinsics tele = rig.k;
+  tele.fx *= 2.0;
+  tele.fy *= 2.0;
+  mask.setGeometry(fingers(0.08), tele);
+  EXPECT_TRUE(mask.mask().empty());
+  mask.setGeometry(fingers(0.08), rig.k);
+  EXPECT_TRUE(mask.learnt());
+  EXPECT_EQ(cv::countNonZero(mask.mask() != learnt), 0);
+  // Another opening is learnt anew: the search region until frames come.
+  mask.setGeometry(fingers(0.0), rig.k);
+  EXPECT_FALSE(mask.learnt());
+  EXPECT_GT(cv::countNonZero(mask.mask()), cv::countNonZero(learnt));
+}
+
 TEST(SelfMask, TheFingersAreNoObstacleAndHideTheFloorBehindThem) {
   Drive d;
   SelfMask mask(d.rig.pc.self_mask);

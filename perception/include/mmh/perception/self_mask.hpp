@@ -40,7 +40,8 @@ class SelfMask {
  public:
   explicit SelfMask(const SelfMaskOptions& options = {});
   /// The body's boxes and the intrinsics of the frames to come; a change (another opening of the
-  /// fingers, another zoom) starts learning again. No boxes: no mask.
+  /// fingers, another zoom) starts learning again, or takes up the mask learnt for that geometry
+  /// before. No boxes: no mask.
   void setGeometry(const std::vector<BodyBox>& boxes_C, const CameraIntrinsics& k);
   /// One frame's evidence: CV_8U, nonzero where the pixel is no floor. Call it only with frames
   /// taken from places far enough apart that the floor's features have moved in the view.
@@ -71,6 +72,13 @@ class SelfMask {
   cv::Mat nominal_, search_, evidence_, opened_, learnt_mask_, touching_, labels_, not_floor_;
   int frames_ = 0;
   bool learnt_ = false;
+  /// The masks learnt for the geometries left since (a zoom or opening the robot returns to).
+  struct Learnt {
+    std::vector<BodyBox> boxes;
+    CameraIntrinsics k;
+    cv::Mat mask, touching;
+  };
+  std::vector<Learnt> learnt_cache_;
   uint64_t revision_ = 0;
 };
 
