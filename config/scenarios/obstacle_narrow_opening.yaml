@@ -18,7 +18,7 @@ faults:
 # opening is 6 cm wider than the robot on each side and the boxes' contact shadows put their
 # measured feet ~4 cm inside their faces, so whether the robot sees the opening blocked early
 # enough to take the wide detour is a coin toss (seed 2 is blocked without fingers too); with
-# the fingers in view it falls to `blocked` on 3 of 5 seeds. README, "The fingers in view".
+# the fingers in view it falls to `blocked` on 3 of 4 (its own seed, 2 and 3; 1 arrives). README, "The fingers in view".
 plant:
   gripper: {fingers_in_view: false}
 variations:

@@ -78,7 +78,7 @@ std::optional<FloorCircle> LandmarkDetector::fitVisibleCircle(const std::vector<
   const double r2 = c.centre.squaredNorm() - x.z();
   if (!(r2 > 0.0)) return std::nullopt;
   c.radius_m = std::sqrt(r2);
-  // Round (a ring's outline within a few millimetres of the circle) and seen around most of it.
+  // Round (the outline within 5% of the radius of the circle, rms) and seen round half of it.
   double ss = 0.0;
   constexpr int kBins = 36;
   std::array<bool, kBins> seen{};
@@ -127,8 +127,7 @@ std::optional<LandmarkDetector::CutRing> LandmarkDetector::fitCutRing(
     if (a > hole_area) hole_area = a, hole = &hole_contours_[i];
   }
   if (!hole) return std::nullopt;
-  const std::vector<cv::Point> hole_outline = *hole;
-  const auto inner = fitVisibleCircle(hole_outline, projector);
+  const auto inner = fitVisibleCircle(*hole, projector);
   if (!inner || inner->radius_m >= outer->radius_m ||
       (inner->centre - outer->centre).norm() > 0.25 * outer->radius_m) {
     return std::nullopt;
@@ -207,8 +206,7 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr, const GroundP
     if (lm.type == LandmarkType::kRing) {
       lm.outer_radius_m = cut ? cut->outer_radius_m : std::sqrt(polygonArea(floor_polygon_) / kPi);
       // The hole's share of the outline's area is kept by the projection (locally affine); the
-      // ring's one hole, not a worn ring's scuffs. A cut ring's whole outline: the visible one
-      // over the share of the disc it covers on the floor.
+      // ring's one hole, not a worn ring's scuffs (a cut ring: its fitted circles).
       const double outline_px = cv::contourArea(blob.contour);
       const double hole = outline_px > 0 ? std::min(1.0, blob.largest_hole_px / outline_px) : 0.0;
       lm.inner_radius_m = cut ? cut->inner_radius_m : lm.outer_radius_m * std::sqrt(hole);

@@ -149,8 +149,7 @@ void SelfMask::learn(const cv::Mat& not_floor) {
   // moved.
   cv::morphologyEx(evidence_, opened_, cv::MORPH_OPEN,
                    cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
-  cv::Mat stats, centroids;
-  const int n = cv::connectedComponentsWithStats(opened_, labels_, stats, centroids, 8, CV_32S);
+  const int n = cv::connectedComponents(opened_, labels_, 8, CV_32S);
   std::vector<uint8_t> keep(static_cast<std::size_t>(n), 0);
   for (int v = 0; v < labels_.rows; ++v) {
     const int* l = labels_.ptr<int>(v);

@@ -153,12 +153,12 @@ double Simulator::fingerOpening() const {
   return graspNow().holding ? std::max(o, held) : o;
 }
 
-std::vector<Workpiece> Simulator::fingersInCamera(double ago) const {
+std::vector<Workpiece> Simulator::fingersInCamera() const {
   const GripperPlant& gp = options_.plant.gripper;
   if (!gp.fingers_in_view) return {};
   // The true camera on the flange (its mount's error, a knock) and the true tool point.
   Eigen::Isometry3d X_EC = arm_model_.X_EC() * options_.hand_eye_error;
-  if (options_.camera_knock && t_ - ago >= options_.camera_knock->at_s) {
+  if (options_.camera_knock && t_ >= options_.camera_knock->at_s) {
     X_EC = X_EC * options_.camera_knock->error;
   }
   const Eigen::Isometry3d X_CG = X_EC.inverse() * gripper_cfg_.X_EG * options_.plant.tool_error;
@@ -520,7 +520,7 @@ RenderRequest Simulator::exposureRequest(double zoom, uint64_t index) const {
   r.seed = options_.seed;
   r.frame_index = index;
   r.p_W_pivot = {X_WB_.x, X_WB_.y};
-  r.attached_C = fingersInCamera(0.0);
+  r.attached_C = fingersInCamera();
   return r;
 }
 

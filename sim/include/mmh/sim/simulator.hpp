@@ -229,8 +229,8 @@ class Simulator {
   Eigen::Isometry3d toolPose() const;  ///< true X_WG
   GraspTruth graspNow() const;         ///< the tool point against the grasp now (closed not set)
   double fingerOpening() const;        ///< the fingers' true opening now, m
-  /// The fingers as boxes in the true camera frame `ago` seconds back (none when not in view).
-  std::vector<Workpiece> fingersInCamera(double ago) const;
+  /// The fingers as boxes in the true camera frame now (none when not drawn).
+  std::vector<Workpiece> fingersInCamera() const;
   struct Collision;
   void stepBase(double dt);
   bool grabFrame(drivers::Frame& frame, double zoom);
