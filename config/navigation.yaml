@@ -82,6 +82,7 @@ docking:
   lateral_tolerance_m: 0.006        # on the docking mark, look-down view
   max_retries: 2                    # back-ups before dock_failed (the paper: one)
   back_up_m: 1.0                    # behind the docking location, along the station's axis
+  fine_back_up_m: 0.4               # the same after the look-down check, its error at most twice its tolerance (the casters swivel at the reversal)
   approach_speed_mps: 0.10          # backing up and coming again
   decel_mps2: 0.10
   look_down_height_m: 1.40          # camera above the docking mark (the paper: 140 cm)

@@ -21,16 +21,16 @@ plant:
     wheel_separation_error: 0.004           # relative
     deadband_mps: 0.002                     # a wheel commanded slower than this does not turn
     tilt_deg_per_m: 0.05                    # the suspension gives: tilted towards the flange per m of reach
-    # After a reversal the casters swivel round, turning the base (0.2 deg is what a base of this
-    # kind does; it is 0 here because the docking's twist measurement takes it in: README).
-    caster_swivel_deg: 0.0
+    # After a reversal the casters swivel round, turning the base (what a base of this kind does;
+    # the docking measures its camera's twist on a move with the casters trailing: README).
+    caster_swivel_deg: 0.2
     caster_swivel_m: 0.03                   # ... over this much travel
   camera:
     focal_error: 0.003                      # true fx, fy = calibrated * (1 + this)
     principal_point_error_px: [1.2, -0.8]   # true cx, cy - calibrated
     distortion_residual: [0.004, 0.0, 0.0, 0.0, 0.0]   # k1 k2 p1 p2 k3 the calibration left
     zoom_repeatability: 0.001               # relative focal error of each zoom change, +-
-    latency_frames: 0                       # grabs from an exposure to its arrival (1: one frame period)
+    latency_frames: 1                       # grabs from an exposure to its arrival (1: one frame period)
     rolling_shutter_s: 0.0                   # rows exposed one after the other over this read-out time (0: global shutter)
     response_gamma: 1.0                     # the sensor's response: out = 255 (in / 255)^(1 / this)
   gripper:

@@ -33,14 +33,14 @@ plant:
     wheel_separation_error: 0.004
     deadband_mps: 0.002
     tilt_deg_per_m: 0.05
-    caster_swivel_deg: 0.0
+    caster_swivel_deg: 0.2
     caster_swivel_m: 0.03
   camera:
     focal_error: 0.003
     principal_point_error_px: [1.2, -0.8]
     distortion_residual: [0.004, 0.0, 0.0, 0.0, 0.0]
     zoom_repeatability: 0.001
-    latency_frames: 0
+    latency_frames: 1
     rolling_shutter_s: 0.0
     response_gamma: 1.0
   gripper:

@@ -1,5 +1,6 @@
 #include "mmh/navigation/docking.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -8,9 +9,9 @@ namespace mmh::navigation {
 
 namespace {
 
-std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0) {
+std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0, double d = 0.0) {
   char buf[200];
-  std::snprintf(buf, sizeof(buf), fmt, a, b, c);
+  std::snprintf(buf, sizeof(buf), fmt, a, b, c, d);
   return buf;
 }
 
@@ -38,11 +39,14 @@ DockingOptions loadDockingOptions(const ConfigNode& n) {
   o.lateral_tolerance_m = n.number("lateral_tolerance_m", 1e-4, 1.0);
   o.max_retries = n.integer("max_retries", 0, 20);
   o.back_up_m = n.number("back_up_m", 0.1, 10.0);
+  o.fine_back_up_m = n.numberOr("fine_back_up_m", o.fine_back_up_m, 0.1, 10.0);
   o.approach_speed_mps = n.number("approach_speed_mps", 0.01, 1.0);
   o.decel_mps2 = n.number("decel_mps2", 0.01, 10.0);
   o.look_down_height_m = n.number("look_down_height_m", 0.2, 3.0);
   o.look_down_zoom = n.number("look_down_zoom", 1.0, 100.0);
   o.calibration_move_m = n.number("calibration_move_m", 0.0, 1.0);
+  o.caster_settle_m = n.numberOr("caster_settle_m", o.caster_settle_m, 0.0, 0.5);
+  o.calibration_base_turn = n.booleanOr("calibration_base_turn", o.calibration_base_turn);
   o.yaw_tolerance_rad = deg2rad(n.number("yaw_tolerance_deg", 1e-3, 10.0));
   o.longitudinal_tolerance_m = n.number("longitudinal_tolerance_m", 1e-5, 0.5);
   o.turn_rate_max_radps = deg2rad(n.number("turn_rate_max_deg_s", 0.1, 90.0));
@@ -126,6 +130,7 @@ bool DockingController::collect(const DockInput& in) {
   } else {
     if (!in.mark) return false;
     if (in.mark->stamp_s && *in.mark->stamp_s < *still_since_s_) return false;  // exposed moving
+    if (zoomUnmeasured(*in.mark, in.t_s)) return false;
     sightings_.push_back(*in.mark);
     if (static_cast<int>(sightings_.size()) < o_.frames) return false;
     MarkSighting m;
@@ -135,6 +140,7 @@ bool DockingController::collect(const DockInput& in) {
       yaw += wrapAngle(s.yaw_B_rad - sightings_.front().yaw_B_rad);
     }
     const double n = static_cast<double>(sightings_.size());
+    m.zoom = sightings_.front().zoom;
     m.p_BD /= n;
     m.yaw_B_rad = sightings_.front().yaw_B_rad + yaw / n;
     mean_ = m;
@@ -144,10 +150,58 @@ bool DockingController::collect(const DockInput& in) {
   return true;
 }
 
+namespace {
+bool sameZoom(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(a, b); }
+}  // namespace
+
+Eigen::Vector2d DockingController::shiftAt(double zoom) const {
+  for (const auto& [z, shift] : shifts_) {
+    if (zoom <= 0.0 || sameZoom(z, zoom)) return shift;
+  }
+  return shift_B_;
+}
+
+bool DockingController::zoomUnmeasured(const MarkSighting& m, double t_s) {
+  if (m.zoom <= 0.0) return false;
+  // One look averages frames of one zoom.
+  if (!sightings_.empty() && !sameZoom(sightings_.front().zoom, m.zoom)) sightings_.clear();
+  const bool pair = stage_ == DockStage::kCalibrate &&
+                    (cal_step_ == 0 || cal_step_ == 1 || cal_step_ == 10 || cal_step_ == 11);
+  if (pair) {
+    // The reversed pair is taken at one zoom: a zoom step between its halves starts it over.
+    if (cal_step_ == 0 || cal_step_ == 10) {
+      if (sightings_.empty()) pair_zoom_ = m.zoom;
+      return false;
+    }
+    if (sameZoom(m.zoom, pair_zoom_)) return false;
+    --cal_step_;
+    arm_ = ArmRequest::kLookDown;
+    still_since_s_.reset();
+    waiting_since_s_ = t_s;
+    return true;
+  }
+  for (const auto& zs : shifts_) {
+    if (sameZoom(zs.first, m.zoom)) return false;
+  }
+  // A zoom whose shift is not known yet (the camera zoomed out to keep the mark in view): the
+  // reversed pair again at this zoom, then on where it was.
+  resume_stage_ = stage_;
+  resume_step_ = cal_step_;
+  stage_ = DockStage::kCalibrate;
+  cal_step_ = 10;
+  arm_ = ArmRequest::kLookDown;
+  sightings_.clear();
+  still_since_s_.reset();
+  waiting_since_s_ = t_s;
+  events_.push_back({t_s, DockStage::kCalibrate,
+                     format("the camera zoomed to %.2f: its shift measured again there", m.zoom)});
+  return true;
+}
+
 Pose2 DockingController::correctedDockPose(const MarkSighting& m,
                                            const Eigen::Vector2d& nadir) const {
   // The tilt's floor shift and the taught offset removed, then the twist about the nadir undone.
-  const Eigen::Vector2d r = m.p_BD - shift_B_ - taught_offset_B_ - nadir;
+  const Eigen::Vector2d r = m.p_BD - shiftAt(m.zoom) - taught_offset_B_ - nadir;
   const double c = std::cos(-twist_rad_), s = std::sin(-twist_rad_);
   const Eigen::Vector2d p = nadir + Eigen::Vector2d(c * r.x() - s * r.y(), s * r.x() + c * r.y());
   const Pose2 X_BK{p.x(), p.y(), wrapAngle(m.yaw_B_rad - twist_rad_)};
@@ -165,7 +219,7 @@ DockCommand DockingController::lineFollow(const Pose2& X_OB, bool reverse) const
   const double d = reverse ? -X_DB.y : X_DB.y;
   const double steer = steeringAngle(d, X_DB.yaw, steering_);
   cmd.omega_radps = turnRate(steer, steering_);
-  const double remaining = reverse ? X_DB.x + o_.back_up_m : -X_DB.x;
+  const double remaining = reverse ? X_DB.x + back_up_distance_m_ : -X_DB.x;
   const double v = std::clamp(std::sqrt(2.0 * o_.decel_mps2 * std::max(0.0, remaining)), 0.01,
                               o_.approach_speed_mps);
   cmd.v_mps = reverse ? -v : v;
@@ -222,6 +276,10 @@ void DockingController::afterLook(const DockInput& in, DockCommand* cmd) {
     }
     ++retries_;
     fine_ = true;
+    // A few millimetres are corrected on a short way back; more (the positioning mark's check
+    // lets a centimetre or two through) take the whole way.
+    back_up_distance_m_ =
+        std::abs(e.y) > 2.0 * o_.lateral_tolerance_m ? o_.back_up_m : o_.fine_back_up_m;
     to(DockStage::kBackUp, in.t_s,
        format("lateral error %.4f m on the docking mark (tolerance %.4f m): back up", e.y,
               o_.lateral_tolerance_m));
@@ -277,6 +335,7 @@ DockCommand DockingController::update(const DockInput& in) {
                   rad2deg(X_DB.yaw)));
       } else if (retries_ < o_.max_retries) {
         ++retries_;
+        back_up_distance_m_ = o_.back_up_m;
         to(DockStage::kBackUp, in.t_s,
            format("lateral error %.4f m on the positioning mark (tolerance %.3f m): back up",
                   X_DB.y, o_.lateral_check_tolerance_m));
@@ -289,9 +348,9 @@ DockCommand DockingController::update(const DockInput& in) {
     }
     case DockStage::kBackUp: {
       const Pose2 X_DB = X_OD_->inverse() * in.X_OB;
-      if (X_DB.x <= -o_.back_up_m) {
+      if (X_DB.x <= -back_up_distance_m_) {
         to(DockStage::kReapproach, in.t_s,
-           format("%.2f m behind the docking location: come again", o_.back_up_m));
+           format("%.2f m behind the docking location: come again", back_up_distance_m_));
         break;
       }
       cmd = lineFollow(in.X_OB, true);
@@ -326,6 +385,7 @@ DockCommand DockingController::update(const DockInput& in) {
       } else if (cal_step_ == 1 && collect(in)) {
         cal_b_ = mean_;
         shift_B_ = 0.5 * (cal_a_.p_BD - cal_b_.p_BD);
+        shifts_.assign(1, {pair_zoom_, shift_B_});
         arm_ = ArmRequest::kLookDown;
         // Square to the station first (to within the twist, still unknown), so that the straight
         // move below runs along it and leaves the lateral position as it is.
@@ -342,9 +402,30 @@ DockCommand DockingController::update(const DockInput& in) {
       } else if (cal_step_ == 3 && collect(in)) {
         cal_a_ = mean_;  // the reference the move is measured from
         const double x = correctedDockPose(mean_, in.p_B_nadir).x;
-        cal_moved_m_ = std::abs(x) > o_.calibration_move_m ? x : sign(x) * o_.calibration_move_m;
-        startMove(in.X_OB, cal_moved_m_, 0.0);
-        cal_step_ = 4;
+        // Towards the docking pose, at least calibration_move_m; once chosen (a caster settling
+        // travel below may carry the base past it), the direction stays.
+        if (cal_sign_ == 0.0) cal_sign_ = sign(x);
+        cal_moved_m_ = sign(x) == cal_sign_ && std::abs(x) > o_.calibration_move_m
+                           ? x
+                           : cal_sign_ * o_.calibration_move_m;
+        if (cal_sign_ != travel_sign_ && o_.caster_settle_m > 0.0) {
+          startMove(in.X_OB, cal_sign_ * o_.caster_settle_m, 0.0);
+          cal_step_ = 6;
+          events_.push_back(
+              {in.t_s, DockStage::kCalibrate,
+               format("reversing: %.3f m first, the casters swivel round", o_.caster_settle_m)});
+        } else {
+          startMove(in.X_OB, cal_moved_m_, 0.0);
+          cal_step_ = 4;
+        }
+      } else if (cal_step_ == 6) {
+        if (moveDone(in, &cmd)) {
+          moving_ = false;
+          cmd.v_mps = cmd.omega_radps = 0.0;
+          cal_step_ = 3;  // look again, casters trailing
+          waiting_since_s_ = in.t_s;
+          still_since_s_.reset();
+        }
       } else if (cal_step_ == 4) {
         if (moveDone(in, &cmd)) {
           moving_ = false;
@@ -356,19 +437,54 @@ DockCommand DockingController::update(const DockInput& in) {
         }
       } else if (cal_step_ == 5 && collect(in)) {
         // The floor moved by -cal_moved along x_B; the camera saw it move by `seen`.
-        const Eigen::Vector2d seen = mean_.p_BD - cal_a_.p_BD;
-        const Eigen::Vector2d truth(-cal_moved_m_, 0.0);
+        const Eigen::Vector2d seen =
+            (mean_.p_BD - shiftAt(mean_.zoom)) - (cal_a_.p_BD - shiftAt(cal_a_.zoom));
+        // The base's own turn over the move, which odometry does not see (unequal wheel radii):
+        // the mark turned the other way in the view, whatever the twist.
+        const double turn =
+            o_.calibration_base_turn ? -wrapAngle(mean_.yaw_B_rad - cal_a_.yaw_B_rad) : 0.0;
         if (seen.norm() > 0.01) {
-          twist_rad_ = std::atan2(truth.x() * seen.y() - truth.y() * seen.x(), truth.dot(seen));
+          // The mark's true motion in B: where it was (the twist undone, refined twice), moved
+          // by the base's travel (its chord at half the turn) and turned by the turn.
+          const Eigen::Vector2d nadir = in.p_B_nadir;
+          const Eigen::Vector2d d =
+              cal_moved_m_ * Eigen::Vector2d(std::cos(0.5 * turn), std::sin(0.5 * turn));
+          const Eigen::Rotation2Dd undo_turn(-turn);
+          double twist = 0.0;
+          for (int i = 0; i < 3; ++i) {
+            const Eigen::Vector2d p_a =
+                nadir + Eigen::Rotation2Dd(-twist) *
+                            (cal_a_.p_BD - shiftAt(cal_a_.zoom) - taught_offset_B_ - nadir);
+            const Eigen::Vector2d truth = undo_turn * (p_a - d) - p_a;
+            twist = std::atan2(truth.x() * seen.y() - truth.y() * seen.x(), truth.dot(seen));
+          }
+          twist_rad_ = twist;
         }
         calibrated_ = true;
         events_.push_back(
             {in.t_s, DockStage::kCalibrate,
-             format("camera error measured: tilt shift (%.4f, %.4f) m, twist %.3f deg",
-                    shift_B_.x(), shift_B_.y(), rad2deg(twist_rad_))});
+             format("camera error measured: tilt shift (%.4f, %.4f) m, twist %.3f deg (the mark "
+                    "turned %.3f deg in the view on the move)",
+                    shift_B_.x(), shift_B_.y(), rad2deg(twist_rad_),
+                    rad2deg(wrapAngle(mean_.yaw_B_rad - cal_a_.yaw_B_rad)))});
         stage_ = DockStage::kAngle;
         events_.push_back({in.t_s, DockStage::kAngle, "aligning"});
         afterLook(in, &cmd);
+      } else if (cal_step_ == 10 && collect(in)) {
+        cal_b_ = mean_;
+        arm_ = ArmRequest::kLookDownReversed;
+        cal_step_ = 11;
+      } else if (cal_step_ == 11 && collect(in)) {
+        const Eigen::Vector2d shift = 0.5 * (cal_b_.p_BD - mean_.p_BD);
+        shifts_.push_back({pair_zoom_, shift});
+        events_.push_back(
+            {in.t_s, DockStage::kCalibrate,
+             format("tilt shift at zoom %.2f: (%.4f, %.4f) m", pair_zoom_, shift.x(), shift.y())});
+        arm_ = ArmRequest::kLookDown;
+        stage_ = resume_stage_;
+        cal_step_ = resume_step_;
+        still_since_s_.reset();
+        waiting_since_s_ = in.t_s;
       }
       cmd.arm = arm_;
       break;
@@ -390,6 +506,7 @@ DockCommand DockingController::update(const DockInput& in) {
     case DockStage::kFailed:
       break;
   }
+  if (cmd.v_mps != 0.0) travel_sign_ = sign(cmd.v_mps);
   return cmd;
 }
 

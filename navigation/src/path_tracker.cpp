@@ -162,35 +162,36 @@ void PathTracker::addStrip(const Pose2& X_OB, const MarkObservation& m) {
   const double axis = X_OB.yaw + m.orientation_B_rad;
   const auto near = [&](const PathRay& r) { return (r.p_OK - p_OK).norm() < o_.merge_radius_m; };
   auto it = std::find_if(rays_.begin(), rays_.end(), near);
-  if (it == rays_.end()) {
-    // A strip of a branch not taken seen again: counted, never followed.
-    const auto ig = std::find_if(ignored_.begin(), ignored_.end(), near);
-    if (ig != ignored_.end()) {
-      ++ig->observations;
-      return;
-    }
-  }
   // A sighting's weight falls with the square of its range: a camera pose error (the hand-eye
   // error the software is not told) moves a floor point by about range x angle, so near
   // sightings are the better ones. Older sightings fade (x0.9 each) as odometry drifts.
   const double range = std::max(m.p_BK.norm(), 0.5);
   const double w_new = 1.0 / (range * range);
-  if (it != rays_.end()) {
-    // Same mark: weighted running mean of position and direction (the sign of the direction
-    // kept from the first sighting).
-    const double a = wrapAngle(axis - it->theta_O_rad);
+  // Same mark: weighted running mean of position and direction (the sign of the direction kept
+  // from the first sighting); true when it moved enough to refit the curve (0.2 mm or 0.01 deg).
+  const auto fold = [&](PathRay& r) {
+    const double a = wrapAngle(axis - r.theta_O_rad);
     const double aligned = std::abs(a) > 0.5 * kPi ? axis + kPi : axis;
-    it->weight = kSightingFade * it->weight + w_new;
-    const double w = w_new / it->weight;
-    const Eigen::Vector2d p_new = (1.0 - w) * it->p_OK + w * p_OK;
-    const double dtheta = w * wrapAngle(aligned - it->theta_O_rad);
-    // The curve is refitted when a mark moved by more than 0.2 mm or 0.01 deg.
-    if ((p_new - it->p_OK).norm() > kRefitMoveM || std::abs(dtheta) > deg2rad(0.01)) {
-      curve_stale_ = true;
+    r.weight = kSightingFade * r.weight + w_new;
+    const double w = w_new / r.weight;
+    const Eigen::Vector2d p_new = (1.0 - w) * r.p_OK + w * p_OK;
+    const double dtheta = w * wrapAngle(aligned - r.theta_O_rad);
+    const bool moved = (p_new - r.p_OK).norm() > kRefitMoveM || std::abs(dtheta) > deg2rad(0.01);
+    r.p_OK = p_new;
+    r.theta_O_rad = wrapAngle(r.theta_O_rad + dtheta);
+    ++r.observations;
+    return moved;
+  };
+  if (it == rays_.end()) {
+    // A strip not followed (a branch not taken, a station's positioning strip beside the path)
+    // seen again: refined as the followed ones are, never followed.
+    const auto ig = std::find_if(ignored_.begin(), ignored_.end(), near);
+    if (ig != ignored_.end()) {
+      fold(*ig);
+      return;
     }
-    it->p_OK = p_new;
-    it->theta_O_rad = wrapAngle(it->theta_O_rad + dtheta);
-    ++it->observations;
+  } else {
+    if (fold(*it)) curve_stale_ = true;
     return;
   }
   // New mark: the direction of travel is the end of the axis closest to the heading; when the

@@ -26,12 +26,12 @@ void expectDocked(const RunResult& r) {
   EXPECT_EQ(r.collisions, 0);
   EXPECT_TRUE(r.dock.attempted);
   EXPECT_TRUE(r.dock.success);
-  // Against the designated pose: along at twice the README's campaign max on the plant (2.11
-  // mm, stop 33), across at the 10 mm (twice the max, 5.69 mm, would be looser); the yaw
-  // at 0.38 deg (twice the max, 0.218 deg, would be 0.44).
+  // Against the designated pose: along at twice the README's campaign max on the plant (2.10
+  // mm, stop 37), across at the 10 mm (twice the max, 6.28 mm, would be looser), the yaw
+  // at twice the max (0.113 deg).
   EXPECT_LE(std::abs(r.dock.longitudinal_error_m), 0.0042);
   EXPECT_LE(std::abs(r.dock.lateral_error_m), 0.010);
-  EXPECT_LE(std::abs(r.dock.yaw_error_deg), 0.38);
+  EXPECT_LE(std::abs(r.dock.yaw_error_deg), 0.22);
   EXPECT_FALSE(r.dock.look_down_image.empty());
 }
 
@@ -57,6 +57,11 @@ TEST(DockScenarios, TheFirstLateralCheckFailsAndTheRetryDocks) {
   EXPECT_EQ(r.dock.events[1].stage, navigation::DockStage::kBackUp);
   EXPECT_EQ(r.dock.events[2].stage, navigation::DockStage::kReapproach);
   EXPECT_EQ(r.dock.events[3].stage, navigation::DockStage::kCheck);
+  // The station's axis is the chord from the positioning strip, which lies beside the path (not
+  // followed), to the ring: backed up and come again along it, the base is on the axis and the
+  // second check passes (with the curve's bend for the axis it took a second back-up).
+  ASSERT_GE(r.dock.events.size(), 5u);
+  EXPECT_EQ(r.dock.events[4].stage, navigation::DockStage::kLookDown) << r.dock.events[4].cause;
   EXPECT_GE(r.dock.retries, 1);
   // It backed up: the base drove backwards during the retry.
   double v_min = 0.0;
@@ -71,9 +76,8 @@ Eigen::Vector2d centreRayOnFloor(const Eigen::Isometry3d& X_BC) {
   return (o + t * d).head<2>();
 }
 
-TEST(DockScenarios, TheCameraMountingErrorIsMeasuredAndDockedAroundOnADrawnSeed) {
-  // A seed of the campaign: hand-eye error drawn (+-5 mm, +-0.4 deg), slip and noise drawn.
-  const Scenario sc = varied(loadScenario(scenarioPath("dock_straight")), 4);
+/// Docks `sc` and compares the camera error the docking measured with the one the true mount has.
+void expectTheMountingErrorMeasured(const Scenario& sc) {
   const RunResult r = runScenario(sc);
   expectDocked(r);
   // What the error does at the look-down pose, from the true mounting: the nominal centre ray's
@@ -86,11 +90,33 @@ TEST(DockScenarios, TheCameraMountingErrorIsMeasuredAndDockedAroundOnADrawnSeed)
   EXPECT_NEAR(r.dock.tilt_shift_B_m.x(), shift.x(), 1e-3);
   EXPECT_NEAR(r.dock.tilt_shift_B_m.y(), shift.y(), 1e-3);
   EXPECT_GT(shift.norm(), 0.003);  // the seed's error matters: a few mm on the floor
-  const Eigen::Vector3d x_true = X_BC_true.linear().col(0), x_nom = poses->X_BC.linear().col(0);
+  // The twist is the whole true camera's turn in B at the look-down pose: the mount's, the arm's
+  // joint zeros and the base's tilt under the arm (the plant's camera there).
+  const Solid* st = sc.world.findStation(sc.task.goal_station);
+  ASSERT_NE(st, nullptr);
+  Simulator sim(sc.world, sc.robot.base, sc.robot.arm, sc.robot.camera, sc.sim, st->X_WB_dock,
+                poses->q);
+  const Eigen::Isometry3d X_BC_plant = st->X_WB_dock.to3d().inverse() * sim.X_WC();
+  const Eigen::Vector3d x_true = X_BC_plant.linear().col(0), x_nom = poses->X_BC.linear().col(0);
   const double turn = std::atan2(x_nom.x() * x_true.y() - x_nom.y() * x_true.x(),
                                  x_nom.head<2>().dot(x_true.head<2>()));
   // A camera turned by +a about the vertical sees the floor turned by -a.
   EXPECT_NEAR(r.dock.twist_deg, -rad2deg(turn), 0.1);
+}
+
+TEST(DockScenarios, TheCameraMountingErrorIsMeasuredAndDockedAroundOnADrawnSeed) {
+  // A seed of the campaign: hand-eye error drawn (+-5 mm, +-0.4 deg), slip and noise drawn.
+  expectTheMountingErrorMeasured(varied(loadScenario(scenarioPath("dock_straight")), 4));
+}
+
+TEST(DockScenarios, CastersThatSwivelAfterEachReversalLeaveTheTwistMeasurementAsItWas) {
+  // The same seed with casters that turn the base by 0.5 deg in the first 3 cm after every
+  // reversal (the plant's 0.2 deg, more): the twist's move backs up, so the base first drives
+  // 4 cm that way and the measured move runs with the casters trailing (moved through, the
+  // swivel put the twist ~0.35 deg off at 0.2 deg).
+  Scenario sc = varied(loadScenario(scenarioPath("dock_straight")), 4);
+  sc.sim.plant.base.caster_swivel_rad = deg2rad(0.5);
+  expectTheMountingErrorMeasured(sc);
 }
 
 TEST(DockScenarios, TheTaughtOffsetIsWhatThePlantsArmDoesToTheLookDownMeasurement) {

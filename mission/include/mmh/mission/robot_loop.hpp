@@ -277,6 +277,7 @@ class RobotLoop {
   perception::DockingMarkMeasurement dock_mark_;
   bool dock_mark_fresh_ = false;
   double dock_mark_stamp_s_ = 0.0;  ///< the exposure of the frame dock_mark_ is from
+  double dock_mark_zoom_ = 1.0;     ///< and the zoom it was taken at
   bool dock_still_ = false;         ///< base and arm at rest in the last docking cycle
   cv::Mat dock_frame_;
   // The pick.

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mmh/common/config.hpp"
@@ -20,13 +21,26 @@ struct DockingOptions {
   double lateral_check_tolerance_m = 0.02;
   /// The same check on the docking mark in the look-down view: beyond it, back up and come again.
   double lateral_tolerance_m = 0.006;
-  int max_retries = 2;               ///< back-ups before dock_failed (the paper: one)
-  double back_up_m = 1.0;            ///< behind the docking location, along the station
+  int max_retries = 2;     ///< back-ups before dock_failed (the paper: one)
+  double back_up_m = 1.0;  ///< behind the docking location, along the station
+  /// The same after the look-down check when the error is at most twice its tolerance: the
+  /// casters swivel round at the reversal that starts the way back in, turning the base unseen
+  /// by odometry, and the lateral error that leaves grows with the way's length (0.2 deg:
+  /// 3.5 mm a metre).
+  double fine_back_up_m = 0.4;
   double approach_speed_mps = 0.10;  ///< backing up and coming again
   double decel_mps2 = 0.10;          ///< braking at the end of either
   double look_down_height_m = 1.40;  ///< the camera above the docking mark (the paper: 140 cm)
   double look_down_zoom = 4.0;       ///< zoomed in so that the mark fills most of the view
   double calibration_move_m = 0.10;  ///< the straight move that measures the camera's twist
+  /// After a reversal a base's casters swivel round within about this much travel and turn it a
+  /// little, which odometry does not see. When the twist's move would reverse the base, it
+  /// first drives this far that way and looks again, so that the measured move runs with the
+  /// casters trailing (0: no such travel).
+  double caster_settle_m = 0.04;
+  /// Take the base's own turn over the twist's move (the mark's turn in the view: unequal wheel
+  /// radii turn a base that odometry drives straight) out of the mark's apparent motion.
+  bool calibration_base_turn = true;
   double yaw_tolerance_rad = deg2rad(0.08);
   double longitudinal_tolerance_m = 0.001;
   double turn_rate_max_radps = deg2rad(5.0);
@@ -73,6 +87,10 @@ struct MarkSighting {
   /// The frame's exposure time: a sighting exposed before the robot came to rest (a camera
   /// delivers its frames late) is not used.
   std::optional<double> stamp_s;
+  /// The zoom the frame was taken at (0: not known). A principal point off its calibration
+  /// shifts the floor by an amount that scales with 1 / zoom: the camera's error is measured at
+  /// one zoom and holds only there.
+  double zoom = 0.0;
 };
 
 struct DockInput {
@@ -144,6 +162,7 @@ class DockingController {
   bool collect(const DockInput& in);
   Pose2 correctedDockPose(const MarkSighting& m, const Eigen::Vector2d& nadir) const;
   DockCommand lineFollow(const Pose2& X_OB, bool reverse) const;
+
   /// A relative move by odometry: turn in place or straight; true once done.
   bool moveDone(const DockInput& in, DockCommand* cmd);
   void startMove(const Pose2& X_OB, double distance_m, double turn_rad);
@@ -156,7 +175,9 @@ class DockingController {
   std::vector<DockEvent> events_;
   std::string failure_;
   int retries_ = 0, alignments_ = 0;
-  bool fine_ = false;  ///< the line is the docking mark's (look-down), not the positioning mark's
+  bool fine_ = false;
+  double back_up_distance_m_ = 1.0;  ///< this back-up's way back  ///< the line is the docking
+                                     ///< mark's (look-down), not the positioning mark's
   std::optional<double> still_since_s_;
   double waiting_since_s_ = 0.0;
   std::vector<MarkSighting> sightings_;
@@ -171,7 +192,20 @@ class DockingController {
   Eigen::Vector2d taught_offset_B_{0, 0};
   double twist_rad_ = 0.0;
   bool calibrated_ = false;
+  /// The tilt shift by zoom: a principal point off its calibration shifts the floor by an
+  /// amount that scales with 1 / zoom, and the reversal measures it with the tilt's.
+  std::vector<std::pair<double, Eigen::Vector2d>> shifts_;
+  double pair_zoom_ = 0.0;  ///< the zoom the reversed pair being taken is at
+  DockStage resume_stage_ = DockStage::kCalibrate;
+  int resume_step_ = 0;
+  Eigen::Vector2d shiftAt(double zoom) const;
+  /// True when the sighting cannot be used yet: its zoom's shift is not known (the reversed
+  /// pair is taken again there first) or a reversed pair's halves would differ in zoom.
+  bool zoomUnmeasured(const MarkSighting& m, double t_s);
   double cal_moved_m_ = 0.0;
+  double cal_sign_ = 0.0;  ///< the twist move's direction, once chosen (0: not yet)
+  /// The direction the base last travelled (+1 forward): docking starts after the approach.
+  double travel_sign_ = 1.0;
   // The current relative move.
   /// True when the move's remainder has not shrunk for stall_s (and records its progress).
   bool stalled(double rem, double t_s);
