@@ -106,7 +106,9 @@ void RobotLoop::protect(const drivers::Odometry& odom) {
     const auto foot = field_.intrusion(feet_B, v, report_.omega_radps);
     if (!foot) return;
     field_resume_ = m;
-    field_stop_s_ = t;
+    // Stopped again at once after the field cleared (it is clear at rest, and the foot is in the
+    // field of the first crawl forward): the hold goes on, towards blocked_after_s.
+    if (!field_resumed_s_ || t - *field_resumed_s_ > o.clear_s) field_stop_s_ = t;
     field_clear_since_s_.reset();
     report_.v_mps = report_.omega_radps = 0.0;
     supervisor_.request(Mode::kProtectiveStop, t,
@@ -124,6 +126,7 @@ void RobotLoop::protect(const drivers::Odometry& odom) {
     field_clear_since_s_ = t;
   }
   if (field_clear_since_s_ && t - *field_clear_since_s_ >= o.clear_s) {
+    field_resumed_s_ = t;
     supervisor_.request(field_resume_, t,
                         format("the protective field clear for %.1f s", t - *field_clear_since_s_));
   } else if (t - field_stop_s_ > o.blocked_after_s) {

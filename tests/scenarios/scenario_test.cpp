@@ -14,6 +14,7 @@
 
 #include "mmh/navigation/avoidance.hpp"
 #include "mmh/navigation/polar_histogram.hpp"
+#include "mmh/scenario/campaign.hpp"
 #include "mmh/scenario/run.hpp"
 
 namespace mmh::sim {
@@ -357,6 +358,24 @@ TEST(PeopleCrossing, TheRobotStopsForAPersonSteppingOutAndArrivesWithoutHittingA
   }
   EXPECT_LE(r.walked_into, 1);
   EXPECT_LT(std::abs(r.scores.stop_error_m), 0.05);
+}
+
+// A drawn seed of the narrow opening whose box corner lies in the field of the first crawl
+// forward but not in the field at rest: stopped, clear at rest, on again, stopped again at once.
+// Each re-trip within the clear time is the same hold, so the robot ends blocked after the
+// field's 10 s instead of stopping and resuming until its time runs out (98 stops and a 120 s
+// timeout before).
+TEST(ProtectiveField, StoppingAgainAtOnceAfterDrivingOnIsTheSameHoldAndEndsBlocked) {
+  const RunResult r = runScenario(varied(loadScenario(scenarioPath("obstacle_narrow_opening")), 2));
+  EXPECT_EQ(r.collisions, 0);
+  ASSERT_FALSE(r.mode_switches.empty());
+  if (r.outcome == "blocked") {
+    EXPECT_NE(r.mode_switches.back().cause.find("held by the protective field"), std::string::npos)
+        << r.mode_switches.back().cause;
+  } else {
+    EXPECT_TRUE(r.success) << r.outcome;  // a plant or perception change may let it through
+  }
+  EXPECT_LT(r.sim_time_s, 60.0);
 }
 
 TEST(OffsetStart, ConvergesOntoThePathWithinTwoAndAHalfMetres) {

@@ -263,6 +263,9 @@ class RobotLoop {
   std::vector<BackUp> backups_;
   std::optional<double> field_clear_since_s_;
   double field_stop_s_ = 0.0;
+  /// When the field last let the robot drive on: a stop that trips again within clear_s of it
+  /// is the same hold (a robot that stops, resumes and stops at the same foot is held).
+  std::optional<double> field_resumed_s_;
   Mode field_resume_ = Mode::kFollow;
   std::optional<double> last_look_s_;
   // Positioning and docking.
