@@ -335,9 +335,11 @@ void PathTracker::insertRay(const PathRay& ray) {
       best = i + 1;
     }
   }
-  // Before the first only when it lies behind the first mark's direction.
+  // Before the first only when it lies behind the first mark's direction; there, before it on a
+  // tie too (a second mark seen behind the only one so far: a nearer strip hidden at first, by
+  // the fingers or an obstacle, costs the same on either side of it).
   const Eigen::Vector2d L0(std::cos(rays_[0].theta_O_rad), std::sin(rays_[0].theta_O_rad));
-  if ((ray.p_OK - rays_[0].p_OK).dot(L0) < 0.0 && dist(0) < best_cost) best = 0;
+  if ((ray.p_OK - rays_[0].p_OK).dot(L0) < 0.0 && dist(0) <= best_cost) best = 0;
   rays_.insert(rays_.begin() + static_cast<std::ptrdiff_t>(best), ray);
   if (active_ >= static_cast<int>(best)) ++active_;
 }

@@ -1,8 +1,10 @@
 #include "mmh/perception/landmarks.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 
 #include "mmh/common/geometry.hpp"
@@ -135,6 +137,102 @@ std::optional<LandmarkDetector::CutRing> LandmarkDetector::fitCutRing(
   return CutRing{outer->centre, outer->radius_m, inner->radius_m};
 }
 
+std::optional<LandmarkDetector::CutStrip> LandmarkDetector::fitCutStrip(
+    const Blob& blob, const GroundProjector& projector) {
+  if (blob.holes != 0) return std::nullopt;
+  const double L = options_.geometry.strip_length_m, W = options_.geometry.strip_width_m;
+  // The outline's points on the floor: those away from the fingers and the border (the strip's
+  // own edges) and those next to the fingers (where it is cut).
+  visible_px_.clear();
+  cut_px_.clear();
+  const int cols = self_touching_.cols, rows = self_touching_.rows;
+  for (const cv::Point& p : blob.contour) {
+    if (p.x <= 1 || p.y <= 1 || p.x >= cols - 2 || p.y >= rows - 2) return std::nullopt;
+    (self_touching_.at<uint8_t>(p) ? cut_px_ : visible_px_).push_back(p);
+  }
+  if (visible_px_.size() < 20 || cut_px_.empty() ||
+      !projector.pixelsToGround(visible_px_, &visible_floor_) ||
+      !projector.pixelsToGround(cut_px_, &cut_floor_)) {
+    return std::nullopt;
+  }
+  // The axis first from the visible outline's principal direction, then from the two long edges
+  // (one direction, two offsets, least squares), away from the ends.
+  Eigen::Vector2d c0 = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& q : visible_floor_) c0 += q;
+  c0 /= static_cast<double>(visible_floor_.size());
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const Eigen::Vector2d& q : visible_floor_) cov += (q - c0) * (q - c0).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+  Eigen::Vector2d u = eig.eigenvectors().col(1);
+  double lateral = 0.0, width = 0.0, t_min = 0.0, t_max = 0.0;
+  for (int pass = 0; pass < 3; ++pass) {
+    const Eigen::Vector2d n(-u.y(), u.x());
+    t_min = std::numeric_limits<double>::infinity();
+    t_max = -t_min;
+    for (const Eigen::Vector2d& q : visible_floor_) {
+      const double t = (q - c0).dot(u);
+      t_min = std::min(t_min, t);
+      t_max = std::max(t_max, t);
+    }
+    // s = a_side + b t on each long edge: normal equations in (a+, a-, b).
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+    int counts[2] = {0, 0};
+    double spans[2][2] = {{1e9, -1e9}, {1e9, -1e9}};
+    for (const Eigen::Vector2d& q : visible_floor_) {
+      const double t = (q - c0).dot(u), s = (q - c0).dot(n) - lateral;
+      if (t < t_min + 0.5 * W || t > t_max - 0.5 * W || std::abs(s) < 0.25 * W) continue;
+      const int side = s > 0.0 ? 0 : 1;
+      const Eigen::Vector3d row(side == 0 ? 1.0 : 0.0, side == 1 ? 1.0 : 0.0, t);
+      A += row * row.transpose();
+      rhs += row * (q - c0).dot(n);
+      ++counts[side];
+      spans[side][0] = std::min(spans[side][0], t);
+      spans[side][1] = std::max(spans[side][1], t);
+    }
+    // Each long edge seen along a third of the strip at least.
+    for (int side = 0; side < 2; ++side) {
+      if (counts[side] < 5 || spans[side][1] - spans[side][0] < L / 3.0) return std::nullopt;
+    }
+    const Eigen::Vector3d x = A.ldlt().solve(rhs);
+    lateral = 0.5 * (x(0) + x(1));
+    width = x(0) - x(1);
+    u = (u + x(2) * n).normalized();
+    c0 += lateral * n;  // the centreline through c0 from here on
+    lateral = 0.0;
+  }
+  // Which end is cut: the side of the visible part's middle where the cut lies.
+  const double t_mid = 0.5 * (t_min + t_max);
+  int cut_far = 0, cut_near = 0;
+  for (const Eigen::Vector2d& q : cut_floor_) ((q - c0).dot(u) > t_mid ? cut_far : cut_near)++;
+  const int cut_total = cut_far + cut_near;
+  if (std::max(cut_far, cut_near) < 0.9 * cut_total) return std::nullopt;  // both ends cut
+  const double sign = cut_far > cut_near ? 1.0 : -1.0;                     // towards the cut end
+  // The end shown: the middle of its edge (away from the long edges' corners).
+  const Eigen::Vector2d n(-u.y(), u.x());
+  const double t_end_raw = sign > 0.0 ? t_min : t_max;
+  double sum = 0.0;
+  int count = 0;
+  for (const Eigen::Vector2d& q : visible_floor_) {
+    const double t = (q - c0).dot(u), s = (q - c0).dot(n);
+    if (std::abs(s) < 0.3 * W && std::abs(t - t_end_raw) < 0.25 * W) sum += t, ++count;
+  }
+  if (count < 2) return std::nullopt;
+  // The outline runs through the edge pixels' centres, inside the edge by about half of what
+  // the measured width falls short of the strip's.
+  const double inset = std::clamp(0.5 * (W - width), 0.0, 0.25 * W);
+  const double t_end = sum / count - sign * inset;
+  CutStrip out;
+  out.visible_length_m = t_max - t_min + 2.0 * inset;
+  out.width_m = width + 2.0 * inset;
+  out.centre = c0 + (t_end + sign * 0.5 * L) * u;
+  double a = std::atan2(u.y(), u.x());
+  if (a > 0.5 * kPi) a -= kPi;
+  if (a <= -0.5 * kPi) a += kPi;
+  out.axis_rad = a;
+  return out;
+}
+
 LandmarkDetector::LandmarkDetector(const LandmarkOptions& options)
     : options_(options), seg_(options.band, options.morph_kernel_px, options.weighted_average) {}
 
@@ -170,18 +268,22 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr, const GroundP
     // Cut by the fingers: a strip's centre would be biased, as at the border; a ring is measured
     // by circles fitted on the floor to its outline's and its hole's visible parts.
     std::optional<CutRing> cut;
+    std::optional<CutStrip> cut_strip;
     if (!self_touching_.empty() && self_touching_.size() == bgr.size() &&
         std::any_of(blob.contour.begin(), blob.contour.end(),
                     [&](const cv::Point& p) { return self_touching_.at<uint8_t>(p) != 0; })) {
       cut = fitCutRing(blob, projector);
-      if (!cut) {
+      if (!cut) cut_strip = fitCutStrip(blob, projector);
+      if (!cut && !cut_strip) {
         reject(blob, "self", false, {});
         continue;
       }
     }
     Landmark lm;
-    if (cut ||
-        (blob.holes == options_.ring_holes && blob.roundness >= options_.ring_roundness_min)) {
+    if (cut_strip) {
+      lm.type = LandmarkType::kStrip;
+    } else if (cut || (blob.holes == options_.ring_holes &&
+                       blob.roundness >= options_.ring_roundness_min)) {
       lm.type = LandmarkType::kRing;
     } else if (blob.holes == 0 && blob.aspect_ratio >= options_.strip_aspect_min) {
       lm.type = LandmarkType::kStrip;
@@ -196,7 +298,7 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr, const GroundP
       continue;
     }
     RejectedCandidate measured;
-    lm.p_BK = cut ? cut->centre : polygonCentroid(floor_polygon_);
+    lm.p_BK = cut ? cut->centre : cut_strip ? cut_strip->centre : polygonCentroid(floor_polygon_);
     measured.p_BK = lm.p_BK;
     if (val.enabled && (lm.p_BK - p_BC).norm() > val.max_range_m) {
       reject(blob, "range", true, measured);
@@ -223,14 +325,20 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr, const GroundP
         continue;
       }
     } else {
-      const Eigen::Vector2d lw = polygonLengthWidth(floor_polygon_);
+      // A cut strip: its visible length, at least 40% of a strip's and no more than one.
+      const Eigen::Vector2d lw =
+          cut_strip ? Eigen::Vector2d(cut_strip->visible_length_m, cut_strip->width_m)
+                    : polygonLengthWidth(floor_polygon_);
       lm.length_m = lw.x();
       lm.width_m = lw.y();
       measured.length_m = lm.length_m;
       measured.width_m = lm.width_m;
-      if (val.enabled &&
-          (std::abs(lm.length_m / g.strip_length_m - 1.0) > val.strip_length_tolerance ||
-           std::abs(lm.width_m / g.strip_width_m - 1.0) > val.strip_width_tolerance)) {
+      const double length_error = lm.length_m / g.strip_length_m - 1.0;
+      const bool length_ok =
+          cut_strip ? length_error >= -0.6 && length_error <= val.strip_length_tolerance
+                    : std::abs(length_error) <= val.strip_length_tolerance;
+      if (val.enabled && (!length_ok || std::abs(lm.width_m / g.strip_width_m - 1.0) >
+                                            val.strip_width_tolerance)) {
         reject(blob, "size", true, measured);
         continue;
       }
@@ -242,7 +350,9 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr, const GroundP
       reject(blob, "surround", true, measured);
       continue;
     }
-    if (lm.type == LandmarkType::kStrip) {
+    if (cut_strip) {
+      lm.orientation_B_rad = cut_strip->axis_rad;
+    } else if (lm.type == LandmarkType::kStrip) {
       // §III.B: the CoG and a point offset along the principal axis, both projected to the floor.
       const double offset = options_.axis_offset_fraction * blob.major_length_px;
       const cv::Point2d p0 = blob.cog_px;

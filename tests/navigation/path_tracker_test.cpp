@@ -102,6 +102,42 @@ TEST(PathTracker, AMarkSeenLateGoesBetweenTheMarksItLiesBetween) {
   EXPECT_NEAR(f.rays()[2].p_OK.x(), 2.2, 1e-9);
 }
 
+TEST(PathTracker, AMarkSeenBehindTheOnlyOneSoFarGoesBeforeIt) {
+  // The nearer strip hidden at first (by the fingers): the one 0.3 m into a right arc of 1.5 m
+  // radius is seen first, the straight one before the arc next. The path runs through the
+  // straight one first, then the one on the arc, then on round the arc (curve_right_r15's seed 1
+  // followed the order arc, arc, line and drove straight past the curve).
+  PathTracker f(curveOpts());
+  const Pose2 X{0, 0, 0};
+  const auto onArc = [](double s) {
+    const double a = s / 1.5;
+    return std::make_pair(Eigen::Vector2d(1.6 + 1.5 * std::sin(a), -1.5 * (1.0 - std::cos(a))), -a);
+  };
+  const auto [p1, a1] = onArc(0.3);
+  f.observe(X, {stripSeenFrom(X, p1, a1)});
+  f.observe(X, {stripSeenFrom(X, {1.0, 0.0}, 0.0)});
+  const auto [p2, a2] = onArc(1.2);
+  f.observe(X, {stripSeenFrom(X, p2, a2)});
+  ASSERT_EQ(f.rays().size(), 3u);
+  EXPECT_NEAR(f.rays()[0].p_OK.x(), 1.0, 1e-9);
+  EXPECT_NEAR(f.rays()[1].p_OK.x(), p1.x(), 1e-9);
+  EXPECT_NEAR(f.rays()[2].p_OK.x(), p2.x(), 1e-9);
+  // Between the straight strip and the arc's start, and on the arc between its strips: on the
+  // designated path, the tracker's offset is within a centimetre and a half of none, and on the
+  // arc the curve turns right.
+  double worst = 0.0;
+  for (double x = 1.0; x < 1.6; x += 0.05)
+    worst = std::max(worst, std::abs(f.update({x, 0, 0}).d_m));
+  TrackCommand cmd;
+  for (double s = 0.0; s <= 0.75; s += 0.05) {
+    const auto [p, a] = onArc(s);
+    cmd = f.update({p.x(), p.y(), a});
+    worst = std::max(worst, std::abs(cmd.d_m));
+  }
+  EXPECT_LT(worst, 0.015);
+  EXPECT_LT(cmd.curvature_per_m, -0.2);
+}
+
 TEST(PathTracker, OnACurveTheOffsetIsFromTheCurveAndItsTurnRateIsFedForward) {
   // Marks on a left arc of radius 1 m about (0, 1), seen from the start.
   PathTracker f(curveOpts());

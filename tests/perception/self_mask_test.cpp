@@ -225,10 +225,38 @@ TEST(SelfMask, ARingCutByAFingerIsMeasuredFromItsVisibleOutline) {
   EXPECT_NEAR(found[0].p_BK.y(), 0.0, 0.01);
   EXPECT_NEAR(found[0].outer_radius_m, r_out, 0.01);
   EXPECT_NEAR(found[0].inner_radius_m, 0.5 * r_out, 0.02);
-  // A strip cut by the finger is no mark (its centre would be biased).
-  w.marks = {test::strip(x_ring - 0.2, 0.0, 0.0)};
-  sim::Renderer strips(w);
-  strips.render(r, bgr);
+  // A strip cut at its near end by the finger: its axis and place across from its long edges,
+  // its centre half a strip's length from the far end it shows. Seen from where the curve
+  // scenarios start, the first strip 1 m ahead is cut so until it leaves the view.
+  for (const double x : {0.92, 0.98}) {
+    for (const double yaw : {0.0, 10.0, -25.0}) {
+      w.marks = {test::strip(x, 0.03, yaw)};
+      sim::Renderer strips(w);
+      strips.render(r, bgr);
+      strips.surfaces(truth);
+      cv::Mat strip = truth == sim::Renderer::kMark;
+      cv::dilate(strip, strip, cv::Mat());
+      cv::bitwise_and(strip, truth == sim::Renderer::kSelf, cut);
+      ASSERT_GT(cv::countNonZero(cut), 10) << x << " " << yaw;
+      const auto seen = detector.detect(bgr, projector);
+      ASSERT_EQ(seen.size(), 1u) << x << " " << yaw;
+      EXPECT_EQ(seen[0].type, LandmarkType::kStrip);
+      EXPECT_NEAR(seen[0].p_BK.x(), x, 0.003) << yaw;
+      EXPECT_NEAR(seen[0].p_BK.y(), 0.03, 0.003) << x << " " << yaw;
+      EXPECT_NEAR(rad2deg(seen[0].orientation_B_rad), yaw, 0.5) << x;
+      if (yaw < -20.0) continue;                // turned so, only its corner touches the finger
+      EXPECT_LT(seen[0].length_m, 0.9 * 0.30);  // what it shows of the strip
+      // Without the mask the cut outline is measured as a whole strip, short and off centre.
+      const auto whole = uncut.detect(bgr, projector);
+      if (!whole.empty()) {
+        EXPECT_GT(std::abs(whole[0].p_BK.x() - x), 0.02);
+      }
+    }
+  }
+  // Less than 40% of it in view: no mark.
+  w.marks = {test::strip(0.80, 0.0, 0.0)};
+  sim::Renderer hidden(w);
+  hidden.render(r, bgr);
   EXPECT_TRUE(detector.detect(bgr, projector).empty());
   ASSERT_EQ(detector.rejected().size(), 1u);  // (the ring's were none: no failure added)
   EXPECT_EQ(detector.rejected()[0].reason, "self");

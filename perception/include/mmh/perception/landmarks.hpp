@@ -163,6 +163,17 @@ class LandmarkDetector {
   /// A ring cut by the fingers from its outline's and hole's visible parts (none when either is
   /// too little seen or not round, or they are not concentric).
   std::optional<CutRing> fitCutRing(const Blob& blob, const GroundProjector& projector);
+  struct CutStrip {
+    Eigen::Vector2d centre{0, 0};
+    double axis_rad = 0.0;  ///< in (-pi/2, pi/2]
+    double visible_length_m = 0.0, width_m = 0.0;
+  };
+  /// A strip cut at one end by the fingers, from its visible part on the floor: the axis and the
+  /// lateral place from its two long edges, the centre half the strip's length from the end it
+  /// shows (none when an edge or that end is too little seen, or both ends are cut).
+  std::optional<CutStrip> fitCutStrip(const Blob& blob, const GroundProjector& projector);
+  std::vector<cv::Point> cut_px_;
+  std::vector<Eigen::Vector2d> cut_floor_;
   cv::Mat cut_local_;
   std::vector<cv::Point> hull_, on_hull_;
   std::vector<std::vector<cv::Point>> hole_contours_;
