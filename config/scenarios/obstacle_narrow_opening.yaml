@@ -14,13 +14,6 @@ faults:
   wheel_slip_sigma: 0.02   # relative wheel speed error per 5 ms physics step
   camera_noise_sigma: 2.0
 # mmh campaign (and mmh run --varied) draws these per seed.
-# The gripper's fingers are not drawn here (config/plant.yaml draws them everywhere else): the
-# opening is 6 cm wider than the robot on each side and the boxes' contact shadows put their
-# measured feet ~4 cm inside their faces, so whether the robot sees the opening blocked early
-# enough to take the wide detour is a coin toss (seed 2 is blocked without fingers too); with
-# the fingers in view it falls to `blocked` on 3 of 4 (its own seed, 2 and 3; 1 arrives). README, "The fingers in view".
-plant:
-  gripper: {fingers_in_view: false}
 variations:
   start_xy_m: 0.03         # +- each axis
   start_yaw_deg: 2.0       # +-
