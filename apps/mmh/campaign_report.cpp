@@ -9,10 +9,11 @@
 namespace mmh::app {
 
 std::string rerunCommand(const std::string& scenario_file, uint64_t seed, const std::string& out,
-                         const std::string& navigation, const std::string& faults) {
+                         const std::string& navigation, const std::string& faults,
+                         bool teach_once) {
   return "mmh run " + scenario_file + (navigation.empty() ? "" : " --navigation " + navigation) +
          (faults.empty() ? "" : " --faults " + faults) + " --seed " + std::to_string(seed) +
-         " --varied --out " + out;
+         " --varied" + (teach_once ? " --teach-once" : "") + " --out " + out;
 }
 
 std::string safeName(const std::string& name) {
@@ -181,6 +182,7 @@ nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats, const 
   j["first_seed"] = info.first_seed;
   if (info.shard_count > 1) j["shard"] = {{"index", info.shard_index}, {"count", info.shard_count}};
   if (!info.faults_file.empty()) j["faults_file"] = info.faults_file;
+  if (info.teach_once) j["teach_once"] = {{"robot_seed", sim::kCommissioningSeed}};
   j["scenario_order"] = info.scenarios;
   int runs = 0, failed = 0, collided = 0;
   nlohmann::json arr = nlohmann::json::array();
@@ -193,7 +195,7 @@ nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats, const 
       f.push_back({{"seed", seed},
                    {"report", failedDir(s.name, seed)},
                    {"rerun", rerunCommand(s.file, seed, rerunDir(s.name, seed), s.navigation,
-                                          info.faults_file)}});
+                                          info.faults_file, info.teach_once)}});
     }
     arr.push_back(
         {{"scenario", s.name},
@@ -302,6 +304,10 @@ std::string campaignMarkdown(const std::vector<sim::ScenarioStats>& stats,
   std::ostringstream os;
   os << "# mmh campaign: " << info.seeds << " seeds from " << info.first_seed;
   if (info.shard_count > 1) os << ", shard " << info.shard_index << "/" << info.shard_count;
+  if (info.teach_once) {
+    os << "; one robot (seed " << sim::kCommissioningSeed
+       << "'s mount and plant), taught once, every seed's conditions on it";
+  }
   os << "\n\n"
      << "| scenario | success (95% CI) | robot's verdict differs | outcomes | collisions | "
         "clearance p5 | lateral rms "
@@ -417,7 +423,8 @@ std::string campaignMarkdown(const std::vector<sim::ScenarioStats>& stats,
       if (!any) os << "\nFailed runs (reports kept; each re-runs with its command):\n\n";
       any = true;
       os << "- `"
-         << rerunCommand(s.file, seed, rerunDir(s.name, seed), s.navigation, info.faults_file)
+         << rerunCommand(s.file, seed, rerunDir(s.name, seed), s.navigation, info.faults_file,
+                         info.teach_once)
          << "` (report kept in " << failedDir(s.name, seed) << ")\n";
     }
   }

@@ -17,12 +17,14 @@ struct CampaignInfo {
   std::vector<std::string> scenarios;  ///< the scenario names, in the campaign's order
   int shard_index = 0, shard_count = 1;
   std::string faults_file;  ///< the fault profile (--faults), or empty
+  bool teach_once = false;  ///< one robot taught once for all seeds (--teach-once)
 };
 
 /// The command that re-runs one campaign run, with the same seed and variations (`out`: where it
 /// writes its report).
 std::string rerunCommand(const std::string& scenario_file, uint64_t seed, const std::string& out,
-                         const std::string& navigation = "", const std::string& faults = "");
+                         const std::string& navigation = "", const std::string& faults = "",
+                         bool teach_once = false);
 /// A scenario's name as a folder name: "curve_s [navigation_paper]" -> "curve_s_navigation_paper".
 std::string safeName(const std::string& name);
 

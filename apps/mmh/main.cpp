@@ -76,6 +76,7 @@ struct RunArgs {
   std::string scenario, out = "out", navigation, faults;
   bool quiet = false;
   bool varied = false;
+  bool teach_once = false;  ///< with varied: on the commissioning seed's robot, taught once there
   int frame_every = 0;
   int map_every = 0;
   long long seed = -1;
@@ -101,6 +102,7 @@ struct CampaignArgs {
   CLI::App* merge_cmd = nullptr;
   int seeds = 20;
   long long first_seed = 1;
+  bool teach_once = false;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 };
 
@@ -233,14 +235,31 @@ void writeRunReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
 int runCommand(const RunArgs& a) {
   mmh::sim::Scenario sc = mmh::sim::loadScenario(a.scenario);
   if (a.seed >= 0) sc.sim.seed = static_cast<uint64_t>(a.seed);
+  if (a.teach_once && !a.varied) {
+    throw mmh::InputError(
+        "--teach-once: only with --varied (the robot and its teaching drawn "
+        "from seed " +
+        std::to_string(mmh::sim::kCommissioningSeed) +
+        ", the run's conditions "
+        "from --seed)");
+  }
+  const mmh::sim::Scenario nominal = sc;
   if (a.varied) sc = mmh::sim::varied(sc, sc.sim.seed);
   if (!a.faults.empty()) {
     sc = mmh::sim::withFaults(sc, mmh::sim::loadFaultProfile(a.faults), sc.sim.seed);
   }
   if (!a.navigation.empty()) sc = mmh::sim::withNavigationFile(sc, a.navigation);
+  mmh::sim::RunOptions opt;
+  // As `mmh campaign --teach-once` runs it: on the commissioning seed's robot, taught there.
+  std::optional<mmh::sim::Commissioning> taught;
+  if (a.teach_once) {
+    const mmh::sim::Scenario robot = mmh::sim::varied(nominal, mmh::sim::kCommissioningSeed);
+    sc = mmh::sim::onRobot(sc, robot);
+    taught = mmh::sim::commission(robot);
+    opt.commissioning = &*taught;
+  }
   mmh::ensureDir(a.out);
   const bool tty = isatty(fileno(stderr)) != 0;
-  mmh::sim::RunOptions opt;
   double next_report = 0.0;
   opt.on_cycle = [&](const mmh::sim::RunSample& s, const mmh::sim::RunResult& r) {
     if (a.quiet || s.t_s < next_report) return;
@@ -332,7 +351,7 @@ int campaignMergeCommand(const CampaignArgs& a) {
       throw mmh::InputError(file + ": shard: not a shard's campaign.json (run with --shard I/N)");
     }
     if (first.is_null()) first = j;
-    for (const char* key : {"seeds", "first_seed", "scenario_order"}) {
+    for (const char* key : {"seeds", "first_seed", "scenario_order", "teach_once"}) {
       if (j.value(key, nlohmann::json()) != first.value(key, nlohmann::json())) {
         throw mmh::InputError(file + ": " + key + ": differs from " + a.merge.front() +
                               "'s (not a shard of the same campaign)");
@@ -358,6 +377,7 @@ int campaignMergeCommand(const CampaignArgs& a) {
   info.first_seed = first["first_seed"].get<uint64_t>();
   info.scenarios = first["scenario_order"].get<std::vector<std::string>>();
   info.faults_file = first.value("faults_file", std::string());
+  info.teach_once = first.contains("teach_once");
   info.out_dir = a.out;
   const auto rank = [&](const mmh::sim::CampaignRun& r) {
     const auto it = std::find(info.scenarios.begin(), info.scenarios.end(), r.scenario);
@@ -425,6 +445,7 @@ int campaignCommand(const CampaignArgs& a) {
   o.jobs = a.jobs;
   o.shard_index = shard_index;
   o.shard_count = shard_count;
+  o.teach_once = a.teach_once;
   o.on_result = [&](const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r) {
     if (r.success) return;
     const std::string dir =
@@ -451,6 +472,7 @@ int campaignCommand(const CampaignArgs& a) {
   info.shard_index = shard_index;
   info.shard_count = shard_count;
   info.faults_file = a.faults;
+  info.teach_once = a.teach_once;
   const auto j = mmh::app::campaignJson(stats, info, runs);
   const std::string md = mmh::app::campaignMarkdown(stats, info);
   mmh::writeFileAtomic(a.out + "/timing.json", mmh::app::timingJson(stats, info).dump(2) + "\n");
@@ -487,6 +509,10 @@ CLI::App* addCampaign(CLI::App& app, CampaignArgs& a) {
   c->add_option("--faults", a.faults,
                 "Fault profile (config/faults.yaml): faults drawn per seed into every scenario")
       ->check(CLI::ExistingFile);
+  c->add_flag("--teach-once", a.teach_once,
+              "One robot (seed 0's camera mount and plant) taught once per scenario, every "
+              "seed's conditions run on it; without it each seed is a robot of its own, taught "
+              "in its run");
   a.merge_cmd = c->add_subcommand(
       "merge", "Merge the folders of a sharded campaign's shards into one campaign's table");
   a.merge_cmd->add_option("shards", a.merge, "The shards' output folders")->required();
@@ -615,6 +641,9 @@ CLI::App* addRun(CLI::App& app, RunArgs& a) {
       ->check(CLI::ExistingFile);
   run->add_flag("--varied", a.varied,
                 "Draw the scenario's variations from the seed, as mmh campaign does");
+  run->add_flag("--teach-once", a.teach_once,
+                "With --varied: on seed 0's robot (mount and plant), taught there under seed 0's "
+                "conditions, as mmh campaign --teach-once runs each seed");
   run->add_flag("--dds", a.dds,
                 "Publish the robot's ROS 2 topics over DDS (rt/odom, rt/tf, rt/joint_states, "
                 "rt/cmd_vel, rt/camera/*, rt/map, rt/mmh/status)");

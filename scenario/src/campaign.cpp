@@ -100,6 +100,13 @@ Scenario varied(const Scenario& sc, uint64_t seed) {
   return v;
 }
 
+Scenario onRobot(const Scenario& run, const Scenario& robot) {
+  Scenario v = run;
+  v.sim.hand_eye_error = robot.sim.hand_eye_error;
+  v.sim.plant = robot.sim.plant;
+  return v;
+}
+
 Interval wilson(int k, int n, double z) {
   if (n <= 0) return {0.0, 1.0};
   const double p = static_cast<double>(k) / n, z2 = z * z;
@@ -139,15 +146,30 @@ std::vector<CampaignRun> runCampaign(const std::vector<Scenario>& scenarios,
   // Parallel missions: each renders on one thread, so the jobs do not fight over the cores.
   const int cv_threads = cv::getNumThreads();
   if (jobs > 1) cv::setNumThreads(1);
+  // Teaching once: each scenario's robot and its commissioning, before any run.
+  std::vector<Scenario> robots;
+  std::vector<Commissioning> taught;
+  if (o.teach_once) {
+    for (const Scenario& sc : scenarios) {
+      robots.push_back(varied(sc, kCommissioningSeed));
+      taught.push_back(commission(robots.back()));
+    }
+  }
   std::atomic<std::size_t> next{0};
   std::mutex mutex;
   int done = 0, failed = 0;
   const auto worker = [&] {
     for (std::size_t i = next++; i < runs.size(); i = next++) {
-      const Scenario& sc = scenarios[scenario_of[i]];
-      const Scenario v = o.faults ? withFaults(varied(sc, runs[i].seed), *o.faults, runs[i].seed)
-                                  : varied(sc, runs[i].seed);
-      RunResult r = runScenario(v);
+      const std::size_t k = scenario_of[i];
+      const Scenario& sc = scenarios[k];
+      Scenario v = o.faults ? withFaults(varied(sc, runs[i].seed), *o.faults, runs[i].seed)
+                            : varied(sc, runs[i].seed);
+      RunOptions ro;
+      if (o.teach_once) {
+        v = onRobot(v, robots[k]);
+        ro.commissioning = &taught[k];
+      }
+      RunResult r = runScenario(v, ro);
       const std::lock_guard<std::mutex> lock(mutex);
       if (o.on_result) o.on_result(v, r);
       r.samples.clear();

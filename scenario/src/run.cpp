@@ -669,7 +669,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   mission::RobotLoop loop(robot, sc.task, sim.camera(), sim.base(), sim.arm());
   sim.setGripper(robot.gripper);
   res.plan = loop.plan();
-  const Commissioning taught = commission(sc);
+  const Commissioning taught = options.commissioning ? *options.commissioning : commission(sc);
   taught.apply(loop);
   if (!sc.task.jobs.empty() || sc.task.pick) loop.setGripper(&sim.gripper());
   if (sc.dock_offset_B || !dockStationOf(sc.task).empty()) {

@@ -160,6 +160,20 @@ expect campaign_merge_twice 2 "shard.index: shard 1 given twice" -- "$MMH" campa
 expect campaign_bad_shard 2 "shard: '4/4' is not I/N" -- "$MMH" campaign "$S/too_short.yaml" --seeds 2 --shard 4/4 --out "$TMP/merged3"
 [ ! -e "$TMP/merged3" ] && echo "ok   campaign_merge_bad_input_writes_nothing" && pass=$((pass + 1)) || { echo "FAIL campaign_merge_bad_input_writes_nothing"; fail=$((fail + 1)); }
 expect rerun_failed 1 "FAILED \(timeout\)" -- "$MMH" run "$S/too_short.yaml" --seed 2 --varied --out "$TMP/rerun" --quiet
+# One robot taught once for every seed: the re-run command says so, the file records it, and a
+# shard of it does not merge with a shard of a campaign of robots taught per run.
+expect teach_once_without_varied 2 "^mmh: error: --teach-once: only with --varied" -- "$MMH" run "$S/too_short.yaml" --teach-once --out "$TMP/t1" --quiet
+[ ! -e "$TMP/t1/summary.json" ] && { echo "ok   teach_once_without_varied_writes_nothing"; pass=$((pass + 1)); } || { echo "FAIL teach_once_without_varied_writes_nothing"; fail=$((fail + 1)); }
+expect campaign_teach_once 1 "one robot \(seed 0's mount and plant\), taught once" -- "$MMH" campaign "$S/too_short.yaml" --seeds 2 --jobs 2 --teach-once --shard 0/2 --out "$TMP/once0"
+if grep -q -- "--seed 1 --varied --teach-once --out out/rerun/straight_seed1" "$TMP/once0/campaign.md" &&
+  grep -q '"robot_seed": 0' "$TMP/once0/campaign.json"; then
+  echo "ok   campaign_teach_once_rerun_command"; pass=$((pass + 1))
+else
+  echo "FAIL campaign_teach_once_rerun_command"; fail=$((fail + 1))
+fi
+"$MMH" campaign "$S/too_short.yaml" --seeds 2 --jobs 2 --shard 1/2 --out "$TMP/per_run1" >/dev/null 2>&1 || true
+expect campaign_merge_teach_once_and_not 2 "per_run1/campaign.json: teach_once: differs" -- "$MMH" campaign merge "$TMP/once0" "$TMP/per_run1" --out "$TMP/merged4"
+expect rerun_teach_once 1 "FAILED \(timeout\)" -- "$MMH" run "$S/too_short.yaml" --seed 1 --varied --teach-once --out "$TMP/rerun1" --quiet
 expect campaign_bad_input 2 "nope.yaml: cannot open file" -- "$MMH" campaign "$S/straight.yaml" "$TMP/nope.yaml" --seeds 1 --out "$TMP/camp2"
 [ ! -e "$TMP/camp2/campaign.json" ] && { echo "ok   no_campaign_on_bad_input"; pass=$((pass + 1)); } || { echo "FAIL no_campaign_on_bad_input"; fail=$((fail + 1)); }
 

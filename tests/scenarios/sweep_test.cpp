@@ -79,6 +79,42 @@ TEST(Campaign, SameSeedsGiveTheSameTableWhateverTheNumberOfJobs) {
   EXPECT_EQ(a[0].successes, 2);
 }
 
+TEST(Campaign, TaughtOnceEverySeedRunsOnTheOneRobotWithItsOwnConditions) {
+  // `mmh campaign --teach-once`: the robot of seed 0 (its mount and plant), commissioned once;
+  // each seed's light and start on it. The pick is graded against the true grasp pose, so its
+  // error holds the one teaching's placing error for every seed.
+  const Scenario sc = loadScenario(scenarioPath("pick_workpiece"));
+  const Scenario robot = varied(sc, kCommissioningSeed);
+  const Commissioning alone = commission(robot);  // the same teaching, done apart
+  CampaignOptions o;
+  o.seeds = 3;
+  o.jobs = 2;
+  o.teach_once = true;
+  std::vector<Scenario> seen;
+  o.on_result = [&](const Scenario& v, const RunResult&) { seen.push_back(v); };
+  const auto runs = runCampaign({sc}, o);
+  ASSERT_EQ(runs.size(), 3u);
+  ASSERT_EQ(seen.size(), 3u);
+  for (const Scenario& v : seen) {
+    EXPECT_TRUE(v.sim.hand_eye_error.isApprox(robot.sim.hand_eye_error, 1e-12));
+    EXPECT_EQ(v.sim.plant.arm.joint_zero_offset_rad, robot.sim.plant.arm.joint_zero_offset_rad);
+    EXPECT_EQ(v.sim.plant.camera.focal_error, robot.sim.plant.camera.focal_error);
+    const Scenario own = varied(sc, v.sim.seed);  // the seed's conditions, not seed 0's
+    EXPECT_EQ(v.world.illumination, own.world.illumination);
+    EXPECT_EQ(v.X_WB0.x, own.X_WB0.x);
+    EXPECT_NE(v.world.illumination, robot.world.illumination);
+  }
+  ASSERT_GT(alone.pick_teaching.position_error_m, 0.0);
+  for (const CampaignRun& run : runs) {
+    const RunResult& r = run.result;
+    EXPECT_TRUE(r.success) << run.seed << ": " << r.outcome;
+    EXPECT_EQ(r.grasp.teaching_position_error_m, alone.pick_teaching.position_error_m);
+    EXPECT_EQ(r.grasp.teaching_angle_error_deg, alone.pick_teaching.angle_error_deg);
+    EXPECT_LE(r.grasp.position_error_m, sc.tolerances.grasp_position_m);
+    EXPECT_LE(r.grasp.angle_error_deg, sc.tolerances.grasp_angle_deg);
+  }
+}
+
 }  // namespace
 }  // namespace mmh::sim
 

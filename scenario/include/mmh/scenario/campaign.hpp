@@ -17,6 +17,15 @@ namespace mmh::sim {
 /// Deterministic: the same scenario and seed give the same copy.
 Scenario varied(const Scenario& scenario, uint64_t seed);
 
+/// One robot, commissioned once (CampaignOptions::teach_once, `mmh run --varied --teach-once`):
+/// the robot is the one seed kCommissioningSeed draws (its camera mount and its plant: arm,
+/// wheels, lens), taught once on it under that seed's conditions (light, start, noise, the
+/// person's placing error); each seed's run keeps its own conditions (start, light, slip, noise,
+/// frame drops, obstacles, wear, faults) on that robot.
+inline constexpr uint64_t kCommissioningSeed = 0;
+/// `run` on the robot of `robot`: its hand-eye error and plant in place of the run's.
+Scenario onRobot(const Scenario& run, const Scenario& robot);
+
 /// A binomial proportion's 95% confidence interval (Wilson score), for k successes of n.
 struct Interval {
   double lo = 0.0, hi = 1.0;
@@ -43,6 +52,9 @@ struct CampaignOptions {
   int shard_index = 0, shard_count = 1;
   /// Faults drawn per seed into every scenario (on top of its variations); nullptr: none.
   const FaultProfile* faults = nullptr;
+  /// One robot taught once per scenario for all the seeds (kCommissioningSeed), not a robot of
+  /// its own taught in each run.
+  bool teach_once = false;
   /// After each run (from the worker that ran it, one call at a time): the run's varied scenario
   /// and its full result, e.g. to keep the reports of failed runs.
   std::function<void(const Scenario&, const RunResult&)> on_result;

@@ -151,6 +151,8 @@ struct RunResult {
   std::vector<mission::RobotLoop::BranchTaken> branches;  ///< the junctions passed, in order
 };
 
+struct Commissioning;
+
 struct RunOptions {
   /// Called after every control cycle (progress display).
   std::function<void(const RunSample&, const RunResult&)> on_cycle;
@@ -167,6 +169,9 @@ struct RunOptions {
       on_loop;
   /// Called once when the run ends, with the loop as it finished (the final map).
   std::function<void(const mission::RobotLoop&)> on_finish;
+  /// What the robot was taught before this run (a campaign's one teaching); nullptr: the run
+  /// commissions itself (commission()).
+  const Commissioning* commissioning = nullptr;
 };
 
 /// Runs the scenario in the simulator: builds the simulator, hands its drivers to the robot loop,
