@@ -166,10 +166,11 @@ void printReport(const mmh::sim::Scenario& sc, const mmh::sim::RunResult& r,
         g.success ? "grasped" : "grasp failed", g.iterations, g.method.c_str(),
         g.approach_iterations, g.surround_iterations, 1e3 * g.position_error_m, g.angle_error_deg,
         g.failure.empty() ? "" : ": ", g.failure.c_str());
-    if (g.taught_in_run) {
+    if (g.taught_in_run || g.taught_once) {
       std::printf(
-          "  taught in this run: the person left the fingers %.2f mm and %.2f deg from the "
+          "  %s: the person left the fingers %.2f mm and %.2f deg from the "
           "true target location (included above)\n",
+          g.taught_once ? "taught once before the runs, on this robot" : "taught in this run",
           1e3 * g.teaching_position_error_m, g.teaching_angle_error_deg);
     }
   }

@@ -167,6 +167,7 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
         {"lifted_m", g.lifted_m},
         {"teaching",
          {{"taught_in_run", g.taught_in_run},
+          {"taught_once", g.taught_once},
           {"position_error_mm", 1e3 * g.teaching_position_error_m},
           {"angle_error_deg", g.teaching_angle_error_deg}}},
         {"failure", g.failure},

@@ -679,7 +679,8 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   if (taught.pick_taught_in_run) {
     res.grasp.teaching_position_error_m = taught.pick_teaching.position_error_m;
     res.grasp.teaching_angle_error_deg = taught.pick_teaching.angle_error_deg;
-    res.grasp.taught_in_run = true;
+    res.grasp.taught_in_run = options.commissioning == nullptr;
+    res.grasp.taught_once = options.commissioning != nullptr;
   }
   res.place.teaching_position_error_m = taught.place_teaching.position_error_m;
   res.place.teaching_angle_error_deg = taught.place_teaching.angle_error_deg;

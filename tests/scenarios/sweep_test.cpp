@@ -3,6 +3,7 @@
 // the main build only (label `campaign`, not in the sanitizer build).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <tuple>
 
@@ -108,11 +109,21 @@ TEST(Campaign, TaughtOnceEverySeedRunsOnTheOneRobotWithItsOwnConditions) {
   for (const CampaignRun& run : runs) {
     const RunResult& r = run.result;
     EXPECT_TRUE(r.success) << run.seed << ": " << r.outcome;
+    EXPECT_TRUE(r.grasp.taught_once);
+    EXPECT_FALSE(r.grasp.taught_in_run);
     EXPECT_EQ(r.grasp.teaching_position_error_m, alone.pick_teaching.position_error_m);
     EXPECT_EQ(r.grasp.teaching_angle_error_deg, alone.pick_teaching.angle_error_deg);
+    // The README's taught-once table: max 1.19 mm, 0.38 deg over 20 seeds (held at 2 mm, 0.75).
     EXPECT_LE(r.grasp.position_error_m, sc.tolerances.grasp_position_m);
-    EXPECT_LE(r.grasp.angle_error_deg, sc.tolerances.grasp_angle_deg);
+    EXPECT_LE(r.grasp.angle_error_deg, 0.75);
   }
+  // One teaching's error in every pick: the seeds spread by the servo's repeatability alone
+  // (0.07 mm p50 to max over 20 seeds).
+  const auto [lo, hi] =
+      std::minmax_element(runs.begin(), runs.end(), [](const auto& a, const auto& b) {
+        return a.result.grasp.position_error_m < b.result.grasp.position_error_m;
+      });
+  EXPECT_LT(hi->result.grasp.position_error_m - lo->result.grasp.position_error_m, 0.00015);
 }
 
 }  // namespace

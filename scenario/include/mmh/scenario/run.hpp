@@ -76,6 +76,9 @@ struct GraspResult {
   /// fingers against the true target location. The errors above are against the true grasp pose
   /// and include it.
   bool taught_in_run = false;
+  /// Taught once before the run, for every run of a campaign (RunOptions::commissioning), not in
+  /// this run; the teaching errors are that teaching's.
+  bool taught_once = false;
   double teaching_position_error_m = 0.0, teaching_angle_error_deg = 0.0;
   std::string failure;
   /// The camera check before the pick: the deck's check plate's largest corner shift, px.
