@@ -70,6 +70,9 @@ protective_field:
   min_feet: 6              # image columns with a foot in the field before it trips (not a speck)
   clear_s: 1.0             # clear this long before driving on
   blocked_after_s: 10.0    # held this long: the mission ends blocked
+  back_up_after_s: 3.0     # held this long with the foot still there: back up and plan again ...
+  back_up_m: 1.2           # ... this far (straight, on odometry, over the floor just driven) ...
+  back_ups: 1              # ... at most this many times per leg (0: never)
 # Positioning and docking at the station (§III.E, Fig. 9), when the task says `dock: true`: the
 # lateral check at the stop behind the positioning mark (retry: back up, come again), the camera
 # turned to look straight down at the docking mark, its mounting error measured (the mark from the

@@ -31,7 +31,7 @@ plant:
     distortion_residual: [0.004, 0.0, 0.0, 0.0, 0.0]   # k1 k2 p1 p2 k3 the calibration left
     zoom_repeatability: 0.001               # relative focal error of each zoom change, +-
     latency_frames: 1                       # grabs from an exposure to its arrival (1: one frame period)
-    rolling_shutter_s: 0.0                   # rows exposed one after the other over this read-out time (0: global shutter)
+    rolling_shutter_s: 0.03                  # rows exposed one after the other over this read-out time (0: global shutter)
     response_gamma: 1.0                     # the sensor's response: out = 255 (in / 255)^(1 / this)
   gripper:
     fingers_in_view: true                   # the camera sees the fingers (robot.yaml gripper.fingers)

@@ -41,7 +41,7 @@ plant:
     distortion_residual: [0.004, 0.0, 0.0, 0.0, 0.0]
     zoom_repeatability: 0.001
     latency_frames: 1
-    rolling_shutter_s: 0.0
+    rolling_shutter_s: 0.03
     response_gamma: 1.0
   gripper:
     fingers_in_view: true

@@ -20,6 +20,7 @@ void RobotLoop::leave(double t_s) {
   tracker_.clearBranches();
   turn_ = 0;
   avoidance_.reset();
+  field_back_ups_ = 0;
   docking_.reset();
   if (gaze_) gaze_.emplace(config_.arm, q_drive_, config_.base, config_.navigation.gaze);
   last_look_s_.reset();
@@ -125,7 +126,21 @@ void RobotLoop::protect(const drivers::Odometry& odom) {
   } else if (!field_clear_since_s_) {
     field_clear_since_s_ = t;
   }
-  if (field_clear_since_s_ && t - *field_clear_since_s_ >= o.clear_s) {
+  const bool drives = field_resume_ == Mode::kFollow || field_resume_ == Mode::kApproach ||
+                      field_resume_ == Mode::kAvoid;
+  if (foot && drives && field_back_ups_ < o.back_ups && t - field_stop_s_ > o.back_up_after_s) {
+    // Held at a foot the way on passes too close to: back up and plan again from there, with the
+    // obstacle mapped now (a detour the corridor check took for open may not be).
+    ++field_back_ups_;
+    avoidance_.backUp(odom.X_OB, o.back_up_m, odom.X_OB.apply(*foot));
+    const std::string cause = format(
+        "held by the protective field for %.1f s at a foot %.2f m ahead; backing up %.2f m "
+        "to plan again",
+        t - field_stop_s_, foot->x(), o.back_up_m);
+    backups_.push_back({t, cause});
+    field_resumed_s_.reset();
+    supervisor_.request(field_resume_, t, cause);
+  } else if (field_clear_since_s_ && t - *field_clear_since_s_ >= o.clear_s) {
     field_resumed_s_ = t;
     supervisor_.request(field_resume_, t,
                         format("the protective field clear for %.1f s", t - *field_clear_since_s_));
@@ -152,7 +167,10 @@ void RobotLoop::followRoute(double t_s) {
 
 void RobotLoop::avoid(double t_s, const Pose2& X_OB, navigation::TrackCommand* cmd,
                       bool goal_known) {
-  const Mode m = supervisor_.mode();
+  // Held by the protective field, the avoidance goes on with the mode it will resume: the map
+  // grows while the base stands, and a detour that the foot in the field shows too close is
+  // dropped and another planned (the field then checks the command of the new one).
+  const Mode m = supervisor_.mode() == Mode::kProtectiveStop ? field_resume_ : supervisor_.mode();
   if (m != Mode::kFollow && m != Mode::kApproach && m != Mode::kAvoid) return;
   navigation::AvoidanceInput in;
   in.t_s = t_s;
@@ -172,10 +190,10 @@ void RobotLoop::avoid(double t_s, const Pose2& X_OB, navigation::TrackCommand* c
     case navigation::AvoidanceEvent::kNone:
       break;
     case navigation::AvoidanceEvent::kDetourPlanned:
-      supervisor_.request(Mode::kAvoid, t_s, out.cause);
+      requestDriveMode(Mode::kAvoid, t_s, out.cause);
       break;
     case navigation::AvoidanceEvent::kRejoined:
-      supervisor_.request(goal_known ? Mode::kApproach : Mode::kFollow, t_s, out.cause);
+      requestDriveMode(goal_known ? Mode::kApproach : Mode::kFollow, t_s, out.cause);
       break;
     case navigation::AvoidanceEvent::kBlocked:
       supervisor_.request(Mode::kBlocked, t_s, out.cause);

@@ -18,6 +18,12 @@ ProtectiveFieldOptions loadProtectiveFieldOptions(const ConfigNode& node) {
   if (o.blocked_after_s <= o.clear_s) {
     node.fail("blocked_after_s", "must be longer than clear_s");
   }
+  if (node.has("back_ups")) o.back_ups = node.integer("back_ups", 0, 10);
+  if (node.has("back_up_after_s")) o.back_up_after_s = node.number("back_up_after_s", 0.5, 600.0);
+  if (node.has("back_up_m")) o.back_up_m = node.number("back_up_m", 0.05, 3.0);
+  if (o.back_ups > 0 && o.back_up_after_s >= o.blocked_after_s) {
+    node.fail("back_up_after_s", "must be shorter than blocked_after_s");
+  }
   return o;
 }
 

@@ -6,6 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+
+#include "mmh/common/error.hpp"
 
 namespace mmh::navigation {
 namespace {
@@ -90,6 +93,37 @@ TEST(ProtectiveField, ItTripsOnMinFeetInsideNotOnASpeck) {
 TEST(ProtectiveField, AFootUnderTheOutlineNowIsNotAhead) {
   const ProtectiveField f(options(), outline());
   EXPECT_FALSE(f.intrusion({{0.3, 0.0}, {-0.2, 0.1}}, 0.4, 0.0));
+}
+
+}  // namespace
+}  // namespace mmh::navigation
+
+namespace mmh::navigation {
+namespace {
+
+TEST(ProtectiveField, TheBackUpOutOfAHoldIsReadAndMustComeBeforeTheHoldEndsIt) {
+  const std::string base =
+      "enabled: true\nbrake_decel_mps2: 0.8\nreaction_s: 0.15\nmargin_m: 0.05\n"
+      "side_margin_m: 0.02\nmin_feet: 6\nclear_s: 1.0\nblocked_after_s: 10.0\n";
+  const ProtectiveFieldOptions shipped =
+      loadProtectiveFieldOptions(ConfigNode::loadString(base, "navigation.yaml"));
+  EXPECT_EQ(shipped.back_ups, 1);  // absent: the defaults
+  EXPECT_DOUBLE_EQ(shipped.back_up_after_s, 3.0);
+  EXPECT_DOUBLE_EQ(shipped.back_up_m, 1.2);
+  const ProtectiveFieldOptions set = loadProtectiveFieldOptions(ConfigNode::loadString(
+      base + "back_ups: 2\nback_up_after_s: 4.0\nback_up_m: 0.8\n", "navigation.yaml"));
+  EXPECT_EQ(set.back_ups, 2);
+  EXPECT_DOUBLE_EQ(set.back_up_after_s, 4.0);
+  EXPECT_DOUBLE_EQ(set.back_up_m, 0.8);
+  try {
+    loadProtectiveFieldOptions(
+        ConfigNode::loadString(base + "back_up_after_s: 12.0\n", "navigation.yaml"));
+    ADD_FAILURE() << "a back-up after the hold has ended it was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("back_up_after_s: must be shorter than blocked_after_s"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -345,25 +345,26 @@ void expectDefaultMissionBounds(const RunResult& r) {
   EXPECT_LT(r.grasp.angle_error_deg, 0.7);
 }
 
-TEST(PickScenario, WithOneFrameOfCameraLatencyTheDefaultMissionHoldsTheSameTolerances) {
-  // Every frame arrives a frame period (33 ms) after its exposure: the loop places what each
+TEST(PickScenario, WithTwoFramesOfCameraLatencyTheDefaultMissionHoldsTheSameTolerances) {
+  // The shipped plant's frames arrive one frame period (33 ms) after their exposure; here two
+  // (67 ms, a camera behind a USB hub or a network link): the loop places what each
   // frame shows by the odometry and joints at its stamp, docks on sightings exposed at rest and
   // looks only at frames exposed after the arm's settle time; the teaching takes frames exposed
   // after each move. The same bounds as without latency.
   Scenario sc = loadScenario(scenarioPath("mission_turn90_pick"));
-  sc.sim.plant.camera.latency_frames = 1;
+  sc.sim.plant.camera.latency_frames = 2;
   const RunResult r = runScenario(sc);
   expectDefaultMissionBounds(r);
   RecordProperty("grasp_angle_error_deg", std::to_string(r.grasp.angle_error_deg));
 }
 
-TEST(PickScenario, WithARollingShutterTheDefaultMissionHoldsTheSameTolerances) {
-  // The rows exposed one after the other over 30 ms (a VGA CMOS sensor's read-out), the frame
-  // stamped at its middle row: while the base drives and the gaze turns the camera the marks are
-  // skewed across the rows; docking and the pick look at rest. The same bounds as a global
-  // shutter's.
+TEST(PickScenario, WithASlowerRollingShutterTheDefaultMissionHoldsTheSameTolerances) {
+  // The shipped plant reads its rows out over 30 ms (a VGA CMOS sensor's read-out); here over
+  // 45 ms, the frame stamped at its middle row: while the base drives and the gaze turns the
+  // camera the marks are skewed across the rows; docking and the pick look at rest. The same
+  // bounds as a global shutter's.
   Scenario sc = loadScenario(scenarioPath("mission_turn90_pick"));
-  sc.sim.plant.camera.rolling_shutter_s = 0.03;
+  sc.sim.plant.camera.rolling_shutter_s = 0.045;
   const RunResult r = runScenario(sc);
   expectDefaultMissionBounds(r);
   EXPECT_LT(r.scores.max_lateral_error_m, 0.043);

@@ -378,6 +378,27 @@ TEST(ProtectiveField, StoppingAgainAtOnceAfterDrivingOnIsTheSameHoldAndEndsBlock
   EXPECT_LT(r.sim_time_s, 60.0);
 }
 
+// The narrow opening's own seed: the corridor check takes the opening for open (its boxes'
+// measured feet 2 cm clear of the corridor), the robot drives in a few centimetres off the path
+// and turned 5 deg, and the protective field holds it at the right box's corner. Held 3 s with
+// the foot still there, it backs up 1.2 m and plans again from there: the wide detour round the
+// left box, and it arrives (before, it stood there until the field's 10 s ended it `blocked`).
+TEST(ProtectiveField, HeldAtABoxCornerTheRobotBacksUpPlansAgainAndArrives) {
+  const RunResult r = runScenario(loadScenario(scenarioPath("obstacle_narrow_opening")));
+  EXPECT_EQ(r.collisions, 0);
+  const auto held = std::find_if(r.back_ups.begin(), r.back_ups.end(), [](const auto& b) {
+    return b.cause.find("held by the protective field") != std::string::npos;
+  });
+  ASSERT_NE(held, r.back_ups.end());
+  EXPECT_TRUE(r.success) << r.outcome;
+  // It went round the left box (y > 0.9 m in the world at the boxes' x), not through the gap.
+  double y_at_boxes = -1.0;
+  for (const RunSample& s : r.samples) {
+    if (std::abs(s.X_WB_true.x - 3.7) < 0.05) y_at_boxes = std::max(y_at_boxes, s.X_WB_true.y);
+  }
+  EXPECT_GT(y_at_boxes, 0.9);
+}
+
 TEST(OffsetStart, ConvergesOntoThePathWithinTwoAndAHalfMetres) {
   const RunResult r = runScenario(loadScenario(scenarioPath("offset_start")));
   ASSERT_TRUE(r.success);

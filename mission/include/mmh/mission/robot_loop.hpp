@@ -267,6 +267,7 @@ class RobotLoop {
   /// is the same hold (a robot that stops, resumes and stops at the same foot is held).
   std::optional<double> field_resumed_s_;
   Mode field_resume_ = Mode::kFollow;
+  int field_back_ups_ = 0;  ///< this leg's back-ups out of the field's holds
   std::optional<double> last_look_s_;
   // Positioning and docking.
   std::optional<navigation::DockingController> docking_;

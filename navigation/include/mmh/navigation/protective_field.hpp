@@ -25,6 +25,11 @@ struct ProtectiveFieldOptions {
   int min_feet = 6;
   double clear_s = 1.0;           ///< the field clear this long before driving on
   double blocked_after_s = 10.0;  ///< stopped by it this long: the mission ends blocked
+  /// Held this long with a foot still in the field: back up back_up_m and plan the way on again
+  /// from there (at most back_ups times per leg; 0: never), before blocked_after_s ends it.
+  double back_up_after_s = 3.0;
+  double back_up_m = 1.2;
+  int back_ups = 1;
 };
 
 ProtectiveFieldOptions loadProtectiveFieldOptions(const ConfigNode& node);
