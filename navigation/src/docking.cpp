@@ -165,16 +165,18 @@ bool DockingController::zoomUnmeasured(const MarkSighting& m, double t_s) {
   if (m.zoom <= 0.0) return false;
   // One look averages frames of one zoom.
   if (!sightings_.empty() && !sameZoom(sightings_.front().zoom, m.zoom)) sightings_.clear();
-  const bool pair = stage_ == DockStage::kCalibrate &&
-                    (cal_step_ == 0 || cal_step_ == 1 || cal_step_ == 10 || cal_step_ == 11);
+  const bool pair =
+      stage_ == DockStage::kCalibrate &&
+      (cal_step_ == CalStep::kPairFirst || cal_step_ == CalStep::kPairReversed ||
+       cal_step_ == CalStep::kZoomPairFirst || cal_step_ == CalStep::kZoomPairReversed);
   if (pair) {
     // The reversed pair is taken at one zoom: a zoom step between its halves starts it over.
-    if (cal_step_ == 0 || cal_step_ == 10) {
+    if (cal_step_ == CalStep::kPairFirst || cal_step_ == CalStep::kZoomPairFirst) {
       if (sightings_.empty()) pair_zoom_ = m.zoom;
       return false;
     }
     if (sameZoom(m.zoom, pair_zoom_)) return false;
-    --cal_step_;
+    cal_step_ = cal_step_ == CalStep::kPairReversed ? CalStep::kPairFirst : CalStep::kZoomPairFirst;
     arm_ = ArmRequest::kLookDown;
     still_since_s_.reset();
     waiting_since_s_ = t_s;
@@ -188,7 +190,7 @@ bool DockingController::zoomUnmeasured(const MarkSighting& m, double t_s) {
   resume_stage_ = stage_;
   resume_step_ = cal_step_;
   stage_ = DockStage::kCalibrate;
-  cal_step_ = 10;
+  cal_step_ = CalStep::kZoomPairFirst;
   arm_ = ArmRequest::kLookDown;
   sightings_.clear();
   still_since_s_.reset();
@@ -374,15 +376,15 @@ DockCommand DockingController::update(const DockInput& in) {
       arm_ = cmd.arm = ArmRequest::kLookDown;
       if (settled(in)) {
         to(DockStage::kCalibrate, in.t_s, "camera looking down at the docking mark");
-        cal_step_ = 0;
+        cal_step_ = CalStep::kPairFirst;
       }
       break;
     case DockStage::kCalibrate:
-      if (cal_step_ == 0 && collect(in)) {
+      if (cal_step_ == CalStep::kPairFirst && collect(in)) {
         cal_a_ = mean_;
         arm_ = ArmRequest::kLookDownReversed;
-        cal_step_ = 1;
-      } else if (cal_step_ == 1 && collect(in)) {
+        cal_step_ = CalStep::kPairReversed;
+      } else if (cal_step_ == CalStep::kPairReversed && collect(in)) {
         cal_b_ = mean_;
         shift_B_ = 0.5 * (cal_a_.p_BD - cal_b_.p_BD);
         shifts_.assign(1, {pair_zoom_, shift_B_});
@@ -390,16 +392,16 @@ DockCommand DockingController::update(const DockInput& in) {
         // Square to the station first (to within the twist, still unknown), so that the straight
         // move below runs along it and leaves the lateral position as it is.
         startMove(in.X_OB, 0.0, correctedDockPose(cal_a_, in.p_B_nadir).yaw);
-        cal_step_ = 2;
-      } else if (cal_step_ == 2) {
+        cal_step_ = CalStep::kSquare;
+      } else if (cal_step_ == CalStep::kSquare) {
         if (std::abs(move_turn_rad_) < 1e-9 || moveDone(in, &cmd)) {
           moving_ = false;
           cmd.v_mps = cmd.omega_radps = 0.0;
-          cal_step_ = 3;
+          cal_step_ = CalStep::kBeforeMove;
           waiting_since_s_ = in.t_s;
           still_since_s_.reset();
         }
-      } else if (cal_step_ == 3 && collect(in)) {
+      } else if (cal_step_ == CalStep::kBeforeMove && collect(in)) {
         cal_a_ = mean_;  // the reference the move is measured from
         const double x = correctedDockPose(mean_, in.p_B_nadir).x;
         // Towards the docking pose, at least calibration_move_m; once chosen (a caster settling
@@ -410,32 +412,32 @@ DockCommand DockingController::update(const DockInput& in) {
                            : cal_sign_ * o_.calibration_move_m;
         if (cal_sign_ != travel_sign_ && o_.caster_settle_m > 0.0) {
           startMove(in.X_OB, cal_sign_ * o_.caster_settle_m, 0.0);
-          cal_step_ = 6;
+          cal_step_ = CalStep::kCasterSettle;
           events_.push_back(
               {in.t_s, DockStage::kCalibrate,
                format("reversing: %.3f m first, the casters swivel round", o_.caster_settle_m)});
         } else {
           startMove(in.X_OB, cal_moved_m_, 0.0);
-          cal_step_ = 4;
+          cal_step_ = CalStep::kMove;
         }
-      } else if (cal_step_ == 6) {
+      } else if (cal_step_ == CalStep::kCasterSettle) {
         if (moveDone(in, &cmd)) {
           moving_ = false;
           cmd.v_mps = cmd.omega_radps = 0.0;
-          cal_step_ = 3;  // look again, casters trailing
+          cal_step_ = CalStep::kBeforeMove;  // look again, casters trailing
           waiting_since_s_ = in.t_s;
           still_since_s_.reset();
         }
-      } else if (cal_step_ == 4) {
+      } else if (cal_step_ == CalStep::kMove) {
         if (moveDone(in, &cmd)) {
           moving_ = false;
           cmd.v_mps = cmd.omega_radps = 0.0;
           cal_moved_m_ = along(move_start_, in.X_OB);
-          cal_step_ = 5;
+          cal_step_ = CalStep::kAfterMove;
           waiting_since_s_ = in.t_s;
           still_since_s_.reset();
         }
-      } else if (cal_step_ == 5 && collect(in)) {
+      } else if (cal_step_ == CalStep::kAfterMove && collect(in)) {
         // The floor moved by -cal_moved along x_B; the camera saw it move by `seen`.
         const Eigen::Vector2d seen =
             (mean_.p_BD - shiftAt(mean_.zoom)) - (cal_a_.p_BD - shiftAt(cal_a_.zoom));
@@ -470,11 +472,11 @@ DockCommand DockingController::update(const DockInput& in) {
         stage_ = DockStage::kAngle;
         events_.push_back({in.t_s, DockStage::kAngle, "aligning"});
         afterLook(in, &cmd);
-      } else if (cal_step_ == 10 && collect(in)) {
+      } else if (cal_step_ == CalStep::kZoomPairFirst && collect(in)) {
         cal_b_ = mean_;
         arm_ = ArmRequest::kLookDownReversed;
-        cal_step_ = 11;
-      } else if (cal_step_ == 11 && collect(in)) {
+        cal_step_ = CalStep::kZoomPairReversed;
+      } else if (cal_step_ == CalStep::kZoomPairReversed && collect(in)) {
         const Eigen::Vector2d shift = 0.5 * (cal_b_.p_BD - mean_.p_BD);
         shifts_.push_back({pair_zoom_, shift});
         events_.push_back(

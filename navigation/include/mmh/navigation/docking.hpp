@@ -185,8 +185,20 @@ class DockingController {
   MarkSighting mean_;
   Pose2 mean_check_;
   std::optional<Pose2> X_OD_, X_BD_;
-  // Calibration.
-  int cal_step_ = 0;
+  // Calibration: the reversed pair (the tilt's shift), squaring to the station, the straight move
+  // (the twist), and the pair again at a zoom whose shift is not known yet.
+  enum class CalStep {
+    kPairFirst,         ///< the look-down view
+    kPairReversed,      ///< the same turned half a turn about the optical axis
+    kSquare,            ///< turning square to the station
+    kBeforeMove,        ///< the look the move is measured from
+    kCasterSettle,      ///< a reversal's first few centimetres, so the casters trail
+    kMove,              ///< the straight move
+    kAfterMove,         ///< the look after it
+    kZoomPairFirst,     ///< the pair at another zoom ...
+    kZoomPairReversed,  ///< ... then back to resume_step_
+  };
+  CalStep cal_step_ = CalStep::kPairFirst;
   MarkSighting cal_a_, cal_b_;
   Eigen::Vector2d shift_B_{0, 0};
   Eigen::Vector2d taught_offset_B_{0, 0};
@@ -197,7 +209,7 @@ class DockingController {
   std::vector<std::pair<double, Eigen::Vector2d>> shifts_;
   double pair_zoom_ = 0.0;  ///< the zoom the reversed pair being taken is at
   DockStage resume_stage_ = DockStage::kCalibrate;
-  int resume_step_ = 0;
+  CalStep resume_step_ = CalStep::kPairFirst;
   Eigen::Vector2d shiftAt(double zoom) const;
   /// True when the sighting cannot be used yet: its zoom's shift is not known (the reversed
   /// pair is taken again there first) or a reversed pair's halves would differ in zoom.
