@@ -238,11 +238,9 @@ int runCommand(const RunArgs& a) {
   if (a.seed >= 0) sc.sim.seed = static_cast<uint64_t>(a.seed);
   if (a.teach_once && !a.varied) {
     throw mmh::InputError(
-        "--teach-once: only with --varied (the robot and its teaching drawn "
-        "from seed " +
-        std::to_string(mmh::sim::kCommissioningSeed) +
-        ", the run's conditions "
-        "from --seed)");
+        "--teach-once: only with --varied (the robot and its teaching drawn from "
+        "seed " +
+        std::to_string(mmh::sim::kCommissioningSeed) + ", the run's conditions from --seed)");
   }
   const mmh::sim::Scenario nominal = sc;
   if (a.varied) sc = mmh::sim::varied(sc, sc.sim.seed);
@@ -252,12 +250,11 @@ int runCommand(const RunArgs& a) {
   if (!a.navigation.empty()) sc = mmh::sim::withNavigationFile(sc, a.navigation);
   mmh::sim::RunOptions opt;
   // As `mmh campaign --teach-once` runs it: on the commissioning seed's robot, taught there.
-  std::optional<mmh::sim::Commissioning> taught;
+  std::optional<mmh::sim::TaughtRobot> once;
   if (a.teach_once) {
-    const mmh::sim::Scenario robot = mmh::sim::varied(nominal, mmh::sim::kCommissioningSeed);
-    sc = mmh::sim::onRobot(sc, robot);
-    taught = mmh::sim::commission(robot);
-    opt.commissioning = &*taught;
+    once = mmh::sim::teachOnce(nominal);
+    sc = mmh::sim::onRobot(sc, once->robot);
+    opt.commissioning = &once->taught;
   }
   mmh::ensureDir(a.out);
   const bool tty = isatty(fileno(stderr)) != 0;

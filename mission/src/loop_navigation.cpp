@@ -132,7 +132,7 @@ void RobotLoop::protect(const drivers::Odometry& odom) {
     // Held at a foot the way on passes too close to: back up and plan again from there, with the
     // obstacle mapped now (a detour the corridor check took for open may not be).
     ++field_back_ups_;
-    avoidance_.backUp(odom.X_OB, o.back_up_m, odom.X_OB.apply(*foot));
+    avoidance_.backUp(odom.X_OB, o.back_up_m);
     const std::string cause = format(
         "held by the protective field for %.1f s at a foot %.2f m ahead; backing up %.2f m "
         "to plan again",

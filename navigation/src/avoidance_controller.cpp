@@ -56,7 +56,6 @@ void AvoidanceController::reset() {
   stopped_since_s_.reset();
   backing_from_.reset();
   backups_done_ = 0;
-  held_at_O_.clear();
   free_ahead_m_ = std::numeric_limits<double>::infinity();
 }
 
@@ -235,14 +234,12 @@ void AvoidanceController::capSpeed(const AvoidanceInput& in, const Blockage& blo
   }
 }
 
-void AvoidanceController::backUp(const Pose2& X_OB, double distance_m,
-                                 const Eigen::Vector2d& p_O_foot) {
+void AvoidanceController::backUp(const Pose2& X_OB, double distance_m) {
   detour_.reset();
   last_direction_B_.reset();
   stopped_since_s_.reset();
   backing_from_ = X_OB;
   backing_m_ = distance_m;
-  held_at_O_.push_back(p_O_foot);
 }
 
 AvoidanceCommand AvoidanceController::update(const AvoidanceInput& in) {
@@ -292,9 +289,8 @@ AvoidanceCommand AvoidanceController::update(const AvoidanceInput& in) {
   // neighbour take the robot off its path (an isolated speck of the floor's texture under noise).
   const auto confirmed_O = in.map->occupiedCells(p_OB, radius, 1.5);
   const double s_end = in.goal_known ? path_.lastKnotS() : kNoEnd;
-  std::vector<Eigen::Vector2d> blocking_O = clusteredCells(confirmed_O, cell_m_);
-  blocking_O.insert(blocking_O.end(), held_at_O_.begin(), held_at_O_.end());
-  const Blockage block = corridorBlockage(path_, s_robot, blocking_O, o_, s_end);
+  const Blockage block =
+      corridorBlockage(path_, s_robot, clusteredCells(confirmed_O, cell_m_), o_, s_end);
   if (detour_) followDetour(in, block, s_robot, &out);
   // No open detour yet: go on along the path no faster than lets the robot stop short of the
   // obstacle (the cap below), seeing more of it, and plan again every cycle.

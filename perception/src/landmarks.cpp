@@ -53,6 +53,16 @@ PerceptionConfig loadPerceptionFile(const std::string& path) {
 
 const char* toString(LandmarkType t) { return t == LandmarkType::kRing ? "ring" : "strip"; }
 
+namespace {
+/// A strip's axis direction as an angle in (-pi/2, pi/2] (a strip has no front).
+double axisAngle(const Eigen::Vector2d& d) {
+  double a = std::atan2(d.y(), d.x());
+  if (a > 0.5 * kPi) a -= kPi;
+  if (a <= -0.5 * kPi) a += kPi;
+  return a;
+}
+}  // namespace
+
 std::optional<FloorCircle> LandmarkDetector::fitVisibleCircle(const std::vector<cv::Point>& contour,
                                                               const GroundProjector& projector) {
   // The outline's points away from the fingers and the image border, on the floor.
@@ -164,7 +174,7 @@ std::optional<LandmarkDetector::CutStrip> LandmarkDetector::fitCutStrip(
   for (const Eigen::Vector2d& q : visible_floor_) cov += (q - c0) * (q - c0).transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
   Eigen::Vector2d u = eig.eigenvectors().col(1);
-  double lateral = 0.0, width = 0.0, t_min = 0.0, t_max = 0.0;
+  double width = 0.0, t_min = 0.0, t_max = 0.0;
   for (int pass = 0; pass < 3; ++pass) {
     const Eigen::Vector2d n(-u.y(), u.x());
     t_min = std::numeric_limits<double>::infinity();
@@ -180,7 +190,7 @@ std::optional<LandmarkDetector::CutStrip> LandmarkDetector::fitCutStrip(
     int counts[2] = {0, 0};
     double spans[2][2] = {{1e9, -1e9}, {1e9, -1e9}};
     for (const Eigen::Vector2d& q : visible_floor_) {
-      const double t = (q - c0).dot(u), s = (q - c0).dot(n) - lateral;
+      const double t = (q - c0).dot(u), s = (q - c0).dot(n);
       if (t < t_min + 0.5 * W || t > t_max - 0.5 * W || std::abs(s) < 0.25 * W) continue;
       const int side = s > 0.0 ? 0 : 1;
       const Eigen::Vector3d row(side == 0 ? 1.0 : 0.0, side == 1 ? 1.0 : 0.0, t);
@@ -195,11 +205,9 @@ std::optional<LandmarkDetector::CutStrip> LandmarkDetector::fitCutStrip(
       if (counts[side] < 5 || spans[side][1] - spans[side][0] < L / 3.0) return std::nullopt;
     }
     const Eigen::Vector3d x = A.ldlt().solve(rhs);
-    lateral = 0.5 * (x(0) + x(1));
     width = x(0) - x(1);
     u = (u + x(2) * n).normalized();
-    c0 += lateral * n;  // the centreline through c0 from here on
-    lateral = 0.0;
+    c0 += 0.5 * (x(0) + x(1)) * n;  // the centreline through c0 from here on
   }
   // Which end is cut: the side of the visible part's middle where the cut lies.
   const double t_mid = 0.5 * (t_min + t_max);
@@ -226,10 +234,7 @@ std::optional<LandmarkDetector::CutStrip> LandmarkDetector::fitCutStrip(
   out.visible_length_m = t_max - t_min + 2.0 * inset;
   out.width_m = width + 2.0 * inset;
   out.centre = c0 + (t_end + sign * 0.5 * L) * u;
-  double a = std::atan2(u.y(), u.x());
-  if (a > 0.5 * kPi) a -= kPi;
-  if (a <= -0.5 * kPi) a += kPi;
-  out.axis_rad = a;
+  out.axis_rad = axisAngle(u);
   return out;
 }
 
@@ -265,8 +270,8 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr, const GroundP
       reject(blob, "border", false, {});  // its centre would be biased
       continue;
     }
-    // Cut by the fingers: a strip's centre would be biased, as at the border; a ring is measured
-    // by circles fitted on the floor to its outline's and its hole's visible parts.
+    // Cut by the fingers: a ring is measured by circles fitted on the floor to its outline's and
+    // its hole's visible parts, a strip cut at one end from its long edges and the end it shows.
     std::optional<CutRing> cut;
     std::optional<CutStrip> cut_strip;
     if (!self_touching_.empty() && self_touching_.size() == bgr.size() &&
@@ -364,11 +369,7 @@ std::vector<Landmark> LandmarkDetector::detect(const cv::Mat& bgr, const GroundP
         reject(blob, "horizon", true, measured);
         continue;
       }
-      const Eigen::Vector2d d = *q1 - *q0;
-      double a = std::atan2(d.y(), d.x());
-      if (a > 0.5 * kPi) a -= kPi;
-      if (a <= -0.5 * kPi) a += kPi;
-      lm.orientation_B_rad = a;
+      lm.orientation_B_rad = axisAngle(*q1 - *q0);
     }
     lm.blob = std::move(blob);
     out.push_back(std::move(lm));

@@ -107,6 +107,13 @@ Scenario onRobot(const Scenario& run, const Scenario& robot) {
   return v;
 }
 
+TaughtRobot teachOnce(const Scenario& scenario) {
+  TaughtRobot t;
+  t.robot = varied(scenario, kCommissioningSeed);
+  t.taught = commission(t.robot);
+  return t;
+}
+
 Interval wilson(int k, int n, double z) {
   if (n <= 0) return {0.0, 1.0};
   const double p = static_cast<double>(k) / n, z2 = z * z;
@@ -147,13 +154,9 @@ std::vector<CampaignRun> runCampaign(const std::vector<Scenario>& scenarios,
   const int cv_threads = cv::getNumThreads();
   if (jobs > 1) cv::setNumThreads(1);
   // Teaching once: each scenario's robot and its commissioning, before any run.
-  std::vector<Scenario> robots;
-  std::vector<Commissioning> taught;
+  std::vector<TaughtRobot> robots;
   if (o.teach_once) {
-    for (const Scenario& sc : scenarios) {
-      robots.push_back(varied(sc, kCommissioningSeed));
-      taught.push_back(commission(robots.back()));
-    }
+    for (const Scenario& sc : scenarios) robots.push_back(teachOnce(sc));
   }
   std::atomic<std::size_t> next{0};
   std::mutex mutex;
@@ -166,8 +169,8 @@ std::vector<CampaignRun> runCampaign(const std::vector<Scenario>& scenarios,
                             : varied(sc, runs[i].seed);
       RunOptions ro;
       if (o.teach_once) {
-        v = onRobot(v, robots[k]);
-        ro.commissioning = &taught[k];
+        v = onRobot(v, robots[k].robot);
+        ro.commissioning = &robots[k].taught;
       }
       RunResult r = runScenario(v, ro);
       const std::lock_guard<std::mutex> lock(mutex);

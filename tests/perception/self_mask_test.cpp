@@ -253,7 +253,7 @@ TEST(SelfMask, ARingCutByAFingerIsMeasuredFromItsVisibleOutline) {
       }
     }
   }
-  // Less than 40% of it in view: no mark.
+  // A fifth of it in view (its long edges seen along less than a third of a strip): no mark.
   w.marks = {test::strip(0.80, 0.0, 0.0)};
   sim::Renderer hidden(w);
   hidden.render(r, bgr);

@@ -89,11 +89,9 @@ class AvoidanceController {
   AvoidanceCommand update(const AvoidanceInput& in);
   bool onDetour() const { return detour_.has_value(); }
   /// Back up `distance_m` straight from X_OB on odometry (over the floor just driven), dropping
-  /// the detour under way, then plan again from there: the protective field's recovery when it
-  /// holds the robot at a foot (p_O_foot) that the way on passes too close to. For the rest of the
-  /// leg that foot blocks the path's corridor (the map's cells, a cell wide, can leave a gap the
-  /// field does not), so the plan from there takes a detour that the map's check passes.
-  void backUp(const Pose2& X_OB, double distance_m, const Eigen::Vector2d& p_O_foot);
+  /// the detour under way, then plan again from there with what the map holds by then: the
+  /// protective field's recovery when it holds the robot at a foot the way on passes too close to.
+  void backUp(const Pose2& X_OB, double distance_m);
   /// The free distance of the last update (the floor model's lane check uses it).
   double freeAheadM() const { return free_ahead_m_; }
   const std::vector<PlannedDetour>& detours() const { return detours_; }
@@ -130,10 +128,9 @@ class AvoidanceController {
   std::optional<double> last_vfh_B_, last_vfh_single_B_;
   double free_ahead_m_ = std::numeric_limits<double>::infinity();
   std::optional<double> stopped_since_s_;
-  std::optional<Pose2> backing_from_;       ///< backing up from here (odometry)
-  double backing_m_ = 0.0;                  ///< ... this far
-  int backups_done_ = 0;                    ///< since the corridor was last clear
-  std::vector<Eigen::Vector2d> held_at_O_;  ///< feet the protective field held the robot at
+  std::optional<Pose2> backing_from_;  ///< backing up from here (odometry)
+  double backing_m_ = 0.0;             ///< ... this far
+  int backups_done_ = 0;               ///< since the corridor was last clear
   int cycles_on_detour_ = 0;
   std::vector<PlannedDetour> detours_;
 };

@@ -25,6 +25,12 @@ Scenario varied(const Scenario& scenario, uint64_t seed);
 inline constexpr uint64_t kCommissioningSeed = 0;
 /// `run` on the robot of `robot`: its hand-eye error and plant in place of the run's.
 Scenario onRobot(const Scenario& run, const Scenario& robot);
+/// A scenario's one robot (varied by kCommissioningSeed) and what commissioning taught it there.
+struct TaughtRobot {
+  Scenario robot;
+  Commissioning taught;
+};
+TaughtRobot teachOnce(const Scenario& scenario);
 
 /// A binomial proportion's 95% confidence interval (Wilson score), for k successes of n.
 struct Interval {
