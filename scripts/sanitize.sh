@@ -3,6 +3,7 @@
 # UndefinedBehaviorSanitizer (clang, build-asan/), then each libFuzzer harness for a bounded time
 # on its seed corpus under tests/fuzz/corpus/. Prints each part's time.
 #   FUZZ_SECONDS=600 bash scripts/sanitize.sh   # a longer fuzzing run
+#   FUZZ_SEED=7 bash scripts/sanitize.sh        # another mutation sequence (default 1: CI repeats)
 #   MMH_ASAN_ALL=1 bash scripts/sanitize.sh     # every closed-loop test too (hours on 2 cores)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,6 +11,7 @@ source scripts/timed.sh
 timed "install" bash scripts/install_deps.sh --tests  # clang, its sanitizer and fuzzer runtimes
 BUILD_DIR=${MMH_ASAN_BUILD_DIR:-build-asan}
 FUZZ_SECONDS=${FUZZ_SECONDS:-30}
+FUZZ_SEED=${FUZZ_SEED:-1}
 if [ ! -f "$BUILD_DIR/build.ninja" ]; then
   # Line tables are all a sanitizer's report needs, and compile far faster than full -g.
   CC=clang CXX=clang++ cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -42,8 +44,8 @@ export OPENCV_IO_MAX_IMAGE_PIXELS=16777216
 fuzz_start=$(date +%s)
 for f in fuzz_config fuzz_perceive fuzz_map; do
   work=$(mktemp -d)
-  echo "mmh: fuzzing $f for ${FUZZ_SECONDS} s"
-  "$BUILD_DIR/tests/fuzz/$f" -max_total_time="$FUZZ_SECONDS" -rss_limit_mb=4096 -malloc_limit_mb=4096 -timeout=20 \
+  echo "mmh: fuzzing $f for ${FUZZ_SECONDS} s, seed ${FUZZ_SEED}"
+  "$BUILD_DIR/tests/fuzz/$f" -seed="$FUZZ_SEED" -max_total_time="$FUZZ_SECONDS" -rss_limit_mb=4096 -malloc_limit_mb=4096 -timeout=20 \
     -print_final_stats=1 -artifact_prefix="$work/" "$work" "tests/fuzz/corpus/${f#fuzz_}" \
     2>"$work/log" || { tail -60 "$work/log"; echo "mmh: $f failed; crash input in $work"; exit 1; }
   grep -E "stat::number_of_executed_units|cov:" "$work/log" | tail -2

@@ -407,6 +407,16 @@ MapFile readPcd(const std::string& path, double res) {
     if (x1 - x0 > 1e5 * res || y1 - y0 > 1e5 * res) {
       throw InputError(path + ": PCD points span more than 100000 cells; use a coarser resolution");
     }
+    // Far from the origin a double holds no cell of this size (a fuzzed file put a point at
+    // 2e47 m: the origin rounded away from it by more than the span), and the cell count of such a
+    // point does not fit an int.
+    constexpr double kMaxCoordinateCells = 1e9;
+    const double far = std::max({std::abs(x0), std::abs(x1), std::abs(y0), std::abs(y1)});
+    if (far / res > kMaxCoordinateCells) {
+      throw InputError(path + ": PCD point " + std::to_string(far) +
+                       " m from the origin is more than " +
+                       "1e9 cells away; not a map at this resolution");
+    }
     s.origin_x_m = std::floor(x0 / res) * res;
     s.origin_y_m = std::floor(y0 / res) * res;
     s.width = static_cast<int>(std::floor((x1 - s.origin_x_m) / res)) + 1;

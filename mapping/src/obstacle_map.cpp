@@ -63,10 +63,11 @@ ObstacleMapOptions loadMappingFile(const std::string& path) {
 }
 
 int8_t OccupancySlice::atPoint(double x_m, double y_m) const {
-  const int col = static_cast<int>(std::floor((x_m - origin_x_m) / resolution_m));
-  const int row = static_cast<int>(std::floor((y_m - origin_y_m) / resolution_m));
-  if (col < 0 || row < 0 || col >= width || row >= height) return -1;
-  return at(col, height - 1 - row);
+  // Compared as doubles first: a query far off the grid (or not finite) has no int cell index.
+  const double col_d = std::floor((x_m - origin_x_m) / resolution_m);
+  const double row_d = std::floor((y_m - origin_y_m) / resolution_m);
+  if (!(col_d >= 0.0 && row_d >= 0.0 && col_d < width && row_d < height)) return -1;
+  return at(static_cast<int>(col_d), height - 1 - static_cast<int>(row_d));
 }
 
 CellCounts countCells(const OccupancySlice& s) {

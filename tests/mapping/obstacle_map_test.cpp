@@ -296,6 +296,18 @@ TEST(MapFile, TruncatedCorruptAndWrongFormatFilesAreRefused) {
   const std::string junk = (dir / "junk.pcd").string();
   std::ofstream(junk, std::ios::binary) << "hello";
   expectRefused(junk, "not a PCD");
+  // One point 2e47 m away (found by fuzz_map): its cell index does not fit an int, and the origin
+  // rounded away from it by more than the cloud's span.
+  const std::string far_pcd = (dir / "far.pcd").string();
+  std::ofstream(far_pcd) << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+                            "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n"
+                            "2.2836e+37 1.0 0\n2.2836e+37 1.0 0\n";
+  expectRefused(far_pcd, "1e9 cells away");
+  // A query far off a grid's edge, or not finite, is outside it rather than an int overflow.
+  OccupancySlice slice = map.slice();
+  EXPECT_EQ(slice.atPoint(1e300, 0.0), -1);
+  EXPECT_EQ(slice.atPoint(0.0, -1e300), -1);
+  EXPECT_EQ(slice.atPoint(std::nan(""), 0.0), -1);
   std::ofstream((dir / "map.pgm").string(), std::ios::binary) << pgm.substr(0, pgm.size() / 2);
   EXPECT_THROW(readMapFile((dir / "map.yaml").string()), InputError);
   expectRefused((dir / "map.pgm").string(), "truncated PGM");
