@@ -140,12 +140,45 @@ void AvoidanceController::followDetour(const AvoidanceInput& in, const Blockage&
   }
 }
 
+bool AvoidanceController::detourClear(const mapping::ObstacleMap& map, const Detour& d,
+                                      const std::vector<Eigen::Vector2d>& corridor_cells_O) const {
+  const double safety = o_.poh.safety_m;
+  // Its tail, from where it comes within the safety distance of the path, is the path as the
+  // robot follows it: held to the path's own corridor rule (no cell centre within the robot's
+  // half width and the corridor margin; the map's feet err towards the camera) and to no contact,
+  // not to the safety distance a path the robot follows past an obstacle is not held to (a detour
+  // rejoining beside a drum the path passes 0.15 m from was refused where the path was not).
+  double s_tail = d.s_rejoin_m;
+  double path_s_tail = d.path_s_rejoin_m;
+  for (double s = d.s_rejoin_m; s >= d.s_start_m; s -= 0.5 * cell_m_) {
+    const CurveProjection p = path_.project(d.curve.at(s).p, path_s_tail, 0.5);
+    if (std::abs(p.d_m) >= safety) break;
+    s_tail = s;
+    path_s_tail = p.at.s_m;
+  }
+  if (s_tail < d.s_rejoin_m) {
+    if (!curveClear(map, d.curve, s_tail, d.s_rejoin_m, 0.0)) return false;
+    if (corridorBlockage(path_, path_s_tail, corridor_cells_O, o_, d.path_s_rejoin_m).blocked)
+      return false;
+  }
+  if (s_tail <= d.s_start_m) return true;
+  if (curveClear(map, d.curve, d.s_start_m, s_tail, safety)) return true;
+  // Planned from beside an obstacle (a detour dropped on the way past a box because its end met
+  // what the robot sees now): over its first footprint length the detour keeps the half safety
+  // distance a detour under way keeps (the one the robot just drove by it), the whole one after.
+  const double escape_s = std::min(s_tail, d.s_start_m + footprint_.length_m);
+  return curveClear(map, d.curve, d.s_start_m, escape_s, 0.5 * safety) &&
+         curveClear(map, d.curve, escape_s, s_tail, safety);
+}
+
 bool AvoidanceController::planDetour(const AvoidanceInput& in, const Blockage& block,
-                                     const std::vector<double>& free_B, AvoidanceCommand* out) {
+                                     const std::vector<double>& free_B,
+                                     const std::vector<Eigen::Vector2d>& corridor_cells_O,
+                                     AvoidanceCommand* out) {
   const auto candidates =
       planDetours(path_, in.X_OB, block, free_B, schmitt_.open(), last_direction_B_, o_);
   for (const Detour& d : candidates) {
-    if (!curveClear(*in.map, d.curve, d.s_start_m, d.s_rejoin_m, o_.poh.safety_m)) continue;
+    if (!detourClear(*in.map, d, corridor_cells_O)) continue;
     detour_ = d;
     detour_s_ = d.s_start_m;
     last_direction_B_ = d.direction_B_rad;
@@ -289,12 +322,12 @@ AvoidanceCommand AvoidanceController::update(const AvoidanceInput& in) {
   // neighbour take the robot off its path (an isolated speck of the floor's texture under noise).
   const auto confirmed_O = in.map->occupiedCells(p_OB, radius, 1.5);
   const double s_end = in.goal_known ? path_.lastKnotS() : kNoEnd;
-  const Blockage block =
-      corridorBlockage(path_, s_robot, clusteredCells(confirmed_O, cell_m_), o_, s_end);
+  const std::vector<Eigen::Vector2d> corridor_cells_O = clusteredCells(confirmed_O, cell_m_);
+  const Blockage block = corridorBlockage(path_, s_robot, corridor_cells_O, o_, s_end);
   if (detour_) followDetour(in, block, s_robot, &out);
   // No open detour yet: go on along the path no faster than lets the robot stop short of the
   // obstacle (the cap below), seeing more of it, and plan again every cycle.
-  if (!detour_ && block.blocked) planDetour(in, block, free_B, &out);
+  if (!detour_ && block.blocked) planDetour(in, block, free_B, corridor_cells_O, &out);
   if (detour_) out.track = followCurve(detour_->curve, in.X_OB, &detour_s_, tracking_);
   capSpeed(in, block, confirmed_O, s_robot, &out);
   out.on_detour = detour_.has_value();

@@ -1,6 +1,7 @@
 // The avoidance controller on hand-made maps and a hand-integrated unicycle, without the loop: a
 // box on the path is passed on its open side with FCL's own distance above the safety margin and
-// the path rejoined; a wall across the aisle stops the robot short of it and ends `blocked`.
+// the path rejoined; a wall across the aisle stops the robot short of it and ends `blocked`; a
+// detour whose tail rejoins the path beside a second obstacle is held to the path's own rule.
 #include "mmh/navigation/avoidance_controller.hpp"
 
 #include <gtest/gtest.h>
@@ -163,6 +164,42 @@ TEST(AvoidanceController, TheMapPohIsTheControllersHistogram) {
       near.thresholds.tau_m,
       0.3 * 0.3 / (2 * o.decel_mps2) + o.tau_margin_m + o.front_edge_x_m - o.poh.robot_radius_m,
       0.02);
+}
+
+}  // namespace
+}  // namespace mmh::navigation
+
+namespace mmh::navigation {
+namespace {
+
+TEST(AvoidanceController, ADetourRejoiningThePathBesideASecondObstacleIsHeldToThePathsRule) {
+  // The path runs at y = 0.02; a box on it at x 3.0-3.3, and past it a drum's mapped cells left
+  // of the path (y 0.35-0.50, x 4.85-5.15): their centres lie outside the path's corridor (0.32 m
+  // from the path), their edges 0.03 m from the footprint driving on it, within the 0.05 m safety
+  // distance. The robot follows that path past them; the detour round the box rejoins it there.
+  std::vector<PathKnot> k;
+  for (int i = 0; i < 16; ++i) k.push_back({{0.6 * i, 0.02}, 0.0});
+  const PathCurve path(k, 0.5, 2.0);
+  mapping::ObstacleMap map;
+  addBox(&map, 3.0, 3.3, -0.20, 0.10);
+  addBox(&map, 4.85, 5.15, 0.35, 0.50);
+  AvoidanceController c(options(), PathTrackerOptions{}, footprint(), kCell);
+  const Drive d = drive(&c, map, path, {1.0, 0.02, 0.0}, 40.0);
+  ASSERT_FALSE(d.events.empty());
+  ASSERT_EQ(c.detours().size(), 1u);
+  const Eigen::Vector2d rejoin = c.detours().front().points_O.back();
+  const auto at_rejoin =
+      map.checkFootprint({{rejoin.x(), rejoin.y(), 0.0}}, footprint(), 0.05, true);
+  // The whole-curve safety test refused every detour here (the robot stood at the box until
+  // `blocked`): its tail, driving on the path, comes 0.03 m from the drum's cells (FCL).
+  EXPECT_GT(at_rejoin.min_distance_m, 0.0);
+  EXPECT_LT(at_rejoin.min_distance_m, 0.05);
+  EXPECT_EQ(d.events.front(), AvoidanceEvent::kDetourPlanned);
+  EXPECT_EQ(d.events.back(), AvoidanceEvent::kRejoined);
+  // Past both without touching either (FCL at every pose), back on the path.
+  EXPECT_GT(d.min_fcl_distance_m, 0.02);
+  EXPECT_GT(d.X_OB.x, 6.0);
+  EXPECT_LT(std::abs(d.X_OB.y - 0.02), 0.03);
 }
 
 }  // namespace

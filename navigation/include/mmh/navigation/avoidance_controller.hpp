@@ -108,8 +108,14 @@ class AvoidanceController {
               AvoidanceCommand* out);
   void followDetour(const AvoidanceInput& in, const Blockage& block, double s_robot,
                     AvoidanceCommand* out);
+  /// A planned detour is clear of the map: the safety distance along it (half of it over its
+  /// first footprint length when the robot plans from beside an obstacle), and its tail on the
+  /// path clear of the path's corridor (`corridor_cells_O`) and of contact.
+  bool detourClear(const mapping::ObstacleMap& map, const Detour& d,
+                   const std::vector<Eigen::Vector2d>& corridor_cells_O) const;
   bool planDetour(const AvoidanceInput& in, const Blockage& block,
-                  const std::vector<double>& free_B, AvoidanceCommand* out);
+                  const std::vector<double>& free_B,
+                  const std::vector<Eigen::Vector2d>& corridor_cells_O, AvoidanceCommand* out);
   void capSpeed(const AvoidanceInput& in, const Blockage& block,
                 const std::vector<Eigen::Vector2d>& confirmed_O, double s_robot,
                 AvoidanceCommand* out);
