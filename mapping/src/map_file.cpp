@@ -30,6 +30,10 @@ namespace mmh::mapping {
 
 namespace {
 
+/// A map read from a file becomes a grid in memory: more cells than this are refused (a fuzzed
+/// file spanning 1e5 x 1e5 cells asked for 10 GB).
+constexpr double kMaxSliceCells = 4e7;
+
 std::string readAll(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
@@ -167,7 +171,12 @@ MapFile readBt(const std::string& path, double z_min, double z_max) {
   }
   if (!ok) throw InputError(path + ": OctoMap could not read the file");
   m.tree_nodes = tree.size();
-  m.grid = sliceOfTree(tree, z_min, z_max);
+  try {
+    m.grid = sliceOfTree(tree, z_min, z_max, kMaxSliceCells);
+  } catch (const std::length_error& e) {
+    throw InputError(path + ": OctoMap tree too large to slice: " + e.what() +
+                     " (more than 40 million)");
+  }
   return m;
 }
 
@@ -421,10 +430,8 @@ MapFile readPcd(const std::string& path, double res) {
     s.origin_y_m = std::floor(y0 / res) * res;
     s.width = static_cast<int>(std::floor((x1 - s.origin_x_m) / res)) + 1;
     s.height = static_cast<int>(std::floor((y1 - s.origin_y_m) / res)) + 1;
-    // Each side may be long, but not both: the grid is held in memory (a fuzzed file spanning
-    // 1e5 x 1e5 cells asked for 10 GB).
-    constexpr double kMaxCells = 4e7;
-    if (static_cast<double>(s.width) * s.height > kMaxCells) {
+    // Each side may be long, but not both: the grid is held in memory.
+    if (static_cast<double>(s.width) * s.height > kMaxSliceCells) {
       throw InputError(path + ": PCD points span " + std::to_string(s.width) + " x " +
                        std::to_string(s.height) +
                        " cells (more than 40 million); use a coarser resolution");

@@ -8,7 +8,10 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "mmh/mapping/obstacle_map.hpp"
 
@@ -43,8 +46,11 @@ class QuietStderr {
 };
 
 /// The slice of any OcTree: every leaf whose height extent overlaps the band paints the cells it
-/// covers (a pruned leaf covers several); occupied wins over free.
-inline OccupancySlice sliceOfTree(const octomap::OcTree& tree, double z_min, double z_max) {
+/// covers (a pruned leaf covers several); occupied wins over free. A slice of more than
+/// `max_cells` cells throws std::length_error naming its size (a file's tree at a fine resolution
+/// spans up to 65536 x 65536 cells: 4 GB).
+inline OccupancySlice sliceOfTree(const octomap::OcTree& tree, double z_min, double z_max,
+                                  double max_cells = std::numeric_limits<double>::infinity()) {
   OccupancySlice s;
   s.resolution_m = tree.getResolution();
   if (tree.size() == 0) return s;
@@ -63,6 +69,10 @@ inline OccupancySlice sliceOfTree(const octomap::OcTree& tree, double z_min, dou
   s.origin_y_m = std::floor(y0 / r + 1e-6) * r;
   s.width = static_cast<int>(std::ceil((x1 - s.origin_x_m) / r - 1e-6));
   s.height = static_cast<int>(std::ceil((y1 - s.origin_y_m) / r - 1e-6));
+  if (static_cast<double>(s.width) * s.height > max_cells) {
+    throw std::length_error("its slice spans " + std::to_string(s.width) + " x " +
+                            std::to_string(s.height) + " cells");
+  }
   s.cells.assign(static_cast<std::size_t>(s.width) * s.height, -1);
   for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
     const double half = 0.5 * it.getSize(), z = it.getZ();

@@ -303,6 +303,17 @@ TEST(MapFile, TruncatedCorruptAndWrongFormatFilesAreRefused) {
                             "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n"
                             "2.2836e+37 1.0 0\n2.2836e+37 1.0 0\n";
   expectRefused(far_pcd, "1e9 cells away");
+  // A tree whose two leaves lie 3.2 km apart at 5 cm (found by fuzz_map: a 65536 x 65536 slice
+  // asked for 4 GB) is refused by its slice's size; OctoMap's own writer made the file.
+  {
+    octomap::OcTree far_tree(0.05);
+    far_tree.updateNode(octomap::point3d(-1600.0f, 0.0f, 0.025f), true);
+    far_tree.updateNode(octomap::point3d(1600.0f, 0.0f, 0.025f), true);
+    far_tree.updateNode(octomap::point3d(0.0f, 1600.0f, 0.025f), true);
+    const std::string far_bt = (dir / "far.bt").string();
+    ASSERT_TRUE(far_tree.writeBinary(far_bt));
+    expectRefused(far_bt, "too large to slice");
+  }
   // A query far off a grid's edge, or not finite, is outside it rather than an int overflow.
   OccupancySlice slice = map.slice();
   EXPECT_EQ(slice.atPoint(1e300, 0.0), -1);
