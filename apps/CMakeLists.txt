@@ -4,7 +4,7 @@ add_custom_target(mmh_version
           -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake
   BYPRODUCTS ${mmh_version_cpp}
   COMMENT "mmh version and commit")
-add_library(mmh_app STATIC mmh/report.cpp mmh/perceive.cpp mmh/campaign_report.cpp mmh/map_tool.cpp mmh/serve.cpp
+add_library(mmh_app STATIC mmh/report.cpp mmh/perceive.cpp mmh/campaign_report.cpp mmh/campaign_plot.cpp mmh/map_tool.cpp mmh/serve.cpp
                            mmh/robot_link.cpp mmh/ros2_glue.cpp
                            ${mmh_version_cpp})
 add_dependencies(mmh_app mmh_version)

@@ -78,7 +78,7 @@ target_include_directories(dds_mission_test PRIVATE ${PROJECT_BINARY_DIR}/ros2)
 target_compile_definitions(dds_mission_test PRIVATE MMH_BINARY="$<TARGET_FILE:mmh>")
 add_dependencies(dds_mission_test mmh)
 mmh_test(sweep_test LABEL campaign SOURCES scenarios/sweep_test.cpp LIBS mmh::scenario)
-mmh_test(app_test SOURCES app/perceive_test.cpp app/hardware_file_test.cpp LIBS mmh_app mmh::sim)
+mmh_test(app_test SOURCES app/perceive_test.cpp app/hardware_file_test.cpp app/campaign_plot_test.cpp LIBS mmh_app mmh::sim)
 
 add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
                                     $<TARGET_FILE:mmh> ${PROJECT_SOURCE_DIR})

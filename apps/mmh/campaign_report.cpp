@@ -1,5 +1,7 @@
 #include "campaign_report.hpp"
 
+#include <sys/resource.h>
+
 #include <cstdio>
 #include <sstream>
 
@@ -158,6 +160,19 @@ sim::CampaignRun runRecordFromJson(const nlohmann::json& j) {
 }  // namespace
 
 namespace {
+nlohmann::json tolerancesJson(const CampaignInfo& info, const std::string& name) {
+  const auto it = info.tolerances.find(name);
+  const sim::Tolerances t = it == info.tolerances.end() ? sim::Tolerances{} : it->second;
+  return {{"stop_m", t.stop_m},
+          {"dock_longitudinal_m", t.dock_longitudinal_m},
+          {"dock_lateral_m", t.dock_lateral_m},
+          {"dock_yaw_deg", t.dock_yaw_deg},
+          {"grasp_position_m", t.grasp_position_m},
+          {"grasp_angle_deg", t.grasp_angle_deg},
+          {"place_position_m", t.place_position_m},
+          {"place_angle_deg", t.place_angle_deg}};
+}
+
 nlohmann::json jobsJson(const sim::ScenarioStats& s) {
   nlohmann::json a = nlohmann::json::array();
   for (const sim::ScenarioStats::Job& j : s.jobs) {
@@ -263,6 +278,7 @@ nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats, const 
              {"max", s.place_ang_max_deg}}}}},
          {"jobs", jobsJson(s)},
          {"sim_time_s", {{"p50", s.sim_time_p50_s}}},
+         {"tolerances", tolerancesJson(info, s.name)},
          {"failed_runs", f}});
   }
   j["scenarios"] = arr;
@@ -278,11 +294,81 @@ nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats, const 
 
 nlohmann::json timingJson(const std::vector<sim::ScenarioStats>& stats, const CampaignInfo& info) {
   nlohmann::json per = nlohmann::json::object();
-  for (const auto& s : stats) per[s.name] = s.wall_time_s;
+  int missions = 0;
+  for (const auto& s : stats) {
+    per[s.name] = s.wall_time_s;
+    missions += s.runs;
+  }
   return {{"jobs", info.jobs},
           {"wall_time_s", info.wall_time_s},
+          {"cpu_time_s", info.cpu_time_s},
+          {"cost", campaignCost(missions, info.cpu_time_s, info.wall_time_s)},
           {"scenario_wall_time_s", per},
           {"note", "each scenario's wall time is summed over its runs"}};
+}
+
+double processCpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  const auto s = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+  };
+  return s(u.ru_utime) + s(u.ru_stime);
+}
+
+nlohmann::json campaignCost(int missions, double cpu_time_s, double wall_time_s) {
+  nlohmann::json j = {{"missions", missions}, {"cpu_time_s", cpu_time_s}};
+  if (missions <= 0 || cpu_time_s <= 0.0) return j;
+  j["missions_per_cpu_hour"] = missions / (cpu_time_s / 3600.0);
+  constexpr double kMissions = 10000.0;
+  nlohmann::json on = nlohmann::json::object();
+  for (const int machines : {1, 10, 100}) {
+    on[std::to_string(machines)] = kMissions * wall_time_s / missions / machines / 3600.0;
+  }
+  j["ten_thousand_missions"] = {{"cpu_hours", kMissions * cpu_time_s / missions / 3600.0},
+                                {"wall_hours_on_machines", on}};
+  return j;
+}
+
+std::string campaignCostLine(const nlohmann::json& cost) {
+  if (!cost.contains("ten_thousand_missions")) return "no CPU time measured";
+  const nlohmann::json& t = cost["ten_thousand_missions"];
+  const nlohmann::json& on = t["wall_hours_on_machines"];
+  char line[320];
+  std::snprintf(line, sizeof(line),
+                "%d missions, %.0f s CPU: %.0f missions per CPU-hour; 10 000 missions: %.1f "
+                "CPU-hours, %.1f h on 1 machine like this, %.2f h on 10, %.3f h on 100",
+                cost["missions"].get<int>(), cost["cpu_time_s"].get<double>(),
+                cost["missions_per_cpu_hour"].get<double>(), t["cpu_hours"].get<double>(),
+                on["1"].get<double>(), on["10"].get<double>(), on["100"].get<double>());
+  return line;
+}
+
+std::map<std::string, sim::Tolerances> tolerancesFromJson(const nlohmann::json& campaign,
+                                                          const std::string& file) {
+  std::map<std::string, sim::Tolerances> out;
+  if (!campaign.contains("scenarios") || !campaign["scenarios"].is_array()) {
+    throw InputError(file + ": scenarios: missing or not an array");
+  }
+  for (std::size_t i = 0; i < campaign["scenarios"].size(); ++i) {
+    const nlohmann::json& s = campaign["scenarios"][i];
+    try {
+      const nlohmann::json& t = s.at("tolerances");
+      sim::Tolerances tol;
+      tol.stop_m = t.at("stop_m").get<double>();
+      tol.dock_longitudinal_m = t.at("dock_longitudinal_m").get<double>();
+      tol.dock_lateral_m = t.at("dock_lateral_m").get<double>();
+      tol.dock_yaw_deg = t.at("dock_yaw_deg").get<double>();
+      tol.grasp_position_m = t.at("grasp_position_m").get<double>();
+      tol.grasp_angle_deg = t.at("grasp_angle_deg").get<double>();
+      tol.place_position_m = t.at("place_position_m").get<double>();
+      tol.place_angle_deg = t.at("place_angle_deg").get<double>();
+      out[s.at("scenario").get<std::string>()] = tol;
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(file + ": scenarios[" + std::to_string(i) + "].tolerances: " + e.what());
+    }
+  }
+  return out;
 }
 
 std::vector<sim::CampaignRun> runRecordsFromJson(const nlohmann::json& records,

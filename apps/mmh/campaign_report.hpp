@@ -1,5 +1,6 @@
 #pragma once
 
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -18,7 +19,22 @@ struct CampaignInfo {
   int shard_index = 0, shard_count = 1;
   std::string faults_file;  ///< the fault profile (--faults), or empty
   bool teach_once = false;  ///< one robot taught once for all seeds (--teach-once)
+  /// Each scenario's grading tolerances (by name): in campaign.json, and drawn in campaign.png.
+  std::map<std::string, sim::Tolerances> tolerances;
+  double cpu_time_s = 0.0;  ///< the process's user + system time over the runs
 };
+
+/// The process's CPU time so far (user + system, every thread), s.
+double processCpuSeconds();
+/// What a campaign costs: its missions, CPU time and missions per CPU-hour, and what 10 000
+/// missions would take in CPU-hours and in hours on 1, 10 and 100 machines like this one (at the
+/// campaign's wall time per mission, with its jobs).
+nlohmann::json campaignCost(int missions, double cpu_time_s, double wall_time_s);
+/// campaignCost as one line for the console.
+std::string campaignCostLine(const nlohmann::json& cost);
+/// The tolerances of each scenario in a campaign.json (`scenarios[].tolerances`).
+std::map<std::string, sim::Tolerances> tolerancesFromJson(const nlohmann::json& campaign,
+                                                          const std::string& file);
 
 /// The command that re-runs one campaign run, with the same seed and variations (`out`: where it
 /// writes its report).

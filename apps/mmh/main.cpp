@@ -15,6 +15,7 @@
 #include <optional>
 #include <thread>
 
+#include "campaign_plot.hpp"
 #include "campaign_report.hpp"
 #include "map_tool.hpp"
 #include "mmh/common/error.hpp"
@@ -335,6 +336,7 @@ int campaignMergeCommand(const CampaignArgs& a) {
   std::vector<mmh::sim::CampaignRun> runs;
   std::vector<int> seen;
   nlohmann::json timing = nlohmann::json::array();
+  std::map<std::string, mmh::sim::Tolerances> tolerances;
   for (const std::string& dir : a.merge) {
     const std::string file = dir + "/campaign.json";
     std::ifstream in(file);
@@ -366,6 +368,7 @@ int campaignMergeCommand(const CampaignArgs& a) {
     }
     seen.push_back(index);
     for (auto& r : mmh::app::runRecordsFromJson(j["run_records"], file)) runs.push_back(r);
+    for (const auto& [name, tol] : mmh::app::tolerancesFromJson(j, file)) tolerances[name] = tol;
     std::ifstream t(dir + "/timing.json");
     if (t) timing.push_back(nlohmann::json::parse(t, nullptr, false));
   }
@@ -376,6 +379,7 @@ int campaignMergeCommand(const CampaignArgs& a) {
   info.scenarios = first["scenario_order"].get<std::vector<std::string>>();
   info.faults_file = first.value("faults_file", std::string());
   info.teach_once = first.contains("teach_once");
+  info.tolerances = tolerances;
   info.out_dir = a.out;
   const auto rank = [&](const mmh::sim::CampaignRun& r) {
     const auto it = std::find(info.scenarios.begin(), info.scenarios.end(), r.scenario);
@@ -403,11 +407,23 @@ int campaignMergeCommand(const CampaignArgs& a) {
   }
   const auto j = mmh::app::campaignJson(stats, info, runs);
   const std::string md = mmh::app::campaignMarkdown(stats, info);
-  mmh::writeFileAtomic(a.out + "/timing.json", nlohmann::json{{"shards", timing}}.dump(2) + "\n");
+  // The shards' cost together: their CPU times summed, their wall times as if run one after the
+  // other on one machine.
+  double cpu_s = 0.0, wall_s = 0.0;
+  for (const nlohmann::json& t : timing) {
+    if (!t.is_object()) continue;
+    cpu_s += t.value("cpu_time_s", 0.0);
+    wall_s += t.value("wall_time_s", 0.0);
+  }
+  const nlohmann::json cost = mmh::app::campaignCost(static_cast<int>(runs.size()), cpu_s, wall_s);
+  mmh::writeFileAtomic(a.out + "/timing.json",
+                       nlohmann::json{{"shards", timing}, {"cost", cost}}.dump(2) + "\n");
   mmh::writeFileAtomic(a.out + "/campaign.json", j.dump(2) + "\n");
   mmh::writeFileAtomic(a.out + "/campaign.md", md);
-  std::printf("%s\n  merged %zu shards: %s/campaign.json, campaign.md\n", md.c_str(),
-              a.merge.size(), a.out.c_str());
+  mmh::app::writeImageAtomic(a.out + "/campaign.png",
+                             mmh::app::campaignPlot(runs, info.scenarios, info.tolerances));
+  std::printf("%s\n  merged %zu shards: %s/campaign.json, campaign.md, campaign.png\n  %s\n",
+              md.c_str(), a.merge.size(), a.out.c_str(), mmh::app::campaignCostLine(cost).c_str());
   return j["success"].get<bool>() ? kExitOk : kExitMissionFailed;
 }
 
@@ -457,7 +473,9 @@ int campaignCommand(const CampaignArgs& a) {
     next = elapsed() + (tty ? 0.5 : 10.0);
     printCampaignProgress(done, total, failed, elapsed(), tty);
   };
+  const double cpu0 = mmh::app::processCpuSeconds();
   const auto runs = mmh::sim::runCampaign(scenarios, o);
+  const double cpu_s = mmh::app::processCpuSeconds() - cpu0;
   if (tty) std::fprintf(stderr, "\n");
   const auto stats = mmh::sim::summarize(runs);
   mmh::app::CampaignInfo info;
@@ -471,13 +489,21 @@ int campaignCommand(const CampaignArgs& a) {
   info.shard_count = shard_count;
   info.faults_file = a.faults;
   info.teach_once = a.teach_once;
+  info.cpu_time_s = cpu_s;
+  for (const auto& sc : scenarios) info.tolerances[sc.name] = sc.tolerances;
   const auto j = mmh::app::campaignJson(stats, info, runs);
   const std::string md = mmh::app::campaignMarkdown(stats, info);
-  mmh::writeFileAtomic(a.out + "/timing.json", mmh::app::timingJson(stats, info).dump(2) + "\n");
+  const nlohmann::json timing = mmh::app::timingJson(stats, info);
+  mmh::writeFileAtomic(a.out + "/timing.json", timing.dump(2) + "\n");
   mmh::writeFileAtomic(a.out + "/campaign.json", j.dump(2) + "\n");
   mmh::writeFileAtomic(a.out + "/campaign.md", md);
-  std::printf("%s\n  %d jobs, %.0f s wall\n  report: %s/campaign.json, campaign.md, timing.json\n",
-              md.c_str(), a.jobs, info.wall_time_s, a.out.c_str());
+  mmh::app::writeImageAtomic(a.out + "/campaign.png",
+                             mmh::app::campaignPlot(runs, info.scenarios, info.tolerances));
+  std::printf(
+      "%s\n  %d jobs, %.0f s wall\n  %s\n  report: %s/campaign.json, campaign.md, campaign.png, "
+      "timing.json\n",
+      md.c_str(), a.jobs, info.wall_time_s, mmh::app::campaignCostLine(timing["cost"]).c_str(),
+      a.out.c_str());
   return j["success"].get<bool>() ? kExitOk : kExitMissionFailed;
 }
 

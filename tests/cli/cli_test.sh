@@ -137,19 +137,23 @@ expect campaign_failed 1 "0/2" -- "$MMH" campaign "$S/too_short.yaml" --seeds 2 
 if [ -s "$TMP/camp/campaign.json" ] && grep -q '"success": false' "$TMP/camp/campaign.json" &&
   [ -s "$TMP/camp/failed/straight_seed1/summary.json" ] &&
   grep -q -- "--seed 2 --varied --out out/rerun/straight_seed2\` (report kept in failed/straight_seed2)" "$TMP/camp/campaign.md" &&
-  grep -q '"wall_time_s"' "$TMP/camp/timing.json" && ! grep -q '"wall_time_s"' "$TMP/camp/campaign.json"; then
+  grep -q '"wall_time_s"' "$TMP/camp/timing.json" && ! grep -q '"wall_time_s"' "$TMP/camp/campaign.json" &&
+  grep -q '"missions_per_cpu_hour"' "$TMP/camp/timing.json" && ! grep -q '"cpu_time_s"' "$TMP/camp/campaign.json" &&
+  [ -s "$TMP/camp/campaign.png" ] && grep -q '"stop_m": 0.05' "$TMP/camp/campaign.json"; then
   echo "ok   campaign_failed_reports"; pass=$((pass + 1))
 else
   echo "FAIL campaign_failed_reports"; fail=$((fail + 1))
 fi
-# Sharded over GNU parallel (4 shards), then merged: the same campaign.json and campaign.md,
-# byte for byte, as the campaign run in one piece.
+# Sharded over GNU parallel (4 shards), then merged: the same campaign.json, campaign.md and
+# campaign.png, byte for byte, as the campaign run in one piece; the shards' CPU time summed.
 "$MMH" campaign "$S/too_short.yaml" --seeds 6 --jobs 2 --out "$TMP/whole" >/dev/null 2>&1 || true
 parallel --will-cite -j 2 "$MMH" campaign "$S/too_short.yaml" --seeds 6 --jobs 2 --shard {}/4 \
   --out "$TMP/shard{}" ::: 0 1 2 3 >/dev/null 2>&1 || true
 expect campaign_merge 1 "0/6" -- "$MMH" campaign merge "$TMP/shard0" "$TMP/shard1" "$TMP/shard2" "$TMP/shard3" --out "$TMP/merged"
 if cmp -s "$TMP/whole/campaign.json" "$TMP/merged/campaign.json" &&
   cmp -s "$TMP/whole/campaign.md" "$TMP/merged/campaign.md" &&
+  cmp -s "$TMP/whole/campaign.png" "$TMP/merged/campaign.png" &&
+  grep -q '"missions": 6' "$TMP/merged/timing.json" &&
   [ -s "$TMP/merged/failed/straight_seed6/summary.json" ] && grep -q '"count": 4' "$TMP/shard1/campaign.json"; then
   echo "ok   campaign_shards_merge_byte_for_byte"; pass=$((pass + 1))
 else
