@@ -57,6 +57,7 @@ avoidance:
   blocked_after_s: 3.0     # stopped with no open detour this long: the mission ends `blocked`
   backups: 2               # ... unless it stands on floor the camera cannot see: back up, look again
   backup_speed_mps: 0.10
+  backup_room_m: 1.5       # ... the second back-up at least this far (where the map is clear): room for a detour
 # A safety scanner's protective field on the camera's obstacle feet of the latest frame: the floor
 # the driving outline sweeps along its arc before it could stop. A foot in it (a person stepping
 # out, faster than the map confirms a cell) stops the robot at once; it drives on once the field

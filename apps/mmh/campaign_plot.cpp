@@ -84,6 +84,12 @@ const std::vector<CampaignFigure>& campaignFigures() {
          return 1e3 * std::abs(r.scores.stop_error_m);
        },
        [](const sim::Tolerances& t) -> Value { return 1e3 * t.stop_m; }},
+      {"|stop lateral|, mm",
+       [](const sim::RunResult& r) -> Value {
+         if (r.outcome != "arrived") return std::nullopt;
+         return 1e3 * std::abs(r.scores.stop_lateral_offset_m);
+       },
+       [](const sim::Tolerances& t) -> Value { return 1e3 * t.stop_m; }},
       {"dock |longitudinal|, mm",
        [](const sim::RunResult& r) -> Value {
          if (!r.dock.success) return std::nullopt;

@@ -24,9 +24,9 @@ struct CampaignFigure {
 };
 
 /// The figures campaign.png can show, in its columns' order: lateral rms after the first metre,
-/// |stop error| (arrived runs), docking |longitudinal|, |lateral|, |yaw| (docked runs), pick
-/// position and angle and looks (grasped runs), place position and angle (placed runs), simulated
-/// time.
+/// |stop error| along and across (arrived runs), docking |longitudinal|, |lateral|, |yaw| (docked
+/// runs), pick position and angle and looks (grasped runs), place position and angle (placed runs),
+/// simulated time.
 const std::vector<CampaignFigure>& campaignFigures();
 
 /// The sheet: a row per scenario (in `order`), a column per figure any run of the campaign has; in

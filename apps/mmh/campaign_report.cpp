@@ -79,6 +79,7 @@ nlohmann::json runRecordJson(const sim::CampaignRun& run) {
             {"rms_lateral_error_m", r.scores.rms_lateral_error_m},
             {"max_lateral_error_m", r.scores.max_lateral_error_m},
             {"stop_error_m", r.scores.stop_error_m},
+            {"stop_lateral_offset_m", r.scores.stop_lateral_offset_m},
             {"rms_lateral_error_after_1m_m", r.scores.rms_lateral_error_after_1m_m},
             {"max_lateral_error_after_1m_m", r.scores.max_lateral_error_after_1m_m}}},
           {"dock",
@@ -124,6 +125,7 @@ sim::CampaignRun runRecordFromJson(const nlohmann::json& j) {
   r.scores.rms_lateral_error_m = sc.at("rms_lateral_error_m").get<double>();
   r.scores.max_lateral_error_m = sc.at("max_lateral_error_m").get<double>();
   r.scores.stop_error_m = sc.at("stop_error_m").get<double>();
+  r.scores.stop_lateral_offset_m = sc.at("stop_lateral_offset_m").get<double>();
   r.scores.rms_lateral_error_after_1m_m = sc.at("rms_lateral_error_after_1m_m").get<double>();
   r.scores.max_lateral_error_after_1m_m = sc.at("max_lateral_error_after_1m_m").get<double>();
   const nlohmann::json& d = j.at("dock");

@@ -43,6 +43,7 @@ AvoidanceOptions loadAvoidanceOptions(const ConfigNode& node, double robot_half_
   o.blocked_after_s = node.number("blocked_after_s", 0.0, 600.0);
   o.backups = node.integer("backups", 0, 10);
   o.backup_speed_mps = node.number("backup_speed_mps", 0.01, 1.0);
+  if (node.has("backup_room_m")) o.backup_room_m = node.number("backup_room_m", 0.0, 5.0);
   if (const auto e = o.validate(); !e.empty()) node.fail("noise_band_m", e);
   return o;
 }

@@ -56,6 +56,7 @@ void AvoidanceController::reset() {
   stopped_since_s_.reset();
   backing_from_.reset();
   backups_done_ = 0;
+  first_backup_at_.reset();
   free_ahead_m_ = std::numeric_limits<double>::infinity();
 }
 
@@ -246,15 +247,20 @@ void AvoidanceController::capSpeed(const AvoidanceInput& in, const Blockage& blo
       if (free_ahead < in.blind_m && backups_done_ < o_.backups) {
         // What blocks lies on floor the camera cannot see: it may have gone (a person who
         // walked on). Back up until the camera sees that floor again.
+        // Backed up once already and no detour opened: far enough for a detour's S too.
+        const double see_m = in.blind_m - free_ahead + 2.0 * cell_m_;
+        const double want_m = backups_done_ > 0 ? std::max(see_m, o_.backup_room_m) : see_m;
+        if (backups_done_ == 0) first_backup_at_ = in.X_OB;
         ++backups_done_;
         backing_from_ = in.X_OB;
-        backing_m_ = in.blind_m - free_ahead + 2.0 * cell_m_;
+        backing_m_ = std::max(see_m, clearBehindM(*in.map, in.X_OB, want_m));
         stopped_since_s_.reset();
         out->event = AvoidanceEvent::kBackUp;
         out->cause = format(
             "the obstacle %.2f m ahead is on floor the camera cannot see; backing "
             "up %.2f m to see it again",
             free_ahead, backing_m_);
+        if (backing_m_ > see_m + 1e-6) out->cause += " and to have room for a detour";
         return;
       }
       out->event = AvoidanceEvent::kBlocked;
@@ -263,8 +269,32 @@ void AvoidanceController::capSpeed(const AvoidanceInput& in, const Blockage& blo
     }
   } else {
     stopped_since_s_.reset();
-    if (!block.blocked && !ahead.blocked) backups_done_ = 0;
+    // The back-ups count until the robot has driven on 0.3 m past where they began: just after a
+    // long one the corridor may look clear, the obstacle beyond its look-ahead, and the robot
+    // would stop there and back up again without end.
+    if (backups_done_ > 0 && !block.blocked && !ahead.blocked && first_backup_at_) {
+      const Pose2& b = *first_backup_at_;
+      const double on = (in.X_OB.x - b.x) * std::cos(b.yaw) + (in.X_OB.y - b.y) * std::sin(b.yaw);
+      if (on > 0.3) {
+        backups_done_ = 0;
+        first_backup_at_.reset();
+      }
+    }
   }
+}
+
+double AvoidanceController::clearBehindM(const mapping::ObstacleMap& map, const Pose2& X_OB,
+                                         double distance_m) const {
+  // The footprint backed straight along its axis, every half cell, up to the first pose within
+  // the safety distance of a mapped cell (what the camera saw of the floor behind on the way in).
+  std::vector<Eigen::Vector3d> poses;
+  const double step = 0.5 * cell_m_;
+  for (double s = 0.0; s <= distance_m + 1e-9; s += step) {
+    poses.emplace_back(X_OB.x - s * std::cos(X_OB.yaw), X_OB.y - s * std::sin(X_OB.yaw), X_OB.yaw);
+  }
+  const auto check = map.checkFootprint(poses, footprint_, o_.poh.safety_m, false);
+  if (check.first_too_close < 0) return distance_m;
+  return std::max(0.0, (check.first_too_close - 1) * step);
 }
 
 void AvoidanceController::backUp(const Pose2& X_OB, double distance_m) {

@@ -25,11 +25,11 @@ sim::CampaignRun arrived(const std::string& scenario, uint64_t seed, double stop
 
 TEST(CampaignPlot, AColumnPerFigureTheRunsHaveTheToleranceWhereItsValueLies) {
   // Three arrived runs, one out of tolerance (60 mm against 50): the columns are the lateral rms,
-  // the stop error and the simulated time (no dock, pick or place).
+  // the stop error along and across and the simulated time (no dock, pick or place).
   const std::vector<sim::CampaignRun> runs = {
       arrived("a", 1, 0.010, true), arrived("a", 2, -0.020, true), arrived("a", 3, 0.060, false)};
   const cv::Mat img = campaignPlot(runs, {"a"}, {{"a", sim::Tolerances{}}});
-  EXPECT_EQ(img.cols, 230 + 3 * 210 + 10);
+  EXPECT_EQ(img.cols, 230 + 4 * 210 + 10);
   EXPECT_EQ(img.rows, 34 + 86 + 24);
   // The stop error's cell (the second column): its axis runs from 0 to 1.15 x 60 mm = 69 mm over
   // the cell's width less 12 px; the 50 mm tolerance's dashes lie at 50 / 69 of it.

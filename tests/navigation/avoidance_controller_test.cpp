@@ -204,3 +204,72 @@ TEST(AvoidanceController, ADetourRejoiningThePathBesideASecondObstacleIsHeldToTh
 
 }  // namespace
 }  // namespace mmh::navigation
+
+namespace mmh::navigation {
+namespace {
+
+/// The distances the robot backed up, one per back-up, driving `c` at a wall 2.5 m ahead with the
+/// floor `blind_m` before the front edge unseen (the wall's cells there count as unseen floor).
+std::vector<double> backUps(AvoidanceController* c, const mapping::ObstacleMap& map) {
+  const PathCurve path = straightPath();
+  Pose2 X_OB{1.0, 0.0, 0.0};
+  double s_hint = -1.0;
+  std::vector<double> backed;
+  std::optional<Pose2> from;
+  for (double t = 0.0; t < 120.0; t += kDt) {
+    AvoidanceInput in;
+    in.t_s = t;
+    in.X_OB = X_OB;
+    in.tracked = &path;
+    in.track = followCurve(path, X_OB, &s_hint, PathTrackerOptions{});
+    in.tracked_s_m = s_hint;
+    in.map = &map;
+    in.blind_m = 0.5;
+    const AvoidanceCommand out = c->update(in);
+    if (out.event == AvoidanceEvent::kBlocked) break;
+    if (out.event == AvoidanceEvent::kBackUp) from = X_OB;
+    if (from && out.track.v_mps >= 0.0 && std::hypot(X_OB.x - from->x, X_OB.y - from->y) > 0.01) {
+      backed.push_back(std::hypot(X_OB.x - from->x, X_OB.y - from->y));
+      from.reset();
+    }
+    const double v = out.track.v_mps, w = out.track.omega_radps;
+    X_OB = {X_OB.x + v * kDt * std::cos(X_OB.yaw), X_OB.y + v * kDt * std::sin(X_OB.yaw),
+            X_OB.yaw + w * kDt};
+  }
+  return backed;
+}
+
+TEST(AvoidanceController, TheSecondBackUpGoesFarEnoughForADetourWhereTheMapIsClearBehind) {
+  // A wall across the aisle at x = 2.5: the robot stops with its front edge ~0.1 m short, on
+  // floor the camera cannot see (0.5 m): the first back-up shows it (0.5 - 0.1 + two cells), the
+  // second goes backup_room_m (1.5 m)...
+  AvoidanceOptions o = options();
+  o.blocked_after_s = 2.0;
+  o.backups = 2;
+  o.backup_room_m = 1.5;
+  mapping::ObstacleMap open;
+  addBox(&open, 2.5, 2.6, -1.6, 1.6);
+  AvoidanceController c(o, PathTrackerOptions{}, footprint(), kCell);
+  const std::vector<double> d = backUps(&c, open);
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_NEAR(d[0], 0.5 - o.stop_margin_m + 2 * kCell, 0.06);
+  EXPECT_NEAR(d[1], 1.5, 0.03);
+  // ... unless the map holds something behind: a crate whose front face is 1.0 m behind the
+  // stop's rear edge. The second back-up (from the stop again: the first one's floor seen, the
+  // robot drove up to the wall once more) ends the safety distance short of it.
+  mapping::ObstacleMap behind;
+  addBox(&behind, 2.5, 2.6, -1.6, 1.6);
+  const double stop_rear_x = 2.5 - o.stop_margin_m - 0.8;  // about where the rear edge stops
+  addBox(&behind, stop_rear_x - 1.0 - 0.3, stop_rear_x - 1.0, -0.5, 0.5);
+  AvoidanceController c2(o, PathTrackerOptions{}, footprint(), kCell);
+  const std::vector<double> d2 = backUps(&c2, behind);
+  ASSERT_EQ(d2.size(), 2u);
+  EXPECT_NEAR(d2[1], 1.0 - o.poh.safety_m, 0.04);
+  // The crate stays clear of the footprint by the safety distance (FCL) at the farthest pose.
+  const auto at_end =
+      behind.checkFootprint({{stop_rear_x + 0.4 - d2[1], 0.0, 0.0}}, footprint(), 0.0, true);
+  EXPECT_GT(at_end.min_distance_m, o.poh.safety_m - 0.04);
+}
+
+}  // namespace
+}  // namespace mmh::navigation

@@ -97,6 +97,7 @@ TEST(TransferScenario, TheDefaultJobCarriesTheWorkpieceFromAThroughTheTurnToC) {
   const Scenario sc = loadScenario(scenarioPath("transfer_turn90"));
   const RunResult r = runScenario(sc);
   expectTransferred(sc, r, 0.26);
+  EXPECT_TRUE(r.back_ups.empty());  // no obstacle in the scene, the fingers masked out
   RecordProperty("place_position_error_mm", std::to_string(1e3 * r.place.position_error_m));
   RecordProperty("place_yaw_error_deg", std::to_string(r.place.yaw_error_deg));
 }
@@ -104,16 +105,21 @@ TEST(TransferScenario, TheDefaultJobCarriesTheWorkpieceFromAThroughTheTurnToC) {
 TEST(TransferScenario, TheFingersInViewStopTheRobotUnlessItMasksThemOut) {
   // The plant draws the gripper's fingers at the top and bottom of the view (config/plant.yaml):
   // unmasked, the bottom one stands in the lane the floor model learns from and is taken for an
-  // obstacle before the robot the moment the model adapts; the job does not get to the pick.
-  // The default job with the self mask is TheDefaultJobCarriesTheWorkpieceFromAThroughTheTurnToC.
+  // obstacle at the outline's front the moment the model adapts, in a scene with no obstacle:
+  // the robot stops and backs up (stop 38: it then stood there `blocked`; since stop 39's second
+  // back-up of 1.5 m it gets going again and completes the job, ~30 s late). The default job
+  // with the self mask, no back-up: TheDefaultJobCarriesTheWorkpieceFromAThroughTheTurnToC.
   Scenario sc = loadScenario(scenarioPath("transfer_turn90"));
   ASSERT_TRUE(sc.sim.plant.gripper.fingers_in_view);
   sc.robot.perception.self_mask.enabled = false;
   const RunResult r = runScenario(sc);
-  EXPECT_FALSE(r.success);
-  EXPECT_FALSE(r.grasp.success);
+  ASSERT_FALSE(r.back_ups.empty());
+  EXPECT_LT(r.back_ups.front().t_s, 10.0);
+  EXPECT_NE(r.back_ups.front().cause.find("0.00 m ahead"), std::string::npos)
+      << r.back_ups.front().cause;
   EXPECT_EQ(r.collisions, 0);
   RecordProperty("outcome", r.outcome);
+  RecordProperty("back_ups", static_cast<int>(r.back_ups.size()));
 }
 
 TEST(TransferScenario, OnALineTheRobotLeavesAPastItsRingAndPlacesAtC) {

@@ -50,6 +50,10 @@ struct AvoidanceOptions {
   /// this many times at backup_speed_mps until it sees that floor again, then looks again.
   int backups = 2;
   double backup_speed_mps = 0.10;
+  /// The second and later back-ups go at least this far (where the map lets the footprint go):
+  /// the first showed the floor and no detour opened, so the robot stood too near the obstacle
+  /// for a detour's S to reach its offset (1.1 sqrt(6 h / max_curvature): 1.5 m for 1.2 m).
+  double backup_room_m = 0.0;
   SectorChoiceOptions choice;
 
   std::string validate() const;

@@ -116,6 +116,9 @@ class AvoidanceController {
   bool planDetour(const AvoidanceInput& in, const Blockage& block,
                   const std::vector<double>& free_B,
                   const std::vector<Eigen::Vector2d>& corridor_cells_O, AvoidanceCommand* out);
+  /// How far of `distance_m` the footprint backs straight from X_OB before it comes within the
+  /// safety distance of a mapped cell.
+  double clearBehindM(const mapping::ObstacleMap& map, const Pose2& X_OB, double distance_m) const;
   void capSpeed(const AvoidanceInput& in, const Blockage& block,
                 const std::vector<Eigen::Vector2d>& confirmed_O, double s_robot,
                 AvoidanceCommand* out);
@@ -134,9 +137,10 @@ class AvoidanceController {
   std::optional<double> last_vfh_B_, last_vfh_single_B_;
   double free_ahead_m_ = std::numeric_limits<double>::infinity();
   std::optional<double> stopped_since_s_;
-  std::optional<Pose2> backing_from_;  ///< backing up from here (odometry)
-  double backing_m_ = 0.0;             ///< ... this far
-  int backups_done_ = 0;               ///< since the corridor was last clear
+  std::optional<Pose2> backing_from_;     ///< backing up from here (odometry)
+  double backing_m_ = 0.0;                ///< ... this far
+  int backups_done_ = 0;                  ///< since the robot last drove on past where they began
+  std::optional<Pose2> first_backup_at_;  ///< where the first of them began
   int cycles_on_detour_ = 0;
   std::vector<PlannedDetour> detours_;
 };
