@@ -74,6 +74,12 @@ protective_field:
   back_up_after_s: 3.0     # held this long with the foot still there: back up and plan again ...
   back_up_m: 1.2           # ... this far (straight, on odometry, over the floor just driven) ...
   back_ups: 1              # ... at most this many times per leg (0: never)
+  # An obstacle running out of the image's bottom stands somewhere on the column's line of sight
+  # before the view (slanted across the floor before the robot when the camera looks into a
+  # bend): anywhere on it, unless a mapped cell that has stood still this long (or a newer one
+  # this near such a cell: the obstacle's side) lies this near it.
+  cut_explain_m: 0.15
+  static_after_s: 1.0
 # Positioning and docking at the station (§III.E, Fig. 9), when the task says `dock: true`: the
 # lateral check at the stop behind the positioning mark (retry: back up, come again), the camera
 # turned to look straight down at the docking mark, its mounting error measured (the mark from the

@@ -105,8 +105,14 @@ struct ObstacleMap::Impl {
   double inv_res;
   // One frame's cells: 0 untouched, 1 free, 2 occupied, over the frame's bounding box.
   std::vector<uint8_t> scratch;
-  // Occupied leaves by their (x, y) key, with their log-odds.
-  std::unordered_map<uint32_t, float> occupied_keys;
+  // Occupied leaves by their (x, y) key, with their log-odds and the update they became occupied
+  // at.
+  struct Occupied {
+    float log_odds;
+    uint64_t since;
+  };
+  std::unordered_map<uint32_t, Occupied> occupied_keys;
+  uint64_t updates = 0;  // insertFloorRays calls
 
   explicit Impl(const ObstacleMapOptions& o) : tree(o.resolution_m), inv_res(1.0 / o.resolution_m) {
     tree.setProbHit(o.prob_hit);
@@ -191,6 +197,7 @@ ObstacleMap& ObstacleMap::operator=(ObstacleMap&&) noexcept = default;
 void ObstacleMap::insertFloorRays(const std::vector<FloorRay>& rays) {
   if (rays.empty()) return;
   Impl& m = *impl_;
+  ++m.updates;
   int i0 = INT32_MAX, j0 = INT32_MAX, i1 = INT32_MIN, j1 = INT32_MIN;
   for (const FloorRay& r : rays) {
     for (const Eigen::Vector2d& p : {r.from_O, r.to_O}) {
@@ -270,7 +277,9 @@ void ObstacleMap::insertFloorRays(const std::vector<FloorRay>& rays) {
       // The index of occupied cells (what avoidance asks for every cycle) follows the leaf.
       const uint32_t packed = (static_cast<uint32_t>(key[0]) << 16) | key[1];
       if (m.tree.isNodeOccupied(leaf)) {
-        m.occupied_keys[packed] = leaf->getLogOdds();
+        const auto [it, added] =
+            m.occupied_keys.try_emplace(packed, Impl::Occupied{0.0f, m.updates});
+        it->second.log_odds = leaf->getLogOdds();
       } else {
         m.occupied_keys.erase(packed);
       }
@@ -310,12 +319,12 @@ bool ObstacleMap::known(double x_m, double y_m) const {
 }
 
 std::vector<Eigen::Vector2d> ObstacleMap::occupiedCells(const Eigen::Vector2d& centre_O,
-                                                        double radius_m,
-                                                        double min_log_odds) const {
+                                                        double radius_m, double min_log_odds,
+                                                        uint64_t min_updates) const {
   std::vector<Eigen::Vector2d> out;
   const octomap::OcTree& t = impl_->tree;
-  for (const auto& [packed, log_odds] : impl_->occupied_keys) {
-    if (log_odds < min_log_odds) continue;
+  for (const auto& [packed, cell] : impl_->occupied_keys) {
+    if (cell.log_odds < min_log_odds || impl_->updates - cell.since < min_updates) continue;
     const octomap::OcTreeKey key(static_cast<uint16_t>(packed >> 16),
                                  static_cast<uint16_t>(packed & 0xffff), impl_->z_key);
     const octomap::point3d p = t.keyToCoord(key);

@@ -96,10 +96,13 @@ void RobotLoop::protect(const drivers::Odometry& odom) {
       m != Mode::kAvoid) {
     return;
   }
-  std::vector<Eigen::Vector2d> feet_B;
+  std::vector<navigation::FootSpan> feet_B;
   feet_B.reserve(feet_O_.size());
   const Pose2 X_BO = odom.X_OB.inverse();
-  for (const Eigen::Vector2d& p : feet_O_) feet_B.push_back(X_BO.apply(p));
+  for (const FootSpanO& f : feet_O_) {
+    feet_B.push_back({X_BO.apply(f.a_O), X_BO.apply(f.b_O), std::nullopt});
+    if (f.ahead_O) feet_B.back().ahead_B = X_BO.apply(*f.ahead_O);
+  }
   const navigation::ProtectiveFieldOptions& o = field_.options();
   if (!stopped) {
     // The field of the speed the base has or is sent to, along the arc it is sent on.

@@ -14,9 +14,10 @@ using detail::format;
 
 namespace {
 
-constexpr double kRateProbeS = 0.01;  ///< camera turn rate: the rotation over this time
-constexpr int kBottomRowsCut = 2;     ///< an obstacle pixel this near the bottom row: cut off
-constexpr double kMovingMps = 0.05;   ///< the base drives (for the map's cut-off columns)
+constexpr double kRateProbeS = 0.01;     ///< camera turn rate: the rotation over this time
+constexpr int kBottomRowsCut = 2;        ///< an obstacle pixel this near the bottom row: cut off
+constexpr double kMovingMps = 0.05;      ///< the base drives (for the map's cut-off columns)
+constexpr double kCutSpanRadiusM = 1.5;  ///< mapped cells this near the base explain cut columns
 
 std::string firstStation(const std::vector<Step>& plan) {
   return plan.empty() ? std::string() : plan.front().station;
@@ -257,14 +258,28 @@ void RobotLoop::perceiveObstacles(const Pose2& X_OB, const perception::GroundPro
   // again (a detour it cannot plan, blocked).
   const int cut_v = base_moving ? frame_.bgr.rows : frame_.bgr.rows - 1 - kBottomRowsCut;
   double near_ahead = -1.0;
+  // The mapped cells about the base, in B, for the columns cut off by the image's bottom.
+  std::optional<std::vector<Eigen::Vector2d>> mapped_B;
+  const Eigen::Vector2d p_B_camera = projector.X_BC().translation().head<2>();
   for (const perception::ColumnFoot& c : columns) {
     if (!c.has_floor) continue;
     if (c.hasFoot() && !markColoured(detector_.classes(), c.u, c.foot_v)) {
-      // Cut off by the image's bottom, the obstacle stands somewhere on the floor before the
-      // view: for the field, as near as it can be (at the outline's front edge).
       const bool cut = c.foot_v >= frame_.bgr.rows - 1 - kBottomRowsCut;
-      feet_O_.push_back(X_OB.apply(cut ? Eigen::Vector2d(field_.frontEdgeX() + 0.01, c.p_B_near.y())
-                                       : c.p_B_far));
+      navigation::FootSpan f{c.p_B_far, c.p_B_far, std::nullopt};
+      if (cut) {
+        // Cut off by the image's bottom, the obstacle stands somewhere on the floor before the
+        // view: on the column's line of sight, or as near as it can be straight ahead (at the
+        // outline's front edge).
+        const navigation::ProtectiveFieldOptions& o = field_.options();
+        if (!mapped_B) {
+          mapped_B = standingCellsB(X_OB, kCutSpanRadiusM, o.static_after_s, o.cut_explain_m);
+        }
+        f = navigation::cutColumnSpan(c.p_B_near, p_B_camera, *mapped_B, o.cut_explain_m);
+        f.ahead_B = Eigen::Vector2d(field_.frontEdgeX() + 0.01, c.p_B_near.y());
+      }
+      FootSpanO f_O{X_OB.apply(f.a_B), X_OB.apply(f.b_B), std::nullopt};
+      if (f.ahead_B) f_O.ahead_O = X_OB.apply(*f.ahead_B);
+      feet_O_.push_back(f_O);
     }
     // The farthest the view's near edge lies before the outline, within the robot's width
     // (with the gaze turned, the bottom row meets the floor ahead at a slant).
@@ -285,6 +300,30 @@ void RobotLoop::perceiveObstacles(const Pose2& X_OB, const perception::GroundPro
                      X_OB.apply({b.footprint_center_x_m + 0.5 * b.length_m, y}), false});
   }
   map_.insertFloorRays(rays_);
+}
+
+std::vector<Eigen::Vector2d> RobotLoop::standingCellsB(const Pose2& X_OB, double radius_m,
+                                                       double static_after_s,
+                                                       double joined_m) const {
+  // The cells that have stood still, and the newer ones beside them (the same obstacle's side,
+  // seen only as the robot comes near it): a person walking leaves their older cells behind them,
+  // farther than joined_m after static_after_s.
+  const auto updates =
+      static_cast<uint64_t>(std::ceil(static_after_s * config_.camera.frame_rate_hz));
+  const Eigen::Vector2d p_O(X_OB.x, X_OB.y);
+  std::vector<Eigen::Vector2d> cells = map_.occupiedCells(p_O, radius_m, 0.0, updates);
+  const std::size_t standing = cells.size();
+  for (const Eigen::Vector2d& q : map_.occupiedCells(p_O, radius_m)) {
+    for (std::size_t i = 0; i < standing; ++i) {
+      if ((cells[i] - q).squaredNorm() <= joined_m * joined_m) {
+        cells.push_back(q);  // a standing cell itself is within 0 of itself: included again
+        break;
+      }
+    }
+  }
+  const Pose2 X_BO = X_OB.inverse();
+  for (Eigen::Vector2d& p : cells) p = X_BO.apply(p);
+  return cells;
 }
 
 const Step& RobotLoop::step() const { return plan_[std::min(step_, plan_.size() - 1)]; }

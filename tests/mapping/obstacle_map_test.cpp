@@ -395,5 +395,25 @@ TEST(FootprintCheck, OccupiedCellsNearAPointAreTheFeetAroundIt) {
   for (const auto& c : near) EXPECT_LE((c - Eigen::Vector2d(2.0, 0.0)).norm(), 0.8);
 }
 
+// What stands still against where a person walked: a foot seen in six frames in a row has been
+// occupied five updates after the one it became occupied in; one seen only in the last frame, none.
+TEST(FootprintCheck, OccupiedCellsCanBeAskedForThoseThatHaveStoodStill) {
+  ObstacleMap m;
+  std::vector<FloorRay> floor;
+  for (double y = -1.0; y <= 1.0; y += 0.02) floor.push_back({{0.0, y}, {3.0, y}, false});
+  std::vector<FloorRay> with_a = floor;
+  with_a.push_back({{1.72, 0.02}, {2.02, 0.02}, true});
+  for (int i = 0; i < 5; ++i) m.insertFloorRays(with_a);
+  std::vector<FloorRay> with_both = with_a;
+  with_both.push_back({{2.22, 1.32}, {2.52, 1.32}, true});  // beyond the floor seen free
+  m.insertFloorRays(with_both);
+  EXPECT_EQ(m.occupiedCells({2.0, 0.0}, 1.5).size(), 2u);
+  const auto still = m.occupiedCells({2.0, 0.0}, 1.5, 0.0, 5);
+  ASSERT_EQ(still.size(), 1u);
+  EXPECT_NEAR(still[0].x(), 2.025, 1e-6);  // the cell [2.00, 2.05]
+  EXPECT_NEAR(still[0].y(), 0.025, 1e-6);
+  EXPECT_TRUE(m.occupiedCells({2.0, 0.0}, 1.5, 0.0, 6).empty());
+}
+
 }  // namespace
 }  // namespace mmh::mapping

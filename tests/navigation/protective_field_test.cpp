@@ -95,6 +95,51 @@ TEST(ProtectiveField, AFootUnderTheOutlineNowIsNotAhead) {
   EXPECT_FALSE(f.intrusion({{0.3, 0.0}, {-0.2, 0.1}}, 0.4, 0.0));
 }
 
+// A column cut off by the image's bottom with the camera turned: its obstacle stands somewhere on
+// the line of sight from the view's near edge (1.0, 0.45) back to the camera's floor point
+// (0.1, 0), y = 0.5 (x - 0.1) by hand. At x = 0.6 that line is at y = 0.25, inside the field at
+// 0.4 m/s (x to 0.71, |y| to 0.32); neither its near end nor the same y put ahead of the front
+// edge (0.51, 0.45) is.
+TEST(ProtectiveField, ACutColumnsLineOfSightSlantingIntoTheFieldTripsItWhereItsEndsDoNot) {
+  const ProtectiveField f(options(), outline());
+  const FootSpan sight{{1.0, 0.45}, {0.1, 0.0}, std::nullopt};
+  const auto hit = f.intrusion(std::vector<FootSpan>{sight}, 0.4, 0.0);
+  ASSERT_TRUE(hit);
+  EXPECT_NEAR(hit->y(), 0.5 * (hit->x() - 0.1), 1e-9);  // a point of the line
+  EXPECT_GT(hit->x(), 0.50);
+  EXPECT_LE(hit->x(), 0.71 + 1e-9);
+  EXPECT_FALSE(f.intrusion({{1.0, 0.45}}, 0.4, 0.0));
+  EXPECT_FALSE(f.intrusion({{0.51, 0.45}}, 0.4, 0.0));
+  // One span is one column: with min_feet 2 it takes two.
+  ProtectiveFieldOptions o = options();
+  o.min_feet = 2;
+  const ProtectiveField two(o, outline());
+  EXPECT_FALSE(two.intrusion(std::vector<FootSpan>{sight}, 0.4, 0.0));
+  EXPECT_TRUE(two.intrusion(std::vector<FootSpan>{sight, sight}, 0.4, 0.0));
+  // Explained short of the field, the column still trips it at its point straight ahead when that
+  // lies in the field: both are where the obstacle may be.
+  const FootSpan explained{{1.0, 0.45}, {0.8, 0.35}, Eigen::Vector2d(0.51, 0.30)};
+  EXPECT_TRUE(f.intrusion(std::vector<FootSpan>{explained}, 0.4, 0.0));
+  EXPECT_FALSE(
+      f.intrusion(std::vector<FootSpan>{{explained.a_B, explained.b_B, std::nullopt}}, 0.4, 0.0));
+}
+
+// The span ends where a mapped cell explains the column: the first point from the near edge
+// within explain_m of a cell on the line of sight (by hand: the cell (0.7, 0.3) lies on it, the
+// span ends 0.0375 m before it towards the near edge). A cell 0.045 m off the line, or one past
+// the camera, explains nothing: the span runs to the camera.
+TEST(ProtectiveField, ACutColumnsSpanEndsAtTheFirstMappedCellOnItsLineOfSight) {
+  const Eigen::Vector2d near(1.0, 0.45), camera(0.1, 0.0);
+  const Eigen::Vector2d u = (camera - near).normalized();
+  const FootSpan s = cutColumnSpan(near, camera, {{0.7, 0.3}}, 0.0375);
+  EXPECT_NEAR((s.a_B - near).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((s.b_B - (Eigen::Vector2d(0.7, 0.3) - 0.0375 * u)).norm(), 0.0, 1e-9);
+  EXPECT_FALSE(ProtectiveField(options(), outline()).intrusion(std::vector<FootSpan>{s}, 0.4, 0.0));
+  const FootSpan off = cutColumnSpan(near, camera, {{0.7, 0.35}, {-0.2, -0.15}}, 0.0375);
+  EXPECT_NEAR((off.b_B - camera).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((cutColumnSpan(near, camera, {}, 0.0375).b_B - camera).norm(), 0.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace mmh::navigation
 

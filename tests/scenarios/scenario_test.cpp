@@ -15,6 +15,7 @@
 #include "mmh/navigation/avoidance.hpp"
 #include "mmh/navigation/polar_histogram.hpp"
 #include "mmh/scenario/campaign.hpp"
+#include "mmh/scenario/faults.hpp"
 #include "mmh/scenario/run.hpp"
 
 namespace mmh::sim {
@@ -358,6 +359,31 @@ TEST(PeopleCrossing, TheRobotStopsForAPersonSteppingOutAndArrivesWithoutHittingA
   }
   EXPECT_LE(r.walked_into, 1);
   EXPECT_LT(std::abs(r.scores.stop_error_m), 0.05);
+}
+
+// The fault campaign's curve_s seed 13: a person walks in from the outside of the S's second
+// bend (0.53 m/s) while the camera looks into the bend, and reaches the route just past it as the
+// robot's front-left corner does. They stand in the view only cut off by its bottom corner, where
+// the column's line of sight runs slanted across the floor before the robot: put straight ahead
+// of the outline's front edge at the column's near point (0.4 m left), they were beside the field
+// and the robot drove into them at 0.36 m/s. Anywhere on that line of sight, they trip the field
+// and the robot stops before they arrive; what contact follows is theirs.
+TEST(PeopleCrossing, APersonEnteringTheOutsideOfABendIsStoppedForNotDrivenInto) {
+  // As `mmh campaign --faults config/faults.yaml` draws the seed: plant, light, frame drops, a
+  // stuck wheel, and the person (from (3.86, 4.32) to (3.86, -0.32) at 0.53 m/s).
+  const Scenario sc =
+      withFaults(varied(loadScenario(scenarioPath("curve_s")), 13),
+                 loadFaultProfile(std::string(MMH_CONFIG_DIR) + "/faults.yaml"), 13);
+  ASSERT_EQ(sc.world.walkers.size(), 1u);
+  EXPECT_NEAR(sc.world.walkers[0].from_W.x(), 3.858, 0.001);
+  const RunResult r = runScenario(sc);
+  EXPECT_EQ(r.collisions, 0);
+  for (const Contact& c : r.contacts) {
+    EXPECT_FALSE(c.by_robot) << c.solid << " at " << c.t_s << " s, the robot closing at "
+                             << c.robot_closing_mps << " m/s";
+  }
+  EXPECT_GE(r.protective_stops, 1);
+  EXPECT_TRUE(r.success) << r.outcome << " " << r.out_of_tolerance;
 }
 
 // A drawn seed of the narrow opening whose box corner lies in the field of the first crawl

@@ -97,9 +97,12 @@ class ObstacleMap {
   OccupancySlice slice() const;
   /// Centres (in O) of the occupied floor cells within `radius_m` of `centre_O` whose log-odds
   /// reach `min_log_odds` (0: every occupied cell; one hit gives 0.85 with the shipped sensor
-  /// model). From an index kept with the leaves, not a walk of the tree.
+  /// model), and that have stayed occupied through at least `min_updates` calls of
+  /// insertFloorRays (frames) since they became occupied: what stands still, not where a person
+  /// walked. From an index kept with the leaves, not a walk of the tree.
   std::vector<Eigen::Vector2d> occupiedCells(const Eigen::Vector2d& centre_O, double radius_m,
-                                             double min_log_odds = 0.0) const;
+                                             double min_log_odds = 0.0,
+                                             uint64_t min_updates = 0) const;
   /// The footprint at each pose (x, y, yaw in O) against the occupied cells, by FCL: a box
   /// against an fcl::OcTree of this map (FCL's continuous collision does not take octrees, so the
   /// caller samples the poses densely), then fcl::distance for poses not in collision, stopping

@@ -175,6 +175,10 @@ class RobotLoop {
   /// Learns the fingers from this driving frame when the base has moved on enough since the
   /// last one it learnt from; whether it did.
   bool learnSelfMask(const Pose2& X_OB);
+  /// The map's occupied cells within radius_m of the base that have stood static_after_s, and
+  /// those within joined_m of one of them, in B.
+  std::vector<Eigen::Vector2d> standingCellsB(const Pose2& X_OB, double radius_m,
+                                              double static_after_s, double joined_m) const;
   void perceiveObstacles(const Pose2& X_OB, const perception::GroundProjector& projector,
                          bool base_moving);
   void decide(const drivers::Odometry& odom, bool camera_ok);
@@ -257,7 +261,13 @@ class RobotLoop {
   std::optional<WaistGaze> gaze_;
   navigation::AvoidanceController avoidance_;
   navigation::ProtectiveField field_;
-  std::vector<Eigen::Vector2d> feet_O_;  ///< the last driving frame's obstacle feet, in O
+  /// Where an obstacle seen in one image column may stand (navigation::FootSpan), in O.
+  struct FootSpanO {
+    Eigen::Vector2d a_O, b_O;
+    std::optional<Eigen::Vector2d> ahead_O;
+  };
+  std::vector<FootSpanO> feet_O_;  ///< the last driving frame's obstacle feet
+
   /// The floor before the driving outline's front edge the camera does not see (last frame).
   double blind_m_ = 0.0;
   std::vector<BackUp> backups_;

@@ -30,9 +30,32 @@ struct ProtectiveFieldOptions {
   double back_up_after_s = 3.0;
   double back_up_m = 1.2;
   int back_ups = 1;
+  /// A column cut off by the image's bottom is explained by a mapped cell within this of its line
+  /// of sight (cutColumnSpan), if that cell has been occupied static_after_s (a person's cells are
+  /// newer: where they walk, they leave cells behind them).
+  double cut_explain_m = 0.15;
+  double static_after_s = 1.0;
 };
 
 ProtectiveFieldOptions loadProtectiveFieldOptions(const ConfigNode& node);
+
+/// Where an image column's obstacle may stand on the floor, in B: its foot (a == b) or, for an
+/// obstacle that runs out of the image's bottom (its foot hidden before the view), the stretch of
+/// the column's line of sight over the floor from the view's near edge back towards the camera:
+/// anywhere on it (with the camera turned into a bend that line runs slanted across the floor
+/// before the robot, not straight ahead), or at ahead_B (the nearest it can be straight ahead).
+struct FootSpan {
+  Eigen::Vector2d a_B{0, 0}, b_B{0, 0};
+  std::optional<Eigen::Vector2d> ahead_B;
+};
+
+/// The span of a column cut off by the image's bottom: from the floor point of its bottom pixel
+/// (p_B_near) back along its line of sight to the camera's floor point, ending at the first point
+/// within explain_m of a cell of mapped_B (cells that have stood still, in B): the obstacle passed
+/// beside, mapped while it was in view, is what the column shows (its hidden side lies up to a
+/// few cells from its mapped face).
+FootSpan cutColumnSpan(const Eigen::Vector2d& p_B_near, const Eigen::Vector2d& p_B_camera,
+                       const std::vector<Eigen::Vector2d>& mapped_B, double explain_m);
 
 class ProtectiveField {
  public:
@@ -47,10 +70,16 @@ class ProtectiveField {
   /// robot is not driving forward.
   std::optional<Eigen::Vector2d> intrusion(const std::vector<Eigen::Vector2d>& feet_B, double v_mps,
                                            double omega_radps) const;
+  /// The same for the columns' spans: a span whose any point (every 2 cm) lies in the field counts
+  /// as one foot, the nearest such point is returned.
+  std::optional<Eigen::Vector2d> intrusion(const std::vector<FootSpan>& spans_B, double v_mps,
+                                           double omega_radps) const;
   const ProtectiveFieldOptions& options() const { return o_; }
   double frontEdgeX() const { return x_front_; }  ///< the outline's, in B
 
  private:
+  bool inField(const Eigen::Vector2d& p_B, double kappa, double reach) const;
+
   ProtectiveFieldOptions o_;
   double x_back_, x_front_, half_width_;
 };
