@@ -477,6 +477,12 @@ int campaignCommand(const CampaignArgs& a) {
   const auto runs = mmh::sim::runCampaign(scenarios, o);
   const double cpu_s = mmh::app::processCpuSeconds() - cpu0;
   if (tty) std::fprintf(stderr, "\n");
+  for (const auto& r : runs) {
+    if (r.error.empty()) continue;
+    std::fprintf(stderr, "mmh: %s seed %llu: %s: %s\n", r.scenario.c_str(),
+                 static_cast<unsigned long long>(r.seed), r.result.outcome.c_str(),
+                 r.error.c_str());
+  }
   const auto stats = mmh::sim::summarize(runs);
   mmh::app::CampaignInfo info;
   info.seeds = a.seeds;

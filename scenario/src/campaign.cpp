@@ -8,6 +8,8 @@
 #include <random>
 #include <thread>
 
+#include "mmh/common/error.hpp"
+
 namespace mmh::sim {
 
 namespace {
@@ -165,16 +167,30 @@ std::vector<CampaignRun> runCampaign(const std::vector<Scenario>& scenarios,
     for (std::size_t i = next++; i < runs.size(); i = next++) {
       const std::size_t k = scenario_of[i];
       const Scenario& sc = scenarios[k];
-      Scenario v = o.faults ? withFaults(varied(sc, runs[i].seed), *o.faults, runs[i].seed)
-                            : varied(sc, runs[i].seed);
-      RunOptions ro;
-      if (o.teach_once) {
-        v = onRobot(v, robots[k].robot);
-        ro.commissioning = &robots[k].taught;
+      Scenario v = sc;
+      RunResult r;
+      try {
+        v = o.faults ? withFaults(varied(sc, runs[i].seed), *o.faults, runs[i].seed)
+                     : varied(sc, runs[i].seed);
+        RunOptions ro;
+        if (o.teach_once) {
+          v = onRobot(v, robots[k].robot);
+          ro.commissioning = &robots[k].taught;
+        }
+        r = runScenario(v, ro);
+      } catch (const InputError& e) {
+        // A run that refuses its drawn input (its teaching sees no fixture in its light) is that
+        // run's outcome, with its re-run command, not the end of the campaign.
+        r = RunResult{};
+        r.outcome = "input_refused";
+        runs[i].error = e.what();
+      } catch (const std::exception& e) {
+        r = RunResult{};
+        r.outcome = "internal_error";
+        runs[i].error = e.what();
       }
-      RunResult r = runScenario(v, ro);
       const std::lock_guard<std::mutex> lock(mutex);
-      if (o.on_result) o.on_result(v, r);
+      if (o.on_result && runs[i].error.empty()) o.on_result(v, r);
       r.samples.clear();
       r.samples.shrink_to_fit();
       r.dock.look_down_image.release();  // a frame per run adds up over a long campaign

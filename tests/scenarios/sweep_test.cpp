@@ -159,5 +159,25 @@ TEST(FaultCampaign, DrawnFaultsAndPeopleCrossingCauseNoCollisionOfTheRobot) {
   EXPECT_GE(walkers, 4);
 }
 
+// The fault campaign's transfer_junction seed 28: its teaching sees no fixture in its drawn light
+// and refuses (an InputError at the run's start). That is the run's named outcome, with what it
+// said; before, it ended the whole campaign (std::terminate: shard 3 of 4 after 186 of its 245).
+TEST(FaultCampaign, ARunThatRefusesItsDrawnInputIsItsOutcomeNotTheCampaignsEnd) {
+  const FaultProfile p = loadFaultProfile(std::string(MMH_CONFIG_DIR) + "/faults.yaml");
+  CampaignOptions o;
+  o.seeds = 1;
+  o.first_seed = 28;
+  o.faults = &p;
+  o.jobs = 2;
+  const auto runs = runCampaign({loadScenario(scenarioPath("transfer_junction"))}, o);
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0].result.outcome, "input_refused");
+  EXPECT_FALSE(runs[0].result.success);
+  EXPECT_NE(runs[0].error.find("teach:"), std::string::npos) << runs[0].error;
+  const auto stats = summarize(runs);
+  ASSERT_EQ(stats.size(), 1u);
+  EXPECT_EQ(stats[0].outcomes.at("input_refused"), 1);
+}
+
 }  // namespace
 }  // namespace mmh::sim

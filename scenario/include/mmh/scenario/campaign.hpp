@@ -46,7 +46,8 @@ struct CampaignRun {
   std::string file;
   std::string navigation;  ///< the navigation file given in place of the scenario's own, if any
   uint64_t seed = 0;
-  RunResult result;  ///< without its per-cycle samples (they are handed to on_result)
+  RunResult result;   ///< without its per-cycle samples (they are handed to on_result)
+  std::string error;  ///< what the run threw (its outcome "error"), empty otherwise
 };
 
 struct CampaignOptions {
