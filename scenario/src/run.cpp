@@ -293,7 +293,11 @@ manipulation::ServoReference teachView(const Scenario& sc, const TeachSetup& t,
   o.sensor.frame_drop_rate = 0.0;
   o.sensor.stalls.clear();
   o.camera_knock.reset();  // taught before the knock
-  Simulator sim(t.world, robot.base, robot.arm, robot.camera, o, t.X_WB, *q);
+  // The station as the person sets it up: no one walking past (the run's people are its faults;
+  // one standing at their start before the fixture hid it from the teaching's view).
+  World taught_world = t.world;
+  taught_world.walkers.clear();
+  Simulator sim(taught_world, robot.base, robot.arm, robot.camera, o, t.X_WB, *q);
   // The person guides the true fingers onto the target location (the plant's arm and tool point,
   // not the model's); the teaching box records the encoders where the arm was left.
   sim.setGripper(robot.gripper);

@@ -159,24 +159,36 @@ TEST(FaultCampaign, DrawnFaultsAndPeopleCrossingCauseNoCollisionOfTheRobot) {
   EXPECT_GE(walkers, 4);
 }
 
-// The fault campaign's transfer_junction seed 28: its teaching sees no fixture in its drawn light
-// and refuses (an InputError at the run's start). That is the run's named outcome, with what it
-// said; before, it ended the whole campaign (std::terminate: shard 3 of 4 after 186 of its 245).
-TEST(FaultCampaign, ARunThatRefusesItsDrawnInputIsItsOutcomeNotTheCampaignsEnd) {
-  const FaultProfile p = loadFaultProfile(std::string(MMH_CONFIG_DIR) + "/faults.yaml");
+// A run that refuses its input (here its teaching: the world has no workpiece to teach) is that
+// run's named outcome, with what it said. Before, the exception left the campaign's worker and
+// ended the whole campaign (std::terminate: the fault campaign's shard 3 after 186 of 245 runs).
+TEST(FaultCampaign, ARunThatRefusesItsInputIsItsOutcomeNotTheCampaignsEnd) {
+  Scenario sc = loadScenario(scenarioPath("pick_workpiece"));
+  sc.world.workpieces.clear();
   CampaignOptions o;
-  o.seeds = 1;
-  o.first_seed = 28;
-  o.faults = &p;
+  o.seeds = 2;
   o.jobs = 2;
-  const auto runs = runCampaign({loadScenario(scenarioPath("transfer_junction"))}, o);
-  ASSERT_EQ(runs.size(), 1u);
-  EXPECT_EQ(runs[0].result.outcome, "input_refused");
-  EXPECT_FALSE(runs[0].result.success);
-  EXPECT_NE(runs[0].error.find("teach:"), std::string::npos) << runs[0].error;
+  const auto runs = runCampaign({sc}, o);
+  ASSERT_EQ(runs.size(), 2u);
+  for (const CampaignRun& run : runs) {
+    EXPECT_EQ(run.result.outcome, "input_refused");
+    EXPECT_FALSE(run.result.success);
+    EXPECT_NE(run.error.find("teach:"), std::string::npos) << run.error;
+  }
   const auto stats = summarize(runs);
   ASSERT_EQ(stats.size(), 1u);
-  EXPECT_EQ(stats[0].outcomes.at("input_refused"), 1);
+  EXPECT_EQ(stats[0].outcomes.at("input_refused"), 2);
+}
+
+// The fault campaign's transfer_junction seed 28 draws a person who stands, until they set off,
+// before the place fixture: teaching saw no fixture there and refused. The station is taught as
+// the person who teaches it sets it up, with no one walking past.
+TEST(FaultCampaign, TeachingDoesNotSeeTheRunsPeople) {
+  const FaultProfile p = loadFaultProfile(std::string(MMH_CONFIG_DIR) + "/faults.yaml");
+  const Scenario sc =
+      withFaults(varied(loadScenario(scenarioPath("transfer_junction")), 28), p, 28);
+  ASSERT_FALSE(sc.world.walkers.empty());
+  EXPECT_NO_THROW(commission(sc));
 }
 
 }  // namespace
