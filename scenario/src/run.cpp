@@ -255,6 +255,14 @@ void nextFrame(Simulator& sim, double frame_rate_hz, double not_before_s, driver
   throw std::runtime_error("teaching: the simulated camera delivered no frame in 30 grabs");
 }
 
+/// The world a station is taught in, as the person who teaches it sets it up: no one walking past
+/// (the run's people are its faults; one standing at their start before the place fixture hid it
+/// from the teaching's view: the fault campaign's transfer_junction seed 28).
+World taughtWorld(World w) {
+  w.walkers.clear();
+  return w;
+}
+
 /// What a teaching person sets up: the world as they leave it, the base where it stands, the
 /// true tool point's target location, and what the camera looks at there.
 struct TeachSetup {
@@ -293,11 +301,7 @@ manipulation::ServoReference teachView(const Scenario& sc, const TeachSetup& t,
   o.sensor.frame_drop_rate = 0.0;
   o.sensor.stalls.clear();
   o.camera_knock.reset();  // taught before the knock
-  // The station as the person sets it up: no one walking past (the run's people are its faults;
-  // one standing at their start before the fixture hid it from the teaching's view).
-  World taught_world = t.world;
-  taught_world.walkers.clear();
-  Simulator sim(taught_world, robot.base, robot.arm, robot.camera, o, t.X_WB, *q);
+  Simulator sim(taughtWorld(t.world), robot.base, robot.arm, robot.camera, o, t.X_WB, *q);
   // The person guides the true fingers onto the target location (the plant's arm and tool point,
   // not the model's); the teaching box records the encoders where the arm was left.
   sim.setGripper(robot.gripper);
@@ -496,7 +500,8 @@ std::optional<manipulation::ServoReference> teachCheckView(const Scenario& sc) {
   o.sensor.frame_drop_rate = 0.0;
   o.sensor.stalls.clear();
   o.camera_knock.reset();
-  Simulator sim(sc.world, robot.base, robot.arm, robot.camera, o, sc.X_WB0, deck->q_look);
+  Simulator sim(taughtWorld(sc.world), robot.base, robot.arm, robot.camera, o, sc.X_WB0,
+                deck->q_look);
   sim.camera().setZoom(robot.pick.top_zoom);
   sim.step(0.2);  // the auto-exposure settles a little; nothing moves
   double exposed_after_s = sim.time() - 0.5 * o.sensor.exposure_s;
@@ -583,8 +588,8 @@ DockTeaching teachDockOffset(const Scenario& sc, const std::string& station) {
   o.sensor.frame_drop_rate = 0.0;
   o.sensor.stalls.clear();
   o.camera_knock.reset();  // taught before the knock
-  Simulator sim(sc.world, robot.base, robot.arm, robot.camera, o, st->X_WB_dock * out.placing,
-                look_down->q);
+  Simulator sim(taughtWorld(sc.world), robot.base, robot.arm, robot.camera, o,
+                st->X_WB_dock * out.placing, look_down->q);
   const double zoom = robot.navigation.docking.look_down_zoom;
   sim.camera().setZoom(zoom);
   std::vector<mission::DockTeachingLook> looks;
