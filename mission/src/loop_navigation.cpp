@@ -97,12 +97,10 @@ void RobotLoop::protect(const drivers::Odometry& odom) {
     return;
   }
   std::vector<navigation::FootSpan> feet_B;
-  feet_B.reserve(feet_O_.size());
-  const Pose2 X_BO = odom.X_OB.inverse();
-  for (const FootSpanO& f : feet_O_) {
-    feet_B.push_back({X_BO.apply(f.a_O), X_BO.apply(f.b_O), std::nullopt});
-    if (f.ahead_O) feet_B.back().ahead_B = X_BO.apply(*f.ahead_O);
-  }
+  feet_B.reserve(feet_B_.size());
+  const Pose2 X_BBfeet = odom.X_OB.inverse() * X_OB_feet_;  // the feet's frame in B now
+  for (const navigation::FootSpan& f : feet_B_)
+    feet_B.push_back(navigation::movedSpan(f, X_BBfeet));
   const navigation::ProtectiveFieldOptions& o = field_.options();
   if (!stopped) {
     // The field of the speed the base has or is sent to, along the arc it is sent on.

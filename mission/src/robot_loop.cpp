@@ -249,7 +249,8 @@ void RobotLoop::perceiveObstacles(const Pose2& X_OB, const perception::GroundPro
       detector_.filtered(), detector_.markMask(config_.perception.obstacles.mark_margin_px),
       projector, detector_.classes(), detector_.classesFloorRevision());
   rays_.clear();
-  feet_O_.clear();
+  feet_B_.clear();
+  X_OB_feet_ = X_OB;
   // A column whose obstacle runs out of the image's bottom shows no foot: the obstacle stands on
   // the floor before the view. It goes to the protective field at the outline's front edge (the
   // nearest it can be) and, while the base drives past or towards it, into the map (the floor there
@@ -277,9 +278,7 @@ void RobotLoop::perceiveObstacles(const Pose2& X_OB, const perception::GroundPro
         f = navigation::cutColumnSpan(c.p_B_near, p_B_camera, *mapped_B, o.cut_explain_m);
         f.ahead_B = Eigen::Vector2d(field_.frontEdgeX() + 0.01, c.p_B_near.y());
       }
-      FootSpanO f_O{X_OB.apply(f.a_B), X_OB.apply(f.b_B), std::nullopt};
-      if (f.ahead_B) f_O.ahead_O = X_OB.apply(*f.ahead_B);
-      feet_O_.push_back(f_O);
+      feet_B_.push_back(f);
     }
     // The farthest the view's near edge lies before the outline, within the robot's width
     // (with the gaze turned, the bottom row meets the floor ahead at a slant).

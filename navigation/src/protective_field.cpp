@@ -95,6 +95,12 @@ std::optional<Eigen::Vector2d> ProtectiveField::intrusion(const std::vector<Foot
   return nearest;
 }
 
+FootSpan movedSpan(const FootSpan& f, const Pose2& X_B2B1) {
+  FootSpan out{X_B2B1.apply(f.a_B), X_B2B1.apply(f.b_B), std::nullopt};
+  if (f.ahead_B) out.ahead_B = X_B2B1.apply(*f.ahead_B);
+  return out;
+}
+
 FootSpan cutColumnSpan(const Eigen::Vector2d& p_B_near, const Eigen::Vector2d& p_B_camera,
                        const std::vector<Eigen::Vector2d>& mapped_B, double explain_m) {
   // Cut off by the image's bottom, the obstacle stands somewhere on the column's line of sight
@@ -111,8 +117,9 @@ FootSpan cutColumnSpan(const Eigen::Vector2d& p_B_near, const Eigen::Vector2d& p
     const double off2 = (p_B_near + t * d - m).squaredNorm();
     if (off2 > explain_m * explain_m) continue;
     // The first point of the line within explain_m of the cell, within the span.
-    const double t_in = t - std::sqrt((explain_m * explain_m - off2) / dd);
-    if (t_in <= 1.0 && t + std::sqrt((explain_m * explain_m - off2) / dd) >= 0.0) {
+    const double half = std::sqrt((explain_m * explain_m - off2) / dd);
+    const double t_in = t - half;
+    if (t_in <= 1.0 && t + half >= 0.0) {
       t_end = std::min(t_end, std::max(0.0, t_in));
     }
   }

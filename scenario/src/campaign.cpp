@@ -179,8 +179,8 @@ std::vector<CampaignRun> runCampaign(const std::vector<Scenario>& scenarios,
         }
         r = runScenario(v, ro);
       } catch (const InputError& e) {
-        // A run that refuses its drawn input (its teaching sees no fixture in its light) is that
-        // run's outcome, with its re-run command, not the end of the campaign.
+        // A run that refuses its drawn input (a teaching that sees no workpiece) is that run's
+        // outcome, with its re-run command, not the end of the campaign.
         r = RunResult{};
         r.outcome = "input_refused";
         runs[i].error = e.what();

@@ -383,6 +383,12 @@ TEST(PeopleCrossing, APersonEnteringTheOutsideOfABendIsStoppedForNotDrivenInto) 
                              << c.robot_closing_mps << " m/s";
   }
   EXPECT_GE(r.protective_stops, 1);
+  // Stopped before the moment the old rule drove into them (12.8 s; the stop is at 12.0 s).
+  const auto stop = std::find_if(r.mode_switches.begin(), r.mode_switches.end(), [](const auto& m) {
+    return m.to == mission::Mode::kProtectiveStop;
+  });
+  ASSERT_NE(stop, r.mode_switches.end());
+  EXPECT_LT(stop->t_s, 12.8);
   EXPECT_TRUE(r.success) << r.outcome << " " << r.out_of_tolerance;
 }
 

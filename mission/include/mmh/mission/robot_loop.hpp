@@ -261,13 +261,10 @@ class RobotLoop {
   std::optional<WaistGaze> gaze_;
   navigation::AvoidanceController avoidance_;
   navigation::ProtectiveField field_;
-  /// Where an obstacle seen in one image column may stand (navigation::FootSpan), in O.
-  struct FootSpanO {
-    Eigen::Vector2d a_O, b_O;
-    std::optional<Eigen::Vector2d> ahead_O;
-  };
-  std::vector<FootSpanO> feet_O_;  ///< the last driving frame's obstacle feet
-
+  /// The last driving frame's obstacle feet (where each column's obstacle may stand), in the base
+  /// frame B of that frame, which stood at X_OB_feet_.
+  std::vector<navigation::FootSpan> feet_B_;
+  Pose2 X_OB_feet_;
   /// The floor before the driving outline's front edge the camera does not see (last frame).
   double blind_m_ = 0.0;
   std::vector<BackUp> backups_;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "mmh/common/config.hpp"
+#include "mmh/common/geometry.hpp"
 #include "mmh/mapping/obstacle_map.hpp"
 
 namespace mmh::navigation {
@@ -48,6 +49,9 @@ struct FootSpan {
   Eigen::Vector2d a_B{0, 0}, b_B{0, 0};
   std::optional<Eigen::Vector2d> ahead_B;
 };
+
+/// The span seen from a base that has moved since: X_B2B1 is the old base frame B1 in the new B2.
+FootSpan movedSpan(const FootSpan& f, const Pose2& X_B2B1);
 
 /// The span of a column cut off by the image's bottom: from the floor point of its bottom pixel
 /// (p_B_near) back along its line of sight to the camera's floor point, ending at the first point

@@ -47,7 +47,7 @@ struct CampaignRun {
   std::string navigation;  ///< the navigation file given in place of the scenario's own, if any
   uint64_t seed = 0;
   RunResult result;   ///< without its per-cycle samples (they are handed to on_result)
-  std::string error;  ///< what the run threw (its outcome "error"), empty otherwise
+  std::string error;  ///< what the run threw (outcome input_refused / internal_error)
 };
 
 struct CampaignOptions {
