@@ -70,6 +70,7 @@ nlohmann::json runRecordJson(const sim::CampaignRun& run) {
           {"outcome", r.outcome},
           {"collisions", r.collisions},
           {"walked_into", r.walked_into},
+          {"walked_into_moving", r.walked_into_moving},
           {"protective_stops", r.protective_stops},
           {"faults", r.faults},
           {"sim_time_s", r.sim_time_s},
@@ -116,6 +117,7 @@ sim::CampaignRun runRecordFromJson(const nlohmann::json& j) {
   r.outcome = j.at("outcome").get<std::string>();
   r.collisions = j.at("collisions").get<int>();
   r.walked_into = j.at("walked_into").get<int>();
+  r.walked_into_moving = j.at("walked_into_moving").get<int>();
   r.protective_stops = j.at("protective_stops").get<int>();
   r.faults = j.at("faults").get<std::string>();
   r.sim_time_s = j.at("sim_time_s").get<double>();
@@ -226,6 +228,7 @@ nlohmann::json campaignJson(const std::vector<sim::ScenarioStats>& stats, const 
          {"runs_with_collision", s.runs_with_collision},
          {"collisions", s.collisions},
          {"walked_into", s.walked_into},
+         {"walked_into_moving", s.walked_into_moving},
          {"protective_stops", s.protective_stops},
          {"runs_with_faults", s.runs_with_faults},
          {"min_clearance_m", {{"p5", s.clearance_p5_m}, {"p50", s.clearance_p50_m}}},
@@ -495,14 +498,15 @@ std::string campaignMarkdown(const std::vector<sim::ScenarioStats>& stats,
   }
   if (!info.faults_file.empty()) {
     os << "\nFaults drawn per seed from " << info.faults_file
-       << ": runs with a fault, the protective field's stops, and contacts people made with a "
-          "robot that stood or moved away (not in the collisions above, which the robot's motion "
-          "caused):\n\n"
-       << "| scenario | runs with faults | protective stops | walked into the robot |\n"
-       << "|---|---|---|---|\n";
+       << ": runs with a fault, the protective field's stops, and contacts people made that the "
+          "robot's motion did not cause (not in the collisions above): the robot stood or moved "
+          "away, or it closed in too but slower than they walked (of them, the last column):\n\n"
+       << "| scenario | runs with faults | protective stops | walked into the robot | of them, "
+          "the robot closing in slower |\n"
+       << "|---|---|---|---|---|\n";
     for (const auto& s : stats) {
       os << "| " << s.name << " | " << s.runs_with_faults << "/" << s.runs << " | "
-         << s.protective_stops << " | " << s.walked_into << " |\n";
+         << s.protective_stops << " | " << s.walked_into << " | " << s.walked_into_moving << " |\n";
     }
   }
   bool any = false;

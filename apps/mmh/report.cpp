@@ -61,6 +61,7 @@ nlohmann::json summaryJson(const sim::Scenario& sc, const sim::RunResult& r) {
   j["collisions"] = r.collisions;
   j["collided_with"] = r.collided_with;
   j["walked_into"] = r.walked_into;
+  j["walked_into_moving"] = r.walked_into_moving;
   j["protective_stops"] = r.protective_stops;
   j["faults"] = r.faults;
   j["back_ups"] = nlohmann::json::array();

@@ -236,6 +236,7 @@ std::vector<ScenarioStats> summarize(const std::vector<CampaignRun>& runs) {
     if (r.collisions > 0) ++s.runs_with_collision;
     s.collisions += r.collisions;
     s.walked_into += r.walked_into;
+    s.walked_into_moving += r.walked_into_moving;
     s.protective_stops += r.protective_stops;
     s.runs_with_faults += !r.faults.empty();
     s.wall_time_s += r.wall_time_s;

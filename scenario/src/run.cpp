@@ -733,6 +733,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   res.collided_with = sim.collidedWith();
   res.contacts = sim.contacts();
   res.walked_into = sim.walkedIntoCount();
+  res.walked_into_moving = sim.walkedIntoMovingCount();
   res.faults = sc.faults_injected;
   res.back_ups = loop.backUps();
   for (const mission::ModeSwitch& m : loop.modeSwitches()) {

@@ -848,6 +848,7 @@ void Simulator::checkCollision() {
         }
       } else {
         ++walked_into_;
+        walked_into_moving_ += contact.robot_closing_mps > kClosingMps;
       }
     }
     in_contact_[i] = now;

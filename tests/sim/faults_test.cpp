@@ -147,6 +147,22 @@ TEST(SimulatorFaults, APersonWalkingIntoAStandingRobotIsNotTheRobotsCollision) {
   ASSERT_EQ(sim->contacts().size(), 1u);
   EXPECT_FALSE(sim->contacts()[0].by_robot);
   EXPECT_EQ(sim->contacts()[0].solid, "person");
+  EXPECT_EQ(sim->walkedIntoMovingCount(), 0);  // the robot stood
+}
+
+TEST(SimulatorFaults, APersonWalkingFasterIntoARobotCreepingTowardsThemIsCountedApartAsSuch) {
+  const Robot r;
+  // The person walks head-on at 1 m/s from 3 m ahead; the robot creeps towards them at 0.1 m/s.
+  // They meet near x = 0.6 m after ~2.3 s: the robot closing at 0.1 m/s, the person at 1 m/s.
+  auto sim = r.make(withWalker({3.0, 0.0}, {-2.0, 0.0}, 1.0, std::nullopt, 0.0), noSlip());
+  sim->base().command(0.1, 0.0);
+  sim->step(3.0);
+  EXPECT_EQ(sim->collisionCount(), 0);
+  EXPECT_EQ(sim->walkedIntoCount(), 1);
+  EXPECT_EQ(sim->walkedIntoMovingCount(), 1);
+  ASSERT_EQ(sim->contacts().size(), 1u);
+  EXPECT_NEAR(sim->contacts()[0].robot_closing_mps, 0.1, 0.01);
+  EXPECT_NEAR(sim->contacts()[0].walker_closing_mps, 1.0, 0.01);
 }
 
 TEST(SimulatorFaults, ARobotDrivingIntoAStandingPersonIsItsCollision) {

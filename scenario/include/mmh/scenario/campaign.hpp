@@ -85,9 +85,10 @@ struct ScenarioStats {
   std::map<std::string, int> outcomes;
   int runs_with_collision = 0;
   int collisions = 0;
-  int walked_into = 0;       ///< contacts people made with a robot that stood or moved away
-  int protective_stops = 0;  ///< summed over the runs
-  int runs_with_faults = 0;  ///< runs a fault profile injected something into
+  int walked_into = 0;         ///< contacts people made that the robot's motion did not cause
+  int walked_into_moving = 0;  ///< of those, with the robot closing in too (slower than them)
+  int protective_stops = 0;    ///< summed over the runs
+  int runs_with_faults = 0;    ///< runs a fault profile injected something into
   /// Percentiles over the runs: p5/p50 of clearance; p50/p95/max of the others.
   double clearance_p5_m = 0, clearance_p50_m = 0;
   double lateral_rms_p50_m = 0, lateral_rms_p95_m = 0, lateral_rms_max_m = 0;

@@ -124,9 +124,11 @@ struct RunResult {
   std::string out_of_tolerance;  ///< empty, or e.g. "dock lateral 11.2 mm > 10.0 mm"
   std::string outcome;           ///< "arrived", "lost", "timeout", "collision", "camera_fault"
   int collisions = 0;            ///< contacts the robot's motion caused (Contact::by_robot)
-  int walked_into = 0;           ///< contacts a walker made with a robot that stood or moved away
-  int protective_stops = 0;      ///< times the protective field stopped the robot
-  std::string faults;            ///< what a fault profile injected (Scenario::faults_injected)
+  int walked_into = 0;           ///< contacts a walker made that the robot's motion did not cause
+  /// Of walked_into, those where the robot was closing in too, slower than the walker.
+  int walked_into_moving = 0;
+  int protective_stops = 0;  ///< times the protective field stopped the robot
+  std::string faults;        ///< what a fault profile injected (Scenario::faults_injected)
   std::vector<mission::RobotLoop::BackUp> back_ups;  ///< the avoidance's back-ups, and why
   std::vector<std::string> collided_with;
   std::vector<Contact> contacts;  ///< each contact begun, with the robot's part that made it

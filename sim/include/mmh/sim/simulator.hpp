@@ -207,6 +207,9 @@ class Simulator {
   int collisionCount() const { return collisions_; }
   /// Contacts a walker made with the robot that the robot's motion did not cause.
   int walkedIntoCount() const { return walked_into_; }
+  /// Of walkedIntoCount(), those where the robot too was closing in (above 2 cm/s, slower than
+  /// the walker): the person walked into a robot moving towards them, not a standing one.
+  int walkedIntoMovingCount() const { return walked_into_moving_; }
   /// Where each walker is now (world().walkers' order).
   std::vector<Eigen::Vector2d> walkerPositions() const;
   bool inCollision() const;
@@ -295,7 +298,7 @@ class Simulator {
   };
   std::deque<InFlight> in_flight_;
   bool render_thread_ = false;
-  int collisions_ = 0, walked_into_ = 0;
+  int collisions_ = 0, walked_into_ = 0, walked_into_moving_ = 0;
   std::vector<bool> in_contact_;  ///< per solid
   /// The walkers are the last solids of world_ (from walker_solid0_), in world_.walkers' order;
   /// each sets off at its walker_start_s_ (unset: not yet).
