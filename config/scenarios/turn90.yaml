@@ -77,6 +77,13 @@ variations:
   plant_focal: 0.005               # relative
   plant_principal_point_px: 2.0    # each axis
   # mark_wear: [0.0, 0.1]          # the marks' wear (world.mark_wear), drawn per seed
+  # The plant's dynamics, drawn per seed in [low, high] in place of plant: above (not drawn in
+  # the shipped scenarios yet):
+  # plant_tracking_lag_s: [0.002, 0.01]
+  # plant_ring_deg: [0.0, 0.04]
+  # plant_tilt_deg_per_m: [0.0, 0.1]
+  # plant_caster_swivel_deg: [-0.4, 0.4]
+  # plant_response_gamma: [0.8, 1.25]
 # A run succeeds when the robot's outcome is the task's and, in the simulator's ground truth, these
 # held (the defaults; the robot's own verdict is reported beside the grade).
 tolerances:

@@ -99,6 +99,14 @@ Scenario varied(const Scenario& sc, uint64_t seed) {
   }
   // The marks' wear last of all (the scuffs themselves are drawn from the run's seed).
   v.world.mark_wear = within(rng, var.mark_wear, v.world.mark_wear);
+  // The plant's dynamics after it (each key draws only when set).
+  p.arm.tracking_lag_s = within(rng, var.plant_tracking_lag_s, p.arm.tracking_lag_s);
+  p.arm.ring_rad = deg2rad(within(rng, var.plant_ring_deg, rad2deg(p.arm.ring_rad)));
+  p.base.tilt_rad_per_m =
+      deg2rad(within(rng, var.plant_tilt_deg_per_m, rad2deg(p.base.tilt_rad_per_m)));
+  p.base.caster_swivel_rad =
+      deg2rad(within(rng, var.plant_caster_swivel_deg, rad2deg(p.base.caster_swivel_rad)));
+  p.camera.response_gamma = within(rng, var.plant_response_gamma, p.camera.response_gamma);
   return v;
 }
 

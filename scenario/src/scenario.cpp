@@ -365,6 +365,11 @@ void loadVariations(const ConfigNode& root, Variations* v) {
   v->plant_focal = n.numberOr("plant_focal", 0.0, 0.0, 0.1);
   v->plant_principal_point_px = n.numberOr("plant_principal_point_px", 0.0, 0.0, 50.0);
   v->mark_wear = loadRange(n, "mark_wear", 0.0, 0.5);
+  v->plant_tracking_lag_s = loadRange(n, "plant_tracking_lag_s", 0.0, 1.0);
+  v->plant_ring_deg = loadRange(n, "plant_ring_deg", 0.0, 2.0);
+  v->plant_tilt_deg_per_m = loadRange(n, "plant_tilt_deg_per_m", 0.0, 5.0);
+  v->plant_caster_swivel_deg = loadRange(n, "plant_caster_swivel_deg", -10.0, 10.0);
+  v->plant_response_gamma = loadRange(n, "plant_response_gamma", 0.5, 2.0);
 }
 
 }  // namespace

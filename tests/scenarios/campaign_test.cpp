@@ -51,6 +51,43 @@ TEST(Campaign, VariationsAreDrawnFromTheSeedWithinTheirRanges) {
   EXPECT_TRUE(differ);
 }
 
+TEST(Campaign, ThePlantsDynamicsAreDrawnPerSeedWithoutShiftingTheOtherDraws) {
+  const Scenario sc = loadScenario(scenarioPath("turn90"));
+  Scenario drawn = sc;
+  Variations& v = drawn.variations;
+  v.plant_tracking_lag_s = {true, 0.002, 0.012};
+  v.plant_ring_deg = {true, 0.0, 0.05};
+  v.plant_tilt_deg_per_m = {true, 0.02, 0.1};
+  v.plant_caster_swivel_deg = {true, -0.4, 0.4};
+  v.plant_response_gamma = {true, 0.8, 1.25};
+  bool lag_differs = false, swivel_sign_differs = false;
+  for (uint64_t seed = 1; seed <= 40; ++seed) {
+    const Scenario a = varied(drawn, seed), plain = varied(sc, seed);
+    const Plant& p = a.sim.plant;
+    EXPECT_GE(p.arm.tracking_lag_s, 0.002);
+    EXPECT_LE(p.arm.tracking_lag_s, 0.012);
+    EXPECT_LE(rad2deg(p.arm.ring_rad), 0.05 + 1e-12);
+    EXPECT_GE(rad2deg(p.base.tilt_rad_per_m), 0.02 - 1e-12);
+    EXPECT_LE(rad2deg(p.base.tilt_rad_per_m), 0.1 + 1e-12);
+    EXPECT_LE(std::abs(rad2deg(p.base.caster_swivel_rad)), 0.4 + 1e-12);
+    EXPECT_GE(p.camera.response_gamma, 0.8);
+    EXPECT_LE(p.camera.response_gamma, 1.25);
+    // Everything drawn before them is the scenario's own draw.
+    EXPECT_EQ(a.X_WB0.x, plain.X_WB0.x);
+    EXPECT_EQ(a.world.illumination, plain.world.illumination);
+    EXPECT_EQ(p.arm.joint_zero_offset_rad, plain.sim.plant.arm.joint_zero_offset_rad);
+    EXPECT_EQ(p.camera.focal_error, plain.sim.plant.camera.focal_error);
+    // Unset, the scenario's plant values (turn90's: 4 ms lag, 0.2 deg swivel) are kept.
+    EXPECT_DOUBLE_EQ(plain.sim.plant.arm.tracking_lag_s, 0.004);
+    EXPECT_NEAR(rad2deg(plain.sim.plant.base.caster_swivel_rad), 0.2, 1e-12);
+    lag_differs |= p.arm.tracking_lag_s != varied(drawn, seed + 1).sim.plant.arm.tracking_lag_s;
+    swivel_sign_differs |= (p.base.caster_swivel_rad > 0) !=
+                           (varied(drawn, seed + 1).sim.plant.base.caster_swivel_rad > 0);
+  }
+  EXPECT_TRUE(lag_differs);
+  EXPECT_TRUE(swivel_sign_differs);
+}
+
 TEST(Campaign, EachJobOfATaskGetsItsOwnPlaceFigures) {
   // Three hand-made runs of a two-job task: job 1 placed in all three (1, 2, 3 mm; 0.1, -0.3,
   // 0.2 deg), job 2 placed in two (0.5, 1.5 mm; the third run never placed it).

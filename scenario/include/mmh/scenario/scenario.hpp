@@ -43,6 +43,13 @@ struct Variations {
   double plant_focal = 0.0;               ///< the relative focal length error
   double plant_principal_point_px = 0.0;  ///< each axis of the principal point's error
   Range mark_wear;                        ///< the world's marks' wear (World::mark_wear)
+  // The plant's dynamic effects, drawn per seed in [low, high] (after the marks' wear, so the
+  // draws above are those of a scenario without them).
+  Range plant_tracking_lag_s;     ///< the arm's joints' tracking lag
+  Range plant_ring_deg;           ///< the arm's settling ring's amplitude at top speed
+  Range plant_tilt_deg_per_m;     ///< the base's tilt per metre of the arm's reach
+  Range plant_caster_swivel_deg;  ///< the casters' swivel after a reversal (signed)
+  Range plant_response_gamma;     ///< the camera's response curve
 };
 
 /// What a run must meet in the simulator's ground truth to count as a success: the task's
