@@ -334,53 +334,117 @@ MMH_SIMD_CLONES void orInto(const uint8_t* __restrict p, uint8_t* __restrict acc
   for (int x = 0; x < w; ++x) acc[x] = static_cast<uint8_t>(acc[x] | p[x]);
 }
 
-/// One radius-1 pass over the image, src != dst. `nonzero` says which rows of src have a nonzero
-/// pixel and is replaced by the same for dst. Rows that come out zero (for the erosion, the rows
-/// next to a zero row too) are written without the arithmetic: a mark mask is mostly empty.
-void square3(const cv::Mat& src, bool erode, cv::Mat& dst, std::vector<uint8_t>& nonzero) {
-  const int W = src.cols, H = src.rows;
-  dst.create(src.size(), CV_8UC1);
-  thread_local std::vector<uint8_t> t, out_nonzero;
-  t.resize(static_cast<std::size_t>(W));
-  out_nonzero.assign(static_cast<std::size_t>(H), 0);
-  for (int v = 0; v < H; ++v) {
-    const int up = std::max(0, v - 1), down = std::min(H - 1, v + 1);
-    const bool nz_up = nonzero[static_cast<std::size_t>(up)] != 0,
-               nz = nonzero[static_cast<std::size_t>(v)] != 0,
-               nz_down = nonzero[static_cast<std::size_t>(down)] != 0;
-    const bool zero = erode ? !(nz_up && nz && nz_down) : !(nz_up || nz || nz_down);
-    uint8_t* out = dst.ptr(v);
-    bool any = false;
-    if (zero) {
-      std::fill(out, out + W, uint8_t{0});
-    } else if (erode) {
-      any = erodeRow3(src.ptr(up), src.ptr(v), src.ptr(down), t.data(), out, W);
-    } else {
-      any = dilateRow3(src.ptr(up), src.ptr(v), src.ptr(down), t.data(), out, W);
-    }
-    out_nonzero[static_cast<std::size_t>(v)] = any ? 1 : 0;
+/// Columns [lo, hi] of a row outside which it is zero (empty: lo > hi).
+struct Span {
+  int lo = 1, hi = 0;
+  bool empty() const { return lo > hi; }
+};
+
+/// The span of a row's nonzero pixels: blocks of 32 from each end, OR-reduced (vectorised), then
+/// the bytes of the first and last nonzero block.
+MMH_SIMD_CLONES Span nonzeroSpan(const uint8_t* p, int w) {
+  constexpr int kBlock = 32;
+  const auto blockAny = [p](int x0, int n) {
+    uint8_t any = 0;
+    for (int i = 0; i < n; ++i) any = static_cast<uint8_t>(any | p[x0 + i]);
+    return any != 0;
+  };
+  int lo = 0;
+  for (; lo + kBlock <= w; lo += kBlock) {
+    if (blockAny(lo, kBlock)) break;
   }
-  nonzero.swap(out_nonzero);
+  if (lo + kBlock > w && !blockAny(lo, w - lo)) return {};
+  while (p[lo] == 0) ++lo;
+  int hi = w;
+  for (; hi - kBlock > lo; hi -= kBlock) {
+    if (blockAny(hi - kBlock, kBlock)) break;
+  }
+  --hi;
+  while (p[hi] == 0) --hi;
+  return {lo, hi};
 }
 
-void squareMorph(const cv::Mat& src, int k, bool erode, cv::Mat& dst, cv::Mat& scratch) {
+/// One radius-1 pass over the image, src != dst. `spans` bounds each row's nonzero pixels in src
+/// and is replaced by the same for dst: a dilated row is computed only over its neighbours'
+/// spans grown by one, an eroded one only over their common part (a mark mask is mostly empty,
+/// and its marks are narrow); the rest of the row is written zero without arithmetic.
+void square3(const cv::Mat& src, bool erode, cv::Mat& dst, std::vector<Span>& spans) {
+  const int W = src.cols, H = src.rows;
+  dst.create(src.size(), CV_8UC1);
+  thread_local std::vector<uint8_t> t;
+  thread_local std::vector<Span> out_spans;
+  t.resize(static_cast<std::size_t>(W));
+  out_spans.assign(static_cast<std::size_t>(H), Span{});
+  for (int v = 0; v < H; ++v) {
+    const int up = std::max(0, v - 1), down = std::min(H - 1, v + 1);
+    const Span a = spans[static_cast<std::size_t>(up)], b = spans[static_cast<std::size_t>(v)],
+               c = spans[static_cast<std::size_t>(down)];
+    Span r;
+    if (erode) {
+      if (!a.empty() && !b.empty() && !c.empty()) {
+        r = {std::max({a.lo, b.lo, c.lo}), std::min({a.hi, b.hi, c.hi})};
+      }
+    } else {
+      for (const Span& s : {a, b, c}) {
+        if (s.empty()) continue;
+        r = r.empty() ? s : Span{std::min(r.lo, s.lo), std::max(r.hi, s.hi)};
+      }
+      if (!r.empty()) r = {std::max(0, r.lo - 1), std::min(W - 1, r.hi + 1)};
+    }
+    uint8_t* out = dst.ptr(v);
+    if (r.empty()) {
+      std::fill(out, out + W, uint8_t{0});
+      continue;
+    }
+    std::fill(out, out + r.lo, uint8_t{0});
+    std::fill(out + r.hi + 1, out + W, uint8_t{0});
+    const int n = r.hi - r.lo + 1;
+    const uint8_t *pa = src.ptr(up) + r.lo, *pb = src.ptr(v) + r.lo, *pc = src.ptr(down) + r.lo;
+    bool any = false;
+    if (erode) {
+      any = erodeRow3(pa, pb, pc, t.data(), out + r.lo, n);
+      // Beside the common part one of the rows is zero: so is the minimum over it.
+      if (r.lo > 0) out[r.lo] = 0;
+      if (r.hi < W - 1) out[r.hi] = 0;
+    } else {
+      // Beside the grown span every row is zero: the maximum there is the span's own.
+      any = dilateRow3(pa, pb, pc, t.data(), out + r.lo, n);
+    }
+    if (!any) continue;
+    if (erode) {
+      // Tightened to what the erosion left (it takes off lone pixels: an opening's first half
+      // leaves a noisy row's few marks), so the passes after it work on those alone.
+      const Span e = nonzeroSpan(out + r.lo, n);
+      r = {r.lo + e.lo, r.lo + e.hi};
+    }
+    out_spans[static_cast<std::size_t>(v)] = r;
+  }
+  spans.swap(out_spans);
+}
+
+/// The rows' nonzero spans of a mask.
+void rowSpans(const cv::Mat& src, std::vector<Span>& spans) {
+  spans.resize(static_cast<std::size_t>(src.rows));
+  for (int v = 0; v < src.rows; ++v) {
+    spans[static_cast<std::size_t>(v)] = nonzeroSpan(src.ptr(v), src.cols);
+  }
+}
+
+/// A (2r + 1) square from `spans`, src's rows' spans, which are replaced by dst's.
+void squareMorph(const cv::Mat& src, int k, bool erode, cv::Mat& dst, cv::Mat& scratch,
+                 std::vector<Span>& spans) {
   CV_Assert(src.type() == CV_8UC1 && k >= 1 && k % 2 == 1);
   const int passes = k / 2;
   if (passes == 0) {
     src.copyTo(dst);
     return;
   }
-  thread_local std::vector<uint8_t> nonzero;
-  nonzero.resize(static_cast<std::size_t>(src.rows));
-  for (int v = 0; v < src.rows; ++v) {
-    nonzero[static_cast<std::size_t>(v)] = anyNonzero(src.ptr(v), src.cols) ? 1 : 0;
-  }
   // A (2r + 1) square is r radius-1 squares in turn (the image is a box, so clipping at its
   // border commutes). Ping-pong between dst and scratch, ending in dst.
   const cv::Mat* in = &src;
   for (int p = 0; p < passes; ++p) {
     cv::Mat& out = ((passes - p) % 2 == 1) ? dst : scratch;
-    square3(*in, erode, out, nonzero);
+    square3(*in, erode, out, spans);
     in = &out;
   }
 }
@@ -408,20 +472,27 @@ cv::Rect nonzeroBox(const cv::Mat& mask) {
 
 void erodeSquare(const cv::Mat& src, int k, cv::Mat& dst, cv::Mat& scratch) {
   CV_Assert(src.data != dst.data);
-  squareMorph(src, k, true, dst, scratch);
+  thread_local std::vector<Span> spans;
+  rowSpans(src, spans);
+  squareMorph(src, k, true, dst, scratch, spans);
 }
 
 void dilateSquare(const cv::Mat& src, int k, cv::Mat& dst, cv::Mat& scratch) {
   CV_Assert(src.data != dst.data);
-  squareMorph(src, k, false, dst, scratch);
+  thread_local std::vector<Span> spans;
+  rowSpans(src, spans);
+  squareMorph(src, k, false, dst, scratch, spans);
 }
 
 void openCloseSquare(const cv::Mat& mask, int k, cv::Mat& dst, cv::Mat& scratch,
                      cv::Mat& scratch2) {
-  erodeSquare(mask, k, dst, scratch);
-  dilateSquare(dst, k, scratch2, scratch);
-  dilateSquare(scratch2, k, dst, scratch);
-  erodeSquare(dst, k, scratch2, scratch);
+  // The rows' spans found once and carried through the four operations.
+  thread_local std::vector<Span> spans;
+  rowSpans(mask, spans);
+  squareMorph(mask, k, true, dst, scratch, spans);
+  squareMorph(dst, k, false, scratch2, scratch, spans);
+  squareMorph(scratch2, k, false, dst, scratch, spans);
+  squareMorph(dst, k, true, scratch2, scratch, spans);
   std::swap(dst, scratch2);
 }
 

@@ -186,6 +186,22 @@ cv::Mat randomMask(cv::Size size, double density, uint64_t seed) {
   return m;
 }
 
+/// The erosion, dilation and opening-then-closing by a k x k square are OpenCV's, byte for byte.
+void expectMorphologyIsOpenCvs(const cv::Mat& m, int k) {
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {k, k});
+  cv::Mat ours, ref, scratch, scratch2, tmp;
+  erodeSquare(m, k, ours, scratch);
+  cv::erode(m, ref, kernel);
+  EXPECT_EQ(differing(ours, ref), 0);
+  dilateSquare(m, k, ours, scratch);
+  cv::dilate(m, ref, kernel);
+  EXPECT_EQ(differing(ours, ref), 0);
+  openCloseSquare(m, k, ours, scratch, scratch2);
+  cv::morphologyEx(m, tmp, cv::MORPH_OPEN, kernel);
+  cv::morphologyEx(tmp, ref, cv::MORPH_CLOSE, kernel);
+  EXPECT_EQ(differing(ours, ref), 0);
+}
+
 TEST(PixelClasses, MorphologyIsOpenCvsByteForByte) {
   uint64_t seed = 3;
   for (const cv::Size size :
@@ -194,19 +210,31 @@ TEST(PixelClasses, MorphologyIsOpenCvsByteForByte) {
       const cv::Mat m = randomMask(size, density, seed++);
       for (const int k : {1, 3, 5, 7}) {
         SCOPED_TRACE(::testing::Message() << size << " density " << density << " k " << k);
-        const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {k, k});
-        cv::Mat ours, ref, scratch, scratch2, tmp;
-        erodeSquare(m, k, ours, scratch);
-        cv::erode(m, ref, kernel);
-        EXPECT_EQ(differing(ours, ref), 0);
-        dilateSquare(m, k, ours, scratch);
-        cv::dilate(m, ref, kernel);
-        EXPECT_EQ(differing(ours, ref), 0);
-        openCloseSquare(m, k, ours, scratch, scratch2);
-        cv::morphologyEx(m, tmp, cv::MORPH_OPEN, kernel);
-        cv::morphologyEx(tmp, ref, cv::MORPH_CLOSE, kernel);
-        EXPECT_EQ(differing(ours, ref), 0);
+        expectMorphologyIsOpenCvs(m, k);
       }
+    }
+  }
+}
+
+TEST(PixelClasses, MorphologyOfSparseMasksIsOpenCvsByteForByte) {
+  // Narrow marks apart in the image, at its borders and in its corners, a thin slanted line, and
+  // lone pixels: the passes compute each row only over its nonzero span.
+  cv::Mat m = cv::Mat::zeros(480, 640, CV_8UC1);
+  cv::rectangle(m, {100, 50}, {130, 200}, 255, cv::FILLED);
+  cv::rectangle(m, {0, 300}, {6, 330}, 255, cv::FILLED);
+  cv::rectangle(m, {633, 0}, {639, 12}, 255, cv::FILLED);
+  cv::rectangle(m, {600, 470}, {639, 479}, 255, cv::FILLED);
+  cv::line(m, {300, 100}, {520, 420}, 255, 2);
+  cv::circle(m, {400, 240}, 9, 255, cv::FILLED);
+  cv::circle(m, {404, 240}, 3, 0, cv::FILLED);  // a hole
+  for (const cv::Point p : {cv::Point(1, 1), cv::Point(63, 64), cv::Point(64, 63),
+                            cv::Point(638, 240), cv::Point(320, 479), cv::Point(127, 5)}) {
+    m.at<uint8_t>(p) = 255;
+  }
+  for (const cv::Mat& img : {m, cv::Mat(m(cv::Rect(60, 40, 97, 65)).clone())}) {
+    for (const int k : {3, 5, 7, 11}) {
+      SCOPED_TRACE(::testing::Message() << img.size() << " k " << k);
+      expectMorphologyIsOpenCvs(img, k);
     }
   }
 }
