@@ -132,15 +132,19 @@ void RobotLoop::protect(const drivers::Odometry& odom) {
   if (foot && drives && field_back_ups_ < o.back_ups && t - field_stop_s_ > o.back_up_after_s) {
     // Held at a foot the way on passes too close to: back up and plan again from there, with the
     // obstacle mapped now (a detour the corridor check took for open may not be).
+    // Not into what the map holds behind: as far as it is clear (none if less than two cells).
     ++field_back_ups_;
-    avoidance_.backUp(odom.X_OB, o.back_up_m);
-    const std::string cause = format(
-        "held by the protective field for %.1f s at a foot %.2f m ahead; backing up %.2f m "
-        "to plan again",
-        t - field_stop_s_, foot->x(), o.back_up_m);
-    backups_.push_back({t, cause});
-    field_resumed_s_.reset();
-    supervisor_.request(field_resume_, t, cause);
+    const double backed_m =
+        avoidance_.backUp(map_, odom.X_OB, o.back_up_m, 2.0 * config_.map.resolution_m);
+    if (backed_m > 0.0) {
+      const std::string cause = format(
+          "held by the protective field for %.1f s at a foot %.2f m ahead; backing up %.2f m "
+          "to plan again",
+          t - field_stop_s_, foot->x(), backed_m);
+      backups_.push_back({t, cause});
+      field_resumed_s_.reset();
+      supervisor_.request(field_resume_, t, cause);
+    }
   } else if (field_clear_since_s_ && t - *field_clear_since_s_ >= o.clear_s) {
     field_resumed_s_ = t;
     supervisor_.request(field_resume_, t,

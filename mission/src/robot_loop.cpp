@@ -270,13 +270,14 @@ void RobotLoop::perceiveObstacles(const Pose2& X_OB, const perception::GroundPro
       if (cut) {
         // Cut off by the image's bottom, the obstacle stands somewhere on the floor before the
         // view: on the column's line of sight, or as near as it can be straight ahead (at the
-        // outline's front edge).
+        // outline's front edge); where a mapped obstacle explains the column, on the line up to
+        // it or at its mapped cell (beside the robot, the drum it passes does not hold it).
         const navigation::ProtectiveFieldOptions& o = field_.options();
         if (!mapped_B) {
           mapped_B = standingCellsB(X_OB, kCutSpanRadiusM, o.static_after_s, o.cut_explain_m);
         }
         f = navigation::cutColumnSpan(c.p_B_near, p_B_camera, *mapped_B, o.cut_explain_m);
-        f.ahead_B = Eigen::Vector2d(field_.frontEdgeX() + 0.01, c.p_B_near.y());
+        if (!f.ahead_B) f.ahead_B = Eigen::Vector2d(field_.frontEdgeX() + 0.01, c.p_B_near.y());
       }
       feet_B_.push_back(f);
     }

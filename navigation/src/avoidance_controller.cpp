@@ -250,18 +250,23 @@ void AvoidanceController::capSpeed(const AvoidanceInput& in, const Blockage& blo
         // Backed up once already and no detour opened: far enough for a detour's S too.
         const double see_m = in.blind_m - free_ahead + 2.0 * cell_m_;
         const double want_m = backups_done_ > 0 ? std::max(see_m, o_.backup_room_m) : see_m;
-        if (backups_done_ == 0) first_backup_at_ = in.X_OB;
-        ++backups_done_;
-        backing_from_ = in.X_OB;
-        backing_m_ = std::max(see_m, clearBehindM(*in.map, in.X_OB, want_m));
-        stopped_since_s_.reset();
-        out->event = AvoidanceEvent::kBackUp;
-        out->cause = format(
-            "the obstacle %.2f m ahead is on floor the camera cannot see; backing "
-            "up %.2f m to see it again",
-            free_ahead, backing_m_);
-        if (backing_m_ > see_m + 1e-6) out->cause += " and to have room for a detour";
-        return;
+        // Never into what the map holds behind (the camera does not see there).
+        const double room_m = clearBehindM(*in.map, in.X_OB, want_m);
+        if (room_m >= 2.0 * cell_m_) {
+          if (backups_done_ == 0) first_backup_at_ = in.X_OB;
+          ++backups_done_;
+          backing_from_ = in.X_OB;
+          backing_m_ = room_m;
+          stopped_since_s_.reset();
+          out->event = AvoidanceEvent::kBackUp;
+          out->cause = format(
+              "the obstacle %.2f m ahead is on floor the camera cannot see; backing "
+              "up %.2f m to see it again",
+              free_ahead, backing_m_);
+          if (backing_m_ > see_m + 1e-6) out->cause += " and to have room for a detour";
+          if (backing_m_ < see_m - 1e-6) out->cause += " (as far as the map is clear behind)";
+          return;
+        }
       }
       out->event = AvoidanceEvent::kBlocked;
       out->cause = format("no open detour for %.1f s; the obstacle %.2f m ahead",
@@ -285,24 +290,33 @@ void AvoidanceController::capSpeed(const AvoidanceInput& in, const Blockage& blo
 
 double AvoidanceController::clearBehindM(const mapping::ObstacleMap& map, const Pose2& X_OB,
                                          double distance_m) const {
-  // The footprint backed straight along its axis, every half cell, up to the first pose within
-  // the safety distance of a mapped cell (what the camera saw of the floor behind on the way in).
+  // What backing straight sweeps is the floor behind the footprint's rear edge: the footprint's
+  // last cell of depth, its width, swept back every half cell, up to the first pose within the
+  // safety distance of a mapped cell (what the camera saw of that floor before). Cells ahead or
+  // beside (the obstacle the robot backs away from) are not in its way.
+  mapping::Footprint strip = footprint_;
+  strip.length_m = cell_m_;
+  strip.center_x_m = footprint_.center_x_m - 0.5 * footprint_.length_m + 0.5 * cell_m_;
   std::vector<Eigen::Vector3d> poses;
   const double step = 0.5 * cell_m_;
   for (double s = 0.0; s <= distance_m + 1e-9; s += step) {
     poses.emplace_back(X_OB.x - s * std::cos(X_OB.yaw), X_OB.y - s * std::sin(X_OB.yaw), X_OB.yaw);
   }
-  const auto check = map.checkFootprint(poses, footprint_, o_.poh.safety_m, false);
+  const auto check = map.checkFootprint(poses, strip, o_.poh.safety_m, false);
   if (check.first_too_close < 0) return distance_m;
   return std::max(0.0, (check.first_too_close - 1) * step);
 }
 
-void AvoidanceController::backUp(const Pose2& X_OB, double distance_m) {
+double AvoidanceController::backUp(const mapping::ObstacleMap& map, const Pose2& X_OB,
+                                   double distance_m, double min_m) {
+  const double room_m = clearBehindM(map, X_OB, distance_m);
+  if (room_m < min_m) return 0.0;
   detour_.reset();
   last_direction_B_.reset();
   stopped_since_s_.reset();
   backing_from_ = X_OB;
-  backing_m_ = distance_m;
+  backing_m_ = room_m;
+  return room_m;
 }
 
 AvoidanceCommand AvoidanceController::update(const AvoidanceInput& in) {

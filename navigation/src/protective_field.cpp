@@ -112,6 +112,7 @@ FootSpan cutColumnSpan(const Eigen::Vector2d& p_B_near, const Eigen::Vector2d& p
   const double dd = d.squaredNorm();
   if (dd < 1e-12) return {p_B_near, p_B_near, std::nullopt};
   double t_end = 1.0;  // the span's end as a fraction of the way to the camera
+  std::optional<Eigen::Vector2d> explained_by;
   for (const Eigen::Vector2d& m : mapped_B) {
     const double t = (m - p_B_near).dot(d) / dd;  // the cell's projection on the line of sight
     const double off2 = (p_B_near + t * d - m).squaredNorm();
@@ -119,11 +120,12 @@ FootSpan cutColumnSpan(const Eigen::Vector2d& p_B_near, const Eigen::Vector2d& p
     // The first point of the line within explain_m of the cell, within the span.
     const double half = std::sqrt((explain_m * explain_m - off2) / dd);
     const double t_in = t - half;
-    if (t_in <= 1.0 && t + half >= 0.0) {
-      t_end = std::min(t_end, std::max(0.0, t_in));
+    if (t_in <= 1.0 && t + half >= 0.0 && std::max(0.0, t_in) < t_end) {
+      t_end = std::max(0.0, t_in);
+      explained_by = m;
     }
   }
-  return {p_B_near, p_B_near + t_end * d, std::nullopt};
+  return {p_B_near, p_B_near + t_end * d, explained_by};
 }
 
 }  // namespace mmh::navigation

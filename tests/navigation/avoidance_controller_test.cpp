@@ -239,6 +239,35 @@ std::vector<double> backUps(AvoidanceController* c, const mapping::ObstacleMap& 
   return backed;
 }
 
+TEST(AvoidanceController, ABackUpOutOfAHoldEndsShortOfWhatTheMapHoldsBehindNotOfWhatIsAhead) {
+  // The robot at the origin (rear edge at x = -0.4); a box 0.1 m ahead of its front edge and a
+  // box beside it (0.1 m off its side) are not in the way back. A crate whose face is 0.7 m
+  // behind the rear edge is: the back-up ends safety_m (0.05 m) short of it, within half a cell.
+  const AvoidanceOptions o = options();
+  AvoidanceController c(o, PathTrackerOptions{}, footprint(), kCell);
+  const auto aheadAndBeside = [](mapping::ObstacleMap* m) {
+    addBox(m, 0.5, 0.7, -0.5, 0.5);
+    addBox(m, -0.2, 0.3, 0.4, 0.6);
+  };
+  mapping::ObstacleMap ahead;
+  aheadAndBeside(&ahead);
+  EXPECT_DOUBLE_EQ(c.backUp(ahead, {0.0, 0.0, 0.0}, 1.2, 0.1), 1.2);
+  mapping::ObstacleMap behind;
+  aheadAndBeside(&behind);
+  addBox(&behind, -1.4, -1.1, -0.4, 0.4);
+  const double backed = c.backUp(behind, {0.0, 0.0, 0.0}, 1.2, 0.1);
+  EXPECT_NEAR(backed, 0.7 - o.poh.safety_m, 0.5 * kCell + 1e-9);
+  // FCL: the footprint backed that far keeps the safety distance from the crate.
+  const auto end = behind.checkFootprint({{-backed, 0.0, 0.0}}, footprint(), 0.0, true);
+  EXPECT_FALSE(end.collision);
+  // Turned 90 deg, the same crate is beside the way back; one 0.08 m behind leaves no room.
+  EXPECT_DOUBLE_EQ(c.backUp(behind, {0.0, 0.0, 0.5 * M_PI}, 1.2, 0.1), 1.2);
+  mapping::ObstacleMap close;
+  aheadAndBeside(&close);
+  addBox(&close, -0.6, -0.48, -0.4, 0.4);
+  EXPECT_DOUBLE_EQ(c.backUp(close, {0.0, 0.0, 0.0}, 1.2, 0.1), 0.0);
+}
+
 TEST(AvoidanceController, TheSecondBackUpGoesFarEnoughForADetourWhereTheMapIsClearBehind) {
   // A wall across the aisle at x = 2.5: the robot stops with its front edge ~0.1 m short, on
   // floor the camera cannot see (0.5 m): the first back-up shows it (0.5 - 0.1 + two cells), the

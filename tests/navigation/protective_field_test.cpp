@@ -126,17 +126,29 @@ TEST(ProtectiveField, ACutColumnsLineOfSightSlantingIntoTheFieldTripsItWhereItsE
 
 // The span ends where a mapped cell explains the column: the first point from the near edge
 // within explain_m of a cell on the line of sight (by hand: the cell (0.7, 0.3) lies on it, the
-// span ends 0.0375 m before it towards the near edge). A cell 0.045 m off the line, or one past
-// the camera, explains nothing: the span runs to the camera.
+// span ends 0.0375 m before it towards the near edge), and the obstacle may stand at that cell:
+// in the field, it trips it; beside the field, the column does not. A cell 0.045 m off the line,
+// or one past the camera, explains nothing: the span runs to the camera.
 TEST(ProtectiveField, ACutColumnsSpanEndsAtTheFirstMappedCellOnItsLineOfSight) {
   const Eigen::Vector2d near(1.0, 0.45), camera(0.1, 0.0);
   const Eigen::Vector2d u = (camera - near).normalized();
   const FootSpan s = cutColumnSpan(near, camera, {{0.7, 0.3}}, 0.0375);
   EXPECT_NEAR((s.a_B - near).norm(), 0.0, 1e-12);
   EXPECT_NEAR((s.b_B - (Eigen::Vector2d(0.7, 0.3) - 0.0375 * u)).norm(), 0.0, 1e-9);
-  EXPECT_FALSE(ProtectiveField(options(), outline()).intrusion(std::vector<FootSpan>{s}, 0.4, 0.0));
+  ASSERT_TRUE(s.ahead_B);
+  EXPECT_NEAR((*s.ahead_B - Eigen::Vector2d(0.7, 0.3)).norm(), 0.0, 1e-12);
+  const ProtectiveField field(options(), outline());
+  EXPECT_FALSE(field.intrusion(std::vector<FootSpan>{{s.a_B, s.b_B, std::nullopt}}, 0.4, 0.0));
+  EXPECT_TRUE(field.intrusion(std::vector<FootSpan>{s}, 0.4, 0.0));  // the cell is in the field
+  // A cell 0.031 m off the line just inside the near edge, 0.46 m aside: the span ends at once
+  // and the obstacle stands beside the field (a drum the robot passes).
+  const FootSpan beside = cutColumnSpan(near, camera, {{0.95, 0.46}}, 0.0375);
+  ASSERT_TRUE(beside.ahead_B);
+  EXPECT_LT((beside.b_B - near).norm(), 0.02);
+  EXPECT_FALSE(field.intrusion(std::vector<FootSpan>{beside}, 0.4, 0.0));
   const FootSpan off = cutColumnSpan(near, camera, {{0.7, 0.35}, {-0.2, -0.15}}, 0.0375);
   EXPECT_NEAR((off.b_B - camera).norm(), 0.0, 1e-12);
+  EXPECT_FALSE(off.ahead_B);
   EXPECT_NEAR((cutColumnSpan(near, camera, {}, 0.0375).b_B - camera).norm(), 0.0, 1e-12);
 }
 

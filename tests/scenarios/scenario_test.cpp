@@ -415,13 +415,14 @@ TEST(ProtectiveField, StoppingAgainAtOnceAfterDrivingOnIsTheSameHoldAndEndsBlock
 // and turned 5 deg, and the protective field holds it at the right box's corner. Held 3 s with
 // the foot still there, it backs up 1.2 m and plans again from there: the wide detour round the
 // left box, and it arrives (before, it stood there until the field's 10 s ended it `blocked`).
-TEST(ProtectiveField, HeldAtABoxCornerTheRobotBacksUpPlansAgainAndArrives) {
+TEST(ProtectiveField, StoppedShortOfTheNarrowOpeningTheRobotBacksUpPlansAgainAndArrives) {
+  // The opening is 6 cm wider than the robot on each side: the robot stops short of the boxes,
+  // backs up and goes round. The boxes' corners beside the robot's outline (cut off by the
+  // image's bottom, explained by their mapped faces) do not hold it in the protective field.
   const RunResult r = runScenario(loadScenario(scenarioPath("obstacle_narrow_opening")));
   EXPECT_EQ(r.collisions, 0);
-  const auto held = std::find_if(r.back_ups.begin(), r.back_ups.end(), [](const auto& b) {
-    return b.cause.find("held by the protective field") != std::string::npos;
-  });
-  ASSERT_NE(held, r.back_ups.end());
+  EXPECT_FALSE(r.back_ups.empty());
+  EXPECT_EQ(r.protective_stops, 0);
   EXPECT_TRUE(r.success) << r.outcome;
   // It went round the left box (y > 0.9 m in the world at the boxes' x), not through the gap.
   double y_at_boxes = -1.0;

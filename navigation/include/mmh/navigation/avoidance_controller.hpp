@@ -88,10 +88,14 @@ class AvoidanceController {
   /// Only while following a path (follow, approach, avoid).
   AvoidanceCommand update(const AvoidanceInput& in);
   bool onDetour() const { return detour_.has_value(); }
-  /// Back up `distance_m` straight from X_OB on odometry (over the floor just driven), dropping
-  /// the detour under way, then plan again from there with what the map holds by then: the
-  /// protective field's recovery when it holds the robot at a foot the way on passes too close to.
-  void backUp(const Pose2& X_OB, double distance_m);
+  /// Back up straight from X_OB on odometry, dropping the detour under way, then plan again from
+  /// there with what the map holds by then: the protective field's recovery when it holds the
+  /// robot at a foot the way on passes too close to. The camera does not see behind: the back-up
+  /// is `distance_m` or less, up to where the footprint would come within the safety distance of
+  /// a cell the map holds (an obstacle passed on a detour, not on the line straight back).
+  /// Returns the distance it backs up; below `min_m` it does not back up and returns 0.
+  double backUp(const mapping::ObstacleMap& map, const Pose2& X_OB, double distance_m,
+                double min_m);
   /// The free distance of the last update (the floor model's lane check uses it).
   double freeAheadM() const { return free_ahead_m_; }
   const std::vector<PlannedDetour>& detours() const { return detours_; }

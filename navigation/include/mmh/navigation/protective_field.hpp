@@ -44,7 +44,8 @@ ProtectiveFieldOptions loadProtectiveFieldOptions(const ConfigNode& node);
 /// obstacle that runs out of the image's bottom (its foot hidden before the view), the stretch of
 /// the column's line of sight over the floor from the view's near edge back towards the camera:
 /// anywhere on it (with the camera turned into a bend that line runs slanted across the floor
-/// before the robot, not straight ahead), or at ahead_B (the nearest it can be straight ahead).
+/// before the robot, not straight ahead), or at ahead_B: the nearest it can be straight ahead, or,
+/// where a mapped obstacle explains the column, that obstacle's mapped cell.
 struct FootSpan {
   Eigen::Vector2d a_B{0, 0}, b_B{0, 0};
   std::optional<Eigen::Vector2d> ahead_B;
@@ -57,7 +58,8 @@ FootSpan movedSpan(const FootSpan& f, const Pose2& X_B2B1);
 /// (p_B_near) back along its line of sight to the camera's floor point, ending at the first point
 /// within explain_m of a cell of mapped_B (cells that have stood still, in B): the obstacle passed
 /// beside, mapped while it was in view, is what the column shows (its hidden side lies up to a
-/// few cells from its mapped face).
+/// few cells from its mapped face). That cell is then the span's ahead_B: the obstacle stands
+/// there, and it may stand in the field itself.
 FootSpan cutColumnSpan(const Eigen::Vector2d& p_B_near, const Eigen::Vector2d& p_B_camera,
                        const std::vector<Eigen::Vector2d>& mapped_B, double explain_m);
 
