@@ -31,8 +31,10 @@ void RobotLoop::navigate(const drivers::Odometry& odom) {
   const double t = odom.stamp_s;
   const Pose2& X_OB = odom.X_OB;
   const std::string& station = step().station;
-  std::vector<navigation::MarkObservation> obs;
-  for (const auto& lm : landmarks_) obs.push_back(toObservation(lm));
+  std::vector<navigation::MarkObservation> seen;
+  for (const auto& lm : landmarks_) seen.push_back(toObservation(lm));
+  const std::vector<navigation::MarkObservation> obs =
+      navigation::withoutRingFragments(seen, X_OB_frame_, approach_.rings());
   const bool had_rays = tracker_.acquired();
   const bool had_goal = approach_.goal() != nullptr;
   tracker_.observe(X_OB_frame_, obs);  // the marks are relative to the base at the exposure

@@ -30,6 +30,31 @@ StationApproach::StationApproach(const StationApproachOptions& options, const Si
   }
 }
 
+std::vector<MarkObservation> withoutRingFragments(const std::vector<MarkObservation>& marks,
+                                                  const Pose2& X_OB,
+                                                  const std::vector<RingTrack>& rings) {
+  std::vector<std::pair<Eigen::Vector2d, double>> discs_O;  // centre, outer radius
+  for (const RingTrack& r : rings) discs_O.emplace_back(r.p_OK, r.outer_radius_m);
+  for (const MarkObservation& m : marks) {
+    if (m.type == MarkObservation::Type::kRing) {
+      discs_O.emplace_back(X_OB.apply(m.p_BK), m.outer_radius_m);
+    }
+  }
+  std::vector<MarkObservation> out;
+  out.reserve(marks.size());
+  for (const MarkObservation& m : marks) {
+    if (m.type == MarkObservation::Type::kStrip) {
+      const Eigen::Vector2d p_O = X_OB.apply(m.p_BK);
+      const bool fragment = std::any_of(discs_O.begin(), discs_O.end(), [&](const auto& d) {
+        return (p_O - d.first).norm() <= d.second;
+      });
+      if (fragment) continue;
+    }
+    out.push_back(m);
+  }
+  return out;
+}
+
 void StationApproach::observe(const Pose2& X_OB, const std::vector<MarkObservation>& marks) {
   for (const MarkObservation& m : marks) {
     if (m.type != MarkObservation::Type::kRing || m.p_BK.x() <= 0.0) continue;

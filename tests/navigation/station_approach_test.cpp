@@ -74,6 +74,33 @@ TEST(StationApproach, TheRingOfAnotherStationIsDrivenPast) {
   EXPECT_EQ(cmd.v_mps, 0.4);
 }
 
+TEST(StationApproach, AStripInsideARingIsAFragmentOfItNotAStrip) {
+  // A ring of 0.12 m tracked at (4, 1) in O; the robot at (3, 0.5) turned 30 deg. A "strip" 0.08
+  // m from the ring's centre (an arc a person's legs cut off) goes; strips 0.13 m and 0.6 m from
+  // it stay, as does every mark when no ring is near. A ring seen in the same frame counts too.
+  const Pose2 X_OB{3.0, 0.5, 30.0 * M_PI / 180.0};
+  const auto strip = [&](Eigen::Vector2d p_O) {
+    MarkObservation m;
+    m.p_BK = X_OB.inverse().apply(p_O);
+    return m;
+  };
+  const Eigen::Vector2d c(4.0, 1.0);
+  const std::vector<MarkObservation> marks{strip(c + Eigen::Vector2d(0.08, 0.0)),
+                                           strip(c + Eigen::Vector2d(0.0, -0.13)),
+                                           strip(c + Eigen::Vector2d(-0.6, 0.0))};
+  const std::vector<RingTrack> tracked{{c, 0.12, 5, "station_b"}};
+  const auto kept = withoutRingFragments(marks, X_OB, tracked);
+  ASSERT_EQ(kept.size(), 2u);
+  EXPECT_NEAR((X_OB.apply(kept[0].p_BK) - (c + Eigen::Vector2d(0.0, -0.13))).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((X_OB.apply(kept[1].p_BK) - (c + Eigen::Vector2d(-0.6, 0.0))).norm(), 0.0, 1e-12);
+  EXPECT_EQ(withoutRingFragments(marks, X_OB, {}).size(), 3u);
+  std::vector<MarkObservation> with_ring = marks;
+  with_ring.push_back(ring(X_OB, c, 0.12));
+  const auto kept2 = withoutRingFragments(with_ring, X_OB, {});
+  ASSERT_EQ(kept2.size(), 3u);
+  EXPECT_EQ(kept2.back().type, MarkObservation::Type::kRing);
+}
+
 TEST(StationApproach, AGoalOutsideTheSiteIsAProgrammingError) {
   EXPECT_THROW(StationApproach(opts(), twoStations(), "station_z"), std::invalid_argument);
 }

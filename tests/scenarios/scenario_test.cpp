@@ -392,6 +392,22 @@ TEST(PeopleCrossing, APersonEnteringTheOutsideOfABendIsStoppedForNotDrivenInto) 
   EXPECT_TRUE(r.success) << r.outcome << " " << r.out_of_tolerance;
 }
 
+// The fault campaign's seed 17 of curve_bend45: a person crosses over the goal's ring as the
+// robot approaches it. Their legs cut an arc off the ring, taken for a strip at the ring's centre;
+// the path bent onto it and the robot stopped 0.24 m beside the stop point, reporting success.
+// A strip within a ring's radius is a fragment of the ring: the robot stops within tolerance.
+TEST(PeopleCrossing, APersonStandingOnTheGoalsRingDoesNotBendThePathOntoItsFragments) {
+  const Scenario sc =
+      withFaults(varied(loadScenario(scenarioPath("curve_bend45")), 17),
+                 loadFaultProfile(std::string(MMH_CONFIG_DIR) + "/faults.yaml"), 17);
+  ASSERT_EQ(sc.world.walkers.size(), 1u);
+  const RunResult r = runScenario(sc);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_EQ(r.outcome, "arrived");
+  EXPECT_LT(std::abs(r.scores.stop_lateral_offset_m), 0.05);
+  EXPECT_TRUE(r.success) << r.out_of_tolerance;
+}
+
 // A drawn seed of the narrow opening whose box corner lies in the field of the first crawl
 // forward but not in the field at rest: stopped, clear at rest, on again, stopped again at once.
 // Each re-trip within the clear time is the same hold, so the robot ends blocked after the

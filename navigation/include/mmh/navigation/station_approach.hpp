@@ -40,6 +40,14 @@ struct ApproachCommand {
   double v_mps = 0.0;             ///< the requested speed capped by braking to the stop point
 };
 
+/// `marks` (in B, seen from X_OB) without the strips whose centre lies within the outer radius of
+/// a ring: one of `rings` (tracked, in O) or one seen in `marks` itself. Such a "strip" is an arc
+/// of the ring that something standing on it (a person's legs) cut off from the rest: the ring's
+/// centre is no strip's, and steering onto it turned the robot off its path at the station.
+std::vector<MarkObservation> withoutRingFragments(const std::vector<MarkObservation>& marks,
+                                                  const Pose2& X_OB,
+                                                  const std::vector<RingTrack>& rings);
+
 /// The stop at the goal station's ring (§V.B): rings of other stations are recognised by their
 /// code and driven past.
 class StationApproach {
