@@ -194,12 +194,25 @@ void PathTracker::addStrip(const Pose2& X_OB, const MarkObservation& m) {
     if (fold(*it)) curve_stale_ = true;
     return;
   }
-  // New mark: the direction of travel is the end of the axis closest to the heading; when the
-  // axis is nearly across the heading, the end pointing away from the robot.
+  // New mark: the direction of travel. Where it lies ahead of a followed strip (within 2 m and
+  // 50 deg of that strip's direction), the end of its axis that turns least from that strip: a
+  // strip seen far along a bend points away from the heading (past ~75 deg the end closest to the
+  // heading is the wrong one, and the path then ran back on itself there). Otherwise, and where
+  // the axis lies nearly across that strip (a branch's first strip), the end closest to the
+  // heading; when the axis is nearly across the heading too, the end pointing away from the robot.
   const Eigen::Vector2d heading(std::cos(X_OB.yaw), std::sin(X_OB.yaw));
   Eigen::Vector2d dir(std::cos(axis), std::sin(axis));
+  PathRay probe;
+  probe.p_OK = p_OK;
+  const PathRay* before = stripBefore(rays_, probe);
+  const double c_before =
+      before
+          ? dir.dot(Eigen::Vector2d(std::cos(before->theta_O_rad), std::sin(before->theta_O_rad)))
+          : 0.0;
   const double c = dir.dot(heading);
-  if (std::abs(c) < 0.26) {
+  if (std::abs(c_before) >= 0.26) {
+    if (c_before < 0.0) dir = -dir;
+  } else if (std::abs(c) < 0.26) {
     if (dir.dot(p_OK - Eigen::Vector2d(X_OB.x, X_OB.y)) < 0.0) dir = -dir;
   } else if (c < 0.0) {
     dir = -dir;

@@ -131,26 +131,66 @@ void ObstacleDetector::maintainModel(const cv::Mat& bgr, const cv::Mat& marks) {
   reference_floor_share_ = total > 0 ? static_cast<double>(floor) / total : 0.0;
   intensity = total > 0 ? intensity / (3.0 * total) : 0.0;
   if (model_intensity_ <= 0.0) model_intensity_ = intensity;
-  if (total > 0 && reference_floor_share_ < options_.relearn_below) {
-    // The floor no longer looks like the model (the light changed): start again from the area the
-    // robot knows to be free.
-    learnFloor(bgr, marks);
-    model_intensity_ = intensity;
-    return;
-  }
+  const bool relearn = total > 0 && reference_floor_share_ < options_.relearn_below;
   const bool gain_moved = total > 0 && model_intensity_ > 0.0 &&
                           std::abs(intensity / model_intensity_ - 1.0) > options_.adapt_gain_change;
   const bool drifting = total > 0 && (reference_floor_share_ < options_.adapt_below || gain_moved);
   const bool due = options_.adapt_every_frames > 0 && frames_ % options_.adapt_every_frames == 0;
-  if (!drifting && !due) return;
-  // Adapt to the lane as it looks now (the camera's exposure follows the scene), and beside it
-  // only to what the model calls floor, so that an obstacle there is not learnt as floor.
-  exclude_ = cv::Mat::zeros(bgr.size(), CV_8UC1);
-  mask_(ref).copyTo(exclude_(ref));
-  exclude_(core).setTo(0);
-  if (!marks.empty()) cv::bitwise_or(exclude_(ref), marks(ref), exclude_(ref));
-  model_.adapt(bgr, ref, exclude_, options_.reference_step_px, options_.min_reference_px, core);
+  if (!relearn && !drifting && !due) return;
+  // Learnt from the lane, whether the model starts again (the hall's light changed) or adapts (the
+  // exposure follows the scene): only the pixels that a change of light explains, those the model
+  // calls floor once the lane's change of mean intensity is taken out. The map can take the lane
+  // for free while something stands in it (a person who walked in before the stopped robot, an
+  // obstacle on the floor before the view): its colours keep their hue and saturation under any
+  // light and are not learnt as floor (learnt, the whole floor turned obstacle for good).
+  const double gain =
+      model_intensity_ > 0.0 && intensity > 0.0 ? intensity / model_intensity_ : 1.0;
+  const double explained = excludeUnexplained(bgr, marks, ref, core, gain);
+  if (explained < options_.relearn_below) return;  // not the floor under another light
+  if (relearn) {
+    model_.learn(bgr, ref, exclude_, options_.reference_step_px, options_.min_reference_px, core);
+  } else {
+    model_.adapt(bgr, ref, exclude_, options_.reference_step_px, options_.min_reference_px, core);
+  }
   model_intensity_ = intensity;
+}
+
+double ObstacleDetector::excludeUnexplained(const cv::Mat& bgr, const cv::Mat& marks,
+                                            const cv::Rect& ref, const cv::Rect& core,
+                                            double gain) {
+  exclude_.create(bgr.size(), CV_8UC1);
+  exclude_.setTo(255);
+  const float inv = static_cast<float>(1.0 / gain);
+  const uint8_t* table = model_.table();
+  const int step = options_.reference_step_px;
+  // Only the pixels the histograms sample: every step-th of the area and of its core.
+  const auto sampled = [step](int x, int area_x, int core_x, bool in_core) {
+    return (x - area_x) % step == 0 || (in_core && (x - core_x) % step == 0);
+  };
+  int floor = 0, total = 0;
+  for (int v = ref.y; v < ref.y + ref.height; ++v) {
+    const bool core_v = v >= core.y && v < core.y + core.height;
+    if (!sampled(v, ref.y, core.y, core_v)) continue;
+    const bool core_row = core_v && (v - core.y) % step == 0;
+    const uint8_t* px = bgr.ptr<uint8_t>(v);
+    const uint8_t* mk = marks.empty() ? nullptr : marks.ptr<uint8_t>(v);
+    uint8_t* ex = exclude_.ptr<uint8_t>(v);
+    for (int u = ref.x; u < ref.x + ref.width; ++u) {
+      const bool core_u = u >= core.x && u < core.x + core.width;
+      if (!sampled(u, ref.x, core.x, core_u) || (mk && mk[u])) continue;
+      uint8_t scaled[3];
+      for (int k = 0; k < 3; ++k) {
+        scaled[k] = static_cast<uint8_t>(std::min(255.0f, px[3 * u + k] * inv + 0.5f));
+      }
+      const bool is_floor = table[FloorModel::cellOf(scaled)] != 0;
+      if (is_floor) ex[u] = 0;
+      if (core_row && core_u && (u - core.x) % step == 0) {
+        ++total;
+        floor += is_floor;
+      }
+    }
+  }
+  return total > 0 ? static_cast<double>(floor) / total : 0.0;
 }
 
 void ObstacleDetector::setSelfMask(const cv::Mat& self, uint64_t revision) {

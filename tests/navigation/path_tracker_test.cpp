@@ -138,6 +138,34 @@ TEST(PathTracker, AMarkSeenBehindTheOnlyOneSoFarGoesBeforeIt) {
   EXPECT_LT(cmd.curvature_per_m, -0.2);
 }
 
+TEST(PathTracker, AStripSeenFarAlongABendTakesItsDirectionFromTheStripBeforeIt) {
+  // Marks on a right arc of radius 0.8 m about (0, -0.8) turning by 109 deg, all seen from the
+  // start: the last strip's axis lies 109 deg from the heading, and the end of it nearer the
+  // heading (+71 deg) runs back along the arc. Its direction of travel is the end that turns
+  // least from the strip before it (-109 deg); taken the other way, the curve ran back on itself
+  // there (the fault campaign's curve_right_r15 seed 4: the robot turned about before the ring).
+  PathTracker f(curveOpts());
+  const Pose2 X0{0, 0, 0};
+  const double r = 0.8;
+  const auto onArc = [&](double a) {
+    return Eigen::Vector2d(r * std::sin(a), -r + r * std::cos(a));
+  };
+  const std::vector<double> angles = {0.0, 0.5, 1.0, 1.5, 1.9};
+  std::vector<MarkObservation> seen;
+  for (const double a : angles) seen.push_back(stripSeenFrom(X0, onArc(a), -a));
+  f.observe(X0, seen);
+  ASSERT_EQ(f.rays().size(), angles.size());
+  for (std::size_t i = 0; i < angles.size(); ++i) {
+    EXPECT_NEAR(wrapAngle(f.rays()[i].theta_O_rad + angles[i]), 0.0, 1e-9) << "strip " << i;
+  }
+  // On the arc between the last two strips, heading along it: on the path, no heading error.
+  const double a = 1.7;
+  const TrackCommand cmd = f.update({onArc(a).x(), onArc(a).y(), -a});
+  ASSERT_EQ(cmd.status, TrackStatus::kTracking);
+  EXPECT_NEAR(cmd.d_m, 0.0, 0.01);
+  EXPECT_NEAR(cmd.theta_err_rad, 0.0, deg2rad(5.0));
+}
+
 TEST(PathTracker, OnACurveTheOffsetIsFromTheCurveAndItsTurnRateIsFedForward) {
   // Marks on a left arc of radius 1 m about (0, 1), seen from the start.
   PathTracker f(curveOpts());

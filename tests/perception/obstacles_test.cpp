@@ -530,5 +530,53 @@ TEST(ObstacleSegmentation, RelearnsTheFloorAfterTheLightChanges) {
   EXPECT_LE(static_cast<double>(s.floor_wrong) / s.floor_px, 0.01);
 }
 
+TEST(ObstacleSegmentation, APersonStandingInTheLaneIsNotLearntAsFloorWhateverTheMapSays) {
+  // A person steps into the lane before a stopped robot (the lane the floor model learns from,
+  // which the map still takes for free: the detector is told it is free throughout). Their
+  // colours are no change of light: the model keeps the floor's, the person stays obstacle, and
+  // once they have gone the floor is floor again (learnt from the person, the floor turned
+  // obstacle for good: the fault campaign's seed 16).
+  Rig rig;
+  sim::World w = scenes()[0];
+  const GroundProjector proj(rig.k, rig.X_BC);
+  ObstacleDetector det(rig.pc.obstacles);
+  LandmarkDetector marks(rig.pc.landmarks);
+  cv::Mat img, labels;
+  const auto frame = [&](const sim::World& world, uint64_t seed) {
+    sim::Renderer r(world);
+    r.render(rig.X_BC, rig.k, 2.0, 3, seed, img);
+    r.surfaces(labels);
+    marks.detect(img, proj);
+    det.detect(marks.filtered(), marks.markMask(rig.pc.obstacles.mark_margin_px), proj);
+  };
+  frame(w, 0);
+  ASSERT_FALSE(det.floorModel().empty());
+  // Standing where the lane's middle row meets the floor, 0.5 m wide: the lane's core is theirs.
+  const cv::Rect lane = rig.pc.obstacles.reference.rect(img.size());
+  const auto p_B = proj.pixelToGround({0.5 * img.cols, lane.y + 0.5 * lane.height});
+  ASSERT_TRUE(p_B);
+  sim::World with_person = w;
+  with_person.solids.push_back(box(p_B->x() + 0.1, p_B->y(), 0, {0.35, 0.5, 1.7}, {40, 60, 150}));
+  for (uint64_t i = 1; i <= 45; ++i) frame(with_person, i);  // 1.5 s: three adaptations due
+  EXPECT_LT(det.referenceFloorShare(), 0.5);
+  // The share of the pixels of one surface the detector calls obstacle.
+  const auto obstacleShare = [&](uint8_t surface) {
+    int px = 0, obstacle = 0;
+    for (int v = 0; v < img.rows; ++v) {
+      for (int u = 0; u < img.cols; ++u) {
+        if (labels.at<uint8_t>(v, u) != surface) continue;
+        ++px;
+        obstacle += det.mask().at<uint8_t>(v, u) != 0;
+      }
+    }
+    EXPECT_GT(px, 0);
+    return px > 0 ? static_cast<double>(obstacle) / px : 0.0;
+  };
+  EXPECT_GE(obstacleShare(sim::Renderer::kSolid), 0.99);
+  frame(w, 100);  // they have gone
+  EXPECT_GT(det.referenceFloorShare(), 0.95);
+  EXPECT_LE(obstacleShare(sim::Renderer::kFloor), 0.01);
+}
+
 }  // namespace
 }  // namespace mmh::perception

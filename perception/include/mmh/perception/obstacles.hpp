@@ -115,6 +115,11 @@ class ObstacleDetector {
   void project(const cv::Size& size, const GroundProjector& projector);
   void rejectSilhouettes(const GroundProjector& projector);
   void maintainModel(const cv::Mat& bgr, const cv::Mat& marks);
+  /// exclude_ over `ref`: 0 where the floor model calls the pixel floor once its channels are
+  /// divided by `gain` (the lane's change of light), 255 elsewhere and on marks. Returns the share
+  /// of `core`'s sampled pixels that are floor so.
+  double excludeUnexplained(const cv::Mat& bgr, const cv::Mat& marks, const cv::Rect& ref,
+                            const cv::Rect& core, double gain);
   /// The marks and the robot's own pixels (the marks alone without a self mask).
   const cv::Mat& withSelf(const cv::Mat& marks, cv::Size size);
 
