@@ -185,6 +185,11 @@ void RobotLoop::avoid(double t_s, const Pose2& X_OB, navigation::TrackCommand* c
   in.tracked = &tracker_.curve();
   in.tracked_s_m = tracker_.lastS();
   in.goal_known = goal_known;
+  if (const navigation::RingTrack* goal = approach_.goal()) {
+    in.goal_O = goal->p_OK;
+    in.stop_short_m =
+        config_.navigation.approach.front_edge_x_m + config_.navigation.approach.stop_distance_m;
+  }
   in.map = &map_;
   in.track = *cmd;
   in.blind_m = blind_m_;

@@ -163,6 +163,7 @@ std::vector<Detour> planDetours(const PathCurve& path, const Pose2& X_OB, const 
     d.subgoal_O = in.p;
     d.rejoin_O = rejoin.p;
     d.past_O = pathAt(s_out).p;
+    d.first_O = block.first_O;
     d.path_s_rejoin_m = path_s_rejoin;
     const std::vector<PathKnot> knots = {
         {p_OB, X_OB.yaw}, in, out_knot, {rejoin.p, rejoin.theta_rad}};

@@ -12,6 +12,8 @@ constexpr double kRejoinOffPathM = 0.01;
 /// On a detour, the rest of it is checked against the grown map every this many cycles.
 constexpr int kRecheckCycles = 10;
 constexpr double kNoEnd = std::numeric_limits<double>::infinity();
+/// A detour rejoins the path at least this far before the goal's stop point.
+constexpr double kRejoinBeforeStopM = 0.1;
 
 std::string format(const char* fmt, double a, double b = 0.0) {
   char buf[160];
@@ -104,6 +106,7 @@ void AvoidanceController::choose(const std::vector<Eigen::Vector2d>& cells_B, co
 }
 
 void AvoidanceController::followDetour(const AvoidanceInput& in, const Blockage& block,
+                                       const std::vector<Eigen::Vector2d>& corridor_cells_O,
                                        double s_robot, AvoidanceCommand* out) {
   followCurve(detour_->curve, in.X_OB, &detour_s_, tracking_);  // where on it the robot is
   if (detour_s_ >= detour_->s_rejoin_m - 0.05) {
@@ -122,19 +125,32 @@ void AvoidanceController::followDetour(const AvoidanceInput& in, const Blockage&
     detour_.reset();
     return;
   }
-  if (block.blocked) return;
-  if (detour_->past_O && s_robot < path_.project(*detour_->past_O, s_robot, 3.0).at.s_m) return;
-  // Past the obstacle (the path's corridor is clear): back onto the path the shortest safe way,
-  // if that is shorter than the rest of the detour (the path may have been refitted since the
-  // detour was planned, e.g. in a turn whose marks the obstacle hid). So is a detour whose end no
-  // longer lies on the path: marks seen past the obstacle moved the path from where odometry had
-  // extrapolated it.
+  // A detour that rejoins past the goal's stop point (planned before the ring was identified)
+  // would end beside it: back onto the path as soon as the way back is clear.
+  const bool past_stop = s_stop_ && detour_->path_s_rejoin_m > *s_stop_ - kRejoinBeforeStopM;
+  if (block.blocked && !past_stop) return;
+  // The obstacle gone: no corridor cell from where it was on.
+  bool gone = false;
+  if (detour_->first_O) {
+    const double s_first = path_.project(*detour_->first_O, s_robot, 3.0).at.s_m;
+    gone = !corridorBlockage(path_, std::min(s_robot, s_first) - 0.3, corridor_cells_O, o_, s_end_)
+                .blocked;
+  }
+  if (!gone && !past_stop && detour_->past_O &&
+      s_robot < path_.project(*detour_->past_O, s_robot, 3.0).at.s_m) {
+    return;
+  }
+  // Past the obstacle (the path's corridor is clear), or the obstacle gone: back onto the path the
+  // shortest safe way, if that is shorter than the rest of the detour (the path may have been
+  // refitted since the detour was planned, e.g. in a turn whose marks the obstacle hid). So is a
+  // detour whose end no longer lies on the path: marks seen past the obstacle moved the path from
+  // where odometry had extrapolated it.
   const auto back = returnToPath(path_, in.X_OB, s_robot, o_);
   if (!back) return;
   const Eigen::Vector2d end_O = detour_->curve.at(detour_->s_rejoin_m).p;
   const bool end_off_path = std::abs(path_.project(end_O).d_m) > kRejoinOffPathM;
   const bool shorter = back->s_rejoin_m - back->s_start_m < detour_->s_rejoin_m - detour_s_ - 0.05;
-  if ((end_off_path || shorter) &&
+  if ((end_off_path || shorter || gone || past_stop) &&
       curveClear(*in.map, back->curve, back->s_start_m, back->s_rejoin_m, o_.poh.safety_m)) {
     detour_ = *back;
     detour_s_ = back->s_start_m;
@@ -179,6 +195,10 @@ bool AvoidanceController::planDetour(const AvoidanceInput& in, const Blockage& b
   const auto candidates =
       planDetours(path_, in.X_OB, block, free_B, schmitt_.open(), last_direction_B_, o_);
   for (const Detour& d : candidates) {
+    // Back on the path before the goal's stop point: the approach stops where the robot is, and
+    // a detour that rejoined past it ended beside the stop point (a person's cells just before
+    // it). Without one the robot stops short of the obstacle and waits for it to go.
+    if (s_stop_ && d.path_s_rejoin_m > *s_stop_ - kRejoinBeforeStopM) continue;
     if (!detourClear(*in.map, d, corridor_cells_O)) continue;
     detour_ = d;
     detour_s_ = d.s_start_m;
@@ -208,7 +228,7 @@ void AvoidanceController::capSpeed(const AvoidanceInput& in, const Blockage& blo
                                    AvoidanceCommand* out) {
   // Speed near obstacles: the robot can always stop short of the first cell in the lane of its
   // width along the curve it drives (the detour, or the path up to the goal's stop point).
-  const double s_end = in.goal_known ? path_.lastKnotS() : kNoEnd;
+  const double s_end = s_end_;
   const PathCurve& driven = detour_ ? detour_->curve : path_;
   const double s_driven = detour_ ? detour_s_ : s_robot;
   // On a detour the lane runs on past its end along the path's tangent there, up to the goal's
@@ -365,10 +385,16 @@ AvoidanceCommand AvoidanceController::update(const AvoidanceInput& in) {
   // misplaced foot: a face of floor colour, a shadow's edge), and only those with an occupied
   // neighbour take the robot off its path (an isolated speck of the floor's texture under noise).
   const auto confirmed_O = in.map->occupiedCells(p_OB, radius, 1.5);
-  const double s_end = in.goal_known ? path_.lastKnotS() : kNoEnd;
+  s_stop_.reset();
+  s_end_ = in.goal_known ? path_.lastKnotS() : kNoEnd;
+  if (in.goal_known && in.goal_O) {
+    s_stop_ = path_.project(*in.goal_O).at.s_m - in.stop_short_m;
+    const double front_x = footprint_.center_x_m + 0.5 * footprint_.length_m;
+    s_end_ = std::min(s_end_, *s_stop_ + front_x + o_.poh.safety_m);
+  }
   const std::vector<Eigen::Vector2d> corridor_cells_O = clusteredCells(confirmed_O, cell_m_);
-  const Blockage block = corridorBlockage(path_, s_robot, corridor_cells_O, o_, s_end);
-  if (detour_) followDetour(in, block, s_robot, &out);
+  const Blockage block = corridorBlockage(path_, s_robot, corridor_cells_O, o_, s_end_);
+  if (detour_) followDetour(in, block, corridor_cells_O, s_robot, &out);
   // No open detour yet: go on along the path no faster than lets the robot stop short of the
   // obstacle (the cap below), seeing more of it, and plan again every cycle.
   if (!detour_ && block.blocked) planDetour(in, block, free_B, corridor_cells_O, &out);

@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <optional>
 
 #include "mmh/common/geometry.hpp"
 
@@ -60,11 +62,22 @@ struct Drive {
   AvoidanceCommand last;
 };
 
+/// The goal ring the path ends at, as the station approach knows it once the ring is identified.
+struct Goal {
+  Eigen::Vector2d p_O{0, 0};
+  double stop_short_m = 0.0;  ///< the base's origin stops this far before it along the path
+};
+
+/// Called before each cycle (a map that changes as the robot drives).
+using EachCycle = std::function<void(double t_s, const Pose2& X_OB)>;
+
 Drive drive(AvoidanceController* c, const mapping::ObstacleMap& map, const PathCurve& path,
-            Pose2 X_OB, double max_s) {
+            Pose2 X_OB, double max_s, const std::optional<Goal>& goal = std::nullopt,
+            const EachCycle& each = nullptr) {
   Drive d;
   double s_hint = -1.0;
   for (double t = 0.0; t < max_s; t += kDt) {
+    if (each) each(t, X_OB);
     AvoidanceInput in;
     in.t_s = t;
     in.X_OB = X_OB;
@@ -72,6 +85,16 @@ Drive drive(AvoidanceController* c, const mapping::ObstacleMap& map, const PathC
     in.track = followCurve(path, X_OB, &s_hint, PathTrackerOptions{});
     in.tracked_s_m = s_hint;
     in.map = &map;
+    if (goal) {
+      in.goal_known = true;
+      in.goal_O = goal->p_O;
+      in.stop_short_m = goal->stop_short_m;
+      // The approach stops the base at the stop point (along its heading).
+      if ((goal->p_O - Eigen::Vector2d(X_OB.x, X_OB.y))
+              .dot(Eigen::Vector2d(std::cos(X_OB.yaw), std::sin(X_OB.yaw))) <= goal->stop_short_m) {
+        break;
+      }
+    }
     d.last = c->update(in);
     if (d.last.event != AvoidanceEvent::kNone) d.events.push_back(d.last.event);
     if (d.last.event == AvoidanceEvent::kBlocked) break;
@@ -200,6 +223,107 @@ TEST(AvoidanceController, ADetourRejoiningThePathBesideASecondObstacleIsHeldToTh
   EXPECT_GT(d.min_fcl_distance_m, 0.02);
   EXPECT_GT(d.X_OB.x, 6.0);
   EXPECT_LT(std::abs(d.X_OB.y - 0.02), 0.03);
+}
+
+TEST(AvoidanceController, WithTheGoalKnownADetourRejoinsBeforeTheStopPointOrTheRobotWaitsShort) {
+  // The goal's ring at x 5.0, the base's origin stopping 0.95 m before it (x 4.05, its front edge
+  // at 4.45). A box at x 3.2-3.5: any detour round it rejoins past the stop point (0.3 m past the
+  // box and at least 0.8 m on), where the approach would stop the robot beside the path; none is
+  // planned and the robot stops short of the box (it waits for it to go, then `blocked`).
+  const Goal goal{{5.0, 0.0}, 0.95};
+  mapping::ObstacleMap late;
+  addBox(&late, 3.2, 3.5, -0.20, 0.10);
+  AvoidanceOptions o = options();
+  o.blocked_after_s = 2.0;
+  AvoidanceController c(o, PathTrackerOptions{}, footprint(), kCell);
+  const Drive d = drive(&c, late, straightPath(), {1.0, 0.0, 0.0}, 40.0, goal);
+  EXPECT_TRUE(c.detours().empty());
+  ASSERT_FALSE(d.events.empty());
+  EXPECT_EQ(d.events.back(), AvoidanceEvent::kBlocked);
+  EXPECT_LT(d.max_lateral_m, 0.03);
+  EXPECT_LT(d.X_OB.x + 0.40, 3.2);  // the front edge short of the box
+  EXPECT_GT(d.min_fcl_distance_m, 0.05);
+  // Not knowing the goal, the same box is passed on a detour.
+  AvoidanceController unknown(o, PathTrackerOptions{}, footprint(), kCell);
+  const Drive u = drive(&unknown, late, straightPath(), {1.0, 0.0, 0.0}, 40.0);
+  ASSERT_FALSE(u.events.empty());
+  EXPECT_EQ(u.events.front(), AvoidanceEvent::kDetourPlanned);
+  // A box at x 1.9-2.2 leaves room: the detour rejoins before the stop point, and the robot
+  // stands there on the path.
+  mapping::ObstacleMap early;
+  addBox(&early, 1.9, 2.2, -0.20, 0.10);
+  AvoidanceController e(o, PathTrackerOptions{}, footprint(), kCell);
+  const Drive r = drive(&e, early, straightPath(), {0.4, 0.0, 0.0}, 40.0, goal);
+  ASSERT_EQ(e.detours().size(), 1u);
+  EXPECT_LT(e.detours().front().points_O.back().x(), 4.05 - 0.1 + 0.03);
+  EXPECT_EQ(r.events.back(), AvoidanceEvent::kRejoined);
+  EXPECT_GT(r.X_OB.x, 4.0);
+  EXPECT_LT(std::abs(r.X_OB.y), 0.01);
+  EXPECT_GT(r.min_fcl_distance_m, 0.05 - 0.5 * kCell * std::sqrt(2.0));
+}
+
+TEST(AvoidanceController, CellsPastWhereTheFrontWillStandAtTheStopDoNotHoldTheRobot) {
+  // Cells between the stopped robot's front edge (x 4.45, safety 0.05 m) and the ring (x 5.0):
+  // a person's, on the ring. The robot drives on to its stop point at the tracker's speed.
+  mapping::ObstacleMap map;
+  addBox(&map, 4.55, 4.85, -0.20, 0.10);
+  AvoidanceController c(options(), PathTrackerOptions{}, footprint(), kCell);
+  const PathCurve path = straightPath();
+  AvoidanceInput in;
+  in.X_OB = {3.0, 0.0, 0.0};
+  in.tracked = &path;
+  in.tracked_s_m = path.project({3.0, 0.0}).at.s_m;
+  in.map = &map;
+  in.track.v_mps = 0.3;
+  in.goal_known = true;
+  in.goal_O = Eigen::Vector2d(5.0, 0.0);
+  in.stop_short_m = 0.95;
+  const AvoidanceCommand out = c.update(in);
+  EXPECT_EQ(out.event, AvoidanceEvent::kNone);
+  EXPECT_DOUBLE_EQ(out.track.v_mps, 0.3);
+  EXPECT_FALSE(out.on_detour);
+  // Without the goal the same cells are in the corridor: a detour.
+  AvoidanceController free(options(), PathTrackerOptions{}, footprint(), kCell);
+  in.goal_known = false;
+  in.goal_O.reset();
+  EXPECT_EQ(free.update(in).event, AvoidanceEvent::kDetourPlanned);
+}
+
+TEST(AvoidanceController, ADetourRoundCellsSeenFreeAgainGoesBackToThePathAtOnce) {
+  // A person's cells on the path at x 3.0-3.3, the detour planned round them; once the robot is
+  // out beside the path (0.2 m), the camera sees that floor free (the person walked on): the
+  // robot goes back to the path at once, before it is past where the cells were (3.6 m, where a
+  // detour round a box may start back); round cells that stay it rejoins past 4 m.
+  const auto backOnThePathAtX = [](bool seen_free) {
+    mapping::ObstacleMap map;
+    addBox(&map, 3.0, 3.3, -0.20, 0.10);
+    std::vector<mapping::FloorRay> free_rays;
+    for (double y = -0.3; y <= 0.3; y += 0.5 * kCell)
+      free_rays.push_back({{2.8, y}, {3.6, y}, false});
+    bool out = false;
+    double back_at_x = -1.0;
+    AvoidanceController c(options(), PathTrackerOptions{}, footprint(), kCell);
+    const auto each = [&](double, const Pose2& X_OB) {
+      if (!out && X_OB.y > 0.2) {
+        out = true;
+        if (seen_free) {
+          for (int i = 0; i < 12; ++i) map.insertFloorRays(free_rays);
+          EXPECT_FALSE(map.checkFootprint({{3.15, 0.0, 0.0}}, footprint(), 0.0, false).collision);
+        }
+      }
+      if (out && back_at_x < 0.0 && std::abs(X_OB.y) < 0.03) back_at_x = X_OB.x;
+    };
+    const Drive d = drive(&c, map, straightPath(), {1.0, 0.0, 0.0}, 40.0, std::nullopt, each);
+    EXPECT_TRUE(out);
+    EXPECT_EQ(d.events.front(), AvoidanceEvent::kDetourPlanned);
+    EXPECT_EQ(d.events.back(), AvoidanceEvent::kRejoined);
+    EXPECT_LT(std::abs(d.X_OB.y), 0.03);
+    return back_at_x;
+  };
+  const double gone = backOnThePathAtX(true), stays = backOnThePathAtX(false);
+  EXPECT_GT(gone, 0.0);
+  EXPECT_LT(gone, 3.6);
+  EXPECT_GT(stays, 4.0);
 }
 
 }  // namespace

@@ -102,6 +102,10 @@ struct Detour {
   /// until the robot is past it, a clear corridor is no sign that the obstacle is passed (the
   /// mapped gap between two obstacles can be as wide as the corridor until more of it is seen).
   std::optional<Eigen::Vector2d> past_O;
+  /// The obstacle's nearest mapped cell in the path's corridor when it was planned (unset for the
+  /// way back): once the corridor holds no cell from there on (the cells seen free: a person who
+  /// walked on), the obstacle has gone and the robot goes back to the path at once.
+  std::optional<Eigen::Vector2d> first_O;
 };
 
 /// The detours for every candidate direction of the open sectors, cheapest first (VFH+ cost).

@@ -45,6 +45,11 @@ struct AvoidanceInput {
   const PathCurve* tracked = nullptr;  ///< the path tracker's curve (not empty)
   double tracked_s_m = 0.0;            ///< the robot's place on it (the tracker's last s)
   bool goal_known = false;             ///< the curve ends at the goal's stop point
+  /// The goal ring's centre (when known) and how far before it, along the path, the base's origin
+  /// stops (its front edge's x plus the stop distance): obstacles past where its front will
+  /// stand do not block, and a detour rejoins the path before the stop point.
+  std::optional<Eigen::Vector2d> goal_O;
+  double stop_short_m = 0.0;
   const mapping::ObstacleMap* map = nullptr;
   TrackCommand track;  ///< path following's command this cycle
   /// The floor before the outline's front edge the camera does not see (to its view's near
@@ -110,7 +115,8 @@ class AvoidanceController {
   void buildPath(const AvoidanceInput& in);
   void choose(const std::vector<Eigen::Vector2d>& cells_B, const Pose2& X_OB, double s_robot,
               AvoidanceCommand* out);
-  void followDetour(const AvoidanceInput& in, const Blockage& block, double s_robot,
+  void followDetour(const AvoidanceInput& in, const Blockage& block,
+                    const std::vector<Eigen::Vector2d>& corridor_cells_O, double s_robot,
                     AvoidanceCommand* out);
   /// A planned detour is clear of the map: the safety distance along it (half of it over its
   /// first footprint length when the robot plans from beside an obstacle), and its tail on the
@@ -137,6 +143,10 @@ class AvoidanceController {
   double detour_s_ = 0.0;
   std::vector<PathKnot> knots_;
   PathCurve path_;  ///< the path the avoidance plans on (see buildPath)
+  /// This cycle, on path_: where the corridor ends (the goal's stop point plus the front edge and
+  /// the safety distance, or the path's end at the goal, or nowhere), and the stop point itself.
+  double s_end_ = 0.0;
+  std::optional<double> s_stop_;
   std::optional<double> last_direction_B_;
   std::optional<double> last_vfh_B_, last_vfh_single_B_;
   double free_ahead_m_ = std::numeric_limits<double>::infinity();
