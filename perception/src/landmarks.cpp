@@ -449,15 +449,17 @@ const cv::Mat& LandmarkDetector::markMask(int margin_px) {
   // Every mark-coloured pixel but those of the large blobs, grown by the margin: the mask's,
   // and the band's before the opening (the slivers it takes off a worn mark between its scuffs
   // are the mark's, not an obstacle's).
-  cv::bitwise_or(seg_.mask(), seg_.rawMask(), scratch_);
+  orBits(seg_.bits(), seg_.rawBits(), mark_bits_);
   if (!mark_contours_.empty()) {
+    unpackBits(mark_bits_, scratch_);
     cv::drawContours(scratch_, mark_contours_, -1, cv::Scalar(0), cv::FILLED);
+    packNonzero(scratch_, mark_bits_);
   }
-  const cv::Mat* marks = &scratch_;
   if (margin_px > 0) {
-    dilateSquare(*marks, 2 * margin_px + 1, marks_, scratch2_);
+    dilateBits(mark_bits_, 2 * margin_px + 1, grown_bits_, scratch_bits_);
+    unpackBits(grown_bits_, marks_);
   } else {
-    marks->copyTo(marks_);
+    unpackBits(mark_bits_, marks_);
   }
   return marks_;
 }

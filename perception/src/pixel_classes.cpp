@@ -1,18 +1,13 @@
 #include "mmh/perception/pixel_classes.hpp"
 
 #include <cmath>
-
-#include "mmh/common/simd.hpp"
-#if MMH_X86_DISPATCH
-// GCC 12's AVX-512 headers start vectors as _mm512_undefined_*, which -Wmaybe-uninitialized
-// reports once they are inlined (a known false positive).
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#include <immintrin.h>
-#endif
+#include <cstring>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "mmh/common/geometry.hpp"
+#include "mmh/common/simd.hpp"
+#include "mmh/perception/bit_mask.hpp"
 #include "mmh/perception/floor_model.hpp"
 
 namespace mmh::perception {
@@ -144,52 +139,30 @@ void fixUnsure(const uint8_t* f, const MarkBandTest& test, uint8_t* out, int wid
   }
 }
 
-/// out[x] = table[cell[x]]; whether any came out unsure.
-bool lookupRow(const uint16_t* cell, const uint8_t* table, uint8_t* out, int width) {
-  uint8_t any = 0;
-  for (int x = 0; x < width; ++x) {
-    out[x] = table[cell[x]];
-    any = static_cast<uint8_t>(any | out[x]);
-  }
-  return (any & PixelClassTable::kMarkUnsure) != 0;
-}
-
-#if MMH_X86_DISPATCH
-/// The same with AVX-512 gathers, 16 pixels at a time (the table is padded by 3 bytes, so that a
-/// 32-bit gather at its last cell stays inside).
-__attribute__((target("avx512f,avx512bw,avx512vl"))) bool lookupRowAvx512(const uint16_t* cell,
-                                                                          const uint8_t* table,
-                                                                          uint8_t* out, int width) {
+/// out[x] = table[cell[x]]; whether any came out unsure. Scalar loads, four pixels to a store:
+/// on AMD Zen 4 / 5 twice as fast as AVX-512 gathers (0.063 against 0.131 ms a frame), which are
+/// microcoded there and slowed by the Gather Data Sampling mitigation on Intel.
+bool lookupRow(const uint16_t* __restrict cell, const uint8_t* __restrict table,
+               uint8_t* __restrict out, int width) {
+  uint32_t any = 0;
   int x = 0;
-  __m128i any = _mm_setzero_si128();
-  for (; x + 16 <= width; x += 16) {
-    const __m512i idx =
-        _mm512_cvtepu16_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(cell + x)));
-    const __m512i v = _mm512_i32gather_epi32(idx, table, 1);
-    const __m128i b = _mm512_cvtepi32_epi8(v);
-    any = _mm_or_si128(any, b);
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + x), b);
+  for (; x + 4 <= width; x += 4) {
+    const uint32_t w = uint32_t{table[cell[x]]} | (uint32_t{table[cell[x + 1]]} << 8) |
+                       (uint32_t{table[cell[x + 2]]} << 16) | (uint32_t{table[cell[x + 3]]} << 24);
+    std::memcpy(out + x, &w, 4);
+    any |= w;
   }
-  bool unsure = (_mm_movemask_epi8(_mm_slli_epi16(any, 5)) & 0xFFFF) != 0;
-  if (x < width) unsure = lookupRow(cell + x, table, out + x, width - x) || unsure;
-  return unsure;
+  for (; x < width; ++x) {
+    out[x] = table[cell[x]];
+    any |= out[x];
+  }
+  constexpr uint32_t kUnsure = PixelClassTable::kMarkUnsure;
+  return (any & (kUnsure | kUnsure << 8 | kUnsure << 16 | kUnsure << 24)) != 0;
 }
-
-bool hasAvx512() {
-  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-                          __builtin_cpu_supports("avx512vl");
-  return yes;
-}
-#endif
 
 void classRow(const uint8_t* f, const uint16_t* cell, const uint8_t* table,
               const MarkBandTest& test, uint8_t* out, int width) {
-#if MMH_X86_DISPATCH
-  const bool unsure =
-      hasAvx512() ? lookupRowAvx512(cell, table, out, width) : lookupRow(cell, table, out, width);
-#else
   const bool unsure = lookupRow(cell, table, out, width);
-#endif
   if (unsure) fixUnsure(f, test, out, width);
 }
 
@@ -263,13 +236,23 @@ const cv::Mat& BandSegmenter::segment(const cv::Mat& bgr, const FloorModel* floo
     table_.setFloor(floor != nullptr && !floor->empty() ? floor->table() : nullptr, revision);
   }
   classifyPixels(bgr, table_, filtered_, classes_, filter_);
+  packClassBit(classes_, kMarkPixel, raw_bits_);
   if (kernel_px_ > 1) {
-    classMask(classes_, kMarkPixel, raw_);
-    openCloseSquare(raw_, kernel_px_, mask_, scratch_, scratch2_);
+    openCloseBits(raw_bits_, kernel_px_, bits_, scratch_bits_);
   } else {
-    classMask(classes_, kMarkPixel, mask_);
+    bits_ = raw_bits_;
   }
+  unpackBits(bits_, mask_);
+  raw_unpacked_ = false;
   return mask_;
+}
+
+const cv::Mat& BandSegmenter::rawMask() const {
+  if (!raw_unpacked_) {
+    unpackBits(raw_bits_, raw_);
+    raw_unpacked_ = true;
+  }
+  return raw_;
 }
 
 void classMask(const cv::Mat& classes, uint8_t bit, cv::Mat& mask) {
@@ -282,48 +265,6 @@ void classMask(const cv::Mat& classes, uint8_t bit, cv::Mat& mask) {
 
 namespace {
 
-/// out = the min (erode) or max (dilate) of in over [x - 1, x + 1] within the row.
-template <bool kMin>
-__attribute__((always_inline)) inline uint8_t pick(uint8_t a, uint8_t b) {
-  if constexpr (kMin) {
-    return a < b ? a : b;
-  } else {
-    return a > b ? a : b;
-  }
-}
-
-/// One radius-1 pass of the square: the vertical min/max of three rows (the same pointer at the
-/// border), then the horizontal one within the row. Returns whether the output row has a nonzero.
-template <bool kMin>
-__attribute__((always_inline)) inline bool squareRow3(const uint8_t* __restrict a,
-                                                      const uint8_t* __restrict b,
-                                                      const uint8_t* __restrict c,
-                                                      uint8_t* __restrict t,
-                                                      uint8_t* __restrict out, int w) {
-  for (int x = 0; x < w; ++x) t[x] = pick<kMin>(pick<kMin>(a[x], b[x]), c[x]);
-  if (w == 1) {
-    out[0] = t[0];
-    return out[0] != 0;
-  }
-  out[0] = pick<kMin>(t[0], t[1]);
-  uint8_t any = out[0];
-  for (int x = 1; x < w - 1; ++x) {
-    out[x] = pick<kMin>(pick<kMin>(t[x - 1], t[x]), t[x + 1]);
-    any = static_cast<uint8_t>(any | out[x]);
-  }
-  out[w - 1] = pick<kMin>(t[w - 2], t[w - 1]);
-  return (any | out[w - 1]) != 0;
-}
-
-MMH_SIMD_CLONES bool erodeRow3(const uint8_t* a, const uint8_t* b, const uint8_t* c, uint8_t* t,
-                               uint8_t* out, int w) {
-  return squareRow3<true>(a, b, c, t, out, w);
-}
-MMH_SIMD_CLONES bool dilateRow3(const uint8_t* a, const uint8_t* b, const uint8_t* c, uint8_t* t,
-                                uint8_t* out, int w) {
-  return squareRow3<false>(a, b, c, t, out, w);
-}
-
 MMH_SIMD_CLONES bool anyNonzero(const uint8_t* p, int w) {
   uint8_t any = 0;
   for (int x = 0; x < w; ++x) any = static_cast<uint8_t>(any | p[x]);
@@ -334,119 +275,14 @@ MMH_SIMD_CLONES void orInto(const uint8_t* __restrict p, uint8_t* __restrict acc
   for (int x = 0; x < w; ++x) acc[x] = static_cast<uint8_t>(acc[x] | p[x]);
 }
 
-/// Columns [lo, hi] of a row outside which it is zero (empty: lo > hi).
-struct Span {
-  int lo = 1, hi = 0;
-  bool empty() const { return lo > hi; }
-};
-
-/// The span of a row's nonzero pixels: blocks of 32 from each end, OR-reduced (vectorised), then
-/// the bytes of the first and last nonzero block.
-MMH_SIMD_CLONES Span nonzeroSpan(const uint8_t* p, int w) {
-  constexpr int kBlock = 32;
-  const auto blockAny = [p](int x0, int n) {
-    uint8_t any = 0;
-    for (int i = 0; i < n; ++i) any = static_cast<uint8_t>(any | p[x0 + i]);
-    return any != 0;
-  };
-  int lo = 0;
-  for (; lo + kBlock <= w; lo += kBlock) {
-    if (blockAny(lo, kBlock)) break;
-  }
-  if (lo + kBlock > w && !blockAny(lo, w - lo)) return {};
-  while (p[lo] == 0) ++lo;
-  int hi = w;
-  for (; hi - kBlock > lo; hi -= kBlock) {
-    if (blockAny(hi - kBlock, kBlock)) break;
-  }
-  --hi;
-  while (p[hi] == 0) --hi;
-  return {lo, hi};
-}
-
-/// One radius-1 pass over the image, src != dst. `spans` bounds each row's nonzero pixels in src
-/// and is replaced by the same for dst: a dilated row is computed only over its neighbours'
-/// spans grown by one, an eroded one only over their common part (a mark mask is mostly empty,
-/// and its marks are narrow); the rest of the row is written zero without arithmetic.
-void square3(const cv::Mat& src, bool erode, cv::Mat& dst, std::vector<Span>& spans) {
-  const int W = src.cols, H = src.rows;
-  dst.create(src.size(), CV_8UC1);
-  thread_local std::vector<uint8_t> t;
-  thread_local std::vector<Span> out_spans;
-  t.resize(static_cast<std::size_t>(W));
-  out_spans.assign(static_cast<std::size_t>(H), Span{});
-  for (int v = 0; v < H; ++v) {
-    const int up = std::max(0, v - 1), down = std::min(H - 1, v + 1);
-    const Span a = spans[static_cast<std::size_t>(up)], b = spans[static_cast<std::size_t>(v)],
-               c = spans[static_cast<std::size_t>(down)];
-    Span r;
-    if (erode) {
-      if (!a.empty() && !b.empty() && !c.empty()) {
-        r = {std::max({a.lo, b.lo, c.lo}), std::min({a.hi, b.hi, c.hi})};
-      }
-    } else {
-      for (const Span& s : {a, b, c}) {
-        if (s.empty()) continue;
-        r = r.empty() ? s : Span{std::min(r.lo, s.lo), std::max(r.hi, s.hi)};
-      }
-      if (!r.empty()) r = {std::max(0, r.lo - 1), std::min(W - 1, r.hi + 1)};
-    }
-    uint8_t* out = dst.ptr(v);
-    if (r.empty()) {
-      std::fill(out, out + W, uint8_t{0});
-      continue;
-    }
-    std::fill(out, out + r.lo, uint8_t{0});
-    std::fill(out + r.hi + 1, out + W, uint8_t{0});
-    const int n = r.hi - r.lo + 1;
-    const uint8_t *pa = src.ptr(up) + r.lo, *pb = src.ptr(v) + r.lo, *pc = src.ptr(down) + r.lo;
-    bool any = false;
-    if (erode) {
-      any = erodeRow3(pa, pb, pc, t.data(), out + r.lo, n);
-      // Beside the common part one of the rows is zero: so is the minimum over it.
-      if (r.lo > 0) out[r.lo] = 0;
-      if (r.hi < W - 1) out[r.hi] = 0;
-    } else {
-      // Beside the grown span every row is zero: the maximum there is the span's own.
-      any = dilateRow3(pa, pb, pc, t.data(), out + r.lo, n);
-    }
-    if (!any) continue;
-    if (erode) {
-      // Tightened to what the erosion left (it takes off lone pixels: an opening's first half
-      // leaves a noisy row's few marks), so the passes after it work on those alone.
-      const Span e = nonzeroSpan(out + r.lo, n);
-      r = {r.lo + e.lo, r.lo + e.hi};
-    }
-    out_spans[static_cast<std::size_t>(v)] = r;
-  }
-  spans.swap(out_spans);
-}
-
-/// The rows' nonzero spans of a mask.
-void rowSpans(const cv::Mat& src, std::vector<Span>& spans) {
-  spans.resize(static_cast<std::size_t>(src.rows));
-  for (int v = 0; v < src.rows; ++v) {
-    spans[static_cast<std::size_t>(v)] = nonzeroSpan(src.ptr(v), src.cols);
-  }
-}
-
-/// A (2r + 1) square from `spans`, src's rows' spans, which are replaced by dst's.
-void squareMorph(const cv::Mat& src, int k, bool erode, cv::Mat& dst, cv::Mat& scratch,
-                 std::vector<Span>& spans) {
-  CV_Assert(src.type() == CV_8UC1 && k >= 1 && k % 2 == 1);
-  const int passes = k / 2;
-  if (passes == 0) {
-    src.copyTo(dst);
-    return;
-  }
-  // A (2r + 1) square is r radius-1 squares in turn (the image is a box, so clipping at its
-  // border commutes). Ping-pong between dst and scratch, ending in dst.
-  const cv::Mat* in = &src;
-  for (int p = 0; p < passes; ++p) {
-    cv::Mat& out = ((passes - p) % 2 == 1) ? dst : scratch;
-    square3(*in, erode, out, spans);
-    in = &out;
-  }
+/// The byte image's morphology through its bits: pack, op, unpack.
+template <typename Op>
+void throughBits(const cv::Mat& src, cv::Mat& dst, Op op) {
+  CV_Assert(src.type() == CV_8UC1);
+  thread_local BitMask in, out;
+  packNonzero(src, in);
+  op(in, out);
+  unpackBits(out, dst);
 }
 
 }  // namespace
@@ -470,30 +306,26 @@ cv::Rect nonzeroBox(const cv::Mat& mask) {
   return {u0, v0, u1 - u0 + 1, v1 - v0 + 1};
 }
 
-void erodeSquare(const cv::Mat& src, int k, cv::Mat& dst, cv::Mat& scratch) {
-  CV_Assert(src.data != dst.data);
-  thread_local std::vector<Span> spans;
-  rowSpans(src, spans);
-  squareMorph(src, k, true, dst, scratch, spans);
+void erodeSquare(const cv::Mat& src, int k, cv::Mat& dst, cv::Mat& /*scratch*/) {
+  throughBits(src, dst, [k](const BitMask& in, BitMask& out) {
+    thread_local BitMask scratch;
+    erodeBits(in, k, out, scratch);
+  });
 }
 
-void dilateSquare(const cv::Mat& src, int k, cv::Mat& dst, cv::Mat& scratch) {
-  CV_Assert(src.data != dst.data);
-  thread_local std::vector<Span> spans;
-  rowSpans(src, spans);
-  squareMorph(src, k, false, dst, scratch, spans);
+void dilateSquare(const cv::Mat& src, int k, cv::Mat& dst, cv::Mat& /*scratch*/) {
+  throughBits(src, dst, [k](const BitMask& in, BitMask& out) {
+    thread_local BitMask scratch;
+    dilateBits(in, k, out, scratch);
+  });
 }
 
-void openCloseSquare(const cv::Mat& mask, int k, cv::Mat& dst, cv::Mat& scratch,
-                     cv::Mat& scratch2) {
-  // The rows' spans found once and carried through the four operations.
-  thread_local std::vector<Span> spans;
-  rowSpans(mask, spans);
-  squareMorph(mask, k, true, dst, scratch, spans);
-  squareMorph(dst, k, false, scratch2, scratch, spans);
-  squareMorph(scratch2, k, false, dst, scratch, spans);
-  squareMorph(dst, k, true, scratch2, scratch, spans);
-  std::swap(dst, scratch2);
+void openCloseSquare(const cv::Mat& mask, int k, cv::Mat& dst, cv::Mat& /*scratch*/,
+                     cv::Mat& /*scratch2*/) {
+  throughBits(mask, dst, [k](const BitMask& in, BitMask& out) {
+    thread_local BitMask scratch;
+    openCloseBits(in, k, out, scratch);
+  });
 }
 
 }  // namespace mmh::perception

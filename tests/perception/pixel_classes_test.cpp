@@ -1,7 +1,8 @@
 // The fused first pass (filter + one table for floor and mark colour) and the own binary
 // morphology, checked byte for byte against what they replace: cv::GaussianBlur, the exact HSI
 // band test (thresholdHsi), the floor model's table on the filtered frame, and OpenCV's erode,
-// dilate and morphologyEx; the table's cell verdicts against all 512 colours of each cell.
+// dilate and morphologyEx (through the masks' bits); the table's cell verdicts against all 512
+// colours of each cell.
 #include "mmh/perception/pixel_classes.hpp"
 
 #include <gtest/gtest.h>
@@ -204,8 +205,8 @@ void expectMorphologyIsOpenCvs(const cv::Mat& m, int k) {
 
 TEST(PixelClasses, MorphologyIsOpenCvsByteForByte) {
   uint64_t seed = 3;
-  for (const cv::Size size :
-       {cv::Size(640, 480), cv::Size(1, 9), cv::Size(9, 1), cv::Size(37, 23)}) {
+  for (const cv::Size size : {cv::Size(640, 480), cv::Size(1, 9), cv::Size(9, 1), cv::Size(37, 23),
+                              cv::Size(63, 12), cv::Size(65, 7), cv::Size(129, 17)}) {
     for (const double density : {0.02, 0.5, 0.97}) {
       const cv::Mat m = randomMask(size, density, seed++);
       for (const int k : {1, 3, 5, 7}) {
@@ -213,6 +214,42 @@ TEST(PixelClasses, MorphologyIsOpenCvsByteForByte) {
         expectMorphologyIsOpenCvs(m, k);
       }
     }
+  }
+}
+
+TEST(BitMask, PackingUnpackingAndOrAreOpenCvsAtEveryWidth) {
+  // Widths about the 64-bit word boundaries, where a row's last word is part padding.
+  uint64_t seed = 11;
+  for (const int width : {1, 7, 63, 64, 65, 127, 128, 129, 640}) {
+    SCOPED_TRACE(::testing::Message() << "width " << width);
+    cv::Mat classes(9, width, CV_8UC1);
+    cv::theRNG().state = seed++;
+    cv::randu(classes, 0, 256);
+    BitMask bits, other, both;
+    cv::Mat ours, ref;
+    packNonzero(classes, bits);
+    ASSERT_EQ(bits.rows(), 9);
+    ASSERT_EQ(bits.cols(), width);
+    unpackBits(bits, ours);
+    EXPECT_EQ(differing(ours, classes != 0), 0);
+    for (const uint8_t bit : {uint8_t{1}, uint8_t{2}, uint8_t{128}}) {
+      packClassBit(classes, bit, bits);
+      unpackBits(bits, ours);
+      cv::Mat masked;
+      cv::bitwise_and(classes, cv::Scalar(bit), masked);
+      EXPECT_EQ(differing(ours, masked != 0), 0) << int{bit};
+      // The padding past the last column stays clear.
+      for (int v = 0; v < bits.rows(); ++v) {
+        EXPECT_EQ(bits.row(v)[bits.wordsPerRow() - 1] & bits.padBits(), 0u);
+      }
+    }
+    packClassBit(classes, 4, bits);
+    packClassBit(classes, 16, other);
+    orBits(bits, other, both);
+    unpackBits(both, ours);
+    cv::Mat masked;
+    cv::bitwise_and(classes, cv::Scalar(4 | 16), masked);
+    EXPECT_EQ(differing(ours, masked != 0), 0);
   }
 }
 

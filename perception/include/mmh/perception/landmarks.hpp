@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mmh/common/config.hpp"
+#include "mmh/perception/bit_mask.hpp"
 #include "mmh/perception/blobs.hpp"
 #include "mmh/perception/ground_projection.hpp"
 #include "mmh/perception/hsi.hpp"
@@ -146,6 +147,7 @@ class LandmarkDetector {
   LandmarkOptions options_;
   BandSegmenter seg_;
   cv::Mat scratch_, scratch2_, labels_, marks_;
+  BitMask mark_bits_, grown_bits_, scratch_bits_;
   /// Outlines of the last frame's mark-coloured blobs too large to be marks (obstacles).
   std::vector<std::vector<cv::Point>> mark_contours_;
   std::vector<Eigen::Vector2d> floor_polygon_;

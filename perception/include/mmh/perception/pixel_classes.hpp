@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "mmh/perception/bit_mask.hpp"
 #include "mmh/perception/hsi.hpp"
 
 namespace mmh::perception {
@@ -80,7 +81,8 @@ cv::Rect nonzeroBox(const cv::Mat& mask);
 
 /// Binary morphology with a k x k square (k odd), the same bytes as cv::erode / cv::dilate /
 /// cv::morphologyEx with cv::MORPH_RECT and their default border (pixels outside the image never
-/// count). `scratch` is reused between calls.
+/// count) on a 0 / 255 mask (any nonzero is set; the output is 0 / 255). Done on the mask's bits
+/// (BitMask); `scratch` is not used any more.
 void erodeSquare(const cv::Mat& src, int k, cv::Mat& dst, cv::Mat& scratch);
 void dilateSquare(const cv::Mat& src, int k, cv::Mat& dst, cv::Mat& scratch);
 /// Opening then closing (erode, dilate, dilate, erode): what the landmark pipeline does.
@@ -99,8 +101,11 @@ class BandSegmenter {
   /// whose table the pass folds in (classes()' floor bits), nullptr for none.
   const cv::Mat& segment(const cv::Mat& bgr, const FloorModel* floor = nullptr);
   const cv::Mat& mask() const { return mask_; }
+  /// The same as bits, one per pixel.
+  const BitMask& bits() const { return bits_; }
   /// The band's pixels before the opening and closing (mask() when there is none).
-  const cv::Mat& rawMask() const { return kernel_px_ > 1 ? raw_ : mask_; }
+  const cv::Mat& rawMask() const;
+  const BitMask& rawBits() const { return raw_bits_; }
   const cv::Mat& filtered() const { return filtered_; }
   const cv::Mat& classes() const { return classes_; }
   /// The floor table revision (FloorModel::revision()) of classes()' floor bits.
@@ -110,7 +115,10 @@ class BandSegmenter {
   PixelClassTable table_;
   int kernel_px_;
   bool filter_;
-  cv::Mat filtered_, classes_, raw_, mask_, scratch_, scratch2_;
+  cv::Mat filtered_, classes_, mask_;
+  mutable cv::Mat raw_;  ///< raw_bits_ unpacked on demand
+  mutable bool raw_unpacked_ = false;
+  BitMask raw_bits_, bits_, scratch_bits_;
 };
 
 }  // namespace mmh::perception
