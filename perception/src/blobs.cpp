@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <opencv2/imgproc.hpp>
 
 #include "mmh/perception/pixel_classes.hpp"
@@ -11,6 +12,45 @@ namespace mmh::perception {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+
+/// Sets every pixel of value `from` connected to `seed` (8- or 4-connected, the seed's own value
+/// `from`) to `to`, in a continuous CV_8UC1 image; returns how many. What cv::floodFill does with
+/// zero tolerances, without its per-call buffers (it zeroes one on every call, which cost more
+/// than a mark's small holes).
+int fillRegion(cv::Mat& img, cv::Point seed, uint8_t from, uint8_t to, bool eight,
+               std::vector<cv::Point>& stack) {
+  CV_Assert(from != to);
+  const int W = img.cols, H = img.rows;
+  if (img.at<uint8_t>(seed) != from) return 0;
+  // Scanline fill: a popped pixel's run in its row is filled whole, and the rows above and below
+  // are searched under it (one pixel wider each side when 8-connected) for runs to push.
+  const int reach = eight ? 1 : 0;
+  stack.clear();
+  stack.push_back(seed);
+  int n = 0;
+  while (!stack.empty()) {
+    const cv::Point q = stack.back();
+    stack.pop_back();
+    uint8_t* row = img.ptr<uint8_t>(q.y);
+    if (row[q.x] != from) continue;
+    int x0 = q.x, x1 = q.x;
+    while (x0 > 0 && row[x0 - 1] == from) --x0;
+    while (x1 + 1 < W && row[x1 + 1] == from) ++x1;
+    std::fill(row + x0, row + x1 + 1, to);
+    n += x1 - x0 + 1;
+    const int lo = std::max(0, x0 - reach), hi = std::min(W - 1, x1 + reach);
+    for (const int y : {q.y - 1, q.y + 1}) {
+      if (y < 0 || y >= H) continue;
+      const uint8_t* r = img.ptr<uint8_t>(y);
+      for (int x = lo; x <= hi; ++x) {
+        if (r[x] != from) continue;
+        stack.emplace_back(x, y);
+        while (x + 1 <= hi && r[x + 1] == from) ++x;  // one seed per run
+      }
+    }
+  }
+  return n;
+}
 
 }  // namespace
 
@@ -26,17 +66,26 @@ std::vector<Blob> extractBlobs(const cv::Mat& mask, const BlobOptions& options, 
   std::vector<std::vector<cv::Point>> outlines;
   cv::findContours(mask(used), outlines, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, used.tl());
   std::vector<Blob> blobs;
+  thread_local std::vector<cv::Point> stack;
   cv::Mat& own = labels;  // the blob's box, padded by one pixel so the outside is connected
   constexpr uint8_t kRegion = 128, kOutside = 64, kHole = 32;
   for (auto& outline : outlines) {
     const cv::Rect roi = cv::boundingRect(outline);
     if (roi.area() < options.min_area_px) continue;
     own.create(roi.height + 2, roi.width + 2, CV_8UC1);
-    own.setTo(0);
-    cv::compare(mask(roi), 0, own(cv::Rect(1, 1, roi.width, roi.height)), cv::CMP_NE);
+    // The padding frame zero, the inside the mask's (cv::Mat::setTo costs more than the blob).
+    std::memset(own.ptr(0), 0, own.step[0]);
+    std::memset(own.ptr(own.rows - 1), 0, own.step[0]);
+    for (int y = 0; y < roi.height; ++y) {
+      uint8_t* o = own.ptr<uint8_t>(y + 1);
+      const uint8_t* m = mask.ptr<uint8_t>(roi.y + y) + roi.x;
+      o[0] = 0;
+      o[roi.width + 1] = 0;
+      for (int x = 0; x < roi.width; ++x) o[x + 1] = m[x] != 0 ? 255 : 0;
+    }
     // The region: the 8-connected pixels of the outline's first point (other regions may reach
     // into its box, and islands into its holes).
-    cv::floodFill(own, outline[0] - roi.tl() + cv::Point(1, 1), kRegion, nullptr, 0, 0, 8);
+    fillRegion(own, outline[0] - roi.tl() + cv::Point(1, 1), 255, kRegion, true, stack);
     int64_t n = 0, su = 0, sv = 0, suu = 0, suv = 0, svv = 0;
     for (int y = 0; y < roi.height; ++y) {
       uint8_t* o = own.ptr<uint8_t>(y + 1) + 1;
@@ -74,14 +123,14 @@ std::vector<Blob> extractBlobs(const cv::Mat& mask, const BlobOptions& options, 
     b.major_length_px = std::sqrt(12.0 * l1);
     // Holes: background regions (4-connected, the dual of 8-connected foreground) other than the
     // outside one, which the padding connects.
-    cv::floodFill(own, cv::Point(0, 0), kOutside, nullptr, 0, 0, 4);
+    fillRegion(own, cv::Point(0, 0), 0, kOutside, false, stack);
     int hole_area = 0;
     std::vector<int> hole_areas;
     for (int y = 1; y <= roi.height; ++y) {
       const uint8_t* o = own.ptr<uint8_t>(y);
       for (int x = 1; x <= roi.width; ++x) {
         if (o[x] != 0) continue;
-        const int area = cv::floodFill(own, cv::Point(x, y), kHole, nullptr, 0, 0, 4);
+        const int area = fillRegion(own, cv::Point(x, y), 0, kHole, false, stack);
         hole_area += area;
         hole_areas.push_back(area);
       }

@@ -138,5 +138,56 @@ TEST(Blobs, SmallRegionsAreDropped) {
   EXPECT_TRUE(blobsOf(m).empty());
 }
 
+TEST(Blobs, AreasCentresAndHolesAreOpenCvsOnRandomMasks) {
+  // Noise, discs, rings with islands in their holes, regions reaching into others' boxes: each
+  // blob (an island in a hole is not one) its area, box and centre against
+  // cv::connectedComponentsWithStats (8-connected), its holes against the 4-connected background
+  // components of its own pixels that do not reach the outside.
+  for (const uint64_t seed : {1u, 2u, 3u}) {
+    SCOPED_TRACE(::testing::Message() << "seed " << seed);
+    cv::Mat noise(120, 203, CV_32F);
+    cv::theRNG().state = seed;
+    cv::randu(noise, 0.0, 1.0);
+    cv::Mat m = noise < 0.3;
+    cv::circle(m, {50, 60}, 30, 255, cv::FILLED);
+    cv::circle(m, {50, 60}, 14, 0, cv::FILLED);
+    cv::circle(m, {50, 60}, 5, 255, cv::FILLED);  // an island in the ring's hole
+    cv::rectangle(m, {120, 10}, {190, 100}, 255, cv::FILLED);
+    for (int i = 0; i < 12; ++i) {
+      cv::circle(m, {130 + 5 * i, 20 + 7 * i}, 1 + i % 3, 0, cv::FILLED);
+    }
+    BlobOptions options;
+    options.min_area_px = 1;
+    options.min_hole_area_px = 1;
+    cv::Mat scratch, labels, stats, centres;
+    const auto blobs = extractBlobs(m, options, scratch);
+    const int n = cv::connectedComponentsWithStats(m, labels, stats, centres, 8, CV_32S);
+    // Every region is a blob but those inside another's hole (the outer borders are traced).
+    EXPECT_LE(static_cast<int>(blobs.size()), n - 1);
+    EXPECT_GT(static_cast<int>(blobs.size()), (n - 1) * 9 / 10);
+    int with_holes = 0;
+    for (const Blob& b : blobs) {
+      const cv::Point p = b.contour.at(0);
+      const int l = labels.at<int>(p);
+      EXPECT_EQ(b.area_px, stats.at<int>(l, cv::CC_STAT_AREA));
+      EXPECT_EQ(
+          b.bbox,
+          cv::Rect(stats.at<int>(l, cv::CC_STAT_LEFT), stats.at<int>(l, cv::CC_STAT_TOP),
+                   stats.at<int>(l, cv::CC_STAT_WIDTH), stats.at<int>(l, cv::CC_STAT_HEIGHT)));
+      EXPECT_NEAR(b.cog_px.x, centres.at<double>(l, 0), 1e-9);
+      EXPECT_NEAR(b.cog_px.y, centres.at<double>(l, 1), 1e-9);
+      cv::Mat own = cv::Mat::zeros(b.bbox.height + 2, b.bbox.width + 2, CV_8UC1);
+      cv::Mat inside = labels(b.bbox) == l;
+      inside.copyTo(own(cv::Rect(1, 1, b.bbox.width, b.bbox.height)));
+      cv::Mat background = own == 0, bg_labels;
+      const int nb = cv::connectedComponents(background, bg_labels, 4, CV_32S);
+      const int outside = bg_labels.at<int>(0, 0);
+      EXPECT_EQ(b.holes, nb - 1 - (outside > 0 ? 1 : 0));
+      with_holes += b.holes > 0;
+    }
+    EXPECT_GT(with_holes, 2);
+  }
+}
+
 }  // namespace
 }  // namespace mmh::perception
