@@ -69,53 +69,80 @@ const std::array<uint64_t, 256>& expandTable() {
   return table;
 }
 
-/// Rows whose words hold any set bit.
-void rowsAny(const BitMask& m, std::vector<uint8_t>& any) {
-  any.resize(static_cast<std::size_t>(m.rows()));
+/// Per row, the first and last word holding a set bit (lo > hi when none).
+struct WordSpan {
+  int lo = 1, hi = 0;
+};
+
+void rowSpans(const BitMask& m, std::vector<WordSpan>& spans) {
+  spans.resize(static_cast<std::size_t>(m.rows()));
   const int n = m.wordsPerRow();
   for (int v = 0; v < m.rows(); ++v) {
     const uint64_t* w = m.row(v);
-    uint64_t a = 0;
-    for (int j = 0; j < n; ++j) a |= w[j];
-    any[static_cast<std::size_t>(v)] = a != 0;
+    WordSpan s;
+    int j = 0;
+    while (j < n && w[j] == 0) ++j;
+    if (j < n) {
+      int k = n - 1;
+      while (w[k] == 0) --k;
+      s = {j, k};
+    }
+    spans[static_cast<std::size_t>(v)] = s;
   }
 }
 
 /// One radius-1 pass of the square (a 3 x 3 minimum or maximum), src != dst: the three rows'
 /// AND / OR, then each bit with its neighbours in the row, across word boundaries. Outside the
-/// image counts as set for the erosion and clear for the dilation, so it never decides.
+/// image counts as set for the erosion and clear for the dilation, so it never decides. Only the
+/// words where the result can be set are computed: the rows' common span (erosion) or their
+/// spans' union grown by a word (dilation); the rest of the row is zero.
 template <bool kErode>
 void pass3(const BitMask& src, BitMask& dst) {
   const int H = src.rows(), n = src.wordsPerRow();
   dst.create(H, src.cols());
   if (n == 0) return;
-  thread_local std::vector<uint8_t> any;
-  thread_local std::vector<uint64_t> t;
-  rowsAny(src, any);
-  t.resize(static_cast<std::size_t>(n));
-  const uint64_t pad = src.padBits();
+  thread_local std::vector<WordSpan> spans;
+  thread_local std::vector<uint64_t> t_buffer;
+  rowSpans(src, spans);
+  // t[-1] and t[n]: the outside, so that the row's ends need no test.
+  t_buffer.resize(static_cast<std::size_t>(n + 2));
+  uint64_t* t = t_buffer.data() + 1;
   constexpr uint64_t kOutside = kErode ? ~uint64_t{0} : 0;
+  const uint64_t pad = src.padBits();
   for (int v = 0; v < H; ++v) {
     const int up = std::max(0, v - 1), down = std::min(H - 1, v + 1);
-    const bool a = any[static_cast<std::size_t>(up)], b = any[static_cast<std::size_t>(v)],
-               c = any[static_cast<std::size_t>(down)];
+    const WordSpan a = spans[static_cast<std::size_t>(up)], b = spans[static_cast<std::size_t>(v)],
+                   c = spans[static_cast<std::size_t>(down)];
+    int lo = 0, hi = -1;
+    if (kErode) {
+      lo = std::max({a.lo, b.lo, c.lo});
+      hi = std::min({a.hi, b.hi, c.hi});
+    } else {
+      lo = std::min({a.lo <= a.hi ? a.lo : n, b.lo <= b.hi ? b.lo : n, c.lo <= c.hi ? c.lo : n});
+      hi = std::max({a.lo <= a.hi ? a.hi : -1, b.lo <= b.hi ? b.hi : -1, c.lo <= c.hi ? c.hi : -1});
+      lo = std::max(0, lo - 1);
+      hi = std::min(n - 1, hi + 1);
+    }
     uint64_t* out = dst.row(v);
-    if (kErode ? !(a && b && c) : !(a || b || c)) {
-      std::fill(out, out + n, uint64_t{0});
-      continue;
-    }
+    std::fill(out, out + n, uint64_t{0});
+    if (lo > hi) continue;
     const uint64_t *pa = src.row(up), *pb = src.row(v), *pc = src.row(down);
-    for (int j = 0; j < n; ++j) {
-      t[static_cast<std::size_t>(j)] = kErode ? (pa[j] & pb[j] & pc[j]) : (pa[j] | pb[j] | pc[j]);
+    // The words beside [lo, hi]: the row's own (erosion: zero there, so their bits never pass;
+    // dilation: zero too), or the outside at the row's ends.
+    t[lo - 1] = lo > 0 ? (kErode ? (pa[lo - 1] & pb[lo - 1] & pc[lo - 1])
+                                 : (pa[lo - 1] | pb[lo - 1] | pc[lo - 1]))
+                       : kOutside;
+    t[hi + 1] = hi + 1 < n ? (kErode ? (pa[hi + 1] & pb[hi + 1] & pc[hi + 1])
+                                     : (pa[hi + 1] | pb[hi + 1] | pc[hi + 1]))
+                           : kOutside;
+    for (int j = lo; j <= hi; ++j) {
+      t[j] = kErode ? (pa[j] & pb[j] & pc[j]) : (pa[j] | pb[j] | pc[j]);
     }
-    if (kErode) t[static_cast<std::size_t>(n - 1)] |= pad;
-    for (int j = 0; j < n; ++j) {
-      const uint64_t here = t[static_cast<std::size_t>(j)];
-      const uint64_t prev = j > 0 ? t[static_cast<std::size_t>(j - 1)] : kOutside;
-      const uint64_t next = j + 1 < n ? t[static_cast<std::size_t>(j + 1)] : kOutside;
-      const uint64_t left = (here << 1) | (prev >> 63);   // column x - 1, moved to x
-      const uint64_t right = (here >> 1) | (next << 63);  // column x + 1, moved to x
-      out[j] = kErode ? (here & left & right) : (here | left | right);
+    if (kErode && hi == n - 1) t[n - 1] |= pad;
+    for (int j = lo; j <= hi; ++j) {
+      const uint64_t left = (t[j] << 1) | (t[j - 1] >> 63);   // column x - 1, moved to x
+      const uint64_t right = (t[j] >> 1) | (t[j + 1] << 63);  // column x + 1, moved to x
+      out[j] = kErode ? (t[j] & left & right) : (t[j] | left | right);
     }
     out[n - 1] &= ~pad;
   }
@@ -148,10 +175,36 @@ void packClassBit(const cv::Mat& classes, uint8_t bit, BitMask& bits) {
   pack(classes, bit, bits);
 }
 
+namespace {
+
+/// The 0 / 255 bytes of one word's m <= 64 bits.
+void expandWord(uint64_t w, uint8_t* o, int m) {
+#if defined(__SSE2__)
+  if (m == 64) {
+    // Each byte of the word broadcast over 8 bytes, each of them tested for its own bit.
+    const __m128i sel = _mm_set1_epi64x(static_cast<long long>(0x8040201008040201ULL));
+    for (int q = 0; q < 4; ++q) {
+      const uint64_t lo = ((w >> (16 * q)) & 0xFF) * 0x0101010101010101ULL;
+      const uint64_t hi = ((w >> (16 * q + 8)) & 0xFF) * 0x0101010101010101ULL;
+      const __m128i b = _mm_and_si128(
+          _mm_set_epi64x(static_cast<long long>(hi), static_cast<long long>(lo)), sel);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(o + 16 * q), _mm_cmpeq_epi8(b, sel));
+    }
+    return;
+  }
+#endif
+  const auto& expand = expandTable();
+  for (int i = 0; i < m; i += 8) {
+    const uint64_t e = expand[static_cast<std::size_t>((w >> i) & 0xFF)];
+    std::memcpy(o + i, &e, static_cast<std::size_t>(std::min(8, m - i)));
+  }
+}
+
+}  // namespace
+
 void unpackBits(const BitMask& bits, cv::Mat& mask) {
   const int W = bits.cols(), n = bits.wordsPerRow();
   mask.create(bits.rows(), W, CV_8UC1);
-  const auto& expand = expandTable();
   for (int v = 0; v < bits.rows(); ++v) {
     const uint64_t* w = bits.row(v);
     uint8_t* out = mask.ptr<uint8_t>(v);
@@ -162,32 +215,41 @@ void unpackBits(const BitMask& bits, cv::Mat& mask) {
       continue;
     }
     for (int j = 0; j < n; ++j) {
-      uint8_t* o = out + 64 * j;
       const int m = std::min(64, W - 64 * j);
       if (w[j] == 0) {
-        std::memset(o, 0, static_cast<std::size_t>(m));
-        continue;
-      }
-#if defined(__SSE2__)
-      if (m == 64) {
-        // Each byte of the word broadcast over 8 bytes, each of them tested for its own bit.
-        const __m128i sel = _mm_set1_epi64x(static_cast<long long>(0x8040201008040201ULL));
-        for (int q = 0; q < 4; ++q) {
-          const uint64_t lo = ((w[j] >> (16 * q)) & 0xFF) * 0x0101010101010101ULL;
-          const uint64_t hi = ((w[j] >> (16 * q + 8)) & 0xFF) * 0x0101010101010101ULL;
-          const __m128i b = _mm_and_si128(
-              _mm_set_epi64x(static_cast<long long>(hi), static_cast<long long>(lo)), sel);
-          _mm_storeu_si128(reinterpret_cast<__m128i*>(o + 16 * q), _mm_cmpeq_epi8(b, sel));
-        }
-        continue;
-      }
-#endif
-      for (int i = 0; i < m; i += 8) {
-        const uint64_t e = expand[static_cast<std::size_t>((w[j] >> i) & 0xFF)];
-        std::memcpy(o + i, &e, static_cast<std::size_t>(std::min(8, m - i)));
+        std::memset(out + 64 * j, 0, static_cast<std::size_t>(m));
+      } else {
+        expandWord(w[j], out + 64 * j, m);
       }
     }
   }
+}
+
+const cv::Mat& MaskUnpacker::unpack(const BitMask& bits) {
+  const int W = bits.cols(), n = bits.wordsPerRow();
+  const std::size_t words = static_cast<std::size_t>(bits.rows()) * static_cast<std::size_t>(n);
+  if (image_.rows != bits.rows() || image_.cols != W || image_.type() != CV_8UC1 ||
+      written_.size() != words) {
+    image_.create(bits.rows(), W, CV_8UC1);
+    image_.setTo(0);
+    written_.assign(words, 0);
+  }
+  for (int v = 0; v < bits.rows(); ++v) {
+    const uint64_t* w = bits.row(v);
+    uint8_t* out = image_.ptr<uint8_t>(v);
+    uint8_t* written = written_.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(n);
+    for (int j = 0; j < n; ++j) {
+      if (w[j] == 0 && written[j] == 0) continue;
+      const int m = std::min(64, W - 64 * j);
+      if (w[j] == 0) {
+        std::memset(out + 64 * j, 0, static_cast<std::size_t>(m));
+      } else {
+        expandWord(w[j], out + 64 * j, m);
+      }
+      written[j] = w[j] != 0;
+    }
+  }
+  return image_;
 }
 
 void orBits(const BitMask& a, const BitMask& b, BitMask& out) {

@@ -457,11 +457,9 @@ const cv::Mat& LandmarkDetector::markMask(int margin_px) {
   }
   if (margin_px > 0) {
     dilateBits(mark_bits_, 2 * margin_px + 1, grown_bits_, scratch_bits_);
-    unpackBits(grown_bits_, marks_);
-  } else {
-    unpackBits(mark_bits_, marks_);
+    return marks_.unpack(grown_bits_);
   }
-  return marks_;
+  return marks_.unpack(mark_bits_);
 }
 
 cv::Mat annotate(const cv::Mat& bgr, const std::vector<Landmark>& landmarks,

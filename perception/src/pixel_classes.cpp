@@ -242,9 +242,8 @@ const cv::Mat& BandSegmenter::segment(const cv::Mat& bgr, const FloorModel* floo
   } else {
     bits_ = raw_bits_;
   }
-  unpackBits(bits_, mask_);
   raw_unpacked_ = false;
-  return mask_;
+  return mask_.unpack(bits_);
 }
 
 const cv::Mat& BandSegmenter::rawMask() const {

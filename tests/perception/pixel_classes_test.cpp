@@ -253,6 +253,27 @@ TEST(BitMask, PackingUnpackingAndOrAreOpenCvsAtEveryWidth) {
   }
 }
 
+TEST(BitMask, AnUnpackerReusedFrameAfterFrameWritesEachFrameWhole) {
+  // Marks that move, appear and vanish between frames: the words written in one frame and clear
+  // in the next must be cleared; every frame equals the mask unpacked afresh.
+  MaskUnpacker unpacker;
+  BitMask bits;
+  for (int frame = 0; frame < 6; ++frame) {
+    SCOPED_TRACE(::testing::Message() << "frame " << frame);
+    cv::Mat m = cv::Mat::zeros(50, 131, CV_8UC1);
+    if (frame % 3 != 2) {
+      cv::rectangle(m, {10 + 23 * frame, 5}, {30 + 23 * frame, 40}, 255, cv::FILLED);
+    }
+    if (frame % 2 == 0) cv::circle(m, {125, 10 + 6 * frame}, 4, 255, cv::FILLED);
+    packNonzero(m, bits);
+    EXPECT_EQ(differing(unpacker.unpack(bits), m), 0);
+  }
+  // A new size starts afresh.
+  const cv::Mat small = cv::Mat(7, 9, CV_8UC1, cv::Scalar(255));
+  packNonzero(small, bits);
+  EXPECT_EQ(differing(unpacker.unpack(bits), small), 0);
+}
+
 TEST(PixelClasses, MorphologyOfSparseMasksIsOpenCvsByteForByte) {
   // Narrow marks apart in the image, at its borders and in its corners, a thin slanted line, and
   // lone pixels: the passes compute each row only over its nonzero span.

@@ -39,6 +39,19 @@ void unpackBits(const BitMask& bits, cv::Mat& mask);
 /// out = a | b (the same size; out may be a or b).
 void orBits(const BitMask& a, const BitMask& b, BitMask& out);
 
+/// unpackBits into one image frame after frame, writing only the 64-pixel words that are set now
+/// or were set in the last unpack (a mark mask is mostly empty: its zero words stay written).
+/// Its image must not be written by anyone else.
+class MaskUnpacker {
+ public:
+  const cv::Mat& unpack(const BitMask& bits);
+  const cv::Mat& image() const { return image_; }
+
+ private:
+  cv::Mat image_;
+  std::vector<uint8_t> written_;  ///< per word of the last unpack: set bits written (not zero)
+};
+
 /// Erosion and dilation by a k x k square (k odd), as cv::erode / cv::dilate with cv::MORPH_RECT
 /// and their default border: pixels outside the image never count. src and dst differ; `scratch`
 /// is reused between calls.

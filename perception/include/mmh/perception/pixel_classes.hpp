@@ -100,7 +100,7 @@ class BandSegmenter {
   /// The mask of `bgr` (a window of a frame reads its real neighbours); `floor`: the floor model
   /// whose table the pass folds in (classes()' floor bits), nullptr for none.
   const cv::Mat& segment(const cv::Mat& bgr, const FloorModel* floor = nullptr);
-  const cv::Mat& mask() const { return mask_; }
+  const cv::Mat& mask() const { return mask_.image(); }
   /// The same as bits, one per pixel.
   const BitMask& bits() const { return bits_; }
   /// The band's pixels before the opening and closing (mask() when there is none).
@@ -115,7 +115,8 @@ class BandSegmenter {
   PixelClassTable table_;
   int kernel_px_;
   bool filter_;
-  cv::Mat filtered_, classes_, mask_;
+  cv::Mat filtered_, classes_;
+  MaskUnpacker mask_;
   mutable cv::Mat raw_;  ///< raw_bits_ unpacked on demand
   mutable bool raw_unpacked_ = false;
   BitMask raw_bits_, bits_, scratch_bits_;
