@@ -3,7 +3,14 @@
 #include <algorithm>
 #include <array>
 #include <cstring>
-#if defined(__SSE2__)
+
+#include "mmh/common/simd.hpp"
+#if MMH_X86_DISPATCH
+// GCC 12's AVX-512 headers start vectors as _mm512_undefined_*, which -Wmaybe-uninitialized
+// reports once they are inlined (a known false positive).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+#elif defined(__SSE2__)
 #include <emmintrin.h>
 #endif
 
@@ -42,15 +49,28 @@ uint64_t packWord(const uint8_t* p, int n, uint8_t bits) {
   return w;
 }
 
+#if MMH_X86_DISPATCH
+/// The same with AVX-512BW, one instruction per 64 bytes.
+__attribute__((target("avx512f,avx512bw"))) void packRowAvx512(const uint8_t* p, uint8_t bits,
+                                                               uint64_t* w, int width) {
+  const __m512i sel = _mm512_set1_epi8(static_cast<char>(bits));
+  int j = 0;
+  for (; 64 * j + 64 <= width; ++j) {
+    w[j] = _mm512_test_epi8_mask(_mm512_loadu_si512(p + 64 * j), sel);
+  }
+  if (64 * j < width) w[j] = packWord(p + 64 * j, width - 64 * j, bits);
+}
+
+bool hasAvx512bw() {
+  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw");
+  return yes;
+}
+#endif
+
 void pack(const cv::Mat& bytes, uint8_t bits, BitMask& out) {
   CV_Assert(bytes.type() == CV_8UC1);
   out.create(bytes.rows, bytes.cols);
-  const int W = bytes.cols, n = out.wordsPerRow();
-  for (int v = 0; v < bytes.rows; ++v) {
-    const uint8_t* p = bytes.ptr<uint8_t>(v);
-    uint64_t* w = out.row(v);
-    for (int j = 0; j < n; ++j) w[j] = packWord(p + 64 * j, std::min(64, W - 64 * j), bits);
-  }
+  for (int v = 0; v < bytes.rows; ++v) packRow(bytes.ptr<uint8_t>(v), bits, out.row(v), bytes.cols);
 }
 
 /// Per byte value b, the 8 bytes 0 / 255 of its bits (bit i: byte i).
@@ -91,82 +111,116 @@ void rowSpans(const BitMask& m, std::vector<WordSpan>& spans) {
   }
 }
 
-/// One radius-1 pass of the square (a 3 x 3 minimum or maximum), src != dst: the three rows'
-/// AND / OR, then each bit with its neighbours in the row, across word boundaries. Outside the
-/// image counts as set for the erosion and clear for the dilation, so it never decides. Only the
-/// words where the result can be set are computed: the rows' common span (erosion) or their
-/// spans' union grown by a word (dilation); the rest of the row is zero.
+/// A (2r + 1) square's minimum or maximum, 0 < r < 64, src != dst, in one pass: per row the AND
+/// / OR of its 2r + 1 rows (clipped at the image's top and bottom), then of each bit's r neighbours
+/// either side in the row, across word boundaries. Outside the image counts as set for the
+/// erosion and clear for the dilation, so it never decides. Only the words where the result can
+/// be set are computed: the rows' common span (erosion) or their spans' union grown by a word
+/// (dilation); the rest of the row is zero. `spans`: src's rows' spans on entry, dst's on return.
 template <bool kErode>
-void pass3(const BitMask& src, BitMask& dst) {
+void squarePass(const BitMask& src, int r, BitMask& dst, std::vector<WordSpan>& spans) {
+  CV_Assert(r > 0 && r < 64);
   const int H = src.rows(), n = src.wordsPerRow();
   dst.create(H, src.cols());
   if (n == 0) return;
-  thread_local std::vector<WordSpan> spans;
+  thread_local std::vector<WordSpan> out_spans;
   thread_local std::vector<uint64_t> t_buffer;
-  rowSpans(src, spans);
+  out_spans.assign(static_cast<std::size_t>(H), WordSpan{});
   // t[-1] and t[n]: the outside, so that the row's ends need no test.
   t_buffer.resize(static_cast<std::size_t>(n + 2));
   uint64_t* t = t_buffer.data() + 1;
   constexpr uint64_t kOutside = kErode ? ~uint64_t{0} : 0;
   const uint64_t pad = src.padBits();
   for (int v = 0; v < H; ++v) {
-    const int up = std::max(0, v - 1), down = std::min(H - 1, v + 1);
-    const WordSpan a = spans[static_cast<std::size_t>(up)], b = spans[static_cast<std::size_t>(v)],
-                   c = spans[static_cast<std::size_t>(down)];
-    int lo = 0, hi = -1;
-    if (kErode) {
-      lo = std::max({a.lo, b.lo, c.lo});
-      hi = std::min({a.hi, b.hi, c.hi});
-    } else {
-      lo = std::min({a.lo <= a.hi ? a.lo : n, b.lo <= b.hi ? b.lo : n, c.lo <= c.hi ? c.lo : n});
-      hi = std::max({a.lo <= a.hi ? a.hi : -1, b.lo <= b.hi ? b.hi : -1, c.lo <= c.hi ? c.hi : -1});
+    const int up = std::max(0, v - r), down = std::min(H - 1, v + r);
+    int lo = kErode ? 0 : n, hi = kErode ? n - 1 : -1;
+    for (int y = up; y <= down; ++y) {
+      const WordSpan s = spans[static_cast<std::size_t>(y)];
+      if (kErode) {
+        lo = std::max(lo, s.lo);
+        hi = std::min(hi, s.hi);
+      } else if (s.lo <= s.hi) {
+        lo = std::min(lo, s.lo);
+        hi = std::max(hi, s.hi);
+      }
+    }
+    if (!kErode && lo <= hi) {
       lo = std::max(0, lo - 1);
       hi = std::min(n - 1, hi + 1);
     }
     uint64_t* out = dst.row(v);
     std::fill(out, out + n, uint64_t{0});
     if (lo > hi) continue;
-    const uint64_t *pa = src.row(up), *pb = src.row(v), *pc = src.row(down);
-    // The words beside [lo, hi]: the row's own (erosion: zero there, so their bits never pass;
-    // dilation: zero too), or the outside at the row's ends.
-    t[lo - 1] = lo > 0 ? (kErode ? (pa[lo - 1] & pb[lo - 1] & pc[lo - 1])
-                                 : (pa[lo - 1] | pb[lo - 1] | pc[lo - 1]))
-                       : kOutside;
-    t[hi + 1] = hi + 1 < n ? (kErode ? (pa[hi + 1] & pb[hi + 1] & pc[hi + 1])
-                                     : (pa[hi + 1] | pb[hi + 1] | pc[hi + 1]))
-                           : kOutside;
-    for (int j = lo; j <= hi; ++j) {
-      t[j] = kErode ? (pa[j] & pb[j] & pc[j]) : (pa[j] | pb[j] | pc[j]);
+    // The rows combined over [lo - 1, hi + 1] (beside [lo, hi] the result is zero: erosion, one
+    // row is zero there; dilation, all are), the outside past the row's ends.
+    const int j0 = std::max(0, lo - 1), j1 = std::min(n - 1, hi + 1);
+    // Word by word down the rows, in a register (a row by row loop stores and reloads t, and its
+    // vector and scalar parts overlap: store forwarding fails).
+    const uint64_t* first = src.row(up);
+    const std::size_t stride = static_cast<std::size_t>(n);
+    for (int j = j0; j <= j1; ++j) {
+      uint64_t acc = first[j];
+      const uint64_t* p = first + j;
+      for (int y = up + 1; y <= down; ++y) {
+        p += stride;
+        acc = kErode ? (acc & *p) : (acc | *p);
+      }
+      t[j] = acc;
     }
-    if (kErode && hi == n - 1) t[n - 1] |= pad;
+    t[-1] = kOutside;
+    t[n] = kOutside;
+    if (kErode && j1 == n - 1) t[n - 1] |= pad;
     for (int j = lo; j <= hi; ++j) {
-      const uint64_t left = (t[j] << 1) | (t[j - 1] >> 63);   // column x - 1, moved to x
-      const uint64_t right = (t[j] >> 1) | (t[j + 1] << 63);  // column x + 1, moved to x
-      out[j] = kErode ? (t[j] & left & right) : (t[j] | left | right);
+      uint64_t acc = t[j];
+      for (int sft = 1; sft <= r; ++sft) {
+        const uint64_t left = (t[j] << sft) | (t[j - 1] >> (64 - sft));   // column x - sft, at x
+        const uint64_t right = (t[j] >> sft) | (t[j + 1] << (64 - sft));  // column x + sft, at x
+        acc = kErode ? (acc & left & right) : (acc | left | right);
+      }
+      out[j] = acc;
     }
     out[n - 1] &= ~pad;
+    // The output row's own span, for the next pass.
+    while (lo <= hi && out[lo] == 0) ++lo;
+    while (hi >= lo && out[hi] == 0) --hi;
+    if (lo <= hi) out_spans[static_cast<std::size_t>(v)] = {lo, hi};
   }
+  spans.swap(out_spans);
 }
 
-/// A k x k square as k / 2 radius-1 squares in turn (the image is a box, so clipping at its border
-/// commutes), ping-ponging between dst and scratch so that the last pass writes dst.
+/// A k x k square (k odd). `spans`: src's rows' spans on entry, dst's on return.
 template <bool kErode>
-void square(const BitMask& src, int k, BitMask& dst, BitMask& scratch) {
-  CV_Assert(k >= 1 && k % 2 == 1 && &src != &dst && &src != &scratch && &dst != &scratch);
-  const int passes = k / 2;
-  if (passes == 0) {
+void square(const BitMask& src, int k, BitMask& dst, std::vector<WordSpan>& spans) {
+  CV_Assert(k >= 1 && k % 2 == 1 && &src != &dst);
+  if (k == 1) {
     dst = src;
     return;
   }
+  // Wider than a word: squares of radius 63 in turn (the image is a box, so clipping at its
+  // border commutes).
   const BitMask* in = &src;
-  for (int p = 0; p < passes; ++p) {
-    BitMask& out = ((passes - p) % 2 == 1) ? dst : scratch;
-    pass3<kErode>(*in, out);
+  thread_local BitMask ping;
+  for (int r = k / 2; r > 0;) {
+    const int step = std::min(r, 63);
+    r -= step;
+    BitMask& out = r == 0 ? dst : (in == &ping ? dst : ping);
+    squarePass<kErode>(*in, step, out, spans);
     in = &out;
   }
 }
 
 }  // namespace
+
+void packRow(const uint8_t* p, uint8_t bits, uint64_t* w, int width) {
+#if MMH_X86_DISPATCH
+  if (hasAvx512bw()) {
+    packRowAvx512(p, bits, w, width);
+    return;
+  }
+#endif
+  const int n = (width + 63) / 64;
+  for (int j = 0; j < n; ++j) w[j] = packWord(p + 64 * j, std::min(64, width - 64 * j), bits);
+}
 
 void packNonzero(const cv::Mat& mask, BitMask& bits) { pack(mask, 0xFF, bits); }
 
@@ -263,21 +317,27 @@ void orBits(const BitMask& a, const BitMask& b, BitMask& out) {
   }
 }
 
-void erodeBits(const BitMask& src, int k, BitMask& dst, BitMask& scratch) {
-  square<true>(src, k, dst, scratch);
+void erodeBits(const BitMask& src, int k, BitMask& dst, BitMask& /*scratch*/) {
+  thread_local std::vector<WordSpan> spans;
+  rowSpans(src, spans);
+  square<true>(src, k, dst, spans);
 }
 
-void dilateBits(const BitMask& src, int k, BitMask& dst, BitMask& scratch) {
-  square<false>(src, k, dst, scratch);
+void dilateBits(const BitMask& src, int k, BitMask& dst, BitMask& /*scratch*/) {
+  thread_local std::vector<WordSpan> spans;
+  rowSpans(src, spans);
+  square<false>(src, k, dst, spans);
 }
 
 void openCloseBits(const BitMask& src, int k, BitMask& dst, BitMask& scratch) {
-  thread_local BitMask a;
-  erodeBits(src, k, dst, scratch);
-  dilateBits(dst, k, a, scratch);
-  dilateBits(a, k, dst, scratch);
-  erodeBits(dst, k, a, scratch);
-  std::swap(dst, a);
+  // The rows' spans found once and carried through the four operations.
+  thread_local std::vector<WordSpan> spans;
+  rowSpans(src, spans);
+  square<true>(src, k, dst, spans);
+  square<false>(dst, k, scratch, spans);
+  square<false>(scratch, k, dst, spans);
+  square<true>(dst, k, scratch, spans);
+  std::swap(dst, scratch);
 }
 
 }  // namespace mmh::perception

@@ -174,11 +174,12 @@ MMH_SIMD_CLONES void maskRow(const uint8_t* __restrict cls, uint8_t bit, uint8_t
 }  // namespace
 
 void classifyPixels(const cv::Mat& bgr, const PixelClassTable& table, cv::Mat& filtered,
-                    cv::Mat& classes, bool filter) {
+                    cv::Mat& classes, bool filter, BitMask* mark_bits) {
   CV_Assert(bgr.type() == CV_8UC3);
   const int W = bgr.cols, H = bgr.rows;
   filtered.create(bgr.size(), CV_8UC3);
   classes.create(bgr.size(), CV_8UC1);
+  if (mark_bits != nullptr) mark_bits->create(H, W);
   if (H == 0 || W == 0) return;
   // A submatrix is filtered with its real neighbours where the whole image has them (as
   // cv::GaussianBlur does without BORDER_ISOLATED), replicated at the whole image's border.
@@ -214,6 +215,7 @@ void classifyPixels(const cv::Mat& bgr, const PixelClassTable& table, cv::Mat& f
       const uint8_t* f = filtered.ptr<uint8_t>(v);
       cellRow(f, cell.data(), W);
       classRow(f, cell.data(), table.data(), table.band(), classes.ptr<uint8_t>(v), W);
+      if (mark_bits != nullptr) packRow(classes.ptr<uint8_t>(v), kMarkPixel, mark_bits->row(v), W);
     }
   };
   // A full frame gains from a second core (rows are independent: the same bytes either way);
@@ -235,8 +237,7 @@ const cv::Mat& BandSegmenter::segment(const cv::Mat& bgr, const FloorModel* floo
   if (revision != table_.floorRevision()) {
     table_.setFloor(floor != nullptr && !floor->empty() ? floor->table() : nullptr, revision);
   }
-  classifyPixels(bgr, table_, filtered_, classes_, filter_);
-  packClassBit(classes_, kMarkPixel, raw_bits_);
+  classifyPixels(bgr, table_, filtered_, classes_, filter_, &raw_bits_);
   if (kernel_px_ > 1) {
     openCloseBits(raw_bits_, kernel_px_, bits_, scratch_bits_);
   } else {

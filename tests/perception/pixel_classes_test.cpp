@@ -274,6 +274,15 @@ TEST(BitMask, AnUnpackerReusedFrameAfterFrameWritesEachFrameWhole) {
   EXPECT_EQ(differing(unpacker.unpack(bits), small), 0);
 }
 
+TEST(PixelClasses, MorphologyWiderThanAWordIsOpenCvs) {
+  // Squares of radius 63 and more: passes in turn, shifts across two words.
+  const cv::Mat m = randomMask(cv::Size(300, 200), 0.002, 41);
+  for (const int k : {65, 127, 131}) {
+    SCOPED_TRACE(::testing::Message() << "k " << k);
+    expectMorphologyIsOpenCvs(m, k);
+  }
+}
+
 TEST(PixelClasses, MorphologyOfSparseMasksIsOpenCvsByteForByte) {
   // Narrow marks apart in the image, at its borders and in its corners, a thin slanted line, and
   // lone pixels: the passes compute each row only over its nonzero span.

@@ -30,6 +30,9 @@ class BitMask {
   std::vector<uint64_t> words_;
 };
 
+/// One row's words: bit x of w set when (p[x] & bits) != 0, for x < width (bits = 0xFF: any
+/// nonzero byte); the words past the width clear.
+void packRow(const uint8_t* p, uint8_t bits, uint64_t* w, int width);
 /// bits = (mask != 0) for a CV_8UC1 mask.
 void packNonzero(const cv::Mat& mask, BitMask& bits);
 /// bits = ((classes & bit) != 0) for a CV_8UC1 image of class bytes; `bit` a single bit.

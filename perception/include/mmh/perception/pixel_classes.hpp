@@ -70,8 +70,9 @@ class PixelClassTable {
 /// A submatrix (a window of a frame) is filtered with its real neighbours outside it, as
 /// cv::GaussianBlur filters one.
 /// `filter` false: no filter (`filtered` is a copy of `bgr`; the raw pixels are classified).
+/// `mark_bits`: also the kMarkPixel bits of `classes`, packed row by row while each row is hot.
 void classifyPixels(const cv::Mat& bgr, const PixelClassTable& table, cv::Mat& filtered,
-                    cv::Mat& classes, bool filter = true);
+                    cv::Mat& classes, bool filter = true, BitMask* mark_bits = nullptr);
 
 /// 255 where (classes & bit) != 0, else 0.
 void classMask(const cv::Mat& classes, uint8_t bit, cv::Mat& mask);
