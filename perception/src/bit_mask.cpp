@@ -317,13 +317,13 @@ void orBits(const BitMask& a, const BitMask& b, BitMask& out) {
   }
 }
 
-void erodeBits(const BitMask& src, int k, BitMask& dst, BitMask& /*scratch*/) {
+void erodeBits(const BitMask& src, int k, BitMask& dst) {
   thread_local std::vector<WordSpan> spans;
   rowSpans(src, spans);
   square<true>(src, k, dst, spans);
 }
 
-void dilateBits(const BitMask& src, int k, BitMask& dst, BitMask& /*scratch*/) {
+void dilateBits(const BitMask& src, int k, BitMask& dst) {
   thread_local std::vector<WordSpan> spans;
   rowSpans(src, spans);
   square<false>(src, k, dst, spans);

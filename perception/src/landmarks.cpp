@@ -456,7 +456,7 @@ const cv::Mat& LandmarkDetector::markMask(int margin_px) {
     packNonzero(scratch_, mark_bits_);
   }
   if (margin_px > 0) {
-    dilateBits(mark_bits_, 2 * margin_px + 1, grown_bits_, scratch_bits_);
+    dilateBits(mark_bits_, 2 * margin_px + 1, grown_bits_);
     return marks_.unpack(grown_bits_);
   }
   return marks_.unpack(mark_bits_);

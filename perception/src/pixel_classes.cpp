@@ -307,17 +307,11 @@ cv::Rect nonzeroBox(const cv::Mat& mask) {
 }
 
 void erodeSquare(const cv::Mat& src, int k, cv::Mat& dst, cv::Mat& /*scratch*/) {
-  throughBits(src, dst, [k](const BitMask& in, BitMask& out) {
-    thread_local BitMask scratch;
-    erodeBits(in, k, out, scratch);
-  });
+  throughBits(src, dst, [k](const BitMask& in, BitMask& out) { erodeBits(in, k, out); });
 }
 
 void dilateSquare(const cv::Mat& src, int k, cv::Mat& dst, cv::Mat& /*scratch*/) {
-  throughBits(src, dst, [k](const BitMask& in, BitMask& out) {
-    thread_local BitMask scratch;
-    dilateBits(in, k, out, scratch);
-  });
+  throughBits(src, dst, [k](const BitMask& in, BitMask& out) { dilateBits(in, k, out); });
 }
 
 void openCloseSquare(const cv::Mat& mask, int k, cv::Mat& dst, cv::Mat& /*scratch*/,

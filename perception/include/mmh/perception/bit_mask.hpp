@@ -56,11 +56,11 @@ class MaskUnpacker {
 };
 
 /// Erosion and dilation by a k x k square (k odd), as cv::erode / cv::dilate with cv::MORPH_RECT
-/// and their default border: pixels outside the image never count. src and dst differ; `scratch`
-/// is reused between calls.
-void erodeBits(const BitMask& src, int k, BitMask& dst, BitMask& scratch);
-void dilateBits(const BitMask& src, int k, BitMask& dst, BitMask& scratch);
-/// Opening then closing (erode, dilate, dilate, erode) by a k x k square.
+/// and their default border: pixels outside the image never count. src and dst differ.
+void erodeBits(const BitMask& src, int k, BitMask& dst);
+void dilateBits(const BitMask& src, int k, BitMask& dst);
+/// Opening then closing (erode, dilate, dilate, erode) by a k x k square; `scratch` is working
+/// space, reused between calls.
 void openCloseBits(const BitMask& src, int k, BitMask& dst, BitMask& scratch);
 
 }  // namespace mmh::perception

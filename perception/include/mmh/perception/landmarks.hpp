@@ -148,7 +148,7 @@ class LandmarkDetector {
   BandSegmenter seg_;
   cv::Mat scratch_, scratch2_, labels_;
   MaskUnpacker marks_;
-  BitMask mark_bits_, grown_bits_, scratch_bits_;
+  BitMask mark_bits_, grown_bits_;
   /// Outlines of the last frame's mark-coloured blobs too large to be marks (obstacles).
   std::vector<std::vector<cv::Point>> mark_contours_;
   std::vector<Eigen::Vector2d> floor_polygon_;
