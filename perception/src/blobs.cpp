@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <opencv2/imgproc.hpp>
 
 #include "mmh/perception/pixel_classes.hpp"
@@ -73,16 +72,8 @@ std::vector<Blob> extractBlobs(const cv::Mat& mask, const BlobOptions& options, 
     const cv::Rect roi = cv::boundingRect(outline);
     if (roi.area() < options.min_area_px) continue;
     own.create(roi.height + 2, roi.width + 2, CV_8UC1);
-    // The padding frame zero, the inside the mask's (cv::Mat::setTo costs more than the blob).
-    std::memset(own.ptr(0), 0, own.step[0]);
-    std::memset(own.ptr(own.rows - 1), 0, own.step[0]);
-    for (int y = 0; y < roi.height; ++y) {
-      uint8_t* o = own.ptr<uint8_t>(y + 1);
-      const uint8_t* m = mask.ptr<uint8_t>(roi.y + y) + roi.x;
-      o[0] = 0;
-      o[roi.width + 1] = 0;
-      for (int x = 0; x < roi.width; ++x) o[x + 1] = m[x] != 0 ? 255 : 0;
-    }
+    own.setTo(0);
+    cv::compare(mask(roi), 0, own(cv::Rect(1, 1, roi.width, roi.height)), cv::CMP_NE);
     // The region: the 8-connected pixels of the outline's first point (other regions may reach
     // into its box, and islands into its holes).
     fillRegion(own, outline[0] - roi.tl() + cv::Point(1, 1), 255, kRegion, true, stack);
