@@ -141,10 +141,10 @@ void BM_Stage_OpenClose(benchmark::State& state) {
 BENCHMARK(BM_Stage_OpenClose)->Unit(benchmark::kMicrosecond);
 
 void BM_Stage_OwnOpenClose(benchmark::State& state) {
-  cv::Mat mask, out, a, b;
+  cv::Mat mask, out;
   mmh::perception::thresholdHsi(fixture().frame, fixture().sc.robot.perception.landmarks.band,
                                 mask);
-  for (auto _ : state) mmh::perception::openCloseSquare(mask, 3, out, a, b);
+  for (auto _ : state) mmh::perception::openCloseSquare(mask, 3, out);
 }
 BENCHMARK(BM_Stage_OwnOpenClose)->Unit(benchmark::kMicrosecond);
 

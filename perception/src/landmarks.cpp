@@ -386,8 +386,8 @@ Eigen::Vector2d LandmarkDetector::surround(const Blob& blob) {
   std::vector<std::vector<cv::Point>> c{blob.contour};
   cv::drawContours(blob_mask_, c, 0, cv::Scalar(255), cv::FILLED, cv::LINE_8, cv::noArray(), 0,
                    -roi.tl());
-  dilateSquare(blob_mask_, 2 * kIn + 1, band_inner_, scratch2_);
-  dilateSquare(band_inner_, 2 * (kOut - kIn) + 1, band_outer_, scratch2_);
+  dilateSquare(blob_mask_, 2 * kIn + 1, band_inner_);
+  dilateSquare(band_inner_, 2 * (kOut - kIn) + 1, band_outer_);
   // Intensity per angular sector about the centroid, its measure the third largest over the
   // sectors, so that a shadow's edge across the mark (which splits two sectors) does not count;
   // chromaticity over the whole band, since a shadow keeps it.

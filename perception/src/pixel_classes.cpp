@@ -139,9 +139,8 @@ void fixUnsure(const uint8_t* f, const MarkBandTest& test, uint8_t* out, int wid
   }
 }
 
-/// out[x] = table[cell[x]]; whether any came out unsure. Scalar loads, four pixels to a store:
-/// on AMD Zen 4 / 5 twice as fast as AVX-512 gathers (0.063 against 0.131 ms a frame), which are
-/// microcoded there and slowed by the Gather Data Sampling mitigation on Intel.
+/// out[x] = table[cell[x]]; whether any came out unsure. Scalar loads, four pixels to a store: on
+/// this project's AMD VM faster than AVX-512 gathers (see the README's perception section).
 bool lookupRow(const uint16_t* __restrict cell, const uint8_t* __restrict table,
                uint8_t* __restrict out, int width) {
   uint32_t any = 0;
@@ -306,16 +305,15 @@ cv::Rect nonzeroBox(const cv::Mat& mask) {
   return {u0, v0, u1 - u0 + 1, v1 - v0 + 1};
 }
 
-void erodeSquare(const cv::Mat& src, int k, cv::Mat& dst, cv::Mat& /*scratch*/) {
+void erodeSquare(const cv::Mat& src, int k, cv::Mat& dst) {
   throughBits(src, dst, [k](const BitMask& in, BitMask& out) { erodeBits(in, k, out); });
 }
 
-void dilateSquare(const cv::Mat& src, int k, cv::Mat& dst, cv::Mat& /*scratch*/) {
+void dilateSquare(const cv::Mat& src, int k, cv::Mat& dst) {
   throughBits(src, dst, [k](const BitMask& in, BitMask& out) { dilateBits(in, k, out); });
 }
 
-void openCloseSquare(const cv::Mat& mask, int k, cv::Mat& dst, cv::Mat& /*scratch*/,
-                     cv::Mat& /*scratch2*/) {
+void openCloseSquare(const cv::Mat& mask, int k, cv::Mat& dst) {
   throughBits(mask, dst, [k](const BitMask& in, BitMask& out) {
     thread_local BitMask scratch;
     openCloseBits(in, k, out, scratch);

@@ -190,14 +190,14 @@ cv::Mat randomMask(cv::Size size, double density, uint64_t seed) {
 /// The erosion, dilation and opening-then-closing by a k x k square are OpenCV's, byte for byte.
 void expectMorphologyIsOpenCvs(const cv::Mat& m, int k) {
   const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {k, k});
-  cv::Mat ours, ref, scratch, scratch2, tmp;
-  erodeSquare(m, k, ours, scratch);
+  cv::Mat ours, ref, tmp;
+  erodeSquare(m, k, ours);
   cv::erode(m, ref, kernel);
   EXPECT_EQ(differing(ours, ref), 0);
-  dilateSquare(m, k, ours, scratch);
+  dilateSquare(m, k, ours);
   cv::dilate(m, ref, kernel);
   EXPECT_EQ(differing(ours, ref), 0);
-  openCloseSquare(m, k, ours, scratch, scratch2);
+  openCloseSquare(m, k, ours);
   cv::morphologyEx(m, tmp, cv::MORPH_OPEN, kernel);
   cv::morphologyEx(tmp, ref, cv::MORPH_CLOSE, kernel);
   EXPECT_EQ(differing(ours, ref), 0);

@@ -146,7 +146,7 @@ class LandmarkDetector {
  private:
   LandmarkOptions options_;
   BandSegmenter seg_;
-  cv::Mat scratch_, scratch2_, labels_;
+  cv::Mat scratch_, labels_;
   MaskUnpacker marks_;
   BitMask mark_bits_, grown_bits_;
   /// Outlines of the last frame's mark-coloured blobs too large to be marks (obstacles).

@@ -83,11 +83,11 @@ cv::Rect nonzeroBox(const cv::Mat& mask);
 /// Binary morphology with a k x k square (k odd), the same bytes as cv::erode / cv::dilate /
 /// cv::morphologyEx with cv::MORPH_RECT and their default border (pixels outside the image never
 /// count) on a 0 / 255 mask (any nonzero is set; the output is 0 / 255). Done on the mask's bits
-/// (BitMask); `scratch` is not used any more.
-void erodeSquare(const cv::Mat& src, int k, cv::Mat& dst, cv::Mat& scratch);
-void dilateSquare(const cv::Mat& src, int k, cv::Mat& dst, cv::Mat& scratch);
+/// (BitMask).
+void erodeSquare(const cv::Mat& src, int k, cv::Mat& dst);
+void dilateSquare(const cv::Mat& src, int k, cv::Mat& dst);
 /// Opening then closing (erode, dilate, dilate, erode): what the landmark pipeline does.
-void openCloseSquare(const cv::Mat& mask, int k, cv::Mat& dst, cv::Mat& scratch, cv::Mat& scratch2);
+void openCloseSquare(const cv::Mat& mask, int k, cv::Mat& dst);
 
 class FloorModel;
 
